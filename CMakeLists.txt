@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.25)
+project(ictinus VERSION 0.1.0 DESCRIPTION "Progressive-buffer rendering SDK for huge scanned scenes" LANGUAGES CXX)
+
+option(ICTINUS_BUILD_SAMPLES "Build samples/ (needs a GL context at run time)" ${PROJECT_IS_TOP_LEVEL})
+option(ICTINUS_BUILD_TESTS "Build tests/ and register them with CTest" ${PROJECT_IS_TOP_LEVEL})
+option(ICTINUS_BUILD_TOOLS "Build the command-line preprocessors in tools/" ${PROJECT_IS_TOP_LEVEL})
+option(ICTINUS_BUILD_BENCHMARKS "Build tests/bench (Google Benchmark)" OFF)
+option(ICTINUS_SANITIZE "Instrument everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(IctinusHelpers)
+
+if(ICTINUS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Dependencies of the modules themselves; samples, tests and tools find theirs below.
+include(IctinusDependencies)
+
+add_subdirectory(modules/core)
+add_subdirectory(modules/gl)
+add_subdirectory(modules/pb_geometry)
+add_subdirectory(modules/pb_geometry/gl)
+
+# What samples, tools and tests use beyond the modules' own dependencies.
+if(ICTINUS_BUILD_SAMPLES OR ICTINUS_BUILD_TOOLS OR ICTINUS_BUILD_TESTS)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json REQUIRED)
+endif()
+
+if(ICTINUS_BUILD_SAMPLES)
+  add_subdirectory(samples)
+endif()
+if(ICTINUS_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+if(ICTINUS_BUILD_TESTS OR ICTINUS_BUILD_BENCHMARKS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# Package: find_package(ictinus COMPONENTS core gl) after cmake --install.
+include(CMakePackageConfigHelpers)
+set(ICTINUS_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/ictinus")
+install(EXPORT ictinusTargets NAMESPACE ictinus:: DESTINATION "${ICTINUS_CMAKE_DIR}")
+configure_package_config_file(cmake/ictinusConfig.cmake.in "${PROJECT_BINARY_DIR}/ictinusConfig.cmake"
+  INSTALL_DESTINATION "${ICTINUS_CMAKE_DIR}" PATH_VARS CMAKE_INSTALL_DATADIR)
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/ictinusConfigVersion.cmake" COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/ictinusConfig.cmake" "${PROJECT_BINARY_DIR}/ictinusConfigVersion.cmake"
+  cmake/IctinusDependencies.cmake DESTINATION "${ICTINUS_CMAKE_DIR}")
+install(DIRECTORY shaders/ DESTINATION "${CMAKE_INSTALL_DATADIR}/ictinus/shaders")

@@ -1,0 +1,76 @@
+// ictinus/pb_geometry/build.hpp: the progressive-buffer preprocess. Splits a mesh
+// into clusters and builds, per cluster, `lod_count` static buffers of which each
+// coarser one has about 1/4 of the vertices of the one before (Sander & Mitchell,
+// "Progressive Buffers", SGP 2005, §3; the SIGGRAPH 2006 talk, "The progressive
+// buffer (PB)").
+//
+// Stages (modules/pb_geometry/src, one file each):
+//   1. clustering.cpp  recursive split of triangle centroids along the longest axis
+//                      into spatially compact clusters of about equal size;
+//   2. simplify.cpp    the WHOLE mesh decimated level by level with half-edge
+//                      collapses (OpenMesh's decimater, Garland-Heckbert quadrics),
+//                      constrained so cluster boundaries are simplified once for both
+//                      sides, each cluster stops at 1/4 of its vertices, and no
+//                      normal or texture-coordinate flips;
+//   3. buffers.cpp     per cluster and LOD: fine / coarse / parent buffers and
+//                      indices in vertex-cache order (meshoptimizer).
+// The result holds the promises of shared/DESIGN.md "Invariants": a vertex shared by
+// two clusters has the same position, normal, UV and parent in both at every LOD
+// (no cracks), and coarse[j] is exactly LOD + 1's fine vertex parent[j] (no pops).
+#pragma once
+
+#include <ictinus/core/log.hpp>
+#include <ictinus/core/mesh.hpp>
+#include <ictinus/core/result.hpp>
+#include <ictinus/pb_geometry/progressive_mesh.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace ictinus::pb_geometry {
+
+struct BuildOptions {
+  int lod_count = 5;              // static buffers per cluster, 1..16
+  int cluster_triangles = 4096;   // at most this many input triangles per cluster, >= 16
+  int threads = 0;                // per-cluster work (buffers, cache order); 0: std::thread::hardware_concurrency
+};
+
+// What a build measured, for tools' reports and benchmarks.
+struct BuildReport {
+  struct Lod {
+    std::size_t vertices = 0;
+    std::size_t triangles = 0;
+    float acmr = 0.0f;
+    float atvr = 0.0f;
+  };
+  struct Cluster {
+    std::uint32_t id = 0;
+    float radius = 0.0f;
+    std::vector<Lod> lods;
+  };
+  std::size_t input_vertices = 0;
+  std::size_t input_triangles = 0;
+  std::vector<Cluster> clusters;
+  double clustering_seconds = 0.0;
+  double simplification_seconds = 0.0;
+  double buffer_seconds = 0.0;   // per-cluster buffers and vertex-cache order
+  double total_seconds = 0.0;
+  std::size_t peak_memory_bytes = 0;  // VmHWM of the process after the build (0 where /proc is absent)
+};
+
+// Builds the progressive buffers of `mesh`. Input normals are not used: every
+// level's normals are the area-weighted normals of that level's whole mesh, so a
+// vertex shared by two clusters has one normal. UVs (when present) stay on the
+// vertices and never flip.
+//
+// Progress goes to `reporter.progress` under the stages "clustering",
+// "simplifying" and "buffers"; `report`, when not null, receives the figures.
+// Errors ("mesh: ..."): invalid or empty mesh, a mesh OpenMesh cannot represent
+// (non-manifold edges or vertices, inconsistent orientation, named with the first
+// offending vertices), options out of range.
+// Cost: O(T log T) time, O(T * lod_count) memory for T triangles.
+Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOptions& options = {},
+                                               const Reporter& reporter = {}, BuildReport* report = nullptr);
+
+}  // namespace ictinus::pb_geometry

@@ -1,0 +1,87 @@
+// ictinus/pb_geometry/gl_renderer.hpp (target ictinus::pb_geometry_gl): uploads a
+// ProgressiveMesh and draws it with per-cluster continuous LOD and per-vertex
+// geomorphing (shaders/pb_geometry/).
+//
+// All clusters' LOD buffers live in three GL buffers (fine vertices, coarse
+// vertices or parent indices, indices); a frame is one draw per visible cluster.
+// draw() allocates nothing.
+#pragma once
+
+#include <ictinus/core/camera.hpp>
+#include <ictinus/core/result.hpp>
+#include <ictinus/gl/objects.hpp>
+#include <ictinus/gl/program.hpp>
+#include <ictinus/pb_geometry/lod.hpp>
+#include <ictinus/pb_geometry/progressive_mesh.hpp>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace ictinus::pb_geometry {
+
+// Where the vertex shader finds a vertex's parent.
+enum class ParentSource {
+  kCoarseBuffer,  // the talk: a vertex-aligned copy of the parents (vertex memory doubled)
+  kParentIndex,   // beyond the talk: a 4-byte index into LOD + 1's fine vertices, fetched from a storage buffer
+};
+
+enum class ViewMode { kLit, kLod, kBackfaces };
+
+struct DrawOptions {
+  LodBands bands;
+  bool geomorph = true;   // false: switch buffers without morphing (shows the popping it removes)
+  int force_lod = -1;     // >= 0: every cluster draws this LOD, unmorphed
+  ViewMode view = ViewMode::kLit;
+  bool wireframe = false;
+  vec3 to_light{0.0f, 1.0f, 0.0f};
+};
+
+inline constexpr int kMaxLods = 8;
+
+struct DrawStats {
+  std::uint64_t triangles = 0;
+  std::uint64_t draw_calls = 0;
+  std::uint32_t culled_clusters = 0;
+  std::array<std::uint32_t, kMaxLods> lod_histogram{};  // clusters drawn per LOD
+};
+
+class GlRenderer {
+ public:
+  // Uploads every cluster's LODs. Errors: more than kMaxLods LODs, shader errors.
+  static Result<GlRenderer> create(const ProgressiveMesh& mesh, ParentSource source = ParentSource::kCoarseBuffer);
+
+  // Draws into the bound framebuffer (depth test on, back faces culled; kBackfaces
+  // draws front faces, then back faces in magenta where nothing is in front).
+  DrawStats draw(const Camera& camera, const DrawOptions& options) const;
+
+  // GPU bytes of vertex data (fine + coarse or parent indices) and of indices.
+  std::size_t vertex_bytes() const { return vertex_bytes_; }
+  std::size_t index_bytes() const { return index_bytes_; }
+  int lod_count() const { return lod_count_; }
+
+ private:
+  struct Range {
+    std::int32_t base_vertex = 0;
+    std::uint32_t first_index = 0;
+    std::uint32_t index_count = 0;
+  };
+  struct ClusterDraw {
+    Sphere bounds;
+    std::array<Range, kMaxLods> lods;
+  };
+
+  ParentSource source_ = ParentSource::kCoarseBuffer;
+  int lod_count_ = 0;
+  std::vector<ClusterDraw> clusters_;
+  gl::Buffer fine_;
+  gl::Buffer parents_;  // coarse vertices or parent indices
+  gl::Buffer indices_;
+  gl::VertexArray vao_;
+  gl::Program program_;
+  gl::Program backfaces_program_;  // + backfaces.geom, BACKFACES_VIEW
+  std::size_t vertex_bytes_ = 0;
+  std::size_t index_bytes_ = 0;
+};
+
+}  // namespace ictinus::pb_geometry

@@ -1,0 +1,83 @@
+// ictinus/pb_geometry/lod.hpp: continuous LOD of progressive buffers: which
+// static buffer a cluster draws, and each vertex's geomorph weight.
+// Runtime header (GLM + core only, no allocation); shaders/pb_geometry/lod.glsl
+// is the same math, and a test checks the two agree.
+//
+// Sander & Mitchell, "Progressive Buffers", SGP 2005, §4 (LOD bands and
+// geomorph weights); the formulation below is shared/DESIGN.md "LOD bands":
+//
+//   Band boundaries in distance: d_0 = 0, d_i = k * 2^(i-1) for i >= 1 (each coarser
+//   LOD has 1/4 of the vertices, twice the edge length, so serves twice the distance).
+//   Band i is [d_i, d_{i+1}), width w_i. Its morph zone is its last fraction s:
+//   [d_{i+1} - s w_i, d_{i+1}). A vertex of LOD i's buffer at distance d from the eye
+//   is drawn at mix(fine, parent, t), t = clamp((d - (d_{i+1} - s w_i)) / (s w_i), 0, 1).
+//   The coarsest LOD never morphs. A cluster with bounding sphere (c, r) draws the LOD
+//   of the band holding its nearest point |eye - c| - r.
+//
+//   Constraint: 2 r <= (1 - s) k for every cluster. Then at a switch every vertex has
+//   t = 1 in the finer buffer and t = 0 in the coarser (no pop), and neighbours that
+//   differ by one LOD draw their shared boundary vertices at the same place (no crack).
+#pragma once
+
+#include <ictinus/core/bounds.hpp>
+#include <ictinus/core/math.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace ictinus::pb_geometry {
+
+struct LodBands {
+  float k = 1.0f;      // distance scale: where LOD 0 ends
+  float s = 0.5f;      // morph zone: last fraction of each band, in (0, 1)
+  int lod_count = 5;   // number of static buffers per cluster
+
+  // d_i: where band i starts. O(1).
+  float band_start(int i) const { return i <= 0 ? 0.0f : k * std::exp2(static_cast<float>(i - 1)); }
+
+  // The band that holds `distance`, clamped to the coarsest LOD.
+  int band_of(float distance) const {
+    if (distance < k) return 0;
+    const int band = 1 + static_cast<int>(std::floor(std::log2(distance / k)));
+    return std::min(band, lod_count - 1);
+  }
+
+  // Cluster spheres are padded by this relative amount when choosing a LOD, so
+  // float rounding of a vertex's distance (on the CPU or the GPU) never puts it
+  // nearer than the cluster's nearest point: t is exactly 0 or 1 at a switch.
+  static constexpr float kRadiusPadding = 1.0f + 1e-4f;
+
+  // The LOD a cluster draws: the band of its nearest point to the eye.
+  int cluster_lod(const Sphere& bounds, const vec3& eye) const {
+    return band_of(std::max(glm::length(eye - bounds.center) - bounds.radius * kRadiusPadding, 0.0f));
+  }
+
+  // What a shader needs to geomorph LOD `lod`: t = clamp((d - morph_start) * inv_zone, 0, 1).
+  // Computed once per draw on the CPU, so CPU and GPU use the same constants.
+  struct Morph {
+    float morph_start;  // d_{lod+1} - s * w_lod
+    float inv_zone;     // 1 / (s * w_lod); 0 for the coarsest LOD (never morphs)
+  };
+  Morph morph(int lod) const {
+    if (lod >= lod_count - 1) return {0.0f, 0.0f};
+    const float end = band_start(lod + 1);
+    const float zone = s * (end - band_start(lod));
+    return {end - zone, 1.0f / zone};
+  }
+
+  // Geomorph weight of a vertex of LOD `lod`'s buffer at `distance` from the eye:
+  // 0 draws the vertex itself, 1 its parent in LOD lod + 1.
+  // The same expression as shaders/pb_geometry/lod.glsl.
+  static float morph_weight(const Morph& m, float distance) {
+    return std::clamp((distance - m.morph_start) * m.inv_zone, 0.0f, 1.0f);
+  }
+  float morph_weight(int lod, float distance) const { return morph_weight(morph(lod), distance); }
+
+  // The largest cluster radius for which the no-pop / no-crack proofs hold.
+  float max_cluster_radius() const { return 0.5f * (1.0f - s) * k / kRadiusPadding; }
+
+  // The smallest k that keeps clusters of radius `radius` safe for this s.
+  static float min_k(float radius, float s) { return 2.0f * radius * kRadiusPadding / (1.0f - s); }
+};
+
+}  // namespace ictinus::pb_geometry

@@ -1,0 +1,184 @@
+// Mesh invariants and the small whole-mesh operations loading needs: edge-use
+// topology, area-weighted vertex normals, bit-exact welding, validation.
+#include <ictinus/core/mesh.hpp>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstdint>
+#include <numeric>
+#include <string>
+#include <utility>
+
+namespace ictinus {
+namespace {
+
+bool has_repeated_index(std::uint32_t a, std::uint32_t b, std::uint32_t c) { return a == b || b == c || c == a; }
+
+// Twice the triangle's area, in double so that tiny (scanned) triangles do not
+// underflow to zero and get called degenerate.
+double doubled_area(const vec3& a, const vec3& b, const vec3& c) {
+  const glm::dvec3 u = glm::dvec3(b) - glm::dvec3(a);
+  const glm::dvec3 v = glm::dvec3(c) - glm::dvec3(a);
+  return glm::length(glm::cross(u, v));
+}
+
+bool is_degenerate(const Mesh& mesh, std::size_t t) {
+  const std::uint32_t* tri = &mesh.indices[3 * t];
+  return has_repeated_index(tri[0], tri[1], tri[2]) ||
+         doubled_area(mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]) == 0.0;
+}
+
+// The attributes welding compares, as bits: absent attributes contribute zeros.
+using VertexBits = std::array<std::uint32_t, 12>;
+
+VertexBits vertex_bits(const Mesh& mesh, std::size_t v) {
+  VertexBits bits{};
+  auto put = [&bits](std::size_t at, float value) { bits[at] = std::bit_cast<std::uint32_t>(value); };
+  for (int i = 0; i < 3; ++i) put(i, mesh.positions[v][i]);
+  if (!mesh.normals.empty())
+    for (int i = 0; i < 3; ++i) put(3 + i, mesh.normals[v][i]);
+  if (!mesh.uvs.empty())
+    for (int i = 0; i < 2; ++i) put(6 + i, mesh.uvs[v][i]);
+  if (!mesh.colors.empty())
+    for (int i = 0; i < 4; ++i) put(8 + i, mesh.colors[v][i]);
+  return bits;
+}
+
+template <typename T>
+void keep_vertices(std::vector<T>& attribute, const std::vector<std::uint32_t>& kept) {
+  if (attribute.empty()) return;
+  std::vector<T> out;
+  out.reserve(kept.size());
+  for (std::uint32_t v : kept) out.push_back(attribute[v]);
+  attribute = std::move(out);
+}
+
+}  // namespace
+
+MeshTopology analyze_topology(const Mesh& mesh) {
+  MeshTopology topology;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+  edges.reserve(mesh.indices.size());
+  for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+    const std::uint32_t* tri = &mesh.indices[3 * t];
+    if (is_degenerate(mesh, t)) ++topology.degenerate_triangles;
+    // A repeated index would add a loop edge and count its other edge twice.
+    if (has_repeated_index(tri[0], tri[1], tri[2])) continue;
+    for (int i = 0; i < 3; ++i) {
+      const std::uint32_t a = tri[i], b = tri[(i + 1) % 3];
+      edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    const std::size_t uses = j - i;
+    if (uses == 1) ++topology.boundary_edges;
+    if (uses >= 3) ++topology.non_manifold_edges;
+    i = j;
+  }
+  return topology;
+}
+
+std::size_t remove_degenerate_triangles(Mesh& mesh) {
+  std::size_t kept = 0;
+  for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+    if (is_degenerate(mesh, t)) continue;
+    std::copy_n(&mesh.indices[3 * t], 3, &mesh.indices[3 * kept]);
+    if (!mesh.triangle_materials.empty()) mesh.triangle_materials[kept] = mesh.triangle_materials[t];
+    ++kept;
+  }
+  const std::size_t removed = mesh.triangle_count() - kept;
+  mesh.indices.resize(3 * kept);
+  if (!mesh.triangle_materials.empty()) mesh.triangle_materials.resize(kept);
+  return removed;
+}
+
+void compute_vertex_normals(Mesh& mesh) {
+  std::vector<glm::dvec3> sums(mesh.vertex_count(), glm::dvec3(0.0));
+  for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+    const std::uint32_t* tri = &mesh.indices[3 * t];
+    const glm::dvec3 a(mesh.positions[tri[0]]), b(mesh.positions[tri[1]]), c(mesh.positions[tri[2]]);
+    // The unnormalised cross product is twice the area times the unit normal,
+    // which is exactly the area weighting.
+    const glm::dvec3 weighted = glm::cross(b - a, c - a);
+    for (int i = 0; i < 3; ++i) sums[tri[i]] += weighted;
+  }
+  mesh.normals.resize(mesh.vertex_count());
+  for (std::size_t v = 0; v < sums.size(); ++v) {
+    const double length = glm::length(sums[v]);
+    mesh.normals[v] = length > 0.0 ? vec3(sums[v] / length) : vec3(0.0f, 0.0f, 1.0f);
+  }
+}
+
+std::size_t weld_vertices(Mesh& mesh) {
+  const std::size_t count = mesh.vertex_count();
+  std::vector<VertexBits> bits(count);
+  for (std::size_t v = 0; v < count; ++v) bits[v] = vertex_bits(mesh, v);
+  std::vector<std::uint32_t> order(count);
+  std::iota(order.begin(), order.end(), 0u);
+  // Ties broken by index, so each run of equal vertices starts with its first occurrence.
+  std::sort(order.begin(), order.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return bits[a] != bits[b] ? bits[a] < bits[b] : a < b; });
+  std::vector<std::uint32_t> representative(count);
+  for (std::size_t i = 0; i < count;) {
+    std::size_t j = i;
+    while (j < count && bits[order[j]] == bits[order[i]]) representative[order[j++]] = order[i];
+    i = j;
+  }
+  // Survivors keep their relative order, so an already welded mesh is unchanged.
+  std::vector<std::uint32_t> new_index(count);
+  std::vector<std::uint32_t> kept;
+  for (std::uint32_t v = 0; v < count; ++v) {
+    if (representative[v] == v) {
+      new_index[v] = static_cast<std::uint32_t>(kept.size());
+      kept.push_back(v);
+    }
+  }
+  const std::size_t removed = count - kept.size();
+  if (removed == 0) return 0;
+  for (std::uint32_t& index : mesh.indices) index = new_index[representative[index]];
+  keep_vertices(mesh.positions, kept);
+  keep_vertices(mesh.normals, kept);
+  keep_vertices(mesh.uvs, kept);
+  keep_vertices(mesh.colors, kept);
+  return removed;
+}
+
+Result<void> validate_mesh(const Mesh& mesh, std::string_view subject) {
+  const std::size_t vertices = mesh.vertex_count();
+  auto attribute_size = [&](std::size_t size, const char* name) -> Result<void> {
+    if (size != 0 && size != vertices)
+      return make_error(subject, std::to_string(size) + " " + name + " for " + std::to_string(vertices) + " vertices");
+    return {};
+  };
+  if (auto r = attribute_size(mesh.normals.size(), "normals"); !r) return r;
+  if (auto r = attribute_size(mesh.uvs.size(), "uvs"); !r) return r;
+  if (auto r = attribute_size(mesh.colors.size(), "colors"); !r) return r;
+  if (mesh.indices.size() % 3 != 0)
+    return make_error(subject, std::to_string(mesh.indices.size()) + " indices is not a whole number of triangles");
+  for (std::size_t v = 0; v < vertices; ++v)
+    if (!is_finite(mesh.positions[v]))
+      return make_error(subject, "vertex " + std::to_string(v) + " has a non-finite coordinate");
+  for (std::size_t i = 0; i < mesh.indices.size(); ++i) {
+    if (mesh.indices[i] >= vertices)
+      return make_error(subject, "triangle " + std::to_string(i / 3) + " refers to vertex " +
+                                     std::to_string(mesh.indices[i]) + ", but there are " + std::to_string(vertices) +
+                                     " vertices");
+  }
+  if (!mesh.triangle_materials.empty()) {
+    if (mesh.triangle_materials.size() != mesh.triangle_count())
+      return make_error(subject, std::to_string(mesh.triangle_materials.size()) + " triangle materials for " +
+                                     std::to_string(mesh.triangle_count()) + " triangles");
+    for (std::size_t t = 0; t < mesh.triangle_materials.size(); ++t)
+      if (mesh.triangle_materials[t] >= mesh.materials.size())
+        return make_error(subject, "triangle " + std::to_string(t) + " uses material " +
+                                       std::to_string(mesh.triangle_materials[t]) + ", but there are " +
+                                       std::to_string(mesh.materials.size()) + " materials");
+  }
+  return {};
+}
+
+}  // namespace ictinus

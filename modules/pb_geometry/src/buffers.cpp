@@ -1,0 +1,85 @@
+// Buffers: one cluster LOD's static buffers (Sander & Mitchell 2005 §3, the talk's
+// "Static buffers"): triangles in post-transform-cache order, vertices in first-use
+// order, and beside each fine vertex its parent in the next coarser LOD, both as an
+// index into that LOD's fine buffer and as a copy (the coarse buffer), so the vertex
+// shader geomorphs with mix(fine[j], coarse[j], t).
+//
+// Cache order: meshoptimizer's meshopt_optimizeVertexCache (Tom Forsyth, "Linear-Speed
+// Vertex Cache Optimisation", 2006), then meshopt_optimizeVertexFetchRemap; ACMR/ATVR
+// from meshopt_analyzeVertexCache with a 16-entry FIFO.
+#include "stages.hpp"
+
+#include <meshoptimizer.h>
+
+#include <algorithm>
+
+namespace ictinus::pb_geometry::detail {
+
+namespace {
+constexpr unsigned kCacheSize = 16;
+}
+
+std::uint32_t OrderedLod::local_index(std::uint32_t global) const {
+  auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(global, 0u));
+  return it != sorted.end() && it->first == global ? it->second : UINT32_MAX;
+}
+
+OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles) {
+  OrderedLod lod;
+  std::vector<std::uint32_t> ids(triangles.begin(), triangles.end());
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  lod.indices.resize(triangles.size());
+  for (std::size_t i = 0; i < triangles.size(); ++i)
+    lod.indices[i] = std::uint32_t(std::lower_bound(ids.begin(), ids.end(), triangles[i]) - ids.begin());
+  const std::size_t vertex_count = ids.size();
+  if (!lod.indices.empty()) {
+    meshopt_optimizeVertexCache(lod.indices.data(), lod.indices.data(), lod.indices.size(), vertex_count);
+    std::vector<unsigned int> remap(vertex_count);
+    meshopt_optimizeVertexFetchRemap(remap.data(), lod.indices.data(), lod.indices.size(), vertex_count);
+    meshopt_remapIndexBuffer(lod.indices.data(), lod.indices.data(), lod.indices.size(), remap.data());
+    lod.vertices.resize(vertex_count);
+    for (std::size_t v = 0; v < vertex_count; ++v) lod.vertices[remap[v]] = ids[v];
+    const meshopt_VertexCacheStatistics stats =
+        meshopt_analyzeVertexCache(lod.indices.data(), lod.indices.size(), vertex_count, kCacheSize, 0, 0);
+    lod.acmr = stats.acmr;
+    lod.atvr = stats.atvr;
+  }
+  lod.sorted.resize(vertex_count);
+  for (std::size_t v = 0; v < vertex_count; ++v) lod.sorted[v] = {lod.vertices[v], std::uint32_t(v)};
+  std::sort(lod.sorted.begin(), lod.sorted.end());
+  return lod;
+}
+
+void fill_cluster_lod(ClusterLod& out, const OrderedLod& fine, std::span<const vec3> fine_normals,
+                      const OrderedLod* coarse, std::span<const vec3> coarse_normals,
+                      std::span<const std::uint32_t> collapsed_into, const Mesh& mesh) {
+  const bool has_uvs = !mesh.uvs.empty();
+  auto vertex = [&](std::uint32_t global, std::span<const vec3> normals) {
+    const vec2 uv = has_uvs ? mesh.uvs[global] : vec2(0.0f);
+    return PbVertex{mesh.positions[global], uv.x, normals[global], uv.y};
+  };
+  const std::size_t count = fine.vertices.size();
+  out.fine.resize(count);
+  out.coarse.resize(count);
+  out.parent.resize(count);
+  out.indices = fine.indices;
+  out.acmr = fine.acmr;
+  out.atvr = fine.atvr;
+  for (std::size_t j = 0; j < count; ++j) {
+    const std::uint32_t global = fine.vertices[j];
+    out.fine[j] = vertex(global, fine_normals);
+    if (!coarse) {
+      out.coarse[j] = out.fine[j];
+      out.parent[j] = std::uint32_t(j);
+      continue;
+    }
+    const std::uint32_t parent = collapsed_into[global];
+    // The simplifier keeps every vertex's parent in all the vertex's clusters; a
+    // missing one is a bug, marked so the build reports it instead of reading past.
+    out.parent[j] = coarse->local_index(parent);
+    out.coarse[j] = vertex(parent, coarse_normals);
+  }
+}
+
+}  // namespace ictinus::pb_geometry::detail

@@ -1,0 +1,98 @@
+// The preprocess stages of build.cpp, one source file each. Private to the module.
+#pragma once
+
+#include <ictinus/core/log.hpp>
+#include <ictinus/core/mesh.hpp>
+#include <ictinus/core/result.hpp>
+#include <ictinus/pb_geometry/progressive_mesh.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <thread>
+#include <vector>
+
+namespace ictinus::pb_geometry::detail {
+
+// ---- clustering.cpp ----------------------------------------------------------
+
+// One cluster id per triangle of `mesh`, ids 0..cluster_count-1, each cluster at
+// most `max_triangles` triangles and spatially compact. O(T log T).
+struct Clustering {
+  std::vector<std::uint32_t> triangle_cluster;
+  std::uint32_t cluster_count = 0;
+};
+Clustering cluster_triangles(const Mesh& mesh, std::size_t max_triangles);
+
+// ---- simplify.cpp ------------------------------------------------------------
+
+// One level of the whole mesh: per cluster its triangles (global vertex ids, 3 per
+// triangle, in a deterministic order) and the level's vertex normals.
+struct Level {
+  std::vector<std::vector<std::uint32_t>> cluster_triangles;
+  std::vector<vec3> normals;  // per global vertex; meaningful for vertices used at this level
+};
+
+// The global level-by-level decimation. Holds the OpenMesh mesh between levels.
+class Simplifier {
+ public:
+  // Errors: the mesh is not an oriented 2-manifold ("mesh: 3 non-manifold edges
+  // (first at vertices 12-40)").
+  static Result<std::unique_ptr<Simplifier>> create(const Mesh& mesh, const Clustering& clustering);
+  ~Simplifier();
+
+  Level current_level() const;
+
+  // Decimates the current level into the next: each cluster to about 1/4 of its
+  // vertices, or not at all once it could not reach that. Returns, per global
+  // vertex, the vertex it collapsed into (itself if it survived).
+  std::vector<std::uint32_t> simplify_level(const Reporter& reporter, int level, int level_count);
+
+ private:
+  struct Impl;
+  explicit Simplifier(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// ---- buffers.cpp -------------------------------------------------------------
+
+// A cluster's LOD in vertex-cache order: which global vertices, in local order,
+// and the local index buffer.
+struct OrderedLod {
+  std::vector<std::uint32_t> vertices;  // global ids, local order
+  std::vector<std::uint32_t> indices;   // local
+  float acmr = 0.0f;
+  float atvr = 0.0f;
+  // Local index of a global vertex of this LOD (binary search). Precondition: present.
+  std::uint32_t local_index(std::uint32_t global) const;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> sorted;  // (global, local)
+};
+
+OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles);
+
+// Fills the buffers of one cluster LOD. `coarse` and `coarse_normals` are LOD + 1's;
+// null for the coarsest LOD (coarse = fine, parents = self). `collapsed_into` maps a
+// global vertex of this level to its parent's global id.
+void fill_cluster_lod(ClusterLod& out, const OrderedLod& fine, std::span<const vec3> fine_normals,
+                      const OrderedLod* coarse, std::span<const vec3> coarse_normals,
+                      std::span<const std::uint32_t> collapsed_into, const Mesh& mesh);
+
+// ---- threads -----------------------------------------------------------------
+
+// Runs body(i) for i in [0, count) on `threads` std::threads (the caller's thread
+// is one of them); items are taken in order from a shared counter.
+template <typename Body>
+void parallel_for(std::size_t count, int threads, Body&& body) {
+  const std::size_t workers = std::min<std::size_t>(std::max(threads, 1), count);
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i = next++; i < count; i = next++) body(i);
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+}
+
+}  // namespace ictinus::pb_geometry::detail

@@ -1,0 +1,3 @@
+add_subdirectory(common)
+add_subdirectory(viewer)
+add_subdirectory(pb_geometry)

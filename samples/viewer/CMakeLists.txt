@@ -1,0 +1,1 @@
+ictinus_add_sample(NAME viewer SOURCES main.cpp)

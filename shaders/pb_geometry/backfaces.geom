@@ -1,0 +1,35 @@
+#version 450 core
+// The backfaces view's facing test on the geomorphed triangles (see
+// common/facing.glsl); passes the geomorph's outputs through unchanged.
+#include "pb_interface.h"
+#include "common/facing.glsl"
+
+layout(triangles) in;
+layout(triangle_strip, max_vertices = 3) out;
+
+layout(location = 0) in vec3 v_position[];
+layout(location = 1) in vec3 v_normal[];
+layout(location = 2) in vec2 v_uv[];
+layout(location = 3) in float v_continuous_lod[];
+
+layout(location = 0) out vec3 g_position;
+layout(location = 1) out vec3 g_normal;
+layout(location = 2) out vec2 g_uv;
+layout(location = 3) out float g_continuous_lod;
+layout(location = 4) flat out int g_back_facing;
+
+layout(location = PB_UNIFORM_EYE) uniform vec3 u_eye;
+
+void main() {
+  int back = world_back_facing(v_position[0], v_position[1], v_position[2], u_eye);
+  for (int i = 0; i < 3; ++i) {
+    g_position = v_position[i];
+    g_normal = v_normal[i];
+    g_uv = v_uv[i];
+    g_continuous_lod = v_continuous_lod[i];
+    g_back_facing = back;
+    gl_Position = gl_in[i].gl_Position;
+    EmitVertex();
+  }
+  EndPrimitive();
+}

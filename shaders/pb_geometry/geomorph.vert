@@ -1,0 +1,35 @@
+#version 450 core
+// Progressive-buffer geomorph (Sander & Mitchell 2005, "Buffer geomorphing"):
+// each vertex blends its fine attributes with its parent's in the next coarser
+// LOD by a weight from its own distance to the eye.
+#include "pb_interface.h"
+#include "lod.glsl"
+
+layout(location = PB_ATTRIB_FINE_POSITION_U) in vec4 in_fine_position_u;
+layout(location = PB_ATTRIB_FINE_NORMAL_V) in vec4 in_fine_normal_v;
+layout(location = PB_ATTRIB_COARSE_POSITION_U) in vec4 in_coarse_position_u;
+layout(location = PB_ATTRIB_COARSE_NORMAL_V) in vec4 in_coarse_normal_v;
+
+layout(location = PB_UNIFORM_VIEW_PROJECTION) uniform mat4 u_view_projection;
+layout(location = PB_UNIFORM_EYE) uniform vec3 u_eye;
+layout(location = PB_UNIFORM_MORPH_START) uniform float u_morph_start;
+layout(location = PB_UNIFORM_INV_ZONE) uniform float u_inv_zone;
+layout(location = PB_UNIFORM_LOD) uniform int u_lod;
+
+// Captured by transform feedback in the CPU/GPU agreement test.
+layout(xfb_buffer = 0, xfb_offset = 0, location = 0) out vec3 v_position;
+layout(location = 1) out vec3 v_normal;
+layout(location = 2) out vec2 v_uv;
+layout(location = 3) out float v_continuous_lod;
+
+void main() {
+  // The same float expression as LodBands::morph_weight on the CPU.
+  float t = pb_morph_weight(u_morph_start, u_inv_zone, length(u_eye - in_fine_position_u.xyz));
+  vec4 position_u = mix(in_fine_position_u, in_coarse_position_u, t);
+  vec4 normal_v = mix(in_fine_normal_v, in_coarse_normal_v, t);
+  v_position = position_u.xyz;
+  v_normal = normal_v.xyz;
+  v_uv = vec2(position_u.w, normal_v.w);
+  v_continuous_lod = float(u_lod) + t;
+  gl_Position = u_view_projection * vec4(position_u.xyz, 1.0);
+}

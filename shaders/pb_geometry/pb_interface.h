@@ -1,0 +1,33 @@
+// Locations shared by pb_geometry_gl (C++) and shaders/pb_geometry (GLSL).
+// Vertex layout: ictinus::pb_geometry::PbVertex, 32 bytes = two vec4s
+// (position.xyz, u) and (normal.xyz, v); static_assert'ed on the C++ side.
+#ifndef ICTINUS_PB_INTERFACE_H
+#define ICTINUS_PB_INTERFACE_H
+
+#define PB_VERTEX_BYTES 32
+
+#define PB_ATTRIB_FINE_POSITION_U 0
+#define PB_ATTRIB_FINE_NORMAL_V 1
+#define PB_ATTRIB_COARSE_POSITION_U 2
+#define PB_ATTRIB_COARSE_NORMAL_V 3
+#define PB_ATTRIB_PARENT_INDEX 2   // geomorph_parent_index.vert: replaces the coarse attributes
+
+#define PB_STORAGE_FINE_VERTICES 0  // geomorph_parent_index.vert: all fine vertices
+
+#define PB_BINDING_FINE 0    // vertex buffer binding points
+#define PB_BINDING_COARSE 1
+
+#define PB_UNIFORM_VIEW_PROJECTION 0
+#define PB_UNIFORM_EYE 1
+#define PB_UNIFORM_MORPH_START 2   // LodBands::Morph, per draw
+#define PB_UNIFORM_INV_ZONE 3
+#define PB_UNIFORM_LOD 4           // the buffer's LOD, per draw
+#define PB_UNIFORM_LOD_COUNT 5
+#define PB_UNIFORM_LIGHT_DIRECTION 6
+#define PB_UNIFORM_VIEW_MODE 7
+#define PB_UNIFORM_BACKFACE_PASS 8  // backfaces view: 0 draws front faces, 1 back faces
+
+#define PB_MODE_LIT 0
+#define PB_MODE_LOD 1
+
+#endif

@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Real data fetched by scripts/setup.sh (see shared/DATA.md).
+set(ICTINUS_DATA_DIR "${PROJECT_SOURCE_DIR}/.cache/data" CACHE PATH "Test data fetched by scripts/setup.sh")
+
+if(ICTINUS_BUILD_TESTS)
+  add_subdirectory(core)
+  add_subdirectory(gl)
+  add_subdirectory(pb_geometry_gl)
+  add_subdirectory(shaders)
+  add_subdirectory(pb_geometry)
+  if(ICTINUS_BUILD_SAMPLES)
+    add_subdirectory(samples)
+  endif()
+  add_subdirectory(consumer)
+endif()
+if(ICTINUS_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,18 @@
+# Google Benchmark and scripted side-by-side comparisons: speed and memory
+# figures come from here, never from unit tests.
+find_package(benchmark REQUIRED)
+
+function(ictinus_add_benchmark name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  target_compile_options(${name} PRIVATE ${ICTINUS_WARNINGS})
+  target_compile_definitions(${name} PRIVATE ICTINUS_DATA_DIR="${ICTINUS_DATA_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endfunction()
+
+ictinus_add_benchmark(bench_core ictinus::core benchmark::benchmark_main)
+# pb_vs_full.sh: viewer vs pb_geometry_sample along one path.
+ictinus_add_benchmark(compare_runs ictinus::core nlohmann_json::nlohmann_json)
+# bench_pb_geometry: progressive-buffer preprocess vs meshopt_simplify.
+find_package(meshoptimizer REQUIRED)
+ictinus_add_benchmark(bench_pb_geometry ictinus::pb_geometry meshoptimizer::meshoptimizer benchmark::benchmark)

@@ -1,0 +1,84 @@
+// compare_runs A_STATS A_FRAMES B_STATS B_FRAMES: the side-by-side of two sample
+// runs over the same camera path: frame times, triangles and draw calls from
+// their --stats files, and the PSNR of B's frames against A's (frame_NNNN.png).
+#include <ictinus/core/image.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double psnr(const ictinus::Image8& a, const ictinus::Image8& b) {
+  double squared = 0.0;
+  std::size_t n = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x)
+      for (int c = 0; c < 3; ++c, ++n) {
+        const double d = double(a.at(x, y, c)) - double(b.at(x, y, c));
+        squared += d * d;
+      }
+  const double mse = squared / double(n);
+  return mse == 0.0 ? std::numeric_limits<double>::infinity() : 10.0 * std::log10(255.0 * 255.0 / mse);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 5) {
+    std::fprintf(stderr, "usage: compare_runs A_STATS A_FRAMES_DIR B_STATS B_FRAMES_DIR\n");
+    return 1;
+  }
+  nlohmann::json stats[2];
+  for (int i = 0; i < 2; ++i) {
+    std::ifstream in(argv[1 + 2 * i]);
+    stats[i] = nlohmann::json::parse(in, nullptr, false);
+    if (stats[i].is_discarded()) {
+      std::fprintf(stderr, "compare_runs: %s: not valid JSON\n", argv[1 + 2 * i]);
+      return 1;
+    }
+  }
+  std::printf("%-22s %12s %12s %8s\n", "", stats[0]["summary"]["sample"].get<std::string>().c_str(),
+              stats[1]["summary"]["sample"].get<std::string>().c_str(), "B/A");
+  auto row = [&](const char* name, double a, double b) { std::printf("%-22s %12.3f %12.3f %8.3f\n", name, a, b, b / a); };
+  for (const char* key : {"cpu_ms", "gpu_ms"})
+    for (const char* stat : {"mean", "p95"})
+      row((std::string(key) + " " + stat).c_str(), stats[0]["summary"][key][stat].get<double>(),
+          stats[1]["summary"][key][stat].get<double>());
+  row("triangles (mean)", stats[0]["summary"]["triangles_mean"].get<double>(), stats[1]["summary"]["triangles_mean"].get<double>());
+  row("draw calls (mean)", stats[0]["summary"]["draw_calls_mean"].get<double>(),
+      stats[1]["summary"]["draw_calls_mean"].get<double>());
+
+  std::vector<double> values;
+  for (int frame = 0;; ++frame) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", frame);
+    if (!fs::exists(fs::path(argv[2]) / name) || !fs::exists(fs::path(argv[4]) / name)) break;
+    auto a = ictinus::load_image_8bit(fs::path(argv[2]) / name);
+    auto b = ictinus::load_image_8bit(fs::path(argv[4]) / name);
+    if (!a || !b || a->width != b->width || a->height != b->height) {
+      std::fprintf(stderr, "compare_runs: %s: cannot compare\n", name);
+      return 1;
+    }
+    values.push_back(psnr(*a, *b));
+  }
+  if (values.empty()) {
+    std::fprintf(stderr, "compare_runs: no frame_NNNN.png pairs in %s and %s\n", argv[2], argv[4]);
+    return 1;
+  }
+  double sum = 0.0, worst = std::numeric_limits<double>::infinity();
+  for (double v : values) {
+    sum += std::isinf(v) ? 99.0 : v;
+    worst = std::min(worst, v);
+  }
+  std::printf("PSNR of B against A over %zu frames: mean %.2f dB, min %.2f dB (infinite counted as 99)\n", values.size(),
+              sum / double(values.size()), worst);
+  return 0;
+}

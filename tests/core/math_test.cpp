@@ -1,0 +1,303 @@
+// Properties of the header-only core: frustum culling against projected samples,
+// camera framing against the projected sphere, controllers against the camera
+// they were built from, strided views against the structs they view.
+#include <ictinus/core/bounds.hpp>
+#include <ictinus/core/camera.hpp>
+#include <ictinus/core/result.hpp>
+#include <ictinus/core/strided_view.hpp>
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <random>
+#include <vector>
+
+namespace ictinus {
+namespace {
+
+// Clip-space test of a world point: the ground truth the frustum planes approximate.
+bool projects_inside(const mat4& view_projection, const vec3& p) {
+  const vec4 clip = view_projection * vec4(p, 1.0f);
+  return clip.w > 0.0f && std::abs(clip.x) <= clip.w && std::abs(clip.y) <= clip.w && std::abs(clip.z) <= clip.w;
+}
+
+vec3 random_point(std::mt19937& rng, float extent) {
+  std::uniform_real_distribution<float> d(-extent, extent);
+  return {d(rng), d(rng), d(rng)};
+}
+
+// Evenly spread directions (Fibonacci sphere), for sampling a sphere's surface.
+std::vector<vec3> sphere_directions(int count) {
+  std::vector<vec3> directions;
+  const float golden = kPi * (3.0f - std::sqrt(5.0f));
+  for (int i = 0; i < count; ++i) {
+    const float y = 1.0f - 2.0f * (i + 0.5f) / count;
+    const float r = std::sqrt(1.0f - y * y);
+    directions.emplace_back(r * std::cos(golden * i), y, r * std::sin(golden * i));
+  }
+  return directions;
+}
+
+Camera test_camera() {
+  Camera c;
+  c.eye = {1.0f, 2.0f, 5.0f};
+  c.target = {0.0f, 0.5f, 0.0f};
+  c.z_near = 0.1f;
+  c.z_far = 50.0f;
+  return c;
+}
+
+TEST(Frustum, PlanesAreUnitAndInwardFacing) {
+  const Camera c = test_camera();
+  const Frustum f = c.frustum();
+  for (const Plane& p : f.planes) {
+    EXPECT_NEAR(glm::length(p.normal), 1.0f, 1e-5f);
+    EXPECT_GT(p.signed_distance(c.target), 0.0f);  // the target is inside every half-space
+  }
+}
+
+TEST(Frustum, ClassifiesSpheresAroundTheCamera) {
+  const Camera c = test_camera();
+  const Frustum f = c.frustum();
+  EXPECT_EQ(f.classify(Sphere{c.target, 0.01f}), Containment::kInside);
+  // Entirely behind the eye.
+  EXPECT_EQ(f.classify(Sphere{c.eye - 3.0f * c.forward(), 1.0f}), Containment::kOutside);
+  // Centred on the near plane.
+  EXPECT_EQ(f.classify(Sphere{c.eye + c.z_near * c.forward(), 0.05f}), Containment::kIntersects);
+  // Beyond the far plane.
+  EXPECT_EQ(f.classify(Sphere{c.eye + (c.z_far + 2.0f) * c.forward(), 1.0f}), Containment::kOutside);
+}
+
+TEST(Frustum, BoxContainingTheEyeIntersects) {
+  const Camera c = test_camera();
+  Aabb box;
+  box.expand(c.eye - vec3(0.5f));
+  box.expand(c.eye + vec3(0.5f));
+  EXPECT_EQ(c.frustum().classify(box), Containment::kIntersects);
+}
+
+TEST(Frustum, AabbClassifyIsConservativeAgainstSampledPoints) {
+  const Camera c = test_camera();
+  const mat4 vp = c.view_projection();
+  const Frustum f = c.frustum();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> size(0.01f, 3.0f), unit(0.0f, 1.0f);
+  int checked_outside = 0, checked_inside = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    Aabb box;
+    const vec3 corner = random_point(rng, 8.0f);
+    box.expand(corner);
+    box.expand(corner + vec3(size(rng), size(rng), size(rng)));
+    const Containment result = f.classify(box);
+    bool any_inside = false, all_inside = true;
+    for (int s = 0; s < 64; ++s) {
+      // The 8 corners first, then random interior points.
+      const vec3 t = s < 8 ? vec3(s & 1, (s >> 1) & 1, (s >> 2) & 1) : vec3(unit(rng), unit(rng), unit(rng));
+      const bool inside = projects_inside(vp, glm::mix(box.min, box.max, t));
+      any_inside = any_inside || inside;
+      all_inside = all_inside && inside;
+    }
+    if (any_inside) {
+      EXPECT_NE(result, Containment::kOutside) << "trial " << trial;
+    }
+    if (result == Containment::kInside) {
+      EXPECT_TRUE(all_inside) << "trial " << trial;
+      ++checked_inside;
+    }
+    if (result == Containment::kOutside) ++checked_outside;
+  }
+  // Both verdicts were exercised, so the properties above were really tested.
+  EXPECT_GT(checked_outside, 100);
+  EXPECT_GT(checked_inside, 10);
+}
+
+TEST(Frustum, SphereClassifyIsConservativeAgainstSampledPoints) {
+  const Camera c = test_camera();
+  const mat4 vp = c.view_projection();
+  const Frustum f = c.frustum();
+  const std::vector<vec3> directions = sphere_directions(200);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> radius(0.05f, 2.0f);
+  for (int trial = 0; trial < 1000; ++trial) {
+    const Sphere s{random_point(rng, 8.0f), radius(rng)};
+    bool any_inside = projects_inside(vp, s.center);
+    for (const vec3& d : directions) any_inside = any_inside || projects_inside(vp, s.center + s.radius * d);
+    if (any_inside) {
+      EXPECT_TRUE(f.visible(s)) << "trial " << trial;
+    }
+  }
+}
+
+TEST(Bounds, AabbAndSphereOfPointsContainThePoints) {
+  std::mt19937 rng(3);
+  std::vector<vec3> points;
+  for (int i = 0; i < 500; ++i) points.push_back(random_point(rng, 5.0f) + vec3(10.0f, 0.0f, 0.0f));
+  const Aabb box = Aabb::of(points);
+  const Sphere tight = Sphere::of(points);
+  const Sphere loose = Sphere::around(box);
+  for (const vec3& p : points) {
+    EXPECT_TRUE(box.contains(p));
+    EXPECT_LE(glm::length(p - tight.center), tight.radius * (1.0f + 1e-6f));
+    EXPECT_LE(glm::length(p - loose.center), loose.radius * (1.0f + 1e-6f));
+  }
+  EXPECT_LE(tight.radius, loose.radius * (1.0f + 1e-6f));
+  EXPECT_TRUE(Aabb{}.empty());
+  EXPECT_EQ(Aabb{}.diagonal(), 0.0f);
+  EXPECT_EQ(Sphere::around(Aabb{}).radius, 0.0f);
+}
+
+// Every sampled point of the sphere lands in NDC, and the sphere touches the
+// view's limiting edge (top/bottom when wide, sides when tall).
+void expect_framed(const Sphere& s, float fov_y, float aspect, vec3 from) {
+  const Camera c = Camera::framing(s, fov_y, aspect, from);
+  const mat4 vp = c.view_projection();
+  float max_extent = 0.0f;
+  for (const vec3& d : sphere_directions(20000)) {
+    const vec4 clip = vp * vec4(s.center + s.radius * d, 1.0f);
+    ASSERT_GT(clip.w, 0.0f);
+    const vec3 ndc = vec3(clip) / clip.w;
+    EXPECT_LE(std::abs(ndc.x), 1.0f + 1e-4f);
+    EXPECT_LE(std::abs(ndc.y), 1.0f + 1e-4f);
+    EXPECT_LE(std::abs(ndc.z), 1.0f + 1e-4f);  // fit_depth_range keeps it between the planes
+    max_extent = std::max({max_extent, std::abs(ndc.x), std::abs(ndc.y)});
+  }
+  EXPECT_GT(max_extent, 0.95f) << "fov " << fov_y << " aspect " << aspect;
+}
+
+TEST(Camera, FramingFitsTheWholeSphereAndFillsTheView) {
+  const Sphere s{{3.0f, -1.0f, 2.0f}, 2.5f};
+  expect_framed(s, glm::radians(45.0f), 16.0f / 9.0f, {0.3f, 0.35f, 1.0f});
+  expect_framed(s, glm::radians(60.0f), 9.0f / 16.0f, {-1.0f, 0.2f, 0.1f});
+  expect_framed(s, glm::radians(30.0f), 1.0f, {0.0f, 0.0f, -1.0f});
+}
+
+TEST(Camera, FitDepthRangeKeepsTheSceneBetweenThePlanes) {
+  Camera c = test_camera();
+  const Sphere scene{{0.0f, 0.0f, -20.0f}, 4.0f};
+  c.target = scene.center;
+  c.fit_depth_range(scene);
+  const float distance = glm::length(scene.center - c.eye);
+  EXPECT_LT(c.z_near, distance - scene.radius);
+  EXPECT_GT(c.z_far, distance + scene.radius);
+  EXPECT_GT(c.z_near, 0.0f);
+}
+
+// Cameras whose view direction stays short of the controllers' pitch clamp.
+std::vector<Camera> random_cameras() {
+  std::mt19937 rng(5);
+  std::vector<Camera> cameras;
+  while (cameras.size() < 200) {
+    Camera c;
+    c.eye = random_point(rng, 10.0f);
+    c.target = random_point(rng, 10.0f);
+    const vec3 d = c.target - c.eye;
+    if (glm::length(d) < 0.1f || std::abs(glm::normalize(d).y) > 0.99f) continue;
+    cameras.push_back(c);
+  }
+  return cameras;
+}
+
+TEST(Controllers, OrbitLookingAtReproducesTheCamera) {
+  for (const Camera& original : random_cameras()) {
+    Camera c;
+    OrbitController::looking_at(original).apply(c);
+    EXPECT_LT(glm::length(c.eye - original.eye), 1e-4f * (1.0f + glm::length(original.eye)));
+    EXPECT_GT(glm::dot(c.forward(), original.forward()), 1.0f - 1e-5f);
+  }
+}
+
+TEST(Controllers, FlyLookingAtReproducesTheCamera) {
+  for (const Camera& original : random_cameras()) {
+    Camera c;
+    FlyController::looking_at(original).apply(c);
+    EXPECT_LT(glm::length(c.eye - original.eye), 1e-5f);
+    EXPECT_GT(glm::dot(c.forward(), original.forward()), 1.0f - 1e-5f);
+  }
+}
+
+TEST(Controllers, OrbitKeepsDistanceAndStopsShortOfThePoles) {
+  OrbitController o;
+  o.target = {1.0f, 2.0f, 3.0f};
+  o.distance = 4.0f;
+  o.rotate(0.7f, 10.0f);
+  EXPECT_LE(o.pitch, 1.55f);
+  EXPECT_NEAR(glm::length(o.eye() - o.target), 4.0f, 1e-4f);
+  Camera c;
+  o.apply(c);
+  EXPECT_LT(std::abs(c.forward().y), 1.0f);  // never straight down: lookAt's up stays usable
+  o.zoom(0.0f);
+  EXPECT_GT(o.distance, 0.0f);
+}
+
+TEST(Controllers, FlyMovesInTheViewFrame) {
+  FlyController f;
+  f.yaw = 0.8f;
+  f.pitch = -0.3f;
+  const vec3 start = f.position;
+  f.move({0.0f, 0.0f, 2.0f});
+  EXPECT_LT(glm::length(f.position - (start + 2.0f * f.forward())), 1e-5f);
+  const vec3 before_strafe = f.position;
+  f.move({1.5f, 0.0f, 0.0f});
+  const vec3 strafe = f.position - before_strafe;
+  EXPECT_NEAR(glm::length(strafe), 1.5f, 1e-5f);
+  EXPECT_NEAR(glm::dot(strafe, f.forward()), 0.0f, 1e-5f);
+  EXPECT_NEAR(strafe.y, 0.0f, 1e-5f);  // strafing stays level
+}
+
+struct Vertex {
+  float weight;
+  vec3 position;
+  vec2 uv;
+};
+
+TEST(StridedView, OfReadsOneMemberOfAnArrayOfStructs) {
+  std::vector<Vertex> vertices;
+  for (int i = 0; i < 10; ++i) vertices.push_back({-1.0f, vec3(i, 2.0f * i, -i), vec2(0.5f * i, 7.0f)});
+  const auto positions = StridedView<vec3>::of(std::span<const Vertex>(vertices), &Vertex::position);
+  const auto uvs = StridedView<vec2>::of(std::span<const Vertex>(vertices), &Vertex::uv);
+  ASSERT_EQ(positions.size(), vertices.size());
+  EXPECT_EQ(positions.stride(), sizeof(Vertex));
+  std::size_t i = 0;
+  for (const vec3& p : positions) {
+    EXPECT_EQ(p, vertices[i].position);
+    EXPECT_EQ(uvs[i], vertices[i].uv);
+    ++i;
+  }
+  EXPECT_EQ(i, vertices.size());
+  const Aabb box = Aabb::of(positions);
+  EXPECT_EQ(box.min, vec3(0.0f, 0.0f, -9.0f));
+  EXPECT_EQ(box.max, vec3(9.0f, 18.0f, 0.0f));
+  EXPECT_TRUE(StridedView<vec3>::of(std::span<const Vertex>(), &Vertex::position).empty());
+}
+
+TEST(StridedView, SpanAndRawPointerAgree) {
+  const std::vector<float> values{1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f};
+  const StridedView<float> all{std::span<const float>(values)};
+  const StridedView<float> every_other(values.data(), 3, 2 * sizeof(float));
+  ASSERT_EQ(all.size(), 6u);
+  ASSERT_EQ(every_other.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(every_other[i], all[2 * i]);
+}
+
+TEST(Result, CarriesAValueOrAnError) {
+  Result<int> good = 42;
+  ASSERT_TRUE(good.ok());
+  EXPECT_EQ(*good, 42);
+  Result<int> bad = make_error("bunny.ply", "vertex 7 has a NaN coordinate");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().message, "bunny.ply: vertex 7 has a NaN coordinate");
+
+  Result<std::unique_ptr<int>> owned = std::make_unique<int>(5);
+  std::unique_ptr<int> moved = std::move(owned).value();
+  ASSERT_TRUE(moved);
+  EXPECT_EQ(*moved, 5);
+
+  const Result<void> done;
+  EXPECT_TRUE(done.ok());
+  const Result<void> failed = make_error("sky.exr", "no channel B");
+  ASSERT_FALSE(failed.ok());
+  EXPECT_EQ(failed.error().message, "sky.exr: no channel B");
+}
+
+}  // namespace
+}  // namespace ictinus

@@ -1,0 +1,159 @@
+// The gl module on a real headless context: context, programs and their error
+// mapping, framebuffer read-back orientation, timers that never stall, video.
+#include <ictinus/gl/capture.hpp>
+#include <ictinus/gl/context.hpp>
+#include <ictinus/gl/program.hpp>
+#include <ictinus/gl/timer.hpp>
+
+#include <gtest/gtest.h>
+#include <opencv2/videoio.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+namespace fs = std::filesystem;
+using namespace ictinus;
+
+namespace {
+
+class GlTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto created = gl::Context::create({}, reporter_);
+    ASSERT_TRUE(created.ok()) << created.error().message;
+    context_ = std::move(*created);
+    dir_ = fs::temp_directory_path() / ("ictinus_gl_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  void write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
+
+  std::vector<std::string> errors_;
+  Reporter reporter_{[this](LogLevel level, std::string_view m) {
+                       if (level == LogLevel::kError) errors_.emplace_back(m);
+                     },
+                     {}};
+  std::unique_ptr<gl::Context> context_;
+  fs::path dir_;
+};
+
+TEST_F(GlTest, HeadlessContextIsCoreProfile45) {
+  EXPECT_TRUE(context_->headless());
+  EXPECT_GE(epoxy_gl_version(), 45);
+  GLint mask = 0;
+  glGetIntegerv(GL_CONTEXT_PROFILE_MASK, &mask);
+  EXPECT_TRUE(mask & GL_CONTEXT_CORE_PROFILE_BIT);
+  EXPECT_NE(context_->platform().find("egl"), std::string::npos);
+}
+
+TEST_F(GlTest, DriverCompileErrorNamesIncludedFileAndLine) {
+  write("shade.frag", "#version 450 core\n#include \"helper.glsl\"\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(f()); }\n");
+  write("helper.glsl", "// helper\nfloat f() {\n  return undefined_name;\n}\n");
+  const gl::ShaderStage stages[] = {{GL_FRAGMENT_SHADER, "shade.frag"}};
+  const fs::path dirs[] = {dir_};
+  auto program = gl::Program::load(stages, {}, dirs);
+  ASSERT_FALSE(program.ok());
+  EXPECT_NE(program.error().message.find("helper.glsl:3"), std::string::npos) << program.error().message;
+}
+
+TEST_F(GlTest, DefinesAreVisibleAndProgramLinks) {
+  write("d.comp", "#version 450 core\nlayout(local_size_x = WIDTH) in;\nvoid main() {}\n");
+  const gl::ShaderStage stages[] = {{GL_COMPUTE_SHADER, "d.comp"}};
+  const fs::path dirs[] = {dir_};
+  const std::pair<std::string, std::string> defines[] = {{"WIDTH", "8"}};
+  auto program = gl::Program::load(stages, defines, dirs);
+  ASSERT_TRUE(program.ok()) << program.error().message;
+  GLint size[3] = {};
+  glGetProgramiv(program->id(), GL_COMPUTE_WORK_GROUP_SIZE, size);
+  EXPECT_EQ(size[0], 8);
+}
+
+TEST_F(GlTest, IncludeCycleAndMissingIncludeAreErrorsWithLocation) {
+  write("a.glsl", "#include \"b.glsl\"\n");
+  write("b.glsl", "\n#include \"a.glsl\"\n");
+  write("cycle.frag", "#version 450\n#include \"a.glsl\"\nvoid main() {}\n");
+  write("missing.frag", "#version 450\n\n#include \"nowhere.glsl\"\nvoid main() {}\n");
+  const fs::path dirs[] = {dir_};
+  auto cycle = gl::expand_shader(dir_ / "cycle.frag", dirs);
+  ASSERT_FALSE(cycle.ok());
+  EXPECT_NE(cycle.error().message.find("b.glsl:2"), std::string::npos) << cycle.error().message;
+  auto missing = gl::expand_shader(dir_ / "missing.frag", dirs);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("missing.frag:3"), std::string::npos) << missing.error().message;
+}
+
+TEST_F(GlTest, ReadPixelsReturnsTopRowFirst) {
+  auto fb = gl::Framebuffer::create(8, 6);
+  ASSERT_TRUE(fb.ok()) << fb.error().message;
+  fb->bind();
+  glClearColor(0, 0, 1, 1);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(0, 3, 8, 3);  // GL's y is up: this is the top half
+  glClearColor(1, 0, 0, 1);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glDisable(GL_SCISSOR_TEST);
+  const Image8 image = gl::read_pixels(*fb);
+  ASSERT_EQ(image.width, 8);
+  ASSERT_EQ(image.height, 6);
+  EXPECT_EQ(image.at(0, 0, 0), 255);  // top-left is red
+  EXPECT_EQ(image.at(0, 0, 2), 0);
+  EXPECT_EQ(image.at(7, 5, 0), 0);    // bottom-right is blue
+  EXPECT_EQ(image.at(7, 5, 2), 255);
+  EXPECT_TRUE(errors_.empty());
+}
+
+TEST_F(GlTest, GpuTimerReportsEachMeasuredFrameOnceAndInOrder) {
+  auto fb = gl::Framebuffer::create(64, 64);
+  ASSERT_TRUE(fb.ok());
+  gl::GpuTimer timer;
+  std::vector<gl::GpuTimer::Sample> samples;
+  for (int frame = 0; frame < 20; ++frame) {
+    timer.begin(frame);
+    fb->bind();
+    glClear(GL_COLOR_BUFFER_BIT);
+    timer.end();
+    timer.collect(samples);
+  }
+  timer.finish(samples);
+  ASSERT_FALSE(samples.empty());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_GE(samples[i].milliseconds, 0.0);
+    EXPECT_LT(samples[i].milliseconds, 1000.0) << "frame " << samples[i].frame << ": not a frame's GPU time";
+    if (i > 0) {
+      EXPECT_GT(samples[i].frame, samples[i - 1].frame);
+    }
+  }
+  EXPECT_LE(samples.size(), 20u);
+  // finish() drained everything in flight: the ring is free again, so the next
+  // frame is measured and is the only new sample.
+  samples.clear();
+  timer.begin(100);
+  glClear(GL_COLOR_BUFFER_BIT);
+  timer.end();
+  timer.finish(samples);
+  ASSERT_EQ(samples.size(), 1u);
+  EXPECT_EQ(samples[0].frame, 100);
+}
+
+TEST_F(GlTest, VideoWriterWritesEveryFrame) {
+  const fs::path video = dir_ / "clip.mp4";
+  {
+    auto writer = gl::VideoWriter::open(video, 64, 48);
+    ASSERT_TRUE(writer.ok()) << writer.error().message;
+    for (int i = 0; i < 7; ++i) {
+      Image8 frame(64, 48, 4, static_cast<std::uint8_t>(30 * i));
+      ASSERT_TRUE((*writer)->write(frame).ok());
+    }
+    EXPECT_FALSE((*writer)->write(Image8(32, 32, 4)).ok());  // wrong size is refused
+  }
+  cv::VideoCapture reader(video.string());
+  ASSERT_TRUE(reader.isOpened());
+  int frames = 0;
+  for (cv::Mat m; reader.read(m);) ++frames;
+  EXPECT_EQ(frames, 7);
+}
+
+}  // namespace

@@ -1,0 +1,86 @@
+// pb_geometry_sample end to end, headless, on the closed Stanford bunny. No
+// cracks in image space: the backfaces view shows no magenta at cameras that mix
+// LODs, while switching buffers without the morph does crack (so the detector is
+// not blind). The geometric no-pop and no-crack proofs are tested exactly on the
+// CPU in tests/pb_geometry.
+#include <ictinus/core/image.hpp>
+
+#include "../common/sample_runner.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <set>
+
+namespace fs = std::filesystem;
+using namespace ictinus;
+
+namespace {
+
+const fs::path kBunny = fs::path(ICTINUS_DATA_DIR) / "meshes/bunny00.off";
+
+// Small clusters: a small safe k, so near and far views mix several LODs.
+const std::string kBuild = "--cluster-triangles 512 ";
+
+class PbGeometrySample : public sample_test::SampleTest {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kBunny)) GTEST_SKIP() << kBunny << " missing: run scripts/setup.sh";
+    SampleTest::SetUp();
+  }
+  sample_test::SampleRun sample(const std::string& args) const { return run(PB_GEOMETRY_SAMPLE_EXE, args); }
+
+  std::vector<Image8> frames(const fs::path& folder, int count) const {
+    std::vector<Image8> images;
+    for (int i = 0; i < count; ++i) {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%04d.png", i);
+      auto image = load_image_8bit(folder / name);
+      EXPECT_TRUE(image.ok()) << (folder / name);
+      if (image.ok()) images.push_back(std::move(*image));
+    }
+    return images;
+  }
+};
+
+// One camera per second; eyes near and far so LODs mix.
+constexpr const char* kCrackCameras = R"({"normalized": true, "keyframes": [
+  {"time": 0, "eye": [0.6, 0.5, 2.4], "target": [0, 0, 0]},
+  {"time": 1, "eye": [-1.5, 0.3, -0.5], "target": [0, 0, 0]},
+  {"time": 2, "eye": [0.1, 1.2, 0.9], "target": [0, 0, 0]},
+  {"time": 3, "eye": [0.35, 0.2, 1.05], "target": [0, 0, 0]},
+  {"time": 4, "eye": [-0.9, -0.2, 0.8], "target": [0, 0, 0]}]})";
+
+TEST_F(PbGeometrySample, NoCracksAtMixedLodsButCracksWithoutGeomorph) {
+  const fs::path path = write_path(kCrackCameras);
+  std::size_t magenta_with = 0, magenta_without = 0;
+  std::set<int> lods_seen;
+  for (const bool geomorph : {true, false}) {
+    const fs::path out = dir_ / (geomorph ? "with" : "without");
+    const fs::path stats = dir_ / "stats.json";
+    const auto r = sample("--size 384x384 --frames 5 --debug-view backfaces " + kBuild + (geomorph ? "" : "--no-geomorph ") +
+                          "--camera-path " + path.string() + " --capture " + out.string() + "/ --stats " + stats.string() +
+                          " " + kBunny.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const Image8& image : frames(out, 5)) (geomorph ? magenta_with : magenta_without) += sample_test::count_magenta(image);
+    const auto doc = nlohmann::json::parse(sample_test::slurp(stats));
+    for (const auto& frame : doc["frames"]) {
+      const auto histogram = frame["lod_histogram"].get<std::vector<int>>();
+      for (std::size_t lod = 0; lod < histogram.size(); ++lod)
+        if (histogram[lod] > 0) lods_seen.insert(static_cast<int>(lod));
+    }
+  }
+  EXPECT_GE(lods_seen.size(), 3u) << "the cameras should mix at least three LODs";
+  EXPECT_EQ(magenta_with, 0u) << "back faces seen through cracks";
+  EXPECT_GT(magenta_without, 0u) << "without the morph, neighbouring LODs should crack: is the detector blind?";
+}
+
+TEST_F(PbGeometrySample, BadInputFailsWithOneLineNamingIt) {
+  sample_test::expect_one_line_error(sample("/no/such/mesh.off"), "/no/such/mesh.off");
+  const fs::path junk = dir_ / "junk.ipb";
+  std::ofstream(junk) << "not a package";
+  sample_test::expect_one_line_error(sample(junk.string()), "junk.ipb");
+  sample_test::expect_one_line_error(sample("--force-lod 99 " + kBunny.string()), "force-lod");
+}
+
+}  // namespace

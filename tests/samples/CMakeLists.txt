@@ -1,0 +1,1 @@
+ictinus_add_test(NAME samples_common SOURCES camera_path_test.cpp LIBS ictinus_sample_common)
