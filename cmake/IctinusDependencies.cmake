@@ -18,6 +18,9 @@ _ictinus_find(TinyGLTF)
 _ictinus_find(OpenEXR)
 _ictinus_find(OpenCV COMPONENTS core imgproc imgcodecs videoio)
 
+# pb_geometry: meshoptimizer for vertex-cache order (OpenMesh's decimater above).
+_ictinus_find(meshoptimizer)
+
 # gl: libepoxy loads GL and EGL entry points; GLFW makes windows.
 find_package(PkgConfig QUIET)
 if(NOT TARGET PkgConfig::epoxy)

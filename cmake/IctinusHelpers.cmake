@@ -64,3 +64,16 @@ function(ictinus_add_test)
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   gtest_discover_tests(${target} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
+
+# ictinus_add_sample_test(NAME <name> SAMPLE <executable> SOURCES ... [LIBS ...])
+# A GL-labelled test that runs a sample's executable, named by SAMPLE_EXE in the
+# test's code. Skipped where samples are not built.
+function(ictinus_add_sample_test)
+  cmake_parse_arguments(ARG "" "NAME;SAMPLE" "SOURCES;LIBS" ${ARGN})
+  if(NOT TARGET ${ARG_SAMPLE})
+    return()
+  endif()
+  ictinus_add_test(NAME ${ARG_NAME} SOURCES ${ARG_SOURCES} LIBS ${ARG_LIBS} nlohmann_json::nlohmann_json LABELS gl)
+  target_compile_definitions(test_${ARG_NAME} PRIVATE SAMPLE_EXE="$<TARGET_FILE:${ARG_SAMPLE}>")
+  add_dependencies(test_${ARG_NAME} ${ARG_SAMPLE})
+endfunction()

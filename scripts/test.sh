@@ -15,7 +15,7 @@ cmake --build build/release -j "$jobs"
 ctest --test-dir build/release -j "$jobs" --output-on-failure
 
 echo "== sanitizer build (ASan + UBSan), unit tests"
-cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DICTINUS_SANITIZE=ON \
+cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DICTINUS_SANITIZE=ON \
   -DICTINUS_BUILD_SAMPLES=OFF -DICTINUS_BUILD_TOOLS=OFF
 cmake --build build/asan -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \

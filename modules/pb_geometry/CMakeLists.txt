@@ -1,8 +1,6 @@
 # pb_geometry: progressive buffers. Preprocess (compiled: clustering, constrained
 # decimation with OpenMesh, buffers in vertex-cache order with meshoptimizer,
 # package IO) plus the header-only runtime (lod.hpp, progressive_mesh.hpp).
-find_package(meshoptimizer REQUIRED)
-
 ictinus_add_module(NAME pb_geometry
   SOURCES
     src/clustering.cpp

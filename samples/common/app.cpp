@@ -6,14 +6,14 @@
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
-#include <imgui.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <numeric>
@@ -55,7 +55,8 @@ nlohmann::json to_json(const Summary& s) { return {{"mean", s.mean}, {"p50", s.p
 
 }  // namespace
 
-App::App(std::string name, std::string description) : name_(std::move(name)), cli_(std::make_unique<CLI::App>(description, name_)) {}
+App::App(std::string name, std::string description)
+    : name_(std::move(name)), cli_(std::make_unique<CLI::App>(description, name_)) {}
 
 App::~App() = default;
 
@@ -69,12 +70,15 @@ std::optional<int> App::parse(int argc, char** argv) {
                  "frames to render; headless default: the camera path at 30 fps, 120 for a video, else 1; "
                  "windowed default: until the window closes")
       ->check(CLI::NonNegativeNumber);
-  cli.add_option("--camera-path", options_.camera_path, "JSON camera path (docs/file_formats.md), sampled evenly over --frames");
+  cli.add_option("--camera-path", options_.camera_path,
+                 "JSON camera path (docs/file_formats.md), sampled evenly over --frames");
   cli.add_option("--capture", options_.capture, "out.png (last frame) | out_dir/ (every frame) | out.mp4 (video)");
   cli.add_option("--stats", options_.stats, "write per-frame statistics (JSON) to this file");
   auto* debug = cli.add_option("--debug-view", options_.debug_view, "debug visualisation");
-  if (!debug_views_.empty()) debug->check(CLI::IsMember(debug_views_));
-  else debug->check(CLI::IsMember(std::vector<std::string>{}));
+  if (!debug_views_.empty())
+    debug->check(CLI::IsMember(debug_views_));
+  else
+    debug->check(CLI::IsMember(std::vector<std::string>{}));
   cli.footer("Exit status: 0 on success, 1 with one line on stderr naming the input and the problem.");
 
   try {
@@ -156,8 +160,10 @@ int App::run(const RenderFunction& render, const HudFunction& hud) {
   int count = options_.frames;
   const CaptureKind capture = capture_kind(options_.capture);
   if (count == 0 && headless) {
-    if (path_) count = std::max(1, int(std::lround((path_->end_time() - path_->start_time()) * 30.0f)) + 1);
-    else count = capture == CaptureKind::kVideo ? 120 : 1;
+    if (path_)
+      count = std::max(1, int(std::lround((path_->end_time() - path_->start_time()) * 30.0f)) + 1);
+    else
+      count = capture == CaptureKind::kVideo ? 120 : 1;
   }
 
   std::unique_ptr<gl::VideoWriter> video;
@@ -230,14 +236,18 @@ int App::run(const RenderFunction& render, const HudFunction& hud) {
     gpu_timer_.collect(gpu_samples);
     if (!gpu_samples.empty()) last_gpu_ms = gpu_samples.back().milliseconds;
 
-    nlohmann::json record = {{"frame", i}, {"cpu_ms", last_cpu_ms}, {"gpu_ms", nullptr},
-                             {"triangles", stats.triangles}, {"draw_calls", stats.draw_calls}};
+    nlohmann::json record = {{"frame", i},
+                             {"cpu_ms", last_cpu_ms},
+                             {"gpu_ms", nullptr},
+                             {"triangles", stats.triangles},
+                             {"draw_calls", stats.draw_calls}};
     record.update(stats.fields);
     frames_.push_back(std::move(record));
     last = std::move(stats);
 
     const bool last_frame = count != 0 && i == count - 1;
-    if (capture == CaptureKind::kEveryFrame || capture == CaptureKind::kVideo || (capture == CaptureKind::kLastFrame && last_frame)) {
+    if (capture == CaptureKind::kEveryFrame || capture == CaptureKind::kVideo ||
+        (capture == CaptureKind::kLastFrame && last_frame)) {
       const Image8 pixels = gl::read_pixels(*target_);
       Result<void> written;
       if (video) {
@@ -281,13 +291,15 @@ int App::run(const RenderFunction& render, const HudFunction& hud) {
 
   gpu_timer_.finish(gpu_samples);
   for (const auto& s : gpu_samples)
-    if (s.frame >= 0 && s.frame < static_cast<std::int64_t>(frames_.size())) frames_[s.frame]["gpu_ms"] = s.milliseconds;
+    if (s.frame >= 0 && s.frame < static_cast<std::int64_t>(frames_.size()))
+      frames_[s.frame]["gpu_ms"] = s.milliseconds;
   if (!headless) {
     ImGui_ImplOpenGL3_Shutdown();
     ImGui_ImplGlfw_Shutdown();
     ImGui::DestroyContext();
   }
-  if (video) std::printf("%s: wrote %d frames to %s\n", name_.c_str(), video->frames_written(), options_.capture.c_str());
+  if (video)
+    std::printf("%s: wrote %d frames to %s\n", name_.c_str(), video->frames_written(), options_.capture.c_str());
   if (auto written = write_stats(); !written) return fail(written.error());
   return 0;
 }
@@ -301,13 +313,19 @@ Result<void> App::write_stats() const {
     triangles.push_back(f["triangles"].get<double>());
     draws.push_back(f["draw_calls"].get<double>());
   }
-  const nlohmann::json doc = {
-      {"frames", frames_},
-      {"summary",
-       {{"sample", name_}, {"input", options_.input}, {"frames", frames_.size()}, {"size", {options_.size.x, options_.size.y}},
-        {"renderer", context_->renderer()}, {"platform", context_->platform()}, {"cpu_ms", to_json(summarize(cpu))},
-        {"gpu_ms", to_json(summarize(gpu))}, {"gpu_frames_measured", gpu.size()},
-        {"triangles_mean", summarize(triangles).mean}, {"draw_calls_mean", summarize(draws).mean}}}};
+  const nlohmann::json doc = {{"frames", frames_},
+                              {"summary",
+                               {{"sample", name_},
+                                {"input", options_.input},
+                                {"frames", frames_.size()},
+                                {"size", {options_.size.x, options_.size.y}},
+                                {"renderer", context_->renderer()},
+                                {"platform", context_->platform()},
+                                {"cpu_ms", to_json(summarize(cpu))},
+                                {"gpu_ms", to_json(summarize(gpu))},
+                                {"gpu_frames_measured", gpu.size()},
+                                {"triangles_mean", summarize(triangles).mean},
+                                {"draw_calls_mean", summarize(draws).mean}}}};
   std::ofstream out(options_.stats);
   out << doc.dump(2) << '\n';
   if (!out) return make_error(options_.stats, "cannot write stats");

@@ -37,26 +37,26 @@
 namespace ictinus::samples {
 
 struct Options {
-  std::string input;          // the positional argument: a mesh or package
-  bool headless = false;      // also forced when no display is available
+  std::string input;      // the positional argument: a mesh or package
+  bool headless = false;  // also forced when no display is available
   ivec2 size{1280, 720};
-  int frames = 0;             // 0: headless picks (see --help); windowed runs until closed
+  int frames = 0;  // 0: headless picks (see --help); windowed runs until closed
   std::string camera_path;
-  std::string capture;        // out.png | out_dir/ | out.mp4
+  std::string capture;  // out.png | out_dir/ | out.mp4
   std::string stats;
-  std::string debug_view;     // one of the sample's debug views, or empty
+  std::string debug_view;  // one of the sample's debug views, or empty
 };
 
 struct Frame {
   int index = 0;
-  int count = 0;              // 0 when windowed without --frames
+  int count = 0;  // 0 when windowed without --frames
   const Camera& camera;
   ivec2 size;
   const std::string& debug_view;
 };
 
 struct FrameStats {
-  std::uint64_t triangles = 0;   // as submitted
+  std::uint64_t triangles = 0;  // as submitted
   std::uint64_t draw_calls = 0;
   nlohmann::json fields = nlohmann::json::object();  // the sample's own per-frame fields
 };

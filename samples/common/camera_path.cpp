@@ -90,7 +90,8 @@ CameraKeyframe CameraPath::at(float time) const {
   const CameraKeyframe& a = keyframes[i - 1];
   const CameraKeyframe& b = keyframes[i];
   const float t = (time - a.time) / (b.time - a.time);
-  return {time, glm::mix(a.eye, b.eye, t), glm::mix(a.target, b.target, t), a.fov_y_deg + (b.fov_y_deg - a.fov_y_deg) * t};
+  return {time, glm::mix(a.eye, b.eye, t), glm::mix(a.target, b.target, t),
+          a.fov_y_deg + (b.fov_y_deg - a.fov_y_deg) * t};
 }
 
 Camera CameraPath::camera(float time, const Sphere& scene, float aspect) const {

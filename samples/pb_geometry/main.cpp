@@ -27,7 +27,8 @@ Result<ProgressiveMesh> load_or_build(const std::string& input, const BuildOptio
 }  // namespace
 
 int main(int argc, char** argv) {
-  samples::App app("pb_geometry_sample", "Progressive buffers: per-cluster continuous LOD with geomorphing, no cracks, no popping.");
+  samples::App app("pb_geometry_sample",
+                   "Progressive buffers: per-cluster continuous LOD with geomorphing, no cracks, no popping.");
   app.set_input_help("mesh file (.ply .obj .off .gltf .glb) or progressive-buffer package (.ipb from ictinus-pack)");
   app.set_debug_views({"lod", "backfaces", "wireframe"});
   BuildOptions build;
@@ -36,13 +37,19 @@ int main(int argc, char** argv) {
   float k = 0.0f;
   CLI::App& cli = app.cli();
   cli.add_flag("--no-geomorph", no_geomorph, "switch buffers without morphing (shows the popping it removes)");
-  cli.add_option("--force-lod", draw.force_lod, "draw every cluster at this LOD, unmorphed")->check(CLI::Range(0, kMaxLods - 1));
+  cli.add_option("--force-lod", draw.force_lod, "draw every cluster at this LOD, unmorphed")
+      ->check(CLI::Range(0, kMaxLods - 1));
   cli.add_option("--lod-k", k, "LOD distance scale k: where LOD 0 ends (default: the smallest safe k, 2r/(1-s))")
       ->check(CLI::PositiveNumber);
-  cli.add_option("--lod-s", draw.bands.s, "morph zone: last fraction s of each band")->check(CLI::Range(0.01f, 0.99f))->default_val(0.5f);
-  cli.add_option("--lods", build.lod_count, "LODs to build from a mesh")->check(CLI::Range(1, kMaxLods))->default_val(build.lod_count);
+  cli.add_option("--lod-s", draw.bands.s, "morph zone: last fraction s of each band")
+      ->check(CLI::Range(0.01f, 0.99f))
+      ->default_val(0.5f);
+  cli.add_option("--lods", build.lod_count, "LODs to build from a mesh")
+      ->check(CLI::Range(1, kMaxLods))
+      ->default_val(build.lod_count);
   cli.add_option("--cluster-triangles", build.cluster_triangles, "target triangles per cluster when building")
-      ->check(CLI::PositiveNumber)->default_val(build.cluster_triangles);
+      ->check(CLI::PositiveNumber)
+      ->default_val(build.cluster_triangles);
   cli.add_flag("--parent-index", parent_index, "fetch parents through an index instead of a duplicated coarse buffer");
   if (auto exit = app.parse(argc, argv)) return *exit;
 
@@ -51,7 +58,9 @@ int main(int argc, char** argv) {
   const float safe_k = LodBands::min_k(mesh->max_cluster_radius, draw.bands.s);
   draw.bands.k = k > 0.0f ? k : safe_k;
   if (draw.bands.k < safe_k)
-    std::fprintf(stderr, "pb_geometry_sample: warning: --lod-k %g is below the safe %g for clusters of radius %g: cracks and pops may show\n",
+    std::fprintf(stderr,
+                 "pb_geometry_sample: warning: --lod-k %g is below the safe %g for clusters of radius %g: cracks and "
+                 "pops may show\n",
                  draw.bands.k, safe_k, mesh->max_cluster_radius);
   draw.geomorph = !no_geomorph;
   const std::string& view = app.options().debug_view;
@@ -71,9 +80,11 @@ int main(int argc, char** argv) {
         last = renderer->draw(camera, draw);
         stats.triangles = last.triangles;
         stats.draw_calls = last.draw_calls;
-        stats.fields["lod_histogram"] = std::vector<std::uint32_t>(last.lod_histogram.begin(),
-                                                                   last.lod_histogram.begin() + renderer->lod_count());
+        stats.fields["lod_histogram"] =
+            std::vector<std::uint32_t>(last.lod_histogram.begin(), last.lod_histogram.begin() + renderer->lod_count());
         stats.fields["culled_clusters"] = last.culled_clusters;
+        stats.fields["vertex_bytes"] = renderer->vertex_bytes();
+        stats.fields["index_bytes"] = renderer->index_bytes();
         stats.fields["lod_k"] = draw.bands.k;
         stats.fields["lod_s"] = draw.bands.s;
       },
@@ -81,7 +92,8 @@ int main(int argc, char** argv) {
         ImGui::SliderFloat("k", &draw.bands.k, 0.25f * safe_k, 8.0f * safe_k, "%.3f", ImGuiSliderFlags_Logarithmic);
         ImGui::SliderFloat("s", &draw.bands.s, 0.05f, 0.95f);
         ImGui::Checkbox("geomorph", &draw.geomorph);
-        for (int lod = 0; lod < renderer->lod_count(); ++lod) ImGui::Text("LOD %d: %u clusters", lod, last.lod_histogram[lod]);
+        for (int lod = 0; lod < renderer->lod_count(); ++lod)
+          ImGui::Text("LOD %d: %u clusters", lod, last.lod_histogram[lod]);
         ImGui::Text("vertex memory %.1f MiB", double(renderer->vertex_bytes()) / (1 << 20));
       });
 }

@@ -43,9 +43,9 @@ std::vector<Vertex> interleave(const Mesh& mesh) {
 }
 
 gl::Texture upload_texture(const Image8& image) {
-  gl::Texture texture = gl::Texture::create_2d(
-      GL_SRGB8_ALPHA8, image.width, image.height,
-      1 + static_cast<int>(std::floor(std::log2(std::max(image.width, image.height)))));
+  gl::Texture texture =
+      gl::Texture::create_2d(GL_SRGB8_ALPHA8, image.width, image.height,
+                             1 + static_cast<int>(std::floor(std::log2(std::max(image.width, image.height)))));
   glTextureSubImage2D(texture.id(), 0, 0, 0, image.width, image.height, GL_RGBA, GL_UNSIGNED_BYTE, image.pixels.data());
   glGenerateTextureMipmap(texture.id());
   glTextureParameteri(texture.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
@@ -78,7 +78,8 @@ std::vector<DrawRange> group_by_material(Mesh& mesh) {
       DrawRange r;
       r.first = static_cast<GLsizei>(3 * t);
       r.base_color = mesh.materials[m].base_color;
-      if (!mesh.materials[m].base_color_texture.empty()) r.texture = upload_texture(mesh.materials[m].base_color_texture);
+      if (!mesh.materials[m].base_color_texture.empty())
+        r.texture = upload_texture(mesh.materials[m].base_color_texture);
       ranges.push_back(std::move(r));
     }
     ranges.back().count += 3;
@@ -119,7 +120,8 @@ int main(int argc, char** argv) {
 
   const std::string& view = app.options().debug_view;
   const bool backfaces = view == "backfaces";
-  std::vector<gl::ShaderStage> stages = {{GL_VERTEX_SHADER, "viewer/mesh.vert"}, {GL_FRAGMENT_SHADER, "viewer/mesh.frag"}};
+  std::vector<gl::ShaderStage> stages = {{GL_VERTEX_SHADER, "viewer/mesh.vert"},
+                                         {GL_FRAGMENT_SHADER, "viewer/mesh.frag"}};
   std::vector<std::pair<std::string, std::string>> defines;
   if (backfaces) {
     stages.push_back({GL_GEOMETRY_SHADER, "viewer/backfaces.geom"});
@@ -133,8 +135,10 @@ int main(int argc, char** argv) {
     samples::clear_frame();
     glEnable(GL_DEPTH_TEST);
     // The backfaces view decides facing itself (common/facing.glsl): no culling.
-    if (backfaces) glDisable(GL_CULL_FACE);
-    else glEnable(GL_CULL_FACE);
+    if (backfaces)
+      glDisable(GL_CULL_FACE);
+    else
+      glEnable(GL_CULL_FACE);
     glPolygonMode(GL_FRONT_AND_BACK, view == "wireframe" ? GL_LINE : GL_FILL);
 
     const Camera& camera = frame.camera;

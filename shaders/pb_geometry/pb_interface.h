@@ -10,18 +10,18 @@
 #define PB_ATTRIB_FINE_NORMAL_V 1
 #define PB_ATTRIB_COARSE_POSITION_U 2
 #define PB_ATTRIB_COARSE_NORMAL_V 3
-#define PB_ATTRIB_PARENT_INDEX 2   // geomorph_parent_index.vert: replaces the coarse attributes
+#define PB_ATTRIB_PARENT_INDEX 2  // geomorph_parent_index.vert: replaces the coarse attributes
 
 #define PB_STORAGE_FINE_VERTICES 0  // geomorph_parent_index.vert: all fine vertices
 
-#define PB_BINDING_FINE 0    // vertex buffer binding points
+#define PB_BINDING_FINE 0  // vertex buffer binding points
 #define PB_BINDING_COARSE 1
 
 #define PB_UNIFORM_VIEW_PROJECTION 0
 #define PB_UNIFORM_EYE 1
-#define PB_UNIFORM_MORPH_START 2   // LodBands::Morph, per draw
+#define PB_UNIFORM_MORPH_START 2  // LodBands::Morph, per draw
 #define PB_UNIFORM_INV_ZONE 3
-#define PB_UNIFORM_LOD 4           // the buffer's LOD, per draw
+#define PB_UNIFORM_LOD 4  // the buffer's LOD, per draw
 #define PB_UNIFORM_LOD_COUNT 5
 #define PB_UNIFORM_LIGHT_DIRECTION 6
 #define PB_UNIFORM_VIEW_MODE 7

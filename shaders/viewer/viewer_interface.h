@@ -14,7 +14,7 @@
 #define VIEWER_UNIFORM_HAS_TEXTURE 3
 #define VIEWER_UNIFORM_VIEW_MODE 4
 #define VIEWER_UNIFORM_EYE 5
-#define VIEWER_UNIFORM_BACKFACE_PASS 6   // backfaces view: 0 draws front faces, 1 back faces
+#define VIEWER_UNIFORM_BACKFACE_PASS 6  // backfaces view: 0 draws front faces, 1 back faces
 
 #define VIEWER_UNIFORM_BASE_COLOR_TEXTURE 7
 

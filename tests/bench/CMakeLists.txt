@@ -14,5 +14,4 @@ ictinus_add_benchmark(bench_core ictinus::core benchmark::benchmark_main)
 # pb_vs_full.sh: viewer vs pb_geometry_sample along one path.
 ictinus_add_benchmark(compare_runs ictinus::core nlohmann_json::nlohmann_json)
 # bench_pb_geometry: progressive-buffer preprocess vs meshopt_simplify.
-find_package(meshoptimizer REQUIRED)
 ictinus_add_benchmark(bench_pb_geometry ictinus::pb_geometry meshoptimizer::meshoptimizer benchmark::benchmark)

@@ -47,12 +47,15 @@ int main(int argc, char** argv) {
   }
   std::printf("%-22s %12s %12s %8s\n", "", stats[0]["summary"]["sample"].get<std::string>().c_str(),
               stats[1]["summary"]["sample"].get<std::string>().c_str(), "B/A");
-  auto row = [&](const char* name, double a, double b) { std::printf("%-22s %12.3f %12.3f %8.3f\n", name, a, b, b / a); };
+  auto row = [&](const char* name, double a, double b) {
+    std::printf("%-22s %12.3f %12.3f %8.3f\n", name, a, b, b / a);
+  };
   for (const char* key : {"cpu_ms", "gpu_ms"})
     for (const char* stat : {"mean", "p95"})
       row((std::string(key) + " " + stat).c_str(), stats[0]["summary"][key][stat].get<double>(),
           stats[1]["summary"][key][stat].get<double>());
-  row("triangles (mean)", stats[0]["summary"]["triangles_mean"].get<double>(), stats[1]["summary"]["triangles_mean"].get<double>());
+  row("triangles (mean)", stats[0]["summary"]["triangles_mean"].get<double>(),
+      stats[1]["summary"]["triangles_mean"].get<double>());
   row("draw calls (mean)", stats[0]["summary"]["draw_calls_mean"].get<double>(),
       stats[1]["summary"]["draw_calls_mean"].get<double>());
 
@@ -78,7 +81,7 @@ int main(int argc, char** argv) {
     sum += std::isinf(v) ? 99.0 : v;
     worst = std::min(worst, v);
   }
-  std::printf("PSNR of B against A over %zu frames: mean %.2f dB, min %.2f dB (infinite counted as 99)\n", values.size(),
-              sum / double(values.size()), worst);
+  std::printf("PSNR of B against A over %zu frames: mean %.2f dB, min %.2f dB (infinite counted as 99)\n",
+              values.size(), sum / double(values.size()), worst);
   return 0;
 }

@@ -6,13 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 namespace ictinus::sample_test {
 
@@ -42,8 +42,8 @@ class SampleTest : public ::testing::Test {
 
   // Runs `executable --headless args`, capturing stdout and stderr.
   SampleRun run(const std::string& executable, const std::string& args) const {
-    const std::string command = executable + " --headless " + args + " >" + (dir_ / "out.txt").string() + " 2>" +
-                                (dir_ / "err.txt").string();
+    const std::string command =
+        executable + " --headless " + args + " >" + (dir_ / "out.txt").string() + " 2>" + (dir_ / "err.txt").string();
     const int status = std::system(command.c_str());
     SampleRun r;
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

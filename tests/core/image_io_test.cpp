@@ -27,7 +27,9 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_path(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / ("ictinus_image_io_test_" + std::to_string(::getpid()));  // CTest runs tests in parallel processes
+  const fs::path dir =
+      fs::path(testing::TempDir()) /
+      ("ictinus_image_io_test_" + std::to_string(::getpid()));  // CTest runs tests in parallel processes
   fs::create_directories(dir);
   return dir / name;
 }

@@ -27,7 +27,9 @@ namespace fs = std::filesystem;
 const fs::path kMeshDir = fs::path(ICTINUS_DATA_DIR) / "meshes";
 
 fs::path temp_path(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / ("ictinus_mesh_io_test_" + std::to_string(::getpid()));  // CTest runs tests in parallel processes
+  const fs::path dir =
+      fs::path(testing::TempDir()) /
+      ("ictinus_mesh_io_test_" + std::to_string(::getpid()));  // CTest runs tests in parallel processes
   fs::create_directories(dir);
   return dir / name;
 }

@@ -4,11 +4,4 @@ ictinus_add_test(NAME gl
   LIBS ictinus::gl opencv_core opencv_videoio
   LABELS gl)
 
-if(TARGET viewer)
-  ictinus_add_test(NAME viewer
-    SOURCES viewer_test.cpp
-    LIBS ictinus::core nlohmann_json::nlohmann_json
-    LABELS gl)
-  target_compile_definitions(test_viewer PRIVATE VIEWER_EXE="$<TARGET_FILE:viewer>")
-  add_dependencies(test_viewer viewer)
-endif()
+ictinus_add_sample_test(NAME viewer SAMPLE viewer SOURCES viewer_test.cpp LIBS ictinus::core)

@@ -22,8 +22,9 @@ class GlTest : public ::testing::Test {
     auto created = gl::Context::create({}, reporter_);
     ASSERT_TRUE(created.ok()) << created.error().message;
     context_ = std::move(*created);
-    dir_ = fs::temp_directory_path() / ("ictinus_gl_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("ictinus_gl_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -49,7 +50,9 @@ TEST_F(GlTest, HeadlessContextIsCoreProfile45) {
 }
 
 TEST_F(GlTest, DriverCompileErrorNamesIncludedFileAndLine) {
-  write("shade.frag", "#version 450 core\n#include \"helper.glsl\"\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(f()); }\n");
+  write("shade.frag",
+        "#version 450 core\n#include \"helper.glsl\"\nlayout(location = 0) out vec4 c;\nvoid main() { c = vec4(f()); "
+        "}\n");
   write("helper.glsl", "// helper\nfloat f() {\n  return undefined_name;\n}\n");
   const gl::ShaderStage stages[] = {{GL_FRAGMENT_SHADER, "shade.frag"}};
   const fs::path dirs[] = {dir_};
@@ -100,7 +103,7 @@ TEST_F(GlTest, ReadPixelsReturnsTopRowFirst) {
   ASSERT_EQ(image.height, 6);
   EXPECT_EQ(image.at(0, 0, 0), 255);  // top-left is red
   EXPECT_EQ(image.at(0, 0, 2), 0);
-  EXPECT_EQ(image.at(7, 5, 0), 0);    // bottom-right is blue
+  EXPECT_EQ(image.at(7, 5, 0), 0);  // bottom-right is blue
   EXPECT_EQ(image.at(7, 5, 2), 255);
   EXPECT_TRUE(errors_.empty());
 }

@@ -27,7 +27,7 @@ class ViewerTest : public sample_test::SampleTest {
     if (!fs::exists(kBunny)) GTEST_SKIP() << kBunny << " missing: run scripts/setup.sh";
     SampleTest::SetUp();
   }
-  sample_test::SampleRun viewer(const std::string& args) const { return run(VIEWER_EXE, args); }
+  sample_test::SampleRun viewer(const std::string& args) const { return run(SAMPLE_EXE, args); }
 };
 
 bool is_background(const Image8& image, int x, int y) {
@@ -72,8 +72,8 @@ constexpr const char* kFrontPath =
 
 TEST_F(ViewerTest, BunnyCoversTheSamePixelsAsACpuRasterization) {
   const fs::path png = dir_ / "bunny.png";
-  const sample_test::SampleRun run = viewer("--size 320x240 --camera-path " + write_path(kFrontPath).string() + " --capture " + png.string() +
-                         " " + kBunny.string());
+  const sample_test::SampleRun run = viewer("--size 320x240 --camera-path " + write_path(kFrontPath).string() +
+                                            " --capture " + png.string() + " " + kBunny.string());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(run.err, "") << "a clean run logs no GL error or warning";
   auto image = load_image_8bit(png);
@@ -107,11 +107,12 @@ TEST_F(ViewerTest, BunnyCoversTheSamePixelsAsACpuRasterization) {
 
 TEST_F(ViewerTest, BackfacesViewOfClosedMeshHasNoMagentaButAnOpenOneHas) {
   for (const char* eye : {"[0.6, 0.5, 2.4]", "[-2.5, 0.3, -0.5]", "[0.1, 2.6, 0.2]"}) {
-    const std::string path = std::string(R"({"normalized": true, "keyframes": [{"time": 0, "eye": )") + eye +
-                             R"(, "target": [0, 0, 0]}]})";
+    const std::string path =
+        std::string(R"({"normalized": true, "keyframes": [{"time": 0, "eye": )") + eye + R"(, "target": [0, 0, 0]}]})";
     const fs::path png = dir_ / "closed.png";
-    const sample_test::SampleRun run = viewer("--size 256x256 --debug-view backfaces --camera-path " + write_path(path).string() +
-                           " --capture " + png.string() + " " + kBunny.string());
+    const sample_test::SampleRun run =
+        viewer("--size 256x256 --debug-view backfaces --camera-path " + write_path(path).string() + " --capture " +
+               png.string() + " " + kBunny.string());
     ASSERT_EQ(run.exit_code, 0) << run.err;
     EXPECT_EQ(run.err, "");
     auto image = load_image_8bit(png);
@@ -123,9 +124,11 @@ TEST_F(ViewerTest, BackfacesViewOfClosedMeshHasNoMagentaButAnOpenOneHas) {
   std::ofstream(box) << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
                         "f 1 4 3 2\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
   const fs::path png = dir_ / "open.png";
-  const sample_test::SampleRun run = viewer("--size 128x128 --debug-view backfaces --camera-path " +
-                         write_path(R"({"normalized": true, "keyframes": [{"time": 0, "eye": [0.2, 0.3, 2.5], "target": [0, 0, 0]}]})").string() +
-                         " --capture " + png.string() + " " + box.string());
+  const sample_test::SampleRun run = viewer(
+      "--size 128x128 --debug-view backfaces --camera-path " +
+      write_path(R"({"normalized": true, "keyframes": [{"time": 0, "eye": [0.2, 0.3, 2.5], "target": [0, 0, 0]}]})")
+          .string() +
+      " --capture " + png.string() + " " + box.string());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   auto image = load_image_8bit(png);
   ASSERT_TRUE(image.ok());
@@ -138,8 +141,8 @@ TEST_F(ViewerTest, CameraPathRendersTheRequestedFramesWithStats) {
   const fs::path path = write_path(R"({"normalized": true, "keyframes": [
       {"time": 0, "eye": [0, 0.3, 2.5], "target": [0, 0, 0]},
       {"time": 2, "eye": [2.5, 0.3, 0], "target": [0, 0, 0], "fov_y_deg": 30}]})");
-  const sample_test::SampleRun run = viewer("--size 96x64 --frames 5 --camera-path " + path.string() + " --capture " + frames.string() +
-                         "/ --stats " + stats.string() + " " + kBunny.string());
+  const sample_test::SampleRun run = viewer("--size 96x64 --frames 5 --camera-path " + path.string() + " --capture " +
+                                            frames.string() + "/ --stats " + stats.string() + " " + kBunny.string());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   std::size_t files = 0;
   for (const auto& entry : fs::directory_iterator(frames)) files += entry.path().extension() == ".png";
@@ -166,7 +169,8 @@ TEST_F(ViewerTest, CameraPathRendersTheRequestedFramesWithStats) {
 
 TEST_F(ViewerTest, VideoCaptureSaysWhereItWrote) {
   const fs::path video = dir_ / "turntable.mp4";
-  const sample_test::SampleRun run = viewer("--size 64x48 --frames 6 --capture " + video.string() + " " + kBunny.string());
+  const sample_test::SampleRun run =
+      viewer("--size 64x48 --frames 6 --capture " + video.string() + " " + kBunny.string());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_GT(fs::file_size(video), 0u);
   EXPECT_NE(run.out.find(video.string()), std::string::npos) << run.out;
@@ -175,8 +179,10 @@ TEST_F(ViewerTest, VideoCaptureSaysWhereItWrote) {
 TEST_F(ViewerTest, BadInputFailsWithOneLineNamingIt) {
   sample_test::expect_one_line_error(viewer("/no/such/mesh.ply"), "/no/such/mesh.ply");
   const fs::path bad_path = write_path(R"({"keyframes": [{"time": 0, "eye": [0, 0], "target": [0, 0, 0]}]})");
-  sample_test::expect_one_line_error(viewer("--camera-path " + bad_path.string() + " " + kBunny.string()), "keyframes[0].eye");
-  sample_test::expect_one_line_error(viewer("--camera-path " + write_path("{ not json").string() + " " + kBunny.string()), "path.json");
+  sample_test::expect_one_line_error(viewer("--camera-path " + bad_path.string() + " " + kBunny.string()),
+                                     "keyframes[0].eye");
+  sample_test::expect_one_line_error(
+      viewer("--camera-path " + write_path("{ not json").string() + " " + kBunny.string()), "path.json");
   sample_test::expect_one_line_error(viewer("--size 12by5 " + kBunny.string()), "--size");
   sample_test::expect_one_line_error(viewer("--debug-view sideways " + kBunny.string()), "sideways");
   sample_test::expect_one_line_error(viewer("--capture out.gif " + kBunny.string()), "out.gif");

@@ -24,6 +24,7 @@ namespace {
 using testing_meshes::icosphere;
 using testing_meshes::real_mesh;
 using testing_meshes::uv_grid;
+using testing_meshes::uv_sphere;
 
 struct Built {
   ProgressiveMesh pm;
@@ -142,7 +143,8 @@ void expect_parents_consistent(const std::string& name, int cluster_triangles) {
       const ClusterLod& next = i + 1 < lods.size() ? lods[i + 1] : lods[i];
       for (std::size_t j = 0; j < fine.fine.size(); ++j) {
         ASSERT_LT(fine.parent[j], next.fine.size());
-        ASSERT_TRUE(same_bits(fine.coarse[j], next.fine[fine.parent[j]])) << name << " c" << c << " LOD " << i << " v" << j;
+        ASSERT_TRUE(same_bits(fine.coarse[j], next.fine[fine.parent[j]]))
+            << name << " c" << c << " LOD " << i << " v" << j;
       }
       if (i + 1 == lods.size()) {
         for (std::size_t j = 0; j < fine.fine.size(); ++j) EXPECT_EQ(fine.parent[j], j);
@@ -150,8 +152,9 @@ void expect_parents_consistent(const std::string& name, int cluster_triangles) {
       }
       std::multiset<TriangleKey> mapped, expected;
       for (std::size_t t = 0; t < fine.indices.size(); t += 3) {
-        const TriangleKey k = triangle_key(fine.coarse[fine.indices[t]].position, fine.coarse[fine.indices[t + 1]].position,
-                                           fine.coarse[fine.indices[t + 2]].position);
+        const TriangleKey k =
+            triangle_key(fine.coarse[fine.indices[t]].position, fine.coarse[fine.indices[t + 1]].position,
+                         fine.coarse[fine.indices[t + 2]].position);
         if (!degenerate(k)) mapped.insert(k);
       }
       for (std::size_t t = 0; t < next.indices.size(); t += 3)
@@ -270,7 +273,8 @@ TEST(PbGeomorph, CracksAppearWhenTheRadiusConstraintIsBroken) {
   std::size_t open = 0;
   for (int camera = 0; camera < 20; ++camera) {
     const vec3 direction = glm::normalize(vec3(std::sin(float(camera)), 0.5f, std::cos(float(camera))));
-    expect_closed_at(pm, bands, pm.bounds.center() + direction * pm.bounds.diagonal() * (0.2f + 0.1f * float(camera)), &open);
+    expect_closed_at(pm, bands, pm.bounds.center() + direction * pm.bounds.diagonal() * (0.2f + 0.1f * float(camera)),
+                     &open);
   }
   EXPECT_GT(open, 0u);
 }
@@ -334,7 +338,8 @@ void expect_no_flips(const std::string& name, int cluster_triangles) {
         const PbVertex& b = lod.fine[lod.indices[t + 1]];
         const PbVertex& d = lod.fine[lod.indices[t + 2]];
         const vec3 n = glm::cross(b.position - a.position, d.position - a.position);
-        EXPECT_GT(glm::dot(n, a.normal + b.normal + d.normal), 0.0f) << name << " c" << c << " LOD " << i << " t" << t / 3;
+        EXPECT_GT(glm::dot(n, a.normal + b.normal + d.normal), 0.0f)
+            << name << " c" << c << " LOD " << i << " t" << t / 3;
         if (pm.has_uvs) {
           const float uv_area = (b.u - a.u) * (d.v - a.v) - (b.v - a.v) * (d.u - a.u);
           EXPECT_GT(uv_area, 0.0f) << name << " c" << c << " LOD " << i << " t" << t / 3;
@@ -485,7 +490,8 @@ TEST(PbBuildErrors, NonManifoldEdgeIsNamed) {
   m.indices.insert(m.indices.end(), {a, b, std::uint32_t(m.positions.size() - 1)});
   const std::string error = build_error(m);
   EXPECT_NE(error.find("mesh: 1 non-manifold edges"), std::string::npos) << error;
-  EXPECT_NE(error.find(std::to_string(std::min(a, b)) + "-" + std::to_string(std::max(a, b))), std::string::npos) << error;
+  EXPECT_NE(error.find(std::to_string(std::min(a, b)) + "-" + std::to_string(std::max(a, b))), std::string::npos)
+      << error;
 }
 
 TEST(PbBuildErrors, NonManifoldVertexIsNamed) {

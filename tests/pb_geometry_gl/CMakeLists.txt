@@ -3,11 +3,4 @@ ictinus_add_test(NAME pb_geometry_gl
   LIBS ictinus::pb_geometry_gl
   LABELS gl)
 
-if(TARGET pb_geometry_sample)
-  ictinus_add_test(NAME pb_geometry_sample
-    SOURCES sample_test.cpp
-    LIBS ictinus::core nlohmann_json::nlohmann_json
-    LABELS gl)
-  target_compile_definitions(test_pb_geometry_sample PRIVATE PB_GEOMETRY_SAMPLE_EXE="$<TARGET_FILE:pb_geometry_sample>")
-  add_dependencies(test_pb_geometry_sample pb_geometry_sample)
-endif()
+ictinus_add_sample_test(NAME pb_geometry_sample SAMPLE pb_geometry_sample SOURCES sample_test.cpp LIBS ictinus::core)

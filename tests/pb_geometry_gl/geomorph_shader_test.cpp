@@ -38,7 +38,8 @@ MorphCase make_case() {
     const float d = start + (end - start) * (0.4f + 0.7f * float(i) / 255.0f);
     const vec3 p = s.eye + dir * d;
     PbVertex f{p, unit(rng), glm::normalize(vec3(unit(rng), unit(rng), 1.0f)), unit(rng)};
-    PbVertex c{p + 0.05f * vec3(unit(rng), unit(rng), unit(rng)), unit(rng), glm::normalize(vec3(unit(rng), 1.0f, unit(rng))), unit(rng)};
+    PbVertex c{p + 0.05f * vec3(unit(rng), unit(rng), unit(rng)), unit(rng),
+               glm::normalize(vec3(unit(rng), 1.0f, unit(rng))), unit(rng)};
     s.fine.push_back(f);
     s.coarse.push_back(c);
   }
@@ -134,8 +135,7 @@ class GeomorphShader : public ::testing::Test {
 
 void expect_agree(const std::vector<vec3>& cpu, const std::vector<vec3>& gpu) {
   ASSERT_EQ(cpu.size(), gpu.size());
-  for (std::size_t i = 0; i < cpu.size(); ++i)
-    EXPECT_LT(glm::length(cpu[i] - gpu[i]), 1e-5f) << "vertex " << i;
+  for (std::size_t i = 0; i < cpu.size(); ++i) EXPECT_LT(glm::length(cpu[i] - gpu[i]), 1e-5f) << "vertex " << i;
 }
 
 TEST_F(GeomorphShader, WeightsSpanTheWholeRange) {

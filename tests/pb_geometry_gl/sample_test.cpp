@@ -28,7 +28,7 @@ class PbGeometrySample : public sample_test::SampleTest {
     if (!fs::exists(kBunny)) GTEST_SKIP() << kBunny << " missing: run scripts/setup.sh";
     SampleTest::SetUp();
   }
-  sample_test::SampleRun sample(const std::string& args) const { return run(PB_GEOMETRY_SAMPLE_EXE, args); }
+  sample_test::SampleRun sample(const std::string& args) const { return run(SAMPLE_EXE, args); }
 
   std::vector<Image8> frames(const fs::path& folder, int count) const {
     std::vector<Image8> images;
@@ -58,11 +58,12 @@ TEST_F(PbGeometrySample, NoCracksAtMixedLodsButCracksWithoutGeomorph) {
   for (const bool geomorph : {true, false}) {
     const fs::path out = dir_ / (geomorph ? "with" : "without");
     const fs::path stats = dir_ / "stats.json";
-    const auto r = sample("--size 384x384 --frames 5 --debug-view backfaces " + kBuild + (geomorph ? "" : "--no-geomorph ") +
-                          "--camera-path " + path.string() + " --capture " + out.string() + "/ --stats " + stats.string() +
-                          " " + kBunny.string());
+    const auto r = sample("--size 384x384 --frames 5 --debug-view backfaces " + kBuild +
+                          (geomorph ? "" : "--no-geomorph ") + "--camera-path " + path.string() + " --capture " +
+                          out.string() + "/ --stats " + stats.string() + " " + kBunny.string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    for (const Image8& image : frames(out, 5)) (geomorph ? magenta_with : magenta_without) += sample_test::count_magenta(image);
+    for (const Image8& image : frames(out, 5))
+      (geomorph ? magenta_with : magenta_without) += sample_test::count_magenta(image);
     const auto doc = nlohmann::json::parse(sample_test::slurp(stats));
     for (const auto& frame : doc["frames"]) {
       const auto histogram = frame["lod_histogram"].get<std::vector<int>>();
@@ -73,6 +74,22 @@ TEST_F(PbGeometrySample, NoCracksAtMixedLodsButCracksWithoutGeomorph) {
   EXPECT_GE(lods_seen.size(), 3u) << "the cameras should mix at least three LODs";
   EXPECT_EQ(magenta_with, 0u) << "back faces seen through cracks";
   EXPECT_GT(magenta_without, 0u) << "without the morph, neighbouring LODs should crack: is the detector blind?";
+}
+
+TEST_F(PbGeometrySample, ParentIndexDrawsTheSameImageAsTheCoarseBuffer) {
+  const fs::path path = write_path(kCrackCameras);
+  std::vector<Image8> images[2];
+  for (const bool parent_index : {false, true}) {
+    const fs::path out = dir_ / (parent_index ? "index" : "coarse");
+    const auto r =
+        sample("--size 192x192 --frames 5 --debug-view lod " + kBuild + (parent_index ? "--parent-index " : "") +
+               "--camera-path " + path.string() + " --capture " + out.string() + "/ " + kBunny.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    images[parent_index] = frames(out, 5);
+  }
+  ASSERT_EQ(images[0].size(), 5u);
+  ASSERT_EQ(images[1].size(), 5u);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(images[0][i].pixels, images[1][i].pixels) << "frame " << i;
 }
 
 TEST_F(PbGeometrySample, BadInputFailsWithOneLineNamingIt) {

@@ -74,7 +74,8 @@ TEST(CameraPath, MalformedFilesNameTheFileAndTheElement) {
   expect_error(R"({"keyframes": [{"time": 0, "eye": [0,0,1], "target": [0,0,0], "fov_y_deg": 180}]})", "fov_y_deg");
   expect_error(R"({"keyframes": [{"time": 0, "eye": [0,0,0], "target": [0,0,0]}]})", "same point");
   expect_error(R"({"keyframes": [{"time": 1, "eye": [0,0,1], "target": [0,0,0]},
-                                 {"time": 1, "eye": [0,0,2], "target": [0,0,0]}]})", "keyframes[1].time");
+                                 {"time": 1, "eye": [0,0,2], "target": [0,0,0]}]})",
+               "keyframes[1].time");
 }
 
 TEST(CameraPath, MissingFileIsAnErrorNamingIt) {

@@ -32,8 +32,8 @@ bool compile(const fs::path& file, std::span<const fs::path> dirs,
   fs::create_directories(scratch);
   const fs::path source = scratch / file.filename();
   std::ofstream(source, std::ios::binary) << expanded->text;
-  const std::string command = "glslangValidator -G --target-env opengl -o " + (scratch / "out.spv").string() + " " +
-                              source.string() + " 2>&1";
+  const std::string command =
+      "glslangValidator -G --target-env opengl -o " + (scratch / "out.spv").string() + " " + source.string() + " 2>&1";
   std::string log;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) {

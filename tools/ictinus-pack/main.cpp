@@ -22,28 +22,6 @@ namespace {
 using namespace ictinus;
 using namespace ictinus::pb_geometry;
 
-// A stderr progress bar on one line, redrawn when the stage or percentage changes
-// (the build alternates "simplifying" and "buffers" level by level).
-struct ProgressBar {
-  std::string stage;
-  int percent = -1;
-  bool drawn = false;
-  void update(std::string_view new_stage, float fraction) {
-    const int p = int(fraction * 100.0f + 0.5f);
-    if (new_stage == stage && p == percent) return;
-    stage = std::string(new_stage);
-    percent = p;
-    const std::string filled(std::size_t(p * 30 / 100), '#');
-    std::fprintf(stderr, "\r%-12s [%-30s] %3d%%", stage.c_str(), filled.c_str(), p);
-    std::fflush(stderr);
-    drawn = true;
-  }
-  void finish() {
-    if (drawn) std::fputc('\n', stderr);
-    drawn = false;
-  }
-};
-
 nlohmann::json to_json(const BuildReport& report, const ProgressiveMesh& mesh, float s) {
   nlohmann::json clusters = nlohmann::json::array();
   for (const BuildReport::Cluster& c : report.clusters) {
@@ -95,12 +73,8 @@ int main(int argc, char** argv) {
   auto mesh = load_mesh(input, {}, Reporter::stderr_reporter());
   if (!mesh) return fail(mesh.error().message);
 
-  ProgressBar bar;
-  Reporter reporter = Reporter::stderr_reporter();
-  reporter.progress = [&bar](std::string_view stage, float fraction) { bar.update(stage, fraction); };
   BuildReport report;
-  auto built = build_progressive_mesh(*mesh, options, reporter, &report);
-  bar.finish();
+  auto built = build_progressive_mesh(*mesh, options, Reporter::stderr_reporter(LogLevel::kWarning, true), &report);
   if (!built) return fail(input + ": " + built.error().message);
 
   if (auto written = write_package(output, *built); !written) return fail(written.error().message);

@@ -30,7 +30,9 @@ struct Aabb {
     min = glm::min(min, b.min);
     max = glm::max(max, b.max);
   }
-  bool contains(const vec3& p) const { return glm::all(glm::greaterThanEqual(p, min)) && glm::all(glm::lessThanEqual(p, max)); }
+  bool contains(const vec3& p) const {
+    return glm::all(glm::greaterThanEqual(p, min)) && glm::all(glm::lessThanEqual(p, max));
+  }
 
   static Aabb of(StridedView<vec3> points) {
     Aabb box;

@@ -84,12 +84,10 @@ struct OrbitController {
 // Fly: a position and a view direction from yaw/pitch; moves in the view's frame.
 struct FlyController {
   vec3 position{0.0f, 0.0f, 3.0f};
-  float yaw = 0.0f;    // 0 looks along -z
+  float yaw = 0.0f;  // 0 looks along -z
   float pitch = 0.0f;
 
-  vec3 forward() const {
-    return {-std::cos(pitch) * std::sin(yaw), std::sin(pitch), -std::cos(pitch) * std::cos(yaw)};
-  }
+  vec3 forward() const { return {-std::cos(pitch) * std::sin(yaw), std::sin(pitch), -std::cos(pitch) * std::cos(yaw)}; }
   void rotate(float d_yaw, float d_pitch) {
     yaw += d_yaw;
     pitch = std::clamp(pitch + d_pitch, -1.55f, 1.55f);

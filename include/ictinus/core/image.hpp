@@ -31,8 +31,8 @@ struct Image {
   const T& at(int x, int y, int c = 0) const { return pixels[index(x, y, c)]; }
 };
 
-using ImageF = Image<float>;          // linear HDR values
-using Image8 = Image<std::uint8_t>;   // 8-bit, as stored (sRGB for photographs)
+using ImageF = Image<float>;         // linear HDR values
+using Image8 = Image<std::uint8_t>;  // 8-bit, as stored (sRGB for photographs)
 
 // Reads an image as floats. EXR and .hdr give linear values as stored; PNG/JPEG
 // give value / 255 (no sRGB decoding: that is the caller's choice). An EXR must

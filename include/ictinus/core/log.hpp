@@ -18,10 +18,14 @@ enum class LogLevel { kDebug, kInfo, kWarning, kError };
 
 inline const char* to_string(LogLevel level) {
   switch (level) {
-    case LogLevel::kDebug: return "debug";
-    case LogLevel::kInfo: return "info";
-    case LogLevel::kWarning: return "warning";
-    case LogLevel::kError: return "error";
+    case LogLevel::kDebug:
+      return "debug";
+    case LogLevel::kInfo:
+      return "info";
+    case LogLevel::kWarning:
+      return "warning";
+    case LogLevel::kError:
+      return "error";
   }
   return "?";
 }
@@ -45,8 +49,9 @@ struct Reporter {
   }
 
   // Prints messages at `min_level` and above to stderr, one line each; with
-  // `progress`, also a progress bar (redrawn in place on a terminal, one line per
-  // stage and tenth otherwise, so logs stay short).
+  // `progress`, also a progress bar: on a terminal one line redrawn in place (stages
+  // may alternate) that ends when a stage reaches 100%; otherwise one line per stage
+  // and tenth, so logs stay short.
   static Reporter stderr_reporter(LogLevel min_level = LogLevel::kWarning, bool progress = false) {
     Reporter r;
     r.log = [min_level](LogLevel level, std::string_view text) {
@@ -55,10 +60,10 @@ struct Reporter {
     };
     if (progress) {
       const bool terminal = isatty(fileno(stderr)) != 0;
-      r.progress = [terminal, last_stage = std::string(), last_step = -1](std::string_view stage, float fraction) mutable {
+      r.progress = [terminal, last_stage = std::string(), last_step = -1](std::string_view stage,
+                                                                          float fraction) mutable {
         const int step = static_cast<int>(fraction * (terminal ? 100.0f : 10.0f));
         if (stage == last_stage && step == last_step) return;
-        if (terminal && stage != last_stage && !last_stage.empty() && last_step < 100) std::fputc('\n', stderr);
         last_stage = std::string(stage);
         last_step = step;
         const int filled = static_cast<int>(fraction * 30.0f + 0.5f);

@@ -22,15 +22,15 @@ namespace ictinus {
 
 struct Material {
   std::string name;
-  vec4 base_color{1.0f};     // linear RGBA factor
-  Image8 base_color_texture; // empty when the material has none; RGBA, sRGB-encoded
+  vec4 base_color{1.0f};      // linear RGBA factor
+  Image8 base_color_texture;  // empty when the material has none; RGBA, sRGB-encoded
 };
 
 struct Mesh {
   std::vector<vec3> positions;
-  std::vector<vec3> normals;   // empty, or one unit normal per vertex
-  std::vector<vec2> uvs;       // empty, or one per vertex (v = 0 at the image's top row)
-  std::vector<vec4> colors;    // empty, or one linear RGBA per vertex
+  std::vector<vec3> normals;                      // empty, or one unit normal per vertex
+  std::vector<vec2> uvs;                          // empty, or one per vertex (v = 0 at the image's top row)
+  std::vector<vec4> colors;                       // empty, or one linear RGBA per vertex
   std::vector<std::uint32_t> indices;             // three per triangle, counter-clockwise = front
   std::vector<std::uint32_t> triangle_materials;  // empty, or one index into `materials` per triangle
   std::vector<Material> materials;
@@ -42,9 +42,9 @@ struct Mesh {
 
 // Edge-use statistics of a triangle mesh, by vertex index.
 struct MeshTopology {
-  std::size_t boundary_edges = 0;       // used by one triangle
-  std::size_t non_manifold_edges = 0;   // used by three or more triangles
-  std::size_t degenerate_triangles = 0; // a repeated index or zero area
+  std::size_t boundary_edges = 0;        // used by one triangle
+  std::size_t non_manifold_edges = 0;    // used by three or more triangles
+  std::size_t degenerate_triangles = 0;  // a repeated index or zero area
   bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0; }
 };
 
@@ -61,11 +61,11 @@ struct MeshLoadOptions {
 // dropped faces) and non-manifold edges are logged as warnings; bookkeeping that
 // keeps the surface (welding, triangulation, open boundaries) at info level.
 struct MeshLoadReport {
-  std::size_t welded_vertices = 0;          // vertices removed by welding
-  std::size_t removed_degenerate = 0;       // triangles dropped
-  std::size_t triangulated_polygons = 0;    // faces with more than three corners, fanned
+  std::size_t welded_vertices = 0;        // vertices removed by welding
+  std::size_t removed_degenerate = 0;     // triangles dropped
+  std::size_t triangulated_polygons = 0;  // faces with more than three corners, fanned
   bool computed_normals = false;
-  MeshTopology topology;                    // of the mesh as returned
+  MeshTopology topology;  // of the mesh as returned
 };
 
 // Reads a mesh, chosen by extension (.ply .obj .off .gltf .glb, case-insensitive).

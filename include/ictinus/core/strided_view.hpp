@@ -5,8 +5,8 @@
 #pragma once
 
 #include <cassert>
-#include <cstddef>
 #include <concepts>
+#include <cstddef>
 #include <ranges>
 #include <span>
 
@@ -22,8 +22,8 @@ class StridedView {
   }
   // Any contiguous range of T (std::vector, std::span, std::array): a tight view.
   template <std::ranges::contiguous_range R>
-    requires std::same_as<std::ranges::range_value_t<R>, T>
-  StridedView(const R& range) : StridedView(std::ranges::data(range), std::ranges::size(range), sizeof(T)) {}
+  requires std::same_as<std::ranges::range_value_t<R>, T> StridedView(const R& range)
+      : StridedView(std::ranges::data(range), std::ranges::size(range), sizeof(T)) {}
 
   // A view of one member of an array of structs: StridedView<vec3>::of(vertices, &Vertex::position).
   template <typename S>
@@ -48,9 +48,17 @@ class StridedView {
     Iterator() = default;
     Iterator(const std::byte* p, std::size_t stride) : p_(p), stride_(stride) {}
     const T& operator*() const { return *reinterpret_cast<const T*>(p_); }
-    Iterator& operator++() { p_ += stride_; return *this; }
-    Iterator operator++(int) { Iterator old = *this; ++*this; return old; }
+    Iterator& operator++() {
+      p_ += stride_;
+      return *this;
+    }
+    Iterator operator++(int) {
+      Iterator old = *this;
+      ++*this;
+      return old;
+    }
     bool operator==(const Iterator& o) const { return p_ == o.p_; }
+
    private:
     const std::byte* p_ = nullptr;
     std::size_t stride_ = 0;

@@ -20,9 +20,9 @@ namespace ictinus::gl {
 
 struct ContextOptions {
   bool headless = true;
-  ivec2 size{1280, 720};       // window size; ignored headless
+  ivec2 size{1280, 720};  // window size; ignored headless
   std::string title = "Ictinus";
-  bool debug = true;           // KHR_debug output to the Reporter (notifications dropped)
+  bool debug = true;  // KHR_debug output to the Reporter (notifications dropped)
   bool vsync = true;
 };
 
@@ -38,7 +38,7 @@ class Context {
   Context& operator=(const Context&) = delete;
 
   bool headless() const { return window_ == nullptr; }
-  GLFWwindow* window() const { return window_; }  // null when headless
+  GLFWwindow* window() const { return window_; }             // null when headless
   const std::string& renderer() const { return renderer_; }  // "GL_VENDOR / GL_RENDERER / GL_VERSION"
   const std::string& platform() const { return platform_; }  // "glfw", "egl-device", "egl-surfaceless"
 

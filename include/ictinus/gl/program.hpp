@@ -42,8 +42,8 @@ Result<ExpandedShader> expand_shader(const std::filesystem::path& file, std::spa
 std::string map_shader_log(std::string_view log, std::span<const std::filesystem::path> files);
 
 struct ShaderStage {
-  GLenum stage;           // GL_VERTEX_SHADER, GL_FRAGMENT_SHADER, GL_COMPUTE_SHADER, ...
-  std::string file;       // relative to the shader dirs, e.g. "viewer/mesh.vert"
+  GLenum stage;      // GL_VERTEX_SHADER, GL_FRAGMENT_SHADER, GL_COMPUTE_SHADER, ...
+  std::string file;  // relative to the shader dirs, e.g. "viewer/mesh.vert"
 };
 
 class Program {
@@ -66,11 +66,21 @@ class Program {
   // Uniforms by explicit location (every shader declares layout(location = N)).
   // A location the linked program does not use (another variant's uniform, or one
   // the compiler removed) is skipped, so one set of calls serves every variant.
-  void set(GLint location, float v) const { if (active(location)) glProgramUniform1f(id_, location, v); }
-  void set(GLint location, int v) const { if (active(location)) glProgramUniform1i(id_, location, v); }
-  void set(GLint location, const vec2& v) const { if (active(location)) glProgramUniform2fv(id_, location, 1, &v.x); }
-  void set(GLint location, const vec3& v) const { if (active(location)) glProgramUniform3fv(id_, location, 1, &v.x); }
-  void set(GLint location, const vec4& v) const { if (active(location)) glProgramUniform4fv(id_, location, 1, &v.x); }
+  void set(GLint location, float v) const {
+    if (active(location)) glProgramUniform1f(id_, location, v);
+  }
+  void set(GLint location, int v) const {
+    if (active(location)) glProgramUniform1i(id_, location, v);
+  }
+  void set(GLint location, const vec2& v) const {
+    if (active(location)) glProgramUniform2fv(id_, location, 1, &v.x);
+  }
+  void set(GLint location, const vec3& v) const {
+    if (active(location)) glProgramUniform3fv(id_, location, 1, &v.x);
+  }
+  void set(GLint location, const vec4& v) const {
+    if (active(location)) glProgramUniform4fv(id_, location, 1, &v.x);
+  }
   void set(GLint location, const mat3& m) const {
     if (active(location)) glProgramUniformMatrix3fv(id_, location, 1, GL_FALSE, &m[0][0]);
   }

@@ -31,9 +31,10 @@
 namespace ictinus::pb_geometry {
 
 struct BuildOptions {
-  int lod_count = 5;              // static buffers per cluster, 1..16
-  int cluster_triangles = 4096;   // at most this many input triangles per cluster, >= 16
-  int threads = 0;                // per-cluster work (buffers, cache order); 0: std::thread::hardware_concurrency
+  int lod_count = 5;  // static buffers per cluster, 1..16
+  int cluster_triangles =
+      8192;         // at most this many input triangles per cluster, >= 16 (8192: room for 4 quarter steps)
+  int threads = 0;  // per-cluster work (buffers, cache order); 0: std::thread::hardware_concurrency
 };
 
 // What a build measured, for tools' reports and benchmarks.
@@ -54,7 +55,7 @@ struct BuildReport {
   std::vector<Cluster> clusters;
   double clustering_seconds = 0.0;
   double simplification_seconds = 0.0;
-  double buffer_seconds = 0.0;   // per-cluster buffers and vertex-cache order
+  double buffer_seconds = 0.0;  // per-cluster buffers and vertex-cache order
   double total_seconds = 0.0;
   std::size_t peak_memory_bytes = 0;  // VmHWM of the process after the build (0 where /proc is absent)
 };

@@ -30,8 +30,8 @@ enum class ViewMode { kLit, kLod, kBackfaces };
 
 struct DrawOptions {
   LodBands bands;
-  bool geomorph = true;   // false: switch buffers without morphing (shows the popping it removes)
-  int force_lod = -1;     // >= 0: every cluster draws this LOD, unmorphed
+  bool geomorph = true;  // false: switch buffers without morphing (shows the popping it removes)
+  int force_lod = -1;    // >= 0: every cluster draws this LOD, unmorphed
   ViewMode view = ViewMode::kLit;
   bool wireframe = false;
   vec3 to_light{0.0f, 1.0f, 0.0f};

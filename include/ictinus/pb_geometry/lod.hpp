@@ -28,9 +28,9 @@
 namespace ictinus::pb_geometry {
 
 struct LodBands {
-  float k = 1.0f;      // distance scale: where LOD 0 ends
-  float s = 0.5f;      // morph zone: last fraction of each band, in (0, 1)
-  int lod_count = 5;   // number of static buffers per cluster
+  float k = 1.0f;     // distance scale: where LOD 0 ends
+  float s = 0.5f;     // morph zone: last fraction of each band, in (0, 1)
+  int lod_count = 5;  // number of static buffers per cluster
 
   // d_i: where band i starts. O(1).
   float band_start(int i) const { return i <= 0 ? 0.0f : k * std::exp2(static_cast<float>(i - 1)); }

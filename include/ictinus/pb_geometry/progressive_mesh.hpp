@@ -28,16 +28,16 @@ static_assert(sizeof(PbVertex) == 32, "PbVertex must match shaders/pb_geometry/p
 
 struct ClusterLod {
   std::vector<PbVertex> fine;
-  std::vector<PbVertex> coarse;             // same size as fine
-  std::vector<std::uint32_t> indices;       // into fine/coarse, 3 per triangle, cache-optimized
-  std::vector<std::uint32_t> parent;        // same size as fine: index into LOD + 1's fine buffer
-  float acmr = 0.0f;                        // average cache miss ratio (meshoptimizer, 16-entry FIFO)
-  float atvr = 0.0f;                        // average transformed vertex ratio
+  std::vector<PbVertex> coarse;        // same size as fine
+  std::vector<std::uint32_t> indices;  // into fine/coarse, 3 per triangle, cache-optimized
+  std::vector<std::uint32_t> parent;   // same size as fine: index into LOD + 1's fine buffer
+  float acmr = 0.0f;                   // average cache miss ratio (meshoptimizer, 16-entry FIFO)
+  float atvr = 0.0f;                   // average transformed vertex ratio
 };
 
 struct Cluster {
-  Sphere bounds;                  // holds every LOD's vertices
-  std::vector<ClusterLod> lods;   // lods[0] finest; all clusters have the same count
+  Sphere bounds;                 // holds every LOD's vertices
+  std::vector<ClusterLod> lods;  // lods[0] finest; all clusters have the same count
 };
 
 struct ProgressiveMesh {

@@ -26,9 +26,9 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
-#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -437,7 +437,8 @@ std::size_t parse_numbers(std::string_view line, std::span<T> out) {
     if constexpr (std::is_floating_point_v<T>) {
       // strtof, not from_chars: it also reads "nan" and "inf", which validation then names.
       char* stop = nullptr;
-      const std::string token(p, std::find_if(p, end, [](char c) { return std::isspace(static_cast<unsigned char>(c)); }));
+      const std::string token(p,
+                              std::find_if(p, end, [](char c) { return std::isspace(static_cast<unsigned char>(c)); }));
       out[n] = std::strtof(token.c_str(), &stop);
       if (stop != token.c_str() + token.size()) break;
       p += token.size();
@@ -479,7 +480,8 @@ Result<void> read_off(const std::filesystem::path& path, std::string_view subjec
     return make_error(subject, "truncated: no vertex and face counts after " + keyword);
   std::array<long long, 3> counts{};
   if (parse_numbers<long long>(counts_line, counts) < 2 || counts[0] < 0 || counts[1] < 0)
-    return make_error(subject, "expected 'vertices faces edges' counts after " + keyword + ", got '" + counts_line + "'");
+    return make_error(subject,
+                      "expected 'vertices faces edges' counts after " + keyword + ", got '" + counts_line + "'");
   raw.declared_vertices = static_cast<std::size_t>(counts[0]);
   raw.declared_faces = static_cast<std::size_t>(counts[1]);
 

@@ -25,7 +25,7 @@ struct VideoWriter::Impl {
 };
 
 Result<std::unique_ptr<VideoWriter>> VideoWriter::open(const std::filesystem::path& path, int width, int height,
-                                                        double fps) {
+                                                       double fps) {
   std::unique_ptr<VideoWriter> v(new VideoWriter());
   v->impl_ = std::make_unique<Impl>();
   v->path_ = path;
@@ -38,7 +38,8 @@ Result<std::unique_ptr<VideoWriter>> VideoWriter::open(const std::filesystem::pa
     return Error{path.string() + ": cannot open video for writing: " + e.what()};
   }
   if (!v->impl_->writer.isOpened())
-    return Error{path.string() + ": cannot open video for writing (is OpenCV built with FFmpeg, and the folder writable?)"};
+    return Error{path.string() +
+                 ": cannot open video for writing (is OpenCV built with FFmpeg, and the folder writable?)"};
   return v;
 }
 

@@ -5,7 +5,8 @@
 namespace ictinus::gl {
 
 Result<Framebuffer> Framebuffer::create(int width, int height) {
-  if (width <= 0 || height <= 0) return Error{"framebuffer: size " + std::to_string(width) + "x" + std::to_string(height) + " is not positive"};
+  if (width <= 0 || height <= 0)
+    return Error{"framebuffer: size " + std::to_string(width) + "x" + std::to_string(height) + " is not positive"};
   Framebuffer fb;
   fb.width_ = width;
   fb.height_ = height;
@@ -17,7 +18,8 @@ Result<Framebuffer> Framebuffer::create(int width, int height) {
   glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, fb.color_.id(), 0);
   glNamedFramebufferTexture(id, GL_DEPTH_ATTACHMENT, fb.depth_.id(), 0);
   const GLenum status = glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER);
-  if (status != GL_FRAMEBUFFER_COMPLETE) return Error{"framebuffer: incomplete (status 0x" + std::to_string(status) + ")"};
+  if (status != GL_FRAMEBUFFER_COMPLETE)
+    return Error{"framebuffer: incomplete (status 0x" + std::to_string(status) + ")"};
   return fb;
 }
 

@@ -5,10 +5,10 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cstring>
-#include <optional>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 namespace ictinus::gl {

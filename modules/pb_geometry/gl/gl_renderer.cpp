@@ -94,8 +94,10 @@ DrawStats GlRenderer::draw(const Camera& camera, const DrawOptions& options) con
 
   glEnable(GL_DEPTH_TEST);
   // The backfaces view decides facing itself (shaders/common/facing.glsl): no culling.
-  if (backfaces) glDisable(GL_CULL_FACE);
-  else glEnable(GL_CULL_FACE);
+  if (backfaces)
+    glDisable(GL_CULL_FACE);
+  else
+    glEnable(GL_CULL_FACE);
   glPolygonMode(GL_FRONT_AND_BACK, options.wireframe ? GL_LINE : GL_FILL);
 
   const gl::Program& p = backfaces ? backfaces_program_ : program_;
@@ -106,7 +108,8 @@ DrawStats GlRenderer::draw(const Camera& camera, const DrawOptions& options) con
   p.set(PB_UNIFORM_VIEW_MODE, options.view == ViewMode::kLod ? PB_MODE_LOD : PB_MODE_LIT);
   p.use();
   glBindVertexArray(vao_.id());
-  if (source_ == ParentSource::kParentIndex) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PB_STORAGE_FINE_VERTICES, fine_.id());
+  if (source_ == ParentSource::kParentIndex)
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PB_STORAGE_FINE_VERTICES, fine_.id());
 
   DrawStats stats;
   const bool forced = options.force_lod >= 0;

@@ -159,7 +159,8 @@ Result<ProgressiveMesh> read_package(const std::filesystem::path& path) {
     return make_error(subject, "payload is " + std::to_string(bytes.size() - kHeaderBytes) + " bytes, header says " +
                                    std::to_string(payload_bytes) + " (truncated or padded)");
   const std::uint8_t* payload = bytes.data() + kHeaderBytes;
-  if (fnv1a64(payload, std::size_t(payload_bytes)) != checksum) return make_error(subject, "checksum mismatch (corrupted)");
+  if (fnv1a64(payload, std::size_t(payload_bytes)) != checksum)
+    return make_error(subject, "checksum mismatch (corrupted)");
   if (lod_count < 1 || lod_count > kMaxLods)
     return make_error(subject, "lod_count " + std::to_string(lod_count) + " is outside [1, 16]");
   mesh.lod_count = int(lod_count);
@@ -187,7 +188,8 @@ Result<ProgressiveMesh> read_package(const std::filesystem::path& path) {
         return make_error(subject, at + ": " + std::to_string(vertex_count) + " vertices and " +
                                        std::to_string(index_count) + " indices need " + kib(need) + ", " +
                                        kib(in.left()) + " left");
-      if (index_count % 3 != 0) return make_error(subject, at + ": index count " + std::to_string(index_count) + " is not a multiple of 3");
+      if (index_count % 3 != 0)
+        return make_error(subject, at + ": index count " + std::to_string(index_count) + " is not a multiple of 3");
       in.get_array(lod.fine, vertex_count);
       in.get_array(lod.coarse, vertex_count);
       in.get_array(lod.indices, index_count);
@@ -199,10 +201,12 @@ Result<ProgressiveMesh> read_package(const std::filesystem::path& path) {
       const std::size_t limit = l + 1 < lod_count ? cluster.lods[l + 1].fine.size() : cluster.lods[l].fine.size();
       for (std::uint32_t p : cluster.lods[l].parent)
         if (p >= limit)
-          return make_error(subject, where + " LOD " + std::to_string(l) + ": parent " + std::to_string(p) + " out of range");
+          return make_error(subject,
+                            where + " LOD " + std::to_string(l) + ": parent " + std::to_string(p) + " out of range");
     }
   }
-  if (in.left() != 0) return make_error(subject, std::to_string(in.left()) + " unexpected bytes after the last cluster");
+  if (in.left() != 0)
+    return make_error(subject, std::to_string(in.left()) + " unexpected bytes after the last cluster");
   return mesh;
 }
 

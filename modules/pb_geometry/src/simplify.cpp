@@ -99,7 +99,6 @@ struct DecimationState {
   std::vector<std::uint8_t> cluster_floored;        // could not reach a target: keeps its last LOD
   std::vector<std::vector<std::uint32_t>> cluster_members;  // this level's vertices per cluster
   std::vector<std::uint32_t> collapsed_into;        // this level: v0 -> v1 of each collapse
-  std::size_t collapses = 0;
   bool boundary_phase = false;                      // only boundary and border vertices may collapse
 };
 
@@ -207,7 +206,6 @@ class ModClusterConstraintsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   void postprocess_collapse(const CollapseInfo& ci) override {
     DecimationState& s = *state_;
     s.collapsed_into[ci.v0.idx()] = static_cast<std::uint32_t>(ci.v1.idx());
-    ++s.collapses;
     for (int i = 0; i < pending_.size; ++i) {
       const std::uint32_t c = pending_.ids[i];
       if (--s.cluster_vertices[c] > s.cluster_target[c]) continue;
@@ -539,7 +537,6 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
   for (auto& members : s.cluster_members) members.clear();
   for (auto e : m.edges()) m.status(e).set_feature(true);
   for (auto v : m.vertices()) {
-    m.status(v).set_locked(false);
     m.status(v).set_feature(false);
     // Vertices are visited in order, so "already listed" is "listed last".
     for (auto f : m.vf_range(v)) {
@@ -547,13 +544,17 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
       if (members.empty() || members.back() != std::uint32_t(v.idx())) members.push_back(std::uint32_t(v.idx()));
     }
   }
+  // Boundary and border vertices, counted per cluster and selected: the first pass
+  // heaps only them.
   std::vector<std::uint32_t> boundary(s.cluster_count, 0);
+  for (auto v : m.vertices()) m.status(v).set_selected(false);
   for (std::uint32_t c = 0; c < s.cluster_count; ++c)
     for (std::uint32_t v : s.cluster_members[c]) {
       const VertexHandle vh{int(v)};
       bool on_boundary = m.is_boundary(vh);
       for (auto f : m.vf_range(vh)) on_boundary = on_boundary || s.face_cluster[f.idx()] != c;
       boundary[c] += on_boundary;
+      if (on_boundary) m.status(vh).set_selected(true);
     }
   std::vector<std::uint32_t> final_target(s.cluster_count);
   std::size_t expected = 0;
@@ -578,7 +579,7 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
     s.boundary_phase = boundary_phase;
     for (std::uint32_t c = 0; c < s.cluster_count; ++c)
       s.cluster_target[c] = boundary_phase ? std::max(final_target[c], s.cluster_vertices[c] - boundary[c] / 2) : final_target[c];
-    for (auto v : m.vertices()) m.status(v).set_locked(false);
+    for (auto v : m.vertices()) m.status(v).set_locked(s.pinned[v.idx()] != 0);
     for (std::uint32_t c = 0; c < s.cluster_count; ++c)
       if (s.cluster_vertices[c] <= s.cluster_target[c])
         for (std::uint32_t v : s.cluster_members[c]) m.status(VertexHandle(int(v))).set_locked(true);
@@ -593,7 +594,7 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
     decimater.initialize();
     ProgressObserver observer(reporter, begin, end, expected / 2);  // boundary collapses count twice
     if (!boundary_phase) decimater.set_observer(&observer);
-    decimater.decimate(0);
+    decimater.decimate(0, /*only_selected=*/boundary_phase);
     decimater.set_observer(nullptr);
   }
   s.boundary_phase = false;
