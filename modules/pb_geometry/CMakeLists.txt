@@ -1,5 +1,5 @@
 # pb_geometry: progressive buffers. Preprocess (compiled: clustering, constrained
-# decimation with OpenMesh, buffers in vertex-cache order with meshoptimizer,
+# decimation (own half-edge collapses), buffers in vertex-cache order with meshoptimizer,
 # package IO) plus the header-only runtime (lod.hpp, progressive_mesh.hpp).
 ictinus_add_module(NAME pb_geometry
   SOURCES
@@ -11,7 +11,5 @@ ictinus_add_module(NAME pb_geometry
   PUBLIC
     ictinus::core
   PRIVATE
-    OpenMeshCore
-    OpenMeshTools
     meshoptimizer::meshoptimizer
 )

@@ -12,7 +12,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="${1:-$root/build/release}"
 mesh="${2:-${ICTINUS_DATA_DIR:-$root/.cache/data}/meshes/bunny00.off}"
 size="${3:-1280x720}"
-path="$root/tests/bench/paths/dolly_orbit.json"
+path="$root/samples/pb_geometry/demo_path.json"  # the demo's spiral: far, near, far
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 

@@ -1,6 +1,7 @@
-// Simplification: the whole mesh, decimated level by level as ONE OpenMesh mesh
-// whose faces carry their cluster id, with half-edge collapses (every coarse vertex
-// is a fine vertex; a fine vertex's parent is the vertex it collapsed into).
+// Simplification: the whole mesh, decimated level by level as ONE indexed triangle
+// mesh whose triangles carry their cluster id, with half-edge collapses (every
+// coarse vertex is a fine vertex; a fine vertex's parent is the vertex it collapsed
+// into).
 //
 // Sander & Mitchell 2005 §3 simplify each chart from one LOD to the next "also
 // simplifying the boundary vertices to its neighbor", respecting boundary
@@ -8,34 +9,35 @@
 // whole mesh at once is what makes a boundary simplified once for both clusters:
 // both see the same vertices and parents at every level (DESIGN.md "no cracks").
 //
-// Two decimater modules (OpenMesh DecimaterT calls collapse_priority when it
-// (re)heaps a vertex, re-checks only topology and locks when it pops one, then calls
-// preprocess_collapse / collapse / postprocess_collapse):
-//   ModClusterConstraintsT  (binary) where a vertex may go, the per-cluster vertex
-//                           targets, no normal or UV flips;
-//   ModAccumulatedQuadricT  (priority) Garland & Heckbert 1997 quadric error of the
-//                           half-edge collapse, quadrics accumulated over all levels.
-// The targets are global state the heap cannot see, so a cluster that reaches its
-// target locks its vertices (locks ARE re-checked at pop time).
+// The representation follows meshoptimizer's simplifier (src/simplifier.cpp): flat
+// index buffer, per-vertex lists of incident triangles in one flat pool, no
+// half-edge structure. One level is a greedy sequence of half-edge collapses u -> v
+// taken cheapest first from a binary heap of per-vertex best collapses:
+//   cost        Garland & Heckbert 1997 quadric error of the half-edge collapse
+//               (v stays where it is: "subset placement", §4), quadrics
+//               accumulated over all levels;
+//   validity    the cluster rules (collapse_allowed), the link condition (Dey,
+//               Edelsbrunner, Guha, Nekhayev 1999, "Topology preserving edge
+//               contraction"; Hoppe et al. 1993) and the normal and UV flip tests;
+//   staleness   lazy: every vertex has a version, bumped whenever its one ring
+//               changes; a popped entry of an old version is dropped, and a current
+//               one is validated again (the per-cluster quotas are global state no
+//               heap entry can see) before it is applied.
 #include "stages.hpp"
-
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
-#include <OpenMesh/Tools/Decimater/ModBaseT.hh>
-#include <OpenMesh/Tools/Decimater/Observer.hh>
 
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <functional>
+#include <limits>
 #include <numeric>
+#include <queue>
 #include <string>
 
 namespace ictinus::pb_geometry::detail {
 namespace {
 
-using TriMesh = OpenMesh::TriMesh_ArrayKernelT<>;
-using VertexHandle = TriMesh::VertexHandle;
-using FaceHandle = TriMesh::FaceHandle;
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
 // Largest change of a face normal one collapse may cause. 90 degrees would only
 // forbid flips; a tighter bound also keeps faces from folding over several levels.
@@ -47,6 +49,8 @@ constexpr float kMinOriginalNormalCos = 0.17f;
 constexpr float kBorderCornerCos = 0.7f;  // 45 degrees
 // Weight of the planes that hold mesh borders in place (Garland & Heckbert 1997 §6.1).
 constexpr double kBorderPlaneWeight = 10.0;
+// Progress is reported every this many collapses.
+constexpr std::size_t kProgressStep = 4096;
 
 // A symmetric 4x4 quadric, upper triangle: error(p) = p'Ap + 2b'p + c.
 struct Quadric {
@@ -83,217 +87,429 @@ struct ClusterSet {
   }
 };
 
-// Everything the modules share with the Simplifier; lives as long as the Simplifier.
+// Per vertex, the live triangles around it, in one flat pool (meshoptimizer's
+// "adjacency", made editable): a list that outgrows its slot moves to the pool's
+// end with room to spare.
+class FaceLists {
+ public:
+  void build(std::size_t vertices, const std::vector<std::uint32_t>& indices) {
+    begin_.assign(vertices, 0);
+    size_.assign(vertices, 0);
+    capacity_.assign(vertices, 0);
+    for (std::uint32_t i : indices) ++capacity_[i];
+    std::uint32_t offset = 0;
+    for (std::size_t v = 0; v < vertices; ++v) {
+      begin_[v] = offset;
+      offset += capacity_[v];
+    }
+    pool_.assign(offset, 0);
+    for (std::size_t i = 0; i < indices.size(); ++i) {
+      const std::uint32_t v = indices[i];
+      pool_[begin_[v] + size_[v]++] = static_cast<std::uint32_t>(i / 3);
+    }
+  }
+  std::span<const std::uint32_t> of(std::uint32_t v) const { return {pool_.data() + begin_[v], size_[v]}; }
+  std::uint32_t count(std::uint32_t v) const { return size_[v]; }
+  // Keeps the order of the others (results must not depend on anything but the input).
+  void remove(std::uint32_t v, std::uint32_t t) {
+    std::uint32_t* list = pool_.data() + begin_[v];
+    std::uint32_t* end = list + size_[v];
+    std::uint32_t* it = std::find(list, end, t);
+    if (it == end) return;
+    std::copy(it + 1, end, it);
+    --size_[v];
+  }
+  void append(std::uint32_t v, std::span<const std::uint32_t> triangles) {
+    const std::uint32_t needed = size_[v] + static_cast<std::uint32_t>(triangles.size());
+    if (needed > capacity_[v]) {
+      const std::uint32_t moved_to = static_cast<std::uint32_t>(pool_.size());
+      capacity_[v] = 2 * needed;
+      pool_.resize(pool_.size() + capacity_[v]);
+      std::copy_n(pool_.begin() + begin_[v], size_[v], pool_.begin() + moved_to);
+      begin_[v] = moved_to;
+    }
+    std::copy(triangles.begin(), triangles.end(), pool_.begin() + begin_[v] + size_[v]);
+    size_[v] = needed;
+  }
+  void clear(std::uint32_t v) { size_[v] = 0; }
+
+ private:
+  std::vector<std::uint32_t> begin_, size_, capacity_, pool_;
+};
+
+// One triangle of a vertex u's fan, seen from u: (u, next, prev) counter-clockwise.
+struct FanTriangle {
+  std::uint32_t triangle, next, prev;
+};
+
+// What u's fan says about u: its clusters and how many of its edges lie on the
+// mesh border or on a cluster boundary.
+enum class VertexKind { Interior, ClusterBoundary, MeshBorder, Fixed };
+struct Ring {
+  std::vector<FanTriangle> fan;
+  std::vector<std::uint32_t> neighbours;  // unique
+  ClusterSet clusters;
+  VertexKind kind = VertexKind::Fixed;
+  int border_edges = 0, boundary_edges = 0;
+  std::uint32_t border_next = kNone, border_prev = kNone;  // u -> border_next and border_prev -> u are border edges
+};
+
+// A candidate half-edge collapse u -> v: fl holds the directed edge u -> v and vl
+// is its third vertex; fr holds v -> u and vr is its third vertex (OpenMesh's
+// naming). Either face is kNone on the mesh border.
+struct Edge {
+  std::uint32_t v = kNone, fl = kNone, fr = kNone, vl = kNone, vr = kNone;
+};
+
+// A heap entry: u's best collapse when u had `version`.
+struct Candidate {
+  float error;
+  std::uint32_t u, v, version;
+};
+struct CheaperLast {
+  bool operator()(const Candidate& a, const Candidate& b) const {
+    return a.error > b.error || (a.error == b.error && a.u > b.u);
+  }
+};
+
+// Everything the simplifier keeps between levels.
 struct DecimationState {
-  TriMesh mesh;
   const std::vector<vec3>* positions = nullptr;
   const std::vector<vec2>* uvs = nullptr;  // null when the mesh has none
+  std::vector<std::uint32_t> indices;               // 3 per triangle; dead triangles keep their last indices
+  std::vector<std::uint8_t> alive;                  // per triangle
   std::vector<std::uint32_t> face_cluster;
+  FaceLists faces;
   std::vector<Quadric> quadrics;                    // per vertex, accumulated over levels
   std::vector<std::uint8_t> pinned;                 // never collapses: a UV seam or a sharp turn of the mesh border
   std::vector<vec3> original_normals;               // area-weighted normals of the input, per vertex
+  std::vector<vec3> group_normal;                   // sum of the live faces' cross products, per position group
   std::vector<std::uint32_t> position_group;        // vertices with bit-identical positions share a group
   std::uint32_t cluster_count = 0;
   std::vector<std::uint32_t> cluster_vertices;      // current vertex count per cluster
   std::vector<std::uint32_t> cluster_target;        // stop collapsing at this count
   std::vector<std::uint8_t> cluster_floored;        // could not reach a target: keeps its last LOD
-  std::vector<std::vector<std::uint32_t>> cluster_members;  // this level's vertices per cluster
-  std::vector<std::uint32_t> collapsed_into;        // this level: v0 -> v1 of each collapse
+  std::vector<std::uint32_t> collapsed_into;        // this level: u -> v of each collapse
+  std::vector<std::uint32_t> version;               // per vertex, for the heap's lazy invalidation
   bool boundary_phase = false;                      // only boundary and border vertices may collapse
+  // Scratch, reused so a collapse allocates nothing.
+  std::vector<std::uint32_t> mark;                  // mark[w] == mark_now: w is a neighbour of the vertex in hand
+  std::uint32_t mark_now = 0;
+  Ring ring;
+  std::vector<std::uint32_t> moved;
+  std::vector<std::pair<float, std::uint32_t>> options;
 };
 
+// u's fan, neighbours, clusters and kind. Marks u's neighbours (s.mark).
+// Shared boundaries (DESIGN.md "no cracks"), by kind:
+//   Interior         inside one cluster, off the mesh border: anywhere;
+//   ClusterBoundary  on the boundary of exactly two clusters: only along it;
+//   MeshBorder       on the mesh border inside one cluster: only along the border;
+//   Fixed            anything else ("corners"), pinned vertices: never.
+void analyse_vertex(DecimationState& s, std::uint32_t u, Ring& r) {
+  r.fan.clear();
+  r.neighbours.clear();
+  r.clusters = ClusterSet{};
+  r.border_edges = r.boundary_edges = 0;
+  r.border_next = r.border_prev = kNone;
+  r.kind = VertexKind::Fixed;
+  if (++s.mark_now == 0) {  // wrapped: start the marks afresh
+    std::fill(s.mark.begin(), s.mark.end(), 0u);
+    s.mark_now = 1;
+  }
+  bool too_many_clusters = false;
+  for (std::uint32_t t : s.faces.of(u)) {
+    const std::uint32_t* i = &s.indices[3 * t];
+    const int k = i[0] == u ? 0 : (i[1] == u ? 1 : 2);
+    const FanTriangle f{t, i[(k + 1) % 3], i[(k + 2) % 3]};
+    r.fan.push_back(f);
+    too_many_clusters |= r.clusters.add(s.face_cluster[t]) < 0;
+    for (std::uint32_t w : {f.next, f.prev})
+      if (s.mark[w] != s.mark_now) {
+        s.mark[w] = s.mark_now;
+        r.neighbours.push_back(w);
+      }
+  }
+  // Each outgoing edge u -> w once: the face that holds it (next == w) and the one
+  // across it (prev == w); a missing one is the mesh border.
+  for (const FanTriangle& f : r.fan) {
+    const FanTriangle* across = nullptr;
+    for (const FanTriangle& g : r.fan)
+      if (g.prev == f.next) across = &g;
+    if (!across) {
+      ++r.border_edges;
+      r.border_next = f.next;
+    } else if (s.face_cluster[f.triangle] != s.face_cluster[across->triangle]) {
+      ++r.boundary_edges;
+    }
+  }
+  for (const FanTriangle& f : r.fan) {
+    bool held = false;
+    for (const FanTriangle& g : r.fan) held = held || g.next == f.prev;
+    if (!held) {
+      ++r.border_edges;
+      r.border_prev = f.prev;
+    }
+  }
+  if (too_many_clusters || s.pinned[u] || r.fan.empty()) return;
+  const int n = r.clusters.size;
+  if (n == 1 && r.border_edges == 0 && r.boundary_edges == 0)
+    r.kind = VertexKind::Interior;
+  else if (n == 2 && r.border_edges == 0 && r.boundary_edges == 2)
+    r.kind = VertexKind::ClusterBoundary;
+  else if (n == 1 && r.border_edges == 2 && r.boundary_edges == 0)
+    r.kind = VertexKind::MeshBorder;
+}
+
+// Are all of u's clusters still above their vertex targets? (Each loses one vertex.)
+bool above_targets(const DecimationState& s, const Ring& r) {
+  for (int i = 0; i < r.clusters.size; ++i)
+    if (s.cluster_vertices[r.clusters.ids[i]] <= s.cluster_target[r.clusters.ids[i]]) return false;
+  return true;
+}
+
+// The faces on edge u -> v, from u's fan.
+Edge edge_to(const Ring& r, std::uint32_t v) {
+  Edge e;
+  e.v = v;
+  for (const FanTriangle& f : r.fan) {
+    if (f.next == v) e.fl = f.triangle, e.vl = f.prev;
+    if (f.prev == v) e.fr = f.triangle, e.vr = f.next;
+  }
+  return e;
+}
+
 // Does w have a face of `cluster` other than `skip_a` and `skip_b`?
-bool has_face_in(const TriMesh& m, const DecimationState& s, VertexHandle w, std::uint32_t cluster, FaceHandle skip_a,
-                 FaceHandle skip_b) {
-  for (auto f : m.vf_range(w))
-    if (f != skip_a && f != skip_b && s.face_cluster[f.idx()] == cluster) return true;
+bool has_face_in(const DecimationState& s, std::uint32_t w, std::uint32_t cluster, std::uint32_t skip_a,
+                 std::uint32_t skip_b) {
+  for (std::uint32_t t : s.faces.of(w))
+    if (t != skip_a && t != skip_b && s.face_cluster[t] == cluster) return true;
   return false;
 }
 
-// Where may v0 go, and may it go now? Shared boundaries (DESIGN.md "no cracks"):
-//   inside one cluster, off the mesh border     anywhere (OpenMesh checks topology);
-//   on the boundary of exactly two clusters     only along that boundary;
-//   on the mesh border inside one cluster       only along the border;
-//   anything else ("corners")                   never.
-// No vertex may leave a cluster: v1 must have a face of each of v0's clusters after
-// the collapse (so v0's parent is in each of v0's clusters at the next level, where
-// the coarse buffer indexes it), and vl, vr must keep a face of fl's and fr's
-// cluster. Then each cluster of v0 loses exactly one vertex, and all of them must
-// still be above their vertex target. No face may turn by more than 60 degrees or
-// away from the input surface, and no face's UV triangle may change orientation.
-bool collapse_allowed(const DecimationState& s, const OpenMesh::Decimater::CollapseInfoT<TriMesh>& ci) {
-  const TriMesh& m = s.mesh;
-  if (s.pinned[ci.v0.idx()]) return false;
-  ClusterSet clusters;
-  int boundary_edges = 0, border_edges = 0;
-  for (auto h : m.voh_range(ci.v0)) {
-    const FaceHandle f = m.face_handle(h);
-    const FaceHandle g = m.opposite_face_handle(h);
-    if (f.is_valid()) {
-      const int slot = clusters.add(s.face_cluster[f.idx()]);
-      if (slot < 0) return false;  // three or more clusters: a corner
-      if (f != ci.fl && f != ci.fr) ++clusters.surviving[slot];
+// How many live triangles hold both a and b (1: a border edge).
+int faces_on_edge(const DecimationState& s, std::uint32_t a, std::uint32_t b) {
+  int n = 0;
+  for (std::uint32_t t : s.faces.of(a)) {
+    const std::uint32_t* i = &s.indices[3 * t];
+    n += i[0] == b || i[1] == b || i[2] == b;
+  }
+  return n;
+}
+
+// Does the collapse u -> v keep the mesh a 2-manifold of the same topology? The
+// link condition (Dey et al. 1999, Theorem 2; for triangle meshes Hoppe et al.
+// 1993 "legal move"): the vertices adjacent to both u and v are exactly the
+// opposite vertices vl, vr of the faces on uv (just one on a border edge). Plus
+// the degenerate cases OpenMesh's is_collapse_ok and is_collapse_legal refuse:
+// vl == vr, a face whose other two edges are both border edges (it would leave a
+// dangling vertex), a tetrahedron, and a vertex with a single face.
+bool topology_ok(const DecimationState& s, std::uint32_t u, const Ring& r, const Edge& e) {
+  if (r.fan.size() < 2) return false;
+  if (e.vl != kNone && e.vl == e.vr) return false;
+  if (e.fl != kNone && faces_on_edge(s, e.vl, e.v) == 1 && faces_on_edge(s, e.vl, u) == 1) return false;
+  if (e.fr != kNone && faces_on_edge(s, e.vr, e.v) == 1 && faces_on_edge(s, e.vr, u) == 1) return false;
+  for (const std::uint32_t t : s.faces.of(e.v)) {
+    const std::uint32_t* i = &s.indices[3 * t];
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t w = i[k];
+      if (w == e.v || w == u || s.mark[w] != s.mark_now) continue;  // not a neighbour of u
+      if (w == e.vl && e.fl != kNone) continue;
+      if (w == e.vr && e.fr != kNone) continue;
+      return false;
     }
-    if (!f.is_valid() || !g.is_valid())
-      ++border_edges;
-    else if (s.face_cluster[f.idx()] != s.face_cluster[g.idx()])
-      ++boundary_edges;
   }
-  const bool edge_on_border = !ci.fl.is_valid() || !ci.fr.is_valid();
-  if (clusters.size == 1 && border_edges == 0 && boundary_edges == 0) {
-    if (s.boundary_phase) return false;  // interior: free, but not while boundaries go first
-  } else if (clusters.size == 2 && border_edges == 0 && boundary_edges == 2) {
-    if (edge_on_border || s.face_cluster[ci.fl.idx()] == s.face_cluster[ci.fr.idx()]) return false;
-  } else if (clusters.size == 1 && border_edges == 2 && boundary_edges == 0) {
-    if (!edge_on_border) return false;
-  } else {
+  if (e.fl != kNone && e.fr != kNone && s.faces.count(e.vl) == 3 && s.faces.count(e.vr) == 3 &&
+      faces_on_edge(s, e.vl, e.vr) > 0)
     return false;
+  return true;
+}
+
+// May u (analysed in r) collapse into e.v now? By u's kind (analyse_vertex): a
+// cluster-boundary vertex only along its boundary (fl and fr in different
+// clusters), a mesh-border vertex only along the border. No vertex may leave a
+// cluster: v must have a face of each of u's clusters after the collapse (so u's
+// parent is in each of u's clusters at the next level, where the coarse buffer
+// indexes it), and vl, vr must keep a face of fl's and fr's cluster. Then each
+// cluster of u loses exactly one vertex, and all of them must still be above their
+// vertex target. No face may turn by more than 60 degrees or away from the input
+// surface, and no face's UV triangle may change orientation.
+bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, const Edge& e) {
+  const bool edge_on_border = e.fl == kNone || e.fr == kNone;
+  switch (r.kind) {
+    case VertexKind::Interior:
+      if (s.boundary_phase) return false;  // free, but not while boundaries go first
+      break;
+    case VertexKind::ClusterBoundary:
+      if (edge_on_border || s.face_cluster[e.fl] == s.face_cluster[e.fr]) return false;
+      break;
+    case VertexKind::MeshBorder:
+      if (!edge_on_border) return false;
+      break;
+    case VertexKind::Fixed:
+      return false;
   }
-  for (int i = 0; i < clusters.size; ++i)
-    if (s.cluster_vertices[clusters.ids[i]] <= s.cluster_target[clusters.ids[i]]) return false;
-  // v1 inherits v0's surviving faces; it must end up with a face of each of v0's clusters.
-  for (int i = 0; i < clusters.size; ++i)
-    if (clusters.surviving[i] == 0 && !has_face_in(m, s, ci.v1, clusters.ids[i], ci.fl, ci.fr)) return false;
+  if (!above_targets(s, r)) return false;
+  // v inherits u's surviving faces; it must end up with a face of each of u's clusters.
+  std::array<int, 3> surviving{};
+  for (const FanTriangle& f : r.fan)
+    if (f.triangle != e.fl && f.triangle != e.fr)
+      for (int i = 0; i < r.clusters.size; ++i) surviving[i] += r.clusters.ids[i] == s.face_cluster[f.triangle];
+  for (int i = 0; i < r.clusters.size; ++i)
+    if (surviving[i] == 0 && !has_face_in(s, e.v, r.clusters.ids[i], e.fl, e.fr)) return false;
   // vl and vr lose fl and fr: each must keep a face of that face's cluster.
-  if (ci.fl.is_valid() && !has_face_in(m, s, ci.vl, s.face_cluster[ci.fl.idx()], ci.fl, ci.fl)) return false;
-  if (ci.fr.is_valid() && !has_face_in(m, s, ci.vr, s.face_cluster[ci.fr.idx()], ci.fr, ci.fr)) return false;
+  if (e.fl != kNone && !has_face_in(s, e.vl, s.face_cluster[e.fl], e.fl, e.fl)) return false;
+  if (e.fr != kNone && !has_face_in(s, e.vr, s.face_cluster[e.fr], e.fr, e.fr)) return false;
+  if (!topology_ok(s, u, r, e)) return false;
 
   const std::vector<vec3>& p = *s.positions;
-  const vec3 p0 = p[ci.v0.idx()], p1 = p[ci.v1.idx()];
-  for (auto h : m.voh_range(ci.v0)) {
-    const FaceHandle f = m.face_handle(h);
-    if (!f.is_valid() || f == ci.fl || f == ci.fr) continue;
-    const int a = m.to_vertex_handle(h).idx();
-    const int b = m.to_vertex_handle(m.next_halfedge_handle(h)).idx();
+  const vec3 p0 = p[u], p1 = p[e.v];
+  const std::vector<vec3>& n0 = s.original_normals;
+  for (const FanTriangle& f : r.fan) {
+    if (f.triangle == e.fl || f.triangle == e.fr) continue;
+    const std::uint32_t a = f.next, b = f.prev;
     const vec3 before = glm::cross(p[a] - p0, p[b] - p0);
     const vec3 after = glm::cross(p[a] - p1, p[b] - p1);
     const float lengths = glm::length(before) * glm::length(after);
     if (!(lengths > 0.0f) || glm::dot(before, after) < kMaxNormalChangeCos * lengths) return false;
     // Against the input surface too, so small turns cannot add up to a fold over levels.
     const vec3 n = after / glm::length(after);
-    const std::vector<vec3>& n0 = s.original_normals;
-    if (glm::dot(n, n0[ci.v1.idx()]) < kMinOriginalNormalCos || glm::dot(n, n0[a]) < kMinOriginalNormalCos ||
+    if (glm::dot(n, n0[e.v]) < kMinOriginalNormalCos || glm::dot(n, n0[a]) < kMinOriginalNormalCos ||
         glm::dot(n, n0[b]) < kMinOriginalNormalCos)
+      return false;
+    // And against the surface as it is now (the normals this level's buffers get):
+    // a face must not end up facing away from any of its corners.
+    const std::vector<vec3>& nc = s.group_normal;
+    const std::vector<std::uint32_t>& g = s.position_group;
+    if (!(glm::dot(after, nc[g[e.v]]) > 0.0f) || !(glm::dot(after, nc[g[a]]) > 0.0f) ||
+        !(glm::dot(after, nc[g[b]]) > 0.0f))
       return false;
     if (s.uvs) {
       const std::vector<vec2>& uv = *s.uvs;
-      const vec2 u0 = uv[ci.v0.idx()], u1 = uv[ci.v1.idx()];
       auto signed_area = [&](vec2 o) {
         const vec2 e1 = uv[a] - o, e2 = uv[b] - o;
         return e1.x * e2.y - e1.y * e2.x;
       };
-      const float uv_before = signed_area(u0), uv_after = signed_area(u1);
+      const float uv_before = signed_area(uv[u]), uv_after = signed_area(uv[e.v]);
       if (uv_before != 0.0f && !(uv_before * uv_after > 0.0f)) return false;
     }
   }
   return true;
 }
 
-template <class MeshT>
-class ModClusterConstraintsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
- public:
-  DECIMATING_MODULE(ModClusterConstraintsT, MeshT, ClusterConstraints);
-  explicit ModClusterConstraintsT(MeshT& mesh) : Base(mesh, true) {}
-  void set_state(DecimationState* state) { state_ = state; }
-
-  float collapse_priority(const CollapseInfo& ci) override {
-    return collapse_allowed(*state_, ci) ? float(Base::LEGAL_COLLAPSE) : float(Base::ILLEGAL_COLLAPSE);
+// u's cheapest allowed collapse, if any. The cost of u -> v is the error of v's
+// position under the sum of both quadrics (Garland & Heckbert 1997 §4, subset
+// placement); the edges are tried cheapest first, so usually only one is checked.
+bool best_collapse(DecimationState& s, std::uint32_t u, Candidate& out) {
+  Ring& r = s.ring;
+  analyse_vertex(s, u, r);
+  if (r.kind == VertexKind::Fixed || (s.boundary_phase && r.kind == VertexKind::Interior)) return false;
+  if (!above_targets(s, r)) return false;
+  const std::vector<vec3>& p = *s.positions;
+  s.options.clear();
+  for (std::uint32_t v : r.neighbours) {
+    const double error = s.quadrics[u].error(p[v]) + s.quadrics[v].error(p[v]);
+    s.options.emplace_back(static_cast<float>(std::max(error, 0.0)), v);
   }
-  void preprocess_collapse(const CollapseInfo& ci) override {
-    pending_ = ClusterSet{};
-    for (auto f : state_->mesh.vf_range(ci.v0)) pending_.add(state_->face_cluster[f.idx()]);
-  }
-  void postprocess_collapse(const CollapseInfo& ci) override {
-    DecimationState& s = *state_;
-    s.collapsed_into[ci.v0.idx()] = static_cast<std::uint32_t>(ci.v1.idx());
-    for (int i = 0; i < pending_.size; ++i) {
-      const std::uint32_t c = pending_.ids[i];
-      if (--s.cluster_vertices[c] > s.cluster_target[c]) continue;
-      // The heap still holds collapses computed while c was above target.
-      for (std::uint32_t v : s.cluster_members[c]) s.mesh.status(VertexHandle(int(v))).set_locked(true);
+  std::sort(s.options.begin(), s.options.end());
+  for (const auto& [error, v] : s.options)
+    if (collapse_allowed(s, u, r, edge_to(r, v))) {
+      out = {error, u, v, s.version[u]};
+      return true;
     }
-    // The collapse took faces from v1, vl and vr. Where one of them is left with a
-    // single face g of some cluster, a collapse along an edge of g could take that
-    // cluster from it, and heap entries of vertices outside v0's one ring were
-    // computed before: forbid g's edges from now on. OpenMesh re-checks "a feature
-    // vertex collapses only along feature edges" at pop time, and every edge starts
-    // the level as a feature edge.
-    for (VertexHandle w : {ci.v1, ci.vl, ci.vr}) {
-      if (!w.is_valid()) continue;
-      std::array<std::uint32_t, 8> seen_cluster{};
-      std::array<FaceHandle, 8> seen_face;
-      std::array<int, 8> count{};
-      std::size_t kinds = 0;
-      for (auto f : s.mesh.vf_range(w)) {
-        const std::uint32_t c = s.face_cluster[f.idx()];
-        std::size_t k = 0;
-        while (k < kinds && seen_cluster[k] != c) ++k;
-        if (k == kinds) {
-          if (kinds == seen_cluster.size()) break;
-          seen_cluster[kinds] = c;
-          seen_face[kinds++] = f;
-        }
-        ++count[k];
-      }
-      for (std::size_t k = 0; k < kinds; ++k) {
-        if (count[k] != 1) continue;
-        for (auto h : s.mesh.fh_range(seen_face[k])) {
-          s.mesh.status(s.mesh.edge_handle(h)).set_feature(false);
-          s.mesh.status(s.mesh.to_vertex_handle(h)).set_feature(true);
-        }
-      }
+  return false;
+}
+
+// Adds (sign 1) or removes (-1) triangle t's area-weighted normal at its corners.
+void update_group_normals(DecimationState& s, std::uint32_t t, float sign) {
+  const std::vector<vec3>& p = *s.positions;
+  const std::uint32_t* i = &s.indices[3 * t];
+  const vec3 n = sign * glm::cross(p[i[1]] - p[i[0]], p[i[2]] - p[i[0]]);
+  for (int k = 0; k < 3; ++k) s.group_normal[s.position_group[i[k]]] += n;
+}
+
+// Applies u -> v (u analysed in r): fl and fr die, u's other faces move to v.
+void collapse(DecimationState& s, std::uint32_t u, const Ring& r, const Edge& e) {
+  for (int i = 0; i < r.clusters.size; ++i) --s.cluster_vertices[r.clusters.ids[i]];
+  for (const auto& [t, third] : {std::pair{e.fl, e.vl}, std::pair{e.fr, e.vr}}) {
+    if (t == kNone) continue;
+    s.alive[t] = 0;
+    update_group_normals(s, t, -1.0f);
+    s.faces.remove(e.v, t);
+    s.faces.remove(third, t);
+  }
+  s.moved.clear();
+  for (const FanTriangle& f : r.fan) {
+    if (f.triangle == e.fl || f.triangle == e.fr) continue;
+    std::uint32_t* i = &s.indices[3 * f.triangle];
+    update_group_normals(s, f.triangle, -1.0f);
+    for (int k = 0; k < 3; ++k)
+      if (i[k] == u) i[k] = e.v;
+    update_group_normals(s, f.triangle, 1.0f);
+    s.moved.push_back(f.triangle);
+  }
+  s.faces.clear(u);
+  s.faces.append(e.v, s.moved);
+  s.quadrics[e.v] += s.quadrics[u];
+  s.collapsed_into[u] = e.v;
+}
+
+// One pass of greedy collapses, cheapest first, until no vertex may collapse.
+// Returns the number of collapses.
+std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> vertices, const std::function<void(std::size_t)>& progress) {
+  std::vector<Candidate> initial;
+  initial.reserve(vertices.size());
+  for (std::uint32_t u : vertices) {
+    ++s.version[u];
+    Candidate c;
+    if (best_collapse(s, u, c)) initial.push_back(c);
+  }
+  std::priority_queue<Candidate, std::vector<Candidate>, CheaperLast> heap(CheaperLast{}, std::move(initial));
+  std::size_t collapses = 0;
+  std::vector<std::uint32_t> touched;
+  while (!heap.empty()) {
+    const Candidate c = heap.top();
+    heap.pop();
+    if (c.version != s.version[c.u]) continue;  // u's ring changed since: a newer entry exists
+    Ring& r = s.ring;
+    analyse_vertex(s, c.u, r);
+    const Edge e = edge_to(r, c.v);
+    if ((e.fl == kNone && e.fr == kNone) || !collapse_allowed(s, c.u, r, e)) {
+      // Global state (the quotas) or a change outside u's ring made it illegal:
+      // look for u's next best.
+      ++s.version[c.u];
+      Candidate next;
+      if (best_collapse(s, c.u, next)) heap.push(next);
+      continue;
+    }
+    collapse(s, c.u, r, e);
+    ++s.version[c.u];
+    if (++collapses % kProgressStep == 0) progress(collapses);
+    // v's new ring: every vertex whose faces changed gets a fresh entry.
+    touched.clear();
+    touched.push_back(c.v);
+    for (std::uint32_t t : s.faces.of(c.v))
+      for (int k = 0; k < 3; ++k) touched.push_back(s.indices[3 * t + k]);
+    if (e.vl != kNone) touched.push_back(e.vl);
+    if (e.vr != kNone) touched.push_back(e.vr);
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    for (std::uint32_t w : touched) {
+      ++s.version[w];
+      Candidate next;
+      if (best_collapse(s, w, next)) heap.push(next);
     }
   }
-
- private:
-  DecimationState* state_ = nullptr;
-  ClusterSet pending_;
-};
-
-template <class MeshT>
-class ModAccumulatedQuadricT : public OpenMesh::Decimater::ModBaseT<MeshT> {
- public:
-  DECIMATING_MODULE(ModAccumulatedQuadricT, MeshT, AccumulatedQuadric);
-  explicit ModAccumulatedQuadricT(MeshT& mesh) : Base(mesh, false) {}
-  void set_state(DecimationState* state) { state_ = state; }
-
-  // A half-edge collapse keeps v1 where it is: the error is that of v1's position
-  // under the sum of both quadrics (Garland & Heckbert 1997 §4, "subset placement").
-  float collapse_priority(const CollapseInfo& ci) override {
-    Quadric q = state_->quadrics[ci.v0.idx()];
-    q += state_->quadrics[ci.v1.idx()];
-    return static_cast<float>(std::max(q.error((*state_->positions)[ci.v1.idx()]), 0.0));
-  }
-  void postprocess_collapse(const CollapseInfo& ci) override {
-    state_->quadrics[ci.v1.idx()] += state_->quadrics[ci.v0.idx()];
-  }
-
- private:
-  DecimationState* state_ = nullptr;
-};
-
-class ProgressObserver : public OpenMesh::Decimater::Observer {
- public:
-  ProgressObserver(const Reporter& reporter, float begin, float end, std::size_t expected)
-      : Observer(4096), reporter_(reporter), begin_(begin), end_(end), expected_(std::max<std::size_t>(expected, 1)) {}
-  void notify(std::size_t step) override {
-    const float f = std::min(1.0f, float(step) / float(expected_));
-    reporter_.report("simplifying", begin_ + (end_ - begin_) * f);
-  }
-
- private:
-  const Reporter& reporter_;
-  float begin_, end_;
-  std::size_t expected_;
-};
-
+  return collapses;
+}
 // Bitwise position order, for grouping vertices that sit at the same place.
 bool position_less(const vec3& a, const vec3& b) { return std::memcmp(&a, &b, sizeof(vec3)) < 0; }
 bool position_equal(const vec3& a, const vec3& b) { return std::memcmp(&a, &b, sizeof(vec3)) == 0; }
 
-// An oriented 2-manifold is what OpenMesh's half-edge structure holds; anything
-// else is refused here with the first offending vertices, before add_face would
-// fail with a message on std::cerr.
+// The simplifier's fans and link condition assume an oriented 2-manifold (with
+// border): every edge in at most two triangles, used once each way, the triangles
+// around each vertex one fan. Anything else is refused here with the first
+// offending vertices.
 Result<void> check_manifold(const Mesh& mesh) {
   const std::size_t triangles = mesh.triangle_count();
   for (std::size_t t = 0; t < triangles; ++t) {
@@ -399,28 +615,19 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
   DecimationState& s = impl->state;
   s.positions = &mesh.positions;
   s.uvs = mesh.uvs.empty() ? nullptr : &mesh.uvs;
-  s.mesh.request_vertex_status();
-  s.mesh.request_edge_status();
-  s.mesh.request_face_status();
   const std::size_t vertices = mesh.vertex_count(), triangles = mesh.triangle_count();
-  s.mesh.reserve(vertices, 3 * triangles, triangles);
-  for (const vec3& p : mesh.positions) s.mesh.add_vertex(TriMesh::Point(p.x, p.y, p.z));
-  for (std::size_t t = 0; t < triangles; ++t) {
-    const std::uint32_t* i = &mesh.indices[3 * t];
-    const FaceHandle f = s.mesh.add_face(VertexHandle(int(i[0])), VertexHandle(int(i[1])), VertexHandle(int(i[2])));
-    if (!f.is_valid())
-      return make_error("mesh", "triangle " + std::to_string(t) + " (vertices " + std::to_string(i[0]) + " " +
-                                    std::to_string(i[1]) + " " + std::to_string(i[2]) +
-                                    ") cannot join the half-edge mesh (non-manifold)");
-  }
+  s.indices = mesh.indices;
+  s.alive.assign(triangles, 1);
+  s.faces.build(vertices, s.indices);
   s.face_cluster = clustering.triangle_cluster;
   s.cluster_count = clustering.cluster_count;
   s.cluster_vertices.assign(s.cluster_count, 0);
   s.cluster_target.assign(s.cluster_count, 0);
   s.cluster_floored.assign(s.cluster_count, 0);
-  s.cluster_members.resize(s.cluster_count);
   s.collapsed_into.resize(vertices);
   std::iota(s.collapsed_into.begin(), s.collapsed_into.end(), 0u);
+  s.version.assign(vertices, 0);
+  s.mark.assign(vertices, 0);
 
   // Vertices at one position (UV seams): one normal for all, and none may collapse,
   // because the two sides of a seam are separate borders that would otherwise be
@@ -443,15 +650,18 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
     i = j;
   }
 
-  // Border corners: where the outline turns sharply, the border vertex stays.
-  for (auto h : s.mesh.halfedges()) {
-    if (!s.mesh.is_boundary(h)) continue;
-    const int a = s.mesh.from_vertex_handle(h).idx(), b = s.mesh.to_vertex_handle(h).idx();
-    const int c = s.mesh.to_vertex_handle(s.mesh.next_halfedge_handle(h)).idx();
-    const vec3 in = mesh.positions[b] - mesh.positions[a], out = mesh.positions[c] - mesh.positions[b];
+  // Border corners: where the outline turns sharply, the border vertex stays. The
+  // outline runs against the faces' orientation: prev -> b -> next.
+  std::vector<std::uint8_t> sharp(vertices, 0);
+  for (std::uint32_t b = 0; b < vertices; ++b) {
+    analyse_vertex(s, b, s.ring);
+    if (s.ring.border_next == kNone || s.ring.border_prev == kNone) continue;
+    const vec3 in = mesh.positions[b] - mesh.positions[s.ring.border_next];
+    const vec3 out = mesh.positions[s.ring.border_prev] - mesh.positions[b];
     const float lengths = glm::length(in) * glm::length(out);
-    if (!(lengths > 0.0f) || glm::dot(in, out) < kBorderCornerCos * lengths) s.pinned[b] = 1;
+    if (!(lengths > 0.0f) || glm::dot(in, out) < kBorderCornerCos * lengths) sharp[b] = 1;
   }
+  for (std::size_t v = 0; v < vertices; ++v) s.pinned[v] |= sharp[v];
 
   // Input normals, area-weighted over all vertices at one position: what no
   // simplified face may turn away from.
@@ -467,6 +677,7 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
     const float length = glm::length(n);
     s.original_normals[v] = length > 0.0f ? n / length : vec3(0.0f, 0.0f, 1.0f);
   }
+  s.group_normal = std::move(group_normal);
 
   // Quadrics: each face's plane weighted by its area, plus planes perpendicular to
   // the mesh border (Garland & Heckbert 1997 §4 and §6.1).
@@ -481,21 +692,27 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
     const Quadric q = Quadric::plane(n, -glm::dot(n, a), 0.5 * length);
     for (int k = 0; k < 3; ++k) s.quadrics[i[k]] += q;
   }
-  for (auto h : s.mesh.halfedges()) {
-    if (!s.mesh.is_boundary(h)) continue;
-    const auto inner = s.mesh.opposite_halfedge_handle(h);
-    const int a = s.mesh.from_vertex_handle(inner).idx(), b = s.mesh.to_vertex_handle(inner).idx();
-    const int c = s.mesh.to_vertex_handle(s.mesh.next_halfedge_handle(inner)).idx();
-    const glm::dvec3 pa(mesh.positions[a]), pb(mesh.positions[b]), pc(mesh.positions[c]);
-    const glm::dvec3 edge = pb - pa;
-    const glm::dvec3 face_normal = glm::cross(edge, pc - pa);
-    const glm::dvec3 n = glm::cross(edge, face_normal);
-    const double length = glm::length(n);
-    if (!(length > 0.0)) continue;
-    const Quadric q = Quadric::plane(n / length, -glm::dot(n / length, pa), kBorderPlaneWeight * glm::dot(edge, edge));
-    s.quadrics[a] += q;
-    s.quadrics[b] += q;
-  }
+  // A border edge a -> b of triangle (a, b, c): no triangle holds b -> a.
+  for (std::size_t t = 0; t < triangles; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = mesh.indices[3 * t + k], b = mesh.indices[3 * t + (k + 1) % 3];
+      const std::uint32_t c = mesh.indices[3 * t + (k + 2) % 3];
+      bool across = false;
+      for (std::uint32_t g : s.faces.of(b)) {
+        const std::uint32_t* i = &mesh.indices[3 * g];
+        across = across || (i[0] == b && i[1] == a) || (i[1] == b && i[2] == a) || (i[2] == b && i[0] == a);
+      }
+      if (across) continue;
+      const glm::dvec3 pa(mesh.positions[a]), pb(mesh.positions[b]), pc(mesh.positions[c]);
+      const glm::dvec3 edge = pb - pa;
+      const glm::dvec3 face_normal = glm::cross(edge, pc - pa);
+      const glm::dvec3 n = glm::cross(edge, face_normal);
+      const double length = glm::length(n);
+      if (!(length > 0.0)) continue;
+      const Quadric q = Quadric::plane(n / length, -glm::dot(n / length, pa), kBorderPlaneWeight * glm::dot(edge, edge));
+      s.quadrics[a] += q;
+      s.quadrics[b] += q;
+    }
   return std::unique_ptr<Simplifier>(new Simplifier(std::move(impl)));
 }
 
@@ -505,15 +722,14 @@ Level Simplifier::current_level() const {
   Level level;
   level.cluster_triangles.resize(s.cluster_count);
   std::vector<vec3> group_normal(mesh.vertex_count(), vec3(0.0f));
-  for (auto f : s.mesh.faces()) {
-    std::array<std::uint32_t, 3> v;
-    int k = 0;
-    for (auto vh : s.mesh.fv_range(f)) v[k++] = static_cast<std::uint32_t>(vh.idx());
-    // Canonical rotation (smallest id first): a face that survives a level unchanged
-    // gives the same index order, whatever OpenMesh did to its halfedge pointer.
+  for (std::size_t t = 0; t < s.alive.size(); ++t) {
+    if (!s.alive[t]) continue;
+    std::array<std::uint32_t, 3> v{s.indices[3 * t], s.indices[3 * t + 1], s.indices[3 * t + 2]};
+    // Canonical rotation (smallest id first): a face that survives a level
+    // unchanged gives the same index order whatever the collapses did.
     const int first = int(std::min_element(v.begin(), v.end()) - v.begin());
     std::rotate(v.begin(), v.begin() + first, v.end());
-    auto& out = level.cluster_triangles[s.face_cluster[f.idx()]];
+    auto& out = level.cluster_triangles[s.face_cluster[t]];
     out.insert(out.end(), v.begin(), v.end());
     // Area-weighted: the cross product's length is twice the area.
     const vec3 n = glm::cross(mesh.positions[v[1]] - mesh.positions[v[0]], mesh.positions[v[2]] - mesh.positions[v[0]]);
@@ -530,37 +746,34 @@ Level Simplifier::current_level() const {
 
 std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, int level, int level_count) {
   DecimationState& s = impl_->state;
-  TriMesh& m = s.mesh;
+  const std::size_t vertices = s.collapsed_into.size();
 
-  // Per cluster: its vertices now and its target. A boundary vertex counts in
-  // every cluster it belongs to.
-  for (auto& members : s.cluster_members) members.clear();
-  for (auto e : m.edges()) m.status(e).set_feature(true);
-  for (auto v : m.vertices()) {
-    m.status(v).set_feature(false);
-    // Vertices are visited in order, so "already listed" is "listed last".
-    for (auto f : m.vf_range(v)) {
-      auto& members = s.cluster_members[s.face_cluster[f.idx()]];
-      if (members.empty() || members.back() != std::uint32_t(v.idx())) members.push_back(std::uint32_t(v.idx()));
+  // Per cluster: its vertices now, how many of them are on a boundary or the mesh
+  // border, and its target. A boundary vertex counts in every cluster it belongs to.
+  std::vector<std::uint32_t> live;
+  std::vector<std::uint32_t> boundary(s.cluster_count, 0);
+  std::fill(s.cluster_vertices.begin(), s.cluster_vertices.end(), 0u);
+  for (std::uint32_t v = 0; v < vertices; ++v) {
+    if (s.faces.count(v) == 0) continue;
+    live.push_back(v);
+    analyse_vertex(s, v, s.ring);
+    const bool on_border = s.ring.border_edges > 0;
+    const bool several = s.ring.clusters.size > 1;
+    // A vertex of more than three clusters: count it in every one (the set holds three).
+    std::array<std::uint32_t, 8> seen{};
+    std::size_t kinds = 0;
+    for (const FanTriangle& f : s.ring.fan) {
+      const std::uint32_t c = s.face_cluster[f.triangle];
+      if (std::find(seen.begin(), seen.begin() + kinds, c) != seen.begin() + kinds) continue;
+      if (kinds < seen.size()) seen[kinds++] = c;
+      ++s.cluster_vertices[c];
+      boundary[c] += on_border || several;
     }
   }
-  // Boundary and border vertices, counted per cluster and selected: the first pass
-  // heaps only them.
-  std::vector<std::uint32_t> boundary(s.cluster_count, 0);
-  for (auto v : m.vertices()) m.status(v).set_selected(false);
-  for (std::uint32_t c = 0; c < s.cluster_count; ++c)
-    for (std::uint32_t v : s.cluster_members[c]) {
-      const VertexHandle vh{int(v)};
-      bool on_boundary = m.is_boundary(vh);
-      for (auto f : m.vf_range(vh)) on_boundary = on_boundary || s.face_cluster[f.idx()] != c;
-      boundary[c] += on_boundary;
-      if (on_boundary) m.status(vh).set_selected(true);
-    }
   std::vector<std::uint32_t> final_target(s.cluster_count);
   std::size_t expected = 0;
   for (std::uint32_t c = 0; c < s.cluster_count; ++c) {
-    const std::uint32_t n = static_cast<std::uint32_t>(s.cluster_members[c].size());
-    s.cluster_vertices[c] = n;
+    const std::uint32_t n = s.cluster_vertices[c];
     // 1/4, rounded; a cluster where rounding would leave [0.2, 0.3] stops here.
     const std::uint32_t target = (n + 2) / 4;
     if (s.cluster_floored[c] || 5 * target < n || 10 * target > 3 * n) s.cluster_floored[c] = 1;
@@ -575,27 +788,20 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
   // real targets.
   const float begin = float(level) / float(std::max(level_count, 1)), end = float(level + 1) / float(std::max(level_count, 1));
   reporter.report("simplifying", begin);
+  std::size_t done = 0;
+  const std::size_t expected_collapses = std::max<std::size_t>(expected / 2, 1);  // boundary collapses count twice
+  auto progress = [&](std::size_t collapses) {
+    const float f = std::min(1.0f, float(done + collapses) / float(expected_collapses));
+    reporter.report("simplifying", begin + (end - begin) * f);
+  };
   for (const bool boundary_phase : {true, false}) {
     s.boundary_phase = boundary_phase;
     for (std::uint32_t c = 0; c < s.cluster_count; ++c)
       s.cluster_target[c] = boundary_phase ? std::max(final_target[c], s.cluster_vertices[c] - boundary[c] / 2) : final_target[c];
-    for (auto v : m.vertices()) m.status(v).set_locked(s.pinned[v.idx()] != 0);
-    for (std::uint32_t c = 0; c < s.cluster_count; ++c)
-      if (s.cluster_vertices[c] <= s.cluster_target[c])
-        for (std::uint32_t v : s.cluster_members[c]) m.status(VertexHandle(int(v))).set_locked(true);
-
-    OpenMesh::Decimater::DecimaterT<TriMesh> decimater(m);
-    typename ModClusterConstraintsT<TriMesh>::Handle constraints;
-    typename ModAccumulatedQuadricT<TriMesh>::Handle quadric;
-    decimater.add(constraints);
-    decimater.add(quadric);
-    decimater.module(constraints).set_state(&s);
-    decimater.module(quadric).set_state(&s);
-    decimater.initialize();
-    ProgressObserver observer(reporter, begin, end, expected / 2);  // boundary collapses count twice
-    if (!boundary_phase) decimater.set_observer(&observer);
-    decimater.decimate(0, /*only_selected=*/boundary_phase);
-    decimater.set_observer(nullptr);
+    std::vector<std::uint32_t> candidates;
+    for (std::uint32_t v : live)
+      if (s.faces.count(v) > 0) candidates.push_back(v);
+    done += decimate(s, candidates, progress);
   }
   s.boundary_phase = false;
 
@@ -603,8 +809,8 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
     if (s.cluster_vertices[c] > s.cluster_target[c]) s.cluster_floored[c] = 1;
 
   // Parents: follow each vertex's collapses within this level to the survivor.
-  std::vector<std::uint32_t> parent(s.collapsed_into.size());
-  for (std::size_t v = 0; v < parent.size(); ++v) {
+  std::vector<std::uint32_t> parent(vertices);
+  for (std::size_t v = 0; v < vertices; ++v) {
     std::uint32_t p = static_cast<std::uint32_t>(v);
     while (s.collapsed_into[p] != p) p = s.collapsed_into[p];
     parent[v] = p;

@@ -34,7 +34,8 @@ struct Level {
   std::vector<vec3> normals;  // per global vertex; meaningful for vertices used at this level
 };
 
-// The global level-by-level decimation. Holds the OpenMesh mesh between levels.
+// The global level-by-level decimation. Holds the indexed mesh being decimated
+// between levels.
 class Simplifier {
  public:
   // Errors: the mesh is not an oriented 2-manifold ("mesh: 3 non-manifold edges
