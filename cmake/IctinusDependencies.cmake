@@ -18,7 +18,7 @@ _ictinus_find(TinyGLTF)
 _ictinus_find(OpenEXR)
 _ictinus_find(OpenCV COMPONENTS core imgproc imgcodecs videoio)
 
-# pb_geometry: meshoptimizer for vertex-cache order (OpenMesh's decimater above).
+# pb_geometry: meshoptimizer for vertex-cache order and ACMR/ATVR.
 _ictinus_find(meshoptimizer)
 
 # gl: libepoxy loads GL and EGL entry points; GLFW makes windows.

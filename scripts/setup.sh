@@ -60,8 +60,9 @@ fi
 # unpack_deb PACKAGE DEST: downloads PACKAGE's .deb and unpacks it under DEST/root.
 unpack_deb() {
   rm -rf "$2"; mkdir -p "$2"
-  (cd "$2" && apt-get download -qq "$1" 2>/dev/null && dpkg-deb -x ./*.deb root) ||
-    { echo "setup.sh: could not download $1 (apt-get download $1)" >&2; exit 1; }
+  # A stale package list (packages present, lists never fetched) is refreshed once.
+  (cd "$2" && { apt-get download -qq "$1" 2>/dev/null || { "${sudo_cmd[@]}" apt-get update -qq && apt-get download -qq "$1"; }; } &&
+    dpkg-deb -x ./*.deb root) || { echo "setup.sh: could not download $1 (apt-get download $1)" >&2; exit 1; }
 }
 
 meshes="$data_dir/meshes"

@@ -8,7 +8,7 @@
 //   1. clustering.cpp  recursive split of triangle centroids along the longest axis
 //                      into spatially compact clusters of about equal size;
 //   2. simplify.cpp    the WHOLE mesh decimated level by level with half-edge
-//                      collapses (OpenMesh's decimater, Garland-Heckbert quadrics),
+//                      collapses (our own edge-collapse loop, Garland-Heckbert quadrics),
 //                      constrained so cluster boundaries are simplified once for both
 //                      sides, each cluster stops at 1/4 of its vertices, and no
 //                      normal or texture-coordinate flips;
@@ -67,9 +67,9 @@ struct BuildReport {
 //
 // Progress goes to `reporter.progress` under the stages "clustering",
 // "simplifying" and "buffers"; `report`, when not null, receives the figures.
-// Errors ("mesh: ..."): invalid or empty mesh, a mesh OpenMesh cannot represent
-// (non-manifold edges or vertices, inconsistent orientation, named with the first
-// offending vertices), options out of range.
+// Errors ("mesh: ..."): invalid or empty mesh, a mesh that is not an oriented
+// 2-manifold (non-manifold edges or vertices, inconsistent orientation, named with
+// the first offending vertices), options out of range.
 // Cost: O(T log T) time, O(T * lod_count) memory for T triangles.
 Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOptions& options = {},
                                                const Reporter& reporter = {}, BuildReport* report = nullptr);

@@ -12,17 +12,19 @@
 // The representation follows meshoptimizer's simplifier (src/simplifier.cpp): flat
 // index buffer, per-vertex lists of incident triangles in one flat pool, no
 // half-edge structure. One level is a greedy sequence of half-edge collapses u -> v
-// taken cheapest first from a binary heap of per-vertex best collapses:
+// taken cheapest first from a binary heap keyed by vertex:
 //   cost        Garland & Heckbert 1997 quadric error of the half-edge collapse
 //               (v stays where it is: "subset placement", §4), quadrics
 //               accumulated over all levels;
 //   validity    the cluster rules (collapse_allowed), the link condition (Dey,
 //               Edelsbrunner, Guha, Nekhayev 1999, "Topology preserving edge
 //               contraction"; Hoppe et al. 1993) and the normal and UV flip tests;
-//   staleness   lazy: every vertex has a version, bumped whenever its one ring
-//               changes; a popped entry of an old version is dropped, and a current
-//               one is validated again (the per-cluster quotas are global state no
-//               heap entry can see) before it is applied.
+//   staleness   lazy: a vertex's heap key is a lower bound of the cost of its
+//               cheapest collapse, lowered (a new entry) whenever a change in its
+//               one ring makes a cheaper one possible; on pop the vertex is costed
+//               and validated afresh (the per-cluster quotas are global state no
+//               entry can see) and either collapses, goes back at its true cost,
+//               or leaves the heap until its ring changes.
 #include "stages.hpp"
 
 #include <algorithm>
@@ -49,6 +51,8 @@ constexpr float kMinOriginalNormalCos = 0.17f;
 constexpr float kBorderCornerCos = 0.7f;  // 45 degrees
 // Weight of the planes that hold mesh borders in place (Garland & Heckbert 1997 §6.1).
 constexpr double kBorderPlaneWeight = 10.0;
+// Fans of more triangles than this are searched sorted.
+constexpr std::size_t kLargeFan = 16;
 // Progress is reported every this many collapses.
 constexpr std::size_t kProgressStep = 4096;
 
@@ -139,7 +143,7 @@ class FaceLists {
 
 // One triangle of a vertex u's fan, seen from u: (u, next, prev) counter-clockwise.
 struct FanTriangle {
-  std::uint32_t triangle, next, prev;
+  std::uint32_t triangle, next, prev, cluster;
 };
 
 // What u's fan says about u: its clusters and how many of its edges lie on the
@@ -147,11 +151,13 @@ struct FanTriangle {
 enum class VertexKind { Interior, ClusterBoundary, MeshBorder, Fixed };
 struct Ring {
   std::vector<FanTriangle> fan;
-  std::vector<std::uint32_t> neighbours;  // unique
+  std::vector<std::uint32_t> neighbours;  // unique; sorted for a large fan
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> by_prev, by_next;  // (vertex, fan index), large fans only
   ClusterSet clusters;
   VertexKind kind = VertexKind::Fixed;
   int border_edges = 0, boundary_edges = 0;
   std::uint32_t border_next = kNone, border_prev = kNone;  // u -> border_next and border_prev -> u are border edges
+  std::array<std::uint32_t, 2> boundary_to{};              // the first two cluster-boundary edges u -> w
 };
 
 // A candidate half-edge collapse u -> v: fl holds the directed edge u -> v and vl
@@ -161,10 +167,11 @@ struct Edge {
   std::uint32_t v = kNone, fl = kNone, fr = kNone, vl = kNone, vr = kNone;
 };
 
-// A heap entry: u's best collapse when u had `version`.
+// A heap entry: a lower bound of the cost of u's cheapest collapse. Only the entry
+// whose error is key[u] is u's current one.
 struct Candidate {
   float error;
-  std::uint32_t u, v, version;
+  std::uint32_t u;
 };
 struct CheaperLast {
   bool operator()(const Candidate& a, const Candidate& b) const {
@@ -176,11 +183,13 @@ struct CheaperLast {
 struct DecimationState {
   const std::vector<vec3>* positions = nullptr;
   const std::vector<vec2>* uvs = nullptr;  // null when the mesh has none
-  std::vector<std::uint32_t> indices;               // 3 per triangle; dead triangles keep their last indices
+  // 4 per triangle: its vertices and its cluster, in one cache line's quarter.
+  // Dead triangles keep their last vertices.
+  std::vector<std::uint32_t> indices;
   std::vector<std::uint8_t> alive;                  // per triangle
-  std::vector<std::uint32_t> face_cluster;
   FaceLists faces;
   std::vector<Quadric> quadrics;                    // per vertex, accumulated over levels
+  std::vector<double> self_error;                   // per vertex v: quadrics[v].error(position of v)
   std::vector<std::uint8_t> pinned;                 // never collapses: a UV seam or a sharp turn of the mesh border
   std::vector<vec3> original_normals;               // area-weighted normals of the input, per vertex
   std::vector<vec3> group_normal;                   // sum of the live faces' cross products, per position group
@@ -190,67 +199,89 @@ struct DecimationState {
   std::vector<std::uint32_t> cluster_target;        // stop collapsing at this count
   std::vector<std::uint8_t> cluster_floored;        // could not reach a target: keeps its last LOD
   std::vector<std::uint32_t> collapsed_into;        // this level: u -> v of each collapse
-  std::vector<std::uint32_t> version;               // per vertex, for the heap's lazy invalidation
+  std::vector<float> key;                           // per vertex: its current heap entry's error, or infinity
+  std::vector<std::uint8_t> changed;                // per vertex: popped, or its ring changed, this level
   bool boundary_phase = false;                      // only boundary and border vertices may collapse
   // Scratch, reused so a collapse allocates nothing.
-  std::vector<std::uint32_t> mark;                  // mark[w] == mark_now: w is a neighbour of the vertex in hand
-  std::uint32_t mark_now = 0;
   Ring ring;
   std::vector<std::uint32_t> moved;
   std::vector<std::pair<float, std::uint32_t>> options;
 };
 
-// u's fan, neighbours, clusters and kind. Marks u's neighbours (s.mark).
+std::uint32_t cluster_of(const DecimationState& s, std::uint32_t t) { return s.indices[4 * t + 3]; }
+
+// Is w one of u's neighbours (r.neighbours: sorted when the fan is large)?
+bool is_neighbour(const Ring& r, std::uint32_t w) {
+  if (r.fan.size() > kLargeFan) return std::binary_search(r.neighbours.begin(), r.neighbours.end(), w);
+  return std::find(r.neighbours.begin(), r.neighbours.end(), w) != r.neighbours.end();
+}
+
+// u's fan, neighbours, clusters and kind.
 // Shared boundaries (DESIGN.md "no cracks"), by kind:
 //   Interior         inside one cluster, off the mesh border: anywhere;
 //   ClusterBoundary  on the boundary of exactly two clusters: only along it;
 //   MeshBorder       on the mesh border inside one cluster: only along the border;
 //   Fixed            anything else ("corners"), pinned vertices: never.
-void analyse_vertex(DecimationState& s, std::uint32_t u, Ring& r) {
+void analyse_vertex(const DecimationState& s, std::uint32_t u, Ring& r) {
   r.fan.clear();
   r.neighbours.clear();
   r.clusters = ClusterSet{};
   r.border_edges = r.boundary_edges = 0;
   r.border_next = r.border_prev = kNone;
   r.kind = VertexKind::Fixed;
-  if (++s.mark_now == 0) {  // wrapped: start the marks afresh
-    std::fill(s.mark.begin(), s.mark.end(), 0u);
-    s.mark_now = 1;
-  }
   bool too_many_clusters = false;
   for (std::uint32_t t : s.faces.of(u)) {
-    const std::uint32_t* i = &s.indices[3 * t];
+    const std::uint32_t* i = &s.indices[4 * t];
     const int k = i[0] == u ? 0 : (i[1] == u ? 1 : 2);
-    const FanTriangle f{t, i[(k + 1) % 3], i[(k + 2) % 3]};
+    const FanTriangle f{t, i[(k + 1) % 3], i[(k + 2) % 3], i[3]};
     r.fan.push_back(f);
-    too_many_clusters |= r.clusters.add(s.face_cluster[t]) < 0;
-    for (std::uint32_t w : {f.next, f.prev})
-      if (s.mark[w] != s.mark_now) {
-        s.mark[w] = s.mark_now;
-        r.neighbours.push_back(w);
-      }
+    too_many_clusters |= r.clusters.add(f.cluster) < 0;
   }
-  // Each outgoing edge u -> w once: the face that holds it (next == w) and the one
-  // across it (prev == w); a missing one is the mesh border.
-  for (const FanTriangle& f : r.fan) {
-    const FanTriangle* across = nullptr;
+  // Typical fans have about six triangles: linear scans. Large ones (a cone's
+  // apex) are sorted first so a vertex costs O(k log k), not O(k^2).
+  const bool large = r.fan.size() > kLargeFan;
+  if (large) {
+    r.by_prev.clear();
+    r.by_next.clear();
+    for (std::size_t j = 0; j < r.fan.size(); ++j) {
+      r.by_prev.emplace_back(r.fan[j].prev, std::uint32_t(j));
+      r.by_next.emplace_back(r.fan[j].next, std::uint32_t(j));
+    }
+    std::sort(r.by_prev.begin(), r.by_prev.end());
+    std::sort(r.by_next.begin(), r.by_next.end());
+  }
+  auto find_in = [&](const std::vector<std::pair<std::uint32_t, std::uint32_t>>& sorted, std::uint32_t w,
+                     bool by_prev) -> const FanTriangle* {
+    if (large) {
+      auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(w, 0u));
+      return it != sorted.end() && it->first == w ? &r.fan[it->second] : nullptr;
+    }
     for (const FanTriangle& g : r.fan)
-      if (g.prev == f.next) across = &g;
+      if ((by_prev ? g.prev : g.next) == w) return &g;
+    return nullptr;
+  };
+  // Each outgoing edge u -> w once: the face that holds it (next == w) and the one
+  // across it (prev == w); a missing one is the mesh border. The neighbours are
+  // the nexts, plus the prevs with no face across (one on the border).
+  for (const FanTriangle& f : r.fan) {
+    r.neighbours.push_back(f.next);
+    const FanTriangle* across = find_in(r.by_prev, f.next, true);
     if (!across) {
       ++r.border_edges;
       r.border_next = f.next;
-    } else if (s.face_cluster[f.triangle] != s.face_cluster[across->triangle]) {
+    } else if (f.cluster != across->cluster) {
+      if (r.boundary_edges < 2) r.boundary_to[r.boundary_edges] = f.next;
       ++r.boundary_edges;
     }
   }
   for (const FanTriangle& f : r.fan) {
-    bool held = false;
-    for (const FanTriangle& g : r.fan) held = held || g.next == f.prev;
-    if (!held) {
+    if (!find_in(r.by_next, f.prev, false)) {
       ++r.border_edges;
       r.border_prev = f.prev;
+      r.neighbours.push_back(f.prev);
     }
   }
+  if (large) std::sort(r.neighbours.begin(), r.neighbours.end());
   if (too_many_clusters || s.pinned[u] || r.fan.empty()) return;
   const int n = r.clusters.size;
   if (n == 1 && r.border_edges == 0 && r.boundary_edges == 0)
@@ -283,7 +314,7 @@ Edge edge_to(const Ring& r, std::uint32_t v) {
 bool has_face_in(const DecimationState& s, std::uint32_t w, std::uint32_t cluster, std::uint32_t skip_a,
                  std::uint32_t skip_b) {
   for (std::uint32_t t : s.faces.of(w))
-    if (t != skip_a && t != skip_b && s.face_cluster[t] == cluster) return true;
+    if (t != skip_a && t != skip_b && cluster_of(s, t) == cluster) return true;
   return false;
 }
 
@@ -291,7 +322,7 @@ bool has_face_in(const DecimationState& s, std::uint32_t w, std::uint32_t cluste
 int faces_on_edge(const DecimationState& s, std::uint32_t a, std::uint32_t b) {
   int n = 0;
   for (std::uint32_t t : s.faces.of(a)) {
-    const std::uint32_t* i = &s.indices[3 * t];
+    const std::uint32_t* i = &s.indices[4 * t];
     n += i[0] == b || i[1] == b || i[2] == b;
   }
   return n;
@@ -310,10 +341,10 @@ bool topology_ok(const DecimationState& s, std::uint32_t u, const Ring& r, const
   if (e.fl != kNone && faces_on_edge(s, e.vl, e.v) == 1 && faces_on_edge(s, e.vl, u) == 1) return false;
   if (e.fr != kNone && faces_on_edge(s, e.vr, e.v) == 1 && faces_on_edge(s, e.vr, u) == 1) return false;
   for (const std::uint32_t t : s.faces.of(e.v)) {
-    const std::uint32_t* i = &s.indices[3 * t];
+    const std::uint32_t* i = &s.indices[4 * t];
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t w = i[k];
-      if (w == e.v || w == u || s.mark[w] != s.mark_now) continue;  // not a neighbour of u
+      if (w == e.v || w == u || !is_neighbour(r, w)) continue;  // not a neighbour of u
       if (w == e.vl && e.fl != kNone) continue;
       if (w == e.vr && e.fr != kNone) continue;
       return false;
@@ -332,8 +363,9 @@ bool topology_ok(const DecimationState& s, std::uint32_t u, const Ring& r, const
 // parent is in each of u's clusters at the next level, where the coarse buffer
 // indexes it), and vl, vr must keep a face of fl's and fr's cluster. Then each
 // cluster of u loses exactly one vertex, and all of them must still be above their
-// vertex target. No face may turn by more than 60 degrees or away from the input
-// surface, and no face's UV triangle may change orientation.
+// vertex target. No face may turn by more than 60 degrees, away from the input
+// surface or away from the current one (the level's area-weighted vertex normals,
+// which the buffers get), and no face's UV triangle may change orientation.
 bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, const Edge& e) {
   const bool edge_on_border = e.fl == kNone || e.fr == kNone;
   switch (r.kind) {
@@ -341,7 +373,7 @@ bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, 
       if (s.boundary_phase) return false;  // free, but not while boundaries go first
       break;
     case VertexKind::ClusterBoundary:
-      if (edge_on_border || s.face_cluster[e.fl] == s.face_cluster[e.fr]) return false;
+      if (edge_on_border || cluster_of(s, e.fl) == cluster_of(s, e.fr)) return false;
       break;
     case VertexKind::MeshBorder:
       if (!edge_on_border) return false;
@@ -354,12 +386,12 @@ bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, 
   std::array<int, 3> surviving{};
   for (const FanTriangle& f : r.fan)
     if (f.triangle != e.fl && f.triangle != e.fr)
-      for (int i = 0; i < r.clusters.size; ++i) surviving[i] += r.clusters.ids[i] == s.face_cluster[f.triangle];
+      for (int i = 0; i < r.clusters.size; ++i) surviving[i] += r.clusters.ids[i] == f.cluster;
   for (int i = 0; i < r.clusters.size; ++i)
     if (surviving[i] == 0 && !has_face_in(s, e.v, r.clusters.ids[i], e.fl, e.fr)) return false;
   // vl and vr lose fl and fr: each must keep a face of that face's cluster.
-  if (e.fl != kNone && !has_face_in(s, e.vl, s.face_cluster[e.fl], e.fl, e.fl)) return false;
-  if (e.fr != kNone && !has_face_in(s, e.vr, s.face_cluster[e.fr], e.fr, e.fr)) return false;
+  if (e.fl != kNone && !has_face_in(s, e.vl, cluster_of(s, e.fl), e.fl, e.fl)) return false;
+  if (e.fr != kNone && !has_face_in(s, e.vr, cluster_of(s, e.fr), e.fr, e.fr)) return false;
   if (!topology_ok(s, u, r, e)) return false;
 
   const std::vector<vec3>& p = *s.positions;
@@ -397,33 +429,52 @@ bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, 
   return true;
 }
 
-// u's cheapest allowed collapse, if any. The cost of u -> v is the error of v's
+// The edges u may collapse along by its kind, each with its cost, cheapest first
+// (in s.options; u analysed in s.ring). The cost of u -> v is the error of v's
 // position under the sum of both quadrics (Garland & Heckbert 1997 §4, subset
-// placement); the edges are tried cheapest first, so usually only one is checked.
-bool best_collapse(DecimationState& s, std::uint32_t u, Candidate& out) {
+// placement). Only the direction rules are applied here: the rest of
+// collapse_allowed is left to the moment the heap offers the collapse, since most
+// entries are superseded before that.
+bool collapse_options(DecimationState& s, std::uint32_t u, bool check_targets = true) {
   Ring& r = s.ring;
   analyse_vertex(s, u, r);
-  if (r.kind == VertexKind::Fixed || (s.boundary_phase && r.kind == VertexKind::Interior)) return false;
-  if (!above_targets(s, r)) return false;
-  const std::vector<vec3>& p = *s.positions;
   s.options.clear();
-  for (std::uint32_t v : r.neighbours) {
-    const double error = s.quadrics[u].error(p[v]) + s.quadrics[v].error(p[v]);
+  if (r.kind == VertexKind::Fixed || (s.boundary_phase && r.kind == VertexKind::Interior)) return false;
+  if (check_targets && !above_targets(s, r)) return false;
+  const std::vector<vec3>& p = *s.positions;
+  auto add = [&](std::uint32_t v) {
+    const double error = s.quadrics[u].error(p[v]) + s.self_error[v];
     s.options.emplace_back(static_cast<float>(std::max(error, 0.0)), v);
+  };
+  if (r.kind == VertexKind::MeshBorder) {
+    add(r.border_next);
+    add(r.border_prev);
+  } else if (r.kind == VertexKind::ClusterBoundary) {
+    add(r.boundary_to[0]);
+    add(r.boundary_to[1]);
+  } else {
+    for (std::uint32_t v : r.neighbours) add(v);
   }
   std::sort(s.options.begin(), s.options.end());
-  for (const auto& [error, v] : s.options)
-    if (collapse_allowed(s, u, r, edge_to(r, v))) {
-      out = {error, u, v, s.version[u]};
-      return true;
-    }
-  return false;
+  return !s.options.empty();
+}
+
+// After u's ring changed: a new entry if u may now collapse more cheaply than its
+// entry says (a costlier or impossible collapse is found out when it pops).
+template <class Heap>
+void requeue(DecimationState& s, std::uint32_t u, Heap& heap) {
+  if (!collapse_options(s, u)) return;
+  const float error = s.options.front().first;
+  if (error < s.key[u]) {
+    s.key[u] = error;
+    heap.push({error, u});
+  }
 }
 
 // Adds (sign 1) or removes (-1) triangle t's area-weighted normal at its corners.
 void update_group_normals(DecimationState& s, std::uint32_t t, float sign) {
   const std::vector<vec3>& p = *s.positions;
-  const std::uint32_t* i = &s.indices[3 * t];
+  const std::uint32_t* i = &s.indices[4 * t];
   const vec3 n = sign * glm::cross(p[i[1]] - p[i[0]], p[i[2]] - p[i[0]]);
   for (int k = 0; k < 3; ++k) s.group_normal[s.position_group[i[k]]] += n;
 }
@@ -441,7 +492,7 @@ void collapse(DecimationState& s, std::uint32_t u, const Ring& r, const Edge& e)
   s.moved.clear();
   for (const FanTriangle& f : r.fan) {
     if (f.triangle == e.fl || f.triangle == e.fr) continue;
-    std::uint32_t* i = &s.indices[3 * f.triangle];
+    std::uint32_t* i = &s.indices[4 * f.triangle];
     update_group_normals(s, f.triangle, -1.0f);
     for (int k = 0; k < 3; ++k)
       if (i[k] == u) i[k] = e.v;
@@ -451,57 +502,75 @@ void collapse(DecimationState& s, std::uint32_t u, const Ring& r, const Edge& e)
   s.faces.clear(u);
   s.faces.append(e.v, s.moved);
   s.quadrics[e.v] += s.quadrics[u];
+  s.self_error[e.v] = s.quadrics[e.v].error((*s.positions)[e.v]);
   s.collapsed_into[u] = e.v;
 }
 
-// One pass of greedy collapses, cheapest first, until no vertex may collapse.
-// Returns the number of collapses.
-std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> vertices, const std::function<void(std::size_t)>& progress) {
-  std::vector<Candidate> initial;
-  initial.reserve(vertices.size());
-  for (std::uint32_t u : vertices) {
-    ++s.version[u];
-    Candidate c;
-    if (best_collapse(s, u, c)) initial.push_back(c);
-  }
-  std::priority_queue<Candidate, std::vector<Candidate>, CheaperLast> heap(CheaperLast{}, std::move(initial));
+// Greedy half-edge collapses, cheapest first, until no vertex may collapse.
+// Returns the number of collapses. `fresh` vertices are costed here; `ready`
+// entries were costed before (lower bounds). Heap entries are lazy (see the top of
+// the file): on pop, u's edges are costed again and checked in cost order, and the
+// first allowed one is applied if it is still the cheapest thing in the heap, else
+// queued at its true cost.
+std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, std::vector<Candidate> ready,
+                     const std::function<void(std::size_t)>& progress) {
+  for (const Candidate& c : ready) s.key[c.u] = c.error;
+  std::priority_queue<Candidate, std::vector<Candidate>, CheaperLast> heap(CheaperLast{}, std::move(ready));
+  for (std::uint32_t u : fresh) s.key[u] = std::numeric_limits<float>::infinity();
+  for (std::uint32_t u : fresh) requeue(s, u, heap);
   std::size_t collapses = 0;
   std::vector<std::uint32_t> touched;
   while (!heap.empty()) {
     const Candidate c = heap.top();
     heap.pop();
-    if (c.version != s.version[c.u]) continue;  // u's ring changed since: a newer entry exists
-    Ring& r = s.ring;
-    analyse_vertex(s, c.u, r);
-    const Edge e = edge_to(r, c.v);
-    if ((e.fl == kNone && e.fr == kNone) || !collapse_allowed(s, c.u, r, e)) {
-      // Global state (the quotas) or a change outside u's ring made it illegal:
-      // look for u's next best.
-      ++s.version[c.u];
-      Candidate next;
-      if (best_collapse(s, c.u, next)) heap.push(next);
+    if (c.error != s.key[c.u]) continue;  // superseded by a cheaper entry
+    s.key[c.u] = std::numeric_limits<float>::infinity();
+    s.changed[c.u] = 1;
+    if (!collapse_options(s, c.u)) continue;  // u may no longer collapse at all (a quota)
+    const Ring& r = s.ring;
+    bool found = false;
+    Edge e;
+    float error = 0.0f;
+    for (const auto& [option_error, v] : s.options) {
+      e = edge_to(r, v);
+      if (collapse_allowed(s, c.u, r, e)) {
+        found = true;
+        error = option_error;
+        break;
+      }
+    }
+    if (!found) continue;  // until u's ring changes
+    if (!heap.empty() && CheaperLast{}(Candidate{error, c.u}, heap.top())) {
+      s.key[c.u] = error;  // costlier than its entry said: later
+      heap.push({error, c.u});
       continue;
     }
+    // Every vertex whose faces change: u's neighbours (v, vl, vr among them).
+    // Costs only grow (quadrics are sums of squares, and only v's grew), so a key
+    // can only be lowered by a new edge: w -> v for each neighbour w, and v -> w
+    // for v. A key that is now too low is found out when it pops.
+    touched.assign(r.neighbours.begin(), r.neighbours.end());
+    for (std::uint32_t w : touched) s.changed[w] = 1;
     collapse(s, c.u, r, e);
-    ++s.version[c.u];
     if (++collapses % kProgressStep == 0) progress(collapses);
-    // v's new ring: every vertex whose faces changed gets a fresh entry.
-    touched.clear();
-    touched.push_back(c.v);
-    for (std::uint32_t t : s.faces.of(c.v))
-      for (int k = 0; k < 3; ++k) touched.push_back(s.indices[3 * t + k]);
-    if (e.vl != kNone) touched.push_back(e.vl);
-    if (e.vr != kNone) touched.push_back(e.vr);
-    std::sort(touched.begin(), touched.end());
-    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    const std::vector<vec3>& p = *s.positions;
+    auto lower_key = [&](std::uint32_t w, double w_error) {
+      const float key = static_cast<float>(std::max(w_error, 0.0));
+      if (key < s.key[w]) {
+        s.key[w] = key;
+        heap.push({key, w});
+      }
+    };
+    const bool v_pinned = s.pinned[e.v] != 0;
     for (std::uint32_t w : touched) {
-      ++s.version[w];
-      Candidate next;
-      if (best_collapse(s, w, next)) heap.push(next);
+      if (w == e.v) continue;
+      if (!s.pinned[w]) lower_key(w, s.quadrics[w].error(p[e.v]) + s.self_error[e.v]);
+      if (!v_pinned) lower_key(e.v, s.quadrics[e.v].error(p[w]) + s.self_error[w]);
     }
   }
   return collapses;
 }
+
 // Bitwise position order, for grouping vertices that sit at the same place.
 bool position_less(const vec3& a, const vec3& b) { return std::memcmp(&a, &b, sizeof(vec3)) < 0; }
 bool position_equal(const vec3& a, const vec3& b) { return std::memcmp(&a, &b, sizeof(vec3)) == 0; }
@@ -616,18 +685,20 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
   s.positions = &mesh.positions;
   s.uvs = mesh.uvs.empty() ? nullptr : &mesh.uvs;
   const std::size_t vertices = mesh.vertex_count(), triangles = mesh.triangle_count();
-  s.indices = mesh.indices;
+  s.indices.resize(4 * triangles);
+  for (std::size_t t = 0; t < triangles; ++t) {
+    std::copy_n(&mesh.indices[3 * t], 3, &s.indices[4 * t]);
+    s.indices[4 * t + 3] = clustering.triangle_cluster[t];
+  }
   s.alive.assign(triangles, 1);
-  s.faces.build(vertices, s.indices);
-  s.face_cluster = clustering.triangle_cluster;
+  s.faces.build(vertices, mesh.indices);
   s.cluster_count = clustering.cluster_count;
   s.cluster_vertices.assign(s.cluster_count, 0);
   s.cluster_target.assign(s.cluster_count, 0);
   s.cluster_floored.assign(s.cluster_count, 0);
   s.collapsed_into.resize(vertices);
   std::iota(s.collapsed_into.begin(), s.collapsed_into.end(), 0u);
-  s.version.assign(vertices, 0);
-  s.mark.assign(vertices, 0);
+  s.key.assign(vertices, std::numeric_limits<float>::infinity());
 
   // Vertices at one position (UV seams): one normal for all, and none may collapse,
   // because the two sides of a seam are separate borders that would otherwise be
@@ -713,6 +784,8 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
       s.quadrics[a] += q;
       s.quadrics[b] += q;
     }
+  s.self_error.resize(vertices);
+  for (std::size_t v = 0; v < vertices; ++v) s.self_error[v] = s.quadrics[v].error(mesh.positions[v]);
   return std::unique_ptr<Simplifier>(new Simplifier(std::move(impl)));
 }
 
@@ -724,12 +797,12 @@ Level Simplifier::current_level() const {
   std::vector<vec3> group_normal(mesh.vertex_count(), vec3(0.0f));
   for (std::size_t t = 0; t < s.alive.size(); ++t) {
     if (!s.alive[t]) continue;
-    std::array<std::uint32_t, 3> v{s.indices[3 * t], s.indices[3 * t + 1], s.indices[3 * t + 2]};
+    std::array<std::uint32_t, 3> v{s.indices[4 * t], s.indices[4 * t + 1], s.indices[4 * t + 2]};
     // Canonical rotation (smallest id first): a face that survives a level
     // unchanged gives the same index order whatever the collapses did.
     const int first = int(std::min_element(v.begin(), v.end()) - v.begin());
     std::rotate(v.begin(), v.begin() + first, v.end());
-    auto& out = level.cluster_triangles[s.face_cluster[t]];
+    auto& out = level.cluster_triangles[cluster_of(s, t)];
     out.insert(out.end(), v.begin(), v.end());
     // Area-weighted: the cross product's length is twice the area.
     const vec3 n = glm::cross(mesh.positions[v[1]] - mesh.positions[v[0]], mesh.positions[v[2]] - mesh.positions[v[0]]);
@@ -750,20 +823,27 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
 
   // Per cluster: its vertices now, how many of them are on a boundary or the mesh
   // border, and its target. A boundary vertex counts in every cluster it belongs to.
-  std::vector<std::uint32_t> live;
+  // The same look at each vertex also costs its edges for the second pass (a lower
+  // bound there, for vertices the first pass leaves alone).
+  std::vector<std::uint32_t> live, on_boundary;
+  std::vector<float> later_key;
   std::vector<std::uint32_t> boundary(s.cluster_count, 0);
   std::fill(s.cluster_vertices.begin(), s.cluster_vertices.end(), 0u);
+  s.boundary_phase = false;
+  s.changed.assign(vertices, 0);
   for (std::uint32_t v = 0; v < vertices; ++v) {
     if (s.faces.count(v) == 0) continue;
     live.push_back(v);
-    analyse_vertex(s, v, s.ring);
+    later_key.push_back(collapse_options(s, v, /*check_targets=*/false) ? s.options.front().first
+                                                                         : std::numeric_limits<float>::infinity());
     const bool on_border = s.ring.border_edges > 0;
     const bool several = s.ring.clusters.size > 1;
+    if (on_border || several) on_boundary.push_back(v);
     // A vertex of more than three clusters: count it in every one (the set holds three).
     std::array<std::uint32_t, 8> seen{};
     std::size_t kinds = 0;
     for (const FanTriangle& f : s.ring.fan) {
-      const std::uint32_t c = s.face_cluster[f.triangle];
+      const std::uint32_t c = f.cluster;
       if (std::find(seen.begin(), seen.begin() + kinds, c) != seen.begin() + kinds) continue;
       if (kinds < seen.size()) seen[kinds++] = c;
       ++s.cluster_vertices[c];
@@ -798,10 +878,21 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
     s.boundary_phase = boundary_phase;
     for (std::uint32_t c = 0; c < s.cluster_count; ++c)
       s.cluster_target[c] = boundary_phase ? std::max(final_target[c], s.cluster_vertices[c] - boundary[c] / 2) : final_target[c];
-    std::vector<std::uint32_t> candidates;
-    for (std::uint32_t v : live)
-      if (s.faces.count(v) > 0) candidates.push_back(v);
-    done += decimate(s, candidates, progress);
+    std::vector<std::uint32_t> fresh;
+    std::vector<Candidate> ready;
+    if (boundary_phase) {
+      fresh = on_boundary;
+    } else {
+      for (std::size_t i = 0; i < live.size(); ++i) {
+        const std::uint32_t v = live[i];
+        if (s.faces.count(v) == 0) continue;
+        if (s.changed[v])
+          fresh.push_back(v);
+        else if (later_key[i] < std::numeric_limits<float>::infinity())
+          ready.push_back({later_key[i], v});
+      }
+    }
+    done += decimate(s, fresh, std::move(ready), progress);
   }
   s.boundary_phase = false;
 
