@@ -32,6 +32,7 @@ add_subdirectory(modules/core)
 add_subdirectory(modules/gl)
 add_subdirectory(modules/pb_geometry)
 add_subdirectory(modules/pb_geometry/gl)
+add_subdirectory(modules/occlusion)
 
 # What samples, tools and tests use beyond the modules' own dependencies.
 if(ICTINUS_BUILD_SAMPLES OR ICTINUS_BUILD_TOOLS OR ICTINUS_BUILD_TESTS)

@@ -1,3 +1,4 @@
 add_subdirectory(common)
 add_subdirectory(viewer)
 add_subdirectory(pb_geometry)
+add_subdirectory(occlusion)

@@ -62,7 +62,7 @@ App::~App() = default;
 
 std::optional<int> App::parse(int argc, char** argv) {
   CLI::App& cli = *cli_;
-  cli.add_option("input", options_.input, input_help_)->required();
+  cli.add_option("input", options_.input, input_help_)->required(input_required_);
   cli.add_flag("--headless", options_.headless, "render offscreen through EGL, no window (implied without a display)");
   std::string size = "1280x720";
   cli.add_option("--size", size, "render size WxH")->default_str("1280x720");
@@ -98,6 +98,7 @@ std::optional<int> App::parse(int argc, char** argv) {
   options_.size = {w, h};
   if (!options_.capture.empty() && capture_kind(options_.capture) == CaptureKind::kNone)
     return fail(make_error("--capture " + options_.capture, "expected out.png, out_dir/ or out.mp4"));
+  if (options_.camera_path.empty()) options_.camera_path = default_camera_path_;
   if (!options_.camera_path.empty()) {
     auto path = CameraPath::load(options_.camera_path);
     if (!path) return fail(path.error());

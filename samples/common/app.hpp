@@ -82,7 +82,13 @@ class App {
 
   CLI::App& cli() { return *cli_; }
   void set_debug_views(std::vector<std::string> views) { debug_views_ = std::move(views); }
-  void set_input_help(std::string help) { input_help_ = std::move(help); }
+  // `required = false`: the sample has a built-in scene; options().input is then empty.
+  void set_input_help(std::string help, bool required = true) {
+    input_help_ = std::move(help);
+    input_required_ = required;
+  }
+  // The camera path used when --camera-path is not given (default: none).
+  void set_default_camera_path(std::string path) { default_camera_path_ = std::move(path); }
 
   // Parses the command line. Returns an exit code when the program should stop
   // now (0 after --help, 1 after printing the one-line reason for bad options).
@@ -109,6 +115,8 @@ class App {
   std::unique_ptr<CLI::App> cli_;
   std::vector<std::string> debug_views_;
   std::string input_help_ = "mesh file (.ply .obj .off .gltf .glb)";
+  bool input_required_ = true;
+  std::string default_camera_path_;
   Options options_;
   std::optional<CameraPath> path_;
   Sphere scene_;

@@ -151,7 +151,7 @@ struct FanTriangle {
 enum class VertexKind { Interior, ClusterBoundary, MeshBorder, Fixed };
 struct Ring {
   std::vector<FanTriangle> fan;
-  std::vector<std::uint32_t> neighbours;  // unique; sorted for a large fan
+  std::vector<std::uint32_t> neighbours;                                  // unique; sorted for a large fan
   std::vector<std::pair<std::uint32_t, std::uint32_t>> by_prev, by_next;  // (vertex, fan index), large fans only
   ClusterSet clusters;
   VertexKind kind = VertexKind::Fixed;
@@ -186,22 +186,22 @@ struct DecimationState {
   // 4 per triangle: its vertices and its cluster, in one cache line's quarter.
   // Dead triangles keep their last vertices.
   std::vector<std::uint32_t> indices;
-  std::vector<std::uint8_t> alive;                  // per triangle
+  std::vector<std::uint8_t> alive;  // per triangle
   FaceLists faces;
-  std::vector<Quadric> quadrics;                    // per vertex, accumulated over levels
-  std::vector<double> self_error;                   // per vertex v: quadrics[v].error(position of v)
-  std::vector<std::uint8_t> pinned;                 // never collapses: a UV seam or a sharp turn of the mesh border
-  std::vector<vec3> original_normals;               // area-weighted normals of the input, per vertex
-  std::vector<vec3> group_normal;                   // sum of the live faces' cross products, per position group
-  std::vector<std::uint32_t> position_group;        // vertices with bit-identical positions share a group
+  std::vector<Quadric> quadrics;              // per vertex, accumulated over levels
+  std::vector<double> self_error;             // per vertex v: quadrics[v].error(position of v)
+  std::vector<std::uint8_t> pinned;           // never collapses: a UV seam or a sharp turn of the mesh border
+  std::vector<vec3> original_normals;         // area-weighted normals of the input, per vertex
+  std::vector<vec3> group_normal;             // sum of the live faces' cross products, per position group
+  std::vector<std::uint32_t> position_group;  // vertices with bit-identical positions share a group
   std::uint32_t cluster_count = 0;
-  std::vector<std::uint32_t> cluster_vertices;      // current vertex count per cluster
-  std::vector<std::uint32_t> cluster_target;        // stop collapsing at this count
-  std::vector<std::uint8_t> cluster_floored;        // could not reach a target: keeps its last LOD
-  std::vector<std::uint32_t> collapsed_into;        // this level: u -> v of each collapse
-  std::vector<float> key;                           // per vertex: its current heap entry's error, or infinity
-  std::vector<std::uint8_t> changed;                // per vertex: popped, or its ring changed, this level
-  bool boundary_phase = false;                      // only boundary and border vertices may collapse
+  std::vector<std::uint32_t> cluster_vertices;  // current vertex count per cluster
+  std::vector<std::uint32_t> cluster_target;    // stop collapsing at this count
+  std::vector<std::uint8_t> cluster_floored;    // could not reach a target: keeps its last LOD
+  std::vector<std::uint32_t> collapsed_into;    // this level: u -> v of each collapse
+  std::vector<float> key;                       // per vertex: its current heap entry's error, or infinity
+  std::vector<std::uint8_t> changed;            // per vertex: popped, or its ring changed, this level
+  bool boundary_phase = false;                  // only boundary and border vertices may collapse
   // Scratch, reused so a collapse allocates nothing.
   Ring ring;
   std::vector<std::uint32_t> moved;
@@ -615,11 +615,12 @@ Result<void> check_manifold(const Mesh& mesh) {
     i = j;
   }
   if (non_manifold)
-    return make_error("mesh", std::to_string(non_manifold) + " non-manifold edges (first at vertices " +
-                                  first_non_manifold + ")");
+    return make_error(
+        "mesh", std::to_string(non_manifold) + " non-manifold edges (first at vertices " + first_non_manifold + ")");
   if (flipped)
-    return make_error("mesh", std::to_string(flipped) + " edges with inconsistently oriented triangles (first at vertices " +
-                                  first_flipped + ")");
+    return make_error("mesh", std::to_string(flipped) +
+                                  " edges with inconsistently oriented triangles (first at vertices " + first_flipped +
+                                  ")");
 
   // Non-manifold vertices: the triangles around a vertex must form one fan. Each
   // triangle (v, a, b) links a -> b; with unique directed edges a fan is one chain
@@ -780,7 +781,8 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
       const glm::dvec3 n = glm::cross(edge, face_normal);
       const double length = glm::length(n);
       if (!(length > 0.0)) continue;
-      const Quadric q = Quadric::plane(n / length, -glm::dot(n / length, pa), kBorderPlaneWeight * glm::dot(edge, edge));
+      const Quadric q =
+          Quadric::plane(n / length, -glm::dot(n / length, pa), kBorderPlaneWeight * glm::dot(edge, edge));
       s.quadrics[a] += q;
       s.quadrics[b] += q;
     }
@@ -835,7 +837,7 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
     if (s.faces.count(v) == 0) continue;
     live.push_back(v);
     later_key.push_back(collapse_options(s, v, /*check_targets=*/false) ? s.options.front().first
-                                                                         : std::numeric_limits<float>::infinity());
+                                                                        : std::numeric_limits<float>::infinity());
     const bool on_border = s.ring.border_edges > 0;
     const bool several = s.ring.clusters.size > 1;
     if (on_border || several) on_boundary.push_back(v);
@@ -866,7 +868,8 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
   // reaches its target first freezes the boundary for its neighbour, and at coarse
   // levels the frozen boundaries are most of what is left. Then everything, to the
   // real targets.
-  const float begin = float(level) / float(std::max(level_count, 1)), end = float(level + 1) / float(std::max(level_count, 1));
+  const float begin = float(level) / float(std::max(level_count, 1)),
+              end = float(level + 1) / float(std::max(level_count, 1));
   reporter.report("simplifying", begin);
   std::size_t done = 0;
   const std::size_t expected_collapses = std::max<std::size_t>(expected / 2, 1);  // boundary collapses count twice
@@ -877,7 +880,8 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
   for (const bool boundary_phase : {true, false}) {
     s.boundary_phase = boundary_phase;
     for (std::uint32_t c = 0; c < s.cluster_count; ++c)
-      s.cluster_target[c] = boundary_phase ? std::max(final_target[c], s.cluster_vertices[c] - boundary[c] / 2) : final_target[c];
+      s.cluster_target[c] =
+          boundary_phase ? std::max(final_target[c], s.cluster_vertices[c] - boundary[c] / 2) : final_target[c];
     std::vector<std::uint32_t> fresh;
     std::vector<Candidate> ready;
     if (boundary_phase) {

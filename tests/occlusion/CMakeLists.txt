@@ -1,0 +1,1 @@
+ictinus_add_test(NAME occlusion SOURCES visibility_test.cpp LIBS ictinus::occlusion)
