@@ -142,7 +142,18 @@ Result<void> App::start(const Sphere& scene) {
 
 Camera App::frame_camera(int index, int count) {
   const float aspect = float(options_.size.x) / float(options_.size.y);
-  if (path_) return path_->camera(path_->frame_time(index, count), scene_, aspect);
+  if (path_) {
+    // A window without --frames plays the path in real time, looping.
+    const float duration = path_->end_time() - path_->start_time();
+    const float time =
+        count > 0 ? path_->frame_time(index, count)
+        : duration > 0.0f
+            ? path_->start_time() +
+                  std::fmod(std::chrono::duration<float>(std::chrono::steady_clock::now() - run_start_).count(),
+                            duration)
+            : path_->start_time();
+    return path_->camera(time, scene_, aspect);
+  }
   Camera c = Camera::framing(scene_, glm::radians(45.0f), aspect);
   if (context_->headless()) {
     // Turntable: one full turn over the run, starting at the framing view.
@@ -179,6 +190,7 @@ int App::run(const RenderFunction& render, const HudFunction& hud) {
     if (ec) return fail(make_error("--capture " + options_.capture, "cannot create folder: " + ec.message()));
   }
 
+  run_start_ = std::chrono::steady_clock::now();
   std::vector<gl::GpuTimer::Sample> gpu_samples;
   std::vector<double> cpu_ms;
   double last_cpu_ms = 0.0, last_gpu_ms = 0.0;
@@ -279,8 +291,12 @@ int App::run(const RenderFunction& render, const HudFunction& hud) {
         ImGui::Text("CPU %.2f ms   GPU %.2f ms", last_cpu_ms, last_gpu_ms);
         ImGui::Text("triangles %llu   draw calls %llu", static_cast<unsigned long long>(last.triangles),
                     static_cast<unsigned long long>(last.draw_calls));
-        ImGui::Text("%s (Tab: %s, F1: hide)", flying_ ? "fly: WASD QE, drag to look" : "orbit: drag, wheel",
-                    flying_ ? "orbit" : "fly");
+        if (path_) {
+          ImGui::Text("camera path: %s (F1: hide)", options_.camera_path.c_str());
+        } else {
+          ImGui::Text("%s (Tab: %s, F1: hide)", flying_ ? "fly: WASD QE, drag to look" : "orbit: drag, wheel",
+                      flying_ ? "orbit" : "fly");
+        }
         if (hud) hud();
         ImGui::End();
       }

@@ -28,6 +28,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -126,6 +127,7 @@ class App {
   OrbitController orbit_;
   FlyController fly_;
   bool flying_ = false;
+  std::chrono::steady_clock::time_point run_start_;
   nlohmann::json frames_ = nlohmann::json::array();
 };
 
