@@ -51,7 +51,7 @@ if(ICTINUS_BUILD_TESTS OR ICTINUS_BUILD_BENCHMARKS)
   add_subdirectory(tests)
 endif()
 
-# Package: find_package(ictinus COMPONENTS core gl) after cmake --install.
+# Package: consumers use find_package with COMPONENTS core gl ... after cmake --install (tests/consumer).
 include(CMakePackageConfigHelpers)
 set(ICTINUS_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/ictinus")
 install(EXPORT ictinusTargets NAMESPACE ictinus:: DESTINATION "${ICTINUS_CMAKE_DIR}")
