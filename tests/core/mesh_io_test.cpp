@@ -347,7 +347,19 @@ TEST(MeshLoad, NonManifoldEdgesAreKeptAndReported) {
   EXPECT_EQ(report.topology.non_manifold_edges, 1u);
   EXPECT_EQ(report.topology.boundary_edges, 6u);
   EXPECT_FALSE(report.topology.closed());
+  EXPECT_EQ(report.topology.first_non_manifold_edge, (std::array<std::uint32_t, 2>{0, 1}));
   EXPECT_TRUE(log.has(LogLevel::kWarning, "non-manifold"));
+}
+
+TEST(MeshOps, TopologyFindsInconsistentlyOrientedNeighbours) {
+  Mesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  m.indices = {0, 1, 2, 1, 3, 2};  // consistent: edge 1-2 used both ways
+  EXPECT_EQ(analyze_topology(m).inconsistent_edges, 0u);
+  m.indices = {0, 1, 2, 2, 3, 1};  // the second flipped: both triangles use edge 1 -> 2
+  const MeshTopology flipped = analyze_topology(m);
+  EXPECT_EQ(flipped.inconsistent_edges, 1u);
+  EXPECT_EQ(flipped.first_inconsistent_edge, (std::array<std::uint32_t, 2>{1, 2}));
 }
 
 TEST(MeshOps, WeldMergesOnlyBitIdenticalVertices) {

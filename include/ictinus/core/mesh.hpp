@@ -13,6 +13,7 @@
 #include <ictinus/core/math.hpp>
 #include <ictinus/core/result.hpp>
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -44,7 +45,11 @@ struct Mesh {
 struct MeshTopology {
   std::size_t boundary_edges = 0;        // used by one triangle
   std::size_t non_manifold_edges = 0;    // used by three or more triangles
+  std::size_t inconsistent_edges = 0;    // used by two triangles in the same direction (orientation flips)
   std::size_t degenerate_triangles = 0;  // a repeated index or zero area
+  // The first offending edges, by (smaller, larger) vertex index; meaningful when the count is non-zero.
+  std::array<std::uint32_t, 2> first_non_manifold_edge{};
+  std::array<std::uint32_t, 2> first_inconsistent_edge{};
   bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0; }
 };
 

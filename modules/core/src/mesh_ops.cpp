@@ -58,8 +58,15 @@ void keep_vertices(std::vector<T>& attribute, const std::vector<std::uint32_t>& 
 
 MeshTopology analyze_topology(const Mesh& mesh) {
   MeshTopology topology;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
-  edges.reserve(mesh.indices.size());
+  struct Use {
+    std::uint32_t lo, hi;
+    bool forward;  // used as lo -> hi
+    bool operator<(const Use& o) const {
+      return lo != o.lo ? lo < o.lo : (hi != o.hi ? hi < o.hi : forward < o.forward);
+    }
+  };
+  std::vector<Use> uses;
+  uses.reserve(mesh.indices.size());
   for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
     const std::uint32_t* tri = &mesh.indices[3 * t];
     if (is_degenerate(mesh, t)) ++topology.degenerate_triangles;
@@ -67,16 +74,19 @@ MeshTopology analyze_topology(const Mesh& mesh) {
     if (has_repeated_index(tri[0], tri[1], tri[2])) continue;
     for (int i = 0; i < 3; ++i) {
       const std::uint32_t a = tri[i], b = tri[(i + 1) % 3];
-      edges.emplace_back(std::min(a, b), std::max(a, b));
+      uses.push_back({std::min(a, b), std::max(a, b), a < b});
     }
   }
-  std::sort(edges.begin(), edges.end());
-  for (std::size_t i = 0; i < edges.size();) {
+  std::sort(uses.begin(), uses.end());
+  for (std::size_t i = 0; i < uses.size();) {
     std::size_t j = i;
-    while (j < edges.size() && edges[j] == edges[i]) ++j;
-    const std::size_t uses = j - i;
-    if (uses == 1) ++topology.boundary_edges;
-    if (uses >= 3) ++topology.non_manifold_edges;
+    while (j < uses.size() && uses[j].lo == uses[i].lo && uses[j].hi == uses[i].hi) ++j;
+    const std::size_t count = j - i;
+    if (count == 1) ++topology.boundary_edges;
+    if (count >= 3 && topology.non_manifold_edges++ == 0) topology.first_non_manifold_edge = {uses[i].lo, uses[i].hi};
+    // Sorted by direction within an edge: two uses the same way sit side by side.
+    if (count == 2 && uses[i].forward == uses[i + 1].forward && topology.inconsistent_edges++ == 0)
+      topology.first_inconsistent_edge = {uses[i].lo, uses[i].hi};
     i = j;
   }
   return topology;

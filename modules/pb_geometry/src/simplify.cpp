@@ -587,40 +587,17 @@ Result<void> check_manifold(const Mesh& mesh) {
       return make_error("mesh", "triangle " + std::to_string(t) + " repeats vertex " +
                                     std::to_string(i[0] == i[1] || i[0] == i[2] ? i[0] : i[1]));
   }
-  struct Use {
-    std::uint32_t lo, hi;
-    bool forward;
+  const MeshTopology topology = analyze_topology(mesh);
+  auto edge_name = [](const std::array<std::uint32_t, 2>& e) {
+    return std::to_string(e[0]) + "-" + std::to_string(e[1]);
   };
-  std::vector<Use> uses;
-  uses.reserve(mesh.indices.size());
-  for (std::size_t t = 0; t < triangles; ++t)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = mesh.indices[3 * t + k], b = mesh.indices[3 * t + (k + 1) % 3];
-      uses.push_back({std::min(a, b), std::max(a, b), a < b});
-    }
-  std::sort(uses.begin(), uses.end(), [](const Use& x, const Use& y) {
-    return x.lo != y.lo ? x.lo < y.lo : (x.hi != y.hi ? x.hi < y.hi : x.forward < y.forward);
-  });
-  std::size_t non_manifold = 0, flipped = 0;
-  std::string first_non_manifold, first_flipped;
-  for (std::size_t i = 0; i < uses.size();) {
-    std::size_t j = i;
-    while (j < uses.size() && uses[j].lo == uses[i].lo && uses[j].hi == uses[i].hi) ++j;
-    const std::string where = std::to_string(uses[i].lo) + "-" + std::to_string(uses[i].hi);
-    if (j - i > 2) {
-      if (non_manifold++ == 0) first_non_manifold = where;
-    } else if (j - i == 2 && uses[i].forward == uses[i + 1].forward) {
-      if (flipped++ == 0) first_flipped = where;
-    }
-    i = j;
-  }
-  if (non_manifold)
-    return make_error(
-        "mesh", std::to_string(non_manifold) + " non-manifold edges (first at vertices " + first_non_manifold + ")");
-  if (flipped)
-    return make_error("mesh", std::to_string(flipped) +
-                                  " edges with inconsistently oriented triangles (first at vertices " + first_flipped +
-                                  ")");
+  if (topology.non_manifold_edges)
+    return make_error("mesh", std::to_string(topology.non_manifold_edges) + " non-manifold edges (first at vertices " +
+                                  edge_name(topology.first_non_manifold_edge) + ")");
+  if (topology.inconsistent_edges)
+    return make_error("mesh", std::to_string(topology.inconsistent_edges) +
+                                  " edges with inconsistently oriented triangles (first at vertices " +
+                                  edge_name(topology.first_inconsistent_edge) + ")");
 
   // Non-manifold vertices: the triangles around a vertex must form one fan. Each
   // triangle (v, a, b) links a -> b; with unique directed edges a fan is one chain
