@@ -15,4 +15,4 @@ ictinus_add_benchmark(bench_core ictinus::core benchmark::benchmark_main)
 ictinus_add_benchmark(compare_runs ictinus::core nlohmann_json::nlohmann_json)
 # bench_pb_geometry: progressive-buffer preprocess vs meshopt_simplify.
 ictinus_add_benchmark(bench_pb_geometry ictinus::pb_geometry meshoptimizer::meshoptimizer benchmark::benchmark)
-ictinus_add_benchmark(occlusion_walk_summary nlohmann_json::nlohmann_json)  # occlusion_walk.sh: culled vs not along the walk
+ictinus_add_benchmark(occlusion_walk_summary ictinus::core nlohmann_json::nlohmann_json)  # occlusion_walk.sh: culled vs not along the walk

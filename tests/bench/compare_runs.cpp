@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "stats_file.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -38,12 +40,12 @@ int main(int argc, char** argv) {
   }
   nlohmann::json stats[2];
   for (int i = 0; i < 2; ++i) {
-    std::ifstream in(argv[1 + 2 * i]);
-    stats[i] = nlohmann::json::parse(in, nullptr, false);
-    if (stats[i].is_discarded()) {
-      std::fprintf(stderr, "compare_runs: %s: not valid JSON\n", argv[1 + 2 * i]);
+    auto read = ictinus::bench::read_stats(argv[1 + 2 * i]);
+    if (!read) {
+      std::fprintf(stderr, "compare_runs: %s\n", read.error().message.c_str());
       return 1;
     }
+    stats[i] = std::move(*read);
   }
   std::printf("%-22s %12s %12s %8s\n", "", stats[0]["summary"]["sample"].get<std::string>().c_str(),
               stats[1]["summary"]["sample"].get<std::string>().c_str(), "B/A");

@@ -5,9 +5,10 @@
 // the largest query_waits of any frame (must be 0).
 #include <nlohmann/json.hpp>
 
+#include "stats_file.hpp"
+
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <string>
 
 namespace {
@@ -44,12 +45,12 @@ int main(int argc, char** argv) {
   }
   nlohmann::json stats[2];
   for (int i = 0; i < 2; ++i) {
-    std::ifstream in(argv[1 + i]);
-    stats[i] = nlohmann::json::parse(in, nullptr, false);
-    if (stats[i].is_discarded() || !stats[i].contains("frames")) {
-      std::fprintf(stderr, "occlusion_walk_summary: %s: not a stats file\n", argv[1 + i]);
+    auto read = ictinus::bench::read_stats(argv[1 + i]);
+    if (!read) {
+      std::fprintf(stderr, "occlusion_walk_summary: %s\n", read.error().message.c_str());
       return 1;
     }
+    stats[i] = std::move(*read);
   }
   for (bool inside : {false, true}) {
     const Means full = means(stats[0], inside), culled = means(stats[1], inside);
