@@ -33,6 +33,9 @@ add_subdirectory(modules/gl)
 add_subdirectory(modules/pb_geometry)
 add_subdirectory(modules/pb_geometry/gl)
 add_subdirectory(modules/occlusion)
+add_subdirectory(modules/pb_texture)
+add_subdirectory(modules/shlight)
+add_subdirectory(modules/shadows)
 
 # What samples, tools and tests use beyond the modules' own dependencies.
 if(ICTINUS_BUILD_SAMPLES OR ICTINUS_BUILD_TOOLS OR ICTINUS_BUILD_TESTS)

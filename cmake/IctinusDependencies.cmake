@@ -21,6 +21,12 @@ _ictinus_find(OpenCV COMPONENTS core imgproc imgcodecs videoio)
 # pb_geometry: meshoptimizer for vertex-cache order and ACMR/ATVR.
 _ictinus_find(meshoptimizer)
 
+# pb_texture: Eigen's sparse solvers for the chart embeddings.
+_ictinus_find(Eigen3 3.3 NO_MODULE)
+
+# shlight: Embree ray casts for ambient occlusion and bent normals.
+_ictinus_find(embree 3)
+
 # gl: libepoxy loads GL and EGL entry points; GLFW makes windows.
 find_package(PkgConfig QUIET)
 if(NOT TARGET PkgConfig::epoxy)

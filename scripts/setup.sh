@@ -26,6 +26,8 @@ packages=(
   libglm-dev                                                 # math
   libopenmesh-dev libtinygltf-dev nlohmann-json3-dev         # mesh IO, JSON
   libmeshoptimizer-dev                                       # vertex-cache order (pb_geometry)
+  libeigen3-dev                                              # sparse solvers (pb_texture charts)
+  libembree-dev                                              # ray casts (shlight AO, bent normals)
   libopenexr-dev                                             # EXR (DWAB) images
   libopencv-dev                                              # PNG/JPEG/HDR IO, video capture, optic flow
   libepoxy-dev libegl-dev libgl-dev libglfw3-dev             # GL loading, EGL, windows

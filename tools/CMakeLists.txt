@@ -6,3 +6,6 @@ target_link_libraries(ictinus-pack PRIVATE ictinus::pb_geometry CLI11::CLI11 nlo
 target_compile_options(ictinus-pack PRIVATE ${ICTINUS_WARNINGS})
 set_target_properties(ictinus-pack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS ictinus-pack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# ictinus-sh: SH projection and irradiance of environment maps (shlight).
+add_subdirectory(ictinus-sh)

@@ -16,3 +16,8 @@ ictinus_add_benchmark(compare_runs ictinus::core nlohmann_json::nlohmann_json)
 # bench_pb_geometry: progressive-buffer preprocess vs meshopt_simplify.
 ictinus_add_benchmark(bench_pb_geometry ictinus::pb_geometry meshoptimizer::meshoptimizer benchmark::benchmark)
 ictinus_add_benchmark(occlusion_walk_summary ictinus::core nlohmann_json::nlohmann_json)  # occlusion_walk.sh: culled vs not along the walk
+
+# Per-module benchmarks, each in its own folder.
+add_subdirectory(pb_texture)
+add_subdirectory(shlight)
+add_subdirectory(shadows)
