@@ -34,6 +34,7 @@ add_subdirectory(modules/pb_geometry)
 add_subdirectory(modules/pb_geometry/gl)
 add_subdirectory(modules/occlusion)
 add_subdirectory(modules/pb_texture)
+add_subdirectory(modules/cbh)
 add_subdirectory(modules/shlight)
 add_subdirectory(modules/shadows)
 

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace ictinus::pb_geometry {
@@ -53,7 +54,10 @@ class GlRenderer {
 
   // Draws into the bound framebuffer (depth test on, back faces culled; kBackfaces
   // draws front faces, then back faces in magenta where nothing is in front).
-  DrawStats draw(const Camera& camera, const DrawOptions& options) const;
+  DrawStats draw(const Camera& camera, const DrawOptions& options) const { return draw(camera, options, all_); }
+  // The same for the clusters in `clusters` only (ids into the mesh's clusters;
+  // the CBH draws the others), each still culled by the frustum.
+  DrawStats draw(const Camera& camera, const DrawOptions& options, std::span<const std::uint32_t> clusters) const;
 
   // GPU bytes of vertex data (fine + coarse or parent indices) and of indices.
   std::size_t vertex_bytes() const { return vertex_bytes_; }
@@ -74,6 +78,7 @@ class GlRenderer {
   ParentSource source_ = ParentSource::kCoarseBuffer;
   int lod_count_ = 0;
   std::vector<ClusterDraw> clusters_;
+  std::vector<std::uint32_t> all_;  // 0, 1, ..., cluster count - 1
   gl::Buffer fine_;
   gl::Buffer parents_;  // coarse vertices or parent indices
   gl::Buffer indices_;

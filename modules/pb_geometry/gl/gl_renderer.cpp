@@ -5,6 +5,8 @@
 
 #include "../../../shaders/pb_geometry/pb_interface.h"
 
+#include <numeric>
+
 static_assert(sizeof(ictinus::pb_geometry::PbVertex) == PB_VERTEX_BYTES);
 
 namespace ictinus::pb_geometry {
@@ -39,6 +41,8 @@ Result<GlRenderer> GlRenderer::create(const ProgressiveMesh& mesh, ParentSource 
     }
     r.clusters_.push_back(draw);
   }
+  r.all_.resize(r.clusters_.size());
+  std::iota(r.all_.begin(), r.all_.end(), 0u);
 
   r.fine_ = gl::Buffer::of<PbVertex>(fine);
   r.indices_ = gl::Buffer::of<std::uint32_t>(indices);
@@ -86,7 +90,8 @@ Result<GlRenderer> GlRenderer::create(const ProgressiveMesh& mesh, ParentSource 
   return r;
 }
 
-DrawStats GlRenderer::draw(const Camera& camera, const DrawOptions& options) const {
+DrawStats GlRenderer::draw(const Camera& camera, const DrawOptions& options,
+                           std::span<const std::uint32_t> clusters) const {
   LodBands bands = options.bands;
   bands.lod_count = lod_count_;
   const Frustum frustum = camera.frustum();
@@ -114,7 +119,8 @@ DrawStats GlRenderer::draw(const Camera& camera, const DrawOptions& options) con
   DrawStats stats;
   const bool forced = options.force_lod >= 0;
   auto submit = [&](bool count) {
-    for (const ClusterDraw& cluster : clusters_) {
+    for (const std::uint32_t id : clusters) {
+      const ClusterDraw& cluster = clusters_[id];
       if (!frustum.visible(cluster.bounds)) {
         stats.culled_clusters += count;
         continue;

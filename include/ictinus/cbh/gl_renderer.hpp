@@ -1,0 +1,67 @@
+// ictinus/cbh/gl_renderer.hpp (target ictinus::cbh_gl): the coarse buffer in video
+// memory and the draw of a cut (shaders/cbh/).
+//
+// One vertex buffer and one index buffer hold every cluster's coarsest LOD for
+// the whole life of the renderer; a frame draws the cut's ranges, one
+// glDrawElements each, or all of them in one glMultiDrawElementsIndirect.
+// draw() allocates nothing.
+#pragma once
+
+#include <ictinus/cbh/build.hpp>
+#include <ictinus/cbh/hierarchy.hpp>
+#include <ictinus/core/result.hpp>
+#include <ictinus/gl/objects.hpp>
+#include <ictinus/gl/program.hpp>
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace ictinus::cbh {
+
+struct DrawOptions {
+  vec3 to_light{0.0f, 1.0f, 0.0f};
+  bool node_colors = false;          // debug view: each draw in the colour of its first node
+  bool multi_draw_indirect = false;  // every range in one glMultiDrawElementsIndirect
+};
+
+struct DrawStats {
+  std::uint64_t triangles = 0;
+  std::uint64_t draw_calls = 0;
+};
+
+class GlRenderer {
+ public:
+  // Uploads the coarse buffer. Errors: shader errors.
+  static Result<GlRenderer> create(const CoarseBuffer& coarse);
+
+  // Draws `ranges` into the bound framebuffer (depth test on, back faces culled).
+  DrawStats draw(const mat4& view_projection, std::span<const DrawRange> ranges, const DrawOptions& options) const;
+
+  // The whole scene's coarse geometry as one range: the shadow map's casters in
+  // one draw call (the talk's "Shadow map example").
+  DrawRange everything() const { return {0, index_count_, root_}; }
+
+  std::size_t vertex_bytes() const { return vertices_.size(); }
+  std::size_t index_bytes() const { return indices_.size(); }
+
+ private:
+  struct IndirectCommand {  // GL's DrawElementsIndirectCommand
+    std::uint32_t count, instance_count, first_index;
+    std::int32_t base_vertex;
+    std::uint32_t base_instance;
+  };
+
+  gl::Buffer vertices_;
+  gl::Buffer indices_;
+  gl::Buffer node_ids_;  // 0, 1, 2, ...: read per instance, offset by each draw's base instance
+  gl::Buffer commands_;  // the indirect commands of one frame
+  gl::VertexArray vao_;
+  gl::Program program_;
+  std::uint32_t index_count_ = 0;
+  std::int32_t root_ = -1;
+  std::size_t node_count_ = 0;
+  mutable std::vector<IndirectCommand> scratch_;  // reserved to one command per node
+};
+
+}  // namespace ictinus::cbh

@@ -1,0 +1,21 @@
+#version 450 core
+// The coarse buffer: every cluster's coarsest LOD, which never morphs, so the
+// position is the vertex itself (pb_geometry's geomorph shader at t = 0).
+#include "cbh_interface.h"
+
+layout(location = CBH_ATTRIB_POSITION_U) in vec4 in_position_u;
+layout(location = CBH_ATTRIB_NORMAL_V) in vec4 in_normal_v;
+layout(location = CBH_ATTRIB_NODE) in uint in_node;
+
+layout(location = CBH_UNIFORM_VIEW_PROJECTION) uniform mat4 u_view_projection;
+
+layout(location = 0) out vec3 v_normal;
+layout(location = 1) out vec2 v_uv;
+layout(location = 2) flat out uint v_node;
+
+void main() {
+  v_normal = in_normal_v.xyz;
+  v_uv = vec2(in_position_u.w, in_normal_v.w);
+  v_node = in_node;
+  gl_Position = u_view_projection * vec4(in_position_u.xyz, 1.0);
+}

@@ -1,0 +1,2 @@
+# bench_cbh: tree build time (10k, 100k clusters), cut cost, draw calls along a receding camera.
+ictinus_add_benchmark(bench_cbh ictinus::cbh benchmark::benchmark)
