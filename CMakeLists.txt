@@ -36,6 +36,7 @@ add_subdirectory(modules/occlusion)
 add_subdirectory(modules/pb_texture)
 add_subdirectory(modules/cbh)
 add_subdirectory(modules/shlight)
+add_subdirectory(modules/videosky)
 add_subdirectory(modules/shadows)
 
 # What samples, tools and tests use beyond the modules' own dependencies.

@@ -16,7 +16,7 @@ _ictinus_find(glm)
 _ictinus_find(OpenMesh)
 _ictinus_find(TinyGLTF)
 _ictinus_find(OpenEXR)
-_ictinus_find(OpenCV COMPONENTS core imgproc imgcodecs videoio)
+_ictinus_find(OpenCV COMPONENTS core imgproc imgcodecs videoio video)
 
 # pb_geometry: meshoptimizer for vertex-cache order and ACMR/ATVR.
 _ictinus_find(meshoptimizer)

@@ -9,3 +9,6 @@ install(TARGETS ictinus-pack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # ictinus-sh: SH projection and irradiance of environment maps (shlight).
 add_subdirectory(ictinus-sh)
+
+# ictinus-sky: HDR sky time-lapse -> video sky (videosky).
+add_subdirectory(ictinus-sky)
