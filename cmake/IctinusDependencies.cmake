@@ -24,6 +24,9 @@ _ictinus_find(meshoptimizer)
 # pb_texture: Eigen's sparse solvers for the chart embeddings.
 _ictinus_find(Eigen3 3.3 NO_MODULE)
 
+# streaming: zstd compresses package chunks (config package, target zstd::libzstd_shared).
+_ictinus_find(zstd)
+
 # shlight: Embree ray casts for ambient occlusion and bent normals.
 _ictinus_find(embree 3)
 
@@ -38,3 +41,8 @@ if(NOT TARGET PkgConfig::epoxy)
   pkg_check_modules(epoxy REQUIRED IMPORTED_TARGET epoxy)
 endif()
 _ictinus_find(glfw3)
+
+# streaming: xxHash checksums package chunks (pkg-config only on Debian 12).
+if(NOT TARGET PkgConfig::xxhash)
+  pkg_check_modules(xxhash REQUIRED IMPORTED_TARGET libxxhash)
+endif()

@@ -28,6 +28,8 @@ packages=(
   libmeshoptimizer-dev                                       # vertex-cache order (pb_geometry)
   libeigen3-dev                                              # sparse solvers (pb_texture charts)
   libembree-dev                                              # ray casts (shlight AO, bent normals)
+  libzstd-dev libxxhash-dev                                  # package compression, checksums (streaming)
+  clang libclang-rt-14-dev                                   # libFuzzer target of the package reader
   libopenexr-dev                                             # EXR (DWAB) images
   libopencv-dev                                              # PNG/JPEG/HDR IO, video capture, optic flow
   libepoxy-dev libegl-dev libgl-dev libglfw3-dev             # GL loading, EGL, windows

@@ -2,7 +2,7 @@
 
 # ictinus-pack: mesh -> progressive-buffer package (pb_geometry).
 add_executable(ictinus-pack ictinus-pack/main.cpp)
-target_link_libraries(ictinus-pack PRIVATE ictinus::pb_geometry CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(ictinus-pack PRIVATE ictinus::pb_geometry ictinus::pb_texture CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(ictinus-pack PRIVATE ${ICTINUS_WARNINGS})
 set_target_properties(ictinus-pack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS ictinus-pack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -12,3 +12,6 @@ add_subdirectory(ictinus-sh)
 
 # ictinus-sky: HDR sky time-lapse -> video sky (videosky).
 add_subdirectory(ictinus-sky)
+
+# ictinus-inspect: table of contents and --verify of a package (streaming).
+add_subdirectory(ictinus-inspect)

@@ -20,6 +20,7 @@ ictinus_add_benchmark(occlusion_walk_summary ictinus::core nlohmann_json::nlohma
 # Per-module benchmarks, each in its own folder.
 add_subdirectory(pb_texture)
 add_subdirectory(cbh)
+add_subdirectory(streaming)
 add_subdirectory(shlight)
 add_subdirectory(videosky)
 add_subdirectory(shadows)

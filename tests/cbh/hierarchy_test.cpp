@@ -5,6 +5,8 @@
 #include <ictinus/core/camera.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 
+#include "../pb_geometry/test_meshes.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -249,37 +251,9 @@ TEST(CbhCut, EmptyHierarchyDrawsNothing) {
   EXPECT_TRUE(cut.fine_clusters.empty());
 }
 
-// A closed sphere mesh of `n` x `n` quads per cube face, projected to the unit sphere.
-Mesh sphere_mesh(int n) {
-  Mesh m;
-  for (int face = 0; face < 6; ++face) {
-    const int axis = face / 2;
-    const float sign = face % 2 ? -1.0f : 1.0f;
-    const auto base = static_cast<std::uint32_t>(m.positions.size());
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i) {
-        vec3 p;
-        p[axis] = sign;
-        p[(axis + 1) % 3] = 2.0f * float(i) / float(n) - 1.0f;
-        p[(axis + 2) % 3] = 2.0f * float(j) / float(n) - 1.0f;
-        m.positions.push_back(glm::normalize(p));
-      }
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const std::uint32_t a = base + std::uint32_t(j * (n + 1) + i), b = a + 1, c = a + std::uint32_t(n + 1),
-                            d = c + 1;
-        if (sign > 0)
-          m.indices.insert(m.indices.end(), {a, b, d, a, d, c});
-        else
-          m.indices.insert(m.indices.end(), {a, d, b, a, c, d});
-      }
-  }
-  weld_vertices(m);
-  return m;
-}
-
 TEST(CbhCoarseBuffer, HoldsEachClustersCoarsestLodInItsRange) {
-  auto pm = pb_geometry::build_progressive_mesh(sphere_mesh(24), {.lod_count = 3, .cluster_triangles = 256});
+  auto pm = pb_geometry::build_progressive_mesh(pb_geometry::testing_meshes::icosphere(4),
+                                                {.lod_count = 3, .cluster_triangles = 256});
   ASSERT_TRUE(pm) << pm.error().message;
   auto coarse = build_coarse_buffer(*pm);
   ASSERT_TRUE(coarse) << coarse.error().message;

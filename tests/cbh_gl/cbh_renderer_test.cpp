@@ -7,6 +7,8 @@
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_geometry/gl_renderer.hpp>
 
+#include "../pb_geometry/test_meshes.hpp"
+
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -17,35 +19,6 @@ using namespace ictinus;
 
 namespace {
 
-// A closed sphere (cube faces projected), enough triangles for a few dozen clusters.
-Mesh sphere_mesh(int n) {
-  Mesh m;
-  for (int face = 0; face < 6; ++face) {
-    const int axis = face / 2;
-    const float sign = face % 2 ? -1.0f : 1.0f;
-    const auto base = static_cast<std::uint32_t>(m.positions.size());
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i) {
-        vec3 p;
-        p[axis] = sign;
-        p[(axis + 1) % 3] = 2.0f * float(i) / float(n) - 1.0f;
-        p[(axis + 2) % 3] = 2.0f * float(j) / float(n) - 1.0f;
-        m.positions.push_back(glm::normalize(p));
-      }
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const std::uint32_t a = base + std::uint32_t(j * (n + 1) + i), b = a + 1, c = a + std::uint32_t(n + 1),
-                            d = c + 1;
-        if (sign > 0)
-          m.indices.insert(m.indices.end(), {a, b, d, a, d, c});
-        else
-          m.indices.insert(m.indices.end(), {a, d, b, a, c, d});
-      }
-  }
-  weld_vertices(m);
-  return m;
-}
-
 class CbhRendererTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -55,7 +28,8 @@ class CbhRendererTest : public ::testing::Test {
     auto fb = gl::Framebuffer::create(200, 200);
     ASSERT_TRUE(fb.ok());
     target_.emplace(std::move(*fb));
-    auto pm = pb_geometry::build_progressive_mesh(sphere_mesh(32), {.lod_count = 3, .cluster_triangles = 256});
+    auto pm = pb_geometry::build_progressive_mesh(pb_geometry::testing_meshes::icosphere(5),
+                                                  {.lod_count = 3, .cluster_triangles = 256});
     ASSERT_TRUE(pm.ok()) << pm.error().message;
     mesh_ = std::move(*pm);
     auto coarse = cbh::build_coarse_buffer(mesh_);

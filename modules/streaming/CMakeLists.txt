@@ -1,0 +1,12 @@
+# streaming: out-of-core progressive buffers. Compiled: the chunked package
+# (zstd, meshoptimizer codecs, xxHash) and the loader thread. Runtime
+# (header-only): residency priorities, budgets, LRU, automatic LOD control.
+ictinus_add_module(NAME streaming
+  SOURCES
+    src/package.cpp
+    src/loader.cpp
+  PUBLIC
+    ictinus::core ictinus::pb_geometry ictinus::cbh
+  PRIVATE
+    meshoptimizer::meshoptimizer zstd::libzstd_shared PkgConfig::xxhash
+)
