@@ -1,1 +1,1 @@
-# placeholder: filled in by the module's issue
+ictinus_add_sample(NAME shadows_sample SOURCES main.cpp LIBS ictinus::shadows_gl)

@@ -1,1 +1,1 @@
-# placeholder: filled in by the module's issue
+ictinus_add_test(NAME shadows SOURCES shadows_test.cpp LIBS ictinus::shadows)

@@ -1,1 +1,2 @@
-# placeholder: filled in by the module's issue
+# bench_shadows: GPU time of the shadow resolve, amortized 4-tap vs 1/4/16-tap.
+ictinus_add_benchmark(bench_shadows ictinus::shadows_gl benchmark::benchmark)
