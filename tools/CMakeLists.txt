@@ -15,3 +15,6 @@ add_subdirectory(ictinus-sky)
 
 # ictinus-inspect: table of contents and --verify of a package (streaming).
 add_subdirectory(ictinus-inspect)
+
+# ictinus-scene: the procedural Parthenon, the demo's default scene.
+add_subdirectory(ictinus-scene)

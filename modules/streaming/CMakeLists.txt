@@ -10,3 +10,5 @@ ictinus_add_module(NAME streaming
   PRIVATE
     meshoptimizer::meshoptimizer zstd::libzstd_shared PkgConfig::xxhash
 )
+# GL part: uploads within the per-frame budget, the never-a-hole draw (include/ictinus/streaming/gl_streamer.hpp).
+ictinus_add_module(NAME streaming_gl SOURCES gl/gl_streamer.cpp PUBLIC ictinus::streaming ictinus::cbh_gl ictinus::gl)

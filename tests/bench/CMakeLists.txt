@@ -21,6 +21,7 @@ ictinus_add_benchmark(occlusion_walk_summary ictinus::core nlohmann_json::nlohma
 add_subdirectory(pb_texture)
 add_subdirectory(cbh)
 add_subdirectory(streaming)
+add_subdirectory(scene)
 add_subdirectory(shlight)
 add_subdirectory(videosky)
 add_subdirectory(shadows)

@@ -21,18 +21,30 @@ Residency make(std::uint32_t clusters, int lods, std::uint64_t size, const Resid
 
 TEST(Residency, PrioritiesFollowTheTalksThresholds) {
   Residency r = make(1, 5, 1, {});
-  // (continuous LOD, expected priority of LODs 0..4) with e_video = 0.75, e_system = 1.0.
+  // (continuous LOD, expected priority of LODs 0..4) with e_video = 0.75, e_system = 1.0,
+  // measured to each buffer's range [l, l + 1].
   const struct {
     float cl;
     int p[5];
-  } cases[] = {{2.3f, {0, 0, 3, 2, 0}}, {2.9f, {0, 0, 3, 2, 0}}, {2.0f, {0, 1, 3, 1, 0}},
-               {2.2f, {0, 0, 3, 1, 0}}, {0.0f, {3, 1, 0, 0, 0}}, {4.0f, {0, 0, 0, 1, 3}}};
+  } cases[] = {{2.3f, {0, 2, 3, 2, 0}}, {2.9f, {0, 1, 3, 2, 0}}, {2.0f, {1, 2, 3, 1, 0}},
+               {2.2f, {0, 2, 3, 1, 0}}, {0.0f, {3, 1, 0, 0, 0}}, {4.0f, {0, 0, 1, 2, 3}}};
   for (const auto& c : cases) {
-    r.set_continuous_lod(0, c.cl);
+    r.want(0, c.cl);
     r.plan(1);
     for (int lod = 0; lod < 5; ++lod)
       EXPECT_EQ(r.priority(r.index(0, lod)), c.p[lod]) << "cl " << c.cl << " LOD " << lod;
   }
+}
+
+TEST(Residency, InstancesShareResidencyAtTheirHighestPriority) {
+  Residency r = make(1, 5, 1, {});
+  r.want(0, 0.5f);  // a near instance
+  r.want(0, 3.0f);  // a far one
+  r.plan(1);
+  const int expected[5] = {3, 2, 2, 3, 1};
+  for (int lod = 0; lod < 5; ++lod) EXPECT_EQ(r.priority(r.index(0, lod)), expected[lod]) << "LOD " << lod;
+  r.plan(2);  // nobody asked this frame: nothing is wanted
+  for (int lod = 0; lod < 5; ++lod) EXPECT_EQ(r.priority(r.index(0, lod)), 0);
 }
 
 TEST(Residency, ContinuousLodIsTheBandPlusPositionInIt) {
@@ -56,7 +68,6 @@ void expect_consistent(const Residency& r, std::uint32_t clusters, int lods, std
   for (std::uint32_t b = 0; b < clusters * std::uint32_t(lods); ++b) {
     system += (r.in_system(b) || r.loading(b)) ? size : 0;
     video += r.in_video(b) ? size : 0;
-    if (r.in_video(b)) EXPECT_GE(r.priority(b) + 0, 0);
   }
   EXPECT_EQ(system, r.system_used());
   EXPECT_EQ(video, r.video_used());
@@ -81,7 +92,7 @@ TEST(Residency, BudgetsHoldEveryFrameOfALongRandomWalk) {
     // The camera drifts: each cluster's LOD wanders within the range.
     for (std::uint32_t c = 0; c < clusters; ++c) {
       cl[c] = std::clamp(cl[c] + std::uniform_real_distribution<float>(-0.08f, 0.08f)(rng), 0.0f, 4.0f);
-      r.set_continuous_lod(c, cl[c] >= 3.999f ? 4.0f : cl[c]);
+      r.want(c, cl[c] >= 3.999f ? 4.0f : cl[c]);
     }
     r.plan(frame);
     for (std::uint32_t b : r.loads()) loading.push_back(b);
@@ -105,8 +116,12 @@ TEST(Residency, BudgetsHoldEveryFrameOfALongRandomWalk) {
     for (std::uint32_t c = 0; c < clusters; ++c) {
       const int lod = r.drawable_lod(c);
       const int active = int(cl[c] >= 3.999f ? 4.0f : cl[c]);
-      if (lod >= 0) EXPECT_TRUE(r.in_video(r.index(c, lod)));
-      if (r.in_video(r.index(c, active))) EXPECT_EQ(lod, active);
+      if (lod >= 0) {
+        EXPECT_TRUE(r.in_video(r.index(c, lod)));
+      }
+      if (r.in_video(r.index(c, active))) {
+        EXPECT_EQ(lod, active);
+      }
       EXPECT_TRUE(lod < 0 || lod >= active) << "never finer than wanted";
     }
     if (::testing::Test::HasFailure()) FAIL() << "frame " << frame;
@@ -116,16 +131,18 @@ TEST(Residency, BudgetsHoldEveryFrameOfALongRandomWalk) {
 }
 
 TEST(Residency, EvictsTheLeastRecentlyWantedAmongEquals) {
-  // Two LODs; LOD 1 is free (size 0, like the always-resident coarsest), LOD 0 costs 100.
+  // Three LODs; only LOD 0 costs anything (100), like a scene whose coarser
+  // buffers are tiny. Clusters not wanting LOD 0 sit at the coarsest LOD, 1.0 from
+  // LOD 0's range: priority 0 with e_system = 0.5.
   ResidencyOptions o;
   o.e_system = 0.5f;
   o.e_video = 0.25f;
   o.system_budget = 250;  // two LOD 0 buffers
   Residency r;
-  const std::vector<std::uint64_t> sizes{100, 0, 100, 0, 100, 0};
-  r.reset(3, 2, sizes, sizes, o);
+  const std::vector<std::uint64_t> sizes{100, 0, 0, 100, 0, 0, 100, 0, 0};
+  r.reset(3, 3, sizes, sizes, o);
   auto step = [&](std::uint64_t frame, int wanting) {
-    for (std::uint32_t c = 0; c < 3; ++c) r.set_continuous_lod(c, int(c) == wanting ? 0.0f : 1.0f);
+    for (std::uint32_t c = 0; c < 3; ++c) r.want(c, int(c) == wanting ? 0.0f : 2.0f);
     r.plan(frame);
     for (std::uint32_t b : r.loads()) r.on_loaded(b);
   };
@@ -147,7 +164,7 @@ TEST(Residency, NeverEvictsSomethingMoreImportant) {
   Residency r;
   const std::vector<std::uint64_t> sizes{100, 100};
   r.reset(1, 2, sizes, sizes, o);
-  r.set_continuous_lod(0, 0.0f);  // LOD 0 active (3), LOD 1 needed soon (1)
+  r.want(0, 0.0f);  // LOD 0 active (3), LOD 1 needed soon (1: its range starts 1.0 away)
   r.plan(1);
   ASSERT_EQ(r.loads().size(), 1u);
   EXPECT_EQ(r.loads()[0], r.index(0, 0));  // the active one first
@@ -161,7 +178,7 @@ TEST(Residency, WithoutPrefetchOnlyActiveBuffersLoad) {
   ResidencyOptions o;
   o.prefetch = false;
   Residency r = make(4, 5, 10, o);
-  for (std::uint32_t c = 0; c < 4; ++c) r.set_continuous_lod(c, 1.2f);
+  for (std::uint32_t c = 0; c < 4; ++c) r.want(c, 1.2f);
   r.plan(1);
   for (std::uint32_t b : r.loads()) EXPECT_EQ(r.priority(b), 3);
   EXPECT_EQ(r.loads().size(), 4u);
@@ -169,21 +186,21 @@ TEST(Residency, WithoutPrefetchOnlyActiveBuffersLoad) {
 
 TEST(Residency, FallsBackToCoarserThenToTheCbh) {
   Residency r = make(1, 4, 10, {});
-  r.set_continuous_lod(0, 1.0f);
+  r.want(0, 1.0f);
   r.plan(1);
   r.begin_draw();
   EXPECT_EQ(r.drawable_lod(0), -1) << "nothing resident: the CBH";
   EXPECT_EQ(r.stats().unavailable, 1u);
   for (std::uint32_t b : r.loads()) r.on_loaded(b);  // LOD 1 (active) and LOD 2 (needed soon) arrive
-  r.set_continuous_lod(0, 2.0f);                     // now LOD 2 is active, LOD 3 near
+  r.want(0, 2.0f);                                   // now LOD 2 is active, LOD 3 near
   r.plan(2);                                         // uploads LOD 2 (and others that fit)
-  r.set_continuous_lod(0, 1.0f);
+  r.want(0, 1.0f);
   r.begin_draw();
   const int lod = r.drawable_lod(0);
   EXPECT_TRUE(lod == 1 || lod == 2) << lod;
   // At the coarsest LOD the CBH is the buffer itself: not an unavailable event.
   Residency far = make(1, 4, 10, {});
-  far.set_continuous_lod(0, 3.0f);
+  far.want(0, 3.0f);
   far.plan(1);
   far.begin_draw();
   EXPECT_EQ(far.drawable_lod(0), -1);

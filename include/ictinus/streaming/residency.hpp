@@ -5,9 +5,15 @@
 // The talk, "Memory management": every frame each cluster's continuous LOD
 // (band index + position in the band) gives each of its static buffers a priority:
 //   3 (active)        the buffer of the integer part: system and video memory
-//   2 (almost active) LOD within e_video (0.75) of the continuous LOD: system and video
-//   1 (needed soon)   LOD within e_system (1.0): system memory
+//   2 (almost active) within e_video (0.75) of the continuous LOD: system and video
+//   1 (needed soon)   within e_system (1.0): system memory
+// "Within" is measured to the range [l, l + 1] of continuous LODs buffer l serves,
+// not to the integer l: read as a point, a finer buffer would come within
+// e_system only at the moment it becomes active, so a camera moving closer would
+// never find it prefetched.
 //   0 (not needed)    the rest: kept only while nothing more important needs the room
+// With instancing, each instance states what it wants and a buffer takes the
+// highest priority any instance gives it.
 // Separate budgets for system and video memory are enforced by evicting the
 // lowest priority first, least recently wanted first among equals (LRU). Loads
 // and uploads are admitted only when they fit, so the budgets hold every frame.
@@ -24,6 +30,7 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace ictinus::streaming {
@@ -78,6 +85,8 @@ class Residency {
     video_size_.assign(video_bytes.begin(), video_bytes.end());
     state_.assign(n, {});
     continuous_.assign(cluster_count, float(lod_count - 1));
+    pending_lod_.assign(cluster_count, float(lod_count - 1));
+    pending_.assign(n, 0);
     for (auto* v : {&loads_, &uploads_, &evict_system_, &evict_video_, &scratch_, &victims_}) {
       v->clear();
       v->reserve(n);
@@ -90,12 +99,23 @@ class Residency {
   const ResidencyOptions& options() const { return options_; }
   void set_options(const ResidencyOptions& options) { options_ = options; }
 
-  // The continuous LOD the cluster wants this frame (with instancing: the finest
-  // over its instances).
-  void set_continuous_lod(std::uint32_t cluster, float lod) { continuous_[cluster] = lod; }
+  // Cluster c is wanted at continuous LOD `lod` this frame. Call it once per
+  // cluster and instance: a buffer's priority is the highest any instance gives it,
+  // so instances share residency. O(lod_count).
+  void want(std::uint32_t cluster, float lod) {
+    const int active = static_cast<int>(lod);
+    for (int l = 0; l < lods_; ++l) {
+      // Distance from the continuous LOD to the range [l, l + 1] that buffer l serves.
+      const float gap = std::max({0.0f, float(l) - lod, lod - float(l + 1)});
+      const std::uint8_t p = l == active ? 3 : gap <= options_.e_video ? 2 : gap <= options_.e_system ? 1 : 0;
+      std::uint8_t& pending = pending_[index(cluster, l)];
+      pending = std::max(pending, p);
+    }
+    pending_lod_[cluster] = std::min(pending_lod_[cluster], lod);
+  }
 
-  // Priorities, evictions, then what to load and upload this frame. O(buffers)
-  // plus sorting the candidates.
+  // Takes this frame's wants as the priorities, then decides evictions, loads and
+  // uploads. O(buffers) plus sorting the candidates.
   void plan(std::uint64_t frame) {
     frame_ = frame;
     loads_.clear();
@@ -104,16 +124,12 @@ class Residency {
     evict_video_.clear();
     stats_.loads_started = stats_.uploads = stats_.evicted_system = stats_.evicted_video = 0;
 
-    for (std::uint32_t c = 0; c < clusters_; ++c) {
-      const float cl = continuous_[c];
-      const int active = static_cast<int>(cl);
-      for (int lod = 0; lod < lods_; ++lod) {
-        BufferState& s = state_[index(c, lod)];
-        const float gap = std::abs(float(lod) - cl);
-        s.priority = lod == active ? 3 : gap <= options_.e_video ? 2 : gap <= options_.e_system ? 1 : 0;
-        if (s.priority > 0) s.last_wanted = frame;
-      }
+    for (std::uint32_t b = 0; b < state_.size(); ++b) {
+      BufferState& s = state_[b];
+      s.priority = std::exchange(pending_[b], std::uint8_t{0});
+      if (s.priority > 0) s.last_wanted = frame;
     }
+    for (std::uint32_t c = 0; c < clusters_; ++c) continuous_[c] = std::exchange(pending_lod_[c], float(lods_ - 1));
 
     // Loads: wanted in system memory, not there, not loading, not recently failed.
     const int min_load = options_.prefetch ? 1 : 3;
@@ -180,17 +196,19 @@ class Residency {
     --in_flight_;
   }
 
-  // The LOD cluster c draws: its active one if in video memory, else the finest
-  // coarser one in video memory, else -1 (the CBH). Counts unavailable events.
-  int drawable_lod(std::uint32_t c) {
-    const int active = static_cast<int>(continuous_[c]);
-    for (int lod = active; lod < lods_; ++lod)
+  // The LOD cluster c draws when it wants LOD `wanted` (its active LOD by default;
+  // an instance farther away wants a coarser one): that one if in video memory,
+  // else the finest coarser one in video memory, else -1 (the CBH). Counts
+  // unavailable events.
+  int drawable_lod(std::uint32_t c) { return drawable_lod(c, static_cast<int>(continuous_[c])); }
+  int drawable_lod(std::uint32_t c, int wanted) {
+    for (int lod = wanted; lod < lods_; ++lod)
       if (state_[index(c, lod)].in_video) {
-        stats_.unavailable += lod != active;
+        stats_.unavailable += lod != wanted;
         return lod;
       }
     // The coarsest LOD is always drawable from the CBH: not an unavailable event there.
-    stats_.unavailable += active != lods_ - 1;
+    stats_.unavailable += wanted != lods_ - 1;
     return -1;
   }
   // Call once per frame before the drawable_lod() calls.
@@ -206,6 +224,7 @@ class Residency {
   std::uint32_t cluster_of(std::uint32_t b) const { return b / std::uint32_t(lods_); }
   int lod_of(std::uint32_t b) const { return static_cast<int>(b % std::uint32_t(lods_)); }
   const ResidencyStats& stats() const { return stats_; }
+  int loads_in_flight() const { return in_flight_; }
   std::uint64_t system_used() const { return system_used_; }
   std::uint64_t video_used() const { return video_used_; }
 
@@ -284,7 +303,9 @@ class Residency {
   std::uint64_t frame_ = 0;
   std::vector<std::uint64_t> system_size_, video_size_;
   std::vector<BufferState> state_;
-  std::vector<float> continuous_;
+  std::vector<float> continuous_;      // per cluster: the finest continuous LOD wanted at the last plan()
+  std::vector<float> pending_lod_;     // ... and since then
+  std::vector<std::uint8_t> pending_;  // per buffer: the highest priority wanted since the last plan()
   std::vector<std::uint32_t> loads_, uploads_, evict_system_, evict_video_, scratch_;
   std::vector<std::uint32_t> victims_;
   std::uint64_t system_used_ = 0, video_used_ = 0;

@@ -77,7 +77,7 @@ void BM_FrameCpu(benchmark::State& state) {
     camera.target = camera.eye + vec3{-std::sin(a), -0.1f, std::cos(a)};
     camera.z_far = 4.0f * radius;
     for (std::uint32_t c = 0; c < s.spheres.size(); ++c)
-      s.residency.set_continuous_lod(c, streaming::continuous_lod(s.bands, s.spheres[c], camera.eye));
+      s.residency.want(c, streaming::continuous_lod(s.bands, s.spheres[c], camera.eye));
     s.residency.plan(++frame);
     for (std::uint32_t b : s.residency.loads()) s.residency.on_loaded(b);
     cbh::select_cut(s.tree, camera.frustum(), s.bands, camera.eye, cut);
@@ -120,7 +120,7 @@ void prefetch_figures() {
     const float t = float(f) / 600.0f;
     const vec3 eye{(t - 0.5f) * radius, 6.0f, 0.2f * radius * std::sin(6.0f * t)};
     for (std::uint32_t c = 0; c < s.spheres.size(); ++c)
-      s.residency.set_continuous_lod(c, streaming::continuous_lod(s.bands, s.spheres[c], eye));
+      s.residency.want(c, streaming::continuous_lod(s.bands, s.spheres[c], eye));
     s.residency.plan(std::uint64_t(f + 1));
     for (std::uint32_t b : s.residency.loads()) s.residency.on_loaded(b);
     for (std::uint32_t b = 0; b < s.spheres.size() * kLods; ++b)

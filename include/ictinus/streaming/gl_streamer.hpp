@@ -1,0 +1,101 @@
+// ictinus/streaming/gl_streamer.hpp (target ictinus::streaming_gl): progressive
+// buffers drawn out of core. One frame:
+//
+//   1. results of the loader thread enter system memory;
+//   2. every cluster's continuous LOD (the finest over its instances) sets the
+//      residency priorities; evictions free system copies and GPU buffers, new
+//      loads go to the loader, uploads run within the per-frame upload budget;
+//   3. per instance, the CBH cut draws the far clusters from the always-resident
+//      coarse buffer; every other visible cluster draws its active buffer if it is
+//      in video memory, else the best resident coarser one, else its own range of
+//      the coarse buffer: never a hole.
+//
+// The render thread never waits on the disk: reads and decoding happen on the
+// loader thread; only uploads (glNamedBufferStorage of decoded buffers) are here.
+#pragma once
+
+#include <ictinus/cbh/gl_renderer.hpp>
+#include <ictinus/core/camera.hpp>
+#include <ictinus/core/result.hpp>
+#include <ictinus/gl/objects.hpp>
+#include <ictinus/gl/program.hpp>
+#include <ictinus/streaming/loader.hpp>
+#include <ictinus/streaming/lod_control.hpp>
+#include <ictinus/streaming/package.hpp>
+#include <ictinus/streaming/residency.hpp>
+
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+namespace ictinus::streaming {
+
+struct StreamerOptions {
+  ResidencyOptions residency;
+  LoaderOptions loader;
+};
+
+struct StreamerFrameStats {
+  ResidencyStats residency;
+  std::uint64_t triangles = 0;
+  std::uint64_t draw_calls = 0;
+  std::uint32_t clusters_via_cbh = 0;   // drawn from the coarse buffer by the cut
+  std::uint32_t clusters_streamed = 0;  // drawn from a resident progressive buffer
+  std::uint32_t load_errors = 0;        // loads that failed after the loader's retries, this frame
+};
+
+class GlStreamer {
+ public:
+  // Opens the residency over `package` (which must outlive the streamer), uploads
+  // its coarse buffer hierarchy and starts the loader. Errors: a corrupt CBH chunk,
+  // shader errors.
+  static Result<std::unique_ptr<GlStreamer>> create(const Package& package, const StreamerOptions& options);
+  ~GlStreamer();
+
+  // Steps 1 and 2 for the instances at `offsets` (translations of the package's
+  // geometry) seen from `camera` with LOD bands `bands`.
+  void update(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets);
+  // Step 3 into the bound framebuffer. `lod_colors`: the LOD debug view.
+  StreamerFrameStats draw(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets,
+                          const vec3& to_light, bool lod_colors);
+
+  // Loads until every buffer the current priorities want in video memory is there
+  // (a warm start before the first frame); false if `timeout_seconds` passed first
+  // or the budgets cannot hold them all.
+  bool prefill(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets,
+               double timeout_seconds);
+
+  const Residency& residency() const { return residency_; }
+  // What the current bands want, for automatic LOD control.
+  LodDemand demand() const;
+  const PackageInfo& info() const { return package_.info(); }
+
+ private:
+  GlStreamer(const Package& package, const StreamerOptions& options);
+  void receive();
+
+  struct GpuLod {
+    gl::Buffer fine, coarse, indices;
+    gl::VertexArray vao;
+    std::uint32_t index_count = 0;
+  };
+
+  const Package& package_;
+  StreamerOptions options_;
+  Residency residency_;
+  std::unique_ptr<Loader> loader_;
+  std::vector<std::optional<LodBuffers>> system_;  // per buffer: its decoded copy
+  std::vector<std::optional<GpuLod>> video_;       // per buffer: its GPU copy
+  std::vector<std::uint64_t> video_bytes_;
+  std::optional<cbh::CoarseBuffer> coarse_;
+  std::optional<cbh::GlRenderer> cbh_;
+  gl::Program program_;
+  cbh::Cut cut_;
+  std::vector<cbh::DrawRange> fallback_ranges_;
+  std::vector<LoadResult> results_;
+  std::uint64_t frame_ = 0;
+  std::uint32_t load_errors_ = 0;
+};
+
+}  // namespace ictinus::streaming

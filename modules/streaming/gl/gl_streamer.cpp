@@ -1,0 +1,198 @@
+// streaming_gl: residency-driven uploads and the never-a-hole draw.
+#include <ictinus/streaming/gl_streamer.hpp>
+
+#include "../../../shaders/pb_geometry/pb_interface.h"
+
+#include <chrono>
+#include <thread>
+
+namespace ictinus::streaming {
+
+GlStreamer::GlStreamer(const Package& package, const StreamerOptions& options) : package_(package), options_(options) {}
+
+GlStreamer::~GlStreamer() = default;
+
+Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, const StreamerOptions& options) {
+  std::unique_ptr<GlStreamer> s(new GlStreamer(package, options));
+  const PackageInfo& info = package.info();
+  const std::size_t buffers = info.clusters.size() * std::size_t(info.lod_count);
+  std::vector<std::uint64_t> system_bytes(buffers), video_bytes(buffers);
+  for (std::size_t c = 0; c < info.clusters.size(); ++c)
+    for (int lod = 0; lod < info.lod_count; ++lod) {
+      const LodInfo& l = info.clusters[c].lods[std::size_t(lod)];
+      const std::size_t b = c * std::size_t(info.lod_count) + std::size_t(lod);
+      system_bytes[b] = Package::decoded_bytes(l);
+      video_bytes[b] = std::uint64_t{l.vertices} * 2 * sizeof(pb_geometry::PbVertex) + std::uint64_t{l.indices} * 4;
+    }
+  s->video_bytes_ = video_bytes;
+  s->residency_.reset(static_cast<std::uint32_t>(info.clusters.size()), info.lod_count, system_bytes, video_bytes,
+                      options.residency);
+  s->system_.resize(buffers);
+  s->video_.resize(buffers);
+
+  auto coarse = package.read_cbh();
+  if (!coarse) return coarse.error();
+  s->coarse_.emplace(std::move(*coarse));
+  auto cbh = cbh::GlRenderer::create(*s->coarse_);
+  if (!cbh) return cbh.error();
+  s->cbh_.emplace(std::move(*cbh));
+  s->cut_.reserve(s->coarse_->tree);
+  s->fallback_ranges_.reserve(info.clusters.size());
+
+  // The progressive buffers draw with pb_geometry's own geomorph shaders.
+  const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, "pb_geometry/geomorph.vert"},
+                                    {GL_FRAGMENT_SHADER, "pb_geometry/shade.frag"}};
+  auto program = gl::Program::load(stages);
+  if (!program) return program.error();
+  s->program_ = std::move(*program);
+  s->loader_ = std::make_unique<Loader>(package, options.loader);
+  return s;
+}
+
+void GlStreamer::receive() {
+  results_.clear();
+  loader_->poll(results_);
+  for (LoadResult& r : results_) {
+    if (r.buffers) {
+      residency_.on_loaded(r.buffer);
+      system_[r.buffer] = std::move(*r.buffers);
+    } else {
+      residency_.on_load_failed(r.buffer);
+      ++load_errors_;
+    }
+  }
+}
+
+void GlStreamer::update(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets) {
+  receive();
+  const PackageInfo& info = package_.info();
+  pb_geometry::LodBands b = bands;
+  b.lod_count = info.lod_count;
+  for (std::uint32_t c = 0; c < info.clusters.size(); ++c)
+    for (const vec3& offset : offsets)
+      residency_.want(c, continuous_lod(b, info.clusters[c].bounds, camera.eye - offset));
+  residency_.plan(++frame_);
+  for (std::uint32_t id : residency_.evicted_system()) system_[id].reset();
+  for (std::uint32_t id : residency_.evicted_video()) video_[id].reset();
+  for (std::uint32_t id : residency_.loads())
+    loader_->submit({.buffer = id,
+                     .cluster = residency_.cluster_of(id),
+                     .lod = residency_.lod_of(id),
+                     .priority = residency_.priority(id)});
+  for (std::uint32_t id : residency_.uploads()) {
+    const LodBuffers& lod = *system_[id];
+    GpuLod g;
+    g.fine = gl::Buffer::of<pb_geometry::PbVertex>(lod.fine);
+    g.coarse = gl::Buffer::of<pb_geometry::PbVertex>(lod.coarse);
+    g.indices = gl::Buffer::of<std::uint32_t>(lod.indices);
+    g.index_count = static_cast<std::uint32_t>(lod.indices.size());
+    g.vao = gl::VertexArray::create();
+    const GLuint vao = g.vao.id();
+    glVertexArrayVertexBuffer(vao, PB_BINDING_FINE, g.fine.id(), 0, sizeof(pb_geometry::PbVertex));
+    glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE, g.coarse.id(), 0, sizeof(pb_geometry::PbVertex));
+    struct Attribute {
+      GLuint location, binding, offset;
+    };
+    const Attribute attributes[] = {{PB_ATTRIB_FINE_POSITION_U, PB_BINDING_FINE, 0},
+                                    {PB_ATTRIB_FINE_NORMAL_V, PB_BINDING_FINE, 16},
+                                    {PB_ATTRIB_COARSE_POSITION_U, PB_BINDING_COARSE, 0},
+                                    {PB_ATTRIB_COARSE_NORMAL_V, PB_BINDING_COARSE, 16}};
+    for (const Attribute& a : attributes) {
+      glEnableVertexArrayAttrib(vao, a.location);
+      glVertexArrayAttribFormat(vao, a.location, 4, GL_FLOAT, GL_FALSE, a.offset);
+      glVertexArrayAttribBinding(vao, a.location, a.binding);
+    }
+    glVertexArrayElementBuffer(vao, g.indices.id());
+    video_[id].emplace(std::move(g));
+  }
+}
+
+StreamerFrameStats GlStreamer::draw(const Camera& camera, const pb_geometry::LodBands& bands,
+                                    std::span<const vec3> offsets, const vec3& to_light, bool lod_colors) {
+  StreamerFrameStats stats;
+  const PackageInfo& info = package_.info();
+  pb_geometry::LodBands b = bands;
+  b.lod_count = info.lod_count;
+  residency_.begin_draw();
+  const cbh::DrawOptions coarse_options{.to_light = to_light};
+  for (const vec3& offset : offsets) {
+    // Each instance in its own space: the eye moves, the geometry does not.
+    const mat4 view_projection = camera.view_projection() * glm::translate(mat4(1.0f), offset);
+    const vec3 eye = camera.eye - offset;
+    const Frustum frustum = Frustum::from_view_projection(view_projection);
+    cbh::select_cut(coarse_->tree, frustum, b, eye, cut_);
+    const cbh::DrawStats far = cbh_->draw(view_projection, cut_.ranges, coarse_options);
+    stats.triangles += far.triangles;
+    stats.draw_calls += far.draw_calls;
+    stats.clusters_via_cbh += cut_.coarse_clusters;
+
+    fallback_ranges_.clear();
+    glEnable(GL_DEPTH_TEST);
+    glEnable(GL_CULL_FACE);
+    program_.set(PB_UNIFORM_VIEW_PROJECTION, view_projection);
+    program_.set(PB_UNIFORM_EYE, eye);
+    program_.set(PB_UNIFORM_LOD_COUNT, info.lod_count);
+    program_.set(PB_UNIFORM_LIGHT_DIRECTION, to_light);
+    program_.set(PB_UNIFORM_VIEW_MODE, lod_colors ? PB_MODE_LOD : PB_MODE_LIT);
+    program_.use();
+    for (std::uint32_t c : cut_.fine_clusters) {
+      const int wanted = b.cluster_lod(info.clusters[c].bounds, eye);
+      const int lod = residency_.drawable_lod(c, wanted);
+      if (lod < 0) {
+        fallback_ranges_.push_back(
+            {coarse_->cluster_first_index[c], coarse_->cluster_index_count[c], static_cast<std::int32_t>(c)});
+        continue;
+      }
+      const GpuLod& g = *video_[residency_.index(c, lod)];
+      const pb_geometry::LodBands::Morph morph = b.morph(lod);
+      program_.set(PB_UNIFORM_MORPH_START, morph.morph_start);
+      program_.set(PB_UNIFORM_INV_ZONE, morph.inv_zone);
+      program_.set(PB_UNIFORM_LOD, lod);
+      glBindVertexArray(g.vao.id());
+      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT, nullptr);
+      stats.triangles += g.index_count / 3;
+      ++stats.draw_calls;
+      ++stats.clusters_streamed;
+    }
+    // Unavailable clusters: their own ranges of the always-resident coarse buffer.
+    const cbh::DrawStats holes = cbh_->draw(view_projection, fallback_ranges_, coarse_options);
+    stats.triangles += holes.triangles;
+    stats.draw_calls += holes.draw_calls;
+  }
+  stats.residency = residency_.stats();
+  stats.load_errors = std::exchange(load_errors_, 0);
+  return stats;
+}
+
+bool GlStreamer::prefill(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets,
+                         double timeout_seconds) {
+  const auto start = std::chrono::steady_clock::now();
+  const int wanted = options_.residency.prefetch ? 2 : 3;
+  for (;;) {
+    update(camera, bands, offsets);
+    bool ready = true;
+    const auto buffers = static_cast<std::uint32_t>(system_.size());
+    for (std::uint32_t id = 0; id < buffers && ready; ++id)
+      ready = residency_.priority(id) < wanted || residency_.in_video(id);
+    if (ready) return true;
+    // Stuck: the budgets cannot hold what is wanted, and nothing is on its way.
+    if (residency_.loads().empty() && residency_.uploads().empty() && residency_.loads_in_flight() == 0) return false;
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > timeout_seconds) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+LodDemand GlStreamer::demand() const {
+  LodDemand d;
+  const auto buffers = static_cast<std::uint32_t>(system_.size());
+  const PackageInfo& info = package_.info();
+  for (std::uint32_t id = 0; id < buffers; ++id) {
+    const int p = residency_.priority(id);
+    const LodInfo& l = info.clusters[residency_.cluster_of(id)].lods[std::size_t(residency_.lod_of(id))];
+    if (p >= 1) d.system_bytes += Package::decoded_bytes(l);
+    if (p >= 2) d.video_bytes += video_bytes_[id];
+  }
+  return d;
+}
+
+}  // namespace ictinus::streaming

@@ -1,0 +1,142 @@
+// streaming_sample end to end, headless: budgets hold every frame, prefetching
+// keeps a slow disk from ever leaving a cluster without its buffer (and not
+// prefetching does not), a damaged chunk costs detail but never a hole, and
+// automatic LOD control brings the wanted memory under the budget and stays.
+#include <ictinus/cbh/build.hpp>
+#include <ictinus/core/image.hpp>
+#include <ictinus/core/mesh.hpp>
+#include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/streaming/package.hpp>
+
+#include "../common/sample_runner.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <iterator>
+
+namespace fs = std::filesystem;
+using namespace ictinus;
+
+namespace {
+
+const fs::path kBunny = fs::path(ICTINUS_DATA_DIR) / "meshes/bunny00.off";
+
+class StreamingSample : public sample_test::SampleTest {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kBunny)) GTEST_SKIP() << kBunny << " missing: run scripts/setup.sh";
+    SampleTest::SetUp();
+    package_ = dir_ / "bunny.ipb";
+    auto mesh = load_mesh(kBunny);
+    ASSERT_TRUE(mesh);
+    auto pm = pb_geometry::build_progressive_mesh(*mesh, {.cluster_triangles = 1024});
+    ASSERT_TRUE(pm);
+    auto coarse = cbh::build_coarse_buffer(*pm);
+    ASSERT_TRUE(coarse);
+    ASSERT_TRUE(streaming::write_package(package_, *pm, *coarse));
+  }
+
+  nlohmann::json sample(const std::string& args, const fs::path& package, const std::string& capture = "") {
+    const fs::path stats = dir_ / "stats.json";
+    const auto r = run(SAMPLE_EXE, "--size 192x108 --instances 4 --stats " + stats.string() +
+                                       (capture.empty() ? "" : " --capture " + (dir_ / capture).string() + "/") + " " +
+                                       args + " " + package.string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(sample_test::slurp(stats))["frames"];
+  }
+
+  fs::path package_;
+};
+
+TEST_F(StreamingSample, BudgetsHoldEveryFrame) {
+  const auto frames = sample("--frames 120 --system-budget 2.5 --video-budget 1.5", package_);
+  ASSERT_EQ(frames.size(), 120u);
+  std::uint64_t peak_system = 0, peak_video = 0;
+  for (const auto& f : frames) {
+    EXPECT_LE(f["system_bytes"].get<std::uint64_t>(), f["system_budget"].get<std::uint64_t>()) << f["frame"];
+    EXPECT_LE(f["video_bytes"].get<std::uint64_t>(), f["video_budget"].get<std::uint64_t>()) << f["frame"];
+    peak_system = std::max(peak_system, f["system_bytes"].get<std::uint64_t>());
+    peak_video = std::max(peak_video, f["video_bytes"].get<std::uint64_t>());
+  }
+  // The budgets bind: the residency ran close to them.
+  EXPECT_GT(peak_system, 2'000'000u);
+  EXPECT_GT(peak_video, 1'000'000u);
+}
+
+TEST_F(StreamingSample, PrefetchingHidesASlowDisk) {
+  const std::string slow = "--frames 240 --pace-ms 16 --io-latency 2 ";
+  std::uint64_t with = 0, without = 0;
+  for (const auto& f : sample(slow, package_)) with += f["unavailable"].get<std::uint64_t>();
+  for (const auto& f : sample(slow + "--no-prefetch", package_)) without += f["unavailable"].get<std::uint64_t>();
+  std::printf("unavailable events along the path: %llu with prefetching, %llu without\n",
+              static_cast<unsigned long long>(with), static_cast<unsigned long long>(without));
+  EXPECT_EQ(with, 0u);
+  EXPECT_GT(without, 0u);
+}
+
+TEST_F(StreamingSample, DamagedChunksCostDetailNotHoles) {
+  // Flip one byte in the middle of every LOD 0 vertex chunk.
+  auto package = streaming::Package::open(package_);
+  ASSERT_TRUE(package);
+  std::ifstream in(package_, std::ios::binary);
+  std::vector<char> bytes(std::istreambuf_iterator<char>(in), {});
+  for (const streaming::ChunkEntry& e : package->chunks())
+    if (e.kind == streaming::ChunkKind::kFineVertices && e.lod == 0) bytes[e.offset + e.stored_bytes / 2] ^= 0x40;
+  const fs::path damaged = dir_ / "damaged.ipb";
+  std::ofstream(damaged, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+
+  const auto good = sample("--frames 8", package_, "good");
+  const auto bad = sample("--frames 8", damaged, "bad");
+  std::uint64_t errors = 0;
+  for (const auto& f : bad) errors += f["load_errors"].get<std::uint64_t>();
+  EXPECT_GT(errors, 0u) << "the damaged chunks should fail to load";
+  for (int i = 0; i < 8; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", i);
+    auto a = load_image_8bit(dir_ / "good" / name), b = load_image_8bit(dir_ / "bad" / name);
+    ASSERT_TRUE(a && b);
+    std::size_t covered_a = 0, covered_b = 0, background = 0;
+    for (std::size_t p = 0; p < a->pixels.size(); p += 4) {
+      const bool bg_a =
+          a->pixels[p] == a->pixels[0] && a->pixels[p + 1] == a->pixels[1] && a->pixels[p + 2] == a->pixels[2];
+      const bool bg_b =
+          b->pixels[p] == a->pixels[0] && b->pixels[p + 1] == a->pixels[1] && b->pixels[p + 2] == a->pixels[2];
+      covered_a += !bg_a;
+      covered_b += !bg_b;
+      background += bg_a;
+    }
+    ASSERT_GT(covered_a, 500u);
+    // Coarser silhouettes, the same coverage: no hole where a cluster failed.
+    EXPECT_NEAR(double(covered_b), double(covered_a), 0.03 * double(covered_a)) << "frame " << i;
+  }
+}
+
+TEST_F(StreamingSample, AutomaticLodControlSettlesUnderTheBudget) {
+  const auto frames = sample("--frames 200 --auto-lod --video-budget 1.2 --system-budget 100 --camera-path " +
+                                 write_path(R"({"normalized": true, "keyframes": [
+                                   {"time": 0, "eye": [0.2, 0.3, 1.2], "target": [0, 0, 0]}]})")
+                                     .string(),
+                             package_);
+  ASSERT_EQ(frames.size(), 200u);
+  const float k0 = frames[0]["lod_k"].get<float>(), k_end = frames[199]["lod_k"].get<float>();
+  EXPECT_LT(k_end, k0) << "the bands should have shrunk to fit the video budget";
+  // Settled: no change of direction in the second half.
+  int reversals = 0;
+  for (std::size_t i = 102; i < 200; ++i) {
+    const float a = frames[i - 2]["lod_k"].get<float>(), b = frames[i - 1]["lod_k"].get<float>(),
+                c = frames[i]["lod_k"].get<float>();
+    reversals += (c - b) * (b - a) < 0.0f;
+  }
+  EXPECT_EQ(reversals, 0);
+  EXPECT_LE(frames[199]["video_bytes"].get<std::uint64_t>(), frames[199]["video_budget"].get<std::uint64_t>());
+}
+
+TEST_F(StreamingSample, CorruptPackageIsOneClearError) {
+  std::ofstream(dir_ / "junk.ipb") << "IPBS this is not a package";
+  const auto r = run(SAMPLE_EXE, (dir_ / "junk.ipb").string());
+  sample_test::expect_one_line_error(r, "junk.ipb");
+}
+
+}  // namespace
