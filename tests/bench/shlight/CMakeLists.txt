@@ -1,1 +1,2 @@
-# placeholder: filled in by the module's issue
+# bench_shlight: SH projection (MP/s per layout), sun extraction, AO baking (rays/s).
+ictinus_add_benchmark(bench_shlight ictinus::shlight benchmark::benchmark)

@@ -1,0 +1,57 @@
+// ictinus/shlight/bake.hpp: per-vertex ambient occlusion and bent normals of a
+// mesh by ray casting with Embree 3. Compiled (ictinus::shlight); no GL.
+//
+// For each vertex, N cosine-weighted rays leave the surface around its normal
+// (Landis, "Production-Ready Global Illumination", SIGGRAPH 2002 course 16):
+//   ambient occlusion  AO = unoccluded rays / N, the cosine-weighted visibility
+//                      (1: open sky, 0.5: at the foot of an infinite wall, 0.25 in a
+//                      corner), the factor the ambient SH irradiance is multiplied by;
+//   bent normal        the normalized mean of the unoccluded directions: where the
+//                      vertex sees the sky from, the direction to look the SH up in.
+// Rays are a Hammersley set (stratified: low noise at few rays) rotated per vertex
+// by a hash of (seed, vertex index) (Cranley-Patterson), so a result depends only
+// on the seed, never on the thread count or schedule.
+//
+// Not here: the talk's half-resolution AO texture in the pb_texture atlas (the
+// atlas belongs to pb_texture); these per-vertex arrays are what a texture baker or
+// a progressive-buffer vertex attribute (bent normals, geomorphed like normals) takes.
+#pragma once
+
+#include <ictinus/core/log.hpp>
+#include <ictinus/core/math.hpp>
+#include <ictinus/core/mesh.hpp>
+#include <ictinus/core/result.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace ictinus::shlight {
+
+struct AoBakeOptions {
+  int rays_per_vertex = 128;  // >= 1; noise of AO is about 0.5 / sqrt(rays) before stratification
+  std::uint32_t seed = 1;     // same seed, same result
+  int threads = 0;            // worker threads (std::thread); 0: all cores
+  // Rays stop at this distance (world units); 0: unbounded. A bound makes AO local
+  // (a courtyard's far walls do not darken its centre).
+  float max_distance = 0.0f;
+  // Ray origins are pushed off the surface along the normal by this fraction of the
+  // bounding-box diagonal, against self-intersection.
+  float bias = 1e-4f;
+};
+
+struct AoBake {
+  std::vector<float> ambient_occlusion;  // one per vertex, in [0, 1], 1 = unoccluded
+  std::vector<vec3> bent_normals;        // one unit vector per vertex (the normal when every ray is blocked)
+  std::uint64_t rays = 0;                // rays cast
+  double seconds = 0.0;                  // wall time of the ray casting (BVH build excluded)
+};
+
+// Bakes AO and bent normals for every vertex of `mesh` against the mesh itself.
+// Uses mesh.normals (computed area-weighted on a copy when empty). Progress through
+// `reporter` ("ambient occlusion", from the calling thread only).
+// Errors: an invalid mesh (validate_mesh), a zero or non-finite normal, no triangles, rays_per_vertex < 1,
+// Embree failures (the device's message). Time O(V N log T).
+Result<AoBake> bake_ambient_occlusion(const Mesh& mesh, const AoBakeOptions& options = {},
+                                      const Reporter& reporter = {});
+
+}  // namespace ictinus::shlight
