@@ -41,6 +41,17 @@ const char* to_string(ChunkKind kind) {
 namespace {
 
 constexpr char kMagic[4] = {'I', 'P', 'B', 'S'};
+
+// Fuzzing builds accept any checksum, so the fuzzer reaches the decoders behind
+// them (the convention libFuzzer and OSS-Fuzz use); never defined otherwise.
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+constexpr bool kVerifyChecksums = false;
+#else
+constexpr bool kVerifyChecksums = true;
+#endif
+bool hash_mismatch(const void* data, std::size_t size, std::uint64_t expected) {
+  return kVerifyChecksums && XXH64(data, size, 0) != expected;
+}
 constexpr std::size_t kHeaderBytes = 48;
 // No decoded chunk is larger than this; a TOC claiming more is corrupt.
 constexpr std::uint32_t kMaxRawBytes = 1u << 30;
@@ -381,7 +392,7 @@ Result<void> Package::read_stored(const ChunkEntry& e, std::vector<std::byte>& o
       return make_error(path_.string(), describe(e) + ": " + (n < 0 ? std::strerror(errno) : "file ends early"));
     done += static_cast<std::size_t>(n);
   }
-  if (XXH64(out.data(), out.size(), 0) != e.hash)
+  if (hash_mismatch(out.data(), out.size(), e.hash))
     return make_error(path_.string(), describe(e) + ": checksum mismatch");
   return {};
 }
@@ -470,7 +481,7 @@ Result<Package> Package::open(const std::filesystem::path& path) {
   if (version != kPackageVersion)
     return make_error(name, "package version " + std::to_string(version) + ", this reader reads version " +
                                 std::to_string(kPackageVersion));
-  if (XXH64(header, 40, 0) != header_hash) return make_error(name, "header checksum mismatch");
+  if (hash_mismatch(header, 40, header_hash)) return make_error(name, "header checksum mismatch");
   if (file_bytes != size)
     return make_error(name, "truncated or extended: the header says " + std::to_string(file_bytes) +
                                 " bytes, the file has " + std::to_string(size));
@@ -482,7 +493,7 @@ Result<Package> Package::open(const std::filesystem::path& path) {
   if (::pread(p.fd_, p.entries_.data(), chunk_count * sizeof(ChunkEntry), static_cast<off_t>(toc_offset)) !=
       static_cast<ssize_t>(chunk_count * sizeof(ChunkEntry)))
     return make_error(name, "cannot read the table of contents");
-  if (XXH64(p.entries_.data(), chunk_count * sizeof(ChunkEntry), 0) != toc_hash)
+  if (hash_mismatch(p.entries_.data(), chunk_count * sizeof(ChunkEntry), toc_hash))
     return make_error(name, "table of contents checksum mismatch");
   for (const ChunkEntry& e : p.entries_) {
     if (e.offset < kHeaderBytes || e.offset > toc_offset || e.stored_bytes > toc_offset - e.offset ||
