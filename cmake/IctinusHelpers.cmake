@@ -2,7 +2,10 @@
 # sample and test is declared through these, so warnings, include paths, install
 # rules and CTest labels are the same everywhere.
 
-set(ICTINUS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-missing-field-initializers)
+set(ICTINUS_WARNINGS -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND ICTINUS_WARNINGS -Wshadow=local)  # GCC's; clang (the fuzz build) has no such level
+endif()
 
 # ictinus_add_module(NAME <name> [SOURCES ...] [PUBLIC ...] [PRIVATE ...])
 # Defines target ictinus_<name>, alias ictinus::<name>, exported as ictinus::<name>.
