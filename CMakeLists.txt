@@ -5,6 +5,7 @@ option(ICTINUS_BUILD_SAMPLES "Build samples/ (needs a GL context at run time)" $
 option(ICTINUS_BUILD_TESTS "Build tests/ and register them with CTest" ${PROJECT_IS_TOP_LEVEL})
 option(ICTINUS_BUILD_TOOLS "Build the command-line preprocessors in tools/" ${PROJECT_IS_TOP_LEVEL})
 option(ICTINUS_BUILD_BENCHMARKS "Build tests/bench (Google Benchmark)" OFF)
+option(ICTINUS_BUILD_GL_TESTS "With the tests: also those that need GL, glslang or an install" ON)
 option(ICTINUS_SANITIZE "Instrument everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ICTINUS_SANITIZE_THREAD "Instrument everything with ThreadSanitizer" OFF)
 option(ICTINUS_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)

@@ -18,14 +18,14 @@ ctest --test-dir build/release -j "$jobs" --output-on-failure
 
 echo "== sanitizer build (ASan + UBSan), unit tests"
 cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DICTINUS_SANITIZE=ON \
-  -DICTINUS_BUILD_SAMPLES=OFF -DICTINUS_BUILD_TOOLS=OFF
+  -DICTINUS_BUILD_SAMPLES=OFF -DICTINUS_BUILD_TOOLS=OFF -DICTINUS_BUILD_GL_TESTS=OFF
 cmake --build build/asan -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build/asan -L unit -j "$jobs" --output-on-failure
 
 echo "== ThreadSanitizer build, the streaming loader thread"
 cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DICTINUS_SANITIZE_THREAD=ON \
-  -DICTINUS_BUILD_SAMPLES=OFF -DICTINUS_BUILD_TOOLS=OFF
+  -DICTINUS_BUILD_SAMPLES=OFF -DICTINUS_BUILD_TOOLS=OFF -DICTINUS_BUILD_GL_TESTS=OFF
 cmake --build build/tsan -j "$jobs" --target test_streaming
 TSAN_OPTIONS=halt_on_error=1 build/tsan/bin/test_streaming --gtest_filter='Loader*'
 
