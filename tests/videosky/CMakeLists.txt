@@ -1,1 +1,7 @@
-# placeholder: filled in by the module's issue
+ictinus_add_test(NAME videosky
+  SOURCES
+    sky_model_test.cpp
+    pipeline_test.cpp
+  LIBS
+    ictinus::videosky
+)

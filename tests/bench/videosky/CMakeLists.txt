@@ -1,1 +1,3 @@
-# placeholder: filled in by the module's issue
+# bench_videosky: encode throughput, the generated day's compression at 1024^2,
+# decode + upload at 1024^2.
+ictinus_add_benchmark(bench_videosky ictinus::videosky_gl benchmark::benchmark)
