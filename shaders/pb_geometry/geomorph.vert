@@ -25,8 +25,8 @@ layout(location = 3) out float v_continuous_lod;
 void main() {
   // The same float expression as LodBands::morph_weight on the CPU.
   float t = pb_morph_weight(u_morph_start, u_inv_zone, length(u_eye - in_fine_position_u.xyz));
-  vec4 position_u = mix(in_fine_position_u, in_coarse_position_u, t);
-  vec4 normal_v = mix(in_fine_normal_v, in_coarse_normal_v, t);
+  vec4 position_u = pb_morph(in_fine_position_u, in_coarse_position_u, t);
+  vec4 normal_v = pb_morph(in_fine_normal_v, in_coarse_normal_v, t);
   v_position = position_u.xyz;
   v_normal = normal_v.xyz;
   v_uv = vec2(position_u.w, normal_v.w);

@@ -29,8 +29,8 @@ layout(location = 3) out float v_continuous_lod;
 void main() {
   PbVertex parent = fine_vertices[in_parent];
   float t = pb_morph_weight(u_morph_start, u_inv_zone, length(u_eye - in_fine_position_u.xyz));
-  vec4 position_u = mix(in_fine_position_u, parent.position_u, t);
-  vec4 normal_v = mix(in_fine_normal_v, parent.normal_v, t);
+  vec4 position_u = pb_morph(in_fine_position_u, parent.position_u, t);
+  vec4 normal_v = pb_morph(in_fine_normal_v, parent.normal_v, t);
   v_position = position_u.xyz;
   v_normal = normal_v.xyz;
   v_uv = vec2(position_u.w, normal_v.w);

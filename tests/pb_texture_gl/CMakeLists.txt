@@ -1,1 +1,6 @@
-# placeholder: filled in by the module's issue
+ictinus_add_test(NAME pb_texture_gl
+  SOURCES texture_lod_test.cpp
+  LIBS ictinus::pb_texture_gl
+  LABELS gl)
+
+ictinus_add_sample_test(NAME pb_texture_sample SAMPLE pb_texture_sample SOURCES sample_test.cpp LIBS ictinus::core)

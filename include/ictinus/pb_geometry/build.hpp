@@ -15,8 +15,9 @@
 //   3. buffers.cpp     per cluster and LOD: fine / coarse / parent buffers and
 //                      indices in vertex-cache order (meshoptimizer).
 // The result holds the promises of shared/DESIGN.md "Invariants": a vertex shared by
-// two clusters has the same position, normal, UV and parent in both at every LOD
-// (no cracks), and coarse[j] is exactly LOD + 1's fine vertex parent[j] (no pops).
+// two clusters has the same position, normal, UV (with chart UVs: its own UV in
+// each cluster's chart) and parent in both at every LOD (no cracks), and coarse[j]
+// is exactly LOD + 1's fine vertex parent[j] (no pops).
 #pragma once
 
 #include <ictinus/core/log.hpp>
@@ -26,15 +27,42 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <vector>
 
 namespace ictinus::pb_geometry {
+
+// Texture-chart UVs for the LOD 0 clusters, given by a texture preprocess (e.g.
+// ictinus::pb_texture::chart_uv_provider) through BuildOptions::chart_uvs. Each
+// cluster is one chart: a vertex on a cluster boundary has one UV per cluster.
+struct ChartUvs {
+  // The clustering to build with: one id per triangle in [0, cluster_count). The
+  // provider may refine the clustering it was given (split a cluster that is not a
+  // topological disk); every id must have at least one triangle.
+  std::vector<std::uint32_t> triangle_cluster;
+  std::uint32_t cluster_count = 0;
+  // 3 per triangle: the UV of each triangle corner in its cluster's chart. All
+  // corners of one vertex in one cluster must be equal (one UV per (cluster, vertex)).
+  std::vector<vec2> corner_uvs;
+  // Vertices that never collapse: the chart outline's corners. Every other chart
+  // boundary vertex must lie on a straight segment between two of them in each of
+  // its charts, so a boundary collapse along its boundary keeps the outline.
+  std::vector<std::uint32_t> pinned;
+};
+
+// Called once per build with the input mesh and its LOD 0 clustering.
+using ChartUvProvider = std::function<Result<ChartUvs>(
+    const Mesh& mesh, std::span<const std::uint32_t> triangle_cluster, std::uint32_t cluster_count)>;
 
 struct BuildOptions {
   int lod_count = 5;  // static buffers per cluster, 1..16
   int cluster_triangles =
       8192;         // at most this many input triangles per cluster, >= 16 (8192: room for 4 quarter steps)
   int threads = 0;  // per-cluster work (buffers, cache order); 0: std::thread::hardware_concurrency
+  // Optional: per-cluster chart UVs that replace the mesh's own UVs in the buffers
+  // (the simplifier then keeps them unflipped and keeps chart outlines, see ChartUvs).
+  ChartUvProvider chart_uvs;
 };
 
 // What a build measured, for tools' reports and benchmarks.
@@ -54,6 +82,7 @@ struct BuildReport {
   std::size_t input_triangles = 0;
   std::vector<Cluster> clusters;
   double clustering_seconds = 0.0;
+  double chart_seconds = 0.0;  // BuildOptions::chart_uvs (0 without)
   double simplification_seconds = 0.0;
   double buffer_seconds = 0.0;  // per-cluster buffers and vertex-cache order
   double total_seconds = 0.0;
@@ -63,13 +92,16 @@ struct BuildReport {
 // Builds the progressive buffers of `mesh`. Input normals are not used: every
 // level's normals are the area-weighted normals of that level's whole mesh, so a
 // vertex shared by two clusters has one normal. UVs (when present) stay on the
-// vertices and never flip.
+// vertices and never flip. With options.chart_uvs, the provider's per-cluster UVs
+// are used instead (a vertex shared by two clusters then has one UV per cluster),
+// its pinned vertices never collapse, and no collapse flips a UV triangle.
 //
 // Progress goes to `reporter.progress` under the stages "clustering",
 // "simplifying" and "buffers"; `report`, when not null, receives the figures.
 // Errors ("mesh: ..."): invalid or empty mesh, a mesh that is not an oriented
 // 2-manifold (non-manifold edges or vertices, inconsistent orientation, named with
-// the first offending vertices), options out of range.
+// the first offending vertices), options out of range, chart UVs of the wrong size,
+// not finite or not one per (cluster, vertex) ("chart uvs: ..."), or the provider's error.
 // Cost: O(T log T) time, O(T * lod_count) memory for T triangles.
 Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOptions& options = {},
                                                const Reporter& reporter = {}, BuildReport* report = nullptr);

@@ -24,7 +24,7 @@ std::uint32_t OrderedLod::local_index(std::uint32_t global) const {
   return it != sorted.end() && it->first == global ? it->second : UINT32_MAX;
 }
 
-OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles) {
+OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles, std::span<const vec2> corner_uvs) {
   OrderedLod lod;
   std::vector<std::uint32_t> ids(triangles.begin(), triangles.end());
   std::sort(ids.begin(), ids.end());
@@ -48,15 +48,19 @@ OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles) {
   lod.sorted.resize(vertex_count);
   for (std::size_t v = 0; v < vertex_count; ++v) lod.sorted[v] = {lod.vertices[v], std::uint32_t(v)};
   std::sort(lod.sorted.begin(), lod.sorted.end());
+  if (!corner_uvs.empty()) {
+    lod.uvs.assign(vertex_count, vec2(0.0f));
+    for (std::size_t i = 0; i < triangles.size(); ++i) lod.uvs[lod.local_index(triangles[i])] = corner_uvs[i];
+  }
   return lod;
 }
 
 void fill_cluster_lod(ClusterLod& out, const OrderedLod& fine, std::span<const vec3> fine_normals,
                       const OrderedLod* coarse, std::span<const vec3> coarse_normals,
                       std::span<const std::uint32_t> collapsed_into, const Mesh& mesh) {
-  const bool has_uvs = !mesh.uvs.empty();
-  auto vertex = [&](std::uint32_t global, std::span<const vec3> normals) {
-    const vec2 uv = has_uvs ? mesh.uvs[global] : vec2(0.0f);
+  // UVs are per (cluster, vertex): from this cluster's LOD (fine or coarse).
+  auto vertex = [&](const OrderedLod& lod, std::uint32_t global, std::span<const vec3> normals) {
+    const vec2 uv = lod.uvs.empty() ? vec2(0.0f) : lod.uvs[lod.local_index(global)];
     return PbVertex{mesh.positions[global], uv.x, normals[global], uv.y};
   };
   const std::size_t count = fine.vertices.size();
@@ -68,7 +72,7 @@ void fill_cluster_lod(ClusterLod& out, const OrderedLod& fine, std::span<const v
   out.atvr = fine.atvr;
   for (std::size_t j = 0; j < count; ++j) {
     const std::uint32_t global = fine.vertices[j];
-    out.fine[j] = vertex(global, fine_normals);
+    out.fine[j] = vertex(fine, global, fine_normals);
     if (!coarse) {
       out.coarse[j] = out.fine[j];
       out.parent[j] = std::uint32_t(j);
@@ -78,7 +82,7 @@ void fill_cluster_lod(ClusterLod& out, const OrderedLod& fine, std::span<const v
     // The simplifier keeps every vertex's parent in all the vertex's clusters; a
     // missing one is a bug, marked so the build reports it instead of reading past.
     out.parent[j] = coarse->local_index(parent);
-    out.coarse[j] = vertex(parent, coarse_normals);
+    out.coarse[j] = out.parent[j] == UINT32_MAX ? out.fine[j] : vertex(*coarse, parent, coarse_normals);
   }
 }
 

@@ -5,10 +5,13 @@
 
 #include "stages.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <numeric>
 #include <string>
 
 namespace ictinus::pb_geometry {
@@ -36,6 +39,80 @@ Result<void> check_options(const BuildOptions& options) {
   return {};
 }
 
+// A provider's answer must fit the mesh: sizes, ids, finite UVs, one UV per (cluster, vertex).
+Result<void> check_chart_uvs(const Mesh& mesh, const ChartUvs& charts) {
+  const std::size_t triangles = mesh.triangle_count();
+  if (charts.triangle_cluster.size() != triangles)
+    return make_error("chart uvs", std::to_string(charts.triangle_cluster.size()) + " cluster ids for " +
+                                       std::to_string(triangles) + " triangles");
+  if (charts.corner_uvs.size() != 3 * triangles)
+    return make_error("chart uvs", std::to_string(charts.corner_uvs.size()) + " corner UVs for " +
+                                       std::to_string(triangles) + " triangles (3 each)");
+  std::vector<std::uint8_t> used(charts.cluster_count, 0);
+  for (std::size_t t = 0; t < triangles; ++t) {
+    if (charts.triangle_cluster[t] >= charts.cluster_count)
+      return make_error("chart uvs", "triangle " + std::to_string(t) + " has cluster " +
+                                         std::to_string(charts.triangle_cluster[t]) + " of " +
+                                         std::to_string(charts.cluster_count));
+    used[charts.triangle_cluster[t]] = 1;
+  }
+  for (std::uint32_t c = 0; c < charts.cluster_count; ++c)
+    if (!used[c]) return make_error("chart uvs", "cluster " + std::to_string(c) + " has no triangles");
+  for (std::uint32_t v : charts.pinned)
+    if (v >= mesh.vertex_count())
+      return make_error("chart uvs",
+                        "pinned vertex " + std::to_string(v) + " of " + std::to_string(mesh.vertex_count()));
+  // (cluster, vertex) -> UV, through a sort of the corners.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> corners(3 * triangles);
+  for (std::size_t i = 0; i < 3 * triangles; ++i) {
+    const vec2 uv = charts.corner_uvs[i];
+    if (!std::isfinite(uv.x) || !std::isfinite(uv.y))
+      return make_error("chart uvs", "corner " + std::to_string(i % 3) + " of triangle " + std::to_string(i / 3) +
+                                         " has a UV that is not finite");
+    corners[i] = {(std::uint64_t(charts.triangle_cluster[i / 3]) << 32) | mesh.indices[i], std::uint32_t(i)};
+  }
+  std::sort(corners.begin(), corners.end());
+  for (std::size_t i = 1; i < corners.size(); ++i)
+    if (corners[i].first == corners[i - 1].first &&
+        charts.corner_uvs[corners[i].second] != charts.corner_uvs[corners[i - 1].second])
+      return make_error("chart uvs", "vertex " + std::to_string(corners[i].first & 0xffffffffu) +
+                                         " has two different UVs in cluster " + std::to_string(corners[i].first >> 32));
+  return {};
+}
+
+// Rotates every triangle so that at a buffer switch (t = 1 in LOD i, t = 0 in
+// LOD i + 1) a face that survives lists its morphed corners in the same rotation as
+// LOD i + 1 lists them, so the rasterizer interpolates the same triangle the same
+// way, bit for bit. A total order per LOD: the coarsest LOD's by local index, LOD
+// i's by (its parent's rank in LOD i + 1, local index); each triangle starts at its
+// lowest-ranked corner. (Rotation changes no cache statistic.)
+void rotate_for_switches(Cluster& cluster) {
+  const std::size_t lods = cluster.lods.size();
+  std::vector<std::uint32_t> rank, finer_rank;
+  for (std::size_t i = lods; i-- > 0;) {
+    ClusterLod& lod = cluster.lods[i];
+    const std::size_t n = lod.fine.size();
+    std::vector<std::uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+    if (i + 1 < lods) {
+      auto key = [&](std::uint32_t x) {
+        const std::uint32_t p = lod.parent[x];
+        return std::pair<std::uint32_t, std::uint32_t>(p < rank.size() ? rank[p] : UINT32_MAX, x);
+      };
+      std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+    }
+    finer_rank.assign(n, 0);
+    for (std::size_t r = 0; r < n; ++r) finer_rank[order[r]] = std::uint32_t(r);
+    for (std::size_t t = 0; t + 2 < lod.indices.size(); t += 3) {
+      std::uint32_t* tri = &lod.indices[t];
+      const std::uint32_t a = finer_rank[tri[0]], b = finer_rank[tri[1]], c = finer_rank[tri[2]];
+      const int first = a <= b && a <= c ? 0 : (b <= c ? 1 : 2);
+      std::rotate(tri, tri + first, tri + 3);
+    }
+    rank.swap(finer_rank);
+  }
+}
+
 Sphere bounds_of_all_lods(const Cluster& cluster) {
   Aabb box;
   for (const ClusterLod& lod : cluster.lods)
@@ -59,12 +136,27 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
   const int lod_count = options.lod_count;
 
   reporter.report("clustering", 0.0f);
-  const detail::Clustering clustering = detail::cluster_triangles(mesh, std::size_t(options.cluster_triangles));
+  detail::Clustering clustering = detail::cluster_triangles(mesh, std::size_t(options.cluster_triangles));
   reporter.report("clustering", 1.0f);
   const double clustering_seconds = seconds_since(start);
 
   Clock::time_point stage = Clock::now();
-  auto simplifier = detail::Simplifier::create(mesh, clustering);
+  std::vector<vec2> corner_uvs;
+  std::vector<std::uint32_t> pinned;
+  double chart_seconds = 0.0;
+  if (options.chart_uvs) {
+    auto charts = options.chart_uvs(mesh, clustering.triangle_cluster, clustering.cluster_count);
+    if (!charts) return charts.error();
+    if (auto ok = check_chart_uvs(mesh, *charts); !ok) return ok.error();
+    clustering.triangle_cluster = std::move(charts->triangle_cluster);
+    clustering.cluster_count = charts->cluster_count;
+    corner_uvs = std::move(charts->corner_uvs);
+    pinned = std::move(charts->pinned);
+    chart_seconds = seconds_since(stage);
+    stage = Clock::now();
+  }
+  const bool has_uvs = !corner_uvs.empty() || !mesh.uvs.empty();
+  auto simplifier = detail::Simplifier::create(mesh, clustering, std::move(corner_uvs), pinned);
   if (!simplifier) return simplifier.error();
   detail::Level level = (*simplifier)->current_level();
   double simplification_seconds = seconds_since(stage), buffer_seconds = 0.0;
@@ -72,8 +164,10 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
   const std::size_t cluster_count = clustering.cluster_count;
   auto order_level = [&](const detail::Level& l) {
     std::vector<detail::OrderedLod> ordered(cluster_count);
-    detail::parallel_for(cluster_count, threads,
-                         [&](std::size_t c) { ordered[c] = detail::order_cluster_lod(l.cluster_triangles[c]); });
+    detail::parallel_for(cluster_count, threads, [&](std::size_t c) {
+      ordered[c] = detail::order_cluster_lod(
+          l.cluster_triangles[c], l.cluster_corner_uvs.empty() ? std::span<const vec2>{} : l.cluster_corner_uvs[c]);
+    });
     return ordered;
   };
   stage = Clock::now();
@@ -82,7 +176,7 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
 
   ProgressiveMesh result;
   result.lod_count = lod_count;
-  result.has_uvs = !mesh.uvs.empty();
+  result.has_uvs = has_uvs;
   result.bounds = mesh.bounds();
   result.clusters.resize(cluster_count);
   for (Cluster& cluster : result.clusters) cluster.lods.resize(std::size_t(lod_count));
@@ -121,6 +215,7 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
         if (p >= cluster.lods[i + 1].fine.size())
           return make_error("mesh", "internal error: cluster " + std::to_string(c) + " LOD " + std::to_string(i) +
                                         " has a vertex whose parent left the cluster");
+    rotate_for_switches(cluster);
     cluster.bounds = bounds_of_all_lods(cluster);
     result.max_cluster_radius = std::max(result.max_cluster_radius, cluster.bounds.radius);
   }
@@ -137,6 +232,7 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
         rc.lods.push_back({lod.fine.size(), lod.indices.size() / 3, lod.acmr, lod.atvr});
     }
     report->clustering_seconds = clustering_seconds;
+    report->chart_seconds = chart_seconds;
     report->simplification_seconds = simplification_seconds;
     report->buffer_seconds = buffer_seconds;
     report->total_seconds = seconds_since(start);

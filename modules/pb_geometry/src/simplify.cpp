@@ -47,6 +47,9 @@ constexpr float kMaxNormalChangeCos = 0.5f;  // 60 degrees
 // A face after a collapse must also face the same way as the input surface at its
 // corners (within 80 degrees of their area-weighted normals).
 constexpr float kMinOriginalNormalCos = 0.17f;
+// A collapse may not leave a UV triangle whose angle at the moved corner has a
+// sine below this (about 0.006 degrees): float cannot tell it from a flipped one.
+constexpr float kMinUvSine = 1e-4f;
 // A mesh-border vertex where the border turns by more than this keeps the outline's shape.
 constexpr float kBorderCornerCos = 0.7f;  // 45 degrees
 // Weight of the planes that hold mesh borders in place (Garland & Heckbert 1997 §6.1).
@@ -182,7 +185,10 @@ struct CheaperLast {
 // Everything the simplifier keeps between levels.
 struct DecimationState {
   const std::vector<vec3>* positions = nullptr;
-  const std::vector<vec2>* uvs = nullptr;  // null when the mesh has none
+  // 3 per triangle: each corner's UV in its triangle's cluster (one UV per
+  // (cluster, vertex)); empty when there are none. A collapse u -> v gives u's
+  // moved corners v's UV in their cluster. Dead triangles keep their last UVs.
+  std::vector<vec2> corner_uvs;
   // 4 per triangle: its vertices and its cluster, in one cache line's quarter.
   // Dead triangles keep their last vertices.
   std::vector<std::uint32_t> indices;
@@ -209,6 +215,20 @@ struct DecimationState {
 };
 
 std::uint32_t cluster_of(const DecimationState& s, std::uint32_t t) { return s.indices[4 * t + 3]; }
+
+// The UV of triangle t's corner at vertex w (w must be one of t's vertices).
+vec2 corner_uv(const DecimationState& s, std::uint32_t t, std::uint32_t w) {
+  const std::uint32_t* i = &s.indices[4 * t];
+  return s.corner_uvs[3 * t + (i[0] == w ? 0 : (i[1] == w ? 1 : 2))];
+}
+
+// v's UV in the cluster of u's face f after the collapse u -> v along e: v's
+// corner in fl or fr, whichever is in f's cluster (u's clusters are those of fl and
+// fr: collapse_allowed moves a boundary vertex only along its boundary).
+vec2 target_uv(const DecimationState& s, const Edge& e, std::uint32_t cluster) {
+  if (e.fl != kNone && cluster_of(s, e.fl) == cluster) return corner_uv(s, e.fl, e.v);
+  return corner_uv(s, e.fr != kNone ? e.fr : e.fl, e.v);
+}
 
 // Is w one of u's neighbours (r.neighbours: sorted when the fan is large)?
 bool is_neighbour(const Ring& r, std::uint32_t w) {
@@ -416,14 +436,22 @@ bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, 
     if (!(glm::dot(after, nc[g[e.v]]) > 0.0f) || !(glm::dot(after, nc[g[a]]) > 0.0f) ||
         !(glm::dot(after, nc[g[b]]) > 0.0f))
       return false;
-    if (s.uvs) {
-      const std::vector<vec2>& uv = *s.uvs;
+    if (!s.corner_uvs.empty()) {
+      // In f's own chart (its cluster's UVs): u's corner moves to v's UV there.
+      const vec2 ua = corner_uv(s, f.triangle, a), ub = corner_uv(s, f.triangle, b);
       auto signed_area = [&](vec2 o) {
-        const vec2 e1 = uv[a] - o, e2 = uv[b] - o;
+        const vec2 e1 = ua - o, e2 = ub - o;
         return e1.x * e2.y - e1.y * e2.x;
       };
-      const float uv_before = signed_area(uv[u]), uv_after = signed_area(uv[e.v]);
+      const vec2 moved_to = target_uv(s, e, f.cluster);
+      const float uv_before = signed_area(corner_uv(s, f.triangle, u));
+      const float uv_after = signed_area(moved_to);
       if (uv_before != 0.0f && !(uv_before * uv_after > 0.0f)) return false;
+      // Nor nearly flat: three chart-boundary vertices of one straight side are
+      // collinear, and float rounding can give their triangle either sign.
+      if (uv_before != 0.0f &&
+          !(std::abs(uv_after) > kMinUvSine * glm::length(ua - moved_to) * glm::length(ub - moved_to)))
+        return false;
     }
   }
   return true;
@@ -494,8 +522,13 @@ void collapse(DecimationState& s, std::uint32_t u, const Ring& r, const Edge& e)
     if (f.triangle == e.fl || f.triangle == e.fr) continue;
     std::uint32_t* i = &s.indices[4 * f.triangle];
     update_group_normals(s, f.triangle, -1.0f);
+    const bool uvs = !s.corner_uvs.empty();
+    const vec2 uv = uvs ? target_uv(s, e, f.cluster) : vec2(0.0f);
     for (int k = 0; k < 3; ++k)
-      if (i[k] == u) i[k] = e.v;
+      if (i[k] == u) {
+        i[k] = e.v;
+        if (uvs) s.corner_uvs[3 * f.triangle + k] = uv;
+      }
     update_group_normals(s, f.triangle, 1.0f);
     s.moved.push_back(f.triangle);
   }
@@ -655,14 +688,20 @@ struct Simplifier::Impl {
 Simplifier::Simplifier(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Simplifier::~Simplifier() = default;
 
-Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const Clustering& clustering) {
+Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const Clustering& clustering,
+                                                       std::vector<vec2> corner_uvs,
+                                                       std::span<const std::uint32_t> pinned) {
   if (auto ok = check_manifold(mesh); !ok) return ok.error();
   auto impl = std::make_unique<Impl>();
   impl->input = &mesh;
   DecimationState& s = impl->state;
   s.positions = &mesh.positions;
-  s.uvs = mesh.uvs.empty() ? nullptr : &mesh.uvs;
   const std::size_t vertices = mesh.vertex_count(), triangles = mesh.triangle_count();
+  s.corner_uvs = std::move(corner_uvs);
+  if (s.corner_uvs.empty() && !mesh.uvs.empty()) {
+    s.corner_uvs.resize(3 * triangles);
+    for (std::size_t i = 0; i < 3 * triangles; ++i) s.corner_uvs[i] = mesh.uvs[mesh.indices[i]];
+  }
   s.indices.resize(4 * triangles);
   for (std::size_t t = 0; t < triangles; ++t) {
     std::copy_n(&mesh.indices[3 * t], 3, &s.indices[4 * t]);
@@ -711,6 +750,8 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
     if (!(lengths > 0.0f) || glm::dot(in, out) < kBorderCornerCos * lengths) sharp[b] = 1;
   }
   for (std::size_t v = 0; v < vertices; ++v) s.pinned[v] |= sharp[v];
+  for (std::uint32_t v : pinned)
+    if (v < vertices) s.pinned[v] = 1;
 
   // Input normals, area-weighted over all vertices at one position: what no
   // simplified face may turn away from.
@@ -773,6 +814,8 @@ Level Simplifier::current_level() const {
   const Mesh& mesh = *impl_->input;
   Level level;
   level.cluster_triangles.resize(s.cluster_count);
+  const bool uvs = !s.corner_uvs.empty();
+  if (uvs) level.cluster_corner_uvs.resize(s.cluster_count);
   std::vector<vec3> group_normal(mesh.vertex_count(), vec3(0.0f));
   for (std::size_t t = 0; t < s.alive.size(); ++t) {
     if (!s.alive[t]) continue;
@@ -783,6 +826,10 @@ Level Simplifier::current_level() const {
     std::rotate(v.begin(), v.begin() + first, v.end());
     auto& out = level.cluster_triangles[cluster_of(s, t)];
     out.insert(out.end(), v.begin(), v.end());
+    if (uvs) {
+      auto& out_uvs = level.cluster_corner_uvs[cluster_of(s, t)];
+      for (int k = 0; k < 3; ++k) out_uvs.push_back(s.corner_uvs[3 * t + (first + k) % 3]);
+    }
     // Area-weighted: the cross product's length is twice the area.
     const vec3 n = glm::cross(mesh.positions[v[1]] - mesh.positions[v[0]], mesh.positions[v[2]] - mesh.positions[v[0]]);
     for (std::uint32_t i : v) group_normal[s.position_group[i]] += n;

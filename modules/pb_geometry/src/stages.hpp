@@ -31,7 +31,8 @@ Clustering cluster_triangles(const Mesh& mesh, std::size_t max_triangles);
 // triangle, in a deterministic order) and the level's vertex normals.
 struct Level {
   std::vector<std::vector<std::uint32_t>> cluster_triangles;
-  std::vector<vec3> normals;  // per global vertex; meaningful for vertices used at this level
+  std::vector<std::vector<vec2>> cluster_corner_uvs;  // beside cluster_triangles; empty without UVs
+  std::vector<vec3> normals;                          // per global vertex; meaningful for vertices used at this level
 };
 
 // The global level-by-level decimation. Holds the indexed mesh being decimated
@@ -40,7 +41,11 @@ class Simplifier {
  public:
   // Errors: the mesh is not an oriented 2-manifold ("mesh: 3 non-manifold edges
   // (first at vertices 12-40)").
-  static Result<std::unique_ptr<Simplifier>> create(const Mesh& mesh, const Clustering& clustering);
+  // `corner_uvs`: 3 per triangle (one UV per (cluster, vertex)), or empty for none;
+  // `pinned`: vertices that never collapse (chart corners).
+  static Result<std::unique_ptr<Simplifier>> create(const Mesh& mesh, const Clustering& clustering,
+                                                    std::vector<vec2> corner_uvs = {},
+                                                    std::span<const std::uint32_t> pinned = {});
   ~Simplifier();
 
   Level current_level() const;
@@ -63,6 +68,7 @@ class Simplifier {
 struct OrderedLod {
   std::vector<std::uint32_t> vertices;  // global ids, local order
   std::vector<std::uint32_t> indices;   // local
+  std::vector<vec2> uvs;                // per local vertex: its UV in this cluster (empty without UVs)
   float acmr = 0.0f;
   float atvr = 0.0f;
   // Local index of a global vertex of this LOD (binary search). Precondition: present.
@@ -70,7 +76,8 @@ struct OrderedLod {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> sorted;  // (global, local)
 };
 
-OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles);
+// `corner_uvs`: beside `triangles` (one per index), or empty.
+OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles, std::span<const vec2> corner_uvs = {});
 
 // Fills the buffers of one cluster LOD. `coarse` and `coarse_normals` are LOD + 1's;
 // null for the coarsest LOD (coarse = fine, parents = self). `collapsed_into` maps a

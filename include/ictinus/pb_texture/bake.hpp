@@ -1,0 +1,84 @@
+// ictinus/pb_texture/bake.hpp: per-cluster textures baked from the LOD 0 surface
+// (Sander & Mitchell 2005 §3.2, the talk's "Texture packing" and "Texture LOD").
+//
+// Layout: every chart (= cluster) has its own square texture of `size` x `size`
+// texels, size a power of two, its chart UVs [0, 1]^2 spanning the whole square
+// (GL convention: texel (x, y) covers [x, x+1) x [y, y+1) / size, row 0 at v = 0).
+// LOD i's texture is mip level i: (size >> i)^2 texels, exactly 1/4 of LOD i-1's,
+// the 2x2 box filter of LOD i-1 (in linear colour), so each (cluster, LOD) can be
+// stored, streamed and uploaded on its own, and a renderer may also upload all of
+// a cluster's LODs as one mipmapped texture.
+//
+// Baking: a CPU rasterizer walks each chart triangle's texels (centres inside the
+// UV triangle); a texel maps through its barycentric coordinates to a point of
+// the chart's LOD 0 triangle, where the material and the interpolated LOD 0
+// normal are evaluated. Texels within one texel outside the chart take the
+// nearest chart point (so bilinear filtering at the chart edge sees the surface),
+// the rest of the square is filled by dilation (breadth first from the chart): no
+// background colour ever bleeds into the chart, at any LOD's mip.
+//
+// Efficiency = chart texels (LOD 0 texel centres inside the chart) / all texels.
+#pragma once
+
+#include <ictinus/core/image.hpp>
+#include <ictinus/core/log.hpp>
+#include <ictinus/core/math.hpp>
+#include <ictinus/core/mesh.hpp>
+#include <ictinus/core/result.hpp>
+#include <ictinus/pb_texture/charts.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace ictinus::pb_texture {
+
+enum class MaterialSource {
+  kAuto,              // the mesh's base-colour texture, else its vertex colours, else marble
+  kMarble,            // procedural_marble of the position (no input texture needed)
+  kVertexColors,      // Mesh::colors (error if the mesh has none)
+  kBaseColorTexture,  // Mesh::materials[..].base_color_texture through Mesh::uvs (error if none)
+};
+
+struct BakeOptions {
+  int lod_count = 5;                    // textures per cluster (mip levels), 1..16: match the progressive mesh
+  std::int64_t texel_budget = 1 << 21;  // about this many LOD 0 texels over all clusters
+  int max_size = 1024;                  // largest cluster texture side (power of two)
+  MaterialSource material = MaterialSource::kAuto;
+  float marble_frequency = 3.0f;  // marble bands per bounding-box diagonal
+  int threads = 0;                // clusters in parallel; 0: std::thread::hardware_concurrency
+};
+
+struct ClusterTexture {
+  int size = 0;                  // LOD 0 side, a power of two >= 2^(lod_count - 1)
+  std::vector<Image8> albedo;    // per LOD: (size >> lod)^2 RGBA, sRGB-encoded colour, alpha 255
+  std::vector<Image8> normal;    // per LOD: object-space unit normal n as RGBA (n * 0.5 + 0.5) * 255
+  std::size_t chart_texels = 0;  // LOD 0 texels whose centre lies inside the chart
+  float stretch = 1.0f;          // the chart's optimized L2 stretch (Chart::stretch), for views and reports
+};
+
+struct TextureSet {
+  int lod_count = 0;
+  std::vector<ClusterTexture> clusters;  // clusters[c]: chart / cluster c
+  double seconds = 0.0;
+
+  double efficiency() const;          // sum of chart_texels / sum of size^2 (LOD 0)
+  std::size_t texels(int lod) const;  // LOD `lod`'s texels over all clusters
+};
+
+// Procedural marble (linear RGB in [0, 1]): white stone with grey-blue veins
+// from a sine of a position coordinate turbulated by 3D value-noise fBm
+// (Perlin 1985, "An Image Synthesizer"). `p` is in units of the bounding box
+// diagonal; deterministic, continuous in p.
+vec3 procedural_marble(const vec3& p, float frequency);
+
+// Bakes the textures of `charts` (built from `mesh`). Errors ("bake: ..."):
+// options out of range, a material source the mesh does not have, charts that do
+// not belong to the mesh. Cost: O(texels + triangles) per LOD 0, plus the mips.
+Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const BakeOptions& options = {},
+                                 const Reporter& reporter = {});
+
+// sRGB transfer (IEC 61966-2-1), per channel, in [0, 1].
+float srgb_encode(float linear);
+float srgb_decode(float encoded);
+
+}  // namespace ictinus::pb_texture

@@ -1,0 +1,103 @@
+// ictinus/pb_texture/charts.hpp: texture charts with straight boundaries for the
+// clusters of a progressive mesh (Sander & Mitchell, "Progressive Buffers", SGP
+// 2005, §3.2 and the SIGGRAPH 2006 talk's "Texture parametrization" and "Straight
+// texture boundaries").
+//
+// Each LOD 0 cluster becomes one chart, parametrized BEFORE simplification:
+//   1. disks      a cluster that is not a topological disk (several components,
+//                 holes, handles) is split by disk-preserving region growing over
+//                 its triangles; each region becomes a cluster of its own, so a
+//                 chart is always exactly one cluster. Then "ears" (a triangle
+//                 sticking into a neighbour by two edges) move to that neighbour:
+//                 each would cost a corner, i.e. a vertex no LOD may remove;
+//   2. corners    the chart's boundary loop gets corners: vertices where 3+
+//                 clusters meet, where the neighbour across the boundary changes
+//                 (another cluster, the mesh border), plus what makes the
+//                 embedding valid (see charts.cpp) and four "square" corners;
+//   3. outline    the corners are placed on the superellipse |x|^4 + |y|^4 = 1
+//                 (a strictly convex, square-like curve), spaced by 3D boundary arc
+//                 length; the boundary vertices between two corners lie on the
+//                 straight segment between them, spaced by 3D length;
+//   4. Tutte      interior vertices by Tutte's barycentric embedding (uniform
+//                 weights, Eigen SimplicialLDLT): valid, no flipped triangle, for a
+//                 convex outline (Tutte 1963, Floater 2003);
+//   5. stretch    the L2 geometric stretch of Sander, Snyder, Gortler & Hoppe
+//                 (2001) minimized by per-vertex line searches (random directions
+//                 for interior vertices, along their segment for boundary ones),
+//                 rejecting every step that flips or degenerates a UV triangle.
+// Chart UVs are in [0, 1]^2, the unit square of the cluster's own texture.
+//
+// A vertex on a cluster boundary has one UV per cluster. The corners are pinned
+// in pb_geometry's simplifier (ChartUvs::pinned), so a boundary vertex only ever
+// collapses along its straight segment and the chart outline stays put at every
+// LOD: LOD i's texture is mip level i of LOD 0's.
+#pragma once
+
+#include <ictinus/core/log.hpp>
+#include <ictinus/core/math.hpp>
+#include <ictinus/core/mesh.hpp>
+#include <ictinus/core/result.hpp>
+#include <ictinus/pb_geometry/build.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace ictinus::pb_texture {
+
+struct ChartOptions {
+  int stretch_passes = 8;  // line-search sweeps over all chart vertices; 0: keep the Tutte embedding
+  int threads = 0;         // charts in parallel; 0: std::thread::hardware_concurrency
+  std::uint32_t seed = 1;  // of the random search directions (results are deterministic for a seed)
+};
+
+// One chart = one cluster of the (possibly refined) LOD 0 clustering.
+struct Chart {
+  std::vector<std::uint32_t> triangles;  // mesh triangle ids
+  std::vector<std::uint32_t> vertices;   // mesh vertex ids, sorted
+  std::vector<vec2> uvs;                 // beside `vertices`, in [0, 1]^2
+  std::vector<std::uint32_t> boundary;   // the boundary loop (mesh vertex ids), counter-clockwise in UV
+  std::vector<std::uint32_t> corners;    // the subset of `boundary` that is a polygon corner, in loop order
+  double area = 0.0;                     // 3D surface area
+  // L2 stretch (Sander et al. 2001 eq. 3), normalized so an isometry gives 1:
+  // sqrt(sum_T A3d(T) L2(T)^2 / sum A3d) * sqrt(sum A_uv / sum A3d).
+  double stretch_initial = 0.0;  // of the Tutte embedding
+  double stretch = 0.0;          // after optimization
+  int interior_vertices = 0;
+  // The UV of a mesh vertex of this chart (binary search). Precondition: present.
+  vec2 uv_of(std::uint32_t vertex) const;
+};
+
+struct ChartSet {
+  std::vector<Chart> charts;                  // charts[c] is cluster c
+  std::vector<std::uint32_t> triangle_chart;  // per mesh triangle
+  std::uint32_t input_clusters = 0;           // clusters before disk splitting
+  double seconds = 0.0;                       // wall time of build_charts
+};
+
+// Triangles of all charts of `mesh` whose UV triangle has signed area <= 0 (float).
+std::size_t flipped_uv_triangles(const Mesh& mesh, const ChartSet& charts);
+
+// The charts of `mesh` for the LOD 0 clustering `triangle_cluster` (ids in
+// [0, cluster_count)). Errors ("mesh: ..."): sizes that do not match, a cluster id
+// out of range, an edge of more than two triangles, a linear solve that fails.
+// Cost: O(T log T) plus the solves (sparse, about O(V^1.5) per chart) and
+// stretch_passes * O(T) line searches.
+Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> triangle_cluster,
+                              std::uint32_t cluster_count, const ChartOptions& options = {},
+                              const Reporter& reporter = {});
+
+// The chart set as pb_geometry wants it: refined clustering, corner UVs, pinned corners.
+pb_geometry::ChartUvs to_chart_uvs(const Mesh& mesh, const ChartSet& charts);
+
+// A BuildOptions::chart_uvs provider: builds the charts, keeps them in `*out`
+// (for baking after the build), and hands pb_geometry their UVs.
+pb_geometry::ChartUvProvider chart_uv_provider(std::shared_ptr<ChartSet> out, ChartOptions options = {},
+                                               Reporter reporter = {});
+
+// Normalized L2 stretch of the triangles `triangles` of `mesh` under per-corner UVs
+// `uv(t, k)` (see Chart::stretch). Infinity if a UV triangle is flipped or degenerate.
+double l2_stretch(const Mesh& mesh, std::span<const std::uint32_t> triangles, std::span<const vec2> corner_uvs);
+
+}  // namespace ictinus::pb_texture

@@ -1,0 +1,91 @@
+// ictinus/pb_texture/gl_renderer.hpp (target ictinus::pb_texture_gl): draws a
+// ProgressiveMesh with its baked per-cluster textures: pb_geometry's geomorph
+// vertex shader (shaders/pb_geometry/geomorph.vert) plus
+// shaders/pb_texture/textured.frag, whose texture blend weight is the vertex
+// geomorph weight t (texture_lod.glsl).
+//
+// Each cluster's textures are one immutable mipmapped GL texture (albedo in
+// GL_SRGB8_ALPHA8, normals in GL_RGBA8) whose level i is LOD i's texture; the
+// two-fetch blend reads levels lod and lod + 1 with textureLod and mixes by t,
+// the one-fetch blend reads textureLod(lod + t) with trilinear filtering, which is
+// the same mix done by the sampler. A frame is one draw per visible cluster.
+#pragma once
+
+#include <ictinus/core/camera.hpp>
+#include <ictinus/core/result.hpp>
+#include <ictinus/gl/objects.hpp>
+#include <ictinus/gl/program.hpp>
+#include <ictinus/pb_geometry/gl_renderer.hpp>
+#include <ictinus/pb_geometry/lod.hpp>
+#include <ictinus/pb_geometry/progressive_mesh.hpp>
+#include <ictinus/pb_texture/bake.hpp>
+
+#include <vector>
+
+namespace ictinus::pb_texture {
+
+enum class TextureBlend {
+  kTwoFetch,  // mix(texture(LOD), texture(LOD + 1), t): the talk
+  kOneFetch,  // one trilinear fetch at mip level LOD + t: the talk's improvement
+  kHardware,  // GL's own mip selection from screen derivatives (reference renders only)
+};
+
+enum class TextureView {
+  kTextured,      // lit albedo
+  kCharts,        // one colour per chart (= cluster)
+  kStretch,       // the chart's L2 stretch: blue 1 (isometric), green 4, red >= 16
+  kTexelDensity,  // texels of the drawn mip per pixel: blue 1/4, green 1, red 4
+  kAlbedo,        // the fetched albedo, unlit, linear values written as-is (tests)
+};
+
+struct TexturedDrawOptions {
+  pb_geometry::LodBands bands;
+  bool geomorph = true;
+  int force_lod = -1;           // >= 0: every cluster draws this LOD, unmorphed (unless force_geomorph)
+  bool force_geomorph = false;  // with force_lod: still geomorph (t from the distance, as if selected)
+  int only_cluster = -1;        // >= 0: draw just this cluster
+  TextureBlend blend = TextureBlend::kTwoFetch;
+  TextureView view = TextureView::kTextured;
+  bool normal_map = true;  // shade with the baked normal map (else the vertex normals)
+  vec3 to_light{0.0f, 1.0f, 0.0f};
+};
+
+class TexturedRenderer {
+ public:
+  // Uploads every cluster's LODs and textures. Errors: textures and mesh that do not
+  // match (cluster count, LOD count), more than pb_geometry::kMaxLods LODs, shader errors.
+  static Result<TexturedRenderer> create(const pb_geometry::ProgressiveMesh& mesh, const TextureSet& textures);
+
+  // Draws into the bound framebuffer (depth test on, back faces culled).
+  pb_geometry::DrawStats draw(const Camera& camera, const TexturedDrawOptions& options) const;
+
+  std::size_t vertex_bytes() const { return vertex_bytes_; }
+  std::size_t texture_bytes() const { return texture_bytes_; }
+  int lod_count() const { return lod_count_; }
+  std::size_t cluster_count() const { return clusters_.size(); }
+  const Sphere& cluster_bounds(std::size_t c) const { return clusters_[c].bounds; }
+
+ private:
+  struct Range {
+    std::int32_t base_vertex = 0;
+    std::uint32_t first_index = 0;
+    std::uint32_t index_count = 0;
+  };
+  struct ClusterDraw {
+    Sphere bounds;
+    std::array<Range, pb_geometry::kMaxLods> lods;
+    int texture_size = 0;
+    float stretch = 1.0f;
+    vec3 color{1.0f};
+  };
+  int lod_count_ = 0;
+  std::vector<ClusterDraw> clusters_;
+  std::vector<gl::Texture> albedo_, normal_;
+  gl::Buffer fine_, coarse_, indices_;
+  gl::VertexArray vao_;
+  gl::Program program_;
+  std::size_t vertex_bytes_ = 0;
+  std::size_t texture_bytes_ = 0;
+};
+
+}  // namespace ictinus::pb_texture

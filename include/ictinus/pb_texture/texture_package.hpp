@@ -1,0 +1,34 @@
+// ictinus/pb_texture/texture_package.hpp: the textures of a progressive mesh in
+// one file (.ipt) beside its .ipb, laid out so that each (cluster, LOD) texture is
+// one contiguous block that can be read on its own (streaming).
+//
+// Layout (little-endian):
+//   header    "IPT0", u32 version (1), u32 lod_count, u32 cluster_count
+//   clusters  per cluster: u32 size (LOD 0 side), u32 chart_texels, f32 L2 stretch
+//   blocks    per cluster, per LOD: u64 offset (from the file start), u64 bytes,
+//             u64 FNV-1a 64 checksum of the block
+//   data      each block: albedo (size >> lod)^2 RGBA8 sRGB, then normals, same size
+#pragma once
+
+#include <ictinus/core/result.hpp>
+#include <ictinus/pb_texture/bake.hpp>
+
+#include <filesystem>
+#include <utility>
+
+namespace ictinus::pb_texture {
+
+inline constexpr std::uint32_t kTexturePackageVersion = 1;
+
+// Writes `textures` to `path` (overwrites). Errors: inconsistent sizes, the file cannot be written.
+Result<void> write_texture_package(const std::filesystem::path& path, const TextureSet& textures);
+
+// Reads the whole package. Never trusts a size it read: every count and block is
+// checked against the file, every block's checksum verified; a file of another
+// version gives "a.ipt: version 2, this reader reads version 1".
+Result<TextureSet> read_texture_package(const std::filesystem::path& path);
+
+// Reads only cluster `cluster`'s LOD `lod` (albedo, normals): one seek and one read.
+Result<std::pair<Image8, Image8>> read_texture_lod(const std::filesystem::path& path, std::uint32_t cluster, int lod);
+
+}  // namespace ictinus::pb_texture

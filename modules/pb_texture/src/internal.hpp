@@ -1,0 +1,57 @@
+// Private helpers of pb_texture: threads, the stretch of one triangle, the optimizer.
+#pragma once
+
+#include <ictinus/core/math.hpp>
+#include <ictinus/core/mesh.hpp>
+#include <ictinus/pb_texture/charts.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <thread>
+#include <vector>
+
+namespace ictinus::pb_texture::detail {
+
+// Runs body(i) for i in [0, count) on `threads` threads (the caller's is one).
+template <typename Body>
+void parallel_for(std::size_t count, int threads, Body&& body) {
+  const std::size_t workers = std::min<std::size_t>(std::size_t(std::max(threads, 1)), count);
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i = next++; i < count; i = next++) body(i);
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+}
+
+// Sander et al. 2001 §3: for the affine map S from UV triangle (p1, p2, p3) to the
+// 3D triangle (q1, q2, q3), with Ss = dS/ds and St = dS/dt,
+// L2^2 = (|Ss|^2 + |St|^2) / 2. area_uv is signed (<= 0: flipped or degenerate,
+// l2_squared is then meaningless).
+struct StretchTerms {
+  double area_3d = 0.0;
+  double area_uv = 0.0;
+  double l2_squared = 0.0;
+};
+inline StretchTerms stretch_terms(const vec3& q1f, const vec3& q2f, const vec3& q3f, const vec2& p1, const vec2& p2,
+                                  const vec2& p3) {
+  const glm::dvec3 q1(q1f), q2(q2f), q3(q3f);
+  const double s1 = p1.x, t1 = p1.y, s2 = p2.x, t2 = p2.y, s3 = p3.x, t3 = p3.y;
+  StretchTerms r;
+  r.area_uv = 0.5 * ((s2 - s1) * (t3 - t1) - (s3 - s1) * (t2 - t1));
+  r.area_3d = 0.5 * glm::length(glm::cross(q2 - q1, q3 - q1));
+  if (!(r.area_uv > 0.0)) return r;
+  const glm::dvec3 ss = (q1 * (t2 - t3) + q2 * (t3 - t1) + q3 * (t1 - t2)) / (2.0 * r.area_uv);
+  const glm::dvec3 st = (q1 * (s3 - s2) + q2 * (s1 - s3) + q3 * (s2 - s1)) / (2.0 * r.area_uv);
+  r.l2_squared = 0.5 * (glm::dot(ss, ss) + glm::dot(st, st));
+  return r;
+}
+
+// Minimizes the chart's L2 stretch (charts.hpp step 5) in place and fills
+// chart.stretch_initial and chart.stretch. Never flips a UV triangle; corners stay.
+void optimize_stretch(const Mesh& mesh, Chart& chart, int passes, std::uint32_t seed);
+
+}  // namespace ictinus::pb_texture::detail

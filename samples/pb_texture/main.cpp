@@ -1,0 +1,162 @@
+// pb_texture_sample: textured progressive buffers end to end. Builds (or reads)
+// a progressive mesh with straight-boundary charts, bakes (or reads) per-cluster
+// textures whose LOD i is mip level i, and draws each cluster at the LOD of its
+// band with the texture blended by the vertex geomorph weight (Sander & Mitchell
+// 2005; the talk's "Texture LOD"). Default input: the Stanford bunny in procedural
+// marble. `--blend one-fetch` uses the talk's improvement (one fetch at mip
+// LOD + t); `--debug-view charts | stretch | texel-density` shows the charts.
+#include <app.hpp>
+
+#include <ictinus/core/mesh.hpp>
+#include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pb_geometry/package.hpp>
+#include <ictinus/pb_texture/bake.hpp>
+#include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/pb_texture/gl_renderer.hpp>
+#include <ictinus/pb_texture/texture_package.hpp>
+
+#include <imgui.h>
+
+#include <cstdlib>
+
+using namespace ictinus;
+using namespace ictinus::pb_texture;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Loaded {
+  pb_geometry::ProgressiveMesh mesh;
+  TextureSet textures;
+};
+
+fs::path default_input() {
+  const char* env = std::getenv("ICTINUS_DATA_DIR");
+  return fs::path(env && *env ? env : PB_TEXTURE_DEFAULT_DATA_DIR) / "meshes/bunny00.off";
+}
+
+Result<Loaded> load_or_build(const std::string& input, pb_geometry::BuildOptions build, const BakeOptions& bake) {
+  Loaded out;
+  if (fs::path(input).extension() == ".ipb") {
+    auto mesh = pb_geometry::read_package(input);
+    if (!mesh) return mesh.error();
+    const fs::path textures = fs::path(input).replace_extension(".ipt");
+    if (!fs::exists(textures)) return make_error(textures.string(), "missing: write it with ictinus-pack --textures");
+    auto set = read_texture_package(textures);
+    if (!set) return set.error();
+    out.mesh = std::move(*mesh);
+    out.textures = std::move(*set);
+    return out;
+  }
+  auto mesh = load_mesh(input, {}, Reporter::stderr_reporter());
+  if (!mesh) return mesh.error();
+  const Reporter progress = Reporter::stderr_reporter(LogLevel::kWarning, /*progress=*/true);
+  auto charts = std::make_shared<ChartSet>();
+  build.chart_uvs = chart_uv_provider(charts, {}, progress);
+  auto pm = pb_geometry::build_progressive_mesh(*mesh, build, progress);
+  if (!pm) return Error{input + ": " + pm.error().message};
+  BakeOptions b = bake;
+  b.lod_count = pm->lod_count;
+  auto textures = bake_textures(*mesh, *charts, b, progress);
+  if (!textures) return Error{input + ": " + textures.error().message};
+  out.mesh = std::move(*pm);
+  out.textures = std::move(*textures);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  samples::App app("pb_texture_sample",
+                   "Textured progressive buffers: straight-boundary charts, per-cluster textures, texture LOD blended "
+                   "by the geomorph weight.");
+  app.set_input_help(
+      "mesh file (.ply .obj .off .gltf .glb) or package (.ipb with its .ipt, from ictinus-pack "
+      "--textures); default: the Stanford bunny in procedural marble",
+      /*required=*/false);
+  app.set_debug_views({"charts", "stretch", "texel-density"});
+  pb_geometry::BuildOptions build;
+  BakeOptions bake;
+  TexturedDrawOptions draw;
+  bool no_geomorph = false, no_normal_map = false;
+  float k = 0.0f;
+  std::string blend = "two-fetch", material = "auto";
+  CLI::App& cli = app.cli();
+  cli.add_flag("--no-geomorph", no_geomorph, "switch buffers without morphing geometry and texture");
+  cli.add_option("--force-lod", draw.force_lod, "draw every cluster at this LOD, unmorphed")
+      ->check(CLI::Range(0, pb_geometry::kMaxLods - 1));
+  cli.add_option("--blend", blend, "texture LOD blend: two-fetch (the talk) or one-fetch (mip LOD + t)")
+      ->check(CLI::IsMember({"two-fetch", "one-fetch"}));
+  cli.add_flag("--no-normal-map", no_normal_map, "shade with vertex normals instead of the baked normal map");
+  cli.add_option("--lod-k", k, "LOD distance scale k (default: the smallest safe k, 2r/(1-s))")
+      ->check(CLI::PositiveNumber);
+  cli.add_option("--lod-s", draw.bands.s, "morph zone: last fraction s of each band")
+      ->check(CLI::Range(0.01f, 0.99f))
+      ->default_val(0.5f);
+  cli.add_option("--lods", build.lod_count, "LODs to build from a mesh")
+      ->check(CLI::Range(1, pb_geometry::kMaxLods))
+      ->default_val(build.lod_count);
+  cli.add_option("--cluster-triangles", build.cluster_triangles, "target triangles per cluster when building")
+      ->check(CLI::Range(16, 1 << 30))
+      ->default_val(build.cluster_triangles);
+  cli.add_option("--texels", bake.texel_budget, "about this many LOD 0 texels over all clusters when baking")
+      ->check(CLI::Range(std::int64_t(1024), std::int64_t(1) << 30))
+      ->default_val(bake.texel_budget);
+  cli.add_option("--material", material, "what to bake: auto, marble, vertex-colors, texture")
+      ->check(CLI::IsMember({"auto", "marble", "vertex-colors", "texture"}));
+  if (auto exit = app.parse(argc, argv)) return *exit;
+  bake.material = material == "marble"          ? MaterialSource::kMarble
+                  : material == "vertex-colors" ? MaterialSource::kVertexColors
+                  : material == "texture"       ? MaterialSource::kBaseColorTexture
+                                                : MaterialSource::kAuto;
+  const std::string input = app.options().input.empty() ? default_input().string() : app.options().input;
+
+  auto loaded = load_or_build(input, build, bake);
+  if (!loaded) return app.fail(loaded.error());
+  const pb_geometry::ProgressiveMesh& mesh = loaded->mesh;
+  const float safe_k = pb_geometry::LodBands::min_k(mesh.max_cluster_radius, draw.bands.s);
+  draw.bands.k = k > 0.0f ? k : safe_k;
+  draw.geomorph = !no_geomorph;
+  draw.normal_map = !no_normal_map;
+  draw.blend = blend == "one-fetch" ? TextureBlend::kOneFetch : TextureBlend::kTwoFetch;
+  const std::string& view = app.options().debug_view;
+  draw.view = view == "charts"          ? TextureView::kCharts
+              : view == "stretch"       ? TextureView::kStretch
+              : view == "texel-density" ? TextureView::kTexelDensity
+                                        : TextureView::kTextured;
+
+  if (auto started = app.start(Sphere::around(mesh.bounds)); !started) return app.fail(started.error());
+  auto renderer = TexturedRenderer::create(mesh, loaded->textures);
+  if (!renderer) return app.fail(renderer.error());
+
+  pb_geometry::DrawStats last;
+  const double efficiency = loaded->textures.efficiency();
+  return app.run(
+      [&](const samples::Frame& frame, samples::FrameStats& stats) {
+        samples::clear_frame();
+        draw.to_light = samples::shoulder_light(frame.camera);
+        last = renderer->draw(frame.camera, draw);
+        stats.triangles = last.triangles;
+        stats.draw_calls = last.draw_calls;
+        stats.fields["lod_histogram"] =
+            std::vector<std::uint32_t>(last.lod_histogram.begin(), last.lod_histogram.begin() + renderer->lod_count());
+        stats.fields["clusters"] = renderer->cluster_count();
+        stats.fields["texture_bytes"] = renderer->texture_bytes();
+        stats.fields["vertex_bytes"] = renderer->vertex_bytes();
+        stats.fields["atlas_efficiency"] = efficiency;
+        stats.fields["lod_k"] = draw.bands.k;
+        stats.fields["lod_s"] = draw.bands.s;
+      },
+      [&] {
+        ImGui::SliderFloat("k", &draw.bands.k, 0.25f * safe_k, 8.0f * safe_k, "%.3f", ImGuiSliderFlags_Logarithmic);
+        ImGui::Checkbox("geomorph", &draw.geomorph);
+        ImGui::Checkbox("normal map", &draw.normal_map);
+        bool one_fetch = draw.blend == TextureBlend::kOneFetch;
+        if (ImGui::Checkbox("one fetch (mip LOD + t)", &one_fetch))
+          draw.blend = one_fetch ? TextureBlend::kOneFetch : TextureBlend::kTwoFetch;
+        for (int lod = 0; lod < renderer->lod_count(); ++lod)
+          ImGui::Text("LOD %d: %u clusters", lod, last.lod_histogram[std::size_t(lod)]);
+        ImGui::Text("texture memory %.1f MiB, efficiency %.2f", double(renderer->texture_bytes()) / (1 << 20),
+                    efficiency);
+      });
+}

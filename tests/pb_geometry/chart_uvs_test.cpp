@@ -1,0 +1,135 @@
+// BuildOptions::chart_uvs: per-(cluster, vertex) UVs through the simplifier and
+// the buffers, pinned vertices, and the provider's errors.
+#include <ictinus/pb_geometry/build.hpp>
+
+#include "test_meshes.hpp"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+using namespace ictinus;
+using namespace ictinus::pb_geometry;
+
+namespace {
+
+// A different affine chart per cluster: uv_c(p) = (0.5 p.x + 0.25 c, 0.5 p.y + 0.1).
+vec2 chart_uv(const vec3& p, std::uint32_t cluster) {
+  return vec2(0.5f * p.x + 0.25f * float(cluster), 0.5f * p.y + 0.1f);
+}
+
+ChartUvProvider affine_provider(std::vector<std::uint32_t>* pinned_out = nullptr) {
+  return [pinned_out](const Mesh& mesh, std::span<const std::uint32_t> triangle_cluster,
+                      std::uint32_t cluster_count) -> Result<ChartUvs> {
+    ChartUvs out;
+    out.triangle_cluster.assign(triangle_cluster.begin(), triangle_cluster.end());
+    out.cluster_count = cluster_count;
+    out.corner_uvs.resize(mesh.indices.size());
+    for (std::size_t i = 0; i < mesh.indices.size(); ++i)
+      out.corner_uvs[i] = chart_uv(mesh.positions[mesh.indices[i]], triangle_cluster[i / 3]);
+    for (std::uint32_t v = 0; v < mesh.vertex_count(); v += 7) out.pinned.push_back(v);
+    if (pinned_out) *pinned_out = out.pinned;
+    return out;
+  };
+}
+
+}  // namespace
+
+// Every vertex of cluster c, fine and coarse, at every LOD carries uv_c of its own
+// position: the cluster's chart, never a neighbour's, however it was collapsed.
+TEST(PbChartUvs, EveryLodCarriesEachClustersOwnUvs) {
+  const Mesh grid = testing_meshes::uv_grid(90);
+  BuildOptions options;
+  options.cluster_triangles = 2048;
+  options.chart_uvs = affine_provider();
+  auto pm = build_progressive_mesh(grid, options);
+  ASSERT_TRUE(pm.ok()) << pm.error().message;
+  ASSERT_GT(pm->clusters.size(), 2u);
+  EXPECT_TRUE(pm->has_uvs);
+  std::size_t wrong = 0, checked = 0, flipped = 0;
+  for (std::size_t c = 0; c < pm->clusters.size(); ++c)
+    for (const ClusterLod& lod : pm->clusters[c].lods) {
+      for (std::size_t j = 0; j < lod.fine.size(); ++j)
+        for (const PbVertex* v : {&lod.fine[j], &lod.coarse[j]}) {
+          const vec2 want = chart_uv(v->position, std::uint32_t(c));
+          wrong += want.x != v->u || want.y != v->v;
+          ++checked;
+        }
+      for (std::size_t i = 0; i < lod.indices.size(); i += 3) {
+        const PbVertex &a = lod.fine[lod.indices[i]], &b = lod.fine[lod.indices[i + 1]],
+                       &d = lod.fine[lod.indices[i + 2]];
+        flipped += !((b.u - a.u) * (d.v - a.v) - (b.v - a.v) * (d.u - a.u) > 0.0f);
+      }
+    }
+  EXPECT_EQ(wrong, 0u) << "of " << checked;
+  EXPECT_EQ(flipped, 0u);
+}
+
+// A pinned vertex never collapses: it is in every LOD of every cluster it starts in.
+TEST(PbChartUvs, PinnedVerticesSurviveEveryLod) {
+  const Mesh grid = testing_meshes::uv_grid(90);
+  std::vector<std::uint32_t> pinned;
+  BuildOptions options;
+  options.cluster_triangles = 2048;
+  options.chart_uvs = affine_provider(&pinned);
+  auto pm = build_progressive_mesh(grid, options);
+  ASSERT_TRUE(pm.ok()) << pm.error().message;
+  ASSERT_FALSE(pinned.empty());
+  std::size_t missing = 0;
+  for (const Cluster& cluster : pm->clusters) {
+    std::set<std::tuple<float, float, float>> at_lod0;
+    for (const PbVertex& v : cluster.lods[0].fine) at_lod0.insert({v.position.x, v.position.y, v.position.z});
+    for (std::size_t i = 1; i < cluster.lods.size(); ++i) {
+      std::set<std::tuple<float, float, float>> here;
+      for (const PbVertex& v : cluster.lods[i].fine) here.insert({v.position.x, v.position.y, v.position.z});
+      for (std::uint32_t p : pinned) {
+        const vec3 q = grid.positions[p];
+        missing += at_lod0.count({q.x, q.y, q.z}) && !here.count({q.x, q.y, q.z});
+      }
+    }
+  }
+  EXPECT_EQ(missing, 0u);
+}
+
+TEST(PbChartUvs, ProviderErrorsAndBadAnswersAreOneClearError) {
+  const Mesh grid = testing_meshes::uv_grid(20);
+  BuildOptions options;
+  options.cluster_triangles = 256;
+  options.chart_uvs = [](const Mesh&, std::span<const std::uint32_t>, std::uint32_t) -> Result<ChartUvs> {
+    return make_error("charts", "cluster 3 is not a disk");
+  };
+  auto failed = build_progressive_mesh(grid, options);
+  ASSERT_FALSE(failed.ok());
+  EXPECT_EQ(failed.error().message, "charts: cluster 3 is not a disk");
+
+  // Two UVs for one vertex in one cluster.
+  options.chart_uvs = [](const Mesh& mesh, std::span<const std::uint32_t> ids,
+                         std::uint32_t count) -> Result<ChartUvs> {
+    ChartUvs out{std::vector<std::uint32_t>(ids.begin(), ids.end()),
+                 count,
+                 std::vector<vec2>(mesh.indices.size(), vec2(0.0f)),
+                 {}};
+    for (std::size_t i = 0; i < out.corner_uvs.size(); ++i) out.corner_uvs[i] = vec2(float(i), 0.0f);
+    return out;
+  };
+  auto inconsistent = build_progressive_mesh(grid, options);
+  ASSERT_FALSE(inconsistent.ok());
+  EXPECT_NE(inconsistent.error().message.find("two different UVs"), std::string::npos) << inconsistent.error().message;
+
+  options.chart_uvs = [](const Mesh&, std::span<const std::uint32_t> ids, std::uint32_t count) -> Result<ChartUvs> {
+    return ChartUvs{std::vector<std::uint32_t>(ids.begin(), ids.end()), count, {}, {}};
+  };
+  auto short_uvs = build_progressive_mesh(grid, options);
+  ASSERT_FALSE(short_uvs.ok());
+  EXPECT_NE(short_uvs.error().message.find("corner UVs"), std::string::npos) << short_uvs.error().message;
+
+  options.chart_uvs = [](const Mesh& mesh, std::span<const std::uint32_t> ids, std::uint32_t) -> Result<ChartUvs> {
+    return ChartUvs{std::vector<std::uint32_t>(ids.begin(), ids.end()),
+                    1000,
+                    std::vector<vec2>(mesh.indices.size(), vec2(0.0f)),
+                    {}};
+  };
+  auto empty_cluster = build_progressive_mesh(grid, options);
+  ASSERT_FALSE(empty_cluster.ok());
+  EXPECT_NE(empty_cluster.error().message.find("no triangles"), std::string::npos) << empty_cluster.error().message;
+}

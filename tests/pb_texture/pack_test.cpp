@@ -1,0 +1,88 @@
+// ictinus-pack --textures end to end on the open lion head: the .ipt beside the
+// .ipb reads back with one texture per cluster of the package, and report.json's
+// texture figures agree with the files (efficiency from the texel counts stored in
+// the .ipt, zero flipped UV triangles at every LOD of the .ipb's buffers).
+#include <ictinus/pb_geometry/package.hpp>
+#include <ictinus/pb_texture/texture_package.hpp>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using namespace ictinus;
+
+namespace {
+
+const fs::path kLion = fs::path(ICTINUS_DATA_DIR) / "meshes/lion-head.off";
+
+int run(const std::string& args, const fs::path& log) {
+  const std::string command = std::string(PACK_EXE) + " " + args + " >" + log.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST(PbTexturePack, WritesTexturesBesideThePackageAndReportsThem) {
+  if (!fs::exists(kLion)) GTEST_SKIP() << kLion << " missing: run scripts/setup.sh";
+  const fs::path dir = fs::temp_directory_path() / "ictinus_pb_texture_pack";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path ipb = dir / "lion.ipb", report = dir / "report.json";
+  ASSERT_EQ(run(kLion.string() + " -o " + ipb.string() + " --textures --texels 262144 --threads 2 --report " +
+                    report.string(),
+                dir / "log.txt"),
+            0)
+      << slurp(dir / "log.txt");
+  auto mesh = pb_geometry::read_package(ipb);
+  ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+  auto textures = pb_texture::read_texture_package(dir / "lion.ipt");
+  ASSERT_TRUE(textures.ok()) << textures.error().message;
+  EXPECT_EQ(textures->clusters.size(), mesh->clusters.size());
+  EXPECT_EQ(textures->lod_count, mesh->lod_count);
+  EXPECT_TRUE(mesh->has_uvs);
+
+  const auto json = nlohmann::json::parse(slurp(report))["textures"];
+  double chart = 0.0, all = 0.0;
+  for (const pb_texture::ClusterTexture& t : textures->clusters) {
+    chart += double(t.chart_texels);
+    all += double(t.size) * t.size;
+  }
+  EXPECT_NEAR(json["atlas_efficiency"].get<double>(), chart / all, 1e-9);
+  EXPECT_GE(json["atlas_efficiency"].get<double>(), 0.7);
+  ASSERT_EQ(json["flipped_uv_triangles_per_lod"].size(), std::size_t(mesh->lod_count));
+  for (const auto& n : json["flipped_uv_triangles_per_lod"]) EXPECT_EQ(n.get<int>(), 0);
+  ASSERT_EQ(json["charts"].size(), mesh->clusters.size());
+  for (std::size_t c = 0; c < json["charts"].size(); ++c) {
+    const auto& entry = json["charts"][c];
+    EXPECT_LE(entry["stretch"].get<double>(), entry["stretch_initial"].get<double>()) << "chart " << c;
+    EXPECT_FLOAT_EQ(float(entry["stretch"].get<double>()), textures->clusters[c].stretch) << "chart " << c;
+    EXPECT_EQ(entry["texture_size"].get<int>(), textures->clusters[c].size);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(PbTexturePack, BadInputIsOneLineNamingIt) {
+  const fs::path dir = fs::temp_directory_path() / "ictinus_pb_texture_pack_bad";
+  fs::create_directories(dir);
+  EXPECT_EQ(run("/no/such/mesh.off -o " + (dir / "x.ipb").string() + " --textures", dir / "log.txt"), 1);
+  const std::string log = slurp(dir / "log.txt");
+  EXPECT_NE(log.find("/no/such/mesh.off"), std::string::npos) << log;
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  EXPECT_NE(run(kLion.string() + " -o " + (dir / "x.ipb").string() + " --textures --material texture", dir / "log.txt"),
+            0);
+  EXPECT_NE(slurp(dir / "log.txt").find("base-colour texture"), std::string::npos) << slurp(dir / "log.txt");
+  fs::remove_all(dir);
+}
