@@ -1,5 +1,10 @@
 // Locations shared by cbh_gl (C++) and shaders/cbh (GLSL). Vertices are
 // pb_geometry's PbVertex (two vec4s: position.xyz + u, normal.xyz + v).
+//
+// The coarse buffer is drawn with the same fragment shaders as the progressive
+// buffers (pb_geometry's, or an application's that follows pb_interface.h), so
+// the uniforms both stages share have pb_geometry's locations and coarse.vert
+// writes geomorph.vert's outputs (static_assert'ed in modules/cbh/gl).
 #ifndef ICTINUS_CBH_INTERFACE_H
 #define ICTINUS_CBH_INTERFACE_H
 
@@ -10,11 +15,13 @@
 #define CBH_BINDING_VERTICES 0
 #define CBH_BINDING_NODES 1
 
-#define CBH_UNIFORM_VIEW_PROJECTION 0
-#define CBH_UNIFORM_LIGHT_DIRECTION 1
-#define CBH_UNIFORM_VIEW_MODE 2
+#define CBH_UNIFORM_VIEW_PROJECTION 0  // PB_UNIFORM_VIEW_PROJECTION
+#define CBH_UNIFORM_LOD_COUNT 5        // PB_UNIFORM_LOD_COUNT
+#define CBH_UNIFORM_LIGHT_DIRECTION 6  // PB_UNIFORM_LIGHT_DIRECTION
+#define CBH_UNIFORM_VIEW_MODE 7        // PB_UNIFORM_VIEW_MODE
 
-#define CBH_MODE_LIT 0
-#define CBH_MODE_NODES 1  // each draw in the colour of its first node
+#define CBH_MODE_LIT 0    // PB_MODE_LIT
+#define CBH_MODE_LOD 1    // PB_MODE_LOD: the coarsest LOD's colour
+#define CBH_MODE_NODES 2  // each draw in the colour of its first node
 
 #endif

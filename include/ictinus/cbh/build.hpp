@@ -38,6 +38,7 @@ Hierarchy build_hierarchy(std::span<const Sphere> clusters, std::span<const std:
 // index buffer (indices already absolute), laid out in the tree's cluster order.
 struct CoarseBuffer {
   Hierarchy tree;
+  int lod_count = 1;  // of the progressive mesh: these are its LOD lod_count - 1
   std::vector<pb_geometry::PbVertex> vertices;
   std::vector<std::uint32_t> indices;
   std::vector<std::uint32_t> cluster_first_index;  // per cluster id: its range in `indices`

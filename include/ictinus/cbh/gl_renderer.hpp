@@ -22,6 +22,7 @@ namespace ictinus::cbh {
 struct DrawOptions {
   vec3 to_light{0.0f, 1.0f, 0.0f};
   bool node_colors = false;          // debug view: each draw in the colour of its first node
+  bool lod_colors = false;           // debug view: pb_geometry's LOD colours (the coarsest LOD's)
   bool multi_draw_indirect = false;  // every range in one glMultiDrawElementsIndirect
 };
 
@@ -32,8 +33,11 @@ struct DrawStats {
 
 class GlRenderer {
  public:
-  // Uploads the coarse buffer. Errors: shader errors.
-  static Result<GlRenderer> create(const CoarseBuffer& coarse);
+  // Uploads the coarse buffer. `fragment_shader` (under the shader directories):
+  // cbh/coarse.frag, or any fragment shader of the progressive buffers (it gets
+  // geomorph.vert's outputs and pb_interface.h's uniforms; set its own through
+  // program()). Errors: shader errors.
+  static Result<GlRenderer> create(const CoarseBuffer& coarse, const char* fragment_shader = "cbh/coarse.frag");
 
   // Draws `ranges` into the bound framebuffer (depth test on, back faces culled).
   DrawStats draw(const mat4& view_projection, std::span<const DrawRange> ranges, const DrawOptions& options) const;
@@ -41,6 +45,9 @@ class GlRenderer {
   // The whole scene's coarse geometry as one range: the shadow map's casters in
   // one draw call (the talk's "Shadow map example").
   DrawRange everything() const { return {0, index_count_, root_}; }
+
+  // The program draw() uses: for a custom fragment shader's own uniforms.
+  const gl::Program& program() const { return program_; }
 
   std::size_t vertex_bytes() const { return vertices_.size(); }
   std::size_t index_bytes() const { return indices_.size(); }
@@ -60,6 +67,7 @@ class GlRenderer {
   gl::Program program_;
   std::uint32_t index_count_ = 0;
   std::int32_t root_ = -1;
+  int lod_count_ = 1;
   std::size_t node_count_ = 0;
   mutable std::vector<IndirectCommand> scratch_;  // reserved to one command per node
 };

@@ -27,6 +27,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace ictinus::streaming {
@@ -34,6 +35,11 @@ namespace ictinus::streaming {
 struct StreamerOptions {
   ResidencyOptions residency;
   LoaderOptions loader;
+  // The fragment shader of both the progressive buffers (after pb_geometry/geomorph.vert)
+  // and the coarse buffer (after cbh/coarse.vert): pb_geometry's, or an application's
+  // that reads geomorph.vert's outputs (a G-buffer pass, say). Its own uniforms are set
+  // through for_each_program().
+  std::string fragment_shader = "pb_geometry/shade.frag";
 };
 
 struct StreamerFrameStats {
@@ -65,6 +71,17 @@ class GlStreamer {
   // or the budgets cannot hold them all.
   bool prefill(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets,
                double timeout_seconds);
+
+  // The whole scene's coarse geometry in one draw with `view_projection` (shadow
+  // casters: the talk's one-draw shadow map), into the bound framebuffer.
+  void draw_casters(const mat4& view_projection) const;
+
+  // Calls `f` with each program draw() uses, for the fragment shader's own uniforms.
+  template <class F>
+  void for_each_program(F&& f) const {
+    f(program_);
+    f(cbh_->program());
+  }
 
   const Residency& residency() const { return residency_; }
   // What the current bands want, for automatic LOD control.

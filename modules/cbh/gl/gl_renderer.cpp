@@ -2,13 +2,20 @@
 #include <ictinus/cbh/gl_renderer.hpp>
 
 #include "../../../shaders/cbh/cbh_interface.h"
+#include "../../../shaders/pb_geometry/pb_interface.h"
 
 #include <numeric>
 
+// One fragment shader serves both buffers: the shared uniforms must agree.
+static_assert(CBH_UNIFORM_VIEW_PROJECTION == PB_UNIFORM_VIEW_PROJECTION && CBH_UNIFORM_LOD_COUNT == PB_UNIFORM_LOD_COUNT &&
+              CBH_UNIFORM_LIGHT_DIRECTION == PB_UNIFORM_LIGHT_DIRECTION && CBH_UNIFORM_VIEW_MODE == PB_UNIFORM_VIEW_MODE &&
+              CBH_MODE_LIT == PB_MODE_LIT && CBH_MODE_LOD == PB_MODE_LOD);
+
 namespace ictinus::cbh {
 
-Result<GlRenderer> GlRenderer::create(const CoarseBuffer& coarse) {
+Result<GlRenderer> GlRenderer::create(const CoarseBuffer& coarse, const char* fragment_shader) {
   GlRenderer r;
+  r.lod_count_ = coarse.lod_count;
   r.index_count_ = static_cast<std::uint32_t>(coarse.indices.size());
   r.root_ = coarse.tree.root;
   r.node_count_ = coarse.tree.nodes.size();
@@ -40,7 +47,7 @@ Result<GlRenderer> GlRenderer::create(const CoarseBuffer& coarse) {
   glVertexArrayAttribBinding(vao, CBH_ATTRIB_NODE, CBH_BINDING_NODES);
   glVertexArrayElementBuffer(vao, r.indices_.id());
 
-  const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, "cbh/coarse.vert"}, {GL_FRAGMENT_SHADER, "cbh/coarse.frag"}};
+  const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, "cbh/coarse.vert"}, {GL_FRAGMENT_SHADER, fragment_shader}};
   auto program = gl::Program::load(stages);
   if (!program) return program.error();
   r.program_ = std::move(*program);
@@ -55,7 +62,9 @@ DrawStats GlRenderer::draw(const mat4& view_projection, std::span<const DrawRang
   glEnable(GL_CULL_FACE);
   program_.set(CBH_UNIFORM_VIEW_PROJECTION, view_projection);
   program_.set(CBH_UNIFORM_LIGHT_DIRECTION, options.to_light);
-  program_.set(CBH_UNIFORM_VIEW_MODE, options.node_colors ? CBH_MODE_NODES : CBH_MODE_LIT);
+  program_.set(CBH_UNIFORM_LOD_COUNT, lod_count_);
+  program_.set(CBH_UNIFORM_VIEW_MODE,
+               options.node_colors ? CBH_MODE_NODES : options.lod_colors ? CBH_MODE_LOD : CBH_MODE_LIT);
   program_.use();
   glBindVertexArray(vao_.id());
   for (const DrawRange& range : ranges) stats.triangles += range.index_count / 3;

@@ -240,6 +240,7 @@ Result<CoarseBuffer> build_coarse_buffer(const pb_geometry::ProgressiveMesh& mes
 
   CoarseBuffer out;
   out.tree = build_hierarchy(spheres, counts, options);
+  out.lod_count = std::max(mesh.lod_count, 1);
   out.cluster_first_index.resize(n);
   out.cluster_index_count = counts;
   std::size_t vertex_total = 0, index_total = 0;

@@ -33,7 +33,7 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
   auto coarse = package.read_cbh();
   if (!coarse) return coarse.error();
   s->coarse_.emplace(std::move(*coarse));
-  auto cbh = cbh::GlRenderer::create(*s->coarse_);
+  auto cbh = cbh::GlRenderer::create(*s->coarse_, options.fragment_shader.c_str());
   if (!cbh) return cbh.error();
   s->cbh_.emplace(std::move(*cbh));
   s->cut_.reserve(s->coarse_->tree);
@@ -41,7 +41,7 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
 
   // The progressive buffers draw with pb_geometry's own geomorph shaders.
   const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, "pb_geometry/geomorph.vert"},
-                                    {GL_FRAGMENT_SHADER, "pb_geometry/shade.frag"}};
+                                    {GL_FRAGMENT_SHADER, options.fragment_shader}};
   auto program = gl::Program::load(stages);
   if (!program) return program.error();
   s->program_ = std::move(*program);
@@ -114,7 +114,7 @@ StreamerFrameStats GlStreamer::draw(const Camera& camera, const pb_geometry::Lod
   pb_geometry::LodBands b = bands;
   b.lod_count = info.lod_count;
   residency_.begin_draw();
-  const cbh::DrawOptions coarse_options{.to_light = to_light};
+  const cbh::DrawOptions coarse_options{.to_light = to_light, .lod_colors = lod_colors};
   for (const vec3& offset : offsets) {
     // Each instance in its own space: the eye moves, the geometry does not.
     const mat4 view_projection = camera.view_projection() * glm::translate(mat4(1.0f), offset);
@@ -162,6 +162,11 @@ StreamerFrameStats GlStreamer::draw(const Camera& camera, const pb_geometry::Lod
   stats.residency = residency_.stats();
   stats.load_errors = std::exchange(load_errors_, 0);
   return stats;
+}
+
+void GlStreamer::draw_casters(const mat4& view_projection) const {
+  const cbh::DrawRange all[] = {cbh_->everything()};
+  cbh_->draw(view_projection, all, {});
 }
 
 bool GlStreamer::prefill(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets,

@@ -599,6 +599,7 @@ Result<cbh::CoarseBuffer> Package::read_cbh() const {
   auto bad = [&](const std::string& what) { return make_error(where, describe(e) + ": " + what); };
   Reader r{*raw};
   cbh::CoarseBuffer out;
+  out.lod_count = info_.lod_count;
   std::uint32_t node_count = 0;
   if (!r.get(node_count) || !r.get(out.tree.root)) return bad("too short");
   const std::size_t n = info_.clusters.size();
