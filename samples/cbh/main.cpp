@@ -13,7 +13,7 @@
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_geometry/gl_renderer.hpp>
-#include <ictinus/pb_geometry/package.hpp>
+#include <ictinus/streaming/package.hpp>
 
 #include <imgui.h>
 
@@ -25,7 +25,11 @@ using namespace ictinus;
 namespace {
 
 Result<pb_geometry::ProgressiveMesh> load_or_build(const std::string& input, const pb_geometry::BuildOptions& options) {
-  if (std::filesystem::path(input).extension() == ".ipb") return pb_geometry::read_package(input);
+  if (std::filesystem::path(input).extension() == ".ipb") {
+    auto package = streaming::Package::open(input);
+    if (!package) return package.error();
+    return package->read_all();
+  }
   auto mesh = load_mesh(input, {}, Reporter::stderr_reporter());
   if (!mesh) return mesh.error();
   return pb_geometry::build_progressive_mesh(*mesh, options,

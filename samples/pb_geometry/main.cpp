@@ -8,17 +8,22 @@
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_geometry/gl_renderer.hpp>
-#include <ictinus/pb_geometry/package.hpp>
+#include <ictinus/streaming/package.hpp>
 
 #include <imgui.h>
 
 using namespace ictinus;
 using namespace ictinus::pb_geometry;
+namespace streaming = ictinus::streaming;
 
 namespace {
 
 Result<ProgressiveMesh> load_or_build(const std::string& input, const BuildOptions& options) {
-  if (std::filesystem::path(input).extension() == ".ipb") return read_package(input);
+  if (std::filesystem::path(input).extension() == ".ipb") {
+    auto package = streaming::Package::open(input);
+    if (!package) return package.error();
+    return package->read_all();
+  }
   auto mesh = load_mesh(input, {}, Reporter::stderr_reporter());
   if (!mesh) return mesh.error();
   return build_progressive_mesh(*mesh, options, Reporter::stderr_reporter(LogLevel::kWarning, /*progress=*/true));

@@ -9,11 +9,11 @@
 
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/pb_geometry/build.hpp>
-#include <ictinus/pb_geometry/package.hpp>
 #include <ictinus/pb_texture/bake.hpp>
 #include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_texture/gl_renderer.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
+#include <ictinus/streaming/package.hpp>
 
 #include <imgui.h>
 
@@ -38,7 +38,9 @@ fs::path default_input() {
 Result<Loaded> load_or_build(const std::string& input, pb_geometry::BuildOptions build, const BakeOptions& bake) {
   Loaded out;
   if (fs::path(input).extension() == ".ipb") {
-    auto mesh = pb_geometry::read_package(input);
+    auto package = streaming::Package::open(input);
+    if (!package) return package.error();
+    auto mesh = package->read_all();
     if (!mesh) return mesh.error();
     const fs::path textures = fs::path(input).replace_extension(".ipt");
     if (!fs::exists(textures)) return make_error(textures.string(), "missing: write it with ictinus-pack --textures");

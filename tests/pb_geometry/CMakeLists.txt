@@ -1,7 +1,6 @@
 ictinus_add_test(NAME pb_geometry
   SOURCES
     build_test.cpp
-    package_test.cpp
     chart_uvs_test.cpp
   LIBS
     ictinus::pb_geometry

@@ -3,13 +3,16 @@ ictinus_add_test(NAME pb_texture
     charts_test.cpp
     bake_test.cpp
     texture_lod_test.cpp
+    tetris_test.cpp
+    coarse_atlas_test.cpp
   LIBS
     ictinus::pb_texture
+    ictinus::cbh
 )
 # ictinus-pack --textures, where the tools are built.
 if(TARGET ictinus-pack)
   target_sources(test_pb_texture PRIVATE pack_test.cpp)
-  target_link_libraries(test_pb_texture PRIVATE nlohmann_json::nlohmann_json)
+  target_link_libraries(test_pb_texture PRIVATE nlohmann_json::nlohmann_json ictinus::streaming)
   target_compile_definitions(test_pb_texture PRIVATE PACK_EXE="$<TARGET_FILE:ictinus-pack>")
   add_dependencies(test_pb_texture ictinus-pack)
 endif()

@@ -2,8 +2,8 @@
 // .ipb reads back with one texture per cluster of the package, and report.json's
 // texture figures agree with the files (efficiency from the texel counts stored in
 // the .ipt, zero flipped UV triangles at every LOD of the .ipb's buffers).
-#include <ictinus/pb_geometry/package.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
+#include <ictinus/streaming/package.hpp>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -46,7 +46,9 @@ TEST(PbTexturePack, WritesTexturesBesideThePackageAndReportsThem) {
                 dir / "log.txt"),
             0)
       << slurp(dir / "log.txt");
-  auto mesh = pb_geometry::read_package(ipb);
+  auto package = streaming::Package::open(ipb);
+  ASSERT_TRUE(package) << package.error().message;
+  auto mesh = package->read_all();
   ASSERT_TRUE(mesh.ok()) << mesh.error().message;
   auto textures = pb_texture::read_texture_package(dir / "lion.ipt");
   ASSERT_TRUE(textures.ok()) << textures.error().message;

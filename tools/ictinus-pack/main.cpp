@@ -1,5 +1,6 @@
 // ictinus-pack: mesh -> progressive-buffer package (.ipb), a thin main over
-// pb_geometry's build_progressive_mesh and write_package.
+// pb_geometry's build_progressive_mesh, cbh's coarse buffer and streaming's
+// chunked write_package (plus pb_texture's charts and textures with --textures).
 //
 //   ictinus-pack MESH -o OUT.ipb [--lods N] [--cluster-triangles N] [--threads N] [--report report.json]
 //                [--textures [--texels N] [--material auto|marble|vertex-colors|texture]]
@@ -12,13 +13,15 @@
 //
 // Progress goes to stderr as one rewritten line per stage; on bad input it prints
 // one line naming the file and the problem and exits 1.
+#include <ictinus/cbh/build.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_geometry/lod.hpp>
-#include <ictinus/pb_geometry/package.hpp>
 #include <ictinus/pb_texture/bake.hpp>
 #include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
+
+#include <ictinus/streaming/package.hpp>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -115,7 +118,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", options.threads, "worker threads for per-cluster work (0: all cores)")
       ->check(CLI::Range(0, 1024));
   app.add_option("--report", report_path, "write a JSON report (sizes, ACMR/ATVR, times, memory, min k)");
-  bool textures = false;
+  bool textures = false, lossless = false;
+  app.add_flag("--lossless", lossless, "store vertices as 32-byte floats instead of quantized (about 1.6x larger)");
   pb_texture::BakeOptions bake;
   std::string material = "auto";
   app.add_flag("--textures", textures, "straight-boundary charts + baked per-cluster textures, written as OUT.ipt");
@@ -155,7 +159,12 @@ int main(int argc, char** argv) {
     baked = std::move(*set);
   }
 
-  if (auto written = write_package(output, *built); !written) return fail(written.error().message);
+  auto coarse = cbh::build_coarse_buffer(*built);
+  if (!coarse) return fail(input + ": " + coarse.error().message);
+  streaming::WriteOptions write_options;
+  write_options.quantize = !lossless;
+  auto written = streaming::write_package(output, *built, *coarse, write_options, progress);
+  if (!written) return fail(written.error().message);
   if (textures) {
     const std::string texture_path = std::filesystem::path(output).replace_extension(".ipt").string();
     if (auto written = pb_texture::write_texture_package(texture_path, baked); !written)
@@ -165,6 +174,16 @@ int main(int argc, char** argv) {
     std::ofstream out(report_path);
     nlohmann::json json = to_json(report, *built, 0.5f);
     if (textures) json["textures"] = texture_json(*built, *charts, baked);
+    nlohmann::json kinds = nlohmann::json::object();
+    for (int k = 0; k < streaming::kChunkKinds; ++k)
+      kinds[streaming::to_string(streaming::ChunkKind(k))] = written->bytes_per_kind[k];
+    json["package"] = {{"file_bytes", written->file_bytes},
+                       {"raw_bytes", written->raw_bytes},
+                       {"chunks", written->chunks},
+                       {"quantized", !lossless},
+                       {"bytes_per_input_triangle",
+                        double(written->file_bytes) / double(std::max<std::size_t>(report.input_triangles, 1))},
+                       {"bytes_per_kind", kinds}};
     out << json.dump(2) << '\n';
     if (!out) return fail(report_path + ": cannot write the report");
   }
