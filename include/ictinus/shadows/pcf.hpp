@@ -16,6 +16,7 @@
 // which the map quantises.
 #pragma once
 
+#include <ictinus/core/hash.hpp>
 #include <ictinus/core/math.hpp>
 
 #include <algorithm>
@@ -38,16 +39,8 @@ inline constexpr int kAmortizedSubsets = 16 / kAmortizedTaps;
 
 namespace detail {
 
-// splitmix32-style integer hash: deterministic across platforms and compilers.
-inline std::uint32_t hash32(std::uint32_t x) {
-  x ^= x >> 16;
-  x *= 0x7feb352dU;
-  x ^= x >> 15;
-  x *= 0x846ca68bU;
-  x ^= x >> 16;
-  return x;
-}
-inline float unit_float(std::uint32_t bits) { return float(bits >> 8) * (1.0f / 16777216.0f); }  // [0, 1)
+using ictinus::hash32;
+using ictinus::unit_float;
 
 // The distance between neighbours of n points packed hexagonally over the unit
 // disk's area: an upper bound (for large n) on any kernel's minimum distance.

@@ -9,6 +9,8 @@
 // degenerate has infinite cost and is never taken.
 #include "internal.hpp"
 
+#include <ictinus/core/hash.hpp>
+
 #include <cmath>
 #include <limits>
 
@@ -17,14 +19,6 @@ namespace {
 
 constexpr double kMinUvArea = 1e-10;  // a ring triangle smaller than this counts as degenerate
 
-std::uint32_t hash(std::uint32_t x) {
-  x ^= x >> 16;
-  x *= 0x7feb352du;
-  x ^= x >> 15;
-  x *= 0x846ca68bu;
-  x ^= x >> 16;
-  return x;
-}
 
 }  // namespace
 
@@ -94,7 +88,7 @@ void optimize_stretch(const Mesh& mesh, Chart& chart, int passes, std::uint32_t 
       if (on_boundary[v]) {
         direction = slide[v];
       } else {
-        const double angle = double(hash(seed * 0x9e3779b9u ^ hash(std::uint32_t(pass) * 7919u + v))) *
+        const double angle = double(hash32(seed * 0x9e3779b9u ^ hash32(std::uint32_t(pass) * 7919u + v))) *
                              (6.283185307179586 / 4294967296.0);
         direction = glm::dvec2(std::cos(angle), std::sin(angle));
       }

@@ -1,6 +1,7 @@
 // Ambient occlusion and bent normals by ray casting (Landis 2002) with Embree 3:
 // cosine-weighted Hammersley rays per vertex, Cranley-Patterson rotated by a hash of
 // the vertex index, cast with rtcOccluded1 from std::thread workers.
+#include <ictinus/core/hash.hpp>
 #include <ictinus/shlight/bake.hpp>
 
 #include <embree3/rtcore.h>
@@ -26,15 +27,6 @@ float radical_inverse(std::uint32_t bits) {
   return float(bits) * 2.3283064365386963e-10f;
 }
 
-// A 32-bit integer hash (Chris Wellons' lowbias32).
-std::uint32_t hash(std::uint32_t x) {
-  x ^= x >> 16;
-  x *= 0x7feb352dU;
-  x ^= x >> 15;
-  x *= 0x846ca68bU;
-  x ^= x >> 16;
-  return x;
-}
 
 // An orthonormal basis around unit n (Duff et al., "Building an Orthonormal Basis,
 // Revisited", JCGT 2017).
@@ -131,7 +123,7 @@ Result<AoBake> bake_ambient_occlusion(const Mesh& input, const AoBakeOptions& op
     vec3 t, b;
     basis(n, t, b);
     const vec3 origin = mesh->positions[v] + offset * n;
-    const std::uint32_t h = hash(std::uint32_t(v) * 2654435761u ^ hash(options.seed));
+    const std::uint32_t h = hash32(std::uint32_t(v) * 2654435761u ^ hash32(options.seed));
     const float shift_u = float(h & 0xFFFFu) / 65536.0f, shift_v = float(h >> 16) / 65536.0f;
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
