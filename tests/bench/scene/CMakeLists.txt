@@ -1,1 +1,3 @@
-# placeholder: filled in by the module's issue
+# bench_scene: procedural Parthenon generation (time, peak memory) and the
+# pb_geometry preprocess of the generated scene.
+ictinus_add_benchmark(bench_scene ictinus::scene ictinus::pb_geometry)

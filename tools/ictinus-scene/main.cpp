@@ -1,0 +1,158 @@
+// ictinus-scene: generates the composite demo's default scene, a thin main over
+// ictinus::scene::generate_parthenon.
+//
+//   ictinus-scene parthenon -o DIR [--triangles N] [--seed S] [--format ply|obj]
+//
+// Writes DIR/parthenon.ply (binary, positions, normals, colours) or parthenon.obj,
+// and DIR/scene.json: the parts (name, kind, triangle and vertex ranges, bounds), the
+// scene's bounds and a suggested flythrough in the camera-path format of
+// samples/common/camera_path.hpp ("normalized": false, metres). On bad input it
+// prints one line naming the option and the problem and exits 1.
+#include <ictinus/core/mesh.hpp>
+#include <ictinus/scene/parthenon.hpp>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+using namespace ictinus;
+using namespace ictinus::scene;
+using nlohmann::json;
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "ictinus-scene: %s\n", message.c_str());
+  return 1;
+}
+
+const char* kDescription =
+    "Procedural scenes for the Ictinus demo.\n"
+    "\n"
+    "  parthenon   a Doric octastyle peripteral temple at real size (stylobate 30.9 x 69.5 m,\n"
+    "              8 x 17 fluted columns 10.43 m high with entasis, entablature with triglyphs\n"
+    "              and metopes, pediments, cella, ruined roof, fallen drums and blocks) on the\n"
+    "              Acropolis rock, weathered so it looks scanned, at a triangle budget (+-10%).\n"
+    "\n"
+    "Output: DIR/parthenon.ply (binary PLY: positions, normals, marble colours) or .obj, and\n"
+    "DIR/scene.json (parts, triangle counts, bounds, and a camera path for --camera-path:\n"
+    "\"normalized\": false, metres, +Y up, the temple's long axis along Z, east at +Z, north at +X).";
+
+json vec(const vec3& v) { return json::array({v.x, v.y, v.z}); }
+
+json bounds_json(const Aabb& b) { return {{"min", vec(b.min)}, {"max", vec(b.max)}}; }
+
+// A flythrough around and through the temple: an approach from the north-east,
+// along the north walkway between the peristyle and the cella, through the west and
+// inner doors into the cella, up through the ruined roof, away to the south-west.
+// Times in seconds; every segment keeps clear of the walls and columns.
+json camera_path() {
+  struct Key {
+    float time;
+    vec3 eye, target;
+    float fov;
+  };
+  const float eye_height = 1.7f;
+  const Key keys[] = {
+      {0.0f, {70.0f, 30.0f, 95.0f}, {0.0f, 6.0f, 0.0f}, 45.0f},         // overview from the north-east
+      {8.0f, {40.0f, 10.0f, 60.0f}, {5.0f, 7.0f, 25.0f}, 45.0f},        // approach the east front
+      {14.0f, {12.3f, eye_height, 37.0f}, {12.3f, 4.0f, 0.0f}, 60.0f},  // on the east steps
+      {17.0f, {12.3f, eye_height, 31.0f}, {12.3f, 4.0f, 0.0f}, 60.0f},  // into the north walkway
+      {26.0f, {12.3f, eye_height, -28.0f}, {12.3f, 4.0f, -40.0f}, 60.0f},
+      {31.0f, {0.0f, eye_height, -30.5f}, {0.0f, 3.0f, 0.0f}, 60.0f},   // the west front, facing the door
+      {37.0f, {0.0f, eye_height, -15.0f}, {0.0f, 3.0f, 10.0f}, 60.0f},  // through the west door
+      {43.0f, {0.0f, 3.0f, 10.0f}, {0.0f, 5.0f, 30.0f}, 60.0f},         // through the inner door
+      {50.0f, {0.0f, 25.0f, 20.0f}, {0.0f, 8.0f, -10.0f}, 55.0f},       // up through the ruined roof
+      {58.0f, {-60.0f, 35.0f, -80.0f}, {0.0f, 6.0f, 0.0f}, 45.0f},      // away to the south-west
+  };
+  json frames = json::array();
+  for (const Key& k : keys)
+    frames.push_back({{"time", k.time}, {"eye", vec(k.eye)}, {"target", vec(k.target)}, {"fov_y_deg", k.fov}});
+  return {{"normalized", false}, {"keyframes", frames}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{kDescription, "ictinus-scene"};
+  app.require_subcommand(1);
+  std::string out_dir, format = "ply";
+  std::size_t triangles = ParthenonOptions{}.triangles;
+  std::uint32_t seed = ParthenonOptions{}.seed;
+  bool quiet = false;
+  CLI::App* parthenon = app.add_subcommand("parthenon", "generate the procedural Parthenon");
+  parthenon->add_option("-o,--output", out_dir, "output directory (created if missing)")->required();
+  parthenon->add_option("--triangles", triangles, "triangle budget, met within 10% (50000 .. 200000000)")
+      ->default_val(triangles);
+  parthenon->add_option("--seed", seed, "seed of the weathering, chipping, rock and ruin jitter")->default_val(seed);
+  parthenon->add_option("--format", format, "mesh file format: ply (binary) or obj")->default_val(format);
+  parthenon->add_flag("-q,--quiet", quiet, "no progress bar");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 1;
+  }
+  if (format != "ply" && format != "obj") return fail("--format: expected ply or obj, got '" + format + "'");
+
+  ParthenonOptions options;
+  options.triangles = triangles;
+  options.seed = seed;
+  ParthenonReport report;
+  const Reporter reporter = Reporter::stderr_reporter(LogLevel::kWarning, !quiet);
+  auto mesh = generate_parthenon(options, reporter, &report);
+  if (!mesh) return fail(mesh.error().message);
+
+  const std::filesystem::path dir(out_dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return fail(out_dir + ": cannot create directory: " + ec.message());
+  const std::filesystem::path mesh_path = dir / ("parthenon." + format);
+  const auto save_start = std::chrono::steady_clock::now();
+  if (auto saved = save_mesh(mesh_path, *mesh); !saved) return fail(saved.error().message);
+  const double save_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - save_start).count();
+
+  json parts = json::array();
+  for (const ScenePart& p : report.parts)
+    parts.push_back({{"name", p.name},
+                     {"kind", to_string(p.kind)},
+                     {"first_triangle", p.first_triangle},
+                     {"triangles", p.triangle_count},
+                     {"first_vertex", p.first_vertex},
+                     {"vertices", p.vertex_count},
+                     {"closed", p.closed},
+                     {"bounds", bounds_json(p.bounds)}});
+  json kinds = json::object();
+  for (const ScenePart& p : report.parts) {
+    json& k = kinds[to_string(p.kind)];
+    if (k.is_null()) k = {{"parts", 0}, {"triangles", 0}};
+    k["parts"] = k["parts"].get<std::size_t>() + 1;
+    k["triangles"] = k["triangles"].get<std::size_t>() + p.triangle_count;
+  }
+  const json scene = {{"scene", "parthenon"},
+                      {"mesh", mesh_path.filename().string()},
+                      {"units", "metres, +Y up, long axis Z (east +Z, north +X)"},
+                      {"seed", seed},
+                      {"triangle_budget", triangles},
+                      {"triangles", mesh->triangle_count()},
+                      {"vertices", mesh->vertex_count()},
+                      {"edge_length_m", report.edge_length},
+                      {"generation_seconds", report.seconds},
+                      {"write_seconds", save_seconds},
+                      {"bounds", bounds_json(mesh->bounds())},
+                      {"kinds", kinds},
+                      {"parts", parts},
+                      {"camera_path", camera_path()}};
+  const std::filesystem::path json_path = dir / "scene.json";
+  std::ofstream out(json_path);
+  out << scene.dump(1) << "\n";
+  out.close();
+  if (!out) return fail(json_path.string() + ": write failed");
+  std::printf("%s: %zu triangles, %zu vertices, %zu parts\n%s\n", mesh_path.string().c_str(), mesh->triangle_count(),
+              mesh->vertex_count(), report.parts.size(), json_path.string().c_str());
+  return 0;
+}
