@@ -7,6 +7,7 @@ ictinus_add_module(NAME pb_texture
     src/stretch.cpp
     src/bake.cpp
     src/texture_package.cpp
+    src/pack.cpp
   PUBLIC
     ictinus::core
     ictinus::pb_geometry

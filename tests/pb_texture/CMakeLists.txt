@@ -3,8 +3,11 @@ ictinus_add_test(NAME pb_texture
     charts_test.cpp
     bake_test.cpp
     texture_lod_test.cpp
+    tetris_test.cpp
+    coarse_atlas_test.cpp
   LIBS
     ictinus::pb_texture
+    ictinus::cbh
 )
 # ictinus-pack --textures, where the tools are built.
 if(TARGET ictinus-pack)
