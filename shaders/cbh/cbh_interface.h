@@ -11,9 +11,11 @@
 #define CBH_ATTRIB_POSITION_U 0
 #define CBH_ATTRIB_NORMAL_V 1
 #define CBH_ATTRIB_NODE 2  // per instance: the node id, fetched through the draw's base instance
+#define CBH_ATTRIB_AMBIENT 3  // optional: bent normal xyz, AO w (CoarseBuffer::ambient)
 
 #define CBH_BINDING_VERTICES 0
 #define CBH_BINDING_NODES 1
+#define CBH_BINDING_AMBIENT 2
 
 #define CBH_UNIFORM_VIEW_PROJECTION 0  // PB_UNIFORM_VIEW_PROJECTION
 #define CBH_UNIFORM_LOD_COUNT 5        // PB_UNIFORM_LOD_COUNT

@@ -8,6 +8,7 @@
 layout(location = CBH_ATTRIB_POSITION_U) in vec4 in_position_u;
 layout(location = CBH_ATTRIB_NORMAL_V) in vec4 in_normal_v;
 layout(location = CBH_ATTRIB_NODE) in uint in_node;
+layout(location = CBH_ATTRIB_AMBIENT) in vec4 in_ambient;  // (0, 0, 0, 1) when disabled
 
 layout(location = CBH_UNIFORM_VIEW_PROJECTION) uniform mat4 u_view_projection;
 layout(location = CBH_UNIFORM_LOD_COUNT) uniform int u_lod_count;
@@ -17,6 +18,7 @@ layout(location = 1) out vec3 v_normal;
 layout(location = 2) out vec2 v_uv;
 layout(location = 3) out float v_continuous_lod;
 layout(location = 4) flat out uint v_node;
+layout(location = 5) out vec4 v_ambient;  // PB_OUT_AMBIENT
 
 void main() {
   v_position = in_position_u.xyz;
@@ -24,5 +26,6 @@ void main() {
   v_uv = vec2(in_position_u.w, in_normal_v.w);
   v_continuous_lod = float(u_lod_count - 1);
   v_node = in_node;
+  v_ambient = in_ambient;
   gl_Position = u_view_projection * vec4(in_position_u.xyz, 1.0);
 }

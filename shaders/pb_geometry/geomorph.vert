@@ -9,6 +9,9 @@ layout(location = PB_ATTRIB_FINE_POSITION_U) in vec4 in_fine_position_u;
 layout(location = PB_ATTRIB_FINE_NORMAL_V) in vec4 in_fine_normal_v;
 layout(location = PB_ATTRIB_COARSE_POSITION_U) in vec4 in_coarse_position_u;
 layout(location = PB_ATTRIB_COARSE_NORMAL_V) in vec4 in_coarse_normal_v;
+// Disabled attributes read (0, 0, 0, 1): no bent normal, no occlusion.
+layout(location = PB_ATTRIB_FINE_AMBIENT) in vec4 in_fine_ambient;
+layout(location = PB_ATTRIB_COARSE_AMBIENT) in vec4 in_coarse_ambient;
 
 layout(location = PB_UNIFORM_VIEW_PROJECTION) uniform mat4 u_view_projection;
 layout(location = PB_UNIFORM_EYE) uniform vec3 u_eye;
@@ -21,6 +24,7 @@ layout(xfb_buffer = 0, xfb_offset = 0, location = 0) out vec3 v_position;
 layout(location = 1) out vec3 v_normal;
 layout(location = 2) out vec2 v_uv;
 layout(location = 3) out float v_continuous_lod;
+layout(xfb_buffer = 0, xfb_offset = 16, location = PB_OUT_AMBIENT) out vec4 v_ambient;
 
 void main() {
   // The same float expression as LodBands::morph_weight on the CPU.
@@ -31,5 +35,6 @@ void main() {
   v_normal = normal_v.xyz;
   v_uv = vec2(position_u.w, normal_v.w);
   v_continuous_lod = float(u_lod) + t;
+  v_ambient = pb_morph(in_fine_ambient, in_coarse_ambient, t);
   gl_Position = u_view_projection * vec4(position_u.xyz, 1.0);
 }

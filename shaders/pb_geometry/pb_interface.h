@@ -11,11 +11,16 @@
 #define PB_ATTRIB_COARSE_POSITION_U 2
 #define PB_ATTRIB_COARSE_NORMAL_V 3
 #define PB_ATTRIB_PARENT_INDEX 2  // geomorph_parent_index.vert: replaces the coarse attributes
+#define PB_ATTRIB_FINE_AMBIENT 4    // optional: bent normal xyz, ambient occlusion w (ClusterLod::ambient)
+#define PB_ATTRIB_COARSE_AMBIENT 5  // optional: the parent's (ClusterLod::ambient_coarse)
 
 #define PB_STORAGE_FINE_VERTICES 0  // geomorph_parent_index.vert: all fine vertices
+#define PB_STORAGE_FINE_AMBIENT 1   // geomorph_parent_index.vert: all fine vertices' ambient
 
 #define PB_BINDING_FINE 0  // vertex buffer binding points
 #define PB_BINDING_COARSE 1
+#define PB_BINDING_FINE_AMBIENT 2
+#define PB_BINDING_COARSE_AMBIENT 3
 
 #define PB_UNIFORM_VIEW_PROJECTION 0
 #define PB_UNIFORM_EYE 1
@@ -26,6 +31,12 @@
 #define PB_UNIFORM_LIGHT_DIRECTION 6
 #define PB_UNIFORM_VIEW_MODE 7
 #define PB_UNIFORM_BACKFACE_PASS 8  // backfaces view: 0 draws front faces, 1 back faces
+#define PB_UNIFORM_HAS_AMBIENT 9    // geomorph_parent_index.vert: 1 when the ambient storage buffer is bound
+
+// Vertex shader outputs: 0 position, 1 normal, 2 uv, 3 continuous LOD, 5 ambient
+// (bent normal xyz, AO w; (0, 0, 0, 1) without an ambient stream). Location 4 is
+// left to stage-specific outputs (backfaces.geom, cbh's node id).
+#define PB_OUT_AMBIENT 5
 
 #define PB_MODE_LIT 0
 #define PB_MODE_LOD 1

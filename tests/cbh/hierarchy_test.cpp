@@ -205,11 +205,14 @@ TEST(CbhCut, MatchesPerClusterSelectionOverRandomCameras) {
       const bool visible = frustum.visible(spheres[c]);
       const bool coarsest = bands.cluster_lod(spheres[c], camera.eye) == bands.lod_count - 1;
       EXPECT_LE(drawn[c], 1) << "cluster " << c << " drawn twice";
-      if (visible) EXPECT_EQ(drawn[c], 1) << "visible cluster " << c << " missing";
-      if (through_cbh[c])
+      if (visible) {
+        EXPECT_EQ(drawn[c], 1) << "visible cluster " << c << " missing";
+      }
+      if (through_cbh[c]) {
         EXPECT_TRUE(coarsest) << "cluster " << c << " drawn from the CBH at a finer LOD";
-      else if (drawn[c])
+      } else if (drawn[c]) {
         EXPECT_TRUE(visible && !coarsest) << "cluster " << c << " drawn individually";
+      }
       coarse += through_cbh[c];
     }
     EXPECT_EQ(coarse, cut.coarse_clusters);

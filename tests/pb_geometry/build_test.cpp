@@ -539,3 +539,60 @@ TEST(PbBuildErrors, OptionsOutOfRange) {
 
 }  // namespace
 }  // namespace ictinus::pb_geometry
+
+namespace ictinus::pb_geometry {
+namespace {
+
+// The ambient stream (bent normal + AO per input vertex): every LOD vertex carries
+// its own input vertex's value (surviving vertices keep their positions, so the
+// position says which one), and beside it exactly its parent's.
+vec4 ambient_of(const vec3& p) { return {glm::normalize(p + vec3(0.1f, 0.2f, 0.3f)), 0.5f + 0.25f * p.y}; }
+
+TEST(PbAmbient, EveryLodCarriesItsVerticesAmbientAndItsParents) {
+  const Mesh mesh = testing_meshes::icosphere(4);
+  std::vector<vec4> ambient;
+  for (const vec3& p : mesh.positions) ambient.push_back(ambient_of(p));
+  BuildOptions options;
+  options.lod_count = 4;
+  options.cluster_triangles = 512;
+  options.vertex_ambient = ambient;
+  auto pm = build_progressive_mesh(mesh, options);
+  ASSERT_TRUE(pm) << pm.error().message;
+  for (const Cluster& c : pm->clusters)
+    for (int lod = 0; lod < pm->lod_count; ++lod) {
+      const ClusterLod& l = c.lods[std::size_t(lod)];
+      ASSERT_EQ(l.ambient.size(), l.fine.size());
+      ASSERT_EQ(l.ambient_coarse.size(), l.fine.size());
+      const ClusterLod& next = c.lods[std::size_t(std::min(lod + 1, pm->lod_count - 1))];
+      for (std::size_t j = 0; j < l.fine.size(); ++j) {
+        EXPECT_EQ(l.ambient[j], ambient_of(l.fine[j].position));
+        EXPECT_EQ(l.ambient_coarse[j], ambient_of(l.coarse[j].position));
+        EXPECT_EQ(l.ambient_coarse[j], next.ambient[l.parent[j]]) << "LOD " << lod << " vertex " << j;
+      }
+    }
+}
+
+TEST(PbAmbient, WrongSizeOrNotFiniteIsAnError) {
+  const Mesh mesh = testing_meshes::icosphere(2);
+  std::vector<vec4> ambient(mesh.positions.size() - 1, vec4(0, 1, 0, 1));
+  BuildOptions options;
+  options.vertex_ambient = ambient;
+  auto short_stream = build_progressive_mesh(mesh, options);
+  ASSERT_FALSE(short_stream);
+  EXPECT_NE(short_stream.error().message.find("vertex ambient: " + std::to_string(ambient.size()) + " values for"),
+            std::string::npos)
+      << short_stream.error().message;
+  ambient.push_back(vec4(NAN));
+  options.vertex_ambient = ambient;
+  auto nan = build_progressive_mesh(mesh, options);
+  ASSERT_FALSE(nan);
+  EXPECT_NE(nan.error().message.find("vertex ambient: not finite"), std::string::npos);
+  // Without a stream, none in the buffers.
+  options.vertex_ambient = {};
+  auto none = build_progressive_mesh(mesh, options);
+  ASSERT_TRUE(none);
+  EXPECT_TRUE(none->clusters[0].lods[0].ambient.empty());
+}
+
+}  // namespace
+}  // namespace ictinus::pb_geometry

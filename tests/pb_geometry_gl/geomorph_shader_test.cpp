@@ -1,6 +1,7 @@
 // The geomorph vertex shaders against the CPU reference (lod.hpp): the same
 // morph weights and positions for vertices spread across a morph zone, captured
-// with transform feedback. Both parent sources are checked.
+// with transform feedback. Both parent sources are checked, and the optional
+// ambient stream (bent normal + AO) morphs with the same weight.
 #include <ictinus/gl/context.hpp>
 #include <ictinus/gl/program.hpp>
 #include <ictinus/pb_geometry/lod.hpp>
@@ -21,6 +22,8 @@ struct MorphCase {
   std::vector<PbVertex> fine, coarse;
   std::vector<std::uint32_t> parent;  // into `parents_pool`
   std::vector<PbVertex> parents_pool;
+  std::vector<vec4> fine_ambient, coarse_ambient;  // beside fine / coarse
+  std::vector<vec4> ambient_pool;                  // beside parents_pool
   vec3 eye{0.3f, -0.2f, 0.1f};
   LodBands bands{0.75f, 0.5f, 5};
   int lod = 2;
@@ -42,6 +45,8 @@ MorphCase make_case() {
                glm::normalize(vec3(unit(rng), 1.0f, unit(rng))), unit(rng)};
     s.fine.push_back(f);
     s.coarse.push_back(c);
+    s.fine_ambient.push_back({glm::normalize(vec3(unit(rng), 1.0f, unit(rng))), 0.5f + 0.5f * unit(rng)});
+    s.coarse_ambient.push_back({glm::normalize(vec3(unit(rng), 1.0f, unit(rng))), 0.5f + 0.5f * unit(rng)});
   }
   // Parent-index variant: the parents live in a shuffled pool after the fine vertices.
   std::vector<std::uint32_t> order(s.coarse.size());
@@ -50,12 +55,33 @@ MorphCase make_case() {
   s.parents_pool = s.fine;
   s.parent.resize(order.size());
   s.parents_pool.resize(s.fine.size() * 2);
+  s.ambient_pool = s.fine_ambient;
+  s.ambient_pool.resize(s.fine.size() * 2);
   for (std::size_t i = 0; i < order.size(); ++i) {
     s.parents_pool[s.fine.size() + order[i]] = s.coarse[i];
+    s.ambient_pool[s.fine.size() + order[i]] = s.coarse_ambient[i];
     s.parent[i] = static_cast<std::uint32_t>(s.fine.size() + order[i]);
   }
   return s;
 }
+
+std::vector<vec4> cpu_ambient(const MorphCase& s) {
+  const LodBands::Morph m = s.bands.morph(s.lod);
+  std::vector<vec4> out;
+  for (std::size_t i = 0; i < s.fine.size(); ++i) {
+    const float t = LodBands::morph_weight(m, glm::length(s.eye - s.fine[i].position));
+    out.push_back(glm::mix(s.fine_ambient[i], s.coarse_ambient[i], t));
+  }
+  return out;
+}
+
+// What the shaders capture per vertex (xfb_offset 0 and 16 in buffer 0).
+struct Captured {
+  vec3 position;
+  float pad;
+  vec4 ambient;
+};
+static_assert(sizeof(Captured) == 32);
 
 std::vector<vec3> cpu_positions(const MorphCase& s) {
   const LodBands::Morph m = s.bands.morph(s.lod);
@@ -75,8 +101,9 @@ class GeomorphShader : public ::testing::Test {
     context_ = std::move(*context);
   }
 
-  // Runs `vertex_shader` over the setup's vertices as points and captures v_position.
-  std::vector<vec3> gpu_positions(const MorphCase& s, const char* vertex_shader, bool parent_index) {
+  // Runs `vertex_shader` over the setup's vertices as points and captures v_position
+  // and v_ambient (with the ambient stream bound when `ambient`).
+  std::vector<Captured> gpu_capture(const MorphCase& s, const char* vertex_shader, bool parent_index, bool ambient) {
     const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, vertex_shader}};
     auto program = gl::Program::load(stages);
     EXPECT_TRUE(program.ok()) << program.error().message;
@@ -87,11 +114,14 @@ class GeomorphShader : public ::testing::Test {
     program->set(PB_UNIFORM_MORPH_START, m.morph_start);
     program->set(PB_UNIFORM_INV_ZONE, m.inv_zone);
     program->set(PB_UNIFORM_LOD, s.lod);
+    program->set(PB_UNIFORM_HAS_AMBIENT, ambient ? 1 : 0);
 
     const auto vao = gl::VertexArray::create();
     const gl::Buffer fine = gl::Buffer::of<PbVertex>(parent_index ? s.parents_pool : s.fine);
     const gl::Buffer coarse = gl::Buffer::of<PbVertex>(s.coarse);
     const gl::Buffer parents = gl::Buffer::of<std::uint32_t>(s.parent);
+    const gl::Buffer fine_ambient = gl::Buffer::of<vec4>(parent_index ? s.ambient_pool : s.fine_ambient);
+    const gl::Buffer coarse_ambient = gl::Buffer::of<vec4>(s.coarse_ambient);
     auto attribute = [&](GLuint location, GLuint binding, GLuint offset) {
       glEnableVertexArrayAttrib(vao.id(), location);
       glVertexArrayAttribFormat(vao.id(), location, 4, GL_FLOAT, GL_FALSE, offset);
@@ -112,8 +142,19 @@ class GeomorphShader : public ::testing::Test {
       attribute(PB_ATTRIB_COARSE_NORMAL_V, PB_BINDING_COARSE, 16);
     }
 
+    if (ambient) {
+      glVertexArrayVertexBuffer(vao.id(), PB_BINDING_FINE_AMBIENT, fine_ambient.id(), 0, sizeof(vec4));
+      attribute(PB_ATTRIB_FINE_AMBIENT, PB_BINDING_FINE_AMBIENT, 0);
+      if (parent_index) {
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PB_STORAGE_FINE_AMBIENT, fine_ambient.id());
+      } else {
+        glVertexArrayVertexBuffer(vao.id(), PB_BINDING_COARSE_AMBIENT, coarse_ambient.id(), 0, sizeof(vec4));
+        attribute(PB_ATTRIB_COARSE_AMBIENT, PB_BINDING_COARSE_AMBIENT, 0);
+      }
+    }
+
     const std::size_t count = s.fine.size();
-    const gl::Buffer captured = gl::Buffer::create(std::vector<std::byte>(count * sizeof(vec3)), GL_MAP_READ_BIT);
+    const gl::Buffer captured = gl::Buffer::create(std::vector<std::byte>(count * sizeof(Captured)), GL_MAP_READ_BIT);
     glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, captured.id());
     auto target = gl::Framebuffer::create(4, 4);  // a headless context has no default framebuffer
     EXPECT_TRUE(target.ok());
@@ -125,8 +166,13 @@ class GeomorphShader : public ::testing::Test {
     glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(count));
     glEndTransformFeedback();
     glDisable(GL_RASTERIZER_DISCARD);
-    std::vector<vec3> out(count);
-    glGetNamedBufferSubData(captured.id(), 0, static_cast<GLsizeiptr>(count * sizeof(vec3)), out.data());
+    std::vector<Captured> out(count);
+    glGetNamedBufferSubData(captured.id(), 0, static_cast<GLsizeiptr>(count * sizeof(Captured)), out.data());
+    return out;
+  }
+  std::vector<vec3> gpu_positions(const MorphCase& s, const char* vertex_shader, bool parent_index) {
+    std::vector<vec3> out;
+    for (const Captured& c : gpu_capture(s, vertex_shader, parent_index, false)) out.push_back(c.position);
     return out;
   }
 
@@ -161,6 +207,22 @@ TEST_F(GeomorphShader, CoarseBufferShaderMatchesCpu) {
 TEST_F(GeomorphShader, ParentIndexShaderMatchesCpu) {
   const MorphCase s = make_case();
   expect_agree(cpu_positions(s), gpu_positions(s, "pb_geometry/geomorph_parent_index.vert", true));
+}
+
+TEST_F(GeomorphShader, AmbientStreamMorphsWithTheSameWeight) {
+  const MorphCase s = make_case();
+  const std::vector<vec4> cpu = cpu_ambient(s);
+  for (const bool parent_index : {false, true}) {
+    const char* shader = parent_index ? "pb_geometry/geomorph_parent_index.vert" : "pb_geometry/geomorph.vert";
+    const auto with = gpu_capture(s, shader, parent_index, true);
+    const auto without = gpu_capture(s, shader, parent_index, false);
+    ASSERT_EQ(with.size(), cpu.size());
+    for (std::size_t i = 0; i < cpu.size(); ++i) {
+      EXPECT_LT(glm::length(with[i].ambient - cpu[i]), 1e-5f) << shader << " vertex " << i;
+      // No stream: no bent normal and no occlusion.
+      EXPECT_EQ(without[i].ambient, vec4(0.0f, 0.0f, 0.0f, 1.0f)) << shader << " vertex " << i;
+    }
+  }
 }
 
 }  // namespace

@@ -243,3 +243,40 @@ TEST_F(PackageTest, ChunkErrorsNameTheChunk) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(PackageAmbient, TheAmbientStreamRoundTripsExactly) {
+  const Mesh mesh = pb_geometry::testing_meshes::icosphere(3);
+  std::vector<vec4> ambient;
+  for (const vec3& p : mesh.positions) ambient.push_back({glm::normalize(p + vec3(0.2f)), 0.3f + 0.5f * p.x * p.x});
+  pb_geometry::BuildOptions options;
+  options.lod_count = 3;
+  options.cluster_triangles = 256;
+  options.vertex_ambient = ambient;
+  auto pm = pb_geometry::build_progressive_mesh(mesh, options);
+  ASSERT_TRUE(pm) << pm.error().message;
+  auto coarse = cbh::build_coarse_buffer(*pm);
+  ASSERT_TRUE(coarse);
+  ASSERT_EQ(coarse->ambient.size(), coarse->vertices.size());
+  const fs::path path = fs::temp_directory_path() / "ictinus_package_ambient.ipb";
+  ASSERT_TRUE(write_package(path, *pm, *coarse));
+  auto package = Package::open(path);
+  ASSERT_TRUE(package) << package.error().message;
+  EXPECT_TRUE(package->info().has_ambient);
+  auto back = package->read_all();
+  ASSERT_TRUE(back) << back.error().message;
+  for (std::size_t c = 0; c < pm->clusters.size(); ++c)
+    for (int lod = 0; lod < pm->lod_count; ++lod) {
+      const auto& a = back->clusters[c].lods[std::size_t(lod)];
+      const auto& b = pm->clusters[c].lods[std::size_t(lod)];
+      EXPECT_TRUE(same_bytes(a.ambient, b.ambient)) << "cluster " << c << " LOD " << lod;
+      EXPECT_TRUE(same_bytes(a.ambient_coarse, b.ambient_coarse)) << "cluster " << c << " LOD " << lod;
+    }
+  auto coarse_back = package->read_cbh();
+  ASSERT_TRUE(coarse_back) << coarse_back.error().message;
+  EXPECT_TRUE(same_bytes(coarse_back->ambient, coarse->ambient));
+  fs::remove(path);
+}
+
+}  // namespace

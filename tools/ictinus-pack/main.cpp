@@ -21,6 +21,7 @@
 #include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
 
+#include <ictinus/shlight/bake.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <CLI/CLI.hpp>
@@ -119,6 +120,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1024));
   app.add_option("--report", report_path, "write a JSON report (sizes, ACMR/ATVR, times, memory, min k)");
   bool textures = false, lossless = false;
+  int ambient_rays = 0;
+  app.add_option("--bent-normals", ambient_rays,
+                 "bake per-vertex bent normals and ambient occlusion with this many rays (shlight, Embree) into "
+                 "the progressive buffers' ambient stream (0: none)")
+      ->check(CLI::Range(0, 1 << 16));
   app.add_flag("--lossless", lossless, "store vertices as 32-byte floats instead of quantized (about 1.6x larger)");
   pb_texture::BakeOptions bake;
   std::string material = "auto";
@@ -138,6 +144,15 @@ int main(int argc, char** argv) {
 
   BuildReport report;
   const Reporter progress = Reporter::stderr_reporter(LogLevel::kWarning, true);
+  std::vector<vec4> ambient;
+  if (ambient_rays > 0) {
+    auto baked_ao =
+        shlight::bake_ambient_occlusion(*mesh, {.rays_per_vertex = ambient_rays, .threads = options.threads}, progress);
+    if (!baked_ao) return fail(input + ": " + baked_ao.error().message);
+    for (std::size_t v = 0; v < baked_ao->bent_normals.size(); ++v)
+      ambient.push_back(vec4(baked_ao->bent_normals[v], baked_ao->ambient_occlusion[v]));
+    options.vertex_ambient = ambient;
+  }
   auto charts = std::make_shared<pb_texture::ChartSet>();
   if (textures) {
     pb_texture::ChartOptions chart_options;
@@ -167,8 +182,8 @@ int main(int argc, char** argv) {
   if (!written) return fail(written.error().message);
   if (textures) {
     const std::string texture_path = std::filesystem::path(output).replace_extension(".ipt").string();
-    if (auto written = pb_texture::write_texture_package(texture_path, baked); !written)
-      return fail(written.error().message);
+    if (auto textures_written = pb_texture::write_texture_package(texture_path, baked); !textures_written)
+      return fail(textures_written.error().message);
   }
   if (!report_path.empty()) {
     std::ofstream out(report_path);

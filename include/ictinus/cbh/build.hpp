@@ -40,6 +40,7 @@ struct CoarseBuffer {
   Hierarchy tree;
   int lod_count = 1;  // of the progressive mesh: these are its LOD lod_count - 1
   std::vector<pb_geometry::PbVertex> vertices;
+  std::vector<vec4> ambient;  // beside `vertices` when the mesh has an ambient stream (bent normal, AO), else empty
   std::vector<std::uint32_t> indices;
   std::vector<std::uint32_t> cluster_first_index;  // per cluster id: its range in `indices`
   std::vector<std::uint32_t> cluster_index_count;

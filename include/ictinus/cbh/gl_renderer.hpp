@@ -61,6 +61,7 @@ class GlRenderer {
 
   gl::Buffer vertices_;
   gl::Buffer indices_;
+  gl::Buffer ambient_;   // CoarseBuffer::ambient, when present
   gl::Buffer node_ids_;  // 0, 1, 2, ...: read per instance, offset by each draw's base instance
   gl::Buffer commands_;  // the indirect commands of one frame
   gl::VertexArray vao_;

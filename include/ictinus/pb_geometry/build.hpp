@@ -63,6 +63,10 @@ struct BuildOptions {
   // Optional: per-cluster chart UVs that replace the mesh's own UVs in the buffers
   // (the simplifier then keeps them unflipped and keeps chart outlines, see ChartUvs).
   ChartUvProvider chart_uvs;
+  // Optional: one (bent normal xyz, ambient occlusion w) per input vertex (e.g.
+  // shlight::bake_ambient_occlusion); every LOD's ClusterLod::ambient and
+  // ambient_coarse then carry it. Empty: no ambient stream.
+  std::span<const vec4> vertex_ambient;
 };
 
 // What a build measured, for tools' reports and benchmarks.

@@ -3,7 +3,8 @@
 // geomorphing (shaders/pb_geometry/).
 //
 // All clusters' LOD buffers live in three GL buffers (fine vertices, coarse
-// vertices or parent indices, indices); a frame is one draw per visible cluster.
+// vertices or parent indices, indices), plus two for the optional ambient stream
+// (bent normal + AO, geomorphed to PB_OUT_AMBIENT); a frame is one draw per visible cluster.
 // draw() allocates nothing.
 #pragma once
 
@@ -80,7 +81,8 @@ class GlRenderer {
   std::vector<ClusterDraw> clusters_;
   std::vector<std::uint32_t> all_;  // 0, 1, ..., cluster count - 1
   gl::Buffer fine_;
-  gl::Buffer parents_;  // coarse vertices or parent indices
+  gl::Buffer parents_;                        // coarse vertices or parent indices
+  gl::Buffer fine_ambient_, coarse_ambient_;  // ClusterLod::ambient / ambient_coarse, when the mesh has them
   gl::Buffer indices_;
   gl::VertexArray vao_;
   gl::Program program_;

@@ -31,8 +31,13 @@ struct ClusterLod {
   std::vector<PbVertex> coarse;        // same size as fine
   std::vector<std::uint32_t> indices;  // into fine/coarse, 3 per triangle, cache-optimized
   std::vector<std::uint32_t> parent;   // same size as fine: index into LOD + 1's fine buffer
-  float acmr = 0.0f;                   // average cache miss ratio (meshoptimizer, 16-entry FIFO)
-  float atvr = 0.0f;                   // average transformed vertex ratio
+  // Optional (BuildOptions::vertex_ambient), else empty: per fine vertex its bent
+  // normal (xyz) and ambient occlusion (w), and beside it its parent's, so the
+  // vertex shader geomorphs them like the normals (shlight's ambient term).
+  std::vector<vec4> ambient;
+  std::vector<vec4> ambient_coarse;
+  float acmr = 0.0f;  // average cache miss ratio (meshoptimizer, 16-entry FIFO)
+  float atvr = 0.0f;  // average transformed vertex ratio
 };
 
 struct Cluster {

@@ -94,6 +94,7 @@ class GlStreamer {
 
   struct GpuLod {
     gl::Buffer fine, coarse, indices;
+    gl::Buffer ambient, ambient_coarse;  // the optional ambient stream
     gl::VertexArray vao;
     std::uint32_t index_count = 0;
   };

@@ -42,8 +42,10 @@ enum class ChunkKind : std::uint8_t {
   kCoarseVertices = 3,  // PbVertex, aligned with the fine ones (their parents)
   kParents = 4,         // u32 per fine vertex: its parent in LOD + 1's fine vertices
   kCbh = 5,             // the coarse buffer hierarchy (tree + coarse vertices + indices)
+  kAmbient = 6,         // optional, for every cluster LOD or none: vec4 (bent normal, AO) per fine vertex
+  kAmbientCoarse = 7,   // ... and its parent's, aligned with the fine vertices
 };
-inline constexpr int kChunkKinds = 6;
+inline constexpr int kChunkKinds = 8;
 const char* to_string(ChunkKind kind);
 
 // Bit flags: how a chunk's stored bytes decode (applied in reverse order).
@@ -85,6 +87,7 @@ struct ClusterInfo {
 struct PackageInfo {
   int lod_count = 0;
   bool has_uvs = false;
+  bool has_ambient = false;  // kAmbient / kAmbientCoarse chunks for every cluster LOD
   float max_cluster_radius = 0.0f;
   Aabb bounds;
   std::vector<ClusterInfo> clusters;
@@ -120,6 +123,7 @@ struct LodBuffers {
   std::vector<pb_geometry::PbVertex> coarse;
   std::vector<std::uint32_t> indices;
   std::vector<std::uint32_t> parent;
+  std::vector<vec4> ambient, ambient_coarse;  // empty without PackageInfo::has_ambient
 };
 
 // An open package. Reads are thread-safe (positioned reads on one descriptor).
@@ -153,9 +157,11 @@ class Package {
   // Everything, as one in-memory progressive mesh.
   Result<pb_geometry::ProgressiveMesh> read_all() const;
 
-  // Bytes one cluster LOD takes decoded (fine + coarse + indices + parents).
-  static std::uint64_t decoded_bytes(const LodInfo& lod) {
-    return std::uint64_t{lod.vertices} * (2 * sizeof(pb_geometry::PbVertex) + 4) + std::uint64_t{lod.indices} * 4;
+  // Bytes one cluster LOD takes decoded (fine + coarse + indices + parents, and the
+  // ambient stream with `ambient`).
+  static std::uint64_t decoded_bytes(const LodInfo& lod, bool ambient = false) {
+    return std::uint64_t{lod.vertices} * (2 * sizeof(pb_geometry::PbVertex) + 4 + (ambient ? 2 * sizeof(vec4) : 0)) +
+           std::uint64_t{lod.indices} * 4;
   }
 
  private:

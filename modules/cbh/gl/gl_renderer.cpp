@@ -7,9 +7,12 @@
 #include <numeric>
 
 // One fragment shader serves both buffers: the shared uniforms must agree.
-static_assert(CBH_UNIFORM_VIEW_PROJECTION == PB_UNIFORM_VIEW_PROJECTION && CBH_UNIFORM_LOD_COUNT == PB_UNIFORM_LOD_COUNT &&
-              CBH_UNIFORM_LIGHT_DIRECTION == PB_UNIFORM_LIGHT_DIRECTION && CBH_UNIFORM_VIEW_MODE == PB_UNIFORM_VIEW_MODE &&
-              CBH_MODE_LIT == PB_MODE_LIT && CBH_MODE_LOD == PB_MODE_LOD);
+static_assert(PB_OUT_AMBIENT == 5, "shaders/cbh/coarse.vert writes the ambient at location 5");
+static_assert(CBH_UNIFORM_VIEW_PROJECTION == PB_UNIFORM_VIEW_PROJECTION &&
+              CBH_UNIFORM_LOD_COUNT == PB_UNIFORM_LOD_COUNT &&
+              CBH_UNIFORM_LIGHT_DIRECTION == PB_UNIFORM_LIGHT_DIRECTION &&
+              CBH_UNIFORM_VIEW_MODE == PB_UNIFORM_VIEW_MODE && CBH_MODE_LIT == PB_MODE_LIT &&
+              CBH_MODE_LOD == PB_MODE_LOD);
 
 namespace ictinus::cbh {
 
@@ -35,7 +38,7 @@ Result<GlRenderer> GlRenderer::create(const CoarseBuffer& coarse, const char* fr
   r.vao_ = gl::VertexArray::create();
   const GLuint vao = r.vao_.id();
   glVertexArrayVertexBuffer(vao, CBH_BINDING_VERTICES, r.vertices_.id(), 0, sizeof(pb_geometry::PbVertex));
-  for (const auto [location, offset] : {std::pair{CBH_ATTRIB_POSITION_U, 0u}, std::pair{CBH_ATTRIB_NORMAL_V, 16u}}) {
+  for (const auto& [location, offset] : {std::pair{CBH_ATTRIB_POSITION_U, 0u}, std::pair{CBH_ATTRIB_NORMAL_V, 16u}}) {
     glEnableVertexArrayAttrib(vao, location);
     glVertexArrayAttribFormat(vao, location, 4, GL_FLOAT, GL_FALSE, offset);
     glVertexArrayAttribBinding(vao, location, CBH_BINDING_VERTICES);
@@ -45,6 +48,13 @@ Result<GlRenderer> GlRenderer::create(const CoarseBuffer& coarse, const char* fr
   glEnableVertexArrayAttrib(vao, CBH_ATTRIB_NODE);
   glVertexArrayAttribIFormat(vao, CBH_ATTRIB_NODE, 1, GL_UNSIGNED_INT, 0);
   glVertexArrayAttribBinding(vao, CBH_ATTRIB_NODE, CBH_BINDING_NODES);
+  if (!coarse.ambient.empty()) {
+    r.ambient_ = gl::Buffer::of<vec4>(coarse.ambient);
+    glVertexArrayVertexBuffer(vao, CBH_BINDING_AMBIENT, r.ambient_.id(), 0, sizeof(vec4));
+    glEnableVertexArrayAttrib(vao, CBH_ATTRIB_AMBIENT);
+    glVertexArrayAttribFormat(vao, CBH_ATTRIB_AMBIENT, 4, GL_FLOAT, GL_FALSE, 0);
+    glVertexArrayAttribBinding(vao, CBH_ATTRIB_AMBIENT, CBH_BINDING_AMBIENT);
+  }
   glVertexArrayElementBuffer(vao, r.indices_.id());
 
   const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, "cbh/coarse.vert"}, {GL_FRAGMENT_SHADER, fragment_shader}};
@@ -63,8 +73,9 @@ DrawStats GlRenderer::draw(const mat4& view_projection, std::span<const DrawRang
   program_.set(CBH_UNIFORM_VIEW_PROJECTION, view_projection);
   program_.set(CBH_UNIFORM_LIGHT_DIRECTION, options.to_light);
   program_.set(CBH_UNIFORM_LOD_COUNT, lod_count_);
-  program_.set(CBH_UNIFORM_VIEW_MODE,
-               options.node_colors ? CBH_MODE_NODES : options.lod_colors ? CBH_MODE_LOD : CBH_MODE_LIT);
+  program_.set(CBH_UNIFORM_VIEW_MODE, options.node_colors  ? CBH_MODE_NODES
+                                      : options.lod_colors ? CBH_MODE_LOD
+                                                           : CBH_MODE_LIT);
   program_.use();
   glBindVertexArray(vao_.id());
   for (const DrawRange& range : ranges) stats.triangles += range.index_count / 3;

@@ -250,11 +250,15 @@ Result<CoarseBuffer> build_coarse_buffer(const pb_geometry::ProgressiveMesh& mes
   }
   out.vertices.reserve(vertex_total);
   out.indices.reserve(index_total);
+  bool ambient = n > 0;
+  for (const auto& cluster : mesh.clusters)
+    ambient = ambient && cluster.lods.back().ambient.size() == cluster.lods.back().fine.size();
   for (std::uint32_t c : out.tree.cluster_order) {
     const pb_geometry::ClusterLod& lod = mesh.clusters[c].lods.back();
     const auto base = static_cast<std::uint32_t>(out.vertices.size());
     out.cluster_first_index[c] = static_cast<std::uint32_t>(out.indices.size());
     out.vertices.insert(out.vertices.end(), lod.fine.begin(), lod.fine.end());
+    if (ambient) out.ambient.insert(out.ambient.end(), lod.ambient.begin(), lod.ambient.end());
     for (std::uint32_t i : lod.indices) out.indices.push_back(base + i);
   }
   return out;

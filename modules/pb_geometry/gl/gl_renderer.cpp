@@ -21,6 +21,11 @@ Result<GlRenderer> GlRenderer::create(const ProgressiveMesh& mesh, ParentSource 
 
   std::vector<PbVertex> fine, coarse;
   std::vector<std::uint32_t> parents, indices;
+  std::vector<vec4> fine_ambient, coarse_ambient;
+  // The ambient stream only if every cluster LOD has one (a build either has it or not).
+  bool ambient = !mesh.clusters.empty();
+  for (const Cluster& cluster : mesh.clusters)
+    for (const ClusterLod& l : cluster.lods) ambient = ambient && l.ambient.size() == l.fine.size();
   r.clusters_.reserve(mesh.clusters.size());
   for (const Cluster& cluster : mesh.clusters) {
     ClusterDraw draw;
@@ -32,6 +37,10 @@ Result<GlRenderer> GlRenderer::create(const ProgressiveMesh& mesh, ParentSource 
       fine.insert(fine.end(), l.fine.begin(), l.fine.end());
       coarse.insert(coarse.end(), l.coarse.begin(), l.coarse.end());
       indices.insert(indices.end(), l.indices.begin(), l.indices.end());
+      if (ambient) {
+        fine_ambient.insert(fine_ambient.end(), l.ambient.begin(), l.ambient.end());
+        coarse_ambient.insert(coarse_ambient.end(), l.ambient_coarse.begin(), l.ambient_coarse.end());
+      }
     }
     // Parent indices become global once every LOD of the cluster has its base vertex.
     for (int lod = 0; lod < mesh.lod_count; ++lod) {
@@ -74,7 +83,17 @@ Result<GlRenderer> GlRenderer::create(const ProgressiveMesh& mesh, ParentSource 
     glVertexArrayAttribBinding(vao, PB_ATTRIB_PARENT_INDEX, PB_BINDING_COARSE);
     vertex_shader = "pb_geometry/geomorph_parent_index.vert";
   }
-  r.vertex_bytes_ = r.fine_.size() + r.parents_.size();
+  if (ambient) {
+    r.fine_ambient_ = gl::Buffer::of<vec4>(fine_ambient);
+    glVertexArrayVertexBuffer(vao, PB_BINDING_FINE_AMBIENT, r.fine_ambient_.id(), 0, sizeof(vec4));
+    attribute(PB_ATTRIB_FINE_AMBIENT, PB_BINDING_FINE_AMBIENT, 0);
+    if (source == ParentSource::kCoarseBuffer) {
+      r.coarse_ambient_ = gl::Buffer::of<vec4>(coarse_ambient);
+      glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE_AMBIENT, r.coarse_ambient_.id(), 0, sizeof(vec4));
+      attribute(PB_ATTRIB_COARSE_AMBIENT, PB_BINDING_COARSE_AMBIENT, 0);
+    }
+  }
+  r.vertex_bytes_ = r.fine_.size() + r.parents_.size() + r.fine_ambient_.size() + r.coarse_ambient_.size();
 
   const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, vertex_shader}, {GL_FRAGMENT_SHADER, "pb_geometry/shade.frag"}};
   auto program = gl::Program::load(stages);
@@ -113,8 +132,11 @@ DrawStats GlRenderer::draw(const Camera& camera, const DrawOptions& options,
   p.set(PB_UNIFORM_VIEW_MODE, options.view == ViewMode::kLod ? PB_MODE_LOD : PB_MODE_LIT);
   p.use();
   glBindVertexArray(vao_.id());
-  if (source_ == ParentSource::kParentIndex)
+  if (source_ == ParentSource::kParentIndex) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PB_STORAGE_FINE_VERTICES, fine_.id());
+    if (fine_ambient_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PB_STORAGE_FINE_AMBIENT, fine_ambient_.id());
+    p.set(PB_UNIFORM_HAS_AMBIENT, fine_ambient_ ? 1 : 0);
+  }
 
   DrawStats stats;
   const bool forced = options.force_lod >= 0;

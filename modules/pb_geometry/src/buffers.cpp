@@ -57,7 +57,7 @@ OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles, std::span
 
 void fill_cluster_lod(ClusterLod& out, const OrderedLod& fine, std::span<const vec3> fine_normals,
                       const OrderedLod* coarse, std::span<const vec3> coarse_normals,
-                      std::span<const std::uint32_t> collapsed_into, const Mesh& mesh) {
+                      std::span<const std::uint32_t> collapsed_into, const Mesh& mesh, std::span<const vec4> ambient) {
   // UVs are per (cluster, vertex): from this cluster's LOD (fine or coarse).
   auto vertex = [&](const OrderedLod& lod, std::uint32_t global, std::span<const vec3> normals) {
     const vec2 uv = lod.uvs.empty() ? vec2(0.0f) : lod.uvs[lod.local_index(global)];
@@ -83,6 +83,16 @@ void fill_cluster_lod(ClusterLod& out, const OrderedLod& fine, std::span<const v
     // missing one is a bug, marked so the build reports it instead of reading past.
     out.parent[j] = coarse->local_index(parent);
     out.coarse[j] = out.parent[j] == UINT32_MAX ? out.fine[j] : vertex(*coarse, parent, coarse_normals);
+  }
+  // A surviving vertex keeps its input attributes: its bent normal and AO are the input's.
+  if (!ambient.empty()) {
+    out.ambient.resize(count);
+    out.ambient_coarse.resize(count);
+    for (std::size_t j = 0; j < count; ++j) {
+      const std::uint32_t global = fine.vertices[j];
+      out.ambient[j] = ambient[global];
+      out.ambient_coarse[j] = coarse && out.parent[j] != UINT32_MAX ? ambient[collapsed_into[global]] : ambient[global];
+    }
   }
 }
 

@@ -132,6 +132,12 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
   if (auto ok = check_options(options); !ok) return ok.error();
   if (auto ok = validate_mesh(mesh, "mesh"); !ok) return ok.error();
   if (mesh.triangle_count() == 0) return make_error("mesh", "no triangles");
+  if (!options.vertex_ambient.empty() && options.vertex_ambient.size() != mesh.positions.size())
+    return make_error("vertex ambient", std::to_string(options.vertex_ambient.size()) + " values for " +
+                                            std::to_string(mesh.positions.size()) + " vertices");
+  for (const vec4& a : options.vertex_ambient)
+    if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(a.z) || !std::isfinite(a.w))
+      return make_error("vertex ambient", "not finite");
   const int threads = options.threads > 0 ? options.threads : std::max(1, int(std::thread::hardware_concurrency()));
   const int lod_count = options.lod_count;
 
@@ -199,7 +205,8 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
     reporter.report("buffers", float(i) / float(lod_count));
     detail::parallel_for(cluster_count, threads, [&](std::size_t c) {
       detail::fill_cluster_lod(result.clusters[c].lods[std::size_t(i)], ordered[c], level.normals,
-                               coarsest ? nullptr : &next_ordered[c], next.normals, parent, mesh);
+                               coarsest ? nullptr : &next_ordered[c], next.normals, parent, mesh,
+                               options.vertex_ambient);
     });
     buffer_seconds += seconds_since(stage);
     level = std::move(next);

@@ -82,9 +82,11 @@ OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles, std::span
 // Fills the buffers of one cluster LOD. `coarse` and `coarse_normals` are LOD + 1's;
 // null for the coarsest LOD (coarse = fine, parents = self). `collapsed_into` maps a
 // global vertex of this level to its parent's global id.
+// `ambient`: per global vertex (bent normal, AO), or empty.
 void fill_cluster_lod(ClusterLod& out, const OrderedLod& fine, std::span<const vec3> fine_normals,
                       const OrderedLod* coarse, std::span<const vec3> coarse_normals,
-                      std::span<const std::uint32_t> collapsed_into, const Mesh& mesh);
+                      std::span<const std::uint32_t> collapsed_into, const Mesh& mesh,
+                      std::span<const vec4> ambient);
 
 // ---- threads -----------------------------------------------------------------
 

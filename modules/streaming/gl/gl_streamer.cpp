@@ -21,8 +21,9 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
     for (int lod = 0; lod < info.lod_count; ++lod) {
       const LodInfo& l = info.clusters[c].lods[std::size_t(lod)];
       const std::size_t b = c * std::size_t(info.lod_count) + std::size_t(lod);
-      system_bytes[b] = Package::decoded_bytes(l);
-      video_bytes[b] = std::uint64_t{l.vertices} * 2 * sizeof(pb_geometry::PbVertex) + std::uint64_t{l.indices} * 4;
+      system_bytes[b] = Package::decoded_bytes(l, info.has_ambient);
+      video_bytes[b] = std::uint64_t{l.vertices} * 2 * (sizeof(pb_geometry::PbVertex) + (info.has_ambient ? 16 : 0)) +
+                       std::uint64_t{l.indices} * 4;
     }
   s->video_bytes_ = video_bytes;
   s->residency_.reset(static_cast<std::uint32_t>(info.clusters.size()), info.lod_count, system_bytes, video_bytes,
@@ -101,6 +102,18 @@ void GlStreamer::update(const Camera& camera, const pb_geometry::LodBands& bands
       glEnableVertexArrayAttrib(vao, a.location);
       glVertexArrayAttribFormat(vao, a.location, 4, GL_FLOAT, GL_FALSE, a.offset);
       glVertexArrayAttribBinding(vao, a.location, a.binding);
+    }
+    if (!lod.ambient.empty()) {
+      g.ambient = gl::Buffer::of<vec4>(lod.ambient);
+      g.ambient_coarse = gl::Buffer::of<vec4>(lod.ambient_coarse);
+      glVertexArrayVertexBuffer(vao, PB_BINDING_FINE_AMBIENT, g.ambient.id(), 0, sizeof(vec4));
+      glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE_AMBIENT, g.ambient_coarse.id(), 0, sizeof(vec4));
+      for (const Attribute& a : {Attribute{PB_ATTRIB_FINE_AMBIENT, PB_BINDING_FINE_AMBIENT, 0},
+                                 Attribute{PB_ATTRIB_COARSE_AMBIENT, PB_BINDING_COARSE_AMBIENT, 0}}) {
+        glEnableVertexArrayAttrib(vao, a.location);
+        glVertexArrayAttribFormat(vao, a.location, 4, GL_FLOAT, GL_FALSE, a.offset);
+        glVertexArrayAttribBinding(vao, a.location, a.binding);
+      }
     }
     glVertexArrayElementBuffer(vao, g.indices.id());
     video_[id].emplace(std::move(g));
@@ -194,7 +207,7 @@ LodDemand GlStreamer::demand() const {
   for (std::uint32_t id = 0; id < buffers; ++id) {
     const int p = residency_.priority(id);
     const LodInfo& l = info.clusters[residency_.cluster_of(id)].lods[std::size_t(residency_.lod_of(id))];
-    if (p >= 1) d.system_bytes += Package::decoded_bytes(l);
+    if (p >= 1) d.system_bytes += Package::decoded_bytes(l, info.has_ambient);
     if (p >= 2) d.video_bytes += video_bytes_[id];
   }
   return d;

@@ -60,8 +60,8 @@ void Loader::run() {
       result.attempts = attempt + 1;
       const auto start = std::chrono::steady_clock::now();
       std::uint64_t stored = 0;
-      for (ChunkKind kind :
-           {ChunkKind::kIndices, ChunkKind::kFineVertices, ChunkKind::kCoarseVertices, ChunkKind::kParents})
+      for (ChunkKind kind : {ChunkKind::kIndices, ChunkKind::kFineVertices, ChunkKind::kCoarseVertices,
+                             ChunkKind::kParents, ChunkKind::kAmbient, ChunkKind::kAmbientCoarse})
         if (const ChunkEntry* e = package_.find(request.cluster, request.lod, kind)) stored += e->stored_bytes;
       if (options_.inject_failure && options_.inject_failure(request.buffer, attempt)) {
         result.buffers =

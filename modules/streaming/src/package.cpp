@@ -34,6 +34,10 @@ const char* to_string(ChunkKind kind) {
       return "parents";
     case ChunkKind::kCbh:
       return "coarse buffer hierarchy";
+    case ChunkKind::kAmbient:
+      return "ambient";
+    case ChunkKind::kAmbientCoarse:
+      return "coarse ambient";
   }
   return "unknown";
 }
@@ -265,6 +269,8 @@ std::vector<std::byte> cbh_chunk(const cbh::CoarseBuffer& coarse) {
   w.put_all(std::span<const PbVertex>(coarse.vertices));
   w.put(std::uint32_t(coarse.indices.size()));
   w.put_all(std::span<const std::uint32_t>(coarse.indices));
+  w.put(std::uint32_t(coarse.ambient.size()));
+  w.put_all(std::span<const vec4>(coarse.ambient));
   return std::move(w.bytes);
 }
 
@@ -322,6 +328,11 @@ Result<WriteReport> write_package(const std::filesystem::path& path, const pb_ge
                      add(std::as_bytes(std::span(l.coarse)), id, lod, ChunkKind::kCoarseVertices, vertices),
                      add(std::as_bytes(std::span(l.parent)), id, lod, ChunkKind::kParents, vertices)})
         if (!r) return r.error();
+      if (!l.ambient.empty()) {
+        for (auto r : {add(std::as_bytes(std::span(l.ambient)), id, lod, ChunkKind::kAmbient, vertices),
+                       add(std::as_bytes(std::span(l.ambient_coarse)), id, lod, ChunkKind::kAmbientCoarse, vertices)})
+          if (!r) return r.error();
+      }
     }
     reporter.report("packing", float(c + 1) / float(mesh.clusters.size()));
   }
@@ -545,7 +556,11 @@ Result<Package> Package::open(const std::filesystem::path& path) {
       return make_error(name, p.describe(e) + ": unexpected chunk");
     const LodInfo& l = info.clusters[e.cluster].lods[e.lod];
     const std::uint32_t want = e.kind == ChunkKind::kIndices ? l.indices : l.vertices;
-    const std::uint64_t element = e.kind == ChunkKind::kFineVertices || e.kind == ChunkKind::kCoarseVertices ? 32 : 4;
+    const bool ambient = e.kind == ChunkKind::kAmbient || e.kind == ChunkKind::kAmbientCoarse;
+    const std::uint64_t element = e.kind == ChunkKind::kFineVertices || e.kind == ChunkKind::kCoarseVertices ? 32
+                                  : ambient                                                                  ? 16
+                                                                                                             : 4;
+    info.has_ambient = info.has_ambient || ambient;
     if (e.count != want || std::uint64_t{e.count} * element != e.raw_bytes)
       return make_error(name, p.describe(e) + ": size does not match the meta chunk");
     std::int32_t& slot =
@@ -561,6 +576,13 @@ Result<Package> Package::open(const std::filesystem::path& path) {
         if (!p.find(c, static_cast<int>(lod), kind))
           return make_error(name, "cluster " + std::to_string(c) + " LOD " + std::to_string(lod) + ": no " +
                                       to_string(kind) + " chunk");
+  if (info.has_ambient)
+    for (std::uint32_t c = 0; c < cluster_count; ++c)
+      for (std::uint32_t lod = 0; lod < lod_count; ++lod)
+        for (ChunkKind kind : {ChunkKind::kAmbient, ChunkKind::kAmbientCoarse})
+          if (!p.find(c, static_cast<int>(lod), kind))
+            return make_error(name, "cluster " + std::to_string(c) + " LOD " + std::to_string(lod) + ": no " +
+                                        to_string(kind) + " chunk (other cluster LODs have one)");
   return p;
 }
 
@@ -580,6 +602,10 @@ Result<LodBuffers> Package::read_lod(std::uint32_t cluster, int lod) const {
   if (auto r = read_into(ChunkKind::kFineVertices, out.fine); !r) return r.error();
   if (auto r = read_into(ChunkKind::kCoarseVertices, out.coarse); !r) return r.error();
   if (auto r = read_into(ChunkKind::kParents, out.parent); !r) return r.error();
+  if (info_.has_ambient) {
+    if (auto r = read_into(ChunkKind::kAmbient, out.ambient); !r) return r.error();
+    if (auto r = read_into(ChunkKind::kAmbientCoarse, out.ambient_coarse); !r) return r.error();
+  }
   const auto vertices = static_cast<std::uint32_t>(out.fine.size());
   for (std::uint32_t i : out.indices)
     if (i >= vertices)
@@ -611,9 +637,10 @@ Result<cbh::CoarseBuffer> Package::read_cbh() const {
         !r.get(node.first_cluster) || !r.get(node.cluster_count) || !r.get(node.first_index) ||
         !r.get(node.index_count))
       return bad("too short");
-  std::uint32_t vertex_count = 0, index_count = 0;
+  std::uint32_t vertex_count = 0, index_count = 0, ambient_count = 0;
   if (!r.get_all(out.tree.cluster_order, n) || !r.get(vertex_count) || !r.get_all(out.vertices, vertex_count) ||
-      !r.get(index_count) || !r.get_all(out.indices, index_count) || !r.done())
+      !r.get(index_count) || !r.get_all(out.indices, index_count) || !r.get(ambient_count) ||
+      (ambient_count != 0 && ambient_count != vertex_count) || !r.get_all(out.ambient, ambient_count) || !r.done())
     return bad("sizes do not add up");
   // Structure: children before parents, ranges inside the buffers, indices inside the vertices.
   for (std::size_t i = 0; i < node_count; ++i) {
@@ -655,6 +682,8 @@ Result<pb_geometry::ProgressiveMesh> Package::read_all() const {
       l.coarse = std::move(buffers->coarse);
       l.indices = std::move(buffers->indices);
       l.parent = std::move(buffers->parent);
+      l.ambient = std::move(buffers->ambient);
+      l.ambient_coarse = std::move(buffers->ambient_coarse);
       l.acmr = info_.clusters[c].lods[static_cast<std::size_t>(lod)].acmr;
       l.atvr = info_.clusters[c].lods[static_cast<std::size_t>(lod)].atvr;
       mesh.clusters[c].lods.push_back(std::move(l));
