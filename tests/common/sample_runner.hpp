@@ -42,8 +42,12 @@ class SampleTest : public ::testing::Test {
 
   // Runs `executable --headless args`, capturing stdout and stderr.
   SampleRun run(const std::string& executable, const std::string& args) const {
+    return run_tool(executable, "--headless " + args);
+  }
+  // Runs `executable args` as it is (a command-line tool, not a sample).
+  SampleRun run_tool(const std::string& executable, const std::string& args) const {
     const std::string command =
-        executable + " --headless " + args + " >" + (dir_ / "out.txt").string() + " 2>" + (dir_ / "err.txt").string();
+        executable + " " + args + " >" + (dir_ / "out.txt").string() + " 2>" + (dir_ / "err.txt").string();
     const int status = std::system(command.c_str());
     SampleRun r;
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -21,16 +21,7 @@ namespace {
 class IctinusSh : public sample_test::SampleTest {
  protected:
   // Runs ictinus-sh (no --headless: it is not a sample).
-  sample_test::SampleRun sh(const std::string& args) const {
-    const std::string command = std::string(ICTINUS_SH_EXE) + " " + args + " >" + (dir_ / "out.txt").string() + " 2>" +
-                                (dir_ / "err.txt").string();
-    const int status = std::system(command.c_str());
-    sample_test::SampleRun r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = sample_test::slurp(dir_ / "out.txt");
-    r.err = sample_test::slurp(dir_ / "err.txt");
-    return r;
-  }
+  sample_test::SampleRun sh(const std::string& args) const { return run_tool(ICTINUS_SH_EXE, args); }
   fs::path write_sky(const std::string& name, int w, int h, float value) const {
     const fs::path p = dir_ / name;
     EXPECT_TRUE(save_exr(p, ImageF(w, h, 3, value)).ok());

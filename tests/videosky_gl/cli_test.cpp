@@ -17,16 +17,7 @@ namespace {
 
 class IctinusSky : public sample_test::SampleTest {
  protected:
-  sample_test::SampleRun sky(const std::string& args) const {
-    const std::string command = std::string(ICTINUS_SKY_EXE) + " " + args + " >" + (dir_ / "out.txt").string() + " 2>" +
-                                (dir_ / "err.txt").string();
-    const int status = std::system(command.c_str());
-    sample_test::SampleRun r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = sample_test::slurp(dir_ / "out.txt");
-    r.err = sample_test::slurp(dir_ / "err.txt");
-    return r;
-  }
+  sample_test::SampleRun sky(const std::string& args) const { return run_tool(ICTINUS_SKY_EXE, args); }
   // Drops progress lines (the tool draws progress on stderr).
   static std::string errors(const std::string& err) {
     std::string out, line;
