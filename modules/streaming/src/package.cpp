@@ -90,7 +90,7 @@ struct Reader {
   bool get_all(std::vector<T>& values, std::size_t count) {
     if (count > (bytes.size() - at) / sizeof(T)) return false;
     values.resize(count);
-    std::memcpy(values.data(), bytes.data() + at, count * sizeof(T));
+    if (count) std::memcpy(values.data(), bytes.data() + at, count * sizeof(T));  // data() may be null when empty
     at += count * sizeof(T);
     return true;
   }
@@ -595,7 +595,7 @@ Result<LodBuffers> Package::read_lod(std::uint32_t cluster, int lod) const {
     auto raw = read_raw(*e);
     if (!raw) return raw.error();
     vec.resize(raw->size() / sizeof(vec[0]));
-    std::memcpy(vec.data(), raw->data(), raw->size());
+    if (!raw->empty()) std::memcpy(vec.data(), raw->data(), raw->size());
     return {};
   };
   if (auto r = read_into(ChunkKind::kIndices, out.indices); !r) return r.error();
