@@ -170,7 +170,7 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
   const std::size_t cluster_count = clustering.cluster_count;
   auto order_level = [&](const detail::Level& l) {
     std::vector<detail::OrderedLod> ordered(cluster_count);
-    detail::parallel_for(cluster_count, threads, [&](std::size_t c) {
+    parallel_for(cluster_count, threads, [&](std::size_t c) {
       ordered[c] = detail::order_cluster_lod(
           l.cluster_triangles[c], l.cluster_corner_uvs.empty() ? std::span<const vec2>{} : l.cluster_corner_uvs[c]);
     });
@@ -203,7 +203,7 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
     }
     stage = Clock::now();
     reporter.report("buffers", float(i) / float(lod_count));
-    detail::parallel_for(cluster_count, threads, [&](std::size_t c) {
+    parallel_for(cluster_count, threads, [&](std::size_t c) {
       detail::fill_cluster_lod(result.clusters[c].lods[std::size_t(i)], ordered[c], level.normals,
                                coarsest ? nullptr : &next_ordered[c], next.normals, parent, mesh,
                                options.vertex_ambient);

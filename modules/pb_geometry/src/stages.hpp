@@ -3,6 +3,7 @@
 
 #include <ictinus/core/log.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/parallel.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/pb_geometry/progressive_mesh.hpp>
 
@@ -85,24 +86,6 @@ OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles, std::span
 // `ambient`: per global vertex (bent normal, AO), or empty.
 void fill_cluster_lod(ClusterLod& out, const OrderedLod& fine, std::span<const vec3> fine_normals,
                       const OrderedLod* coarse, std::span<const vec3> coarse_normals,
-                      std::span<const std::uint32_t> collapsed_into, const Mesh& mesh,
-                      std::span<const vec4> ambient);
-
-// ---- threads -----------------------------------------------------------------
-
-// Runs body(i) for i in [0, count) on `threads` std::threads (the caller's thread
-// is one of them); items are taken in order from a shared counter.
-template <typename Body>
-void parallel_for(std::size_t count, int threads, Body&& body) {
-  const std::size_t workers = std::min<std::size_t>(std::max(threads, 1), count);
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i = next++; i < count; i = next++) body(i);
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-}
+                      std::span<const std::uint32_t> collapsed_into, const Mesh& mesh, std::span<const vec4> ambient);
 
 }  // namespace ictinus::pb_geometry::detail

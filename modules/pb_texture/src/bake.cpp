@@ -356,7 +356,7 @@ Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const
   const int threads = options.threads > 0 ? options.threads : std::max(1, int(std::thread::hardware_concurrency()));
   std::atomic<std::size_t> done{0};
   reporter.report("baking", 0.0f);
-  detail::parallel_for(charts.charts.size(), threads, [&](std::size_t c) {
+  parallel_for(charts.charts.size(), threads, [&](std::size_t c) {
     bake_cluster(sampler, charts.charts[c], options.lod_count, set.clusters[c]);
     reporter.report("baking", float(++done) / float(charts.charts.size()));
   });

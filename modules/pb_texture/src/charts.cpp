@@ -424,7 +424,7 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
   const int threads = options.threads > 0 ? options.threads : std::max(1, int(std::thread::hardware_concurrency()));
   std::vector<Result<void>> results(region_count);
   std::atomic<std::size_t> done{0};
-  detail::parallel_for(region_count, threads, [&](std::size_t c) {
+  parallel_for(region_count, threads, [&](std::size_t c) {
     Chart& chart = set.charts[c];
     results[c] = embed_chart(mesh, *across, set.triangle_chart, vertex_regions, std::uint32_t(c), chart);
     if (results[c]) detail::optimize_stretch(mesh, chart, options.stretch_passes, options.seed + std::uint32_t(c));

@@ -1,8 +1,9 @@
-// Private helpers of pb_texture: threads, the stretch of one triangle, the optimizer.
+// Private helpers of pb_texture: the stretch of one triangle, the optimizer.
 #pragma once
 
 #include <ictinus/core/math.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/parallel.hpp>
 #include <ictinus/pb_texture/charts.hpp>
 
 #include <algorithm>
@@ -12,20 +13,6 @@
 #include <vector>
 
 namespace ictinus::pb_texture::detail {
-
-// Runs body(i) for i in [0, count) on `threads` threads (the caller's is one).
-template <typename Body>
-void parallel_for(std::size_t count, int threads, Body&& body) {
-  const std::size_t workers = std::min<std::size_t>(std::size_t(std::max(threads, 1)), count);
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i = next++; i < count; i = next++) body(i);
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-}
 
 // Sander et al. 2001 §3: for the affine map S from UV triangle (p1, p2, p3) to the
 // 3D triangle (q1, q2, q3), with Ss = dS/ds and St = dS/dt,
