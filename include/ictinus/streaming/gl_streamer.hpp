@@ -66,6 +66,28 @@ class GlStreamer {
   StreamerFrameStats draw(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets,
                           const vec3& to_light, bool lod_colors);
 
+  // draw() in pieces, for an application that culls or orders the fine clusters
+  // itself (occlusion queries around each cluster's draw):
+  //
+  //   streamer.begin_frame();
+  //   for each instance offset:
+  //     for (c : streamer.begin_instance(camera, bands, offset, to_light, lod_colors, stats))
+  //       if (wanted(c)) streamer.draw_cluster(c, stats);
+  //     streamer.end_instance();
+  //   streamer.end_frame(stats);
+  //
+  // begin_instance() draws the CBH cut's far clusters and returns the clusters left
+  // to draw (in the cut's order; valid until the next begin_instance()). draw_cluster()
+  // draws one of them now: its wanted buffer, else the best resident coarser one, else
+  // its own range of the coarse buffer. It may change the bound program and vertex array.
+  void begin_frame();
+  std::span<const std::uint32_t> begin_instance(const Camera& camera, const pb_geometry::LodBands& bands,
+                                                const vec3& offset, const vec3& to_light, bool lod_colors,
+                                                StreamerFrameStats& stats);
+  void draw_cluster(std::uint32_t cluster, StreamerFrameStats& stats);
+  void end_instance();
+  void end_frame(StreamerFrameStats& stats);
+
   // Loads until every buffer the current priorities want in video memory is there
   // (a warm start before the first frame); false if `timeout_seconds` passed first
   // or the budgets cannot hold them all.
@@ -110,7 +132,13 @@ class GlStreamer {
   std::optional<cbh::GlRenderer> cbh_;
   gl::Program program_;
   cbh::Cut cut_;
-  std::vector<cbh::DrawRange> fallback_ranges_;
+  struct Instance {  // what begin_instance() set up for draw_cluster()
+    pb_geometry::LodBands bands;
+    mat4 view_projection{1.0f};
+    vec3 eye{0.0f};
+    cbh::DrawOptions coarse_options;
+    bool program_bound = false;
+  } instance_;
   std::vector<LoadResult> results_;
   std::uint64_t frame_ = 0;
   std::uint32_t load_errors_ = 0;

@@ -38,7 +38,6 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
   if (!cbh) return cbh.error();
   s->cbh_.emplace(std::move(*cbh));
   s->cut_.reserve(s->coarse_->tree);
-  s->fallback_ranges_.reserve(info.clusters.size());
 
   // The progressive buffers draw with pb_geometry's own geomorph shaders.
   const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, "pb_geometry/geomorph.vert"},
@@ -123,59 +122,84 @@ void GlStreamer::update(const Camera& camera, const pb_geometry::LodBands& bands
 StreamerFrameStats GlStreamer::draw(const Camera& camera, const pb_geometry::LodBands& bands,
                                     std::span<const vec3> offsets, const vec3& to_light, bool lod_colors) {
   StreamerFrameStats stats;
-  const PackageInfo& info = package_.info();
-  pb_geometry::LodBands b = bands;
-  b.lod_count = info.lod_count;
-  residency_.begin_draw();
-  const cbh::DrawOptions coarse_options{.to_light = to_light, .lod_colors = lod_colors};
+  begin_frame();
   for (const vec3& offset : offsets) {
-    // Each instance in its own space: the eye moves, the geometry does not.
-    const mat4 view_projection = camera.view_projection() * glm::translate(mat4(1.0f), offset);
-    const vec3 eye = camera.eye - offset;
-    const Frustum frustum = Frustum::from_view_projection(view_projection);
-    cbh::select_cut(coarse_->tree, frustum, b, eye, cut_);
-    const cbh::DrawStats far = cbh_->draw(view_projection, cut_.ranges, coarse_options);
-    stats.triangles += far.triangles;
-    stats.draw_calls += far.draw_calls;
-    stats.clusters_via_cbh += cut_.coarse_clusters;
-
-    fallback_ranges_.clear();
-    glEnable(GL_DEPTH_TEST);
-    glEnable(GL_CULL_FACE);
-    program_.set(PB_UNIFORM_VIEW_PROJECTION, view_projection);
-    program_.set(PB_UNIFORM_EYE, eye);
-    program_.set(PB_UNIFORM_LOD_COUNT, info.lod_count);
-    program_.set(PB_UNIFORM_LIGHT_DIRECTION, to_light);
-    program_.set(PB_UNIFORM_VIEW_MODE, lod_colors ? PB_MODE_LOD : PB_MODE_LIT);
-    program_.use();
-    for (std::uint32_t c : cut_.fine_clusters) {
-      const int wanted = b.cluster_lod(info.clusters[c].bounds, eye);
-      const int lod = residency_.drawable_lod(c, wanted);
-      if (lod < 0) {
-        fallback_ranges_.push_back(
-            {coarse_->cluster_first_index[c], coarse_->cluster_index_count[c], static_cast<std::int32_t>(c)});
-        continue;
-      }
-      const GpuLod& g = *video_[residency_.index(c, lod)];
-      const pb_geometry::LodBands::Morph morph = b.morph(lod);
-      program_.set(PB_UNIFORM_MORPH_START, morph.morph_start);
-      program_.set(PB_UNIFORM_INV_ZONE, morph.inv_zone);
-      program_.set(PB_UNIFORM_LOD, lod);
-      glBindVertexArray(g.vao.id());
-      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT, nullptr);
-      stats.triangles += g.index_count / 3;
-      ++stats.draw_calls;
-      ++stats.clusters_streamed;
-    }
-    // Unavailable clusters: their own ranges of the always-resident coarse buffer.
-    const cbh::DrawStats holes = cbh_->draw(view_projection, fallback_ranges_, coarse_options);
-    stats.triangles += holes.triangles;
-    stats.draw_calls += holes.draw_calls;
+    for (std::uint32_t c : begin_instance(camera, bands, offset, to_light, lod_colors, stats)) draw_cluster(c, stats);
+    end_instance();
   }
-  stats.residency = residency_.stats();
-  stats.load_errors = std::exchange(load_errors_, 0);
+  end_frame(stats);
   return stats;
 }
+
+void GlStreamer::begin_frame() { residency_.begin_draw(); }
+
+void GlStreamer::end_frame(StreamerFrameStats& stats) {
+  stats.residency = residency_.stats();
+  stats.load_errors = std::exchange(load_errors_, 0);
+}
+
+std::span<const std::uint32_t> GlStreamer::begin_instance(const Camera& camera, const pb_geometry::LodBands& bands,
+                                                          const vec3& offset, const vec3& to_light, bool lod_colors,
+                                                          StreamerFrameStats& stats) {
+  const PackageInfo& info = package_.info();
+  instance_.bands = bands;
+  instance_.bands.lod_count = info.lod_count;
+  // Each instance in its own space: the eye moves, the geometry does not.
+  instance_.view_projection = camera.view_projection() * glm::translate(mat4(1.0f), offset);
+  instance_.eye = camera.eye - offset;
+  instance_.coarse_options = {.to_light = to_light, .lod_colors = lod_colors};
+  const Frustum frustum = Frustum::from_view_projection(instance_.view_projection);
+  cbh::select_cut(coarse_->tree, frustum, instance_.bands, instance_.eye, cut_);
+  const cbh::DrawStats far = cbh_->draw(instance_.view_projection, cut_.ranges, instance_.coarse_options);
+  stats.triangles += far.triangles;
+  stats.draw_calls += far.draw_calls;
+  stats.clusters_via_cbh += cut_.coarse_clusters;
+
+  glEnable(GL_DEPTH_TEST);
+  glEnable(GL_CULL_FACE);
+  program_.set(PB_UNIFORM_VIEW_PROJECTION, instance_.view_projection);
+  program_.set(PB_UNIFORM_EYE, instance_.eye);
+  program_.set(PB_UNIFORM_LOD_COUNT, info.lod_count);
+  program_.set(PB_UNIFORM_LIGHT_DIRECTION, to_light);
+  program_.set(PB_UNIFORM_VIEW_MODE, lod_colors ? PB_MODE_LOD : PB_MODE_LIT);
+  program_.use();
+  instance_.program_bound = true;
+  return cut_.fine_clusters;
+}
+
+void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
+  const PackageInfo& info = package_.info();
+  const pb_geometry::LodBands& b = instance_.bands;
+  const int wanted = b.cluster_lod(info.clusters[c].bounds, instance_.eye);
+  const int lod = residency_.drawable_lod(c, wanted);
+  if (lod < 0) {
+    // Unavailable: its own range of the always-resident coarse buffer, drawn now so
+    // that an occlusion query around this call sees it.
+    const cbh::DrawRange range[] = {
+        {coarse_->cluster_first_index[c], coarse_->cluster_index_count[c], static_cast<std::int32_t>(c)}};
+    const cbh::DrawStats hole = cbh_->draw(instance_.view_projection, range, instance_.coarse_options);
+    stats.triangles += hole.triangles;
+    stats.draw_calls += hole.draw_calls;
+    instance_.program_bound = false;
+    return;
+  }
+  if (!instance_.program_bound) {
+    program_.use();
+    instance_.program_bound = true;
+  }
+  const GpuLod& g = *video_[residency_.index(c, lod)];
+  const pb_geometry::LodBands::Morph morph = b.morph(lod);
+  program_.set(PB_UNIFORM_MORPH_START, morph.morph_start);
+  program_.set(PB_UNIFORM_INV_ZONE, morph.inv_zone);
+  program_.set(PB_UNIFORM_LOD, lod);
+  glBindVertexArray(g.vao.id());
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT, nullptr);
+  stats.triangles += g.index_count / 3;
+  ++stats.draw_calls;
+  ++stats.clusters_streamed;
+}
+
+void GlStreamer::end_instance() { glBindVertexArray(0); }
 
 void GlStreamer::draw_casters(const mat4& view_projection) const {
   const cbh::DrawRange all[] = {cbh_->everything()};
