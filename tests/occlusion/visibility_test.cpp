@@ -141,6 +141,30 @@ TEST(Visibility, LeavingTheFrustumResetsToVisibleAndDropsTheStaleResult) {
   EXPECT_EQ(draws[0].kind, DrawKind::kFull) << "re-entering the view draws at once";
 }
 
+TEST(Visibility, ClustersDrawnElsewhereAreNotPlannedAndReturnVisible) {
+  // Cluster 1 is drawn from a coarse buffer for a while (not a candidate): nothing is
+  // planned for it, and an occluded verdict from before must not hide it when it returns.
+  Scene s({5, 8});
+  VisibilitySet set(2);
+  (void)set.plan(s.boxes, s.camera.eye, s.frustum, {});
+  set.resolve(0, true);
+  set.resolve(1, false);
+  (void)set.plan(s.boxes, s.camera.eye, s.frustum, {});  // cluster 1: probe, query in flight
+  const std::vector<std::uint8_t> only_first{1, 0};
+  PlanCounts counts;
+  const auto draws = set.plan(s.boxes, s.camera.eye, s.frustum, {}, &counts, only_first);
+  ASSERT_EQ(draws.size(), 1u);
+  EXPECT_EQ(draws[0].cluster, 0u);
+  EXPECT_EQ(counts.elsewhere, 1u);
+  EXPECT_EQ(counts.outside, 0u);
+  set.resolve(1, false);  // the probe from before arrives late: ignored
+  EXPECT_EQ(set.state(1), ClusterState::kVisible);
+  const auto back = set.plan(s.boxes, s.camera.eye, s.frustum, {});
+  const DrawEntry* returned = find(back, 1);
+  ASSERT_NE(returned, nullptr);
+  EXPECT_EQ(returned->kind, DrawKind::kFull) << "a cluster that becomes a candidate again draws at once";
+}
+
 TEST(Visibility, DisabledOcclusionDrawsAllInFrustumFrontToBackWithoutQueries) {
   Scene s({7, 3});
   s.boxes.push_back({vec3(-0.5f, -0.5f, 3.0f), vec3(0.5f, 0.5f, 4.0f)});  // behind the camera

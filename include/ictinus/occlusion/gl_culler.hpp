@@ -66,11 +66,12 @@ class GlCuller {
   // the probes, colour and depth writes off. `draw` may change the program and
   // vertex-array bindings; it must leave colour and depth writes on and not start
   // a query. No allocation (the callback is taken by reference).
+  // `candidates`: as VisibilitySet::plan (empty: every cluster).
   template <typename Draw>
-  FrameReport render(const Camera& camera, Draw&& draw) {
+  FrameReport render(const Camera& camera, Draw&& draw, std::span<const std::uint8_t> candidates = {}) {
     FrameReport report;
     poll(report);
-    const std::span<const DrawEntry> draws = plan(camera, report);
+    const std::span<const DrawEntry> draws = plan(camera, report, candidates);
     std::size_t i = 0;
     for (; i < draws.size() && draws[i].kind == DrawKind::kFull; ++i) {
       if (draws[i].query) glBeginQuery(GL_ANY_SAMPLES_PASSED, queries_[draws[i].cluster].id());
@@ -92,7 +93,7 @@ class GlCuller {
 
  private:
   void poll(FrameReport& report);
-  std::span<const DrawEntry> plan(const Camera& camera, FrameReport& report);
+  std::span<const DrawEntry> plan(const Camera& camera, FrameReport& report, std::span<const std::uint8_t> candidates);
   void draw_probes(const mat4& view_projection, std::span<const DrawEntry> probes, const FrameReport& report) const;
   void bind_cube(const mat4& view_projection) const;
 

@@ -81,6 +81,7 @@ struct PlanCounts {
   std::uint32_t probes = 0;      // probe boxes drawn (of visible clusters too with probe_visible)
   std::uint32_t skipped = 0;     // occluded with a result pending: nothing drawn
   std::uint32_t outside = 0;     // outside the frustum
+  std::uint32_t elsewhere = 0;   // not a candidate this frame (drawn by other means, e.g. a coarse buffer)
   std::uint32_t queries = 0;     // queries to issue
   std::uint32_t eye_inside = 0;  // forced visible: the eye is inside the box
 };
@@ -135,8 +136,12 @@ class VisibilitySet {
   // draws nothing (its probe would give no new information); a visible one draws
   // in full without a query. Returns the draw list (valid until the next plan()):
   // full draws front to back, then probes front to back. O(n log n), no allocation.
+  // `candidates` (empty: every cluster; else one flag per cluster): a cluster whose
+  // flag is 0 is drawn by other means this frame (say, from a coarse buffer) and is
+  // treated like one outside the frustum: not planned, and visible when it returns.
   std::span<const DrawEntry> plan(std::span<const Aabb> boxes, const vec3& eye, const Frustum& frustum,
-                                  const VisibilityOptions& options, PlanCounts* counts = nullptr) {
+                                  const VisibilityOptions& options, PlanCounts* counts = nullptr,
+                                  std::span<const std::uint8_t> candidates = {}) {
     PlanCounts c;
     std::size_t full = 0, probes = 0;
     const std::size_t n = std::min(boxes.size(), state_.size());
@@ -145,10 +150,11 @@ class VisibilitySet {
     for (std::size_t i = 0; i < n; ++i) {
       const auto cluster = static_cast<std::uint32_t>(i);
       const Aabb& box = boxes[i];
-      if (!frustum.visible(box)) {
+      const bool elsewhere = !candidates.empty() && candidates[i] == 0;
+      if (elsewhere || !frustum.visible(box)) {
         state_[i] = ClusterState::kVisible;
         if (pending_[i]) ignore_result_[i] = 1;
-        ++c.outside;
+        ++(elsewhere ? c.elsewhere : c.outside);
         continue;
       }
       const float distance = distance_to_box(box, eye);

@@ -79,7 +79,8 @@ void GlCuller::poll(FrameReport& report) {
   }
 }
 
-std::span<const DrawEntry> GlCuller::plan(const Camera& camera, FrameReport& report) {
+std::span<const DrawEntry> GlCuller::plan(const Camera& camera, FrameReport& report,
+                                          std::span<const std::uint8_t> candidates) {
   VisibilityOptions options = options_;
   // An eye closer to a box than the near plane's corners may see the near plane cut
   // the probe's front faces away: an empty query would hide a cluster in front of us.
@@ -90,7 +91,7 @@ std::span<const DrawEntry> GlCuller::plan(const Camera& camera, FrameReport& rep
   options.inside_margin =
       std::max(options.inside_margin, 1.5f * std::hypot(near_half_diagonal, camera.z_near)) + report.probe_margin;
   const std::span<const DrawEntry> draws =
-      visibility_.plan(boxes_, camera.eye, camera.frustum(), options, &report.plan);
+      visibility_.plan(boxes_, camera.eye, camera.frustum(), options, &report.plan, candidates);
   report.queries_issued = report.plan.queries;
   return draws;
 }
