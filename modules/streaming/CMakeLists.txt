@@ -5,8 +5,10 @@ ictinus_add_module(NAME streaming
   SOURCES
     src/package.cpp
     src/loader.cpp
+    src/out_of_core.cpp
   PUBLIC
     ictinus::core ictinus::pb_geometry ictinus::cbh
+    ictinus::pb_texture  # TextureSet: the per-cluster textures stored as texture chunks
   PRIVATE
     meshoptimizer::meshoptimizer zstd::libzstd_shared PkgConfig::xxhash
 )

@@ -4,7 +4,9 @@
 // band with the texture blended by the vertex geomorph weight (Sander & Mitchell
 // 2005; the talk's "Texture LOD"). Default input: the Stanford bunny in procedural
 // marble. `--blend one-fetch` uses the talk's improvement (one fetch at mip
-// LOD + t); `--debug-view charts | stretch | texel-density` shows the charts.
+// LOD + t); `--debug-view charts | stretch | texel-density` shows the charts;
+// `--ao-texture RAYS` also bakes the half-resolution AO textures (shlight's
+// Embree caster) that scale the ambient term, `--debug-view occlusion` shows them.
 #include <app.hpp>
 
 #include <ictinus/core/mesh.hpp>
@@ -13,11 +15,13 @@
 #include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_texture/gl_renderer.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
+#include <ictinus/shlight/bake.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <imgui.h>
 
 #include <cstdlib>
+#include <optional>
 
 using namespace ictinus;
 using namespace ictinus::pb_texture;
@@ -35,13 +39,21 @@ fs::path default_input() {
   return fs::path(env && *env ? env : PB_TEXTURE_DEFAULT_DATA_DIR) / "meshes/bunny00.off";
 }
 
-Result<Loaded> load_or_build(const std::string& input, pb_geometry::BuildOptions build, const BakeOptions& bake) {
+Result<Loaded> load_or_build(const std::string& input, pb_geometry::BuildOptions build, const BakeOptions& bake,
+                             int ao_rays) {
   Loaded out;
   if (fs::path(input).extension() == ".ipb") {
     auto package = streaming::Package::open(input);
     if (!package) return package.error();
     auto mesh = package->read_all();
     if (!mesh) return mesh.error();
+    if (package->info().has_textures) {  // the package's own texture chunks (AO included where baked)
+      auto set = package->read_textures();
+      if (!set) return set.error();
+      out.mesh = std::move(*mesh);
+      out.textures = std::move(*set);
+      return out;
+    }
     const fs::path textures = fs::path(input).replace_extension(".ipt");
     if (!fs::exists(textures)) return make_error(textures.string(), "missing: write it with ictinus-pack --textures");
     auto set = read_texture_package(textures);
@@ -59,6 +71,15 @@ Result<Loaded> load_or_build(const std::string& input, pb_geometry::BuildOptions
   if (!pm) return Error{input + ": " + pm.error().message};
   BakeOptions b = bake;
   b.lod_count = pm->lod_count;
+  std::optional<shlight::AoCaster> caster;
+  if (ao_rays > 0) {
+    auto created = shlight::AoCaster::create(*mesh, {.rays_per_vertex = ao_rays});
+    if (!created) return Error{input + ": " + created.error().message};
+    caster.emplace(std::move(*created));
+    b.ambient_occlusion = [&caster](std::span<const vec3> points, std::span<const vec3> normals, std::uint32_t first) {
+      return caster->occlusion(points, normals, nullptr, first);
+    };
+  }
   auto textures = bake_textures(*mesh, *charts, b, progress);
   if (!textures) return Error{input + ": " + textures.error().message};
   out.mesh = std::move(*pm);
@@ -76,12 +97,13 @@ int main(int argc, char** argv) {
       "mesh file (.ply .obj .off .gltf .glb) or package (.ipb with its .ipt, from ictinus-pack "
       "--textures); default: the Stanford bunny in procedural marble",
       /*required=*/false);
-  app.set_debug_views({"charts", "stretch", "texel-density"});
+  app.set_debug_views({"charts", "stretch", "texel-density", "occlusion"});
   pb_geometry::BuildOptions build;
   BakeOptions bake;
   TexturedDrawOptions draw;
   bool no_geomorph = false, no_normal_map = false;
   float k = 0.0f;
+  int ao_rays = 0;
   std::string blend = "two-fetch", material = "auto";
   CLI::App& cli = app.cli();
   cli.add_flag("--no-geomorph", no_geomorph, "switch buffers without morphing geometry and texture");
@@ -106,6 +128,9 @@ int main(int argc, char** argv) {
       ->default_val(bake.texel_budget);
   cli.add_option("--material", material, "what to bake: auto, marble, vertex-colors, texture")
       ->check(CLI::IsMember({"auto", "marble", "vertex-colors", "texture"}));
+  cli.add_option("--ao-texture", ao_rays,
+                 "when baking: half-resolution ambient occlusion textures with this many rays per texel (0: none)")
+      ->check(CLI::Range(0, 1 << 16));
   if (auto exit = app.parse(argc, argv)) return *exit;
   bake.material = material == "marble"          ? MaterialSource::kMarble
                   : material == "vertex-colors" ? MaterialSource::kVertexColors
@@ -113,7 +138,7 @@ int main(int argc, char** argv) {
                                                 : MaterialSource::kAuto;
   const std::string input = app.options().input.empty() ? default_input().string() : app.options().input;
 
-  auto loaded = load_or_build(input, build, bake);
+  auto loaded = load_or_build(input, build, bake, ao_rays);
   if (!loaded) return app.fail(loaded.error());
   const pb_geometry::ProgressiveMesh& mesh = loaded->mesh;
   const float safe_k = pb_geometry::LodBands::min_k(mesh.max_cluster_radius, draw.bands.s);
@@ -125,6 +150,7 @@ int main(int argc, char** argv) {
   draw.view = view == "charts"          ? TextureView::kCharts
               : view == "stretch"       ? TextureView::kStretch
               : view == "texel-density" ? TextureView::kTexelDensity
+              : view == "occlusion"     ? TextureView::kOcclusion
                                         : TextureView::kTextured;
 
   if (auto started = app.start(Sphere::around(mesh.bounds)); !started) return app.fail(started.error());
@@ -146,6 +172,8 @@ int main(int argc, char** argv) {
         stats.fields["texture_bytes"] = renderer->texture_bytes();
         stats.fields["vertex_bytes"] = renderer->vertex_bytes();
         stats.fields["atlas_efficiency"] = efficiency;
+        stats.fields["ao_textures"] =
+            !loaded->textures.clusters.empty() && !loaded->textures.clusters[0].occlusion.empty();
         stats.fields["lod_k"] = draw.bands.k;
         stats.fields["lod_s"] = draw.bands.s;
       },
@@ -153,6 +181,7 @@ int main(int argc, char** argv) {
         ImGui::SliderFloat("k", &draw.bands.k, 0.25f * safe_k, 8.0f * safe_k, "%.3f", ImGuiSliderFlags_Logarithmic);
         ImGui::Checkbox("geomorph", &draw.geomorph);
         ImGui::Checkbox("normal map", &draw.normal_map);
+        ImGui::Checkbox("ambient occlusion", &draw.occlusion);
         bool one_fetch = draw.blend == TextureBlend::kOneFetch;
         if (ImGui::Checkbox("one fetch (mip LOD + t)", &one_fetch))
           draw.blend = one_fetch ? TextureBlend::kOneFetch : TextureBlend::kTwoFetch;

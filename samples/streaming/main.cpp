@@ -4,12 +4,17 @@
 // draws. A slow disk (--io-throttle, --io-latency) shows what prefetching buys:
 // with it no cluster waits for its buffer; without it (--no-prefetch) clusters
 // fall back to coarser buffers ("unavailable" in the stats). --auto-lod adjusts
-// k and s to stay within the budgets (and --target-ms).
+// k and s to stay within the budgets (and --target-ms). --textured streams the
+// package's per-cluster textures with the geometry and blends each buffer's
+// texture towards the next coarser LOD's by the geomorph weight (pb_texture).
 #include <app.hpp>
 
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pb_texture/bake.hpp>
+#include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/streaming/gl_streamer.hpp>
 #include <ictinus/streaming/lod_control.hpp>
 #include <ictinus/streaming/package.hpp>
@@ -24,20 +29,42 @@ using namespace ictinus;
 
 namespace {
 
-// A mesh is packed once into the system's temporary folder; a package is used as is.
-Result<std::filesystem::path> package_for(const std::filesystem::path& input, int cluster_triangles) {
+// A mesh is packed once into the system's temporary folder (with charts and baked
+// textures when `textured`, as ictinus-pack --textures does); a package is used as is.
+Result<std::filesystem::path> package_for(const std::filesystem::path& input, int cluster_triangles, bool textured) {
   if (input.extension() == ".ipb") return input;
   auto mesh = load_mesh(input, {}, Reporter::stderr_reporter());
   if (!mesh) return mesh.error();
   const Reporter progress = Reporter::stderr_reporter(LogLevel::kWarning, /*progress=*/true);
-  auto pm = pb_geometry::build_progressive_mesh(*mesh, {.cluster_triangles = cluster_triangles}, progress);
+  pb_geometry::BuildOptions build{.cluster_triangles = cluster_triangles};
+  auto charts = std::make_shared<pb_texture::ChartSet>();
+  if (textured) build.chart_uvs = pb_texture::chart_uv_provider(charts, {}, progress);
+  auto pm = pb_geometry::build_progressive_mesh(*mesh, build, progress);
   if (!pm) return pm.error();
+  streaming::WriteOptions write;
+  pb_texture::TextureSet textures;
+  if (textured) {
+    auto baked = pb_texture::bake_textures(*mesh, *charts, {.lod_count = pm->lod_count}, progress);
+    if (!baked) return make_error(input.string(), baked.error().message);
+    textures = std::move(*baked);
+    write.textures = &textures;
+  }
   auto coarse = cbh::build_coarse_buffer(*pm);
   if (!coarse) return coarse.error();
+  pb_texture::CoarseAtlas atlas;
+  if (textured) {  // the CBH textured from the atlas of the coarsest textures
+    auto built = pb_texture::build_coarse_atlas(*pm, textures);
+    if (!built) return make_error(input.string(), built.error().message);
+    atlas = std::move(*built);
+    if (auto r = pb_texture::rewrite_coarse_uvs(atlas, *coarse); !r)
+      return make_error(input.string(), r.error().message);
+    write.cbh_atlas = &atlas;
+  }
   const auto dir = std::filesystem::temp_directory_path() / "ictinus_streaming";
   std::filesystem::create_directories(dir);
-  const auto path = dir / (input.stem().string() + "_" + std::to_string(cluster_triangles) + ".ipb");
-  if (auto written = streaming::write_package(path, *pm, *coarse, {}, progress); !written) return written.error();
+  const auto path =
+      dir / (input.stem().string() + "_" + std::to_string(cluster_triangles) + (textured ? "_textured" : "") + ".ipb");
+  if (auto written = streaming::write_package(path, *pm, *coarse, write, progress); !written) return written.error();
   return path;
 }
 
@@ -51,7 +78,7 @@ int main(int argc, char** argv) {
   app.set_debug_views({"lod"});
   app.set_default_camera_path(STREAMING_APPROACH_PATH);
   double system_mb = 256, video_mb = 128, upload_mb = 16, throttle_mb = 0, latency_ms = 0;
-  bool no_prefetch = false, auto_lod = false;
+  bool no_prefetch = false, auto_lod = false, textured = false;
   float target_ms = 0.0f, k = 0.0f;
   int instances = 1, cluster_triangles = 2048;
   double pace_ms = 0.0;
@@ -73,13 +100,20 @@ int main(int argc, char** argv) {
                  "headless: take at least this long per frame, so the disk is measured against a real frame rate "
                  "(16.7: 60 Hz)");
   cli.add_option("--cluster-triangles", cluster_triangles, "when packing a mesh")->default_val(cluster_triangles);
+  cli.add_flag("--textured", textured,
+               "stream the package's per-cluster textures too (ictinus-pack --textures), blended by the geomorph "
+               "weight; a mesh is packed with baked textures");
   if (auto exit = app.parse(argc, argv)) return *exit;
 
-  auto path = package_for(app.options().input, cluster_triangles);
+  auto path = package_for(app.options().input, cluster_triangles, textured);
   if (!path) return app.fail(path.error());
   auto package = streaming::Package::open(*path);
   if (!package) return app.fail(package.error());
   const streaming::PackageInfo& info = package->info();
+  if (textured && !info.has_textures)
+    return app.fail(make_error(path->string(),
+                               "--textured: the package has no textures (pack it with ictinus-pack "
+                               "--textures)"));
 
   // Instances on a square grid in the ground plane.
   std::vector<vec3> offsets;
@@ -99,6 +133,7 @@ int main(int argc, char** argv) {
   options.residency.video_budget = std::uint64_t(video_mb * 1e6);
   options.residency.upload_budget = std::uint64_t(upload_mb * 1e6);
   options.residency.prefetch = !no_prefetch;
+  options.textured = textured;
   options.loader.throttle_bytes_per_second = throttle_mb * 1e6;
   options.loader.latency_ms = latency_ms;
   pb_geometry::LodBands bands{.s = 0.5f, .lod_count = info.lod_count};
@@ -151,6 +186,7 @@ int main(int argc, char** argv) {
         stats.fields["load_errors"] = last.load_errors;
         stats.fields["clusters_via_cbh"] = last.clusters_via_cbh;
         stats.fields["clusters_streamed"] = last.clusters_streamed;
+        stats.fields["textured"] = s.textured();
         stats.fields["lod_k"] = bands.k;
         stats.fields["lod_s"] = bands.s;
       },

@@ -1,6 +1,7 @@
 #version 450 core
-// Textured progressive buffers: albedo and object-space normal map of the
-// cluster's texture at LOD + t (texture_lod.glsl), or a debug view.
+// Textured progressive buffers: albedo, object-space normal map and (where
+// baked) half-resolution ambient occlusion of the cluster's texture at LOD + t
+// (texture_lod.glsl), or a debug view. AO scales the ambient term.
 #include "pb_geometry/pb_interface.h"
 #include "pb_texture/pbt_interface.h"
 #include "pb_texture/texture_lod.glsl"
@@ -13,6 +14,7 @@ layout(location = 3) in float v_continuous_lod;
 
 layout(binding = PBT_SAMPLER_ALBEDO) uniform sampler2D u_albedo;  // sRGB texture: reads linear
 layout(binding = PBT_SAMPLER_NORMAL) uniform sampler2D u_normal_map;
+layout(binding = PBT_SAMPLER_OCCLUSION) uniform sampler2D u_occlusion;  // .x = AO, same chart UVs
 
 layout(location = PB_UNIFORM_LOD) uniform int u_lod;
 layout(location = PB_UNIFORM_LIGHT_DIRECTION) uniform vec3 u_to_light;
@@ -22,6 +24,7 @@ layout(location = PBT_UNIFORM_NORMAL_MAP) uniform int u_use_normal_map;
 layout(location = PBT_UNIFORM_CHART_COLOR) uniform vec3 u_chart_color;
 layout(location = PBT_UNIFORM_STRETCH) uniform float u_stretch;
 layout(location = PBT_UNIFORM_TEXTURE_SIZE) uniform float u_texture_size;
+layout(location = PBT_UNIFORM_OCCLUSION) uniform int u_use_occlusion;
 
 layout(location = 0) out vec4 out_color;
 
@@ -39,6 +42,11 @@ void main() {
     out_color = vec4(pbt_fetch(u_albedo, v_uv, v_continuous_lod, u_lod, u_blend).xyz, 1.0);
     return;
   }
+  float ao = u_use_occlusion != 0 ? pbt_fetch(u_occlusion, v_uv, v_continuous_lod, u_lod, u_blend).x : 1.0;
+  if (u_view == PBT_VIEW_OCCLUSION) {
+    out_color = vec4(vec3(ao), 1.0);
+    return;
+  }
   if (u_view == PBT_VIEW_CHARTS) {
     albedo = u_chart_color;
   } else if (u_view == PBT_VIEW_STRETCH) {
@@ -51,5 +59,7 @@ void main() {
   } else {
     albedo = pbt_fetch(u_albedo, v_uv, v_continuous_lod, u_lod, u_blend).xyz;
   }
-  out_color = vec4(linear_to_srgb(lambert(albedo, n, u_to_light)), 1.0);
+  // lambert() of common/lighting.glsl with its ambient term times AO.
+  float direct = max(dot(normalize(n), u_to_light), 0.0);
+  out_color = vec4(linear_to_srgb(albedo * (kAmbient * ao + (1.0 - kAmbient) * direct)), 1.0);
 }

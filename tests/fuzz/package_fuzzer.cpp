@@ -1,5 +1,5 @@
 // libFuzzer target for the package reader: whatever the bytes, Package::open and
-// every read either succeed or return an error; never a crash, a hang, an
+// every read (geometry, CBH, texture chunks) either succeed or return an error; never a crash, a hang, an
 // out-of-bounds access (AddressSanitizer) or an allocation beyond the input's size.
 // The fuzz build accepts any checksum (FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION),
 // so mutations reach the decoders and the structural checks behind them.
@@ -31,7 +31,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!package) return 0;
   const auto& info = package->info();
   for (std::uint32_t c = 0; c < info.clusters.size(); ++c)
-    for (int lod = 0; lod < info.lod_count; ++lod) (void)package->read_lod(c, lod);
+    for (int lod = 0; lod < info.lod_count; ++lod) (void)package->read_lod(c, lod, /*textures=*/true);
   (void)package->read_cbh();
+  if (info.has_textures) (void)package->read_textures();
+  if (info.cbh_atlas_size > 0) (void)package->read_cbh_atlas();
   return 0;
 }

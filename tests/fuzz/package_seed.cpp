@@ -6,6 +6,7 @@
 
 #include "../pb_geometry/test_meshes.hpp"
 
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 
@@ -21,10 +22,35 @@ int main(int argc, char** argv) {
   if (!pm) return 1;
   auto coarse = cbh::build_coarse_buffer(*pm);
   if (!coarse) return 1;
-  for (const bool quantize : {true, false}) {
+  // Small synthetic textures (a gradient with a little noise) for the textured seed:
+  // its texture chunks take both codecs (zstd, texel prediction then zstd).
+  pb_texture::TextureSet textures;
+  textures.lod_count = pm->lod_count;
+  for (std::size_t c = 0; c < pm->clusters.size(); ++c) {
+    pb_texture::ClusterTexture t;
+    t.size = 8;
+    for (int lod = 0; lod < pm->lod_count; ++lod) {
+      const int side = t.size >> lod;
+      Image8 albedo(side, side, 4, 255), normal(side, side, 4, 255);
+      for (int y = 0; y < side; ++y)
+        for (int x = 0; x < side; ++x)
+          for (int k = 0; k < 3; ++k) {
+            albedo.at(x, y, k) = std::uint8_t(x * 9 + y * 5 + k * 40 + int(c) * 3 + (x * y) % 3);
+            normal.at(x, y, k) = std::uint8_t(128 + (k == 0 ? x : y) * 4);
+          }
+      t.albedo.push_back(std::move(albedo));
+      t.normal.push_back(std::move(normal));
+    }
+    textures.clusters.push_back(std::move(t));
+  }
+  for (const int variant : {0, 1, 2}) {
+    const bool quantize = variant != 1;
     streaming::WriteOptions options;
     options.quantize = quantize;
-    const auto path = std::filesystem::path(argv[1]) / (quantize ? "quantized.ipb" : "lossless.ipb");
+    if (variant == 2) options.textures = &textures;
+    const auto path = std::filesystem::path(argv[1]) / (variant == 2 ? "textured.ipb"
+                                                        : quantize   ? "quantized.ipb"
+                                                                     : "lossless.ipb");
     if (auto r = streaming::write_package(path, *pm, *coarse, options); !r) {
       std::fprintf(stderr, "%s\n", r.error().message.c_str());
       return 1;

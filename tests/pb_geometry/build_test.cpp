@@ -596,3 +596,29 @@ TEST(PbAmbient, WrongSizeOrNotFiniteIsAnError) {
 
 }  // namespace
 }  // namespace ictinus::pb_geometry
+
+namespace ictinus::pb_geometry {
+namespace {
+
+TEST(PbBuild, ARadiusBoundSplitsSprawlingClustersOnly) {
+  // A unit grid (40 x 40 quads, 3200 triangles): by count alone it is one cluster of
+  // radius ~0.7; bounded to 0.2, every cluster fits and every triangle is still drawn once.
+  const Mesh grid = uv_grid(40);
+  auto one = build_progressive_mesh(grid, {.lod_count = 2, .cluster_triangles = 4096});
+  ASSERT_TRUE(one) << one.error().message;
+  ASSERT_EQ(one->clusters.size(), 1u);
+  EXPECT_GT(one->clusters[0].bounds.radius, 0.6f);
+  auto bounded = build_progressive_mesh(grid, {.lod_count = 2, .cluster_triangles = 4096, .max_cluster_radius = 0.2f});
+  ASSERT_TRUE(bounded) << bounded.error().message;
+  EXPECT_GE(bounded->clusters.size(), 8u);
+  std::size_t triangles = 0;
+  for (const Cluster& c : bounded->clusters) {
+    EXPECT_LE(c.bounds.radius, 0.2f * 1.001f);
+    triangles += c.lods[0].indices.size() / 3;
+  }
+  EXPECT_EQ(triangles, grid.triangle_count());
+  EXPECT_FALSE(build_progressive_mesh(grid, {.max_cluster_radius = -1.0f}));
+}
+
+}  // namespace
+}  // namespace ictinus::pb_geometry

@@ -1,6 +1,7 @@
 ictinus_add_test(NAME pb_texture
   SOURCES
     charts_test.cpp
+    stretch_test.cpp
     bake_test.cpp
     texture_lod_test.cpp
     tetris_test.cpp
@@ -9,6 +10,11 @@ ictinus_add_test(NAME pb_texture
     ictinus::pb_texture
     ictinus::cbh
 )
+# AO textures: the synthetic-callback checks and shlight's Embree caster on an analytic corner.
+if(TARGET ictinus::shlight)
+  target_sources(test_pb_texture PRIVATE ao_texture_test.cpp)
+  target_link_libraries(test_pb_texture PRIVATE ictinus::shlight)
+endif()
 # ictinus-pack --textures, where the tools are built.
 if(TARGET ictinus-pack)
   target_sources(test_pb_texture PRIVATE pack_test.cpp)

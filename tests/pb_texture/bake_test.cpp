@@ -272,6 +272,39 @@ TEST(PbTexturePackage, RoundTripAndSingleLodReads) {
   EXPECT_EQ(one->first.pixels, s.textures.clusters[2].albedo[1].pixels);
   EXPECT_EQ(one->second.pixels, s.textures.clusters[2].normal[1].pixels);
   EXPECT_FALSE(read_texture_lod(path, 99, 0).ok());
+  Image8 none(1, 1, 1);
+  ASSERT_TRUE(read_texture_lod(path, 2, 1, &none).ok());
+  EXPECT_TRUE(none.empty()) << "no AO in this package";
+
+  // With AO textures (a synthetic AO of the point): they round-trip too, and one
+  // (cluster, LOD) read returns its AO level.
+  BakeOptions bake;
+  bake.lod_count = 3;
+  bake.texel_budget = 1 << 14;
+  bake.threads = 2;
+  bake.ambient_occlusion = [](std::span<const vec3> p, std::span<const vec3>, std::uint32_t) {
+    std::vector<float> ao(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) ao[i] = std::clamp(p[i].x, 0.0f, 1.0f);
+    return Result<std::vector<float>>(std::move(ao));
+  };
+  auto with_ao = bake_textures(s.mesh, s.charts, bake);
+  ASSERT_TRUE(with_ao.ok()) << with_ao.error().message;
+  ASSERT_TRUE(write_texture_package(path, *with_ao).ok());
+  auto read_ao = read_texture_package(path);
+  ASSERT_TRUE(read_ao.ok()) << read_ao.error().message;
+  for (std::size_t c = 0; c < with_ao->clusters.size(); ++c) {
+    ASSERT_EQ(read_ao->clusters[c].occlusion.size(), 3u);
+    for (int lod = 0; lod < 3; ++lod) {
+      EXPECT_EQ(read_ao->clusters[c].occlusion[std::size_t(lod)].pixels,
+                with_ao->clusters[c].occlusion[std::size_t(lod)].pixels);
+      EXPECT_EQ(read_ao->clusters[c].occlusion[std::size_t(lod)].channels, 1);
+    }
+  }
+  Image8 ao;
+  auto one_ao = read_texture_lod(path, 1, 2, &ao);
+  ASSERT_TRUE(one_ao.ok()) << one_ao.error().message;
+  EXPECT_EQ(ao.pixels, with_ao->clusters[1].occlusion[2].pixels);
+  EXPECT_EQ(one_ao->first.pixels, with_ao->clusters[1].albedo[2].pixels);
   fs::remove(path);
 }
 
@@ -291,10 +324,10 @@ TEST(PbTexturePackage, CorruptFilesGiveOneErrorNamingTheFile) {
     EXPECT_NE(r.error().message.find(path.string()), std::string::npos) << r.error().message;
     EXPECT_NE(r.error().message.find(part), std::string::npos) << r.error().message;
   };
-  std::string v2 = bytes;
-  v2[4] = 2;
-  write(v2);
-  expect_error("version 2");
+  std::string v3 = bytes;
+  v3[4] = 3;
+  write(v3);
+  expect_error("version 3");
   write(bytes.substr(0, bytes.size() / 2));
   expect_error("past the end");
   std::string flipped = bytes;

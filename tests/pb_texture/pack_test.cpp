@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -72,7 +73,70 @@ TEST(PbTexturePack, WritesTexturesBesideThePackageAndReportsThem) {
     EXPECT_LE(entry["stretch"].get<double>(), entry["stretch_initial"].get<double>()) << "chart " << c;
     EXPECT_FLOAT_EQ(float(entry["stretch"].get<double>()), textures->clusters[c].stretch) << "chart " << c;
     EXPECT_EQ(entry["texture_size"].get<int>(), textures->clusters[c].size);
+    EXPECT_GE(entry["levels"].get<int>(), 1) << "chart " << c;
+    // A chart split for its stretch names the stretch of the chart it came
+    // from, which was over the default bound; any other names its own.
+    if (entry["split"].get<bool>())
+      EXPECT_GT(entry["stretch_before_split"].get<double>(), pb_texture::ChartOptions{}.max_stretch) << "chart " << c;
+    else
+      EXPECT_EQ(entry["stretch_before_split"].get<double>(), entry["stretch"].get<double>()) << "chart " << c;
   }
+  fs::remove_all(dir);
+}
+
+// --ao-texture: every cluster LOD of the package carries its half-resolution AO
+// ((size >> lod) / 2)^2, one channel; the lion's head is not convex, so some
+// texels are occluded, and most of an outward surface sees most of the sky.
+TEST(PbTexturePack, AoTextureRaysBakeTheHalfResolutionAo) {
+  if (!fs::exists(kLion)) GTEST_SKIP() << kLion << " missing: run scripts/setup.sh";
+  const fs::path dir = fs::temp_directory_path() / "ictinus_pb_texture_pack_ao";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path ipb = dir / "lion.ipb", report = dir / "report.json";
+  ASSERT_EQ(run(kLion.string() + " -o " + ipb.string() + " --textures --texels 65536 --ao-texture 16 --threads 2 " +
+                    "--report " + report.string(),
+                dir / "log.txt"),
+            0)
+      << slurp(dir / "log.txt");
+  auto package = streaming::Package::open(ipb);
+  ASSERT_TRUE(package) << package.error().message;
+  auto textures = package->read_textures();
+  ASSERT_TRUE(textures.ok()) << textures.error().message;
+  std::size_t texels = 0, occluded = 0;
+  double sum = 0.0;
+  for (const pb_texture::ClusterTexture& t : textures->clusters) {
+    ASSERT_EQ(t.occlusion.size(), std::size_t(textures->lod_count));
+    for (int lod = 0; lod < textures->lod_count; ++lod) {
+      const Image8& ao = t.occlusion[std::size_t(lod)];
+      EXPECT_EQ(ao.width, (t.size >> lod) / 2);
+      EXPECT_EQ(ao.height, (t.size >> lod) / 2);
+      EXPECT_EQ(ao.channels, 1);
+    }
+    for (std::uint8_t v : t.occlusion[0].pixels) {
+      sum += v / 255.0;
+      occluded += v < 128;
+      ++texels;
+    }
+  }
+  ASSERT_GT(texels, 0u);
+  std::printf("lion AO texels: %zu, mean AO %.3f, %zu below 1/2\n", texels, sum / double(texels), occluded);
+  EXPECT_GT(occluded, 0u);
+  EXPECT_GT(sum / double(texels), 0.5);
+  EXPECT_EQ(nlohmann::json::parse(slurp(report))["textures"]["ao_texture_rays"].get<int>(), 16);
+  // The .ipt beside it carries the same AO.
+  auto ipt = pb_texture::read_texture_package(dir / "lion.ipt");
+  ASSERT_TRUE(ipt.ok()) << ipt.error().message;
+  ASSERT_EQ(ipt->clusters.size(), textures->clusters.size());
+  for (std::size_t c = 0; c < ipt->clusters.size(); ++c)
+    for (int lod = 0; lod < textures->lod_count; ++lod)
+      EXPECT_EQ(ipt->clusters[c].occlusion.at(std::size_t(lod)).pixels,
+                textures->clusters[c].occlusion[std::size_t(lod)].pixels)
+          << "cluster " << c << " LOD " << lod;
+  // Without --textures there is no atlas to bake into: one line.
+  EXPECT_EQ(run(kLion.string() + " -o " + ipb.string() + " --ao-texture 16", dir / "log.txt"), 1);
+  const std::string log = slurp(dir / "log.txt");
+  EXPECT_NE(log.find("--ao-texture"), std::string::npos) << log;
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
   fs::remove_all(dir);
 }
 

@@ -1,7 +1,8 @@
 // pb_texture_sample end to end, headless, default input (the bunny in marble):
 // the charts view shows one colour per cluster, the stats report the atlas
 // efficiency and the LODs drawn, --force-lod draws every cluster at that LOD,
-// both texture blends give the same image, and bad input is one line naming it.
+// both texture blends give the same image, --ao-texture with the occlusion view
+// shows grey AO, and bad input is one line naming it.
 #include <ictinus/core/image.hpp>
 
 #include "../common/sample_runner.hpp"
@@ -89,6 +90,33 @@ TEST_F(PbTextureSample, OneFetchAndTwoFetchDrawTheSameImage) {
     worst = std::max(worst, std::abs(int(images[0].pixels[i]) - int(images[1].pixels[i])));
   std::printf("one-fetch vs two-fetch sample images: max channel difference %d\n", worst);
   EXPECT_LE(worst, 1);
+}
+
+// --ao-texture bakes AO textures; --debug-view occlusion shows them unlit as grey:
+// every covered pixel grey, some dark (the bunny's folds), most light.
+TEST_F(PbTextureSample, AoTextureViewShowsGreyOcclusion) {
+  const fs::path image = dir_ / "ao.png", stats = dir_ / "stats.json";
+  const auto r = run(SAMPLE_EXE, kSmall + "--ao-texture 8 --debug-view occlusion --capture " + image.string() +
+                                     " --stats " + stats.string() + " " + kBunny.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(frame_stats(stats)["ao_textures"].get<bool>());
+  auto png = load_image_8bit(image);
+  ASSERT_TRUE(png.ok());
+  std::size_t covered = 0, not_grey = 0, dark = 0, light = 0;
+  for (int y = 0; y < png->height; ++y)
+    for (int x = 0; x < png->width; ++x) {
+      const int r8 = png->at(x, y, 0), g8 = png->at(x, y, 1), b8 = png->at(x, y, 2);
+      if (r8 == png->at(0, 0, 0) && g8 == png->at(0, 0, 1) && b8 == png->at(0, 0, 2)) continue;  // background
+      ++covered;
+      not_grey += r8 != g8 || g8 != b8;
+      dark += r8 < 160;
+      light += r8 > 200;
+    }
+  std::printf("AO view: %zu covered pixels, %zu darker than 160, %zu lighter than 200\n", covered, dark, light);
+  EXPECT_GT(covered, 1000u);
+  EXPECT_EQ(not_grey, 0u);
+  EXPECT_GT(dark, 0u);
+  EXPECT_GT(2 * light, covered);
 }
 
 TEST_F(PbTextureSample, BadInputFailsWithOneLineNamingIt) {

@@ -5,7 +5,9 @@
 //     drawn from LOD i's buffer (geomorphed, t = 1) and from LOD i + 1's (t = 0)
 //     gives the identical image, for both blends;
 //   - textured progressive buffers against the full-resolution textured mesh at
-//     the distance where LOD 2 is drawn: PSNR >= 30 dB.
+//     the distance where LOD 2 is drawn: PSNR >= 30 dB over every covered pixel
+//     (4x4 supersampled), and LOD 2's silhouette within a pixel of LOD 0's;
+//   - the half-resolution AO texture is fetched and scales the ambient term.
 #include <ictinus/gl/capture.hpp>
 #include <ictinus/gl/context.hpp>
 #include <ictinus/pb_geometry/build.hpp>
@@ -31,6 +33,7 @@ constexpr int kSize = 256;
 struct Scene {
   pb_geometry::ProgressiveMesh pm;
   TextureSet textures;
+  TextureSet textures_ao;  // the same charts with AO textures: AO = 1/2 everywhere
   Sphere bounds;
 };
 
@@ -49,9 +52,15 @@ const Scene& scene() {
     bake.texel_budget = 1 << 20;
     auto textures = bake_textures(*mesh, *charts, bake);
     EXPECT_TRUE(textures.ok()) << textures.error().message;
-    if (!pm.ok() || !textures.ok()) return out;
+    bake.ambient_occlusion = [](std::span<const vec3> p, std::span<const vec3>, std::uint32_t) {
+      return Result<std::vector<float>>(std::vector<float>(p.size(), 0.5f));
+    };
+    auto textures_ao = bake_textures(*mesh, *charts, bake);
+    EXPECT_TRUE(textures_ao.ok()) << textures_ao.error().message;
+    if (!pm.ok() || !textures.ok() || !textures_ao.ok()) return out;
     out.pm = std::move(*pm);
     out.textures = std::move(*textures);
+    out.textures_ao = std::move(*textures_ao);
     out.bounds = Sphere::around(out.pm.bounds);
     return out;
   }();
@@ -191,50 +200,174 @@ TEST_F(TextureLod, NoTextureSeamShiftAtABufferSwitch) {
 }
 
 // PSNR of the textured PB at the LOD 2 distance against the full-resolution
-// textured mesh (LOD 0 geometry, LOD 0 texture with GL's own mip selection).
-// Asserted over the pixels both renders cover: what the textures and shading
-// decide. Silhouette pixels (covered by one render only: LOD 2's coarser outline,
-// pb_geometry's business) are reported separately with the PSNR over all covered
-// pixels, which they dominate.
+// textured mesh (LOD 0 geometry, LOD 0 texture with GL's own mip selection),
+// over every pixel either render covers, silhouette included.
+//
+// Both are rendered 4x4 supersampled and box-filtered to kSize^2: with one sample
+// per pixel, any two renders of a silhouette against the black background differ
+// by full contrast wherever an edge crosses a pixel centre on one side only. That
+// aliasing, not LOD 2, is what made the single-sample PSNR over all covered pixels
+// low (26.8 dB): the same LOD 0 mesh shifted by half a pixel scores lower still
+// (23 dB, printed below), while every pixel that one single-sample render covers
+// and the other does not is within one pixel of the other's coverage (asserted:
+// LOD 2's silhouette error is below a pixel at its distance; the framing fits
+// the bunny in the view at any distance, so the pixel size is what it is here,
+// about 1/230 of the bunny).
 TEST_F(TextureLod, PsnrAgainstFullResolutionAtTheLod2Distance) {
   const Sphere& s = scene().bounds;
   const float k = options_.bands.k;
   // Every cluster's nearest point in band 2, [2k, 4k).
   const Camera camera = look_at(s, vec3(0.3f, 0.35f, 1.0f), 2.0f * k + 2.0f * s.radius);
-  pb_geometry::DrawStats stats;
-  const Image8 pb = render(camera, options_, &stats);
   TexturedDrawOptions full = options_;
   full.force_lod = 0;
   full.blend = TextureBlend::kHardware;
-  const Image8 reference = render(camera, full);
+
+  // Single sample: the silhouette error in pixels, and the half-pixel baseline.
+  pb_geometry::DrawStats stats;
+  const Image8 pb_1 = render(camera, options_, &stats), reference_1 = render(camera, full);
   std::uint32_t drawn = 0;
   for (std::uint32_t n : stats.lod_histogram) drawn += n;
   EXPECT_GE(2 * stats.lod_histogram[2], drawn) << "LOD 2 should be the main LOD at this distance";
-  double squared_both = 0.0, squared_any = 0.0;
-  std::size_t both = 0, any = 0;
+  std::size_t one_only = 0, farther = 0;
   for (int y = 0; y < kSize; ++y)
     for (int x = 0; x < kSize; ++x) {
-      const bool a = covered(pb, x, y), b = covered(reference, x, y);
-      if (!a && !b) continue;
-      double squared = 0.0;
-      for (int ch = 0; ch < 3; ++ch) {
-        const double d = double(pb.at(x, y, ch)) - double(reference.at(x, y, ch));
-        squared += d * d;
-      }
-      squared_any += squared;
-      ++any;
-      if (a && b) squared_both += squared, ++both;
+      const bool a = covered(pb_1, x, y), b = covered(reference_1, x, y);
+      if (a == b) continue;
+      ++one_only;
+      // The other render has the same coverage within one pixel (8-neighbourhood).
+      const Image8& other = a ? reference_1 : pb_1;
+      bool near = false;
+      for (int dy = -1; dy <= 1 && !near; ++dy)
+        for (int dx = -1; dx <= 1 && !near; ++dx) {
+          const int xx = std::clamp(x + dx, 0, kSize - 1), yy = std::clamp(y + dy, 0, kSize - 1);
+          near = covered(other, xx, yy) == a;
+        }
+      farther += !near;
     }
-  ASSERT_GT(both, std::size_t(kSize * kSize / 10));
-  auto psnr = [](double squared, std::size_t pixels) {
-    return 10.0 * std::log10(255.0 * 255.0 / std::max(squared / double(3 * pixels), 1e-12));
+  EXPECT_EQ(farther, 0u) << "of " << one_only << " pixels covered by one render only: LOD 2's silhouette is off by "
+                         << "more than a pixel";
+  Camera shifted = camera;
+  {
+    const vec3 forward = glm::normalize(camera.target - camera.eye);
+    const vec3 right = glm::normalize(glm::cross(forward, vec3(0.0f, 1.0f, 0.0f)));
+    const float pixel = 2.0f * std::tan(0.5f * camera.fov_y) * glm::length(camera.target - camera.eye) / kSize;
+    shifted.eye += right * (0.5f * pixel);
+    shifted.target += right * (0.5f * pixel);
+  }
+  const Image8 reference_shifted = render(shifted, full);
+
+  // 4x4 supersampled, box-filtered.
+  auto big = gl::Framebuffer::create(4 * kSize, 4 * kSize);
+  ASSERT_TRUE(big.ok()) << big.error().message;
+  auto supersampled = [&](const TexturedDrawOptions& options) {
+    big->bind();
+    glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    renderer_->draw(camera, options);
+    const Image8 fine = gl::read_pixels(*big);
+    Image8 out(kSize, kSize, 4, 255);
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x)
+        for (int ch = 0; ch < 3; ++ch) {
+          int sum = 0;
+          for (int j = 0; j < 16; ++j) sum += fine.at(4 * x + j % 4, 4 * y + j / 4, ch);
+          out.at(x, y, ch) = std::uint8_t((sum + 8) / 16);
+        }
+    return out;
   };
-  const double inside = psnr(squared_both, both), overall = psnr(squared_any, any);
+  const Image8 pb = supersampled(options_), reference = supersampled(full);
+
+  struct Psnr {
+    double all = 0.0, both = 0.0;
+    std::size_t any = 0, both_pixels = 0;
+  };
+  auto psnr = [](const Image8& a, const Image8& b) {
+    double squared_both = 0.0, squared_any = 0.0;
+    Psnr out;
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x) {
+        const bool ca = covered(a, x, y), cb = covered(b, x, y);
+        if (!ca && !cb) continue;
+        double squared = 0.0;
+        for (int ch = 0; ch < 3; ++ch) {
+          const double d = double(a.at(x, y, ch)) - double(b.at(x, y, ch));
+          squared += d * d;
+        }
+        squared_any += squared;
+        ++out.any;
+        if (ca && cb) squared_both += squared, ++out.both_pixels;
+      }
+    auto db = [](double squared, std::size_t pixels) {
+      return 10.0 * std::log10(255.0 * 255.0 / std::max(squared / double(3 * std::max<std::size_t>(pixels, 1)), 1e-12));
+    };
+    out.all = db(squared_any, out.any);
+    out.both = db(squared_both, out.both_pixels);
+    return out;
+  };
+  const Psnr aa = psnr(pb, reference), single = psnr(pb_1, reference_1),
+             baseline = psnr(reference_shifted, reference_1);
+  ASSERT_GT(aa.both_pixels, std::size_t(kSize * kSize / 10));
   std::printf(
-      "textured PB (LOD 2) vs full-resolution textured mesh: PSNR %.2f dB over the %zu pixels both cover; "
-      "%.2f dB over all %zu covered pixels (%zu silhouette pixels covered by one only)\n",
-      inside, both, overall, any, any - both);
-  RecordProperty("psnr_db", std::to_string(inside));
-  RecordProperty("psnr_with_silhouette_db", std::to_string(overall));
-  EXPECT_GE(inside, 30.0);
+      "textured PB (LOD 2) vs full-resolution textured mesh, 4x4 supersampled: PSNR %.2f dB over all %zu covered "
+      "pixels, %.2f dB over the %zu both cover\n"
+      "  one sample per pixel: %.2f dB over all %zu covered pixels (%zu covered by one only, all within a pixel of "
+      "the other's coverage), %.2f dB over the %zu both cover\n"
+      "  aliasing baseline, LOD 0 vs LOD 0 shifted by half a pixel, one sample: %.2f dB over all covered pixels\n",
+      aa.all, aa.any, aa.both, aa.both_pixels, single.all, single.any, one_only, single.both, single.both_pixels,
+      baseline.all);
+  RecordProperty("psnr_db", std::to_string(aa.all));
+  RecordProperty("psnr_both_covered_db", std::to_string(aa.both));
+  RecordProperty("psnr_single_sample_db", std::to_string(single.all));
+  EXPECT_GE(aa.all, 30.0);
+}
+
+// The AO texture: with AO 1/2 baked everywhere the AO view reads 128 on every
+// covered pixel (and 255 without AO textures), and with no direct light (the
+// ambient term alone) the lit colour is exactly half the linear colour of the
+// same render with the AO switched off.
+TEST_F(TextureLod, AoTextureScalesTheAmbientTerm) {
+  auto with_ao = TexturedRenderer::create(scene().pm, scene().textures_ao);
+  ASSERT_TRUE(with_ao.ok()) << with_ao.error().message;
+  EXPECT_GT(with_ao->texture_bytes(), renderer_->texture_bytes());
+  const Sphere& s = scene().bounds;
+  const Camera camera = look_at(s, vec3(0.3f, 0.35f, 1.0f), 1.8f * options_.bands.k + s.radius);
+  auto draw = [&](const TexturedRenderer& r, const TexturedDrawOptions& o) {
+    target_->bind();
+    glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    r.draw(camera, o);
+    return gl::read_pixels(*target_);
+  };
+  TexturedDrawOptions view = options_;
+  view.view = TextureView::kOcclusion;
+  const Image8 ao = draw(*with_ao, view), none = draw(*renderer_, view);
+  std::size_t covered_pixels = 0, wrong = 0, wrong_none = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      if (covered(ao, x, y)) {
+        ++covered_pixels;
+        wrong += std::abs(int(ao.at(x, y, 0)) - 128) > 1;
+      }
+      if (covered(none, x, y)) wrong_none += none.at(x, y, 0) != 255;
+    }
+  EXPECT_GT(covered_pixels, std::size_t(kSize * kSize / 10));
+  EXPECT_EQ(wrong, 0u) << "of " << covered_pixels << " AO pixels not 128";
+  EXPECT_EQ(wrong_none, 0u) << "without AO textures the AO view must be white";
+
+  TexturedDrawOptions ambient = options_;
+  ambient.to_light = vec3(0.0f);  // no direct term: colour = albedo * ambient * AO
+  const Image8 on = draw(*with_ao, ambient);
+  ambient.occlusion = false;
+  const Image8 off = draw(*with_ao, ambient);
+  int worst = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      if (!covered(off, x, y)) continue;
+      for (int ch = 0; ch < 3; ++ch) {
+        const float half = srgb_encode(0.5f * srgb_decode(off.at(x, y, ch) / 255.0f)) * 255.0f;
+        worst = std::max(worst, int(std::lround(std::abs(half - float(on.at(x, y, ch))))));
+      }
+    }
+  std::printf("AO 1/2, ambient only: lit colour vs half the AO-off colour (linear): max difference %d / 255\n", worst);
+  EXPECT_LE(worst, 2);
 }

@@ -4,8 +4,11 @@
 // cosine-weighted visibility of a half or a quarter of the hemisphere is exactly
 // 1/2 or 1/4; the mean visible direction is (4 / (3 pi), 2 / 3) in the plane of the
 // tilt (integrals of x y and y^2 over the visible part). Also: the result depends
-// only on the seed, not on the thread count; bad input is an error.
+// only on the seed, not on the thread count; bad input is an error. AoCaster:
+// the same values at arbitrary points.
 #include <ictinus/shlight/bake.hpp>
+
+#include "../common/quads.hpp"
 
 #include <gtest/gtest.h>
 
@@ -18,15 +21,7 @@ using namespace ictinus::shlight;
 
 namespace {
 
-// Appends the quad a, b, c, d (counter-clockwise seen from the side `n` points to).
-void add_quad(Mesh& m, vec3 a, vec3 b, vec3 c, vec3 d, vec3 n) {
-  const auto base = std::uint32_t(m.positions.size());
-  for (const vec3& p : {a, b, c, d}) {
-    m.positions.push_back(p);
-    m.normals.push_back(n);
-  }
-  m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
-}
+using test_geometry::add_quad;
 
 // A tiny up-facing triangle at p: its first vertex is where AO is measured.
 std::uint32_t add_probe(Mesh& m, vec3 p) {
@@ -175,6 +170,74 @@ TEST(AoBake, BadInputIsAnError) {
   ASSERT_FALSE(zero.ok());
   EXPECT_NE(zero.error().message.find("vertex 1 has a zero or non-finite normal"), std::string::npos)
       << zero.error().message;
+}
+
+// AoCaster: the same rays at arbitrary surface points (no probe triangles): the
+// foot of a wall 1/2, the inside corner of a box 1/4, the open floor 1; and a
+// point query at a vertex's position, normal and index equals the vertex bake.
+TEST(AoCaster, PointQueriesMatchTheAnalyticValues) {
+  Mesh scene;
+  add_floor(scene, 0, 0);
+  add_wall_x0(scene, 0);
+  add_wall_z0(scene);
+  auto caster = AoCaster::create(scene, options());
+  ASSERT_TRUE(caster.ok()) << caster.error().message;
+  const std::vector<vec3> points = {{kNear, 0, kNear}, {kNear, 0, kSize / 2}, {kSize / 2, 0, kNear}};
+  const std::vector<vec3> normals(points.size(), vec3(0, 2, 0));  // any length
+  std::vector<vec3> bent;
+  auto ao = caster->occlusion(points, normals, &bent);
+  ASSERT_TRUE(ao.ok()) << ao.error().message;
+  std::printf("point queries: corner %.4f (exact 0.25)\n", (*ao)[0]);
+  EXPECT_NEAR((*ao)[0], 0.25f, 0.02f);
+  const float k = 4.0f / (3.0f * std::numbers::pi_v<float>);
+  EXPECT_LT(degrees_between(bent[0], {k, 2.0f / 3.0f, k}), 1.0f);
+  // The foot of one wall, 50 from the other (whose top still hides a little).
+  for (int i = 1; i < 3; ++i) {
+    EXPECT_LE((*ao)[std::size_t(i)], 0.5f + 0.02f);
+    EXPECT_GT((*ao)[std::size_t(i)], 0.25f);
+  }
+  Mesh plane;
+  add_floor(plane, -kSize, -kSize);
+  auto open = AoCaster::create(plane, options(64));
+  ASSERT_TRUE(open.ok());
+  auto sky = open->occlusion(std::vector<vec3>{{1, 0, 2}, {-3, 0, 4}}, std::vector<vec3>(2, vec3(0, 1, 0)));
+  ASSERT_TRUE(sky.ok());
+  EXPECT_EQ((*sky)[0], 1.0f);
+  EXPECT_EQ((*sky)[1], 1.0f);
+}
+
+TEST(AoCaster, AVertexQueryEqualsTheVertexBake) {
+  Mesh scene;
+  add_floor(scene, 0, 0);
+  add_wall_x0(scene, 0);
+  add_wall_z0(scene);
+  for (int i = 0; i < 40; ++i) add_probe(scene, {0.05f + 0.3f * (i % 7), 0, 0.05f + 0.3f * (i / 7)});
+  const AoBakeOptions o = options(64);
+  auto bake = bake_ambient_occlusion(scene, o);
+  auto caster = AoCaster::create(scene, o);
+  ASSERT_TRUE(bake.ok() && caster.ok());
+  // Vertices 20..39 as one batch numbered from 20.
+  const std::span<const vec3> points(scene.positions.data() + 20, 20), normals(scene.normals.data() + 20, 20);
+  auto ao = caster->occlusion(points, normals, nullptr, 20);
+  ASSERT_TRUE(ao.ok());
+  for (std::size_t i = 0; i < 20; ++i) EXPECT_EQ((*ao)[i], bake->ambient_occlusion[20 + i]) << "vertex " << 20 + i;
+}
+
+TEST(AoCaster, BadInputIsAnError) {
+  Mesh scene;
+  add_floor(scene, 0, 0);
+  auto caster = AoCaster::create(scene, options(8));
+  ASSERT_TRUE(caster.ok());
+  auto sizes = caster->occlusion(std::vector<vec3>(2, vec3(1)), std::vector<vec3>(1, vec3(0, 1, 0)));
+  ASSERT_FALSE(sizes.ok());
+  EXPECT_NE(sizes.error().message.find("2 points but 1 normals"), std::string::npos) << sizes.error().message;
+  auto zero = caster->occlusion(std::vector<vec3>(1, vec3(1)), std::vector<vec3>(1, vec3(0)));
+  ASSERT_FALSE(zero.ok());
+  EXPECT_NE(zero.error().message.find("normal 0"), std::string::npos) << zero.error().message;
+  auto nan = caster->occlusion(std::vector<vec3>(1, vec3(std::nanf(""))), std::vector<vec3>(1, vec3(0, 1, 0)));
+  ASSERT_FALSE(nan.ok());
+  EXPECT_NE(nan.error().message.find("point 0"), std::string::npos) << nan.error().message;
+  EXPECT_FALSE(AoCaster::create(Mesh()).ok());
 }
 
 }  // namespace

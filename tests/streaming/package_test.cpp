@@ -18,6 +18,44 @@ using namespace ictinus::streaming;
 
 namespace {
 
+// A synthetic texture set for `mesh`: smooth gradients plus a little per-texel
+// noise (as a baked texture is), different in every cluster, LOD and channel, so a
+// swapped, shifted or mis-decoded texel shows. Sides: `size` >> lod.
+pb_texture::TextureSet synthetic_textures(const pb_geometry::ProgressiveMesh& mesh, int size) {
+  pb_texture::TextureSet set;
+  set.lod_count = mesh.lod_count;
+  for (std::size_t c = 0; c < mesh.clusters.size(); ++c) {
+    pb_texture::ClusterTexture t;
+    t.size = size << (c % 2);  // two sizes, so a reader that assumes one fails
+    t.chart_texels = std::size_t(t.size) * std::size_t(t.size) / 2 + c;
+    t.stretch = 1.0f + 0.125f * float(c);
+    for (int lod = 0; lod < mesh.lod_count; ++lod) {
+      const int side = t.size >> lod;
+      Image8 albedo(side, side, 4), normal(side, side, 4);
+      for (int y = 0; y < side; ++y)
+        for (int x = 0; x < side; ++x) {
+          const std::uint32_t h = (std::uint32_t(x) * 73856093u) ^ (std::uint32_t(y) * 19349663u) ^
+                                  (std::uint32_t(c) * 83492791u) ^ (std::uint32_t(lod) * 2654435761u);
+          for (int k = 0; k < 3; ++k) {
+            albedo.at(x, y, k) =
+                std::uint8_t((x * (k + 1) + y * (3 - k) + int(c) * 17 + lod * 29 + int(h >> (8 * k)) % 5) & 255);
+            normal.at(x, y, k) = std::uint8_t((128 + (k == 0 ? x : k == 1 ? y : -x - y) + int(h % 3)) & 255);
+          }
+          albedo.at(x, y, 3) = 255;
+          normal.at(x, y, 3) = 255;
+        }
+      t.albedo.push_back(std::move(albedo));
+      t.normal.push_back(std::move(normal));
+    }
+    set.clusters.push_back(std::move(t));
+  }
+  return set;
+}
+
+bool same_image(const Image8& a, const Image8& b) {
+  return a.width == b.width && a.height == b.height && a.channels == b.channels && a.pixels == b.pixels;
+}
+
 class PackageTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -28,17 +66,30 @@ class PackageTest : public ::testing::Test {
     auto coarse = cbh::build_coarse_buffer(*mesh_);
     ASSERT_TRUE(coarse) << coarse.error().message;
     coarse_ = new cbh::CoarseBuffer(std::move(*coarse));
+    textures_ = new pb_texture::TextureSet(synthetic_textures(*mesh_, 16));
+    auto atlas = pb_texture::build_coarse_atlas(*mesh_, *textures_);
+    ASSERT_TRUE(atlas) << atlas.error().message;
+    atlas_ = new pb_texture::CoarseAtlas(std::move(*atlas));
+    atlas_coarse_ = new cbh::CoarseBuffer(*coarse_);
+    ASSERT_TRUE(pb_texture::rewrite_coarse_uvs(*atlas_, *atlas_coarse_));
   }
   static void TearDownTestSuite() {
     delete mesh_;
     delete coarse_;
+    delete textures_;
+    delete atlas_;
+    delete atlas_coarse_;
   }
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
            ("ictinus_package_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::create_directories(dir_);
     path_ = dir_ / "sphere.ipb";
-    auto written = write_package(path_, *mesh_, *coarse_);
+    // The damage tests run on a textured package: texture chunks get the same checks.
+    WriteOptions options;
+    options.textures = textures_;
+    options.cbh_atlas = atlas_;
+    auto written = write_package(path_, *mesh_, *atlas_coarse_, options);
     ASSERT_TRUE(written) << written.error().message;
     report_ = *written;
     std::ifstream in(path_, std::ios::binary);
@@ -56,17 +107,29 @@ class PackageTest : public ::testing::Test {
     if (!all) return all.error();
     auto coarse = package->read_cbh();
     if (!coarse) return coarse.error();
+    if (!package->info().has_textures) return make_error(p.string(), "the textures are gone");
+    auto textures = package->read_textures();
+    if (!textures) return textures.error();
+    if (package->info().cbh_atlas_size == 0) return make_error(p.string(), "the CBH atlas is gone");
+    auto atlas = package->read_cbh_atlas();
+    if (!atlas) return atlas.error();
     return {};
   }
 
   static pb_geometry::ProgressiveMesh* mesh_;
   static cbh::CoarseBuffer* coarse_;
+  static pb_texture::TextureSet* textures_;
+  static pb_texture::CoarseAtlas* atlas_;
+  static cbh::CoarseBuffer* atlas_coarse_;  // coarse_ with its UVs in atlas_ coordinates
   fs::path dir_, path_;
   WriteReport report_;
   std::vector<char> bytes_;
 };
 pb_geometry::ProgressiveMesh* PackageTest::mesh_ = nullptr;
 cbh::CoarseBuffer* PackageTest::coarse_ = nullptr;
+pb_texture::TextureSet* PackageTest::textures_ = nullptr;
+pb_texture::CoarseAtlas* PackageTest::atlas_ = nullptr;
+cbh::CoarseBuffer* PackageTest::atlas_coarse_ = nullptr;
 
 // The same triangles in the same order and winding; meshoptimizer's index codec may
 // rotate a triangle's corners (its documented behaviour), nothing else.
@@ -160,11 +223,22 @@ TEST_F(PackageTest, QuantizedVerticesKeepNoCrackAndNoPop) {
       }
     }
   EXPECT_GT(shared, 100u) << "the test needs vertices shared between clusters or LODs";
+  // The CBH holds the coarsest LOD's vertices: each decodes to exactly what the static
+  // buffers decode the same input to (no pop into the CBH, no crack beside it).
+  auto coarse = package->read_cbh();
+  ASSERT_TRUE(coarse) << coarse.error().message;
+  ASSERT_EQ(coarse->vertices.size(), coarse_->vertices.size());
+  for (std::size_t i = 0; i < coarse_->vertices.size(); ++i) {
+    const vec3 p = coarse_->vertices[i].position;
+    const auto it = decoded_at.find({p.x, p.y, p.z});
+    ASSERT_NE(it, decoded_at.end()) << "CBH vertex " << i << " is in no static buffer";
+    EXPECT_EQ(it->second, coarse->vertices[i].position) << "CBH vertex " << i;
+  }
 }
 
 TEST_F(PackageTest, ChunksCompressAndTheCodecsPay) {
-  // Every buffer in its own chunk, plus the meta and CBH chunks.
-  EXPECT_EQ(report_.chunks, 2 + mesh_->clusters.size() * std::size_t(mesh_->lod_count) * 4);
+  // Every buffer and texture in its own chunk, plus the meta, CBH and CBH atlas chunks.
+  EXPECT_EQ(report_.chunks, 3 + mesh_->clusters.size() * std::size_t(mesh_->lod_count) * 5);
   EXPECT_LT(report_.file_bytes, report_.raw_bytes / 2);
   WriteOptions plain;
   plain.meshopt_codecs = false;
@@ -242,11 +316,185 @@ TEST_F(PackageTest, ChunkErrorsNameTheChunk) {
       << bad.error().message;
 }
 
+TEST_F(PackageTest, TexturesRoundTripExactly) {
+  auto package = Package::open(path_);
+  ASSERT_TRUE(package) << package.error().message;
+  const PackageInfo& info = package->info();
+  ASSERT_TRUE(info.has_textures);
+  EXPECT_EQ(info.occlusion_channels, 0);
+  ASSERT_EQ(info.clusters.size(), textures_->clusters.size());
+  for (std::uint32_t c = 0; c < info.clusters.size(); ++c) {
+    const pb_texture::ClusterTexture& want = textures_->clusters[c];
+    EXPECT_EQ(info.clusters[c].texture_size, want.size);
+    EXPECT_EQ(info.clusters[c].chart_texels, want.chart_texels);
+    EXPECT_EQ(info.clusters[c].stretch, want.stretch);
+    for (int lod = 0; lod < info.lod_count; ++lod) {
+      // Decoded sizes: (size >> lod)^2 RGBA8 twice, each LOD exactly 1/4 of the finer one.
+      EXPECT_EQ(package->texture_bytes(c, lod), std::uint64_t(want.size >> lod) * std::uint64_t(want.size >> lod) * 8);
+      auto got = package->read_texture(c, lod);
+      ASSERT_TRUE(got) << got.error().message;
+      EXPECT_TRUE(same_image(got->albedo, want.albedo[std::size_t(lod)])) << "cluster " << c << " LOD " << lod;
+      EXPECT_TRUE(same_image(got->normal, want.normal[std::size_t(lod)])) << "cluster " << c << " LOD " << lod;
+      EXPECT_TRUE(got->occlusion.empty());
+    }
+  }
+  // read_lod brings a buffer's texture and the next coarser one's; the coarsest only its own.
+  for (int lod = 0; lod < info.lod_count; ++lod) {
+    auto buffers = package->read_lod(1, lod, /*textures=*/true);
+    ASSERT_TRUE(buffers) << buffers.error().message;
+    ASSERT_EQ(buffers->textures.size(), lod + 1 < info.lod_count ? 2u : 1u);
+    for (std::size_t i = 0; i < buffers->textures.size(); ++i)
+      EXPECT_TRUE(same_image(buffers->textures[i].albedo, textures_->clusters[1].albedo[std::size_t(lod) + i]));
+    auto plain = package->read_lod(1, lod);
+    ASSERT_TRUE(plain);
+    EXPECT_TRUE(plain->textures.empty());
+  }
+  auto all = package->read_textures();
+  ASSERT_TRUE(all) << all.error().message;
+  EXPECT_EQ(all->lod_count, textures_->lod_count);
+  EXPECT_EQ(all->texels(0), textures_->texels(0));
+}
+
+TEST_F(PackageTest, TheCbhAtlasAndItsUvsRoundTrip) {
+  const pb_texture::CoarseAtlas* atlas = atlas_;
+  const cbh::CoarseBuffer& rewritten = *atlas_coarse_;
+  auto package = Package::open(path_);
+  ASSERT_TRUE(package);
+  EXPECT_EQ(package->info().cbh_atlas_size, atlas->size);
+  auto stored = package->read_cbh_atlas();
+  ASSERT_TRUE(stored) << stored.error().message;
+  EXPECT_TRUE(same_image(stored->albedo, atlas->albedo));
+  EXPECT_TRUE(same_image(stored->normal, atlas->normal));
+  auto coarse = package->read_cbh();
+  ASSERT_TRUE(coarse);
+  ASSERT_EQ(coarse->vertices.size(), rewritten.vertices.size());
+  for (std::size_t i = 0; i < rewritten.vertices.size(); ++i) {
+    EXPECT_EQ(coarse->vertices[i].u, rewritten.vertices[i].u) << i;
+    EXPECT_EQ(coarse->vertices[i].v, rewritten.vertices[i].v) << i;
+  }
+  // Without one there is none; and an atlas needs textures, of the same clusters.
+  ASSERT_TRUE(write_package(dir_ / "plain.ipb", *mesh_, *coarse_));
+  auto plain = Package::open(dir_ / "plain.ipb");
+  ASSERT_TRUE(plain);
+  EXPECT_EQ(plain->info().cbh_atlas_size, 0);
+  EXPECT_FALSE(plain->read_cbh_atlas());
+  WriteOptions atlas_only;
+  atlas_only.cbh_atlas = atlas_;
+  auto refused = write_package(dir_ / "atlas_only.ipb", *mesh_, *atlas_coarse_, atlas_only);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("CBH atlas without cluster textures"), std::string::npos)
+      << refused.error().message;
+}
+
+TEST_F(PackageTest, TexelPredictionPaysOnSmoothTextures) {
+  WriteOptions options;
+  options.textures = textures_;
+  options.texel_prediction = false;
+  auto zstd_only = write_package(dir_ / "zstd_textures.ipb", *mesh_, *coarse_, options);
+  ASSERT_TRUE(zstd_only) << zstd_only.error().message;
+  const auto texture = std::size_t(ChunkKind::kTexture);
+  EXPECT_LT(report_.bytes_per_kind[texture], zstd_only->bytes_per_kind[texture]);
+  // And it is lossless: the predicted package decodes to the same texels (TexturesRoundTripExactly).
+  auto package = Package::open(path_);
+  ASSERT_TRUE(package);
+  std::size_t predicted = 0;
+  for (const ChunkEntry& e : package->chunks()) predicted += (e.codec & kCodecTexelPredict) != 0;
+  EXPECT_GT(predicted, 0u);
+}
+
+TEST_F(PackageTest, TexturesThatDoNotFitTheMeshAreOneClearError) {
+  WriteOptions options;
+  pb_texture::TextureSet wrong = *textures_;
+  options.textures = &wrong;
+  wrong.clusters.pop_back();
+  auto r = write_package(dir_ / "wrong.ipb", *mesh_, *coarse_, options);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("textures:"), std::string::npos) << r.error().message;
+
+  wrong = *textures_;
+  wrong.clusters[2].albedo[1] = Image8(3, 3, 4);
+  r = write_package(dir_ / "wrong.ipb", *mesh_, *coarse_, options);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("cluster 2 texture LOD 1"), std::string::npos) << r.error().message;
+
+  wrong = *textures_;
+  wrong.clusters[0].size = 24;  // not a power of two
+  r = write_package(dir_ / "wrong.ipb", *mesh_, *coarse_, options);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("cluster 0 texture: side 24"), std::string::npos) << r.error().message;
+
+  // A package without textures says so.
+  auto written = write_package(dir_ / "plain.ipb", *mesh_, *coarse_);
+  ASSERT_TRUE(written);
+  auto plain = Package::open(dir_ / "plain.ipb");
+  ASSERT_TRUE(plain);
+  EXPECT_FALSE(plain->info().has_textures);
+  EXPECT_EQ(plain->texture_bytes(0, 0), 0u);
+  auto none = plain->read_texture(0, 0);
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("no textures"), std::string::npos) << none.error().message;
+}
+
+TEST_F(PackageTest, DamagedTextureChunkIsNamedAndGeometryStillReads) {
+  auto package = Package::open(path_);
+  ASSERT_TRUE(package);
+  const ChunkEntry* e = package->find(1, 1, ChunkKind::kTexture);
+  ASSERT_NE(e, nullptr);
+  std::vector<char> damaged = bytes_;
+  damaged[e->offset + e->stored_bytes / 2] ^= 0x01;
+  const fs::path p = dir_ / "bad_texture.ipb";
+  std::ofstream(p, std::ios::binary).write(damaged.data(), std::streamsize(damaged.size()));
+  auto opened = Package::open(p);
+  ASSERT_TRUE(opened);
+  EXPECT_TRUE(opened->read_lod(1, 1)) << "geometry without textures is untouched";
+  auto bad = opened->read_lod(1, 1, /*textures=*/true);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("(cluster 1, LOD 1, texture): checksum mismatch"), std::string::npos)
+      << bad.error().message;
+  // LOD 0's buffer blends towards LOD 1's texture: it needs the damaged chunk too.
+  EXPECT_FALSE(opened->read_lod(1, 0, true));
+  EXPECT_TRUE(opened->read_lod(1, 2, true));
+}
+
+TEST_F(PackageTest, OcclusionTexturesRoundTripWherePbTextureHasThem) {
+  pb_texture::TextureSet with = *textures_;
+  bool has_field = false;
+  auto fill = [&](auto& cluster_texture) {
+    if constexpr (requires { cluster_texture.occlusion; }) {
+      has_field = true;
+      for (int lod = 0; lod < with.lod_count; ++lod) {
+        const int side = (cluster_texture.size >> lod) / 2;
+        Image8 o(side, side, 1);
+        for (std::size_t i = 0; i < o.pixels.size(); ++i)
+          o.pixels[i] = std::uint8_t(200 - (i * 7 + std::size_t(lod)) % 61);
+        cluster_texture.occlusion.push_back(std::move(o));
+      }
+    }
+  };
+  for (pb_texture::ClusterTexture& t : with.clusters) fill(t);
+  if (!has_field) GTEST_SKIP() << "pb_texture::ClusterTexture has no occlusion field yet";
+  WriteOptions options;
+  options.textures = &with;
+  ASSERT_TRUE(write_package(dir_ / "occlusion.ipb", *mesh_, *coarse_, options));
+  auto package = Package::open(dir_ / "occlusion.ipb");
+  ASSERT_TRUE(package) << package.error().message;
+  EXPECT_EQ(package->info().occlusion_channels, 1);
+  auto back = package->read_textures();
+  ASSERT_TRUE(back) << back.error().message;
+  auto compare = [&](const auto& a, const auto& b) {
+    if constexpr (requires { a.occlusion; }) {
+      ASSERT_EQ(a.occlusion.size(), b.occlusion.size());
+      for (std::size_t l = 0; l < a.occlusion.size(); ++l) EXPECT_TRUE(same_image(a.occlusion[l], b.occlusion[l]));
+    }
+  };
+  for (std::size_t c = 0; c < with.clusters.size(); ++c) compare(back->clusters[c], with.clusters[c]);
+}
+
 }  // namespace
 
 namespace {
 
-TEST(PackageAmbient, TheAmbientStreamRoundTripsExactly) {
+TEST(PackageAmbient, TheAmbientStreamRoundTripsExactlyLosslessAndKeepsNoPopQuantized) {
   const Mesh mesh = pb_geometry::testing_meshes::icosphere(3);
   std::vector<vec4> ambient;
   for (const vec3& p : mesh.positions) ambient.push_back({glm::normalize(p + vec3(0.2f)), 0.3f + 0.5f * p.x * p.x});
@@ -260,7 +508,10 @@ TEST(PackageAmbient, TheAmbientStreamRoundTripsExactly) {
   ASSERT_TRUE(coarse);
   ASSERT_EQ(coarse->ambient.size(), coarse->vertices.size());
   const fs::path path = fs::temp_directory_path() / "ictinus_package_ambient.ipb";
-  ASSERT_TRUE(write_package(path, *pm, *coarse));
+  WriteOptions lossless;
+  lossless.quantize = false;
+  auto exact = write_package(path, *pm, *coarse, lossless);
+  ASSERT_TRUE(exact);
   auto package = Package::open(path);
   ASSERT_TRUE(package) << package.error().message;
   EXPECT_TRUE(package->info().has_ambient);
@@ -276,6 +527,41 @@ TEST(PackageAmbient, TheAmbientStreamRoundTripsExactly) {
   auto coarse_back = package->read_cbh();
   ASSERT_TRUE(coarse_back) << coarse_back.error().message;
   EXPECT_TRUE(same_bytes(coarse_back->ambient, coarse->ambient));
+
+  // Quantized (the default): 8 bytes a vertex before compression instead of 16, close
+  // to the input, and still bit for bit the same where the geometry needs it.
+  auto small = write_package(path, *pm, *coarse);
+  ASSERT_TRUE(small);
+  const auto kind = std::size_t(ChunkKind::kAmbient);
+  EXPECT_LT(2 * small->bytes_per_kind[kind], exact->bytes_per_kind[kind]);
+  package = Package::open(path);
+  ASSERT_TRUE(package) << package.error().message;
+  back = package->read_all();
+  ASSERT_TRUE(back) << back.error().message;
+  std::map<std::tuple<float, float, float, float>, vec4> decoded_at;  // input value -> decoded, over all clusters
+  std::size_t shared = 0;
+  for (std::size_t c = 0; c < pm->clusters.size(); ++c)
+    for (int lod = 0; lod < pm->lod_count; ++lod) {
+      const auto& got = back->clusters[c].lods[std::size_t(lod)];
+      const auto& want = pm->clusters[c].lods[std::size_t(lod)];
+      ASSERT_EQ(got.ambient.size(), want.ambient.size());
+      for (std::size_t i = 0; i < want.ambient.size(); ++i) {
+        const vec4 a = got.ambient[i], b = want.ambient[i];
+        EXPECT_GE(glm::dot(vec3(a), glm::normalize(vec3(b))), 1.0f - 1e-7f) << c << " " << lod << " " << i;
+        EXPECT_LE(std::abs(a.w - b.w), 0.5f / 65535.0f + 1e-7f);
+        auto [it, inserted] = decoded_at.try_emplace({b.x, b.y, b.z, b.w}, a);
+        if (!inserted) {
+          ++shared;
+          EXPECT_TRUE(std::memcmp(&it->second, &a, sizeof a) == 0) << "one input, two decoded values";
+        }
+      }
+      // No pop: each coarse ambient value is bit for bit its parent's in the next LOD.
+      const auto& parent_lod = back->clusters[c].lods[std::size_t(std::min(lod + 1, pm->lod_count - 1))];
+      for (std::size_t j = 0; j < got.ambient_coarse.size(); ++j)
+        ASSERT_EQ(std::memcmp(&got.ambient_coarse[j], &parent_lod.ambient[got.parent[j]], sizeof(vec4)), 0)
+            << "cluster " << c << " LOD " << lod << " vertex " << j;
+    }
+  EXPECT_GT(shared, 100u);
   fs::remove(path);
 }
 

@@ -1,7 +1,8 @@
 // streaming_sample end to end, headless: budgets hold every frame, prefetching
 // keeps a slow disk from ever leaving a cluster without its buffer (and not
 // prefetching does not), a damaged chunk costs detail but never a hole, and
-// automatic LOD control brings the wanted memory under the budget and stays.
+// automatic LOD control brings the wanted memory under the budget and stays;
+// --textured streams the package's textures within the same budgets and shows them.
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/core/image.hpp>
 #include <ictinus/core/mesh.hpp>
@@ -9,6 +10,7 @@
 #include <ictinus/streaming/package.hpp>
 
 #include "../common/sample_runner.hpp"
+#include "../pb_texture/textured_sphere.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -131,6 +133,72 @@ TEST_F(StreamingSample, AutomaticLodControlSettlesUnderTheBudget) {
   }
   EXPECT_EQ(reversals, 0);
   EXPECT_LE(frames[199]["video_bytes"].get<std::uint64_t>(), frames[199]["video_budget"].get<std::uint64_t>());
+}
+
+// The textured sphere (marble, pb_texture's test scene) packed with its textures.
+class TexturedStreamingSample : public sample_test::SampleTest {
+ protected:
+  void SetUp() override {
+    SampleTest::SetUp();
+    const auto& sphere = pb_texture::atlas_testing::textured_sphere();
+    ASSERT_TRUE(sphere.error.empty()) << sphere.error;
+    auto coarse = cbh::build_coarse_buffer(sphere.pm);
+    ASSERT_TRUE(coarse);
+    ASSERT_TRUE(streaming::write_package(dir_ / "plain.ipb", sphere.pm, *coarse));
+    auto atlas = pb_texture::build_coarse_atlas(sphere.pm, sphere.textures);
+    ASSERT_TRUE(atlas) << atlas.error().message;
+    ASSERT_TRUE(pb_texture::rewrite_coarse_uvs(*atlas, *coarse));  // the CBH textured from the atlas
+    streaming::WriteOptions options;
+    options.textures = &sphere.textures;
+    options.cbh_atlas = &*atlas;
+    ASSERT_TRUE(streaming::write_package(dir_ / "textured.ipb", sphere.pm, *coarse, options));
+  }
+
+  // Frames' stats, and the number of bluish pixels on the sphere (the marble's
+  // grey-blue veins: blue over red by more than 4 of 255; the grey of the untextured
+  // draw has blue = red) in the last frame's capture.
+  std::pair<nlohmann::json, std::size_t> sample(const std::string& args, const std::string& package) {
+    const fs::path stats = dir_ / "stats.json", capture = dir_ / (package + ".png");
+    const auto r = run(SAMPLE_EXE, "--size 160x160 --frames 30 --stats " + stats.string() + " --capture " +
+                                       capture.string() + " " + args + " " + (dir_ / (package + ".ipb")).string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    std::size_t bluish = 0;
+    if (auto image = load_image_8bit(capture)) {
+      const auto& px = image->pixels;  // pixel 0 is background
+      for (std::size_t p = 0; p < px.size(); p += std::size_t(image->channels)) {
+        const bool background = px[p] == px[0] && px[p + 1] == px[1] && px[p + 2] == px[2];
+        bluish += !background && int(px[p + 2]) - int(px[p]) > 4;
+      }
+    }
+    std::printf("%s %s: %zu bluish pixels\n", package.c_str(), args.c_str(), bluish);
+    return {nlohmann::json::parse(sample_test::slurp(stats))["frames"], bluish};
+  }
+};
+
+TEST_F(TexturedStreamingSample, TexturesStreamWithinTheBudgetsAndShow) {
+  // Budgets below what the fly-in wants, textures included.
+  const auto [frames, bluish] = sample("--textured --system-budget 0.6 --video-budget 0.4", "textured");
+  ASSERT_EQ(frames.size(), 30u);
+  std::uint64_t peak_video = 0;
+  for (const auto& f : frames) {
+    EXPECT_TRUE(f["textured"].get<bool>());
+    EXPECT_LE(f["system_bytes"].get<std::uint64_t>(), f["system_budget"].get<std::uint64_t>()) << f["frame"];
+    EXPECT_LE(f["video_bytes"].get<std::uint64_t>(), f["video_budget"].get<std::uint64_t>()) << f["frame"];
+    peak_video = std::max(peak_video, f["video_bytes"].get<std::uint64_t>());
+  }
+  EXPECT_GT(peak_video, 200'000u) << "the budget should bind";
+  // The same package drawn untextured is grey (albedo 0.8 under a white light): the
+  // veins are the textures'.
+  const auto [plain_frames, plain_bluish] = sample("", "textured");
+  EXPECT_FALSE(plain_frames.back()["textured"].get<bool>());
+  EXPECT_GT(bluish, 100u);
+  EXPECT_LT(plain_bluish, 10u);
+}
+
+TEST_F(TexturedStreamingSample, TexturedWithoutTexturesIsOneClearError) {
+  const auto r = run(SAMPLE_EXE, "--textured " + (dir_ / "plain.ipb").string());
+  sample_test::expect_one_line_error(r, "plain.ipb");
+  EXPECT_NE(r.err.find("no textures"), std::string::npos) << r.err;
 }
 
 TEST_F(StreamingSample, CorruptPackageIsOneClearError) {

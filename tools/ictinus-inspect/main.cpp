@@ -1,5 +1,6 @@
 // ictinus-inspect: what a progressive-buffer package (.ipb) holds, and whether
-// every chunk of it is sound. A thin main over streaming::Package.
+// every chunk of it (texture chunks included) is sound. A thin main over
+// streaming::Package.
 //
 //   ictinus-inspect PACKAGE [--verify] [--json] [--chunks]
 //
@@ -12,6 +13,7 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 using namespace ictinus;
 using namespace ictinus::streaming;
@@ -53,22 +55,57 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "ictinus-inspect: %s\n", r.error().message.c_str());
       return 1;
     }
+    if (info.cbh_atlas_size > 0)
+      if (auto r = package->read_cbh_atlas(); !r) {
+        std::fprintf(stderr, "ictinus-inspect: %s\n", r.error().message.c_str());
+        return 1;
+      }
+    if (info.has_textures)
+      for (std::uint32_t c = 0; c < info.clusters.size(); ++c)
+        for (int lod = 0; lod < info.lod_count; ++lod)
+          if (auto r = package->read_texture(c, lod); !r) {
+            std::fprintf(stderr, "ictinus-inspect: %s\n", r.error().message.c_str());
+            return 1;
+          }
   }
+  // Texture sides and texels per LOD (each LOD exactly 1/4 of the finer one).
+  std::vector<std::uint64_t> texels(std::size_t(info.lod_count), 0);
+  int min_side = 0, max_side = 0;
+  // Per texel of the cluster textures (albedo + normal map + occlusion; the CBH atlas apart).
+  std::uint64_t texture_stored = stored[int(ChunkKind::kTexture)] + stored[int(ChunkKind::kTextureOcclusion)];
+  for (const ClusterInfo& c : info.clusters) {
+    if (!info.has_textures) break;
+    min_side = min_side == 0 ? c.texture_size : std::min(min_side, c.texture_size);
+    max_side = std::max(max_side, c.texture_size);
+    for (int lod = 0; lod < info.lod_count; ++lod)
+      texels[std::size_t(lod)] += std::uint64_t(c.texture_size >> lod) * std::uint64_t(c.texture_size >> lod);
+  }
+  std::uint64_t all_texels = 0;
+  for (std::uint64_t t : texels) all_texels += t;
 
   if (json) {
     nlohmann::json kinds = nlohmann::json::object();
     for (int k = 0; k < kChunkKinds; ++k)
       kinds[to_string(ChunkKind(k))] = {{"stored_bytes", stored[k]}, {"raw_bytes", raw[k]}};
-    nlohmann::json doc = {{"file", input},
-                          {"version", kPackageVersion},
-                          {"file_bytes", package->file_bytes()},
-                          {"chunks", package->chunks().size()},
-                          {"clusters", info.clusters.size()},
-                          {"lod_count", info.lod_count},
-                          {"triangles_lod0", triangles},
-                          {"bytes_per_triangle", triangles ? double(package->file_bytes()) / double(triangles) : 0.0},
-                          {"kinds", kinds},
-                          {"verified", verify}};
+    nlohmann::json doc = {
+        {"file", input},
+        {"version", kPackageVersion},
+        {"file_bytes", package->file_bytes()},
+        {"chunks", package->chunks().size()},
+        {"clusters", info.clusters.size()},
+        {"lod_count", info.lod_count},
+        {"triangles_lod0", triangles},
+        {"bytes_per_triangle", triangles ? double(package->file_bytes()) / double(triangles) : 0.0},
+        {"kinds", kinds},
+        {"textures",
+         {{"present", info.has_textures},
+          {"occlusion_channels", info.occlusion_channels},
+          {"cbh_atlas_size", info.cbh_atlas_size},
+          {"min_side", min_side},
+          {"max_side", max_side},
+          {"texels_per_lod", texels},
+          {"stored_bytes_per_texel", all_texels ? double(texture_stored) / double(all_texels) : 0.0}}},
+        {"verified", verify}};
     if (chunks) {
       nlohmann::json list = nlohmann::json::array();
       for (const ChunkEntry& e : package->chunks())
@@ -96,6 +133,14 @@ int main(int argc, char** argv) {
       std::printf("  %-24s %14llu %14llu %6.2fx\n", to_string(ChunkKind(k)), static_cast<unsigned long long>(stored[k]),
                   static_cast<unsigned long long>(raw[k]),
                   double(raw[k]) / double(std::max<std::uint64_t>(stored[k], 1)));
+  if (info.has_textures)
+    std::printf("  textures: %d to %d texels a side at LOD 0, %llu texels in all LODs, %.3f stored bytes per texel%s\n",
+                min_side, max_side, static_cast<unsigned long long>(all_texels),
+                all_texels ? double(texture_stored) / double(all_texels) : 0.0,
+                info.occlusion_channels ? " (with occlusion)" : "");
+  else
+    std::printf("  no textures\n");
+  if (info.cbh_atlas_size > 0) std::printf("  CBH atlas: %d^2 texels\n", info.cbh_atlas_size);
   if (chunks)
     for (const ChunkEntry& e : package->chunks())
       std::printf("  %s: codec %u, %u -> %u bytes\n", package->describe(e).c_str(), e.codec, e.stored_bytes,

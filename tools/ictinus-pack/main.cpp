@@ -3,13 +3,26 @@
 // chunked write_package (plus pb_texture's charts and textures with --textures).
 //
 //   ictinus-pack MESH -o OUT.ipb [--lods N] [--cluster-triangles N] [--threads N] [--report report.json]
-//                [--textures [--texels N] [--material auto|marble|vertex-colors|texture]]
+//                [--textures [--texels N] [--material auto|marble|vertex-colors|texture] [--ao-texture RAYS]]
 //
 // --textures parametrizes every LOD 0 cluster as a straight-boundary chart
 // (pb_texture), builds the LOD chain with those chart UVs, bakes the per-cluster
-// textures and writes them beside the package as OUT.ipt (format in
-// docs/pb_texture.md); the report then also has per-chart L2 stretch, flipped UV
-// triangles per LOD and the atlas efficiency.
+// textures and writes them into the package as one texture chunk per (cluster,
+// LOD) (what streaming_sample --textured streams; docs/streaming.md) and also
+// beside it as OUT.ipt (format in docs/pb_texture.md), for pb_texture_sample and
+// engines that take pb_texture alone; the report then also has per-chart L2
+// stretch, flipped UV triangles per LOD and the atlas efficiency. --ao-texture
+// RAYS also bakes each cluster's half-resolution ambient occlusion texture
+// (pb_texture's ClusterTexture::occlusion) with shlight's Embree ray caster,
+// RAYS cosine-weighted rays per AO texel.
+//
+// --max-memory MB packs out of core (streaming::pack_out_of_core): the PLY is
+// streamed, cut into blocks sized from MB, each block built on its own with its cut
+// vertices locked and appended to the package; whenever the option is given (for
+// a PLY; other formats are loaded in core with a warning). Its temporary files
+// (24 bytes per triangle at most) go beside OUT and are removed. Not with --textures or
+// --bent-normals, which need the whole mesh. Both paths print and report (JSON
+// "peak_memory_bytes", "seconds") the peak resident memory (VmHWM) and the time.
 //
 // Progress goes to stderr as one rewritten line per stage; on bad input it prints
 // one line naming the file and the problem and exits 1.
@@ -19,17 +32,21 @@
 #include <ictinus/pb_geometry/lod.hpp>
 #include <ictinus/pb_texture/bake.hpp>
 #include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
 
 #include <ictinus/shlight/bake.hpp>
+#include <ictinus/streaming/out_of_core.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 
 namespace {
@@ -73,6 +90,9 @@ nlohmann::json texture_json(const ProgressiveMesh& mesh, const pb_texture::Chart
                          {"corners", chart.corners.size()},
                          {"stretch_initial", chart.stretch_initial},
                          {"stretch", chart.stretch},
+                         {"levels", chart.levels},
+                         {"split", chart.split},
+                         {"stretch_before_split", chart.stretch_unsplit},
                          {"texture_size", textures.clusters[c].size}});
     improvement += chart.stretch_initial > 0.0 ? 1.0 - chart.stretch / chart.stretch_initial : 0.0;
   }
@@ -93,6 +113,7 @@ nlohmann::json texture_json(const ProgressiveMesh& mesh, const pb_texture::Chart
   for (int lod = 0; lod < textures.lod_count; ++lod) texels.push_back(textures.texels(lod));
   return {{"charts", per_chart},
           {"input_clusters", charts.input_clusters},
+          {"stretch_split_rounds", charts.split_rounds},
           {"mean_stretch_reduction", charts.charts.empty() ? 0.0 : improvement / double(charts.charts.size())},
           {"flipped_uv_triangles_per_lod", flipped},
           {"atlas_efficiency", textures.efficiency()},
@@ -103,6 +124,56 @@ nlohmann::json texture_json(const ProgressiveMesh& mesh, const pb_texture::Chart
 int fail(const std::string& message) {
   std::fprintf(stderr, "ictinus-pack: %s\n", message.c_str());
   return 1;
+}
+
+nlohmann::json package_json(const streaming::WriteReport& written, std::size_t input_triangles, bool quantized) {
+  nlohmann::json kinds = nlohmann::json::object();
+  for (int k = 0; k < streaming::kChunkKinds; ++k)
+    kinds[streaming::to_string(streaming::ChunkKind(k))] = written.bytes_per_kind[k];
+  return {{"file_bytes", written.file_bytes},
+          {"raw_bytes", written.raw_bytes},
+          {"chunks", written.chunks},
+          {"quantized", quantized},
+          {"bytes_per_input_triangle", double(written.file_bytes) / double(std::max<std::size_t>(input_triangles, 1))},
+          // Without the texture chunks: the geometry's share (the ~14 B/triangle goal).
+          {"geometry_bytes_per_input_triangle",
+           double(written.file_bytes - written.bytes_per_kind[int(streaming::ChunkKind::kTexture)] -
+                  written.bytes_per_kind[int(streaming::ChunkKind::kTextureOcclusion)] -
+                  written.bytes_per_kind[int(streaming::ChunkKind::kCbhAtlas)]) /
+               double(std::max<std::size_t>(input_triangles, 1))},
+          {"bytes_per_kind", kinds}};
+}
+
+// The out-of-core build's report: what to_json gives for the in-core one, in totals
+// (per-cluster figures would be the one thing that grows with the input), plus the blocks.
+nlohmann::json out_of_core_json(const streaming::OutOfCoreReport& r, int lod_count, std::uint64_t max_memory,
+                                bool quantized) {
+  return {{"mode", "out-of-core"},
+          {"input",
+           {{"vertices", r.input_vertices},
+            {"triangles", r.input_triangles},
+            {"welded_vertices", r.welded_vertices},
+            {"removed_degenerate", r.removed_degenerate}}},
+          {"lod_count", lod_count},
+          {"cluster_count", r.clusters},
+          {"lod_triangles", r.lod_triangles},
+          {"blocks",
+           {{"count", r.blocks},
+            {"target_triangles", r.block_triangles},
+            {"largest", r.largest_block},
+            {"cut_vertices", r.cut_vertices}}},
+          {"seconds",
+           {{"scan", r.scan_seconds},
+            {"partition", r.partition_seconds},
+            {"build", r.build_seconds},
+            {"finish", r.finish_seconds},
+            {"total", r.total_seconds}}},
+          {"peak_memory_bytes", r.peak_memory_bytes},
+          {"max_memory_bytes", max_memory},
+          {"spill_bytes", r.spill_bytes},
+          {"max_cluster_radius", r.max_cluster_radius},
+          {"lod_bands", {{"s", 0.5f}, {"min_k", LodBands::min_k(r.max_cluster_radius, 0.5f)}}},
+          {"package", package_json(r.package, r.input_triangles, quantized)}};
 }
 
 }  // namespace
@@ -128,15 +199,56 @@ int main(int argc, char** argv) {
   app.add_flag("--lossless", lossless, "store vertices as 32-byte floats instead of quantized (about 1.6x larger)");
   pb_texture::BakeOptions bake;
   std::string material = "auto";
-  app.add_flag("--textures", textures, "straight-boundary charts + baked per-cluster textures, written as OUT.ipt");
+  app.add_flag("--textures", textures,
+               "straight-boundary charts + baked per-cluster textures, written into the package and as OUT.ipt");
   app.add_option("--texels", bake.texel_budget, "with --textures: about this many LOD 0 texels over all clusters")
       ->check(CLI::Range(std::int64_t(1024), std::int64_t(1) << 30));
   app.add_option("--material", material, "with --textures: auto, marble, vertex-colors or texture")
       ->check(CLI::IsMember({"auto", "marble", "vertex-colors", "texture"}));
+  int ao_texture_rays = 0;
+  app.add_option("--ao-texture", ao_texture_rays,
+                 "with --textures: bake half-resolution ambient occlusion textures with this many rays per texel "
+                 "(shlight, Embree; 0: none)")
+      ->check(CLI::Range(0, 1 << 16));
+  std::uint64_t max_memory_mb = 0;
+  app.add_option("--max-memory", max_memory_mb,
+                 "pack out of core within about this many MB (PLY input): the mesh is streamed and built block by "
+                 "block, blocks sized from MB; always used when given")
+      ->check(CLI::Range(std::uint64_t(64), std::uint64_t(1) << 24));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 1;  // --help is not an error; anything else exits 1
+  }
+  const auto start = std::chrono::steady_clock::now();
+
+  if (ao_texture_rays > 0 && !textures) return fail("--ao-texture: needs --textures (it bakes into their atlas)");
+  if (max_memory_mb > 0 && (textures || ambient_rays > 0))
+    return fail("--max-memory: --textures and --bent-normals need the whole mesh in memory; pack without them");
+  if (max_memory_mb > 0 && !streaming::can_pack_out_of_core(input))
+    std::fprintf(stderr, "ictinus-pack: warning: --max-memory streams PLY only; %s is loaded in core\n", input.c_str());
+  if (max_memory_mb > 0 && streaming::can_pack_out_of_core(input)) {
+    streaming::OutOfCoreOptions ooc;
+    ooc.max_memory_bytes = max_memory_mb << 20;
+    ooc.build = options;  // no chart UVs or ambient yet: those come below, in core only
+    ooc.write.quantize = !lossless;
+    ooc.temp_directory = std::filesystem::path(output).parent_path();
+    if (ooc.temp_directory.empty()) ooc.temp_directory = ".";
+    auto packed = streaming::pack_out_of_core(input, output, ooc, Reporter::stderr_reporter(LogLevel::kWarning, true));
+    if (!packed) return fail(packed.error().message);
+    if (!report_path.empty()) {
+      std::ofstream out(report_path);
+      out << out_of_core_json(*packed, options.lod_count, ooc.max_memory_bytes, !lossless).dump(2) << '\n';
+      if (!out) return fail(report_path + ": cannot write the report");
+    }
+    std::fprintf(stderr,
+                 "%s: %zu triangles -> %zu blocks, %zu clusters x %d LODs, max cluster radius %g, %.2f s, peak %.0f "
+                 "MB (budget %llu MB; in core about %.0f MB)\n",
+                 output.c_str(), packed->input_triangles, packed->blocks, packed->clusters, options.lod_count,
+                 packed->max_cluster_radius, packed->total_seconds, double(packed->peak_memory_bytes) / 1048576.0,
+                 static_cast<unsigned long long>(max_memory_mb),
+                 double(streaming::estimate_in_core_bytes(packed->input_triangles)) / 1048576.0);
+    return 0;
   }
 
   auto mesh = load_mesh(input, {}, Reporter::stderr_reporter());
@@ -169,6 +281,16 @@ int main(int argc, char** argv) {
                     : material == "vertex-colors" ? pb_texture::MaterialSource::kVertexColors
                     : material == "texture"       ? pb_texture::MaterialSource::kBaseColorTexture
                                                   : pb_texture::MaterialSource::kAuto;
+    std::optional<shlight::AoCaster> caster;  // outlives the bake that calls it
+    if (ao_texture_rays > 0) {
+      auto created = shlight::AoCaster::create(*mesh, {.rays_per_vertex = ao_texture_rays, .threads = options.threads});
+      if (!created) return fail(input + ": " + created.error().message);
+      caster.emplace(std::move(*created));
+      bake.ambient_occlusion = [&caster](std::span<const vec3> points, std::span<const vec3> normals,
+                                         std::uint32_t first) {
+        return caster->occlusion(points, normals, nullptr, first);
+      };
+    }
     auto set = pb_texture::bake_textures(*mesh, *charts, bake, progress);
     if (!set) return fail(input + ": " + set.error().message);
     baked = std::move(*set);
@@ -178,6 +300,16 @@ int main(int argc, char** argv) {
   if (!coarse) return fail(input + ": " + coarse.error().message);
   streaming::WriteOptions write_options;
   write_options.quantize = !lossless;
+  pb_texture::CoarseAtlas atlas;
+  if (textures) {
+    // The CBH draws textured from one atlas of the clusters' coarsest textures: its UVs move into it.
+    auto built_atlas = pb_texture::build_coarse_atlas(*built, baked);
+    if (!built_atlas) return fail(input + ": " + built_atlas.error().message);
+    atlas = std::move(*built_atlas);
+    if (auto r = pb_texture::rewrite_coarse_uvs(atlas, *coarse); !r) return fail(input + ": " + r.error().message);
+    write_options.textures = &baked;
+    write_options.cbh_atlas = &atlas;
+  }
   auto written = streaming::write_package(output, *built, *coarse, write_options, progress);
   if (!written) return fail(written.error().message);
   if (textures) {
@@ -189,21 +321,18 @@ int main(int argc, char** argv) {
     std::ofstream out(report_path);
     nlohmann::json json = to_json(report, *built, 0.5f);
     if (textures) json["textures"] = texture_json(*built, *charts, baked);
-    nlohmann::json kinds = nlohmann::json::object();
-    for (int k = 0; k < streaming::kChunkKinds; ++k)
-      kinds[streaming::to_string(streaming::ChunkKind(k))] = written->bytes_per_kind[k];
-    json["package"] = {{"file_bytes", written->file_bytes},
-                       {"raw_bytes", written->raw_bytes},
-                       {"chunks", written->chunks},
-                       {"quantized", !lossless},
-                       {"bytes_per_input_triangle",
-                        double(written->file_bytes) / double(std::max<std::size_t>(report.input_triangles, 1))},
-                       {"bytes_per_kind", kinds}};
+    if (textures) json["textures"]["ao_texture_rays"] = ao_texture_rays;
+    json["mode"] = "in-core";
+    json["package"] = package_json(*written, report.input_triangles, !lossless);
+    json["peak_memory_bytes"] = streaming::peak_resident_bytes();  // the whole run, not only the build
+    json["seconds"]["wall"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     out << json.dump(2) << '\n';
     if (!out) return fail(report_path + ": cannot write the report");
   }
-  std::fprintf(stderr, "%s: %zu triangles -> %zu clusters x %d LODs, max cluster radius %g, %.2f s\n", output.c_str(),
-               report.input_triangles, built->clusters.size(), built->lod_count, built->max_cluster_radius,
-               report.total_seconds);
+  std::fprintf(stderr, "%s: %zu triangles -> %zu clusters x %d LODs, max cluster radius %g, %.2f s, peak %.0f MB\n",
+               output.c_str(), report.input_triangles, built->clusters.size(), built->lod_count,
+               built->max_cluster_radius,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+               double(streaming::peak_resident_bytes()) / 1048576.0);
   return 0;
 }

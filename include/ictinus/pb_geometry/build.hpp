@@ -59,6 +59,11 @@ struct BuildOptions {
   int lod_count = 5;  // static buffers per cluster, 1..16
   int cluster_triangles =
       8192;         // at most this many input triangles per cluster, >= 16 (8192: room for 4 quarter steps)
+  // > 0: clusters are also split until each one's bounding box half-diagonal is at
+  // most this (world units). The LOD bands' smallest safe k grows with the largest
+  // cluster radius, so a few sprawling clusters (sparse terrain, say) would push every
+  // cluster's LOD 0 far out; 0: clusters are bounded by triangle count only.
+  float max_cluster_radius = 0.0f;
   int threads = 0;  // per-cluster work (buffers, cache order); 0: std::thread::hardware_concurrency
   // Optional: per-cluster chart UVs that replace the mesh's own UVs in the buffers
   // (the simplifier then keeps them unflipped and keeps chart outlines, see ChartUvs).
@@ -67,6 +72,12 @@ struct BuildOptions {
   // shlight::bake_ambient_occlusion); every LOD's ClusterLod::ambient and
   // ambient_coarse then carry it. Empty: no ambient stream.
   std::span<const vec4> vertex_ambient;
+  // Optional: input vertices that never collapse, at any LOD (each stays in every
+  // LOD with its own position and is its own parent); each cluster's quarter target
+  // is then taken of its other vertices. An out-of-core build locks the vertices on
+  // a block cut so the two blocks' borders stay identical (no crack).
+  // Ids must be < the mesh's vertex count.
+  std::span<const std::uint32_t> locked_vertices;
 };
 
 // What a build measured, for tools' reports and benchmarks.
@@ -105,7 +116,8 @@ struct BuildReport {
 // Errors ("mesh: ..."): invalid or empty mesh, a mesh that is not an oriented
 // 2-manifold (non-manifold edges or vertices, inconsistent orientation, named with
 // the first offending vertices), options out of range, chart UVs of the wrong size,
-// not finite or not one per (cluster, vertex) ("chart uvs: ..."), or the provider's error.
+// not finite or not one per (cluster, vertex) ("chart uvs: ..."), a locked vertex out
+// of range ("locked vertices: ..."), or the provider's error.
 // Cost: O(T log T) time, O(T * lod_count) memory for T triangles.
 Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOptions& options = {},
                                                const Reporter& reporter = {}, BuildReport* report = nullptr);

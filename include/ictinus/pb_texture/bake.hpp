@@ -17,6 +17,13 @@
 // the rest of the square is filled by dilation (breadth first from the chart): no
 // background colour ever bleeds into the chart, at any LOD's mip.
 //
+// Ambient occlusion (optional, BakeOptions::ambient_occlusion): a texture of half
+// the side per LOD, one channel, AO * 255, over the same [0, 1]^2 chart UVs:
+// LOD 0's texel centres are rasterized like the colour texture's and their AO
+// asked of the callback at the LOD 0 surface point and normal, the rest dilated;
+// LOD i + 1 is the 2x2 box filter of LOD i. The renderer multiplies it into the
+// lighting (the talk's half-resolution AO texture, SH lighting's ambient term).
+//
 // Efficiency = chart texels (LOD 0 texel centres inside the chart) / all texels.
 #pragma once
 
@@ -28,6 +35,8 @@
 #include <ictinus/pb_texture/charts.hpp>
 
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <vector>
 
 namespace ictinus::pb_texture {
@@ -39,6 +48,14 @@ enum class MaterialSource {
   kBaseColorTexture,  // Mesh::materials[..].base_color_texture through Mesh::uvs (error if none)
 };
 
+// Ambient occlusion at surface points, for the half-resolution AO textures: for
+// LOD 0 surface points (object space) and their unit interpolated normals, the
+// AO of each in [0, 1] (1: unoccluded), one value per point. first_index numbers
+// the points over all calls (a caster can seed its rays by it). pb_texture does
+// not cast rays itself: ictinus-pack --ao-texture passes shlight::AoCaster.
+using AmbientOcclusionFunction = std::function<Result<std::vector<float>>(
+    std::span<const vec3> points, std::span<const vec3> normals, std::uint32_t first_index)>;
+
 struct BakeOptions {
   int lod_count = 5;                    // textures per cluster (mip levels), 1..16: match the progressive mesh
   std::int64_t texel_budget = 1 << 21;  // about this many LOD 0 texels over all clusters
@@ -46,12 +63,19 @@ struct BakeOptions {
   MaterialSource material = MaterialSource::kAuto;
   float marble_frequency = 3.0f;  // marble bands per bounding-box diagonal
   int threads = 0;                // clusters in parallel; 0: std::thread::hardware_concurrency
+  // Set: every cluster also gets a half-resolution AO texture per LOD
+  // (ClusterTexture::occlusion), and texture sides are then at least 2^lod_count
+  // so the coarsest AO level has a texel. Called from the calling thread, one
+  // batch per cluster (its texel centres inside or within a texel of the chart).
+  AmbientOcclusionFunction ambient_occlusion;
 };
 
 struct ClusterTexture {
-  int size = 0;                  // LOD 0 side, a power of two >= 2^(lod_count - 1)
-  std::vector<Image8> albedo;    // per LOD: (size >> lod)^2 RGBA, sRGB-encoded colour, alpha 255
-  std::vector<Image8> normal;    // per LOD: object-space unit normal n as RGBA (n * 0.5 + 0.5) * 255
+  int size = 0;                // LOD 0 side, a power of two >= 2^(lod_count - 1)
+  std::vector<Image8> albedo;  // per LOD: (size >> lod)^2 RGBA, sRGB-encoded colour, alpha 255
+  std::vector<Image8> normal;  // per LOD: object-space unit normal n as RGBA (n * 0.5 + 0.5) * 255
+  std::vector<Image8>
+      occlusion;  // per LOD: half-resolution ambient occlusion ((size >> lod) / 2)^2, or empty when not baked
   std::size_t chart_texels = 0;  // LOD 0 texels whose centre lies inside the chart
   float stretch = 1.0f;          // the chart's optimized L2 stretch (Chart::stretch), for views and reports
 };
@@ -73,7 +97,9 @@ vec3 procedural_marble(const vec3& p, float frequency);
 
 // Bakes the textures of `charts` (built from `mesh`). Errors ("bake: ..."):
 // options out of range, a material source the mesh does not have, charts that do
-// not belong to the mesh. Cost: O(texels + triangles) per LOD 0, plus the mips.
+// not belong to the mesh; the AO callback's error, or a reply of the wrong size
+// or out of [0, 1] ("bake: ambient occlusion: ..."). Cost: O(texels + triangles)
+// per LOD 0, plus the mips, plus the AO callback on a quarter of the texels.
 Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const BakeOptions& options = {},
                                  const Reporter& reporter = {});
 

@@ -3,7 +3,8 @@
 // 2005, §3.2 and the SIGGRAPH 2006 talk's "Texture parametrization" and "Straight
 // texture boundaries").
 //
-// Each LOD 0 cluster becomes one chart, parametrized BEFORE simplification:
+// Each LOD 0 cluster becomes one chart (or several, see 1 and 6), parametrized
+// BEFORE simplification:
 //   1. disks      a cluster that is not a topological disk (several components,
 //                 holes, handles) is split by disk-preserving region growing over
 //                 its triangles; each region becomes a cluster of its own, so a
@@ -24,7 +25,14 @@
 //   5. stretch    the L2 geometric stretch of Sander, Snyder, Gortler & Hoppe
 //                 (2001) minimized by per-vertex line searches (random directions
 //                 for interior vertices, along their segment for boundary ones),
-//                 rejecting every step that flips or degenerates a UV triangle.
+//                 rejecting every step that flips or degenerates a UV triangle,
+//                 coarse-to-fine (their §4): on a simplification of the chart
+//                 first, then at each finer level with the removed vertices put
+//                 back (stretch.cpp);
+//   6. bound      a chart still above ChartOptions::max_stretch (a near-closed
+//                 cap, a long tube piece) is split in two (breadth-first halves
+//                 from its two farthest-apart triangles), and steps 1 to 5 run
+//                 again on the halves and on the charts next to them.
 // Chart UVs are in [0, 1]^2, the unit square of the cluster's own texture.
 //
 // A vertex on a cluster boundary has one UV per cluster. The corners are pinned
@@ -47,9 +55,20 @@
 namespace ictinus::pb_texture {
 
 struct ChartOptions {
-  int stretch_passes = 8;  // line-search sweeps over all chart vertices; 0: keep the Tutte embedding
-  int threads = 0;         // charts in parallel; 0: std::thread::hardware_concurrency
-  std::uint32_t seed = 1;  // of the random search directions (results are deterministic for a seed)
+  // Line-search sweeps per level (hierarchical) or over the chart (single level);
+  // 0: keep the Tutte embedding. The default, 2 per level coarse-to-fine, costs
+  // about what 8 single-level sweeps cost and ends with lower stretch on every
+  // DATA.md mesh (docs/pb_texture.md, bench_pb_texture parametrization_*).
+  int stretch_passes = 2;
+  bool hierarchical = true;  // coarse-to-fine over a simplification of the chart (Sander et al. 2001 §4)
+  // Stretch bound: a chart whose optimized L2 stretch is above it is split in two
+  // (each half at least 32 triangles) and both halves are re-embedded, for up to
+  // max_split_rounds rounds; > 1 (1 is an isometry). Each split costs corners
+  // (vertices no LOD removes) and packing space, hence a loose default.
+  double max_stretch = 6.0;
+  int max_split_rounds = 3;  // 0: never split for stretch (only to make disks)
+  int threads = 0;           // charts in parallel; 0: std::thread::hardware_concurrency
+  std::uint32_t seed = 1;    // of the random search directions (results are deterministic for a seed)
 };
 
 // One chart = one cluster of the (possibly refined) LOD 0 clustering.
@@ -65,6 +84,12 @@ struct Chart {
   double stretch_initial = 0.0;  // of the Tutte embedding
   double stretch = 0.0;          // after optimization
   int interior_vertices = 0;
+  int levels = 1;  // levels the stretch was optimized on (1: the chart only, no hierarchy)
+  // Stretch bound splitting: whether this chart comes from splitting a chart
+  // over ChartOptions::max_stretch, and that chart's optimized stretch (the
+  // chart's own `stretch` if it was never split).
+  bool split = false;
+  double stretch_unsplit = 0.0;
   // The UV of a mesh vertex of this chart (binary search). Precondition: present.
   vec2 uv_of(std::uint32_t vertex) const;
 };
@@ -72,7 +97,8 @@ struct Chart {
 struct ChartSet {
   std::vector<Chart> charts;                  // charts[c] is cluster c
   std::vector<std::uint32_t> triangle_chart;  // per mesh triangle
-  std::uint32_t input_clusters = 0;           // clusters before disk splitting
+  std::uint32_t input_clusters = 0;           // clusters before disk and stretch splitting
+  int split_rounds = 0;                       // rounds in which some chart was split for its stretch
   double seconds = 0.0;                       // wall time of build_charts
 };
 
@@ -81,9 +107,11 @@ std::size_t flipped_uv_triangles(const Mesh& mesh, const ChartSet& charts);
 
 // The charts of `mesh` for the LOD 0 clustering `triangle_cluster` (ids in
 // [0, cluster_count)). Errors ("mesh: ..."): sizes that do not match, a cluster id
-// out of range, an edge of more than two triangles, a linear solve that fails.
-// Cost: O(T log T) plus the solves (sparse, about O(V^1.5) per chart) and
-// stretch_passes * O(T) line searches.
+// out of range, an edge of more than two triangles, a linear solve that fails;
+// ("options: ...") negative stretch_passes or max_split_rounds, max_stretch <= 1.
+// Cost: O(T log T) plus the solves (sparse, about O(V^1.5) per chart) and about
+// 3 * stretch_passes * O(T) line searches (the levels shrink geometrically);
+// each split round re-embeds only the split charts and those touching them.
 Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> triangle_cluster,
                               std::uint32_t cluster_count, const ChartOptions& options = {},
                               const Reporter& reporter = {});
@@ -92,7 +120,8 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
 pb_geometry::ChartUvs to_chart_uvs(const Mesh& mesh, const ChartSet& charts);
 
 // A BuildOptions::chart_uvs provider: builds the charts, keeps them in `*out`
-// (for baking after the build), and hands pb_geometry their UVs.
+// (for baking after the build), and hands pb_geometry their UVs. Splitting
+// refines the clustering; pb_geometry takes the refined one (ChartUvs).
 pb_geometry::ChartUvProvider chart_uv_provider(std::shared_ptr<ChartSet> out, ChartOptions options = {},
                                                Reporter reporter = {});
 

@@ -9,6 +9,9 @@
 // two-fetch blend reads levels lod and lod + 1 with textureLod and mixes by t,
 // the one-fetch blend reads textureLod(lod + t) with trilinear filtering, which is
 // the same mix done by the sampler. A frame is one draw per visible cluster.
+// Where ClusterTexture::occlusion was baked it is a third mipmapped texture (R8,
+// half the side, level i = LOD i's AO), fetched like the others, and the
+// ambient term of the lighting is multiplied by it; elsewhere a 1x1 white one.
 #pragma once
 
 #include <ictinus/core/camera.hpp>
@@ -36,6 +39,7 @@ enum class TextureView {
   kStretch,       // the chart's L2 stretch: blue 1 (isometric), green 4, red >= 16
   kTexelDensity,  // texels of the drawn mip per pixel: blue 1/4, green 1, red 4
   kAlbedo,        // the fetched albedo, unlit, linear values written as-is (tests)
+  kOcclusion,     // the fetched ambient occlusion as grey, unlit, written as-is (1 where none was baked)
 };
 
 struct TexturedDrawOptions {
@@ -47,6 +51,7 @@ struct TexturedDrawOptions {
   TextureBlend blend = TextureBlend::kTwoFetch;
   TextureView view = TextureView::kTextured;
   bool normal_map = true;  // shade with the baked normal map (else the vertex normals)
+  bool occlusion = true;   // multiply the ambient term by the AO texture, where one was baked
   vec3 to_light{0.0f, 1.0f, 0.0f};
 };
 
@@ -80,7 +85,8 @@ class TexturedRenderer {
   };
   int lod_count_ = 0;
   std::vector<ClusterDraw> clusters_;
-  std::vector<gl::Texture> albedo_, normal_;
+  std::vector<gl::Texture> albedo_, normal_, occlusion_;  // occlusion_[c]: empty where none was baked
+  gl::Texture white_;                                     // 1x1 R8 255: the AO of a cluster without one
   gl::Buffer fine_, coarse_, indices_;
   gl::VertexArray vao_;
   gl::Program program_;

@@ -12,9 +12,10 @@
 // by a hash of (seed, vertex index) (Cranley-Patterson), so a result depends only
 // on the seed, never on the thread count or schedule.
 //
-// Not here: the talk's half-resolution AO texture in the pb_texture atlas (the
-// atlas belongs to pb_texture); these per-vertex arrays are what a texture baker or
-// a progressive-buffer vertex attribute (bent normals, geomorphed like normals) takes.
+// AoCaster answers the same query at any surface points: pb_texture bakes its
+// half-resolution AO textures through it (ictinus-pack --ao-texture), without
+// depending on shlight (a callback); the per-vertex arrays are what a
+// progressive-buffer vertex attribute (bent normals, geomorphed like normals) takes.
 #pragma once
 
 #include <ictinus/core/log.hpp>
@@ -23,6 +24,8 @@
 #include <ictinus/core/result.hpp>
 
 #include <cstdint>
+#include <memory>
+#include <span>
 #include <vector>
 
 namespace ictinus::shlight {
@@ -53,5 +56,35 @@ struct AoBake {
 // Embree failures (the device's message). Time O(V N log T).
 Result<AoBake> bake_ambient_occlusion(const Mesh& mesh, const AoBakeOptions& options = {},
                                       const Reporter& reporter = {});
+
+// The ray caster of bake_ambient_occlusion as an object: the mesh's Embree scene
+// is built once, then AO is cast at any surface points, in batches. Queries are
+// const and may come from several threads; each uses options.threads workers.
+class AoCaster {
+ public:
+  // Errors: an invalid mesh (validate_mesh), no triangles, rays_per_vertex < 1,
+  // Embree failures. The mesh's normals are not used (each query brings its own).
+  static Result<AoCaster> create(const Mesh& mesh, const AoBakeOptions& options = {});
+
+  // AO in [0, 1] (1 = unoccluded) at points[i] around the normal normals[i] (any
+  // length > 0): the rays a vertex gets in bake_ambient_occlusion, from
+  // points[i] + bias * diagonal * n, rotated by a hash of (seed, first_index + i),
+  // so a point's AO does not depend on how the points are batched if the caller
+  // numbers them. With `bent`, also the bent normals. Progress as "ambient
+  // occlusion" through `reporter`, from the calling thread. Errors ("points: ...",
+  // "normals: ..."): sizes that differ, a non-finite point, a zero or non-finite normal.
+  Result<std::vector<float>> occlusion(std::span<const vec3> points, std::span<const vec3> normals,
+                                       std::vector<vec3>* bent = nullptr, std::uint32_t first_index = 0,
+                                       const Reporter& reporter = {}) const;
+
+  AoCaster(AoCaster&&) noexcept;
+  AoCaster& operator=(AoCaster&&) noexcept;
+  ~AoCaster();
+
+ private:
+  AoCaster();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace ictinus::shlight

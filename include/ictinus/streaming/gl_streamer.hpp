@@ -40,6 +40,19 @@ struct StreamerOptions {
   // that reads geomorph.vert's outputs (a G-buffer pass, say). Its own uniforms are set
   // through for_each_program().
   std::string fragment_shader = "pb_geometry/shade.frag";
+  // Textured progressive buffers, where the package has textures (else ignored):
+  // the loader brings each buffer's texture with its geometry (its LOD's and the
+  // next coarser LOD's: LodBuffers::textures), so the residency's system and video
+  // bytes include the texels and the budgets hold for textures too; the upload
+  // makes them one two-level texture per buffer (albedo GL_SRGB8_ALPHA8, normal map
+  // GL_RGBA8) and the buffers draw with shaders/streaming/textured.frag, pb_texture's
+  // texture LOD blend by the geomorph weight, instead of fragment_shader. Where the
+  // package has a CBH atlas (PackageInfo::cbh_atlas_size) the coarse buffer draws
+  // textured from it (pb_texture/textured.frag; the atlas is always resident, outside
+  // the budgets, like the CBH); else it keeps fragment_shader, untextured.
+  bool textured = false;
+  bool one_fetch = false;  // textured: one trilinear fetch instead of two (pb_texture::TextureBlend)
+  bool normal_map = true;  // textured: shade with the baked normal map (else the vertex normals)
 };
 
 struct StreamerFrameStats {
@@ -98,7 +111,8 @@ class GlStreamer {
   // casters: the talk's one-draw shadow map), into the bound framebuffer.
   void draw_casters(const mat4& view_projection) const;
 
-  // Calls `f` with each program draw() uses, for the fragment shader's own uniforms.
+  // Calls `f` with each program draw() uses, for the fragment shader's own uniforms
+  // (textured: streaming/textured.frag and, with a CBH atlas, pb_texture/textured.frag).
   template <class F>
   void for_each_program(F&& f) const {
     f(program_);
@@ -109,6 +123,10 @@ class GlStreamer {
   // What the current bands want, for automatic LOD control.
   LodDemand demand() const;
   const PackageInfo& info() const { return package_.info(); }
+  // Whether the progressive buffers draw textured (StreamerOptions::textured and a package with textures).
+  bool textured() const { return textured_; }
+  // Whether the coarse buffer draws textured from the package's CBH atlas.
+  bool cbh_textured() const { return atlas_albedo_.id() != 0; }
 
  private:
   GlStreamer(const Package& package, const StreamerOptions& options);
@@ -117,6 +135,7 @@ class GlStreamer {
   struct GpuLod {
     gl::Buffer fine, coarse, indices;
     gl::Buffer ambient, ambient_coarse;  // the optional ambient stream
+    gl::Texture albedo, normal;          // textured: level 0 this LOD's texture, level 1 the next coarser LOD's
     gl::VertexArray vao;
     std::uint32_t index_count = 0;
   };
@@ -127,7 +146,10 @@ class GlStreamer {
   std::unique_ptr<Loader> loader_;
   std::vector<std::optional<LodBuffers>> system_;  // per buffer: its decoded copy
   std::vector<std::optional<GpuLod>> video_;       // per buffer: its GPU copy
-  std::vector<std::uint64_t> video_bytes_;
+  std::vector<std::uint64_t> system_bytes_, video_bytes_;
+  bool textured_ = false;
+  gl::Texture atlas_albedo_, atlas_normal_;  // textured with a CBH atlas
+  void bind_atlas() const;
   std::optional<cbh::CoarseBuffer> coarse_;
   std::optional<cbh::GlRenderer> cbh_;
   gl::Program program_;

@@ -2,7 +2,8 @@
 //
 // The talk, "Memory management": "a separate thread loads data". The render
 // thread submits requests (a buffer id and its cluster and LOD) and polls for
-// results; the loader reads and decodes the chunks (Package::read_lod) in
+// results; the loader reads and decodes the chunks (Package::read_lod, with the
+// buffer's textures when LoaderOptions::textures) in
 // priority order, so the render thread never touches the disk. A failed read is
 // retried, then reported; it never takes the loader down.
 #pragma once
@@ -24,6 +25,9 @@ struct LoaderOptions {
   double throttle_bytes_per_second = 0.0;  // > 0: a slow disk, this many stored bytes per second
   double latency_ms = 0.0;                 // per request, like a seek
   int retries = 2;                         // extra attempts after a failed read
+  // Load each buffer's textures with its geometry (Package::read_lod with textures:
+  // its LOD's and the next coarser LOD's), where the package has them.
+  bool textures = false;
   // Fault injection for tests: returns true to make attempt `attempt` (0-based) of
   // `buffer` fail as if the disk had returned an error.
   std::function<bool(std::uint32_t buffer, int attempt)> inject_failure;

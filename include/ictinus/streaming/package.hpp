@@ -6,13 +6,19 @@
 // reads exactly what it wants: meshoptimizer's vertex or index codec first where
 // it pays, then zstd; each checksummed with XXH64. Layout (little-endian):
 //
-//   header (48 B)  "IPBS", u32 version (1), u32 chunk_count, u32 reserved,
+//   header (48 B)  "IPBS", u32 version (2), u32 chunk_count, u32 reserved,
 //                  u64 toc_offset, u64 file_bytes, u64 XXH64(toc), u64 XXH64(header's first 40 bytes)
 //   chunks         stored bytes, back to back
 //   toc            chunk_count x ChunkEntry (40 B each)
 //
 // Chunk 0 is the meta chunk (lod count, bounds, every cluster's sphere and per-LOD
-// counts); the kCbh chunk is the coarse buffer hierarchy, always resident. The
+// counts, and with textures every cluster's texture size); the kCbh chunk is the
+// coarse buffer hierarchy, always resident. Optional texture chunks hold one
+// (cluster, LOD) texture each: pb_texture's per-cluster textures, LOD i's being
+// mip level i ((size >> i)^2 texels, exactly 1/4 of LOD i - 1's); the meta chunk's
+// flags (bit 0 UVs, bit 1 textures, bit 2 occlusion) announce them, and its texture
+// section after the cluster table holds u32 occlusion channels, u32 CBH atlas side,
+// then per cluster u32 texture side, u32 chart texels, f32 stretch. The
 // reader trusts nothing it reads: sizes against the file, offsets against the
 // chunk area, counts against the meta chunk, every checksum, every decoded size;
 // errors name the file and the chunk ("a.ipb: chunk 17 (cluster 3, LOD 1,
@@ -20,32 +26,43 @@
 #pragma once
 
 #include <ictinus/cbh/build.hpp>
+#include <ictinus/core/image.hpp>
 #include <ictinus/core/log.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/pb_geometry/progressive_mesh.hpp>
+#include <ictinus/pb_texture/bake.hpp>
+#include <ictinus/pb_texture/pack.hpp>
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
 namespace ictinus::streaming {
 
-inline constexpr std::uint32_t kPackageVersion = 1;
+// Version 2 added the texture chunks (kinds 8 and 9) and the meta chunk's texture
+// section; the reader still reads version 1 files (a strict subset).
+inline constexpr std::uint32_t kPackageVersion = 2;
+inline constexpr std::uint32_t kOldestPackageVersion = 1;
 
 enum class ChunkKind : std::uint8_t {
-  kMeta = 0,            // cluster table
-  kIndices = 1,         // u32 triangle list into the LOD's fine vertices
-  kFineVertices = 2,    // PbVertex
-  kCoarseVertices = 3,  // PbVertex, aligned with the fine ones (their parents)
-  kParents = 4,         // u32 per fine vertex: its parent in LOD + 1's fine vertices
-  kCbh = 5,             // the coarse buffer hierarchy (tree + coarse vertices + indices)
-  kAmbient = 6,         // optional, for every cluster LOD or none: vec4 (bent normal, AO) per fine vertex
-  kAmbientCoarse = 7,   // ... and its parent's, aligned with the fine vertices
+  kMeta = 0,              // cluster table
+  kIndices = 1,           // u32 triangle list into the LOD's fine vertices
+  kFineVertices = 2,      // PbVertex
+  kCoarseVertices = 3,    // PbVertex, aligned with the fine ones (their parents)
+  kParents = 4,           // u32 per fine vertex: its parent in LOD + 1's fine vertices
+  kCbh = 5,               // the coarse buffer hierarchy (tree + coarse vertices + indices)
+  kAmbient = 6,           // optional, for every cluster LOD or none: vec4 (bent normal, AO) per fine vertex
+  kAmbientCoarse = 7,     // ... and its parent's, aligned with the fine vertices
+  kTexture = 8,           // optional, for every cluster LOD or none: albedo then normal map, (size >> lod)^2 RGBA8 each
+  kTextureOcclusion = 9,  // optional (with kTexture): ((size >> lod) / 2)^2 x occlusion_channels bytes
+  kCbhAtlas = 10,         // optional (with kTexture): the CBH's coarse atlas (pb_texture::build_coarse_atlas),
+                          // albedo then normal map, cbh_atlas_size^2 RGBA8 each; always resident like kCbh
 };
-inline constexpr int kChunkKinds = 8;
+inline constexpr int kChunkKinds = 11;
 const char* to_string(ChunkKind kind);
 
 // Bit flags: how a chunk's stored bytes decode (applied in reverse order).
@@ -53,6 +70,13 @@ inline constexpr std::uint8_t kCodecZstd = 1;
 inline constexpr std::uint8_t kCodecMeshoptVertex = 2;
 inline constexpr std::uint8_t kCodecMeshoptIndex = 4;
 inline constexpr std::uint8_t kCodecQuantized = 8;  // vertices stored as 16 bytes (see WriteOptions::quantize)
+// Texels split into planes (one per channel, per image; the colour image's red and
+// blue first made differences from its green, WebP lossless's "subtract green") and each texel replaced by
+// its difference from the LOCO-I median predictor of its left, upper and upper-left
+// neighbours (Weinberger et al. 2000, "The LOCO-I lossless image compression
+// algorithm"), mod 256: lossless, and smooth texture turns into runs of small values
+// that zstd packs tightly. Texture chunks only.
+inline constexpr std::uint8_t kCodecTexelPredict = 16;
 
 inline constexpr std::uint32_t kNoCluster = 0xffffffffu;  // cluster of the meta and CBH chunks
 
@@ -82,12 +106,21 @@ struct ClusterInfo {
   Sphere bounds;
   vec2 uv_min{0.0f}, uv_max{0.0f};  // over all its LODs: the grid of its quantized UVs
   std::vector<LodInfo> lods;
+  // With PackageInfo::has_textures (else 0): pb_texture::ClusterTexture's fields.
+  int texture_size = 0;  // LOD 0 texture side, a power of two >= 2^(lod_count - 1); LOD l's is size >> l
+  std::uint32_t chart_texels = 0;
+  float stretch = 1.0f;
 };
 
 struct PackageInfo {
   int lod_count = 0;
   bool has_uvs = false;
-  bool has_ambient = false;  // kAmbient / kAmbientCoarse chunks for every cluster LOD
+  bool has_ambient = false;    // kAmbient / kAmbientCoarse chunks for every cluster LOD
+  bool has_textures = false;   // a kTexture chunk for every cluster LOD (ClusterInfo::texture_size)
+  int occlusion_channels = 0;  // > 0: a kTextureOcclusion chunk for every cluster LOD, this many channels
+  // > 0: a kCbhAtlas chunk of this side, and the CBH's vertex UVs are atlas
+  // coordinates (pb_texture::rewrite_coarse_uvs): the coarse buffer draws textured.
+  int cbh_atlas_size = 0;
   float max_cluster_radius = 0.0f;
   Aabb bounds;
   std::vector<ClusterInfo> clusters;
@@ -101,7 +134,19 @@ struct WriteOptions {
   // cluster's UV range. Lossy (about 5e-7 of the extent), but the same input vertex
   // always decodes to the same floats: a vertex shared by two clusters (no crack),
   // or by a coarse buffer and its parent in the next LOD (no pop), stays identical.
+  // The ambient stream likewise as 8 bytes instead of 16: the bent normal as an
+  // octahedral unit direction (2 x 16 bits), AO in 16 bits over [0, 1].
   bool quantize = true;
+  // Optional: per-cluster textures (pb_texture::bake_textures of the same clusters
+  // and LOD count), written as one kTexture chunk per (cluster, LOD), plus one
+  // kTextureOcclusion chunk where the set carries ambient occlusion textures. Not owned.
+  const pb_texture::TextureSet* textures = nullptr;
+  // Optional, with textures: the CBH atlas (pb_texture::build_coarse_atlas of the
+  // same mesh and textures), stored as the always-resident kCbhAtlas chunk so the
+  // coarse buffer draws textured too. The `coarse` given to write_package must then
+  // have its UVs in atlas coordinates already (pb_texture::rewrite_coarse_uvs). Not owned.
+  const pb_texture::CoarseAtlas* cbh_atlas = nullptr;
+  bool texel_prediction = true;  // try kCodecTexelPredict before zstd (kept where smaller)
 };
 
 struct WriteReport {
@@ -111,11 +156,74 @@ struct WriteReport {
   std::uint64_t chunks = 0;
 };
 
-// Writes `mesh` and its coarse buffer hierarchy `coarse` to `path` (overwrites).
-// Errors: the file cannot be written; a buffer over 4 GiB.
+// Writes `mesh` and its coarse buffer hierarchy `coarse` to `path` (overwrites):
+// a PackageWriter fed the mesh's clusters in order.
+// Errors: the file cannot be written; a buffer over 1 GiB.
 Result<WriteReport> write_package(const std::filesystem::path& path, const pb_geometry::ProgressiveMesh& mesh,
                                   const cbh::CoarseBuffer& coarse, const WriteOptions& options = {},
                                   const Reporter& reporter = {});
+
+// What a package says about all its clusters, known before the first one is written.
+struct PackageLayout {
+  // The quantization grid (WriteOptions::quantize): the bounds of the WHOLE mesh,
+  // holding every cluster's vertices. One grid for all clusters is what makes a
+  // vertex written by two clusters (or two out-of-core blocks) decode bit-identically.
+  Aabb bounds;
+  int lod_count = 1;  // of every cluster, 1..16
+  bool has_uvs = false;
+  // Recorded in the meta chunk; negative: the largest radius of the added clusters.
+  float max_cluster_radius = -1.0f;
+};
+
+// The one package writer, cluster by cluster, so a caller never holds the whole
+// progressive mesh (the out-of-core build, out_of_core.hpp). Each add_cluster()
+// compresses and writes that cluster's chunks at once and keeps only its meta
+// record (a few dozen bytes); finish() writes the meta chunk, the CBH chunk, the
+// table of contents (meta chunk listed first, wherever it lies in the file) and the
+// header. Until finish() the file has no valid header: a reader rejects it.
+// Not thread-safe.
+class PackageWriter {
+ public:
+  // Creates (truncates) `path`. Errors: it cannot be written; lod_count outside
+  // [1, 16]; bounds not finite.
+  static Result<PackageWriter> create(const std::filesystem::path& path, const PackageLayout& layout,
+                                      const WriteOptions& options = {});
+
+  PackageWriter(PackageWriter&&) noexcept;
+  PackageWriter& operator=(PackageWriter&&) noexcept;
+  PackageWriter(const PackageWriter&) = delete;
+  PackageWriter& operator=(const PackageWriter&) = delete;
+  ~PackageWriter();
+
+  // Appends one cluster (exactly layout.lod_count LODs; an ambient stream in every
+  // cluster or in none; a texture in every cluster or in none, as pb_texture bakes
+  // it, stored as one kTexture chunk per LOD beside that LOD's geometry, plus a
+  // kTextureOcclusion chunk where it has occlusion) and returns its id: 0, 1, ... in call order.
+  // Errors: wrong LOD count, buffers of mismatched sizes, a texture of the wrong
+  // sides or LOD count, a buffer over 1 GiB, a write failure.
+  Result<std::uint32_t> add_cluster(const pb_geometry::Cluster& cluster,
+                                    const pb_texture::ClusterTexture* texture = nullptr);
+  std::uint32_t cluster_count() const;
+
+  // Completes the file. `coarse` must be built over the added clusters, by id.
+  // `atlas` (optional, with textures): the CBH atlas, `coarse`'s UVs already in its
+  // coordinates (pb_texture::rewrite_coarse_uvs). Errors: a CBH of another cluster
+  // count, an atlas without textures or of bad sides, a write failure, a second call.
+  Result<WriteReport> finish(const cbh::CoarseBuffer& coarse, const pb_texture::CoarseAtlas* atlas = nullptr);
+
+ private:
+  PackageWriter();
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+// One (cluster, LOD) texture as read from a package.
+struct TextureLod {
+  Image8 albedo;     // (size >> lod)^2 RGBA8, sRGB-encoded colour
+  Image8 normal;     // same side, object-space unit normal as RGBA (n * 0.5 + 0.5) * 255
+  Image8 occlusion;  // ((size >> lod) / 2)^2 x PackageInfo::occlusion_channels; empty without occlusion
+  std::size_t bytes() const { return albedo.pixels.size() + normal.pixels.size() + occlusion.pixels.size(); }
+};
 
 // One cluster LOD's buffers as read from a package.
 struct LodBuffers {
@@ -124,6 +232,10 @@ struct LodBuffers {
   std::vector<std::uint32_t> indices;
   std::vector<std::uint32_t> parent;
   std::vector<vec4> ambient, ambient_coarse;  // empty without PackageInfo::has_ambient
+  // With read_lod(..., textures = true) on a package with textures: this LOD's
+  // texture, then the next coarser LOD's (the geomorph blends towards it), so a
+  // buffer draws on its own; just one at the coarsest LOD. Empty otherwise.
+  std::vector<TextureLod> textures;
 };
 
 // An open package. Reads are thread-safe (positioned reads on one descriptor).
@@ -151,9 +263,22 @@ class Package {
   // Reads, verifies and decodes one chunk into raw bytes.
   Result<std::vector<std::byte>> read_raw(const ChunkEntry& entry) const;
   // The buffers of one cluster LOD, checked against the meta chunk (indices in
-  // range, parents in range of LOD + 1).
-  Result<LodBuffers> read_lod(std::uint32_t cluster, int lod) const;
+  // range, parents in range of LOD + 1); with `textures` (and a package that has
+  // them) also LodBuffers::textures.
+  Result<LodBuffers> read_lod(std::uint32_t cluster, int lod, bool textures = false) const;
+  // One (cluster, LOD) texture. Errors: no textures in the package, no such cluster
+  // LOD, a damaged chunk (named).
+  Result<TextureLod> read_texture(std::uint32_t cluster, int lod) const;
+  // Every texture, as the pb_texture set it was written from (occlusion included
+  // where pb_texture::ClusterTexture has it). Errors as read_texture().
+  Result<pb_texture::TextureSet> read_textures() const;
   Result<cbh::CoarseBuffer> read_cbh() const;
+  // The CBH atlas (PackageInfo::cbh_atlas_size > 0): albedo (sRGB) and normal map,
+  // each cbh_atlas_size^2 RGBA8. Errors: no atlas, a damaged chunk (named).
+  struct CbhAtlas {
+    Image8 albedo, normal;
+  };
+  Result<CbhAtlas> read_cbh_atlas() const;
   // Everything, as one in-memory progressive mesh.
   Result<pb_geometry::ProgressiveMesh> read_all() const;
 
@@ -163,6 +288,9 @@ class Package {
     return std::uint64_t{lod.vertices} * (2 * sizeof(pb_geometry::PbVertex) + 4 + (ambient ? 2 * sizeof(vec4) : 0)) +
            std::uint64_t{lod.indices} * 4;
   }
+  // Bytes one (cluster, LOD) texture takes decoded (albedo, normals, occlusion); 0
+  // without textures or out of range.
+  std::uint64_t texture_bytes(std::uint32_t cluster, int lod) const;
 
  private:
   Package() = default;
@@ -175,6 +303,7 @@ class Package {
   std::vector<ChunkEntry> entries_;
   std::vector<std::int32_t> lookup_;  // (cluster * lod_count + lod) * kinds + kind -> entry, or -1
   std::int32_t cbh_entry_ = -1;
+  std::int32_t atlas_entry_ = -1;
 };
 
 }  // namespace ictinus::streaming

@@ -33,6 +33,9 @@ std::size_t peak_memory_bytes() {
 Result<void> check_options(const BuildOptions& options) {
   if (options.lod_count < 1 || options.lod_count > 16)
     return make_error("options", "lod_count " + std::to_string(options.lod_count) + " is outside [1, 16]");
+  if (!(options.max_cluster_radius >= 0.0f) || !std::isfinite(options.max_cluster_radius))
+    return make_error("options", "max_cluster_radius " + std::to_string(options.max_cluster_radius) +
+                                     " is not a finite radius >= 0");
   if (options.cluster_triangles < 16)
     return make_error("options", "cluster_triangles " + std::to_string(options.cluster_triangles) + " is below 16");
   if (options.threads < 0) return make_error("options", "threads " + std::to_string(options.threads) + " is negative");
@@ -138,11 +141,15 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
   for (const vec4& a : options.vertex_ambient)
     if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(a.z) || !std::isfinite(a.w))
       return make_error("vertex ambient", "not finite");
+  for (std::uint32_t v : options.locked_vertices)
+    if (v >= mesh.vertex_count())
+      return make_error("locked vertices",
+                        "vertex " + std::to_string(v) + " of " + std::to_string(mesh.vertex_count()));
   const int threads = options.threads > 0 ? options.threads : std::max(1, int(std::thread::hardware_concurrency()));
   const int lod_count = options.lod_count;
 
   reporter.report("clustering", 0.0f);
-  detail::Clustering clustering = detail::cluster_triangles(mesh, std::size_t(options.cluster_triangles));
+  detail::Clustering clustering = detail::cluster_triangles(mesh, std::size_t(options.cluster_triangles), options.max_cluster_radius);
   reporter.report("clustering", 1.0f);
   const double clustering_seconds = seconds_since(start);
 
@@ -162,7 +169,8 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
     stage = Clock::now();
   }
   const bool has_uvs = !corner_uvs.empty() || !mesh.uvs.empty();
-  auto simplifier = detail::Simplifier::create(mesh, clustering, std::move(corner_uvs), pinned);
+  auto simplifier =
+      detail::Simplifier::create(mesh, clustering, std::move(corner_uvs), pinned, options.locked_vertices);
   if (!simplifier) return simplifier.error();
   detail::Level level = (*simplifier)->current_level();
   double simplification_seconds = seconds_since(stage), buffer_seconds = 0.0;

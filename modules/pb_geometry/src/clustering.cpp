@@ -2,7 +2,9 @@
 // bounding box (a kd-tree build). Each split divides the triangles in proportion to
 // the number of leaves on either side, so every cluster gets within one triangle of
 // T / ceil(T / max_triangles): clusters are compact (small bounding spheres, which
-// is what bounds the LOD bands, DESIGN.md "LOD bands") and of equal size.
+// is what bounds the LOD bands, DESIGN.md "LOD bands") and of equal size. With a
+// radius bound, a cluster whose vertices' box is still too large is halved again
+// (at its median along its longest axis) until it fits.
 #include "stages.hpp"
 
 #include <algorithm>
@@ -12,6 +14,8 @@ namespace ictinus::pb_geometry::detail {
 namespace {
 
 struct Splitter {
+  const Mesh& mesh;
+  float max_radius;  // 0: no bound
   const std::vector<vec3>& centroids;
   std::vector<std::uint32_t>& order;  // triangle ids, permuted in place
   std::vector<std::uint32_t>& triangle_cluster;
@@ -19,6 +23,7 @@ struct Splitter {
 
   // Splits order[begin, end) into `leaves` clusters.
   void split(std::size_t begin, std::size_t end, std::size_t leaves) {
+    if (leaves <= 1 && end - begin > 1 && max_radius > 0.0f && radius(begin, end) > max_radius) leaves = 2;
     if (leaves <= 1) {
       for (std::size_t i = begin; i < end; ++i) triangle_cluster[order[i]] = next_cluster;
       ++next_cluster;
@@ -39,11 +44,19 @@ struct Splitter {
     split(begin, mid, left_leaves);
     split(mid, end, leaves - left_leaves);
   }
+
+  // Half the diagonal of the box of the triangles' vertices.
+  float radius(std::size_t begin, std::size_t end) const {
+    Aabb box;
+    for (std::size_t i = begin; i < end; ++i)
+      for (int k = 0; k < 3; ++k) box.expand(mesh.positions[mesh.indices[3 * std::size_t(order[i]) + k]]);
+    return 0.5f * glm::length(box.extent());
+  }
 };
 
 }  // namespace
 
-Clustering cluster_triangles(const Mesh& mesh, std::size_t max_triangles) {
+Clustering cluster_triangles(const Mesh& mesh, std::size_t max_triangles, float max_radius) {
   const std::size_t triangles = mesh.triangle_count();
   std::vector<vec3> centroids(triangles);
   for (std::size_t t = 0; t < triangles; ++t) {
@@ -55,7 +68,7 @@ Clustering cluster_triangles(const Mesh& mesh, std::size_t max_triangles) {
   Clustering result;
   result.triangle_cluster.assign(triangles, 0);
   const std::size_t leaves = std::max<std::size_t>(1, (triangles + max_triangles - 1) / max_triangles);
-  Splitter splitter{centroids, order, result.triangle_cluster};
+  Splitter splitter{mesh, max_radius, centroids, order, result.triangle_cluster};
   splitter.split(0, triangles, leaves);
   result.cluster_count = splitter.next_cluster;
   return result;

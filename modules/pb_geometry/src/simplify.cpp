@@ -197,6 +197,7 @@ struct DecimationState {
   std::vector<Quadric> quadrics;              // per vertex, accumulated over levels
   std::vector<double> self_error;             // per vertex v: quadrics[v].error(position of v)
   std::vector<std::uint8_t> pinned;           // never collapses: a UV seam or a sharp turn of the mesh border
+  std::vector<std::uint8_t> locked;           // pinned by the caller and left out of the cluster targets
   std::vector<vec3> original_normals;         // area-weighted normals of the input, per vertex
   std::vector<vec3> group_normal;             // sum of the live faces' cross products, per position group
   std::vector<std::uint32_t> position_group;  // vertices with bit-identical positions share a group
@@ -690,7 +691,8 @@ Simplifier::~Simplifier() = default;
 
 Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const Clustering& clustering,
                                                        std::vector<vec2> corner_uvs,
-                                                       std::span<const std::uint32_t> pinned) {
+                                                       std::span<const std::uint32_t> pinned,
+                                                       std::span<const std::uint32_t> locked) {
   if (auto ok = check_manifold(mesh); !ok) return ok.error();
   auto impl = std::make_unique<Impl>();
   impl->input = &mesh;
@@ -752,6 +754,9 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
   for (std::size_t v = 0; v < vertices; ++v) s.pinned[v] |= sharp[v];
   for (std::uint32_t v : pinned)
     if (v < vertices) s.pinned[v] = 1;
+  s.locked.assign(vertices, 0);
+  for (std::uint32_t v : locked)
+    if (v < vertices) s.pinned[v] = s.locked[v] = 1;
 
   // Input normals, area-weighted over all vertices at one position: what no
   // simplified face may turn away from.
@@ -853,7 +858,7 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
   // bound there, for vertices the first pass leaves alone).
   std::vector<std::uint32_t> live, on_boundary;
   std::vector<float> later_key;
-  std::vector<std::uint32_t> boundary(s.cluster_count, 0);
+  std::vector<std::uint32_t> boundary(s.cluster_count, 0), locked(s.cluster_count, 0);
   std::fill(s.cluster_vertices.begin(), s.cluster_vertices.end(), 0u);
   s.boundary_phase = false;
   s.changed.assign(vertices, 0);
@@ -873,17 +878,20 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
       if (std::find(seen.begin(), seen.begin() + kinds, c) != seen.begin() + kinds) continue;
       if (kinds < seen.size()) seen[kinds++] = c;
       ++s.cluster_vertices[c];
-      boundary[c] += on_border || several;
+      boundary[c] += (on_border || several) && !s.locked[v];
+      locked[c] += s.locked[v];
     }
   }
   std::vector<std::uint32_t> final_target(s.cluster_count);
   std::size_t expected = 0;
   for (std::uint32_t c = 0; c < s.cluster_count; ++c) {
     const std::uint32_t n = s.cluster_vertices[c];
-    // 1/4, rounded; a cluster where rounding would leave [0.2, 0.3] stops here.
-    const std::uint32_t target = (n + 2) / 4;
-    if (s.cluster_floored[c] || 5 * target < n || 10 * target > 3 * n) s.cluster_floored[c] = 1;
-    final_target[c] = s.cluster_floored[c] ? n : target;
+    // 1/4, rounded, of the vertices that may go (all but the locked ones); a cluster
+    // where rounding would leave [0.2, 0.3] of them stops here.
+    const std::uint32_t movable = n - locked[c];
+    const std::uint32_t target = (movable + 2) / 4;
+    if (s.cluster_floored[c] || 5 * target < movable || 10 * target > 3 * movable) s.cluster_floored[c] = 1;
+    final_target[c] = s.cluster_floored[c] ? n : locked[c] + target;
     expected += n - final_target[c];
   }
 

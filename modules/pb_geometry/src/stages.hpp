@@ -24,7 +24,7 @@ struct Clustering {
   std::vector<std::uint32_t> triangle_cluster;
   std::uint32_t cluster_count = 0;
 };
-Clustering cluster_triangles(const Mesh& mesh, std::size_t max_triangles);
+Clustering cluster_triangles(const Mesh& mesh, std::size_t max_triangles, float max_radius = 0.0f);
 
 // ---- simplify.cpp ------------------------------------------------------------
 
@@ -43,10 +43,13 @@ class Simplifier {
   // Errors: the mesh is not an oriented 2-manifold ("mesh: 3 non-manifold edges
   // (first at vertices 12-40)").
   // `corner_uvs`: 3 per triangle (one UV per (cluster, vertex)), or empty for none;
-  // `pinned`: vertices that never collapse (chart corners).
+  // `pinned`: vertices that never collapse (chart corners); `locked`: vertices that
+  // never collapse and are left out of their clusters' quarter targets (an
+  // out-of-core block's cut: the cluster still quarters its other vertices).
   static Result<std::unique_ptr<Simplifier>> create(const Mesh& mesh, const Clustering& clustering,
                                                     std::vector<vec2> corner_uvs = {},
-                                                    std::span<const std::uint32_t> pinned = {});
+                                                    std::span<const std::uint32_t> pinned = {},
+                                                    std::span<const std::uint32_t> locked = {});
   ~Simplifier();
 
   Level current_level() const;

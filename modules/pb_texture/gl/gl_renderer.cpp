@@ -65,6 +65,41 @@ Result<TexturedRenderer> TexturedRenderer::create(const pb_geometry::Progressive
       glTextureParameteri(t.id(), GL_TEXTURE_MAX_LEVEL, mesh.lod_count - 1);
       (normals ? r.normal_ : r.albedo_).push_back(std::move(t));
     }
+    // The half-resolution AO, level i = LOD i: ((size >> i) / 2)^2, one channel.
+    gl::Texture ao;
+    if (!texture.occlusion.empty()) {
+      const int side = texture.size / 2;
+      if (int(texture.occlusion.size()) != mesh.lod_count || (side >> (mesh.lod_count - 1)) < 1)
+        return make_error("textures", "cluster " + std::to_string(c) + " has " +
+                                          std::to_string(texture.occlusion.size()) + " AO LODs of a " +
+                                          std::to_string(texture.size) + "^2 texture, not " +
+                                          std::to_string(mesh.lod_count) + " of at least one texel");
+      ao = gl::Texture::create_2d(GL_R8, side, side, mesh.lod_count);
+      glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+      for (int lod = 0; lod < mesh.lod_count; ++lod) {
+        const Image8& image = texture.occlusion[std::size_t(lod)];
+        if (image.width != side >> lod || image.height != side >> lod || image.channels != 1)
+          return make_error("textures", "cluster " + std::to_string(c) + " LOD " + std::to_string(lod) +
+                                            " AO is not a " + std::to_string(side >> lod) + "^2 one-channel image");
+        glTextureSubImage2D(ao.id(), lod, 0, 0, image.width, image.height, GL_RED, GL_UNSIGNED_BYTE,
+                            image.pixels.data());
+        r.texture_bytes_ += image.pixels.size();
+      }
+      glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+      glTextureParameteri(ao.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+      glTextureParameteri(ao.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glTextureParameteri(ao.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      glTextureParameteri(ao.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+      glTextureParameteri(ao.id(), GL_TEXTURE_MAX_LEVEL, mesh.lod_count - 1);
+    }
+    r.occlusion_.push_back(std::move(ao));
+  }
+  r.white_ = gl::Texture::create_2d(GL_R8, 1, 1, 1);
+  {
+    const std::uint8_t white = 255;
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTextureSubImage2D(r.white_.id(), 0, 0, 0, 1, 1, GL_RED, GL_UNSIGNED_BYTE, &white);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   }
   r.fine_ = gl::Buffer::of<PbVertex>(fine);
   r.coarse_ = gl::Buffer::of<PbVertex>(coarse);
@@ -110,6 +145,7 @@ pb_geometry::DrawStats TexturedRenderer::draw(const Camera& camera, const Textur
                               : options.view == TextureView::kStretch      ? PBT_VIEW_STRETCH
                               : options.view == TextureView::kTexelDensity ? PBT_VIEW_TEXEL_DENSITY
                               : options.view == TextureView::kAlbedo       ? PBT_VIEW_ALBEDO
+                              : options.view == TextureView::kOcclusion    ? PBT_VIEW_OCCLUSION
                                                                            : PBT_VIEW_TEXTURED));
   p.set(PBT_UNIFORM_NORMAL_MAP, options.normal_map ? 1 : 0);
   p.use();
@@ -136,6 +172,9 @@ pb_geometry::DrawStats TexturedRenderer::draw(const Camera& camera, const Textur
     p.set(PBT_UNIFORM_TEXTURE_SIZE, float(cluster.texture_size));
     glBindTextureUnit(PBT_SAMPLER_ALBEDO, albedo_[c].id());
     glBindTextureUnit(PBT_SAMPLER_NORMAL, normal_[c].id());
+    const bool ao = occlusion_[c].id() != 0;
+    glBindTextureUnit(PBT_SAMPLER_OCCLUSION, ao ? occlusion_[c].id() : white_.id());
+    p.set(PBT_UNIFORM_OCCLUSION, options.occlusion && ao ? 1 : 0);
     const Range& range = cluster.lods[std::size_t(lod)];
     glDrawElementsBaseVertex(GL_TRIANGLES, GLsizei(range.index_count), GL_UNSIGNED_INT,
                              reinterpret_cast<const void*>(std::uintptr_t{range.first_index} * sizeof(std::uint32_t)),

@@ -126,6 +126,7 @@ std::pair<vec3, float> nearest_on_triangle(const vec2& a, const vec2& b, const v
 struct Texel {
   vec3 albedo{0.0f};
   vec3 normal{0.0f};
+  vec3 position{0.0f};                                      // the LOD 0 surface point (set where distance is finite)
   float distance = std::numeric_limits<float>::infinity();  // 0: inside the chart
 };
 
@@ -185,12 +186,14 @@ Image8 encode(const std::vector<Texel>& texels, int size, bool normals) {
   return image;
 }
 
-void bake_cluster(const SurfaceSampler& sampler, const Chart& chart, int lod_count, ClusterTexture& out) {
+// The texels of a size x size texture over the chart's UVs: centres inside a UV
+// triangle (distance 0), then those within one texel of the chart, which take the
+// nearest chart point. Each holds its LOD 0 surface point, interpolated normal
+// (the face normal where that is zero) and, with `material`, the albedo there.
+std::vector<Texel> rasterize(const SurfaceSampler& sampler, const Chart& chart, int size, bool material) {
   const Mesh& mesh = sampler.mesh;
-  const int size = out.size;
   std::vector<Texel> texels(std::size_t(size) * std::size_t(size));
   const float scale = float(size);
-  // Two passes: texel centres inside a triangle, then the ring of one texel around the chart.
   for (int pass = 0; pass < 2; ++pass) {
     const float reach = pass == 0 ? 0.0f : 1.0f;
     for (std::uint32_t t : chart.triangles) {
@@ -215,12 +218,22 @@ void bake_cluster(const SurfaceSampler& sampler, const Chart& chart, int lod_cou
             if (!(distance <= reach) || distance >= texel.distance) continue;
           }
           const vec3 p = mesh.positions[i[0]] * w.x + mesh.positions[i[1]] * w.y + mesh.positions[i[2]] * w.z;
-          texel.albedo = sampler.albedo(t, w, p);
+          if (material) texel.albedo = sampler.albedo(t, w, p);
           texel.normal = sampler.normals[i[0]] * w.x + sampler.normals[i[1]] * w.y + sampler.normals[i[2]] * w.z;
+          if (!(glm::length(texel.normal) > 1e-12f))
+            texel.normal =
+                glm::cross(mesh.positions[i[1]] - mesh.positions[i[0]], mesh.positions[i[2]] - mesh.positions[i[0]]);
+          texel.position = p;
           texel.distance = distance;
         }
     }
   }
+  return texels;
+}
+
+void bake_cluster(const SurfaceSampler& sampler, const Chart& chart, int lod_count, ClusterTexture& out) {
+  const int size = out.size;
+  std::vector<Texel> texels = rasterize(sampler, chart, size, true);
   out.chart_texels = 0;
   for (const Texel& t : texels) out.chart_texels += t.distance == 0.0f;
   dilate(texels, size);
@@ -245,6 +258,31 @@ void bake_cluster(const SurfaceSampler& sampler, const Chart& chart, int lod_cou
     out.albedo.push_back(encode(texels, s, false));
     out.normal.push_back(encode(texels, s, true));
   }
+}
+
+// AO texels (albedo.x holds the AO) of side `side`, dilated, to lod_count levels
+// of one-channel images, each the 2x2 box filter of the finer.
+std::vector<Image8> occlusion_levels(std::vector<Texel> texels, int side, int lod_count) {
+  dilate(texels, side);
+  std::vector<Image8> levels;
+  for (int lod = 0; lod < lod_count; ++lod) {
+    const int s = side >> lod;
+    if (lod > 0) {
+      std::vector<Texel> coarser(std::size_t(s) * std::size_t(s));
+      for (int y = 0; y < s; ++y)
+        for (int x = 0; x < s; ++x)
+          for (int d = 0; d < 4; ++d)
+            coarser[std::size_t(y * s + x)].albedo.x +=
+                0.25f * texels[std::size_t((2 * y + d / 2) * (2 * s) + 2 * x + d % 2)].albedo.x;
+      texels = std::move(coarser);
+    }
+    Image8 image(s, s, 1, 255);
+    for (int i = 0; i < s * s; ++i)
+      image.pixels[std::size_t(i)] =
+          std::uint8_t(std::lround(std::clamp(texels[std::size_t(i)].albedo.x, 0.0f, 1.0f) * 255.0f));
+    levels.push_back(std::move(image));
+  }
+  return levels;
 }
 
 }  // namespace
@@ -343,7 +381,13 @@ Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const
   set.clusters.resize(charts.charts.size());
   double total_area = 0.0;
   for (const Chart& c : charts.charts) total_area += c.area;
-  const int min_size = std::max(4, 1 << (options.lod_count - 1));
+  // With AO, the coarsest AO level ((size >> (lod_count - 1)) / 2) needs a texel.
+  const bool occlusion = bool(options.ambient_occlusion);
+  const int min_size = std::max(4, 1 << (options.lod_count - (occlusion ? 0 : 1)));
+  if (options.max_size < min_size)
+    return make_error("bake", "max_size " + std::to_string(options.max_size) + " is below " + std::to_string(min_size) +
+                                  ", the smallest texture side " + (occlusion ? "with AO textures" : "") + " for " +
+                                  std::to_string(options.lod_count) + " LODs");
   for (std::size_t c = 0; c < charts.charts.size(); ++c) {
     // The chart fills about 0.85 of its square; texels by its share of the area.
     const double wanted =
@@ -360,6 +404,44 @@ Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const
     bake_cluster(sampler, charts.charts[c], options.lod_count, set.clusters[c]);
     reporter.report("baking", float(++done) / float(charts.charts.size()));
   });
+  if (occlusion) {
+    // Rasterize in parallel, ask the callback per cluster from this thread, then
+    // dilate and filter in parallel.
+    std::vector<std::vector<Texel>> ao(charts.charts.size());
+    parallel_for(charts.charts.size(), threads,
+                 [&](std::size_t c) { ao[c] = rasterize(sampler, charts.charts[c], set.clusters[c].size / 2, false); });
+    std::uint32_t first_index = 0;
+    std::vector<vec3> points, normals;
+    for (std::size_t c = 0; c < charts.charts.size(); ++c) {
+      reporter.report("ambient occlusion texels", float(c) / float(charts.charts.size()));
+      points.clear();
+      normals.clear();
+      for (const Texel& t : ao[c])
+        if (t.distance < std::numeric_limits<float>::infinity()) {
+          points.push_back(t.position);
+          normals.push_back(glm::normalize(t.normal));
+        }
+      auto values = options.ambient_occlusion(points, normals, first_index);
+      if (!values) return make_error("bake", "ambient occlusion: " + values.error().message);
+      if (values->size() != points.size())
+        return make_error("bake", "ambient occlusion: " + std::to_string(values->size()) + " values for " +
+                                      std::to_string(points.size()) + " points of cluster " + std::to_string(c));
+      std::size_t k = 0;
+      for (Texel& t : ao[c])
+        if (t.distance < std::numeric_limits<float>::infinity()) {
+          const float value = (*values)[k++];
+          if (!(value >= 0.0f && value <= 1.0f))
+            return make_error("bake", "ambient occlusion: value " + std::to_string(value) + " of cluster " +
+                                          std::to_string(c) + " is outside [0, 1]");
+          t.albedo = vec3(value);
+        }
+      first_index += std::uint32_t(points.size());
+    }
+    reporter.report("ambient occlusion texels", 1.0f);
+    parallel_for(charts.charts.size(), threads, [&](std::size_t c) {
+      set.clusters[c].occlusion = occlusion_levels(std::move(ao[c]), set.clusters[c].size / 2, options.lod_count);
+    });
+  }
   set.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return set;
 }

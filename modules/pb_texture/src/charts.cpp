@@ -22,14 +22,18 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <string>
+#include <unordered_map>
 
 namespace ictinus::pb_texture {
 namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 constexpr double kPi = 3.14159265358979323846;
+// A chart is split for its stretch only if each half would have at least this many triangles.
+constexpr std::size_t kMinSplitTriangles = 32;
 // Exponent p of the outline curve |x|^p + |y|^p = 1: strictly convex for any p > 1,
 // closer to the square (better packing) as p grows.
 constexpr double kSuperellipse = 4.0;
@@ -350,6 +354,43 @@ Result<void> embed_chart(const Mesh& mesh, const std::vector<std::uint32_t>& acr
   return {};
 }
 
+// Splits the triangles `piece` (all of region id region[piece[0]]) in two: the
+// two triangles farthest apart by breadth-first steps over shared edges (the far
+// end of a search from the first, then the far end of a search from that) seed
+// two halves, and each triangle joins the nearer seed. The second half gets
+// cluster id `fresh` in `clusters`; grow_disks makes each half a disk later.
+void split_in_two(const std::vector<std::uint32_t>& across, const std::vector<std::uint32_t>& piece,
+                  const std::vector<std::uint32_t>& region, std::uint32_t fresh, std::vector<std::uint32_t>& clusters) {
+  const std::uint32_t id = region[piece.front()];
+  std::unordered_map<std::uint32_t, std::uint32_t> steps_a, steps_b;
+  auto search = [&](std::uint32_t seed, std::unordered_map<std::uint32_t, std::uint32_t>& steps) {
+    steps.clear();
+    std::deque<std::uint32_t> queue{seed};
+    steps[seed] = 0;
+    std::uint32_t last = seed;
+    while (!queue.empty()) {
+      const std::uint32_t t = queue.front();
+      queue.pop_front();
+      last = t;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t n = across[3 * t + k];
+        if (n == kNone || region[n] != id || steps.count(n)) continue;
+        steps[n] = steps[t] + 1;
+        queue.push_back(n);
+      }
+    }
+    return last;
+  };
+  const std::uint32_t a = search(piece.front(), steps_a);
+  const std::uint32_t b = search(a, steps_a);  // steps_a: from a
+  search(b, steps_b);
+  for (std::uint32_t t : piece) {
+    const auto da = steps_a.find(t), db = steps_b.find(t);
+    const std::uint32_t sa = da == steps_a.end() ? kNone : da->second, sb = db == steps_b.end() ? kNone : db->second;
+    clusters[t] = sb < sa ? fresh : id;
+  }
+}
+
 }  // namespace
 
 vec2 Chart::uv_of(std::uint32_t vertex) const {
@@ -400,38 +441,116 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
   auto across = triangle_neighbours(mesh);
   if (!across) return across.error();
 
-  reporter.report("charts", 0.0f);
-  ChartSet set;
-  set.input_clusters = cluster_count;
-  std::uint32_t region_count = 0;
-  set.triangle_chart = grow_disks(mesh, triangle_cluster, cluster_count, *across, region_count);
-  smooth_boundaries(mesh, *across, set.triangle_chart, region_count);
-  set.charts.resize(region_count);
-  for (std::uint32_t t = 0; t < triangles; ++t) set.charts[set.triangle_chart[t]].triangles.push_back(t);
+  if (!(options.max_stretch > 1.0))
+    return make_error("options", "max_stretch " + std::to_string(options.max_stretch) + " is not above 1");
+  if (options.max_split_rounds < 0)
+    return make_error("options", "max_split_rounds " + std::to_string(options.max_split_rounds) + " is negative");
 
-  // Distinct regions around each vertex (3 or more make it a corner).
-  std::vector<std::uint32_t> vertex_regions(mesh.vertex_count(), 0);
+  reporter.report("charts", 0.0f);
+  const int threads = options.threads > 0 ? options.threads : std::max(1, int(std::thread::hardware_concurrency()));
+  // Triangles per vertex, to find the charts a chart's embedding depends on.
+  std::vector<std::uint32_t> fan_begin(mesh.vertex_count() + 1, 0), fan(3 * triangles);
+  for (std::uint32_t v : mesh.indices) ++fan_begin[v + 1];
+  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) fan_begin[v + 1] += fan_begin[v];
   {
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-    pairs.reserve(3 * triangles);
-    for (std::uint32_t t = 0; t < triangles; ++t)
-      for (int k = 0; k < 3; ++k) pairs.emplace_back(mesh.indices[3 * t + k], set.triangle_chart[t]);
-    std::sort(pairs.begin(), pairs.end());
-    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-    for (const auto& [v, r] : pairs) ++vertex_regions[v];
+    std::vector<std::uint32_t> fill(fan_begin.begin(), fan_begin.end() - 1);
+    for (std::size_t i = 0; i < 3 * triangles; ++i) fan[fill[mesh.indices[i]]++] = std::uint32_t(i / 3);
   }
 
-  const int threads = options.threads > 0 ? options.threads : std::max(1, int(std::thread::hardware_concurrency()));
-  std::vector<Result<void>> results(region_count);
-  std::atomic<std::size_t> done{0};
-  parallel_for(region_count, threads, [&](std::size_t c) {
-    Chart& chart = set.charts[c];
-    results[c] = embed_chart(mesh, *across, set.triangle_chart, vertex_regions, std::uint32_t(c), chart);
-    if (results[c]) detail::optimize_stretch(mesh, chart, options.stretch_passes, options.seed + std::uint32_t(c));
-    reporter.report("charts", float(++done) / float(std::max<std::size_t>(region_count, 1)));
-  });
-  for (const Result<void>& r : results)
-    if (!r) return r.error();
+  ChartSet set;
+  set.input_clusters = cluster_count;
+  std::vector<std::uint32_t> clusters(triangle_cluster.begin(), triangle_cluster.end());
+  std::uint32_t cluster_ids = cluster_count;
+  // Per triangle: the optimized stretch of the chart it was in when that chart
+  // was first split (NaN: never split).
+  std::vector<double> unsplit(triangles, std::numeric_limits<double>::quiet_NaN());
+  std::vector<Chart> previous;
+  for (int round = 0;; ++round) {
+    std::uint32_t region_count = 0;
+    std::vector<std::uint32_t> region = grow_disks(mesh, clusters, cluster_ids, *across, region_count);
+    smooth_boundaries(mesh, *across, region, region_count);
+    std::vector<Chart> charts(region_count);
+    for (std::uint32_t t = 0; t < triangles; ++t) charts[region[t]].triangles.push_back(t);
+
+    // Distinct regions around each vertex (3 or more make it a corner).
+    std::vector<std::uint32_t> vertex_regions(mesh.vertex_count(), 0);
+    {
+      std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+      pairs.reserve(3 * triangles);
+      for (std::uint32_t t = 0; t < triangles; ++t)
+        for (int k = 0; k < 3; ++k) pairs.emplace_back(mesh.indices[3 * t + k], region[t]);
+      std::sort(pairs.begin(), pairs.end());
+      pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+      for (const auto& [v, r] : pairs) ++vertex_regions[v];
+    }
+
+    // A chart of the last round is kept as it is if its triangles and those of
+    // every chart touching it (by a vertex) are unchanged: its loop, corners and
+    // embedding would come out the same.
+    std::vector<std::int64_t> same(region_count, -1);
+    if (!previous.empty()) {
+      std::map<std::vector<std::uint32_t>, std::size_t> by_triangles;
+      for (std::size_t c = 0; c < previous.size(); ++c) by_triangles.emplace(previous[c].triangles, c);
+      for (std::size_t c = 0; c < region_count; ++c)
+        if (auto it = by_triangles.find(charts[c].triangles); it != by_triangles.end())
+          same[c] = std::int64_t(it->second);
+      std::vector<std::uint8_t> keep(region_count, 0);
+      for (std::size_t c = 0; c < region_count; ++c) {
+        bool ok = same[c] >= 0;
+        for (std::size_t i = 0; i < charts[c].triangles.size() && ok; ++i)
+          for (int k = 0; k < 3 && ok; ++k) {
+            const std::uint32_t v = mesh.indices[3 * std::size_t(charts[c].triangles[i]) + std::size_t(k)];
+            for (std::uint32_t j = fan_begin[v]; j < fan_begin[v + 1] && ok; ++j) ok = same[region[fan[j]]] >= 0;
+          }
+        keep[c] = ok;
+      }
+      for (std::size_t c = 0; c < region_count; ++c)
+        if (!keep[c]) same[c] = -1;
+    }
+
+    std::vector<Result<void>> results(region_count);
+    std::atomic<std::size_t> done{0};
+    parallel_for(region_count, threads, [&](std::size_t c) {
+      Chart& chart = charts[c];
+      if (same[c] >= 0) {
+        chart = std::move(previous[std::size_t(same[c])]);
+      } else {
+        results[c] = embed_chart(mesh, *across, region, vertex_regions, std::uint32_t(c), chart);
+        if (results[c])
+          detail::optimize_stretch(mesh, chart, options.stretch_passes, options.hierarchical,
+                                   options.seed + std::uint32_t(c));
+      }
+      reporter.report("charts", float(++done) / float(std::max<std::size_t>(region_count, 1)));
+    });
+    for (const Result<void>& r : results)
+      if (!r) return r.error();
+
+    // Charts over the stretch bound are split in two for the next round.
+    std::vector<std::uint32_t> over;
+    if (round < options.max_split_rounds)
+      for (std::uint32_t c = 0; c < region_count; ++c)
+        if (charts[c].stretch > options.max_stretch && charts[c].triangles.size() >= 2 * kMinSplitTriangles)
+          over.push_back(c);
+    if (over.empty()) {
+      set.charts = std::move(charts);
+      set.triangle_chart = std::move(region);
+      break;
+    }
+    clusters = region;
+    cluster_ids = region_count;
+    for (std::uint32_t c : over) {
+      for (std::uint32_t t : charts[c].triangles)
+        if (std::isnan(unsplit[t])) unsplit[t] = charts[c].stretch;
+      split_in_two(*across, charts[c].triangles, region, cluster_ids++, clusters);
+    }
+    previous = std::move(charts);
+    ++set.split_rounds;
+  }
+  for (Chart& chart : set.charts) {
+    const double first = unsplit[chart.triangles.front()];
+    chart.stretch_unsplit = std::isnan(first) ? chart.stretch : first;
+    chart.split = !std::isnan(first);
+  }
   set.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return set;
 }

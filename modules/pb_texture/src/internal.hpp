@@ -38,7 +38,9 @@ inline StretchTerms stretch_terms(const vec3& q1f, const vec3& q2f, const vec3& 
 }
 
 // Minimizes the chart's L2 stretch (charts.hpp step 5) in place and fills
-// chart.stretch_initial and chart.stretch. Never flips a UV triangle; corners stay.
-void optimize_stretch(const Mesh& mesh, Chart& chart, int passes, std::uint32_t seed);
+// chart.stretch_initial, chart.stretch and chart.levels. Never flips a UV
+// triangle; corners stay. hierarchical: coarse-to-fine (stretch.cpp), `passes`
+// sweeps per level; else `passes` sweeps over the chart itself.
+void optimize_stretch(const Mesh& mesh, Chart& chart, int passes, bool hierarchical, std::uint32_t seed);
 
 }  // namespace ictinus::pb_texture::detail

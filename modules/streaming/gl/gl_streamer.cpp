@@ -2,6 +2,7 @@
 #include <ictinus/streaming/gl_streamer.hpp>
 
 #include "../../../shaders/pb_geometry/pb_interface.h"
+#include "../../../shaders/pb_texture/pbt_interface.h"
 
 #include <chrono>
 #include <thread>
@@ -15,6 +16,8 @@ GlStreamer::~GlStreamer() = default;
 Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, const StreamerOptions& options) {
   std::unique_ptr<GlStreamer> s(new GlStreamer(package, options));
   const PackageInfo& info = package.info();
+  s->textured_ = options.textured && info.has_textures;
+  s->options_.loader.textures = s->textured_;
   const std::size_t buffers = info.clusters.size() * std::size_t(info.lod_count);
   std::vector<std::uint64_t> system_bytes(buffers), video_bytes(buffers);
   for (std::size_t c = 0; c < info.clusters.size(); ++c)
@@ -24,7 +27,14 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
       system_bytes[b] = Package::decoded_bytes(l, info.has_ambient);
       video_bytes[b] = std::uint64_t{l.vertices} * 2 * (sizeof(pb_geometry::PbVertex) + (info.has_ambient ? 16 : 0)) +
                        std::uint64_t{l.indices} * 4;
+      if (s->textured_)  // this LOD's texture and the next coarser one's; only albedo and normals go to the GPU
+        for (int t = lod; t <= std::min(lod + 1, info.lod_count - 1); ++t) {
+          const auto side = std::uint64_t(info.clusters[c].texture_size >> t);
+          system_bytes[b] += package.texture_bytes(static_cast<std::uint32_t>(c), t);
+          video_bytes[b] += side * side * 8;
+        }
     }
+  s->system_bytes_ = system_bytes;
   s->video_bytes_ = video_bytes;
   s->residency_.reset(static_cast<std::uint32_t>(info.clusters.size()), info.lod_count, system_bytes, video_bytes,
                       options.residency);
@@ -34,18 +44,45 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
   auto coarse = package.read_cbh();
   if (!coarse) return coarse.error();
   s->coarse_.emplace(std::move(*coarse));
-  auto cbh = cbh::GlRenderer::create(*s->coarse_, options.fragment_shader.c_str());
+  const bool atlas = s->textured_ && info.cbh_atlas_size > 0;
+  auto cbh = cbh::GlRenderer::create(*s->coarse_, atlas ? "pb_texture/textured.frag" : options.fragment_shader.c_str());
   if (!cbh) return cbh.error();
   s->cbh_.emplace(std::move(*cbh));
+  if (atlas) {
+    // The coarse buffer's UVs are atlas coordinates; the atlas holds each cluster's
+    // coarsest texture, which is what its coarsest buffer shows at t = 0: one level.
+    auto images = package.read_cbh_atlas();
+    if (!images) return images.error();
+    for (const bool normals : {false, true}) {
+      const Image8& image = normals ? images->normal : images->albedo;
+      gl::Texture t = gl::Texture::create_2d(normals ? GL_RGBA8 : GL_SRGB8_ALPHA8, image.width, image.height, 1);
+      glTextureSubImage2D(t.id(), 0, 0, 0, image.width, image.height, GL_RGBA, GL_UNSIGNED_BYTE, image.pixels.data());
+      glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+      (normals ? s->atlas_normal_ : s->atlas_albedo_) = std::move(t);
+    }
+    const gl::Program& p = s->cbh_->program();
+    p.set(PB_UNIFORM_LOD, info.lod_count - 1);
+    p.set(PBT_UNIFORM_BLEND, int(PBT_BLEND_TWO_FETCH));
+    p.set(PBT_UNIFORM_VIEW, int(PBT_VIEW_TEXTURED));
+    p.set(PBT_UNIFORM_NORMAL_MAP, options.normal_map ? 1 : 0);
+  }
   s->cut_.reserve(s->coarse_->tree);
 
   // The progressive buffers draw with pb_geometry's own geomorph shaders.
-  const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, "pb_geometry/geomorph.vert"},
-                                    {GL_FRAGMENT_SHADER, options.fragment_shader}};
+  const gl::ShaderStage stages[] = {
+      {GL_VERTEX_SHADER, "pb_geometry/geomorph.vert"},
+      {GL_FRAGMENT_SHADER, s->textured_ ? std::string("streaming/textured.frag") : options.fragment_shader}};
   auto program = gl::Program::load(stages);
   if (!program) return program.error();
   s->program_ = std::move(*program);
-  s->loader_ = std::make_unique<Loader>(package, options.loader);
+  if (s->textured_) {
+    s->program_.set(PBT_UNIFORM_BLEND, options.one_fetch ? PBT_BLEND_ONE_FETCH : PBT_BLEND_TWO_FETCH);
+    s->program_.set(PBT_UNIFORM_NORMAL_MAP, options.normal_map ? 1 : 0);
+  }
+  s->loader_ = std::make_unique<Loader>(package, s->options_.loader);
   return s;
 }
 
@@ -115,6 +152,25 @@ void GlStreamer::update(const Camera& camera, const pb_geometry::LodBands& bands
       }
     }
     glVertexArrayElementBuffer(vao, g.indices.id());
+    if (textured_ && !lod.textures.empty()) {
+      // One texture per kind with the buffer's texture LODs as mip levels, sampled as pb_texture's renderer does.
+      for (const bool normals : {false, true}) {
+        const int side = lod.textures.front().albedo.width, levels = static_cast<int>(lod.textures.size());
+        gl::Texture t = gl::Texture::create_2d(normals ? GL_RGBA8 : GL_SRGB8_ALPHA8, side, side, levels);
+        for (int level = 0; level < levels; ++level) {
+          const Image8& image =
+              normals ? lod.textures[std::size_t(level)].normal : lod.textures[std::size_t(level)].albedo;
+          glTextureSubImage2D(t.id(), level, 0, 0, image.width, image.height, GL_RGBA, GL_UNSIGNED_BYTE,
+                              image.pixels.data());
+        }
+        glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+        glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        glTextureParameteri(t.id(), GL_TEXTURE_MAX_LEVEL, levels - 1);
+        (normals ? g.normal : g.albedo) = std::move(t);
+      }
+    }
     video_[id].emplace(std::move(g));
   }
 }
@@ -150,6 +206,7 @@ std::span<const std::uint32_t> GlStreamer::begin_instance(const Camera& camera, 
   instance_.coarse_options = {.to_light = to_light, .lod_colors = lod_colors};
   const Frustum frustum = Frustum::from_view_projection(instance_.view_projection);
   cbh::select_cut(coarse_->tree, frustum, instance_.bands, instance_.eye, cut_);
+  bind_atlas();
   const cbh::DrawStats far = cbh_->draw(instance_.view_projection, cut_.ranges, instance_.coarse_options);
   stats.triangles += far.triangles;
   stats.draw_calls += far.draw_calls;
@@ -177,6 +234,7 @@ void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
     // that an occlusion query around this call sees it.
     const cbh::DrawRange range[] = {
         {coarse_->cluster_first_index[c], coarse_->cluster_index_count[c], static_cast<std::int32_t>(c)}};
+    bind_atlas();
     const cbh::DrawStats hole = cbh_->draw(instance_.view_projection, range, instance_.coarse_options);
     stats.triangles += hole.triangles;
     stats.draw_calls += hole.draw_calls;
@@ -192,6 +250,10 @@ void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
   program_.set(PB_UNIFORM_MORPH_START, morph.morph_start);
   program_.set(PB_UNIFORM_INV_ZONE, morph.inv_zone);
   program_.set(PB_UNIFORM_LOD, lod);
+  if (textured_) {  // the drawn buffer's own textures, also when it stands in for a finer one
+    glBindTextureUnit(PBT_SAMPLER_ALBEDO, g.albedo.id());
+    glBindTextureUnit(PBT_SAMPLER_NORMAL, g.normal.id());
+  }
   glBindVertexArray(g.vao.id());
   glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT, nullptr);
   stats.triangles += g.index_count / 3;
@@ -200,6 +262,12 @@ void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
 }
 
 void GlStreamer::end_instance() { glBindVertexArray(0); }
+
+void GlStreamer::bind_atlas() const {
+  if (!cbh_textured()) return;
+  glBindTextureUnit(PBT_SAMPLER_ALBEDO, atlas_albedo_.id());
+  glBindTextureUnit(PBT_SAMPLER_NORMAL, atlas_normal_.id());
+}
 
 void GlStreamer::draw_casters(const mat4& view_projection) const {
   const cbh::DrawRange all[] = {cbh_->everything()};
@@ -227,11 +295,9 @@ bool GlStreamer::prefill(const Camera& camera, const pb_geometry::LodBands& band
 LodDemand GlStreamer::demand() const {
   LodDemand d;
   const auto buffers = static_cast<std::uint32_t>(system_.size());
-  const PackageInfo& info = package_.info();
   for (std::uint32_t id = 0; id < buffers; ++id) {
     const int p = residency_.priority(id);
-    const LodInfo& l = info.clusters[residency_.cluster_of(id)].lods[std::size_t(residency_.lod_of(id))];
-    if (p >= 1) d.system_bytes += Package::decoded_bytes(l, info.has_ambient);
+    if (p >= 1) d.system_bytes += system_bytes_[id];
     if (p >= 2) d.video_bytes += video_bytes_[id];
   }
   return d;

@@ -56,6 +56,7 @@ void Loader::run() {
 
     LoadResult result;
     result.buffer = request.buffer;
+    const bool textures = options_.textures && package_.info().has_textures;
     for (int attempt = 0; attempt <= options_.retries; ++attempt) {
       result.attempts = attempt + 1;
       const auto start = std::chrono::steady_clock::now();
@@ -63,12 +64,16 @@ void Loader::run() {
       for (ChunkKind kind : {ChunkKind::kIndices, ChunkKind::kFineVertices, ChunkKind::kCoarseVertices,
                              ChunkKind::kParents, ChunkKind::kAmbient, ChunkKind::kAmbientCoarse})
         if (const ChunkEntry* e = package_.find(request.cluster, request.lod, kind)) stored += e->stored_bytes;
+      if (textures)
+        for (int lod = request.lod; lod <= std::min(request.lod + 1, package_.info().lod_count - 1); ++lod)
+          for (ChunkKind kind : {ChunkKind::kTexture, ChunkKind::kTextureOcclusion})
+            if (const ChunkEntry* e = package_.find(request.cluster, lod, kind)) stored += e->stored_bytes;
       if (options_.inject_failure && options_.inject_failure(request.buffer, attempt)) {
         result.buffers =
             make_error(package_.path().string(), "cluster " + std::to_string(request.cluster) + " LOD " +
                                                      std::to_string(request.lod) + ": read error (injected)");
       } else {
-        result.buffers = package_.read_lod(request.cluster, request.lod);
+        result.buffers = package_.read_lod(request.cluster, request.lod, textures);
       }
       // A slow disk: latency per request plus the stored bytes at the throttled rate.
       double seconds = options_.latency_ms * 1e-3;

@@ -1,8 +1,13 @@
 // Preprocess cost of pb_texture, in seconds per million input triangles, one
 // thread, on the DATA.md meshes:
-//   parametrization  build_charts on pb_geometry's LOD 0 clustering: disk
-//                    splitting, corners, Tutte solves and the L2 stretch passes;
-//   tutte_only       the same with stretch_passes = 0 (what the optimizer costs is the difference);
+//   parametrization  build_charts on pb_geometry's LOD 0 clustering, default
+//                    options: disk splitting, corners, Tutte solves, the
+//                    coarse-to-fine L2 stretch passes and stretch-bound splits;
+//   parametrization_single, parametrization_hierarchical_N
+//                    the optimizer alone (no stretch-bound splits): 8 sweeps over
+//                    the chart, or N sweeps per level coarse-to-fine; counters:
+//                    mean / area-weighted RMS / worst chart stretch, levels;
+//   tutte_only       no stretch passes (what the optimizer costs is the difference);
 //   baking           bake_textures with default options: texture sizes (the
 //                    per-cluster texture sizes), rasterization, dilation, mips;
 //   packing          tetris_pack of every chart's LOD 0 texels (bilinear_footprint
@@ -22,6 +27,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -73,23 +79,41 @@ void per_million_triangles(benchmark::State& state, const Input& in) {
                          benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
-void parametrization(benchmark::State& state, const std::string& name, int passes) {
+void parametrization(benchmark::State& state, const std::string& name, int passes, bool hierarchical,
+                     bool split = true) {
   const Input* in = input(name);
   if (!in) return state.SkipWithError((name + ": missing, run scripts/setup.sh").c_str());
   pb_texture::ChartOptions options;
   options.threads = 1;
   options.stretch_passes = passes;
-  double before = 0.0, after = 0.0;
+  options.hierarchical = hierarchical;
+  if (!split) options.max_split_rounds = 0;
+  double before = 0.0, after = 0.0, weighted = 0.0, area = 0.0, worst = 0.0, levels = 0.0, flat = 0.0;
+  std::size_t charts_out = 0;
   for (auto _ : state) {
     auto charts = pb_texture::build_charts(in->mesh, in->clustering, in->clusters, options);
     if (!charts) return state.SkipWithError(charts.error().message.c_str());
-    before = after = 0.0;
-    for (const pb_texture::Chart& c : charts->charts) before += c.stretch_initial, after += c.stretch;
+    before = after = weighted = area = worst = levels = flat = 0.0;
+    for (const pb_texture::Chart& c : charts->charts) {
+      before += c.stretch_initial, after += c.stretch;
+      weighted += c.area * c.stretch * c.stretch, area += c.area;
+      worst = std::max(worst, c.stretch);
+      levels += c.levels;
+      flat += c.levels == 1 && c.interior_vertices > 16;  // no hierarchy (fallback or single level)
+    }
+    charts_out = charts->charts.size();
     benchmark::DoNotOptimize(charts);
   }
   per_million_triangles(state, *in);
-  state.counters["charts"] = double(in->charts.charts.size());
+  state.counters["charts"] = double(charts_out);
   state.counters["stretch_after_over_before"] = before > 0.0 ? after / before : 1.0;
+  // Per chart: the mean stretch, the area-weighted RMS (the whole surface's L2
+  // stretch if every chart got texels by area) and the worst chart.
+  state.counters["mean_stretch"] = charts_out ? after / double(charts_out) : 0.0;
+  state.counters["rms_stretch"] = area > 0.0 ? std::sqrt(weighted / area) : 0.0;
+  state.counters["max_stretch"] = worst;
+  state.counters["mean_levels"] = charts_out ? levels / double(charts_out) : 0.0;
+  state.counters["single_level_charts"] = flat;
 }
 
 void baking(benchmark::State& state, const std::string& name) {
@@ -198,12 +222,29 @@ void coarse_atlas(benchmark::State& state, const std::string& name) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (const std::string name : {"bunny00.off", "refined_elephant.off", "fandisk_large.off"}) {
-    benchmark::RegisterBenchmark(("parametrization/" + name).c_str(), [name](benchmark::State& s) {
-      parametrization(s, name, pb_texture::ChartOptions{}.stretch_passes);
+  // Single-level (the whole chart, 8 passes) against coarse-to-fine (per level
+  // 2, 4 or 8 passes) on every DATA.md mesh, no stretch-bound splitting (the
+  // optimizers alone): the stretch counters and the time. parametrization/ below
+  // is the default (coarse-to-fine, 2 per level, splitting on).
+  for (const std::string name :
+       {"bunny00.off", "refined_elephant.off", "fandisk_large.off", "ChineseDragon-10kv.off", "lion-head.off"}) {
+    benchmark::RegisterBenchmark(("parametrization_single/" + name).c_str(), [name](benchmark::State& s) {
+      parametrization(s, name, 8, false, false);
     })->Unit(benchmark::kMillisecond);
+    for (const int passes : {2, 4, 8})
+      benchmark::RegisterBenchmark(
+          ("parametrization_hierarchical_" + std::to_string(passes) + "/" + name).c_str(),
+          [name, passes](benchmark::State& s) { parametrization(s, name, passes, true, false); })
+          ->Unit(benchmark::kMillisecond);
+  }
+  for (const std::string name :
+       {"bunny00.off", "refined_elephant.off", "fandisk_large.off", "ChineseDragon-10kv.off", "lion-head.off"})
+    benchmark::RegisterBenchmark(("parametrization/" + name).c_str(), [name](benchmark::State& s) {
+      parametrization(s, name, pb_texture::ChartOptions{}.stretch_passes, pb_texture::ChartOptions{}.hierarchical);
+    })->Unit(benchmark::kMillisecond);
+  for (const std::string name : {"bunny00.off", "refined_elephant.off", "fandisk_large.off"}) {
     benchmark::RegisterBenchmark(("tutte_only/" + name).c_str(), [name](benchmark::State& s) {
-      parametrization(s, name, 0);
+      parametrization(s, name, 0, false, false);
     })->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("baking/" + name).c_str(), [name](benchmark::State& s) {
       baking(s, name);

@@ -1,2 +1,5 @@
 # bench_streaming: per-frame CPU (LOD, priorities, cut), package bytes per triangle, prefetch memory.
 ictinus_add_benchmark(bench_streaming ictinus::streaming benchmark::benchmark)
+# out_of_core_peak.sh: ictinus-pack in core vs --max-memory on the procedural Parthenon (time, peak memory).
+# bench_streaming_textures: texture chunks, bytes per texel per codec, decode speed.
+ictinus_add_benchmark(bench_streaming_textures ictinus::streaming benchmark::benchmark)

@@ -1,0 +1,333 @@
+// Out-of-core packing: a mesh cut into several blocks packs to the same LOD 0 as the
+// in-core build, stays watertight across the block cuts at every LOD, decodes, reads
+// the same from ASCII and big-endian PLY, and fails cleanly on bad files.
+#include <ictinus/streaming/out_of_core.hpp>
+
+#include "../pb_geometry/test_meshes.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <set>
+
+namespace fs = std::filesystem;
+using namespace ictinus;
+using namespace ictinus::streaming;
+
+namespace {
+
+class OutOfCoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("ictinus_ooc_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A block size that cuts the mesh into about `blocks` blocks.
+  static OutOfCoreOptions options_for(std::size_t triangles, std::size_t blocks) {
+    OutOfCoreOptions o;
+    o.block_triangles = triangles / blocks + 1;
+    o.build.lod_count = 4;
+    o.build.cluster_triangles = 256;
+    o.temp_directory = fs::temp_directory_path();
+    return o;
+  }
+
+  fs::path dir_;
+};
+
+using PositionBits = std::array<std::uint32_t, 3>;
+PositionBits bits(const vec3& p) {
+  return {std::bit_cast<std::uint32_t>(p.x), std::bit_cast<std::uint32_t>(p.y), std::bit_cast<std::uint32_t>(p.z)};
+}
+
+// All clusters' LOD `lod` triangles merged by (bit-exact, decoded) position: the
+// directed edge uses, keyed by the two position ids.
+std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed_edges(const pb_geometry::ProgressiveMesh& pm, int lod,
+                                                                      std::map<PositionBits, std::uint32_t>& ids) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+  for (const pb_geometry::Cluster& c : pm.clusters) {
+    const pb_geometry::ClusterLod& l = c.lods[std::size_t(lod)];
+    for (std::size_t i = 0; i < l.indices.size(); i += 3) {
+      std::uint32_t t[3];
+      for (int k = 0; k < 3; ++k)
+        t[k] = ids.emplace(bits(l.fine[l.indices[i + k]].position), std::uint32_t(ids.size())).first->second;
+      for (int k = 0; k < 3; ++k) ++edges[{t[k], t[(k + 1) % 3]}];
+    }
+  }
+  return edges;
+}
+
+std::size_t triangles_at(const pb_geometry::ProgressiveMesh& pm, int lod) {
+  std::size_t n = 0;
+  for (const pb_geometry::Cluster& c : pm.clusters) n += c.lods[std::size_t(lod)].indices.size() / 3;
+  return n;
+}
+
+TEST(LockedVertices, SurviveEveryLodAtTheirPosition) {
+  const Mesh mesh = pb_geometry::testing_meshes::icosphere(4);  // 5120 triangles, 2562 vertices
+  std::vector<std::uint32_t> locked;  // a third of them: more than a quarter target would keep
+  for (std::uint32_t v = 0; v < mesh.vertex_count(); v += 3) locked.push_back(v);
+  pb_geometry::BuildOptions options{.lod_count = 4, .cluster_triangles = 512};
+  auto free = pb_geometry::build_progressive_mesh(mesh, options);
+  options.locked_vertices = locked;
+  auto pinned = pb_geometry::build_progressive_mesh(mesh, options);
+  ASSERT_TRUE(free && pinned) << (free ? pinned.error().message : free.error().message);
+  std::vector<std::size_t> unlocked;  // distinct positions per LOD that are not locked
+  for (int lod = 0; lod < 4; ++lod) {
+    std::set<PositionBits> present_free, present;
+    for (const auto& c : free->clusters)
+      for (const auto& v : c.lods[std::size_t(lod)].fine) present_free.insert(bits(v.position));
+    for (const auto& c : pinned->clusters)
+      for (const auto& v : c.lods[std::size_t(lod)].fine) present.insert(bits(v.position));
+    std::size_t missing_free = 0;
+    for (std::uint32_t v : locked) {
+      EXPECT_TRUE(present.count(bits(mesh.positions[v]))) << "locked vertex " << v << " gone at LOD " << lod;
+      missing_free += !present_free.count(bits(mesh.positions[v]));
+    }
+    // Without the lock the same vertices do simplify away (the option is what keeps them).
+    if (lod >= 2) {
+      EXPECT_GT(missing_free, locked.size() / 2) << "LOD " << lod;
+    }
+    // The others still go by about a quarter per LOD (not all at once, not not at
+    // all) while there are enough of them to round.
+    unlocked.push_back(present.size() - locked.size());
+    if (lod > 0 && unlocked[std::size_t(lod) - 1] >= 40) {
+      const double ratio = double(unlocked.back()) / double(unlocked[std::size_t(lod) - 1]);
+      EXPECT_GT(ratio, 0.15) << "LOD " << lod;
+      EXPECT_LT(ratio, 0.35) << "LOD " << lod;
+    }
+  }
+  const std::uint32_t bad = std::uint32_t(mesh.vertex_count());
+  options.locked_vertices = std::span<const std::uint32_t>(&bad, 1);
+  auto out_of_range = pb_geometry::build_progressive_mesh(mesh, options);
+  ASSERT_FALSE(out_of_range);
+  EXPECT_NE(out_of_range.error().message.find("locked vertices"), std::string::npos);
+}
+
+TEST_F(OutOfCoreTest, SeveralBlocksMatchInCoreAtLodZeroAndStayWatertight) {
+  const Mesh mesh = pb_geometry::testing_meshes::icosphere(5);  // 20480 triangles, closed
+  ASSERT_TRUE(save_mesh(dir_ / "sphere.ply", mesh));
+  const OutOfCoreOptions options = options_for(mesh.triangle_count(), 6);
+  auto report = pack_out_of_core(dir_ / "sphere.ply", dir_ / "ooc.ipb", options);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_GE(report->blocks, 4u);
+  EXPECT_LE(report->largest_block, options.block_triangles);
+  EXPECT_GT(report->cut_vertices, 0u);
+  EXPECT_EQ(report->input_triangles, 20480u);
+  EXPECT_EQ(report->input_vertices, 10242u);  // 10 * 4^5 + 2
+  EXPECT_GT(report->peak_memory_bytes, 0u);
+
+  // In core, same options.
+  auto loaded = load_mesh(dir_ / "sphere.ply");
+  ASSERT_TRUE(loaded);
+  auto in_core = pb_geometry::build_progressive_mesh(*loaded, options.build);
+  ASSERT_TRUE(in_core);
+
+  auto package = Package::open(dir_ / "ooc.ipb");
+  ASSERT_TRUE(package) << package.error().message;
+  auto all = package->read_all();  // every cluster's every LOD decodes and passes the reader's checks
+  ASSERT_TRUE(all) << all.error().message;
+  ASSERT_TRUE(package->read_cbh());
+  EXPECT_EQ(all->clusters.size(), report->clusters);
+  EXPECT_EQ(triangles_at(*all, 0), triangles_at(*in_core, 0));
+  EXPECT_EQ(triangles_at(*all, 0), 20480u);
+  // The package's quantization grid is the whole input's (seams decode alike).
+  EXPECT_EQ(package->info().bounds.min, loaded->bounds().min);
+  EXPECT_EQ(package->info().bounds.max, loaded->bounds().max);
+
+  for (int lod = 0; lod < 4; ++lod) {
+    SCOPED_TRACE("LOD " + std::to_string(lod));
+    if (lod > 0) {
+      EXPECT_LT(triangles_at(*all, lod), triangles_at(*all, lod - 1)) << "no simplification";
+    }
+    EXPECT_EQ(triangles_at(*all, lod), report->lod_triangles[std::size_t(lod)]);
+    // Closed input, closed output: every directed edge once, its reverse once.
+    std::map<PositionBits, std::uint32_t> ids;
+    const auto edges = directed_edges(*all, lod, ids);
+    std::size_t open = 0, doubled = 0;
+    for (const auto& [edge, uses] : edges) {
+      doubled += uses != 1;
+      open += !edges.count({edge.second, edge.first});
+    }
+    EXPECT_EQ(open, 0u) << "cracks";
+    EXPECT_EQ(doubled, 0u) << "an edge used twice in one direction";
+    // One normal per position across all clusters and blocks (no shading seam at the cuts).
+    std::map<PositionBits, PositionBits> normal_of;
+    std::size_t mismatched = 0;
+    for (const auto& c : all->clusters)
+      for (const auto& v : c.lods[std::size_t(lod)].fine) {
+        const auto [it, inserted] = normal_of.emplace(bits(v.position), bits(v.normal));
+        mismatched += !inserted && it->second != bits(v.normal);
+      }
+    EXPECT_EQ(mismatched, 0u) << "a vertex with two normals";
+  }
+}
+
+std::vector<char> bytes_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// With one block nothing is cut or locked: the streamed build must be the in-core
+// build (load_mesh, build_progressive_mesh, build_coarse_buffer, write_package), byte for byte.
+TEST_F(OutOfCoreTest, OneBlockIsByteIdenticalToTheInCoreBuild) {
+  const Mesh mesh = pb_geometry::testing_meshes::uv_grid(48);  // with UVs and an open border
+  ASSERT_TRUE(save_mesh(dir_ / "grid.ply", mesh));
+  OutOfCoreOptions options = options_for(mesh.triangle_count(), 1);
+  auto report = pack_out_of_core(dir_ / "grid.ply", dir_ / "ooc.ipb", options);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_EQ(report->blocks, 1u);
+  EXPECT_EQ(report->cut_vertices, 0u);
+
+  auto loaded = load_mesh(dir_ / "grid.ply");
+  ASSERT_TRUE(loaded);
+  auto pm = pb_geometry::build_progressive_mesh(*loaded, options.build);
+  ASSERT_TRUE(pm) << pm.error().message;
+  auto coarse = cbh::build_coarse_buffer(*pm);
+  ASSERT_TRUE(coarse);
+  ASSERT_TRUE(write_package(dir_ / "in_core.ipb", *pm, *coarse, options.write));
+  const auto in_core = bytes_of(dir_ / "in_core.ipb");
+  ASSERT_GT(in_core.size(), 48u);
+  EXPECT_TRUE(in_core == bytes_of(dir_ / "ooc.ipb")) << "one block packed differently from the in-core build";
+}
+
+TEST_F(OutOfCoreTest, OpenMeshWithUvsKeepsItsBorderOnlyAtTheBorder) {
+  const Mesh mesh = pb_geometry::testing_meshes::uv_grid(64);  // 8192 triangles, border on the unit square
+  ASSERT_TRUE(save_mesh(dir_ / "grid.ply", mesh));
+  auto report = pack_out_of_core(dir_ / "grid.ply", dir_ / "grid.ipb", options_for(mesh.triangle_count(), 4));
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_GE(report->blocks, 3u);
+  auto package = Package::open(dir_ / "grid.ipb");
+  ASSERT_TRUE(package) << package.error().message;
+  EXPECT_TRUE(package->info().has_uvs);
+  auto all = package->read_all();
+  ASSERT_TRUE(all) << all.error().message;
+  EXPECT_EQ(triangles_at(*all, 0), 8192u);
+  const float tolerance = 1e-5f;  // quantization of positions on the 21-bit grid
+  for (int lod = 0; lod < 4; ++lod) {
+    std::map<PositionBits, std::uint32_t> ids;
+    const auto edges = directed_edges(*all, lod, ids);
+    std::vector<vec3> positions(ids.size());
+    for (const auto& [b, id] : ids) positions[id] = vec3(std::bit_cast<float>(b[0]), std::bit_cast<float>(b[1]), 0.0f);
+    auto on_border = [&](std::uint32_t id) {
+      const vec3 p = positions[id];
+      return p.x < tolerance || p.x > 1.0f - tolerance || p.y < tolerance || p.y > 1.0f - tolerance;
+    };
+    std::size_t inner_open = 0;
+    for (const auto& [edge, uses] : edges)
+      if (!edges.count({edge.second, edge.first}) && !(on_border(edge.first) && on_border(edge.second))) ++inner_open;
+    EXPECT_EQ(inner_open, 0u) << "a crack inside the grid at LOD " << lod;
+  }
+}
+
+// Writes `mesh` (positions and faces only) as ASCII or big-endian binary PLY by hand,
+// floats written so they read back bit-identically.
+void write_ply(const fs::path& path, const Mesh& mesh, bool ascii) {
+  std::ofstream out(path, std::ios::binary);
+  out << "ply\nformat " << (ascii ? "ascii" : "binary_big_endian") << " 1.0\ncomment by hand\n"
+      << "element vertex " << mesh.vertex_count() << "\nproperty float x\nproperty float y\nproperty float z\n"
+      << "element face " << mesh.triangle_count() << "\nproperty list uchar int vertex_indices\nend_header\n";
+  auto big = [&](auto value) {
+    auto b = std::bit_cast<std::array<char, sizeof value>>(value);
+    std::reverse(b.begin(), b.end());
+    out.write(b.data(), b.size());
+  };
+  char line[128];
+  for (const vec3& p : mesh.positions) {
+    if (ascii) {
+      std::snprintf(line, sizeof line, "%.9g %.9g %.9g\n", p.x, p.y, p.z);
+      out << line;
+    } else {
+      big(p.x), big(p.y), big(p.z);
+    }
+  }
+  for (std::size_t i = 0; i < mesh.indices.size(); i += 3) {
+    if (ascii) {
+      out << "3 " << mesh.indices[i] << ' ' << mesh.indices[i + 1] << ' ' << mesh.indices[i + 2] << '\n';
+    } else {
+      out.put(3);
+      for (int k = 0; k < 3; ++k) big(std::int32_t(mesh.indices[i + std::size_t(k)]));
+    }
+  }
+}
+
+TEST_F(OutOfCoreTest, AsciiAndBigEndianPlyGiveTheSamePackage) {
+  Mesh mesh = pb_geometry::testing_meshes::icosphere(4);
+  mesh.normals.clear();  // positions only, as the hand-written files have
+  ASSERT_TRUE(save_mesh(dir_ / "le.ply", mesh));
+  write_ply(dir_ / "ascii.ply", mesh, true);
+  write_ply(dir_ / "be.ply", mesh, false);
+  const OutOfCoreOptions options = options_for(mesh.triangle_count(), 3);
+  for (const char* name : {"le", "ascii", "be"}) {
+    auto r = pack_out_of_core(dir_ / (std::string(name) + ".ply"), dir_ / (std::string(name) + ".ipb"), options);
+    ASSERT_TRUE(r) << r.error().message;
+  }
+  const auto le = bytes_of(dir_ / "le.ipb");
+  ASSERT_GT(le.size(), 48u);
+  EXPECT_TRUE(le == bytes_of(dir_ / "ascii.ipb")) << "ASCII PLY packed differently";
+  EXPECT_TRUE(le == bytes_of(dir_ / "be.ipb")) << "big-endian PLY packed differently";
+}
+
+// Runs pack_out_of_core on `path` and returns its error message ("" on success).
+std::string error_of(const fs::path& path, const fs::path& out) {
+  OutOfCoreOptions options;
+  options.build.cluster_triangles = 64;
+  auto r = pack_out_of_core(path, out, options);
+  return r ? std::string() : r.error().message;
+}
+
+TEST_F(OutOfCoreTest, BadFilesGiveOneClearError) {
+  const std::string missing = error_of(dir_ / "nope.ply", dir_ / "a.ipb");
+  EXPECT_NE(missing.find("nope.ply"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("no such file"), std::string::npos) << missing;
+
+  const Mesh mesh = pb_geometry::testing_meshes::icosphere(2);
+  ASSERT_TRUE(save_mesh(dir_ / "whole.ply", mesh));
+  auto bytes = bytes_of(dir_ / "whole.ply");
+  for (const std::size_t cut : {bytes.size() - 5, bytes.size() / 2, std::size_t(40)}) {
+    std::ofstream(dir_ / "cut.ply", std::ios::binary).write(bytes.data(), std::streamsize(cut));
+    const std::string e = error_of(dir_ / "cut.ply", dir_ / "a.ipb");
+    EXPECT_NE(e.find("cut.ply"), std::string::npos) << e;
+    EXPECT_NE(e.find("truncated"), std::string::npos) << "cut at " << cut << ": " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+
+  {
+    std::ofstream out(dir_ / "nan.ply");
+    out << "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+           "element face 4\nproperty list uchar int vertex_indices\nend_header\n"
+           "0 0 0\n1 0 0\n0 1 0\n0 0 nan\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n";
+  }
+  const std::string nan = error_of(dir_ / "nan.ply", dir_ / "a.ipb");
+  EXPECT_NE(nan.find("nan.ply"), std::string::npos) << nan;
+  EXPECT_NE(nan.find("vertex 3 has a non-finite coordinate"), std::string::npos) << nan;
+
+  {
+    std::ofstream out(dir_ / "index.ply");
+    out << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+           "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n";
+  }
+  const std::string index = error_of(dir_ / "index.ply", dir_ / "a.ipb");
+  EXPECT_NE(index.find("index.ply: face 0 of 1 has vertex index 7 of 3"), std::string::npos) << index;
+
+  std::ofstream(dir_ / "text.ply") << "solid not a ply\n";
+  const std::string text = error_of(dir_ / "text.ply", dir_ / "a.ipb");
+  EXPECT_NE(text.find("text.ply: not a PLY file"), std::string::npos) << text;
+
+  // A budget that cannot hold one block.
+  OutOfCoreOptions tiny;
+  tiny.max_memory_bytes = 1 << 20;
+  auto small = pack_out_of_core(dir_ / "whole.ply", dir_ / "a.ipb", tiny);
+  ASSERT_FALSE(small);
+  EXPECT_NE(small.error().message.find("budget"), std::string::npos) << small.error().message;
+  EXPECT_NE(small.error().message.find("whole.ply"), std::string::npos) << small.error().message;
+}
+
+}  // namespace

@@ -1,0 +1,297 @@
+// Textured streaming on the GPU (llvmpipe), on pb_texture's small textured sphere
+// (marble) packed with its textures:
+//   - once every wanted buffer is resident, GlStreamer with StreamerOptions::textured
+//     renders the same image as pb_texture's TexturedRenderer on the same (decoded)
+//     data, at a view where LOD 0 morphs towards LOD 1 and one where LOD 1 morphs
+//     towards LOD 2: the streamed buffer's two-level texture blends like the
+//     cluster's full mip chain;
+//   - a cluster whose wanted buffer cannot load draws the coarser resident buffer
+//     with that buffer's textures: the image is TexturedRenderer's with every
+//     cluster forced to that LOD (geomorphed as it would be);
+//   - the residency counts the texels: its demand grows by exactly the texture
+//     bytes of the buffers it wants, and the budgets hold every frame.
+#include <ictinus/cbh/build.hpp>
+#include <ictinus/gl/capture.hpp>
+#include <ictinus/gl/context.hpp>
+#include <ictinus/pb_texture/gl_renderer.hpp>
+#include <ictinus/streaming/gl_streamer.hpp>
+#include <ictinus/streaming/package.hpp>
+
+#include "../pb_texture/textured_sphere.hpp"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <thread>
+
+namespace fs = std::filesystem;
+using namespace ictinus;
+
+namespace {
+
+constexpr int kSize = 256;
+
+class TexturedStreaming : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    // One file per process: CTest runs each test of this suite as its own process, in parallel.
+    path_ =
+        new fs::path(fs::temp_directory_path() / ("ictinus_textured_streaming_" + std::to_string(::getpid()) + ".ipb"));
+    const auto& sphere = pb_texture::atlas_testing::textured_sphere();
+    ASSERT_TRUE(sphere.error.empty()) << sphere.error;
+    streaming::WriteOptions options;
+    options.textures = &sphere.textures;
+    auto coarse = cbh::build_coarse_buffer(sphere.pm);
+    ASSERT_TRUE(coarse) << coarse.error().message;
+    auto atlas = pb_texture::build_coarse_atlas(sphere.pm, sphere.textures);
+    ASSERT_TRUE(atlas) << atlas.error().message;
+    ASSERT_TRUE(pb_texture::rewrite_coarse_uvs(*atlas, *coarse));
+    options.cbh_atlas = &*atlas;
+    auto written = streaming::write_package(*path_, sphere.pm, *coarse, options);
+    ASSERT_TRUE(written) << written.error().message;
+  }
+  static void TearDownTestSuite() {
+    fs::remove(*path_);
+    delete path_;
+  }
+
+  void SetUp() override {
+    ASSERT_TRUE(fs::exists(*path_)) << "the textured package was not written";
+    auto context = gl::Context::create({}, Reporter::stderr_reporter());
+    ASSERT_TRUE(context.ok()) << context.error().message;
+    context_ = std::move(*context);
+    auto package = streaming::Package::open(*path_);
+    ASSERT_TRUE(package) << package.error().message;
+    package_.emplace(std::move(*package));
+    ASSERT_TRUE(package_->info().has_textures);
+    // The reference draws the package's own decoded data (quantized vertices, the
+    // texels as stored), so any difference is the streamer's.
+    auto mesh = package_->read_all();
+    ASSERT_TRUE(mesh) << mesh.error().message;
+    auto textures = package_->read_textures();
+    ASSERT_TRUE(textures) << textures.error().message;
+    auto reference = pb_texture::TexturedRenderer::create(*mesh, *textures);
+    ASSERT_TRUE(reference) << reference.error().message;
+    reference_.emplace(std::move(*reference));
+    auto target = gl::Framebuffer::create(kSize, kSize);
+    ASSERT_TRUE(target) << target.error().message;
+    target_.emplace(std::move(*target));
+    // k over the sphere's diameter: from 3 radii away LOD 0 and 1 are drawn, LOD 0's
+    // far side morphing; from 4.75 radii LOD 1 morphs and nothing is coarsest (no CBH).
+    const Aabb& bounds = package_->info().bounds;  // of a sphere: the largest half extent is its radius
+    radius_ = 0.5f * std::max({bounds.extent().x, bounds.extent().y, bounds.extent().z});
+    center_ = 0.5f * (bounds.min + bounds.max);
+    bands_ = {.k = 3.0f * radius_, .s = 0.5f, .lod_count = package_->info().lod_count};
+    ASSERT_GE(bands_.k, pb_geometry::LodBands::min_k(package_->info().max_cluster_radius, bands_.s));
+  }
+
+  Camera camera(float distance) const {
+    Camera c;
+    c.aspect = 1.0f;
+    c.eye = center_ + glm::normalize(vec3(0.3f, 0.35f, 1.0f)) * distance * radius_;
+    c.target = center_;
+    c.fov_y = 2.0f * std::asin(std::min(0.99f, 1.1f / distance));
+    c.fit_depth_range(Sphere{center_, radius_});
+    return c;
+  }
+
+  void clear() const {
+    target_->bind();
+    glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  }
+
+  Image8 reference(const Camera& cam, int force_lod = -1) const {
+    clear();
+    pb_texture::TexturedDrawOptions options;
+    options.bands = bands_;
+    options.to_light = kToLight;
+    options.force_lod = force_lod;
+    options.force_geomorph = force_lod >= 0;
+    const pb_geometry::DrawStats stats = reference_->draw(cam, options);
+    EXPECT_GT(stats.draw_calls, 0u);
+    return gl::read_pixels(*target_);
+  }
+
+  Image8 streamed(streaming::GlStreamer& s, const Camera& cam, streaming::StreamerFrameStats& stats) const {
+    const vec3 offsets[] = {vec3(0.0f)};
+    s.update(cam, bands_, offsets);
+    clear();
+    stats = s.draw(cam, bands_, offsets, kToLight, false);
+    return gl::read_pixels(*target_);
+  }
+
+  // Updates until every buffer the priorities want in video memory, and can load, is there.
+  static void settle(streaming::GlStreamer& s, const Camera& cam, const pb_geometry::LodBands& bands,
+                     std::span<const std::uint32_t> unloadable = {}) {
+    const vec3 offsets[] = {vec3(0.0f)};
+    for (int i = 0; i < 2000; ++i) {
+      s.update(cam, bands, offsets);
+      bool ready = true;
+      const streaming::Residency& r = s.residency();
+      const auto buffers = static_cast<std::uint32_t>(s.info().clusters.size()) * std::uint32_t(s.info().lod_count);
+      for (std::uint32_t b = 0; b < buffers && ready; ++b)
+        ready = r.priority(b) < 2 || r.in_video(b) ||
+                std::find(unloadable.begin(), unloadable.end(), b) != unloadable.end();
+      if (ready) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ADD_FAILURE() << "the wanted buffers did not become resident";
+  }
+
+  static std::size_t differing_pixels(const Image8& a, const Image8& b) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); i += 4)
+      n += a.pixels[i] != b.pixels[i] || a.pixels[i + 1] != b.pixels[i + 1] || a.pixels[i + 2] != b.pixels[i + 2];
+    return n;
+  }
+  static std::size_t covered_pixels(const Image8& a) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); i += 4) n += a.pixels[i] || a.pixels[i + 1] || a.pixels[i + 2];
+    return n;
+  }
+
+  static inline const vec3 kToLight = glm::normalize(vec3(0.4f, 0.8f, 0.45f));
+  static fs::path* path_;
+  std::unique_ptr<gl::Context> context_;
+  std::optional<streaming::Package> package_;
+  std::optional<pb_texture::TexturedRenderer> reference_;
+  std::optional<gl::Framebuffer> target_;
+  pb_geometry::LodBands bands_;
+  float radius_ = 1.0f;
+  vec3 center_{0.0f};
+};
+fs::path* TexturedStreaming::path_ = nullptr;
+
+TEST_F(TexturedStreaming, ResidentImageIsTheTexturedRenderersImage) {
+  streaming::StreamerOptions options;
+  options.textured = true;
+  auto streamer = streaming::GlStreamer::create(*package_, options);
+  ASSERT_TRUE(streamer) << streamer.error().message;
+  ASSERT_TRUE((*streamer)->textured());
+  for (const float distance : {3.0f, 4.75f}) {
+    const Camera cam = camera(distance);
+    settle(**streamer, cam, bands_);
+    streaming::StreamerFrameStats stats;
+    const Image8 got = streamed(**streamer, cam, stats);
+    EXPECT_EQ(stats.residency.unavailable, 0u) << distance;
+    EXPECT_EQ(stats.clusters_via_cbh, 0u) << distance << ": the view should need no coarse buffer";
+    EXPECT_GT(stats.clusters_streamed, 10u) << distance;
+    const Image8 want = reference(cam);
+    ASSERT_GT(covered_pixels(want), std::size_t(kSize * kSize / 5)) << distance;
+    // The same texels, blend weights and shading: the same image, bit for bit.
+    EXPECT_EQ(differing_pixels(got, want), 0u) << "distance " << distance << " radii";
+  }
+}
+
+TEST_F(TexturedStreaming, CoarseBufferDrawsTexturedFromItsAtlas) {
+  streaming::StreamerOptions options;
+  options.textured = true;
+  auto streamer = streaming::GlStreamer::create(*package_, options);
+  ASSERT_TRUE(streamer) << streamer.error().message;
+  ASSERT_TRUE((*streamer)->cbh_textured());
+  // 9 radii away every cluster is in the coarsest band (from 2k = 6 radii): all of
+  // them go through the coarse buffer, textured from the atlas.
+  const Camera cam = camera(9.0f);
+  streaming::StreamerFrameStats stats;
+  const Image8 got = streamed(**streamer, cam, stats);
+  EXPECT_EQ(stats.clusters_streamed, 0u);
+  EXPECT_EQ(stats.clusters_via_cbh, package_->info().clusters.size());
+  const Image8 want = reference(cam);  // every cluster's coarsest buffer with its own texture
+  std::size_t differing = 0, covered = covered_pixels(want);
+  int worst = 0;
+  for (std::size_t i = 0; i < want.pixels.size(); i += 4) {
+    int d = 0;
+    for (std::size_t k = 0; k < 3; ++k) d = std::max(d, std::abs(int(got.pixels[i + k]) - int(want.pixels[i + k])));
+    differing += d != 0;
+    worst = std::max(worst, d);
+  }
+  ASSERT_GT(covered, 1000u);
+  std::printf("CBH through the atlas: %zu of %zu pixels differ, by up to %d\n", differing, covered, worst);
+  // The bounds of pb_texture's own CBH atlas test (tests/pb_texture_gl/coarse_atlas_test.cpp,
+  // which derives them): atlas UVs round differently in float by a few ulps, which flips
+  // the 8-bit normal map's filter weights by 1/256 on ~1-2% of pixels, at most 2 levels
+  // out. An untextured or misplaced atlas differs by far more.
+  EXPECT_LE(worst, 2);
+  EXPECT_LE(double(differing), 0.03 * double(covered)) << differing << " of " << covered;
+}
+
+TEST_F(TexturedStreaming, FallbackBufferDrawsWithItsOwnTextures) {
+  streaming::StreamerOptions options;
+  options.textured = true;
+  const int lods = package_->info().lod_count;
+  // Every LOD 0 buffer fails to load: clusters that want LOD 0 draw their LOD 1 buffer.
+  options.loader.inject_failure = [lods](std::uint32_t buffer, int) { return buffer % std::uint32_t(lods) == 0; };
+  options.loader.retries = 0;
+  auto streamer = streaming::GlStreamer::create(*package_, options);
+  ASSERT_TRUE(streamer) << streamer.error().message;
+  std::vector<std::uint32_t> unloadable;
+  for (std::uint32_t c = 0; c < package_->info().clusters.size(); ++c) unloadable.push_back(c * std::uint32_t(lods));
+  const Camera cam = camera(3.0f);
+  settle(**streamer, cam, bands_, unloadable);
+  streaming::StreamerFrameStats stats;
+  const Image8 got = streamed(**streamer, cam, stats);
+  EXPECT_GT(stats.residency.unavailable, 0u) << "some clusters want LOD 0 at this view";
+  EXPECT_EQ(stats.clusters_via_cbh, 0u);
+  // LOD 1 everywhere, geomorphed by distance as if selected: what the fallback draws.
+  const Image8 want = reference(cam, /*force_lod=*/1);
+  EXPECT_EQ(differing_pixels(got, want), 0u);
+  EXPECT_GT(differing_pixels(got, reference(cam)), 100u) << "the view should show LOD 0 where it can";
+}
+
+TEST_F(TexturedStreaming, ResidencyCountsTexelsAndBudgetsHold) {
+  const Camera cam = camera(3.0f);
+  const vec3 offsets[] = {vec3(0.0f)};
+  streaming::StreamerOptions plain_options, textured_options;
+  textured_options.textured = true;
+  auto plain = streaming::GlStreamer::create(*package_, plain_options);
+  auto textured = streaming::GlStreamer::create(*package_, textured_options);
+  ASSERT_TRUE(plain && textured);
+  ASSERT_FALSE((*plain)->textured());
+  (*plain)->update(cam, bands_, offsets);
+  (*textured)->update(cam, bands_, offsets);
+  // Texel bytes of the wanted buffers, from the package's texture sizes: a buffer holds
+  // its LOD's texture and the next coarser one's, albedo + normals, 4 bytes a texel each.
+  const streaming::PackageInfo& info = package_->info();
+  std::uint64_t system_texels = 0, video_texels = 0;
+  const streaming::Residency& r = (*textured)->residency();
+  for (std::uint32_t c = 0; c < info.clusters.size(); ++c)
+    for (int lod = 0; lod < info.lod_count; ++lod) {
+      std::uint64_t bytes = 0;
+      for (int t = lod; t <= std::min(lod + 1, info.lod_count - 1); ++t) {
+        const std::uint64_t side = std::uint64_t(info.clusters[c].texture_size >> t);
+        bytes += side * side * 8;
+      }
+      const int p = r.priority(r.index(c, lod));
+      EXPECT_EQ(p, (*plain)->residency().priority(r.index(c, lod)));
+      system_texels += p >= 1 ? bytes : 0;
+      video_texels += p >= 2 ? bytes : 0;
+    }
+  ASSERT_GT(video_texels, 0u);
+  EXPECT_EQ((*textured)->demand().system_bytes - (*plain)->demand().system_bytes, system_texels);
+  EXPECT_EQ((*textured)->demand().video_bytes - (*plain)->demand().video_bytes, video_texels);
+
+  // Budgets below what the view wants, flying in and out: never exceeded, textures included.
+  streaming::StreamerOptions tight = textured_options;
+  tight.residency.video_budget = (*textured)->demand().video_bytes / 2;
+  tight.residency.system_budget = (*textured)->demand().system_bytes * 3 / 4;
+  auto small = streaming::GlStreamer::create(*package_, tight);
+  ASSERT_TRUE(small);
+  std::uint64_t peak_video = 0;
+  for (int frame = 0; frame < 60; ++frame) {
+    const float distance = 2.5f + 3.0f * std::abs(std::sin(float(frame) * 0.1f));
+    streaming::StreamerFrameStats stats;
+    streamed(**small, camera(distance), stats);
+    EXPECT_LE(stats.residency.video_bytes, tight.residency.video_budget) << frame;
+    EXPECT_LE(stats.residency.system_bytes, tight.residency.system_budget) << frame;
+    peak_video = std::max(peak_video, stats.residency.video_bytes);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  EXPECT_GT(peak_video, tight.residency.video_budget / 2) << "the budget should bind";
+}
+
+}  // namespace
