@@ -12,7 +12,7 @@ if(ICTINUS_BUILD_TESTS)
   # Tests that need a GL context, glslang or an installed SDK (labels gl, install).
   if(ICTINUS_BUILD_GL_TESTS)
     foreach(dir IN ITEMS gl shaders pb_geometry_gl occlusion_gl pb_texture_gl cbh_gl streaming_gl shlight_gl videosky_gl
-                         shadows_gl consumer)
+                         shadows_gl parthenon_gl consumer)
       add_subdirectory(${dir})
     endforeach()
   endif()

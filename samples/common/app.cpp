@@ -103,6 +103,8 @@ std::optional<int> App::parse(int argc, char** argv) {
     auto path = CameraPath::load(options_.camera_path);
     if (!path) return fail(path.error());
     path_ = std::move(*path);
+  } else if (default_path_) {
+    path_ = default_path_;
   }
   if (!options_.headless && !gl::display_available()) options_.headless = true;
   return std::nullopt;
@@ -142,7 +144,7 @@ Result<void> App::start(const Sphere& scene) {
 
 Camera App::frame_camera(int index, int count) {
   const float aspect = float(options_.size.x) / float(options_.size.y);
-  if (path_) {
+  if (path_ && (context_->headless() || follow_path_)) {
     // A window without --frames plays the path in real time, looping.
     const float duration = path_->end_time() - path_->start_time();
     const float time =
@@ -167,7 +169,7 @@ Camera App::frame_camera(int index, int count) {
   return c;
 }
 
-int App::run(const RenderFunction& render, const HudFunction& hud) {
+int App::run(const RenderFunction& render, const HudFunction& hud, const PrepareFunction& prepare) {
   const bool headless = context_->headless();
   int count = options_.frames;
   const CaptureKind capture = capture_kind(options_.capture);
@@ -223,6 +225,13 @@ int App::run(const RenderFunction& render, const HudFunction& hud) {
       const bool mouse_free = !ImGui::GetIO().WantCaptureMouse;
       if (glfwGetKey(w, GLFW_KEY_ESCAPE) == GLFW_PRESS) glfwSetWindowShouldClose(w, GLFW_TRUE);
       if (key_pressed(GLFW_KEY_TAB)) flying_ = !flying_;
+      if (path_ && key_pressed(GLFW_KEY_P)) {  // leave the path where it is, flying; or go back to it
+        follow_path_ = !follow_path_;
+        if (!follow_path_) {
+          fly_ = FlyController::looking_at(last_camera_);
+          flying_ = true;
+        }
+      }
       if (key_pressed(GLFW_KEY_F1)) show_hud = !show_hud;
       if (mouse_free && glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS) {
         flying_ ? fly_.rotate(-dx, -dy) : orbit_.rotate(-dx, dy);
@@ -237,8 +246,10 @@ int App::run(const RenderFunction& render, const HudFunction& hud) {
     }
 
     const Camera camera = frame_camera(i, count);
+    last_camera_ = camera;
     const Frame frame{i, count, camera, options_.size, options_.debug_view};
     FrameStats stats;
+    if (prepare) prepare(frame);
     const auto cpu_start = std::chrono::steady_clock::now();
     gpu_timer_.begin(i);
     target_->bind();
@@ -291,9 +302,11 @@ int App::run(const RenderFunction& render, const HudFunction& hud) {
         ImGui::Text("CPU %.2f ms   GPU %.2f ms", last_cpu_ms, last_gpu_ms);
         ImGui::Text("triangles %llu   draw calls %llu", static_cast<unsigned long long>(last.triangles),
                     static_cast<unsigned long long>(last.draw_calls));
-        if (path_) {
-          ImGui::Text("camera path: %s (F1: hide)", options_.camera_path.c_str());
+        if (path_ && follow_path_) {
+          ImGui::Text("camera path%s%s (P: free flight, F1: hide)", options_.camera_path.empty() ? "" : ": ",
+                      options_.camera_path.c_str());
         } else {
+          if (path_) ImGui::Text("P: back to the camera path");
           ImGui::Text("%s (Tab: %s, F1: hide)", flying_ ? "fly: WASD QE, drag to look" : "orbit: drag, wheel",
                       flying_ ? "orbit" : "fly");
         }

@@ -90,6 +90,8 @@ class App {
   }
   // The camera path used when --camera-path is not given (default: none).
   void set_default_camera_path(std::string path) { default_camera_path_ = std::move(path); }
+  // The same with a path the sample made itself (not a file).
+  void set_default_camera_path(CameraPath path) { default_path_ = std::move(path); }
 
   // Parses the command line. Returns an exit code when the program should stop
   // now (0 after --help, 1 after printing the one-line reason for bad options).
@@ -102,8 +104,11 @@ class App {
 
   using RenderFunction = std::function<void(const Frame&, FrameStats&)>;
   using HudFunction = std::function<void()>;  // extra ImGui widgets, windowed only
+  // Work before a frame that its times must not include (waiting for data in an
+  // offline render, say); called before the frame's timers start.
+  using PrepareFunction = std::function<void(const Frame&)>;
   // Runs the frames; returns the process exit code.
-  int run(const RenderFunction& render, const HudFunction& hud = {});
+  int run(const RenderFunction& render, const HudFunction& hud = {}, const PrepareFunction& prepare = {});
 
   // Prints "<sample>: <message>" on one stderr line; returns 1.
   int fail(const Error& error) const;
@@ -118,6 +123,7 @@ class App {
   std::string input_help_ = "mesh file (.ply .obj .off .gltf .glb)";
   bool input_required_ = true;
   std::string default_camera_path_;
+  std::optional<CameraPath> default_path_;
   Options options_;
   std::optional<CameraPath> path_;
   Sphere scene_;
@@ -127,6 +133,8 @@ class App {
   OrbitController orbit_;
   FlyController fly_;
   bool flying_ = false;
+  bool follow_path_ = true;  // windowed with a path: P leaves it for free flight
+  Camera last_camera_;
   std::chrono::steady_clock::time_point run_start_;
   nlohmann::json frames_ = nlohmann::json::array();
 };

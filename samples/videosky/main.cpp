@@ -8,6 +8,7 @@
 //   videosky_sample [SKY.isky] [--speed F] [--time T] [--exposure E] [--no-flow]
 //                   [--debug-view flow|reduced] [common options]
 #include <app.hpp>
+#include <cache.hpp>
 
 #include <ictinus/gl/gl.hpp>
 #include <ictinus/gl/objects.hpp>
@@ -74,15 +75,11 @@ void add_sphere(std::vector<Vertex>& v, vec3 centre, float radius, vec3 albedo) 
 // The default day, made once into a cache folder (renamed into place, so
 // concurrent runs never see half a sky).
 Result<fs::path> default_sky() {
-  const char* xdg = std::getenv("XDG_CACHE_HOME");
-  const char* home = std::getenv("HOME");
-  const fs::path cache = xdg && *xdg     ? fs::path(xdg)
-                         : home && *home ? fs::path(home) / ".cache"
-                                         : fs::temp_directory_path();
-  const fs::path dir = cache / "ictinus" / "videosky_default_day_v2";
+  const fs::path cache = samples::cache_root();
+  const fs::path dir = cache / "videosky_default_day_v2";
   if (fs::exists(dir / "sky.isky") && read_sidecar(dir / "sky.isky").ok()) return dir / "sky.isky";
   std::error_code ec;
-  const fs::path scratch = cache / "ictinus" / ("videosky_default_day_tmp_" + std::to_string(::getpid()));
+  const fs::path scratch = cache / ("videosky_default_day_tmp_" + std::to_string(::getpid()));
   fs::create_directories(scratch, ec);
   if (ec) return make_error(scratch.string(), "cannot create the cache folder: " + ec.message());
   std::fprintf(stderr, "videosky_sample: generating the default day into %s\n", dir.string().c_str());

@@ -60,6 +60,18 @@ int main(int argc, char** argv) {
       stats[1]["summary"]["triangles_mean"].get<double>());
   row("draw calls (mean)", stats[0]["summary"]["draw_calls_mean"].get<double>(),
       stats[1]["summary"]["draw_calls_mean"].get<double>());
+  // Memory, where both samples report it per frame (bytes, shown in MB).
+  auto mean_of = [](const nlohmann::json& s, const char* key) {
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (const auto& f : s["frames"])
+      if (f.contains(key) && f[key].is_number()) sum += f[key].get<double>(), ++n;
+    return n ? sum / double(n) : -1.0;
+  };
+  for (const char* key : {"video_bytes", "system_bytes"}) {
+    const double a = mean_of(stats[0], key), b = mean_of(stats[1], key);
+    if (a >= 0.0 && b >= 0.0) row((std::string(key) + " MB (mean)").c_str(), a / 1e6, b / 1e6);
+  }
 
   std::vector<double> values;
   for (int frame = 0;; ++frame) {

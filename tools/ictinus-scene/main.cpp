@@ -47,32 +47,11 @@ json vec(const vec3& v) { return json::array({v.x, v.y, v.z}); }
 
 json bounds_json(const Aabb& b) { return {{"min", vec(b.min)}, {"max", vec(b.max)}}; }
 
-// A flythrough around and through the temple: an approach from the north-east,
-// along the north walkway between the peristyle and the cella, through the west and
-// inner doors into the cella, up through the ruined roof, away to the south-west.
-// Times in seconds; every segment keeps clear of the walls and columns.
+// The scene module's flythrough in the camera-path format.
 json camera_path() {
-  struct Key {
-    float time;
-    vec3 eye, target;
-    float fov;
-  };
-  const float eye_height = 1.7f;
-  const Key keys[] = {
-      {0.0f, {70.0f, 30.0f, 95.0f}, {0.0f, 6.0f, 0.0f}, 45.0f},         // overview from the north-east
-      {8.0f, {40.0f, 10.0f, 60.0f}, {5.0f, 7.0f, 25.0f}, 45.0f},        // approach the east front
-      {14.0f, {12.3f, eye_height, 37.0f}, {12.3f, 4.0f, 0.0f}, 60.0f},  // on the east steps
-      {17.0f, {12.3f, eye_height, 31.0f}, {12.3f, 4.0f, 0.0f}, 60.0f},  // into the north walkway
-      {26.0f, {12.3f, eye_height, -28.0f}, {12.3f, 4.0f, -40.0f}, 60.0f},
-      {31.0f, {0.0f, eye_height, -30.5f}, {0.0f, 3.0f, 0.0f}, 60.0f},   // the west front, facing the door
-      {37.0f, {0.0f, eye_height, -15.0f}, {0.0f, 3.0f, 10.0f}, 60.0f},  // through the west door
-      {43.0f, {0.0f, 3.0f, 10.0f}, {0.0f, 5.0f, 30.0f}, 60.0f},         // through the inner door
-      {50.0f, {0.0f, 25.0f, 20.0f}, {0.0f, 8.0f, -10.0f}, 55.0f},       // up through the ruined roof
-      {58.0f, {-60.0f, 35.0f, -80.0f}, {0.0f, 6.0f, 0.0f}, 45.0f},      // away to the south-west
-  };
   json frames = json::array();
-  for (const Key& k : keys)
-    frames.push_back({{"time", k.time}, {"eye", vec(k.eye)}, {"target", vec(k.target)}, {"fov_y_deg", k.fov}});
+  for (const FlythroughKey& k : parthenon_flythrough())
+    frames.push_back({{"time", k.time}, {"eye", vec(k.eye)}, {"target", vec(k.target)}, {"fov_y_deg", k.fov_y_deg}});
   return {{"normalized", false}, {"keyframes", frames}};
 }
 

@@ -88,7 +88,8 @@ class GlCuller {
 
   // The debug view: every cluster's box as wireframe in `color`, the boxes of the
   // clusters that the last render() only probed in `active_color`, drawn over the
-  // scene without depth test (the active ones are hidden by definition).
+  // scene without depth test (the active ones are hidden by definition). A `color`
+  // with alpha 0 draws the active probes only.
   void draw_debug_boxes(const mat4& view_projection, const vec4& color, const vec4& active_color) const;
 
  private:

@@ -32,8 +32,9 @@ enum class ViewMode { kLit, kLod, kBackfaces };
 
 struct DrawOptions {
   LodBands bands;
-  bool geomorph = true;  // false: switch buffers without morphing (shows the popping it removes)
-  int force_lod = -1;    // >= 0: every cluster draws this LOD, unmorphed
+  bool geomorph = true;         // false: switch buffers without morphing (shows the popping it removes)
+  int force_lod = -1;           // >= 0: every cluster draws this LOD, unmorphed
+  bool frustum_culling = true;  // false: every cluster is drawn (a brute-force baseline)
   ViewMode view = ViewMode::kLit;
   bool wireframe = false;
   vec3 to_light{0.0f, 1.0f, 0.0f};
@@ -50,8 +51,12 @@ struct DrawStats {
 
 class GlRenderer {
  public:
-  // Uploads every cluster's LODs. Errors: more than kMaxLods LODs, shader errors.
-  static Result<GlRenderer> create(const ProgressiveMesh& mesh, ParentSource source = ParentSource::kCoarseBuffer);
+  // Uploads every cluster's LODs. `fragment_shader`: pb_geometry's, or an
+  // application's that reads geomorph.vert's outputs (a G-buffer pass, say; the
+  // backfaces view always uses pb_geometry's). Errors: more than kMaxLods LODs,
+  // shader errors.
+  static Result<GlRenderer> create(const ProgressiveMesh& mesh, ParentSource source = ParentSource::kCoarseBuffer,
+                                   const char* fragment_shader = "pb_geometry/shade.frag");
 
   // Draws into the bound framebuffer (depth test on, back faces culled; kBackfaces
   // draws front faces, then back faces in magenta where nothing is in front).

@@ -33,6 +33,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -110,6 +111,18 @@ struct ParthenonReport {
 // largest part.
 Result<Mesh> generate_parthenon(const ParthenonOptions& options, const Reporter& reporter = {},
                                 ParthenonReport* report = nullptr);
+
+// One keyframe of a camera path (the format of samples/common/camera_path.hpp).
+struct FlythroughKey {
+  float time = 0.0f;  // seconds
+  vec3 eye{0.0f}, target{0.0f};
+  float fov_y_deg = 45.0f;
+};
+// The talk-style flythrough of the generated scene (metres): an approach from the
+// north-east, along the north walkway between the peristyle and the cella, through
+// the west and inner doors into the cella, up through the ruined roof, away to the
+// south-west. Every segment keeps clear of the walls and columns at default options.
+std::span<const FlythroughKey> parthenon_flythrough();
 
 // The procedural Pentelic marble at a point (metres, the scene's coordinates):
 // linear RGB, warm white with veins from turbulence and a low-frequency golden

@@ -47,6 +47,12 @@ class GlSkyPlayer {
   // plane (depth test GL_LEQUAL), exposed by `exposure` and tone-mapped.
   void draw(const mat4& inverse_view_projection, const vec3& eye, float exposure, SkyView view = SkyView::kHdr);
 
+  // Binds the current frame pair's textures and uniform block (VIDEOSKY_TEXTURE_*,
+  // VIDEOSKY_BLOCK) for an application shader that includes videosky/videosky.glsl
+  // and looks the HDR sky up itself (videosky_view(videosky_paraboloid_uv(d))): for
+  // cloud shadows, say.
+  void bind(float exposure = 1.0f) { upload_block(SkyView::kHdr, exposure); }
+
   // The HDR paraboloid map at the current time as the GPU computes it (size x size,
   // RGB floats, rows as ImageF: row 0 at v = 0): what the GL test compares with
   // decode_sky(). Waits for the GPU.

@@ -149,6 +149,7 @@ void GlCuller::draw_debug_boxes(const mat4& view_projection, const vec4& color, 
   const GLboolean depth_test = glIsEnabled(GL_DEPTH_TEST);
   glDisable(GL_DEPTH_TEST);
   for (std::size_t i = 0; i < clusters_.size(); ++i) {
+    if (!active[i] && color.w == 0.0f) continue;
     program_.set(OCCLUSION_UNIFORM_COLOR, active[i] ? active_color : color);
     program_.set(OCCLUSION_UNIFORM_BOX_MIN, boxes_[i].min);
     program_.set(OCCLUSION_UNIFORM_BOX_MAX, boxes_[i].max);

@@ -11,7 +11,7 @@ static_assert(sizeof(ictinus::pb_geometry::PbVertex) == PB_VERTEX_BYTES);
 
 namespace ictinus::pb_geometry {
 
-Result<GlRenderer> GlRenderer::create(const ProgressiveMesh& mesh, ParentSource source) {
+Result<GlRenderer> GlRenderer::create(const ProgressiveMesh& mesh, ParentSource source, const char* fragment_shader) {
   if (mesh.lod_count < 1 || mesh.lod_count > kMaxLods)
     return Error{"progressive mesh: " + std::to_string(mesh.lod_count) + " LODs, the renderer draws 1 to " +
                  std::to_string(kMaxLods)};
@@ -95,7 +95,7 @@ Result<GlRenderer> GlRenderer::create(const ProgressiveMesh& mesh, ParentSource 
   }
   r.vertex_bytes_ = r.fine_.size() + r.parents_.size() + r.fine_ambient_.size() + r.coarse_ambient_.size();
 
-  const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, vertex_shader}, {GL_FRAGMENT_SHADER, "pb_geometry/shade.frag"}};
+  const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, vertex_shader}, {GL_FRAGMENT_SHADER, fragment_shader}};
   auto program = gl::Program::load(stages);
   if (!program) return program.error();
   r.program_ = std::move(*program);
@@ -143,7 +143,7 @@ DrawStats GlRenderer::draw(const Camera& camera, const DrawOptions& options,
   auto submit = [&](bool count) {
     for (const std::uint32_t id : clusters) {
       const ClusterDraw& cluster = clusters_[id];
-      if (!frustum.visible(cluster.bounds)) {
+      if (options.frustum_culling && !frustum.visible(cluster.bounds)) {
         stats.culled_clusters += count;
         continue;
       }

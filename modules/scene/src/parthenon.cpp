@@ -881,4 +881,21 @@ Result<Mesh> generate_parthenon(const ParthenonOptions& options, const Reporter&
   return mesh;
 }
 
+std::span<const FlythroughKey> parthenon_flythrough() {
+  constexpr float kEye = 1.7f;  // eye height on the stylobate
+  static constexpr FlythroughKey keys[] = {
+      {0.0f, {70.0f, 30.0f, 95.0f}, {0.0f, 6.0f, 0.0f}, 45.0f},   // overview from the north-east
+      {8.0f, {40.0f, 10.0f, 60.0f}, {5.0f, 7.0f, 25.0f}, 45.0f},  // approach the east front
+      {14.0f, {12.3f, kEye, 37.0f}, {12.3f, 4.0f, 0.0f}, 60.0f},  // on the east steps
+      {17.0f, {12.3f, kEye, 31.0f}, {12.3f, 4.0f, 0.0f}, 60.0f},  // into the north walkway
+      {26.0f, {12.3f, kEye, -28.0f}, {12.3f, 4.0f, -40.0f}, 60.0f},
+      {31.0f, {0.0f, kEye, -30.5f}, {0.0f, 3.0f, 0.0f}, 60.0f},     // the west front, facing the door
+      {37.0f, {0.0f, kEye, -15.0f}, {0.0f, 3.0f, 10.0f}, 60.0f},    // through the west door
+      {43.0f, {0.0f, 3.0f, 10.0f}, {0.0f, 5.0f, 30.0f}, 60.0f},     // through the inner door
+      {50.0f, {0.0f, 25.0f, 20.0f}, {0.0f, 8.0f, -10.0f}, 55.0f},   // up through the ruined roof
+      {58.0f, {-60.0f, 35.0f, -80.0f}, {0.0f, 6.0f, 0.0f}, 45.0f},  // away to the south-west
+  };
+  return keys;
+}
+
 }  // namespace ictinus::scene

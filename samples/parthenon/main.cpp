@@ -1,0 +1,509 @@
+// parthenon_demo: every module together on the procedural Parthenon, after ATI's
+// real-time Parthenon demo (Sander & Mitchell, SIGGRAPH 2006).
+//
+// One frame:
+//   1. the video sky advances to the time of day (its decoder thread runs ahead); its
+//      SH (sun removed) lights the ambient, its extracted sun the direct light;
+//   2. the sun's shadow map: the whole scene's coarse buffer in one draw (CBH);
+//   3. the G-buffer: the CBH cut draws the far clusters; every other cluster draws
+//      its streamed progressive buffer, geomorphed, through per-cluster occlusion
+//      queries (cheap probe boxes for the hidden ones); albedo, normal, bent normal+AO;
+//   4. shadows: PCF with a per-pixel rotated Poisson disk, amortized through the
+//      reprojection cache, edges blurred;
+//   5. the sky, then the lighting pass: SH ambient at the bent normal x AO, the sun x
+//      shadow x cloud shadow, haze toward the sky colour.
+// The residency keeps the buffers the LOD bands want within the memory budgets, and
+// automatic LOD control adjusts the bands to stay within them.
+//
+// --brute-force is the baseline: every cluster at LOD 0 in one draw each, no culling,
+// no streaming (everything uploaded at start), the same lighting and shadows.
+#include "prepare.hpp"
+
+#include <app.hpp>
+#include <cache.hpp>
+
+#include <ictinus/cbh/gl_renderer.hpp>
+#include <ictinus/occlusion/gl_culler.hpp>
+#include <ictinus/pb_geometry/gl_renderer.hpp>
+#include <ictinus/scene/parthenon.hpp>
+#include <ictinus/shadows/gl_shadows.hpp>
+#include <ictinus/shadows/light_fit.hpp>
+#include <ictinus/shlight/sh.hpp>
+#include <ictinus/streaming/gl_streamer.hpp>
+#include <ictinus/streaming/lod_control.hpp>
+#include <ictinus/streaming/package.hpp>
+#include <ictinus/videosky/gl_player.hpp>
+
+#include "../../shaders/parthenon/parthenon_interface.h"
+#include "../../shaders/pb_geometry/pb_interface.h"
+
+#include <imgui.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+using namespace ictinus;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The lighting pass's uniform block (shaders/parthenon/composite.frag, std140).
+struct CompositeBlock {
+  shlight::ShCartesian irradiance;
+  shlight::ShCartesian radiance;
+  vec4 to_sun;
+  vec4 sun_irradiance;
+  vec4 switches;  // exposure, ambient occlusion, shadows, cloud shadows
+  vec4 haze;      // density, start, cloud height, cloud strength
+};
+static_assert(sizeof(CompositeBlock) == 2 * 112 + 4 * 16, "CompositeBlock must match composite.frag");
+
+struct GBuffer {
+  gl::Texture albedo, normal, bent, depth;
+  gl::Handle<gl::detail::FramebufferTraits> framebuffer;
+
+  static Result<GBuffer> create(ivec2 size) {
+    GBuffer g;
+    g.albedo = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
+    g.normal = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
+    g.bent = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
+    g.depth = gl::Texture::create_2d(GL_DEPTH_COMPONENT32F, size.x, size.y);
+    GLuint id = 0;
+    glCreateFramebuffers(1, &id);
+    g.framebuffer = gl::Handle<gl::detail::FramebufferTraits>(id);
+    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0 + PARTHENON_OUT_ALBEDO, g.albedo.id(), 0);
+    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0 + PARTHENON_OUT_NORMAL, g.normal.id(), 0);
+    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0 + PARTHENON_OUT_BENT, g.bent.id(), 0);
+    glNamedFramebufferTexture(id, GL_DEPTH_ATTACHMENT, g.depth.id(), 0);
+    const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    glNamedFramebufferDrawBuffers(id, 3, buffers);
+    if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      return make_error("g-buffer", "framebuffer incomplete");
+    return g;
+  }
+  void begin(ivec2 size) const {
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer.id());
+    glViewport(0, 0, size.x, size.y);
+    glClearColor(0, 0, 0, 0);
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+  }
+};
+
+Result<float> parse_hour(const std::string& text) {
+  int h = 0, m = 0;
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%d:%d%c", &h, &m, &extra) != 2 || h < 0 || h > 23 || m < 0 || m > 59)
+    return make_error("--time-of-day " + text, "expected HH:MM, e.g. 09:30");
+  const float hour = float(h) + float(m) / 60.0f;
+  const float last = parthenon::DayClock::hour_at(parthenon::DayClock::kFrames - 1);
+  if (hour < parthenon::DayClock::kFirstHour || hour > last)
+    return make_error("--time-of-day " + text, "the day's sky runs from 06:00 to 19:00 (solar time)");
+  return hour;
+}
+
+std::string clock_text(float hour) {
+  char text[16];
+  const int minutes = int(std::lround(hour * 60.0f));
+  std::snprintf(text, sizeof text, "%02d:%02d", minutes / 60, minutes % 60);
+  return text;
+}
+
+// The scene's flythrough as the App's default camera path.
+samples::CameraPath flythrough() {
+  samples::CameraPath path;
+  for (const scene::FlythroughKey& k : scene::parthenon_flythrough())
+    path.keyframes.push_back({k.time, k.eye, k.target, k.fov_y_deg});
+  return path;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  samples::App app("parthenon_demo",
+                   "The full demo: the procedural Parthenon (15M triangles by default, generated and packed on first "
+                   "run, then cached) streamed as progressive buffers with geomorphs, the coarse buffer hierarchy, "
+                   "occlusion queries, a video sky over a summer day with SH ambient (bent normals, AO), the sun, "
+                   "amortized soft shadows, haze and cloud shadows.");
+  app.set_input_help("a progressive-buffer package (.ipb) to show instead of the generated Parthenon", false);
+  app.set_debug_views({"lod", "nodes", "albedo", "ao", "shadow", "probes"});
+  app.set_default_camera_path(flythrough());
+  parthenon::SceneSettings scene_settings;
+  std::string time_of_day, cache_option;
+  bool brute_force = false, no_shadows = false, no_occlusion = false, no_haze = false, no_clouds = false, no_ao = false,
+       no_auto_lod = false, settle = false;
+  int instances = 1, shadow_map = 2048;
+  double system_mb = 2048, video_mb = 1024, upload_mb = 64;
+  float exposure = 6.0f, target_ms = 0.0f, day_speed = 0.0f;
+  CLI::App& cli = app.cli();
+  cli.add_option("--triangles", scene_settings.triangles, "triangles of the generated Parthenon (50000 .. 200000000)")
+      ->default_val(scene_settings.triangles);
+  cli.add_option("--seed", scene_settings.seed, "seed of the generated scene's weathering")
+      ->default_val(scene_settings.seed);
+  cli.add_option("--cluster-triangles", scene_settings.cluster_triangles,
+                 "triangles per cluster of the generated scene's progressive buffers")
+      ->default_val(scene_settings.cluster_triangles)
+      ->check(CLI::Range(256, 65536));
+  cli.add_option("--cluster-radius", scene_settings.cluster_radius,
+                 "largest cluster radius of the generated scene (m): bounds the smallest safe LOD band")
+      ->default_val(scene_settings.cluster_radius)
+      ->check(CLI::Range(0.25f, 1000.0f));
+  cli.add_option("--cache", cache_option,
+                 "folder for the generated scene and sky (default: " + samples::cache_root().string() + ")");
+  cli.add_option("--time-of-day", time_of_day,
+                 "solar time HH:MM, 06:00 .. 19:00 (default: the day passes from 07:00 to 18:30 along the path)");
+  cli.add_option("--day-speed", day_speed, "windowed: sky minutes per second (0: the slider only)");
+  cli.add_flag("--brute-force", brute_force,
+               "the baseline: every cluster at full detail, one draw each, no culling, no streaming");
+  cli.add_option("--instances", instances, "copies of the scene on a square grid, residency shared")
+      ->check(CLI::Range(1, 4096));
+  cli.add_option("--system-budget", system_mb, "system memory for streamed buffers, MB")->default_val(system_mb);
+  cli.add_option("--video-budget", video_mb, "video memory for streamed buffers, MB")->default_val(video_mb);
+  cli.add_option("--upload-budget", upload_mb, "uploads per frame, MB")->default_val(upload_mb);
+  cli.add_option("--target-ms", target_ms, "automatic LOD control: a frame-time bound too (0: memory only)");
+  cli.add_flag("--no-auto-lod", no_auto_lod, "fixed LOD bands (the smallest safe k)");
+  cli.add_flag("--settle", settle,
+               "headless: before each frame, wait (up to 10 s, not counted in the frame time) until every buffer "
+               "the view wants is resident, as if the path were flown at an interactive frame rate");
+  cli.add_option("--shadow-map", shadow_map, "shadow map texels per side")->default_val(shadow_map);
+  cli.add_option("--exposure", exposure, "scale before tone mapping")->default_val(exposure);
+  cli.add_flag("--no-shadows", no_shadows, "sun without shadows");
+  cli.add_flag("--no-occlusion", no_occlusion, "no occlusion queries");
+  cli.add_flag("--no-haze", no_haze, "no haze");
+  cli.add_flag("--no-clouds", no_clouds, "no cloud shadows");
+  cli.add_flag("--no-ao", no_ao, "ambient from the plain normal, unoccluded");
+  if (auto exit = app.parse(argc, argv)) return *exit;
+  std::optional<float> fixed_hour;
+  if (!time_of_day.empty()) {
+    auto hour = parse_hour(time_of_day);
+    if (!hour) return app.fail(hour.error());
+    fixed_hour = *hour;
+  }
+
+  // The data: the given package, or the generated scene (made once); the day's sky.
+  const Reporter reporter = Reporter::stderr_reporter(LogLevel::kInfo, /*progress=*/true);
+  const fs::path cache = cache_option.empty() ? samples::cache_root() : fs::path(cache_option);
+  fs::path package_path = app.options().input;
+  if (package_path.empty()) {
+    auto prepared = parthenon::prepare_scene(cache, scene_settings, reporter);
+    if (!prepared) return app.fail(prepared.error());
+    package_path = *prepared;
+  }
+  auto package = streaming::Package::open(package_path);
+  if (!package) return app.fail(package.error());
+  auto sky_path = parthenon::prepare_sky(cache, reporter);
+  if (!sky_path) return app.fail(sky_path.error());
+  const streaming::PackageInfo& info = package->info();
+
+  std::vector<vec3> offsets;
+  const int side = static_cast<int>(std::ceil(std::sqrt(double(instances))));
+  const vec3 extent = info.bounds.extent();
+  const float spacing = 1.1f * std::max(extent.x, extent.z);
+  Aabb world;
+  for (int i = 0; i < instances; ++i) {
+    offsets.push_back({spacing * float(i % side), 0.0f, spacing * float(i / side)});
+    world.expand(info.bounds.min + offsets.back());
+    world.expand(info.bounds.max + offsets.back());
+  }
+  if (auto started = app.start(Sphere::around(world)); !started) return app.fail(started.error());
+  const ivec2 size = app.options().size;
+
+  // The geometry: streamed (the demo) or all of LOD 0 resident (the baseline).
+  streaming::StreamerOptions options;
+  options.residency.system_budget = std::uint64_t(system_mb * 1e6);
+  options.residency.video_budget = std::uint64_t(video_mb * 1e6);
+  options.residency.upload_budget = std::uint64_t(upload_mb * 1e6);
+  options.fragment_shader = "parthenon/gbuffer.frag";
+  std::unique_ptr<streaming::GlStreamer> streamer;
+  std::optional<pb_geometry::GlRenderer> brute;
+  std::optional<cbh::CoarseBuffer> coarse;
+  std::optional<cbh::GlRenderer> casters;  // the baseline's shadow casters
+  if (brute_force) {
+    reporter.info("parthenon_demo: --brute-force: uploading every cluster's buffers");
+    auto pm = package->read_all();
+    if (!pm) return app.fail(pm.error());
+    auto renderer =
+        pb_geometry::GlRenderer::create(*pm, pb_geometry::ParentSource::kCoarseBuffer, "parthenon/gbuffer.frag");
+    if (!renderer) return app.fail(renderer.error());
+    brute.emplace(std::move(*renderer));
+    auto cb = package->read_cbh();
+    if (!cb) return app.fail(cb.error());
+    coarse.emplace(std::move(*cb));
+    auto cr = cbh::GlRenderer::create(*coarse, "parthenon/gbuffer.frag");
+    if (!cr) return app.fail(cr.error());
+    casters.emplace(std::move(*cr));
+  } else {
+    auto created = streaming::GlStreamer::create(*package, options);
+    if (!created) return app.fail(created.error());
+    streamer = std::move(*created);
+  }
+  pb_geometry::LodBands bands{.s = 0.5f, .lod_count = info.lod_count};
+  bands.k = pb_geometry::LodBands::min_k(info.max_cluster_radius, bands.s);
+  streaming::LodController control({.system_budget = options.residency.system_budget,
+                                    .video_budget = options.residency.video_budget,
+                                    .target_ms = target_ms,
+                                    .max_cluster_radius = info.max_cluster_radius},
+                                   bands);
+
+  // Occlusion queries per cluster of the first instance (the others draw unculled).
+  std::vector<occlusion::ClusterInput> boxes;
+  for (std::uint32_t c = 0; c < info.clusters.size(); ++c) {
+    const Sphere& s = info.clusters[c].bounds;
+    boxes.push_back({c, Aabb{s.center - vec3(s.radius), s.center + vec3(s.radius)}});
+  }
+  // The "nodes" view: the CBH cut with each draw in its node's colour (cbh/coarse.frag).
+  std::optional<cbh::CoarseBuffer> node_buffer;
+  std::optional<cbh::GlRenderer> node_renderer;
+  cbh::Cut node_cut;
+  if (app.options().debug_view == "nodes") {
+    auto cb = package->read_cbh();
+    if (!cb) return app.fail(cb.error());
+    node_buffer.emplace(std::move(*cb));
+    auto cr = cbh::GlRenderer::create(*node_buffer);
+    if (!cr) return app.fail(cr.error());
+    node_renderer.emplace(std::move(*cr));
+  }
+
+  auto culler = occlusion::GlCuller::create(boxes);
+  if (!culler) return app.fail(culler.error());
+  culler->set_options({.probe_margin = 0.05f, .motion_margin = 1.0f, .probe_visible = true});
+  std::vector<std::uint8_t> candidates(info.clusters.size(), 0);
+
+  auto opened_sky = videosky::GlSkyPlayer::open(*sky_path);
+  if (!opened_sky) return app.fail(opened_sky.error());
+  videosky::GlSkyPlayer& sky = **opened_sky;
+  auto shadows = shadows::ShadowRenderer::create(size, shadow_map);
+  if (!shadows) return app.fail(shadows.error());
+  shadows::ShadowSettings shadow_settings;
+  shadow_settings.taps = shadows::kAmortizedTaps;
+  shadow_settings.amortized = true;
+  if (auto ok = shadows->set_settings(shadow_settings); !ok) return app.fail(ok.error());
+  auto gbuffer = GBuffer::create(size);
+  if (!gbuffer) return app.fail(gbuffer.error());
+  const gl::ShaderStage composite_stages[] = {{GL_VERTEX_SHADER, "shadows/fullscreen.vert"},
+                                              {GL_FRAGMENT_SHADER, "parthenon/composite.frag"}};
+  auto composite = gl::Program::load(composite_stages);
+  if (!composite) return app.fail(composite.error());
+  const std::array<std::byte, sizeof(CompositeBlock)> zeros{};
+  const gl::Buffer block = gl::Buffer::create(zeros, GL_DYNAMIC_STORAGE_BIT);
+  const gl::VertexArray empty_vao = gl::VertexArray::create();
+
+  float hour = fixed_hour.value_or(7.0f);
+  const std::string& view = app.options().debug_view;
+  streaming::StreamerFrameStats streamed;
+  occlusion::FrameReport culled;
+  auto previous = std::chrono::steady_clock::now();
+  const mat4 identity(1.0f);
+
+  return app.run(
+      [&](const samples::Frame& frame, samples::FrameStats& stats) {
+        GLint target = 0;  // the app's render target, bound on entry
+        glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
+        const Camera& camera = frame.camera;
+        const auto now = std::chrono::steady_clock::now();
+        const float frame_ms = std::chrono::duration<float, std::milli>(now - previous).count();
+        const float seconds = std::chrono::duration<float>(now - previous).count();
+        previous = now;
+
+        // 1. The sky at the time of day.
+        if (!fixed_hour) {
+          if (frame.count > 1)
+            hour = 7.0f + 11.5f * float(frame.index) / float(frame.count - 1);
+          else if (day_speed > 0.0f)
+            hour = std::fmod(hour - 6.0f + day_speed * seconds / 60.0f, 13.0f) + 6.0f;
+        }
+        sky.update(parthenon::DayClock::frame_at(hour),
+                   std::chrono::milliseconds(frame.count > 0 ? 2000 : 0));  // headless: every frame exact
+        const vec3 to_sun = sky.sun_direction();
+        const bool sun_up = to_sun.y > 0.01f;
+
+        // Streaming: the residency for this view, automatic LOD control.
+        if (streamer) {
+          if (!no_auto_lod && frame.index > 0)
+            bands = control.update({.system_bytes = streamer->demand().system_bytes,
+                                    .video_bytes = streamer->demand().video_bytes,
+                                    .frame_ms = frame_ms});
+          streamer->update(camera, bands, offsets);
+        }
+
+        // 2. The shadow map: the whole scene's coarse buffer in one draw per instance.
+        std::uint64_t triangles = 0, draw_calls = 0;
+        const float slice_far = std::min(camera.z_far, 250.0f);
+        auto fit = shadows::fit_sun_to_view(camera, camera.z_near, slice_far, sun_up ? to_sun : vec3(0, 1, 0), world,
+                                            {.resolution = shadow_map});
+        const bool shadowed = !no_shadows && sun_up && fit.ok();
+        if (shadowed) {
+          shadows->render_map(*fit, [&](const mat4& light_view_projection) {
+            for (const vec3& offset : offsets) {
+              const mat4 vp = light_view_projection * glm::translate(identity, offset);
+              if (streamer) {
+                streamer->draw_casters(vp);
+              } else {
+                const cbh::DrawRange all[] = {casters->everything()};
+                casters->draw(vp, all, {});
+              }
+              ++draw_calls;
+            }
+          });
+        }
+
+        // 3. The G-buffer.
+        gbuffer->begin(size);
+        const bool lod_colors = view == "lod";
+        if (brute) {
+          pb_geometry::DrawOptions draw{.bands = bands, .force_lod = 0, .frustum_culling = false};
+          draw.view = lod_colors ? pb_geometry::ViewMode::kLod : pb_geometry::ViewMode::kLit;
+          for (const vec3& offset : offsets) {
+            Camera moved = camera;  // each instance in its own space: the eye moves, the geometry does not
+            moved.eye -= offset;
+            moved.target -= offset;
+            const pb_geometry::DrawStats d = brute->draw(moved, draw);
+            triangles += d.triangles;
+            draw_calls += d.draw_calls;
+          }
+        } else {
+          streamed = {};
+          streamer->begin_frame();
+          for (std::size_t i = 0; i < offsets.size(); ++i) {
+            const std::span<const std::uint32_t> fine =
+                streamer->begin_instance(camera, bands, offsets[i], to_sun, lod_colors, streamed);
+            if (i == 0 && !no_occlusion && offsets[0] == vec3(0.0f)) {
+              // The cut's fine clusters go through the occlusion queries; the far ones
+              // were drawn from the coarse buffer (not candidates: they come back visible).
+              for (std::uint32_t c : fine) candidates[c] = 1;
+              culled = culler->render(
+                  camera, [&](std::uint32_t c) { streamer->draw_cluster(c, streamed); }, candidates);
+              for (std::uint32_t c : fine) candidates[c] = 0;
+            } else {
+              for (std::uint32_t c : fine) streamer->draw_cluster(c, streamed);
+            }
+            streamer->end_instance();
+          }
+          streamer->end_frame(streamed);
+          triangles += streamed.triangles;
+          draw_calls += streamed.draw_calls + culled.probes_drawn;
+        }
+
+        // 4. Shadows, resolved for the camera's pixels.
+        if (shadowed) shadows->resolve({gbuffer->depth.id(), gbuffer->normal.id(), camera.view_projection()}, *fit);
+
+        // 5. The sky, then the lighting pass over it.
+        glBindFramebuffer(GL_FRAMEBUFFER, GLuint(target));
+        glViewport(0, 0, size.x, size.y);
+        glClearColor(0, 0, 0, 1);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        glEnable(GL_DEPTH_TEST);
+        const mat4 inverse_view_projection = glm::inverse(camera.view_projection());
+        sky.draw(inverse_view_projection, camera.eye, exposure);
+        glDisable(GL_DEPTH_TEST);
+        sky.bind();  // the cloud shadows read the sky
+        const shlight::SH9Color radiance = sky.sh();
+        CompositeBlock lighting{
+            .irradiance = shlight::sh_cartesian(shlight::sh_irradiance_from_radiance(radiance)),
+            .radiance = shlight::sh_cartesian(radiance),
+            .to_sun = vec4(to_sun, 0.0f),
+            .sun_irradiance = vec4(sun_up ? sky.sun_irradiance() : vec3(0.0f), 0.0f),
+            .switches = vec4(exposure, no_ao ? 0.0f : 1.0f, shadowed ? 1.0f : 0.0f, no_clouds ? 0.0f : 1.0f),
+            .haze = vec4(no_haze ? 0.0f : 0.004f, 60.0f, parthenon::DayClock::kCloudHeight, 0.6f)};
+        glNamedBufferSubData(block.id(), 0, sizeof lighting, &lighting);
+        glBindBufferBase(GL_UNIFORM_BUFFER, PARTHENON_BLOCK_LIGHTING, block.id());
+        const GLuint textures[] = {gbuffer->depth.id(), gbuffer->albedo.id(), gbuffer->normal.id(), gbuffer->bent.id(),
+                                   shadows->shadow_texture()};
+        glBindTextures(PARTHENON_UNIT_DEPTH, 5, textures);
+        composite->set(PARTHENON_UNIFORM_INVERSE_VIEW_PROJECTION, inverse_view_projection);
+        composite->set(PARTHENON_UNIFORM_EYE, camera.eye);
+        composite->set(PARTHENON_UNIFORM_MODE, lod_colors || view == "albedo" ? PARTHENON_MODE_ALBEDO
+                                               : view == "ao"                 ? PARTHENON_MODE_AO
+                                               : view == "shadow"             ? PARTHENON_MODE_SHADOW
+                                                                              : PARTHENON_MODE_LIT);
+        composite->use();
+        glBindVertexArray(empty_vao.id());
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        draw_calls += 2;
+        if (node_renderer) {
+          // Far clusters in their CBH node's colour; the nearer ones, which the demo
+          // draws from their progressive buffers, as their coarsest LOD in grey.
+          samples::clear_frame();
+          glEnable(GL_DEPTH_TEST);
+          cbh::select_cut(node_buffer->tree, camera.frustum(), bands, camera.eye, node_cut);
+          node_renderer->draw(camera.view_projection(), node_cut.ranges,
+                              {.to_light = samples::shoulder_light(camera), .node_colors = true});
+          std::vector<cbh::DrawRange> fine;
+          for (std::uint32_t c : node_cut.fine_clusters)
+            fine.push_back({node_buffer->cluster_first_index[c], node_buffer->cluster_index_count[c], std::int32_t(c)});
+          node_renderer->draw(camera.view_projection(), fine, {.to_light = samples::shoulder_light(camera)});
+          stats.fields["cbh_draws"] = node_cut.ranges.size();
+        }
+        if (view == "probes" && streamer) {
+          // The probes of the clusters the queries hid, seen through what hides them.
+          culler->draw_debug_boxes(camera.view_projection(), vec4(0.0f), vec4(1.0f, 0.3f, 0.1f, 1.0f));
+        }
+
+        stats.triangles = triangles;
+        stats.draw_calls = draw_calls;
+        stats.fields["time_of_day"] = clock_text(hour);
+        stats.fields["sun_direction"] = {to_sun.x, to_sun.y, to_sun.z};
+        const vec3 sun_e = sky.sun_irradiance(),
+                   sky_e = shlight::sh_evaluate(shlight::sh_irradiance_from_radiance(radiance), vec3(0, 1, 0));
+        stats.fields["sun_irradiance"] = {sun_e.x, sun_e.y, sun_e.z};
+        stats.fields["sky_irradiance_up"] = {sky_e.x, sky_e.y, sky_e.z};
+        stats.fields["brute_force"] = brute_force;
+        if (streamer) {
+          const streaming::ResidencyStats& r = streamed.residency;
+          stats.fields["system_bytes"] = r.system_bytes;
+          stats.fields["video_bytes"] = r.video_bytes;
+          stats.fields["system_budget"] = options.residency.system_budget;
+          stats.fields["video_budget"] = options.residency.video_budget;
+          stats.fields["unavailable"] = r.unavailable;
+          stats.fields["uploads"] = r.uploads;
+          stats.fields["load_errors"] = streamed.load_errors;
+          stats.fields["clusters_via_cbh"] = streamed.clusters_via_cbh;
+          stats.fields["clusters_streamed"] = streamed.clusters_streamed;
+          stats.fields["occlusion_probes"] = culled.probes_drawn;
+          stats.fields["occlusion_culled"] = culled.plan.probes + culled.plan.skipped;
+          stats.fields["lod_k"] = bands.k;
+          stats.fields["lod_s"] = bands.s;
+        } else {
+          stats.fields["video_bytes"] = brute->vertex_bytes() + brute->index_bytes();
+        }
+      },
+      [&] {  // windowed: the time of day and a switch per module
+        ImGui::SliderFloat("time of day", &hour, 6.0f, 19.0f, clock_text(hour).c_str());
+        if (!fixed_hour) ImGui::SliderFloat("sky minutes / s", &day_speed, 0.0f, 60.0f);
+        fixed_hour = hour;  // the slider owns the clock once the window is up
+        ImGui::SliderFloat("exposure", &exposure, 0.5f, 30.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
+        bool shadows_on = !no_shadows, occlusion_on = !no_occlusion, haze_on = !no_haze, clouds_on = !no_clouds,
+             ao_on = !no_ao, auto_lod = !no_auto_lod;
+        ImGui::Checkbox("shadows", &shadows_on);
+        ImGui::SameLine();
+        ImGui::Checkbox("occlusion", &occlusion_on);
+        ImGui::SameLine();
+        ImGui::Checkbox("AO", &ao_on);
+        ImGui::Checkbox("haze", &haze_on);
+        ImGui::SameLine();
+        ImGui::Checkbox("clouds", &clouds_on);
+        ImGui::SameLine();
+        ImGui::Checkbox("auto LOD", &auto_lod);
+        no_shadows = !shadows_on, no_occlusion = !occlusion_on, no_haze = !haze_on, no_clouds = !clouds_on;
+        no_ao = !ao_on, no_auto_lod = !auto_lod;
+        if (streamer) {
+          const streaming::ResidencyStats& r = streamed.residency;
+          ImGui::Text("system %.0f / %.0f MB, video %.0f / %.0f MB", double(r.system_bytes) / 1e6, system_mb,
+                      double(r.video_bytes) / 1e6, video_mb);
+          ImGui::Text("clusters: %u streamed, %u from the CBH; %u unavailable", streamed.clusters_streamed,
+                      streamed.clusters_via_cbh, r.unavailable);
+          ImGui::Text("occlusion: %u probes, %u hidden", culled.probes_drawn, culled.plan.probes + culled.plan.skipped);
+          ImGui::Text("k %.2f  s %.2f", double(bands.k), double(bands.s));
+        }
+      },
+      [&](const samples::Frame& frame) {  // a warm start, and with --settle every frame
+        if (!streamer || !(frame.index == 0 || (settle && frame.count > 0))) return;
+        if (!streamer->prefill(frame.camera, bands, offsets, frame.index == 0 ? 120.0 : 10.0) && frame.index == 0)
+          std::fprintf(stderr, "parthenon_demo: warning: the first view's buffers do not all fit the budgets\n");
+      });
+}

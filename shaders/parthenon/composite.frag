@@ -1,0 +1,92 @@
+#version 450 core
+// The demo's lighting pass over the G-buffer (the talk's "Ambient Lighting from Sky",
+// "Direct Lighting from the Sun", "Haze & Lighting for Far Geometry"):
+//   ambient = SH irradiance of the sky (sun removed) at the bent normal x AO,
+//   sun     = the sun extracted from the video sky x N.L x the shadow factor x clouds,
+//   haze    = toward the sky colour at the horizon (SH radiance), by distance,
+// exposed and tone-mapped as the video sky is (videosky/sky.frag), which was drawn
+// first: this pass discards where no geometry was drawn.
+#include "parthenon/parthenon_interface.h"
+#include "shlight/sh.glsl"
+#include "videosky/videosky.glsl"
+
+layout(location = 0) in vec2 v_uv;
+
+layout(binding = PARTHENON_UNIT_DEPTH) uniform sampler2D u_depth;
+layout(binding = PARTHENON_UNIT_ALBEDO) uniform sampler2D u_albedo;
+layout(binding = PARTHENON_UNIT_NORMAL) uniform sampler2D u_normal;
+layout(binding = PARTHENON_UNIT_BENT) uniform sampler2D u_bent;
+layout(binding = PARTHENON_UNIT_SHADOW) uniform sampler2D u_shadow;
+
+layout(std140, binding = PARTHENON_BLOCK_LIGHTING) uniform CompositeBlock {
+  ShCartesian u_irradiance;  // of the sky without its sun
+  ShCartesian u_radiance;    // the sky's radiance (haze colour)
+  vec4 u_to_sun;             // xyz unit
+  vec4 u_sun_irradiance;     // rgb, on a surface facing the sun
+  vec4 u_switches;           // exposure, ambient occlusion on, shadows on, cloud shadows on
+  vec4 u_haze;               // density (1/m), start (m), cloud layer height (m), cloud strength
+};
+
+layout(location = PARTHENON_UNIFORM_INVERSE_VIEW_PROJECTION) uniform mat4 u_inverse_view_projection;
+layout(location = PARTHENON_UNIFORM_EYE) uniform vec3 u_eye;
+layout(location = PARTHENON_UNIFORM_MODE) uniform int u_mode;
+
+layout(location = 0) out vec4 out_color;
+
+const float kPi = 3.14159265358979;
+
+vec3 display(vec3 radiance) {
+  vec3 c = radiance * u_switches.x;
+  c = c / (1.0 + c);  // Reinhard, as the sky
+  return pow(c, vec3(1.0 / 2.2));
+}
+
+// Cloud cover where the sun ray from p crosses the cloud layer, read from the video
+// sky as seen from the scene's centre: clouds are grey-white, clear sky is blue.
+float cloud_shadow(vec3 p, vec3 to_sun) {
+  if (u_switches.w < 0.5 || u_haze.z <= 0.0 || to_sun.y < 0.02) return 1.0;
+  vec3 q = p + to_sun * ((u_haze.z - p.y) / to_sun.y);
+  vec3 look = normalize(q);
+  vec3 c = videosky_interpolate(videosky_paraboloid_uv(look));
+  float whiteness = min(c.x, min(c.y, c.z)) / max(max(c.x, max(c.y, c.z)), 1e-6);
+  float glare = smoothstep(0.990, 0.9945, dot(look, to_sun));  // the sun's own halo is not cloud
+  return 1.0 - u_haze.w * smoothstep(0.55, 0.9, whiteness) * (1.0 - glare);
+}
+
+void main() {
+  const ivec2 pixel = ivec2(gl_FragCoord.xy);
+  const float depth = texelFetch(u_depth, pixel, 0).x;
+  if (depth >= 1.0) discard;  // the sky, drawn before
+  const vec4 clip = u_inverse_view_projection * vec4(v_uv * 2.0 - 1.0, depth * 2.0 - 1.0, 1.0);
+  const vec3 p = clip.xyz / clip.w;
+  const vec3 albedo = texelFetch(u_albedo, pixel, 0).xyz;
+  const vec3 n = normalize(texelFetch(u_normal, pixel, 0).xyz * 2.0 - 1.0);
+  const vec4 bent_ao = texelFetch(u_bent, pixel, 0);
+  // Ambient occlusion off: the plain normal, unoccluded.
+  const bool occlusion = u_switches.y > 0.5;
+  const vec3 bent = occlusion ? normalize(bent_ao.xyz * 2.0 - 1.0) : n;
+  const float ao = occlusion ? bent_ao.w : 1.0;
+  const float shadow = u_switches.z > 0.5 ? texelFetch(u_shadow, pixel, 0).x : 1.0;
+  if (u_mode == PARTHENON_MODE_ALBEDO) {
+    out_color = vec4(pow(albedo, vec3(1.0 / 2.2)), 1.0);
+    return;
+  }
+  if (u_mode == PARTHENON_MODE_AO) {
+    out_color = vec4(vec3(bent_ao.w), 1.0);
+    return;
+  }
+  if (u_mode == PARTHENON_MODE_SHADOW) {
+    out_color = vec4(vec3(shadow), 1.0);
+    return;
+  }
+  const vec3 to_sun = u_to_sun.xyz;
+  vec3 irradiance = max(sh_evaluate(u_irradiance, bent), 0.0) * ao;
+  irradiance += u_sun_irradiance.xyz * max(dot(n, to_sun), 0.0) * shadow * cloud_shadow(p, to_sun);
+  vec3 color = albedo * irradiance / kPi;
+  const vec3 view = p - u_eye;
+  const float haze = 1.0 - exp(-u_haze.x * max(length(view) - u_haze.y, 0.0));
+  vec3 h = vec3(view.x, 0.0, view.z);
+  h = dot(h, h) > 1e-8 ? normalize(h) : vec3(0.0, 0.0, -1.0);
+  color = mix(color, max(sh_evaluate(u_radiance, h), 0.0), haze);
+  out_color = vec4(display(color), 1.0);
+}
