@@ -17,5 +17,5 @@ if [[ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]]; then
   exec build/release/bin/parthenon_demo "$@"
 fi
 mkdir -p out
-build/release/bin/parthenon_demo --headless --frames 240 --capture out/parthenon.mp4 --stats out/parthenon_stats.json "$@"
+build/release/bin/parthenon_demo --headless --settle --frames 240 --capture out/parthenon.mp4 --stats out/parthenon_stats.json "$@"
 echo "demo: no display, rendered headless: video in $root/out/parthenon.mp4, frame statistics in $root/out/parthenon_stats.json"
