@@ -221,8 +221,20 @@ int main(int argc, char** argv) {
   options.fragment_shader = "parthenon/gbuffer.frag";
   std::unique_ptr<streaming::GlStreamer> streamer;
   std::optional<pb_geometry::GlRenderer> brute;
+  // The coarse buffer of the baseline's shadow casters and of the "nodes" view (the
+  // CBH cut with each draw in its node's colour, cbh/coarse.frag); the streamer has its own.
   std::optional<cbh::CoarseBuffer> coarse;
-  std::optional<cbh::GlRenderer> casters;  // the baseline's shadow casters
+  std::optional<cbh::GlRenderer> casters, node_renderer;
+  if (brute_force || app.options().debug_view == "nodes") {
+    auto cb = package->read_cbh();
+    if (!cb) return app.fail(cb.error());
+    coarse.emplace(std::move(*cb));
+  }
+  if (app.options().debug_view == "nodes") {
+    auto cr = cbh::GlRenderer::create(*coarse);
+    if (!cr) return app.fail(cr.error());
+    node_renderer.emplace(std::move(*cr));
+  }
   if (brute_force) {
     reporter.info("parthenon_demo: --brute-force: uploading every cluster's buffers");
     auto pm = package->read_all();
@@ -231,9 +243,6 @@ int main(int argc, char** argv) {
         pb_geometry::GlRenderer::create(*pm, pb_geometry::ParentSource::kCoarseBuffer, "parthenon/gbuffer.frag");
     if (!renderer) return app.fail(renderer.error());
     brute.emplace(std::move(*renderer));
-    auto cb = package->read_cbh();
-    if (!cb) return app.fail(cb.error());
-    coarse.emplace(std::move(*cb));
     auto cr = cbh::GlRenderer::create(*coarse, "parthenon/gbuffer.frag");
     if (!cr) return app.fail(cr.error());
     casters.emplace(std::move(*cr));
@@ -256,18 +265,7 @@ int main(int argc, char** argv) {
     const Sphere& s = info.clusters[c].bounds;
     boxes.push_back({c, Aabb{s.center - vec3(s.radius), s.center + vec3(s.radius)}});
   }
-  // The "nodes" view: the CBH cut with each draw in its node's colour (cbh/coarse.frag).
-  std::optional<cbh::CoarseBuffer> node_buffer;
-  std::optional<cbh::GlRenderer> node_renderer;
   cbh::Cut node_cut;
-  if (app.options().debug_view == "nodes") {
-    auto cb = package->read_cbh();
-    if (!cb) return app.fail(cb.error());
-    node_buffer.emplace(std::move(*cb));
-    auto cr = cbh::GlRenderer::create(*node_buffer);
-    if (!cr) return app.fail(cr.error());
-    node_renderer.emplace(std::move(*cr));
-  }
 
   auto culler = occlusion::GlCuller::create(boxes);
   if (!culler) return app.fail(culler.error());
@@ -430,12 +428,12 @@ int main(int argc, char** argv) {
           // draws from their progressive buffers, as their coarsest LOD in grey.
           samples::clear_frame();
           glEnable(GL_DEPTH_TEST);
-          cbh::select_cut(node_buffer->tree, camera.frustum(), bands, camera.eye, node_cut);
+          cbh::select_cut(coarse->tree, camera.frustum(), bands, camera.eye, node_cut);
           node_renderer->draw(camera.view_projection(), node_cut.ranges,
                               {.to_light = samples::shoulder_light(camera), .node_colors = true});
           std::vector<cbh::DrawRange> fine;
           for (std::uint32_t c : node_cut.fine_clusters)
-            fine.push_back({node_buffer->cluster_first_index[c], node_buffer->cluster_index_count[c], std::int32_t(c)});
+            fine.push_back({coarse->cluster_first_index[c], coarse->cluster_index_count[c], std::int32_t(c)});
           node_renderer->draw(camera.view_projection(), fine, {.to_light = samples::shoulder_light(camera)});
           stats.fields["cbh_draws"] = node_cut.ranges.size();
         }
