@@ -401,11 +401,13 @@ int main(int argc, char** argv) {
         glDisable(GL_DEPTH_TEST);
         sky.bind();  // the cloud shadows read the sky
         const shlight::SH9Color radiance = sky.sh();
+        const shlight::SH9Color irradiance = shlight::sh_irradiance_from_radiance(radiance);
+        const vec3 sun_irradiance = sky.sun_irradiance();
         CompositeBlock lighting{
-            .irradiance = shlight::sh_cartesian(shlight::sh_irradiance_from_radiance(radiance)),
+            .irradiance = shlight::sh_cartesian(irradiance),
             .radiance = shlight::sh_cartesian(radiance),
             .to_sun = vec4(to_sun, 0.0f),
-            .sun_irradiance = vec4(sun_up ? sky.sun_irradiance() : vec3(0.0f), 0.0f),
+            .sun_irradiance = vec4(sun_up ? sun_irradiance : vec3(0.0f), 0.0f),
             .switches = vec4(exposure, no_ao ? 0.0f : 1.0f, shadowed ? 1.0f : 0.0f, no_clouds ? 0.0f : 1.0f),
             .haze = vec4(no_haze ? 0.0f : 0.004f, 60.0f, parthenon::DayClock::kCloudHeight, 0.6f)};
         glNamedBufferSubData(block.id(), 0, sizeof lighting, &lighting);
@@ -446,9 +448,8 @@ int main(int argc, char** argv) {
         stats.draw_calls = draw_calls;
         stats.fields["time_of_day"] = clock_text(hour);
         stats.fields["sun_direction"] = {to_sun.x, to_sun.y, to_sun.z};
-        const vec3 sun_e = sky.sun_irradiance(),
-                   sky_e = shlight::sh_evaluate(shlight::sh_irradiance_from_radiance(radiance), vec3(0, 1, 0));
-        stats.fields["sun_irradiance"] = {sun_e.x, sun_e.y, sun_e.z};
+        const vec3 sky_e = shlight::sh_evaluate(irradiance, vec3(0, 1, 0));
+        stats.fields["sun_irradiance"] = {sun_irradiance.x, sun_irradiance.y, sun_irradiance.z};
         stats.fields["sky_irradiance_up"] = {sky_e.x, sky_e.y, sky_e.z};
         stats.fields["brute_force"] = brute_force;
         if (streamer) {
