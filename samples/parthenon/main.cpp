@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
   std::string time_of_day, cache_option;
   bool brute_force = false, no_shadows = false, no_occlusion = false, no_haze = false, no_clouds = false, no_ao = false,
        no_auto_lod = false, settle = false;
-  int instances = 1, shadow_map = 2048;
+  int instances = 1, shadow_map = 2048, occlusion_min_triangles = 1024;
   double system_mb = 2048, video_mb = 1024, upload_mb = 64;
   float exposure = 6.0f, target_ms = 0.0f, day_speed = 0.0f;
   CLI::App& cli = app.cli();
@@ -174,6 +174,11 @@ int main(int argc, char** argv) {
   cli.add_option("--exposure", exposure, "scale before tone mapping")->default_val(exposure);
   cli.add_flag("--no-shadows", no_shadows, "sun without shadows");
   cli.add_flag("--no-occlusion", no_occlusion, "no occlusion queries");
+  cli.add_option("--occlusion-min-triangles", occlusion_min_triangles,
+                 "occlusion queries only for clusters that draw at least this many triangles (a smaller one "
+                 "costs less to draw than its probe box)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cli.add_flag("--no-haze", no_haze, "no haze");
   cli.add_flag("--no-clouds", no_clouds, "no cloud shadows");
   cli.add_flag("--no-ao", no_ao, "ambient from the plain normal, unoccluded");
@@ -295,6 +300,7 @@ int main(int argc, char** argv) {
   const std::string& view = app.options().debug_view;
   streaming::StreamerFrameStats streamed;
   occlusion::FrameReport culled;
+  std::uint32_t occlusion_candidates = 0, occlusion_hidden = 0;
   auto previous = std::chrono::steady_clock::now();
   const mat4 identity(1.0f);
 
@@ -366,6 +372,8 @@ int main(int argc, char** argv) {
           }
         } else {
           streamed = {};
+          culled = {};
+          occlusion_candidates = 0;
           streamer->begin_frame();
           for (std::size_t i = 0; i < offsets.size(); ++i) {
             const std::span<const std::uint32_t> fine =
@@ -373,7 +381,16 @@ int main(int argc, char** argv) {
             if (i == 0 && !no_occlusion && offsets[0] == vec3(0.0f)) {
               // The cut's fine clusters go through the occlusion queries; the far ones
               // were drawn from the coarse buffer (not candidates: they come back visible).
-              for (std::uint32_t c : fine) candidates[c] = 1;
+              // A cluster too light to pay for its probe box is drawn first, unculled: an occluder too.
+              for (std::uint32_t c : fine) {
+                const int lod = bands.cluster_lod(info.clusters[c].bounds, camera.eye);
+                if (info.clusters[c].lods[std::size_t(lod)].indices / 3 >= std::uint32_t(occlusion_min_triangles)) {
+                  candidates[c] = 1;
+                  ++occlusion_candidates;
+                } else {
+                  streamer->draw_cluster(c, streamed);
+                }
+              }
               culled = culler->render(
                   camera, [&](std::uint32_t c) { streamer->draw_cluster(c, streamed); }, candidates);
               for (std::uint32_t c : fine) candidates[c] = 0;
@@ -385,6 +402,8 @@ int main(int argc, char** argv) {
           streamer->end_frame(streamed);
           triangles += streamed.triangles;
           draw_calls += streamed.draw_calls + culled.probes_drawn;
+          // Candidates in the frustum not drawn: their probe said hidden (or its result is late).
+          occlusion_hidden = occlusion_candidates - culled.plan.outside - culled.plan.full;
         }
 
         // 4. Shadows, resolved for the camera's pixels.
@@ -464,7 +483,9 @@ int main(int argc, char** argv) {
           stats.fields["clusters_via_cbh"] = streamed.clusters_via_cbh;
           stats.fields["clusters_streamed"] = streamed.clusters_streamed;
           stats.fields["occlusion_probes"] = culled.probes_drawn;
-          stats.fields["occlusion_culled"] = culled.plan.probes + culled.plan.skipped;
+          stats.fields["occlusion_candidates"] = occlusion_candidates;
+          // Candidates in the frustum not drawn: their probe said hidden (or its result is late).
+          stats.fields["occlusion_hidden"] = occlusion_hidden;
           stats.fields["lod_k"] = bands.k;
           stats.fields["lod_s"] = bands.s;
         } else {
@@ -496,7 +517,7 @@ int main(int argc, char** argv) {
                       double(r.video_bytes) / 1e6, video_mb);
           ImGui::Text("clusters: %u streamed, %u from the CBH; %u unavailable", streamed.clusters_streamed,
                       streamed.clusters_via_cbh, r.unavailable);
-          ImGui::Text("occlusion: %u probes, %u hidden", culled.probes_drawn, culled.plan.probes + culled.plan.skipped);
+          ImGui::Text("occlusion: %u probes, %u hidden", culled.probes_drawn, occlusion_hidden);
           ImGui::Text("k %.2f  s %.2f", double(bands.k), double(bands.s));
         }
       },

@@ -88,13 +88,14 @@ TEST_F(ParthenonDemo, OcclusionQueriesHideClustersWithoutChangingTheImage) {
       R"({"normalized": false, "keyframes": [{"time": 0, "eye": [0, 1.7, 12], "target": [0, 3, -30]},
                                               {"time": 1, "eye": [0.5, 1.7, 11], "target": [0.5, 3, -30]}]})");
   const std::string common = "--time-of-day 11:00 --no-auto-lod --camera-path " + path.string();
-  const Result culled = demo(common, 6), all = demo(common + " --no-occlusion", 6);
+  // This small scene's clusters are all lighter than the default's probe threshold: query them all.
+  const Result culled = demo(common + " --occlusion-min-triangles 0", 6), all = demo(common + " --no-occlusion", 6);
   ASSERT_EQ(culled.images.size(), 6u);
   ASSERT_EQ(all.images.size(), 6u);
   std::uint32_t hidden = 0;
   std::uint64_t culled_triangles = 0, all_triangles = 0;
   for (int i = 1; i < 6; ++i) {  // frame 0 draws everything: no query result exists yet
-    hidden += culled.frames[i]["occlusion_culled"].get<std::uint32_t>();
+    hidden += culled.frames[i]["occlusion_hidden"].get<std::uint32_t>();
     culled_triangles += culled.frames[i]["triangles"].get<std::uint64_t>();
     all_triangles += all.frames[i]["triangles"].get<std::uint64_t>();
     EXPECT_GE(psnr(culled.images[i], all.images[i]), 40.0) << "frame " << i;

@@ -3,3 +3,5 @@ ictinus_add_benchmark(bench_streaming ictinus::streaming benchmark::benchmark)
 # out_of_core_peak.sh: ictinus-pack in core vs --max-memory on the procedural Parthenon (time, peak memory).
 # bench_streaming_textures: texture chunks, bytes per texel per codec, decode speed.
 ictinus_add_benchmark(bench_streaming_textures ictinus::streaming benchmark::benchmark)
+# bench_draw_calls: what a draw call costs by how it is issued (separate, base instance, multi-draw indirect, probes).
+ictinus_add_benchmark(bench_draw_calls ictinus::gl benchmark::benchmark)
