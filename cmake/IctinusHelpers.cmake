@@ -44,6 +44,8 @@ function(ictinus_add_sample)
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_compile_options(${ARG_NAME} PRIVATE ${ICTINUS_WARNINGS})
   target_link_libraries(${ARG_NAME} PRIVATE ictinus_sample_common ${ARG_LIBS})
+  # samples/common/cache.hpp's data_root() when ICTINUS_DATA_DIR is not set.
+  target_compile_definitions(${ARG_NAME} PRIVATE ICTINUS_SAMPLES_DATA_DIR="${PROJECT_SOURCE_DIR}/.cache/data")
   set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   install(TARGETS ${ARG_NAME} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()

@@ -1,6 +1,7 @@
 // samples/common/cache.hpp: where samples keep what they generate once (a default
 // sky, a packed default scene): $XDG_CACHE_HOME/ictinus, else ~/.cache/ictinus, else
-// the system's temporary folder.
+// the system's temporary folder; and where they find the real data of DATA.md
+// (scripts/setup.sh fetches it): $ICTINUS_DATA_DIR, else the source tree's .cache/data.
 #pragma once
 
 #include <cstdlib>
@@ -15,6 +16,11 @@ inline std::filesystem::path cache_root() {
                                      : home && *home ? std::filesystem::path(home) / ".cache"
                                                      : std::filesystem::temp_directory_path();
   return base / "ictinus";
+}
+
+inline std::filesystem::path data_root() {
+  const char* env = std::getenv("ICTINUS_DATA_DIR");
+  return env && *env ? std::filesystem::path(env) : std::filesystem::path(ICTINUS_SAMPLES_DATA_DIR);
 }
 
 }  // namespace ictinus::samples

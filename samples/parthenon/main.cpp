@@ -15,6 +15,11 @@
 // The residency keeps the buffers the LOD bands want within the memory budgets, and
 // automatic LOD control adjusts the bands to stay within them.
 //
+// Statues (a DATA.md scan: the talk's instancing example draws dragons) stand on both
+// pediments, and with --instances N more on the rock: one package, instanced, its
+// lighting cross-faded in the lighting pass between a museum's (an HDR interior's SH
+// and its brightest light) and the pediment's, as in the talk's "Fading in the sculptures".
+//
 // --brute-force is the baseline: every cluster at LOD 0 in one draw each, no culling,
 // no streaming (everything uploaded at start), the same lighting and shadows.
 #include "prepare.hpp"
@@ -29,6 +34,7 @@
 #include <ictinus/shadows/gl_shadows.hpp>
 #include <ictinus/shadows/light_fit.hpp>
 #include <ictinus/shlight/sh.hpp>
+#include <ictinus/shlight/sun.hpp>
 #include <ictinus/streaming/gl_streamer.hpp>
 #include <ictinus/streaming/lod_control.hpp>
 #include <ictinus/streaming/package.hpp>
@@ -58,8 +64,131 @@ struct CompositeBlock {
   vec4 sun_irradiance;
   vec4 switches;  // exposure, ambient occlusion, shadows, cloud shadows
   vec4 haze;      // density, start, cloud height, cloud strength
+  shlight::ShCartesian museum_irradiance;  // the statues' other lighting condition
+  vec4 museum_to_light;
+  vec4 museum_light;  // rgb irradiance of the museum's brightest light
+  vec4 statues;       // x: the cross-fade, 0 museum .. 1 pediment
 };
-static_assert(sizeof(CompositeBlock) == 2 * 112 + 4 * 16, "CompositeBlock must match composite.frag");
+static_assert(sizeof(CompositeBlock) == 3 * 112 + 7 * 16, "CompositeBlock must match composite.frag");
+
+// A lighting condition's mean irradiance over all normal directions (luminance):
+// the SH's over the six axes, plus a quarter of the directional light's.
+float mean_irradiance(const shlight::SH9Color& irradiance, const vec3& light) {
+  const vec3 axes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  vec3 sum(0.0f);
+  for (const vec3& a : axes) sum += glm::max(shlight::sh_evaluate(irradiance, a), vec3(0.0f)) / 6.0f;
+  sum += 0.25f * light;
+  return glm::dot(sum, vec3(0.2126f, 0.7152f, 0.0722f));
+}
+
+// The museum's lighting: an HDR interior's SH (its brightest light removed) and that
+// light, as shlight::extract_sun finds them; or, without the file, an even grey.
+struct Museum {
+  shlight::SH9Color irradiance;
+  vec3 to_light{0.0f, 1.0f, 0.0f};
+  vec3 light{0.0f};
+  float mean = 1.0f;
+
+  static Result<Museum> load(const fs::path& exr) {
+    Museum m;
+    if (!fs::exists(exr)) {
+      m.irradiance[0] = vec3(1.0f / shlight::kShY00);  // 1 in every direction
+      m.mean = 1.0f;
+      return m;
+    }
+    auto image = load_image_float(exr);
+    if (!image) return image.error();
+    auto lit = shlight::extract_sun(*image, {}, exr.string());
+    if (!lit) return lit.error();
+    m.irradiance = shlight::sh_irradiance_from_radiance(lit->sky_without_sun);
+    m.to_light = lit->sun.direction;
+    m.light = lit->sun.irradiance;
+    m.mean = std::max(mean_irradiance(m.irradiance, m.light), 1e-6f);
+    return m;
+  }
+};
+
+// The statues: one package at many places, streamed (the demo) or all of LOD 0
+// resident (the baseline), in the G-buffer with the statue material.
+struct Statues {
+  std::vector<vec3> offsets;
+  pb_geometry::LodBands bands;
+  std::unique_ptr<streaming::GlStreamer> streamer;
+  std::optional<pb_geometry::GlRenderer> brute;
+  std::optional<cbh::CoarseBuffer> coarse;
+  std::optional<cbh::GlRenderer> casters;
+
+  static Result<void> create(Statues& s, const streaming::Package& package, std::vector<vec3> offsets,
+                             bool brute_force, streaming::StreamerOptions options) {
+    s.offsets = std::move(offsets);
+    const streaming::PackageInfo& info = package.info();
+    s.bands = {.s = 0.5f, .lod_count = info.lod_count};
+    s.bands.k = pb_geometry::LodBands::min_k(info.max_cluster_radius, s.bands.s);
+    if (brute_force) {
+      auto pm = package.read_all();
+      if (!pm) return pm.error();
+      auto renderer =
+          pb_geometry::GlRenderer::create(*pm, pb_geometry::ParentSource::kCoarseBuffer, "parthenon/gbuffer.frag");
+      if (!renderer) return renderer.error();
+      s.brute.emplace(std::move(*renderer));
+      s.brute->program().set(PARTHENON_UNIFORM_MATERIAL, PARTHENON_MATERIAL_STATUE);
+      auto cb = package.read_cbh();
+      if (!cb) return cb.error();
+      s.coarse.emplace(std::move(*cb));
+      auto cr = cbh::GlRenderer::create(*s.coarse, "parthenon/gbuffer.frag");
+      if (!cr) return cr.error();
+      s.casters.emplace(std::move(*cr));
+      return {};
+    }
+    auto streamer = streaming::GlStreamer::create(package, options);
+    if (!streamer) return streamer.error();
+    s.streamer = std::move(*streamer);
+    s.streamer->for_each_program(
+        [](const gl::Program& p) { p.set(PARTHENON_UNIFORM_MATERIAL, PARTHENON_MATERIAL_STATUE); });
+    return {};
+  }
+
+  void update(const Camera& camera) {
+    if (streamer) streamer->update(camera, bands, offsets);
+  }
+  bool prefill(const Camera& camera, double seconds) {
+    return !streamer || streamer->prefill(camera, bands, offsets, seconds);
+  }
+  // Shadow casters: each statue's coarse buffer in one draw.
+  std::uint64_t draw_casters(const mat4& light_view_projection) const {
+    for (const vec3& offset : offsets) {
+      const mat4 vp = light_view_projection * glm::translate(mat4(1.0f), offset);
+      if (streamer) {
+        streamer->draw_casters(vp);
+      } else {
+        const cbh::DrawRange all[] = {casters->everything()};
+        casters->draw(vp, all, {});
+      }
+    }
+    return offsets.size();
+  }
+  // Into the G-buffer; adds the triangles and draws.
+  void draw(const Camera& camera, const vec3& to_sun, bool lod_colors, std::uint64_t& triangles,
+            std::uint64_t& draw_calls) const {
+    if (brute) {
+      pb_geometry::DrawOptions draw{.bands = bands, .force_lod = 0, .frustum_culling = false};
+      draw.view = lod_colors ? pb_geometry::ViewMode::kLod : pb_geometry::ViewMode::kLit;
+      for (const vec3& offset : offsets) {
+        Camera moved = camera;  // each instance in its own space: the eye moves, the geometry does not
+        moved.eye -= offset;
+        moved.target -= offset;
+        const pb_geometry::DrawStats d = brute->draw(moved, draw);
+        triangles += d.triangles;
+        draw_calls += d.draw_calls;
+      }
+      return;
+    }
+    if (!streamer) return;  // no statues
+    const streaming::StreamerFrameStats d = streamer->draw(camera, bands, offsets, to_sun, lod_colors);
+    triangles += d.triangles;
+    draw_calls += d.draw_calls;
+  }
+};
 
 struct GBuffer {
   gl::Texture albedo, normal, bent, depth;
@@ -137,7 +266,10 @@ int main(int argc, char** argv) {
   std::string time_of_day, cache_option;
   bool brute_force = false, no_shadows = false, no_occlusion = false, no_haze = false, no_clouds = false, no_ao = false,
        no_auto_lod = false, settle = false;
-  int instances = 1, shadow_map = 2048, occlusion_min_triangles = 1024;
+  int instances = 0, shadow_map = 2048, occlusion_min_triangles = 1024;
+  std::string statue_option;
+  bool no_statues = false;
+  float statue_fade = -1.0f;
   double system_mb = 2048, video_mb = 1024, upload_mb = 64;
   float exposure = 6.0f, target_ms = 0.0f, day_speed = 0.0f;
   CLI::App& cli = app.cli();
@@ -160,8 +292,17 @@ int main(int argc, char** argv) {
   cli.add_option("--day-speed", day_speed, "windowed: sky minutes per second (0: the slider only)");
   cli.add_flag("--brute-force", brute_force,
                "the baseline: every cluster at full detail, one draw each, no culling, no streaming");
-  cli.add_option("--instances", instances, "copies of the scene on a square grid, residency shared")
-      ->check(CLI::Range(1, 4096));
+  cli.add_option("--instances", instances,
+                 "more statues on the rock beside the temple: one package instanced, residency shared (the talk's "
+                 "instancing example: 1600)")
+      ->check(CLI::Range(0, 8192));
+  cli.add_option("--statue", statue_option,
+                 "the statues' mesh (default: the data folder's ChineseDragon-10kv.off, when scripts/setup.sh fetched "
+                 "it; else no statues)");
+  cli.add_flag("--no-statues", no_statues, "no statues");
+  cli.add_option("--statue-fade", statue_fade,
+                 "the statues' lighting: 0 as in the museum, 1 as on the pediment (default: fading to and fro)")
+      ->check(CLI::Range(0.0f, 1.0f));
   cli.add_option("--system-budget", system_mb, "system memory for streamed buffers, MB")->default_val(system_mb);
   cli.add_option("--video-budget", video_mb, "video memory for streamed buffers, MB")->default_val(video_mb);
   cli.add_option("--upload-budget", upload_mb, "uploads per frame, MB")->default_val(upload_mb);
@@ -205,16 +346,39 @@ int main(int argc, char** argv) {
   if (!sky_path) return app.fail(sky_path.error());
   const streaming::PackageInfo& info = package->info();
 
-  std::vector<vec3> offsets;
-  const int side = static_cast<int>(std::ceil(std::sqrt(double(instances))));
-  const vec3 extent = info.bounds.extent();
-  const float spacing = 1.1f * std::max(extent.x, extent.z);
-  Aabb world;
-  for (int i = 0; i < instances; ++i) {
-    offsets.push_back({spacing * float(i % side), 0.0f, spacing * float(i / side)});
-    world.expand(info.bounds.min + offsets.back());
-    world.expand(info.bounds.max + offsets.back());
+  const std::vector<vec3> offsets = {vec3(0.0f)};  // the scene's one instance
+  Aabb world = info.bounds;
+
+  // The statues: the given mesh, else the data folder's dragon (with the generated scene only).
+  const fs::path statue_mesh =
+      statue_option.empty() ? samples::data_root() / "meshes/ChineseDragon-10kv.off" : fs::path(statue_option);
+  const bool with_statues =
+      !no_statues && app.options().input.empty() && (!statue_option.empty() || fs::exists(statue_mesh));
+  if (instances > 0 && !with_statues)
+    return app.fail(make_error("--instances " + std::to_string(instances),
+                               no_statues ? "contradicts --no-statues"
+                                          : "needs the statue mesh " + statue_mesh.string() +
+                                                ": run scripts/setup.sh or give --statue FILE"));
+  std::optional<streaming::Package> statue_package;
+  std::vector<vec3> statue_offsets;
+  if (with_statues) {
+    const std::vector<scene::StatueSpot> spots = scene::pediment_statue_spots(3);
+    // As tall as the places allow: deeper than their floor, over the cornice's edge.
+    const vec3 fit = spots.front().size * vec3(1.0f, 1.0f, 2.0f);
+    auto prepared = parthenon::prepare_statue(cache, statue_mesh, fit, reporter);
+    if (!prepared) return app.fail(prepared.error());
+    auto opened = streaming::Package::open(*prepared);
+    if (!opened) return app.fail(opened.error());
+    statue_package.emplace(std::move(*opened));
+    statue_offsets = parthenon::statue_offsets(spots, statue_package->info().bounds.extent(), instances,
+                                               scene_settings.seed, reporter);
+    for (const vec3& o : statue_offsets) {
+      world.expand(statue_package->info().bounds.min + o);
+      world.expand(statue_package->info().bounds.max + o);
+    }
   }
+  auto museum = Museum::load(samples::data_root() / "skies/interior.exr");
+  if (!museum) return app.fail(museum.error());
   if (auto started = app.start(Sphere::around(world)); !started) return app.fail(started.error());
   const ivec2 size = app.options().size;
 
@@ -255,6 +419,16 @@ int main(int argc, char** argv) {
     auto created = streaming::GlStreamer::create(*package, options);
     if (!created) return app.fail(created.error());
     streamer = std::move(*created);
+  }
+  // The statues' own residency, an eighth of the scene's budgets.
+  Statues statues;
+  if (statue_package) {
+    streaming::StreamerOptions statue_options = options;
+    statue_options.residency.system_budget /= 8;
+    statue_options.residency.video_budget /= 8;
+    statue_options.residency.upload_budget /= 8;
+    if (auto made = Statues::create(statues, *statue_package, statue_offsets, brute_force, statue_options); !made)
+      return app.fail(made.error());
   }
   pb_geometry::LodBands bands{.s = 0.5f, .lod_count = info.lod_count};
   bands.k = pb_geometry::LodBands::min_k(info.max_cluster_radius, bands.s);
@@ -302,6 +476,7 @@ int main(int argc, char** argv) {
   occlusion::FrameReport culled;
   std::uint32_t occlusion_candidates = 0, occlusion_hidden = 0;
   auto previous = std::chrono::steady_clock::now();
+  const auto started = previous;
   const mat4 identity(1.0f);
 
   return app.run(
@@ -334,6 +509,7 @@ int main(int argc, char** argv) {
                                     .frame_ms = frame_ms});
           streamer->update(camera, bands, offsets);
         }
+        statues.update(camera);
 
         // 2. The shadow map: the whole scene's coarse buffer in one draw per instance.
         std::uint64_t triangles = 0, draw_calls = 0;
@@ -353,6 +529,7 @@ int main(int argc, char** argv) {
               }
               ++draw_calls;
             }
+            draw_calls += statues.draw_casters(light_view_projection);
           });
         }
 
@@ -406,6 +583,8 @@ int main(int argc, char** argv) {
           occlusion_hidden = occlusion_candidates - culled.plan.outside - culled.plan.full;
         }
 
+        statues.draw(camera, to_sun, lod_colors, triangles, draw_calls);
+
         // 4. Shadows, resolved for the camera's pixels.
         if (shadowed) shadows->resolve({gbuffer->depth.id(), gbuffer->normal.id(), camera.view_projection()}, *fit);
 
@@ -422,13 +601,28 @@ int main(int argc, char** argv) {
         const shlight::SH9Color radiance = sky.sh();
         const shlight::SH9Color irradiance = shlight::sh_irradiance_from_radiance(radiance);
         const vec3 sun_irradiance = sky.sun_irradiance();
+        // The statues' cross-fade: to and fro twice along the path, every 20 s windowed.
+        float fade = statue_fade;
+        if (fade < 0.0f) {
+          const float phase = frame.count > 1 ? 2.0f * float(frame.index) / float(frame.count - 1)
+                                              : std::chrono::duration<float>(now - started).count() / 20.0f;
+          fade = 0.5f - 0.5f * std::cos(2.0f * float(M_PI) * phase);
+        }
+        // The museum as bright as the pediment's light on average: the fade changes
+        // the light's direction and colour, not the exposure.
+        const float museum_scale =
+            mean_irradiance(irradiance, sun_up ? sun_irradiance : vec3(0.0f)) / museum->mean;
         CompositeBlock lighting{
             .irradiance = shlight::sh_cartesian(irradiance),
             .radiance = shlight::sh_cartesian(radiance),
             .to_sun = vec4(to_sun, 0.0f),
             .sun_irradiance = vec4(sun_up ? sun_irradiance : vec3(0.0f), 0.0f),
             .switches = vec4(exposure, no_ao ? 0.0f : 1.0f, shadowed ? 1.0f : 0.0f, no_clouds ? 0.0f : 1.0f),
-            .haze = vec4(no_haze ? 0.0f : 0.004f, 60.0f, parthenon::DayClock::kCloudHeight, 0.6f)};
+            .haze = vec4(no_haze ? 0.0f : 0.004f, 60.0f, parthenon::DayClock::kCloudHeight, 0.6f),
+            .museum_irradiance = shlight::sh_cartesian(museum->irradiance * museum_scale),
+            .museum_to_light = vec4(museum->to_light, 0.0f),
+            .museum_light = vec4(museum->light * museum_scale, 0.0f),
+            .statues = vec4(fade, 0.0f, 0.0f, 0.0f)};
         glNamedBufferSubData(block.id(), 0, sizeof lighting, &lighting);
         glBindBufferBase(GL_UNIFORM_BUFFER, PARTHENON_BLOCK_LIGHTING, block.id());
         const GLuint textures[] = {gbuffer->depth.id(), gbuffer->albedo.id(), gbuffer->normal.id(), gbuffer->bent.id(),
@@ -471,6 +665,8 @@ int main(int argc, char** argv) {
         stats.fields["sun_irradiance"] = {sun_irradiance.x, sun_irradiance.y, sun_irradiance.z};
         stats.fields["sky_irradiance_up"] = {sky_e.x, sky_e.y, sky_e.z};
         stats.fields["brute_force"] = brute_force;
+        stats.fields["statues"] = statues.offsets.size();
+        stats.fields["statue_fade"] = fade;
         if (streamer) {
           const streaming::ResidencyStats& r = streamed.residency;
           stats.fields["system_bytes"] = r.system_bytes;
@@ -497,6 +693,17 @@ int main(int argc, char** argv) {
         if (!fixed_hour) ImGui::SliderFloat("sky minutes / s", &day_speed, 0.0f, 60.0f);
         fixed_hour = hour;  // the slider owns the clock once the window is up
         ImGui::SliderFloat("exposure", &exposure, 0.5f, 30.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
+        if (!statues.offsets.empty()) {
+          bool fading = statue_fade < 0.0f;
+          ImGui::Checkbox("statues fade", &fading);
+          if (!fading) {
+            statue_fade = std::max(statue_fade, 0.0f);
+            ImGui::SameLine();
+            ImGui::SliderFloat("museum .. pediment", &statue_fade, 0.0f, 1.0f);
+          } else {
+            statue_fade = -1.0f;
+          }
+        }
         bool shadows_on = !no_shadows, occlusion_on = !no_occlusion, haze_on = !no_haze, clouds_on = !no_clouds,
              ao_on = !no_ao, auto_lod = !no_auto_lod;
         ImGui::Checkbox("shadows", &shadows_on);
@@ -523,7 +730,11 @@ int main(int argc, char** argv) {
       },
       [&](const samples::Frame& frame) {  // a warm start, and with --settle every frame
         if (!streamer || !(frame.index == 0 || (settle && frame.count > 0))) return;
-        if (!streamer->prefill(frame.camera, bands, offsets, frame.index == 0 ? 120.0 : 10.0) && frame.index == 0)
-          std::fprintf(stderr, "parthenon_demo: warning: the first view's buffers do not all fit the budgets\n");
+        const double seconds = frame.index == 0 ? 120.0 : 10.0;
+        const bool fits = streamer->prefill(frame.camera, bands, offsets, seconds);
+        if (!statues.prefill(frame.camera, seconds) || !fits) {
+          if (frame.index == 0)
+            std::fprintf(stderr, "parthenon_demo: warning: the first view's buffers do not all fit the budgets\n");
+        }
       });
 }

@@ -1,6 +1,7 @@
 #include "prepare.hpp"
 
 #include <ictinus/cbh/build.hpp>
+#include <ictinus/core/mesh.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/scene/parthenon.hpp>
 #include <ictinus/shlight/bake.hpp>
@@ -99,6 +100,82 @@ Result<fs::path> prepare_scene(const fs::path& cache, const SceneSettings& setti
   });
   if (!made) return made.error();
   return package;
+}
+
+Result<fs::path> prepare_statue(const fs::path& cache, const fs::path& mesh_path, const vec3& fit,
+                                const Reporter& reporter) {
+  if (!fs::exists(mesh_path)) return make_error(mesh_path.string(), "no such file");
+  const auto cm = [](float m) { return std::to_string(int(std::lround(m * 100.0f))); };
+  const fs::path folder =
+      cache / ("statue_" + mesh_path.stem().string() + "_" + cm(fit.x) + "x" + cm(fit.y) + "x" + cm(fit.z) + "_v1");
+  const fs::path package = folder / "statue.ipb";
+  const auto sound = [](const fs::path& f) {
+    return fs::exists(f / "statue.ipb") && streaming::Package::open(f / "statue.ipb").ok();
+  };
+  if (sound(folder)) return package;
+  reporter.info("parthenon_demo: preparing the statue " + mesh_path.string() + " into " + folder.string());
+  auto made = build_once(folder, sound, [&](const fs::path& scratch) -> Result<void> {
+    auto mesh = load_mesh(mesh_path, {}, reporter);
+    if (!mesh) return mesh.error();
+    // Longer side along x (a quarter turn about y), then scaled and set on the origin.
+    const vec3 e = mesh->bounds().extent();
+    if (e.z > e.x) {
+      for (vec3& p : mesh->positions) p = vec3(p.z, p.y, -p.x);
+      for (vec3& n : mesh->normals) n = vec3(n.z, n.y, -n.x);
+    }
+    const Aabb box = mesh->bounds();
+    const vec3 extent = box.extent();
+    const float scale = std::min({fit.x / extent.x, fit.y / extent.y, fit.z / extent.z});
+    const vec3 floor_centre(box.center().x, box.min.y, box.center().z);
+    for (vec3& p : mesh->positions) p = (p - floor_centre) * scale;
+    mesh->colors.clear();  // marble, as the temple (parthenon/marble.glsl)
+    auto ao = shlight::bake_ambient_occlusion(*mesh, {.rays_per_vertex = 64}, reporter);
+    if (!ao) return ao.error();
+    std::vector<vec4> ambient(mesh->vertex_count());
+    for (std::size_t v = 0; v < ambient.size(); ++v) ambient[v] = vec4(ao->bent_normals[v], ao->ambient_occlusion[v]);
+    auto pm = pb_geometry::build_progressive_mesh(*mesh, {.cluster_triangles = 2048, .vertex_ambient = ambient},
+                                                  reporter);
+    if (!pm) return pm.error();
+    auto coarse = cbh::build_coarse_buffer(*pm);
+    if (!coarse) return coarse.error();
+    auto written = streaming::write_package(scratch / "statue.ipb", *pm, *coarse, {}, reporter);
+    if (!written) return written.error();
+    return {};
+  });
+  if (!made) return made.error();
+  return package;
+}
+
+std::vector<vec3> statue_offsets(std::span<const scene::StatueSpot> spots, const vec3& statue, int extra,
+                                 std::uint32_t seed, const Reporter& reporter) {
+  std::vector<vec3> offsets;
+  for (const scene::StatueSpot& spot : spots) {
+    const float outward = std::max(0.0f, 0.5f * (statue.z - spot.size.z)) * (spot.base.z < 0.0f ? -1.0f : 1.0f);
+    offsets.push_back(spot.base + vec3(0.0f, 0.0f, outward));
+  }
+  if (extra <= 0) return offsets;
+  const float spacing = 1.3f * std::max(statue.x, statue.z);
+  // The plateau: inside 85 % of the rock's outline (scene's rock_height: an ellipse of
+  // 72 x 118 m), outside the temple and its apron.
+  std::vector<vec2> places;
+  for (float z = -118.0f; z <= 118.0f; z += spacing)
+    for (float x = -72.0f; x <= 72.0f; x += spacing) {
+      const bool on_rock = (x / 72.0f) * (x / 72.0f) + (z / 118.0f) * (z / 118.0f) < 0.85f * 0.85f;
+      const bool temple = std::fabs(x) < 0.5f * scene::ParthenonDimensions::kStylobateWidth + 4.0f &&
+                          std::fabs(z) < 0.5f * scene::ParthenonDimensions::kStylobateLength + 4.0f;
+      if (on_rock && !temple) places.push_back({x, z});
+    }
+  const vec2 west(0.0f, -0.5f * scene::ParthenonDimensions::kStylobateLength);
+  std::stable_sort(places.begin(), places.end(), [&](const vec2& a, const vec2& b) {
+    return glm::length(a - west) < glm::length(b - west);
+  });
+  if (std::size_t(extra) > places.size())
+    reporter.warn("parthenon_demo: " + std::to_string(extra) + " statue instances asked, the plateau holds " +
+                  std::to_string(places.size()));
+  for (std::size_t i = 0; i < std::min(places.size(), std::size_t(extra)); ++i)
+    offsets.push_back(vec3(places[i].x, scene::parthenon_ground_height(places[i].x, places[i].y, seed) - 0.05f,
+                           places[i].y));
+  return offsets;
 }
 
 Result<fs::path> prepare_sky(const fs::path& cache, const Reporter& reporter) {

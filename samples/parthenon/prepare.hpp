@@ -4,6 +4,9 @@
 //           shlight::bake_ambient_occlusion (bent normals + AO per vertex, Embree) ->
 //           pb_geometry::build_progressive_mesh (clusters, 5 LODs, the ambient stream) ->
 //           cbh::build_coarse_buffer -> streaming::write_package (scene.ipb);
+//   statue: a DATA.md scan (the talk's instancing example draws dragons), turned
+//           and scaled into the pediments' statue places -> shlight AO ->
+//           pb_geometry -> cbh -> statue.ipb, instanced on the pediments and the rock;
 //   sky:    videosky::render_sky_frame over a summer day in Athens (06:00 to 19:00,
 //           one frame per quarter hour) -> videosky::encode_sky (sky.isky + video).
 //
@@ -12,11 +15,15 @@
 #pragma once
 
 #include <ictinus/core/log.hpp>
+#include <ictinus/core/math.hpp>
 #include <ictinus/core/result.hpp>
+#include <ictinus/scene/parthenon.hpp>
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <span>
+#include <vector>
 
 namespace ictinus::parthenon {
 
@@ -43,6 +50,21 @@ struct DayClock {
 // The cached package for `settings` under `cache`, made first when missing.
 Result<std::filesystem::path> prepare_scene(const std::filesystem::path& cache, const SceneSettings& settings,
                                             const Reporter& reporter);
+// The cached statue package for the mesh at `mesh` (any load_mesh format) under
+// `cache`, made first when missing: its longer horizontal side turned to x, scaled
+// uniformly to fit a box of `fit` (x, y up, z), its floor's centre at the origin.
+Result<std::filesystem::path> prepare_statue(const std::filesystem::path& cache, const std::filesystem::path& mesh,
+                                             const vec3& fit, const Reporter& reporter);
+
+// Where the statues of size `statue` (x, y, z) stand (translations of the statue
+// package, whose floor's centre is its origin): the pediments' places (a statue
+// deeper than its place stands back against the tympanum and overhangs the cornice),
+// then `extra` more 1.3 statues apart over the rock's plateau, nearest the temple's
+// west front first, clear of the temple, on the ground of `seed`'s rock. Fewer than
+// asked when the plateau is full (a warning says so).
+std::vector<vec3> statue_offsets(std::span<const scene::StatueSpot> spots, const vec3& statue, int extra,
+                                 std::uint32_t seed, const Reporter& reporter);
+
 // The cached day sky (its sidecar) under `cache`, made first when missing.
 Result<std::filesystem::path> prepare_sky(const std::filesystem::path& cache, const Reporter& reporter);
 

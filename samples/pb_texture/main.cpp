@@ -8,6 +8,7 @@
 // `--ao-texture RAYS` also bakes the half-resolution AO textures (shlight's
 // Embree caster) that scale the ambient term, `--debug-view occlusion` shows them.
 #include <app.hpp>
+#include <cache.hpp>
 
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/pb_geometry/build.hpp>
@@ -34,10 +35,7 @@ struct Loaded {
   TextureSet textures;
 };
 
-fs::path default_input() {
-  const char* env = std::getenv("ICTINUS_DATA_DIR");
-  return fs::path(env && *env ? env : PB_TEXTURE_DEFAULT_DATA_DIR) / "meshes/bunny00.off";
-}
+fs::path default_input() { return samples::data_root() / "meshes/bunny00.off"; }
 
 Result<Loaded> load_or_build(const std::string& input, pb_geometry::BuildOptions build, const BakeOptions& bake,
                              int ao_rays) {

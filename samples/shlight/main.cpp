@@ -10,6 +10,7 @@
 // Without --sky the frames cycle through every sky of the data folder
 // (ICTINUS_DATA_DIR, default .cache/data) in order, fading from one to the next.
 #include <app.hpp>
+#include <cache.hpp>
 
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/shlight/bake.hpp>
@@ -33,10 +34,7 @@ namespace {
 constexpr const char* kSkyNames[] = {"sunrise", "courtyard", "forest", "city", "sunset", "night", "interior", "studio"};
 constexpr float kGroundRadius = 60.0f;  // the mesh is scaled to height 1
 
-fs::path data_dir() {
-  const char* env = std::getenv("ICTINUS_DATA_DIR");
-  return env && *env ? fs::path(env) : fs::path(SHLIGHT_DEFAULT_DATA_DIR);
-}
+fs::path data_dir() { return samples::data_root(); }
 
 // A disk of radius kGroundRadius at y = 0, rings denser toward the centre (radius
 // ~ ring^3: the mesh's contact shadow needs fine vertices, the far ground does not).

@@ -4,6 +4,8 @@
 //   ambient = SH irradiance of the sky (sun removed) at the bent normal x AO,
 //   sun     = the sun extracted from the video sky x N.L x the shadow factor x clouds,
 //   haze    = toward the sky colour at the horizon (SH radiance), by distance,
+//   statues = that light cross-faded with a museum's (its SH and its brightest light,
+//             unshadowed), the talk's "Fading in the sculptures",
 // exposed and tone-mapped as the video sky is (videosky/sky.frag), which was drawn
 // first: this pass discards where no geometry was drawn.
 #include "parthenon/parthenon_interface.h"
@@ -25,6 +27,10 @@ layout(std140, binding = PARTHENON_BLOCK_LIGHTING) uniform CompositeBlock {
   vec4 u_sun_irradiance;     // rgb, on a surface facing the sun
   vec4 u_switches;           // exposure, ambient occlusion on, shadows on, cloud shadows on
   vec4 u_haze;               // density (1/m), start (m), cloud layer height (m), cloud strength
+  ShCartesian u_museum_irradiance;  // the statues' other lighting condition
+  vec4 u_museum_to_light;           // xyz unit
+  vec4 u_museum_light;              // rgb
+  vec4 u_statues;                   // x: cross-fade, 0 museum .. 1 pediment
 };
 
 layout(location = PARTHENON_UNIFORM_INVERSE_VIEW_PROJECTION) uniform mat4 u_inverse_view_projection;
@@ -59,7 +65,9 @@ void main() {
   if (depth >= 1.0) discard;  // the sky, drawn before
   const vec4 clip = u_inverse_view_projection * vec4(v_uv * 2.0 - 1.0, depth * 2.0 - 1.0, 1.0);
   const vec3 p = clip.xyz / clip.w;
-  const vec3 albedo = texelFetch(u_albedo, pixel, 0).xyz;
+  const vec4 albedo_material = texelFetch(u_albedo, pixel, 0);
+  const vec3 albedo = albedo_material.xyz;
+  const bool statue = albedo_material.w < 0.5;
   const vec3 n = normalize(texelFetch(u_normal, pixel, 0).xyz * 2.0 - 1.0);
   const vec4 bent_ao = texelFetch(u_bent, pixel, 0);
   // Ambient occlusion off: the plain normal, unoccluded.
@@ -82,6 +90,11 @@ void main() {
   const vec3 to_sun = u_to_sun.xyz;
   vec3 irradiance = max(sh_evaluate(u_irradiance, bent), 0.0) * ao;
   irradiance += u_sun_irradiance.xyz * max(dot(n, to_sun), 0.0) * shadow * cloud_shadow(p, to_sun);
+  if (statue) {
+    vec3 museum = max(sh_evaluate(u_museum_irradiance, bent), 0.0) * ao;
+    museum += u_museum_light.xyz * max(dot(n, u_museum_to_light.xyz), 0.0);
+    irradiance = mix(museum, irradiance, u_statues.x);
+  }
   vec3 color = albedo * irradiance / kPi;
   const vec3 view = p - u_eye;
   const float haze = 1.0 - exp(-u_haze.x * max(length(view) - u_haze.y, 0.0));

@@ -5,9 +5,14 @@
 
 // gbuffer.frag outputs (the progressive buffers', the coarse buffer's and the
 // brute-force baseline's fragment shader).
-#define PARTHENON_OUT_ALBEDO 0  // RGBA8: linear albedo, 1
+#define PARTHENON_OUT_ALBEDO 0  // RGBA8: linear albedo, 1 (the temple) or 0 (a statue)
 #define PARTHENON_OUT_NORMAL 1  // RGBA8: world normal * 0.5 + 0.5 (what shadows::resolve reads), 1
 #define PARTHENON_OUT_BENT 2    // RGBA8: bent normal * 0.5 + 0.5, ambient occlusion
+
+// gbuffer.frag's material (set once per program; past the pb/cbh uniform locations).
+#define PARTHENON_UNIFORM_MATERIAL 20
+#define PARTHENON_MATERIAL_TEMPLE 0
+#define PARTHENON_MATERIAL_STATUE 1
 
 // composite.frag: texture units (0 and 1 are the video sky's) and uniforms.
 #define PARTHENON_UNIT_DEPTH 2

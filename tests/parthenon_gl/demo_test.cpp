@@ -1,7 +1,8 @@
 // parthenon_demo end to end, headless, on a small generated Parthenon: the
 // progressive buffers match the brute-force baseline's image while drawing fewer
 // triangles, occlusion queries hide clusters without changing the image, the time
-// of day moves the sun and the light, budgets hold, bad options give one clear error.
+// of day moves the sun and the light, budgets hold, the statues' lighting fades on the
+// statues only, instances stand on the rock, bad options give one clear error.
 #include <ictinus/core/image.hpp>
 
 #include "../common/sample_runner.hpp"
@@ -123,6 +124,68 @@ TEST_F(ParthenonDemo, StreamingStaysWithinItsBudgets) {
     EXPECT_LE(f["video_bytes"].get<std::uint64_t>(), f["video_budget"].get<std::uint64_t>()) << f["frame"];
     EXPECT_GT(f["triangles"].get<std::uint64_t>(), 0u) << "never a hole: the CBH draws what is not resident";
   }
+}
+
+// The statue mesh scripts/setup.sh fetches.
+const fs::path kStatue = fs::path(ICTINUS_DATA_DIR) / "meshes/ChineseDragon-10kv.off";
+bool have_statue_mesh() { return fs::exists(kStatue); }
+
+// Pixels where two images differ by more than `tolerance` in some channel.
+std::vector<bool> differing(const Image8& a, const Image8& b, int tolerance = 2) {
+  std::vector<bool> d(std::size_t(a.width) * std::size_t(a.height), false);
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        if (std::abs(int(a.at(x, y, c)) - int(b.at(x, y, c))) > tolerance) d[std::size_t(y * a.width + x)] = true;
+  return d;
+}
+
+TEST_F(ParthenonDemo, StatuesOnThePedimentCrossFadeTheirLightingOnly) {
+  if (!have_statue_mesh()) GTEST_SKIP() << "no ChineseDragon-10kv.off: run scripts/setup.sh";
+  // In front of the east pediment, its three statues in view.
+  const fs::path path = write_path(
+      R"({"normalized": false, "keyframes": [{"time": 0, "eye": [6, 13, 50], "target": [0, 14.2, 34.75]},
+                                              {"time": 1, "eye": [5, 13, 50], "target": [0, 14.2, 34.75]}]})");
+  const std::string common =
+      "--time-of-day 10:00 --no-auto-lod --statue " + kStatue.string() + " --camera-path " + path.string();
+  const Result museum = demo(common + " --statue-fade 0", 1), pediment = demo(common + " --statue-fade 1", 1),
+               none = demo(common + " --no-statues", 1);
+  ASSERT_EQ(museum.images.size(), 1u);
+  ASSERT_EQ(pediment.images.size(), 1u);
+  ASSERT_EQ(none.images.size(), 1u);
+  EXPECT_EQ(museum.frames[0]["statues"].get<int>(), 6) << "three on each pediment";
+  EXPECT_EQ(none.frames[0]["statues"].get<int>(), 0);
+  // The statues are where the images with and without them differ (with their
+  // shadows); the fade changes pixels there and nowhere else.
+  const std::vector<bool> statues = differing(museum.images[0], none.images[0]);
+  const std::vector<bool> fade = differing(museum.images[0], pediment.images[0]);
+  std::size_t statue_pixels = 0, faded = 0, faded_elsewhere = 0;
+  for (std::size_t i = 0; i < fade.size(); ++i) {
+    statue_pixels += statues[i];
+    faded += fade[i];
+    faded_elsewhere += fade[i] && !statues[i];
+  }
+  EXPECT_GT(statue_pixels, 200u);
+  EXPECT_GT(faded, statue_pixels / 4) << "the two lighting conditions differ on the statues";
+  EXPECT_EQ(faded_elsewhere, 0u) << "the fade touches the statues only";
+}
+
+TEST_F(ParthenonDemo, InstancesPutStatuesOnTheRockWithSharedResidency) {
+  if (!have_statue_mesh()) GTEST_SKIP() << "no ChineseDragon-10kv.off: run scripts/setup.sh";
+  // From the south-west over the plateau west of the temple, where the instances stand first.
+  const fs::path path = write_path(
+      R"({"normalized": false, "keyframes": [{"time": 0, "eye": [-20, 8, -75], "target": [0, 0, -50]},
+                                              {"time": 1, "eye": [-19, 8, -75], "target": [0, 0, -50]}]})");
+  const std::string common =
+      "--time-of-day 10:00 --no-auto-lod --statue " + kStatue.string() + " --camera-path " + path.string();
+  const Result many = demo(common + " --instances 200", 2), few = demo(common, 2);
+  ASSERT_EQ(many.frames.size(), 2u);
+  ASSERT_EQ(few.frames.size(), 2u);
+  EXPECT_EQ(many.frames[1]["statues"].get<int>(), 206);
+  EXPECT_GT(many.frames[1]["triangles"].get<std::uint64_t>(), few.frames[1]["triangles"].get<std::uint64_t>() + 10000)
+      << "the statues on the rock are drawn";
+  EXPECT_LT(psnr(many.images[1], few.images[1]), 30.0) << "and seen";
+  sample_test::expect_one_line_error(run(SAMPLE_EXE, kScene + " --instances 4 --no-statues"), "--instances 4");
 }
 
 TEST_F(ParthenonDemo, BadOptionsGiveOneClearError) {

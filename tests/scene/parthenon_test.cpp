@@ -436,5 +436,30 @@ TEST(Noise, IsSeededBoundedAndContinuous) {
   EXPECT_EQ(gradient_noise(vec3(3, -2, 5), 9), 0.0f);  // zero at lattice points (gradient noise)
 }
 
+TEST(ParthenonScene, StatueSpotsStandOnThePedimentFloorsFreeOfTheTemple) {
+  const Scene& s = scene(600'000);
+  const std::vector<StatueSpot> spots = pediment_statue_spots(3);
+  ASSERT_EQ(spots.size(), 6u);
+  for (const StatueSpot& spot : spots) {
+    EXPECT_GT(spot.size.y, 1.5f) << "tall enough for a statue";
+    EXPECT_GT(spot.size.x, 3.0f);
+    const vec3 lo = spot.base - vec3(0.5f * spot.size.x, 0.0f, 0.5f * spot.size.z);
+    const vec3 hi = spot.base + vec3(0.5f * spot.size.x, spot.size.y, 0.5f * spot.size.z);
+    // Free: no vertex of the temple inside the box (the surface noise is 1.2 cm).
+    std::size_t inside = 0, floor = 0;
+    for (const vec3& p : s.mesh.positions) {
+      const bool over = p.x > lo.x && p.x < hi.x && p.z > lo.z && p.z < hi.z;
+      if (over && p.y > lo.y + 0.03f && p.y < hi.y) ++inside;
+      if (over && std::fabs(p.y - lo.y) < 0.03f) ++floor;
+    }
+    EXPECT_EQ(inside, 0u) << "spot at " << spot.base.x << ", " << spot.base.z;
+    EXPECT_GT(floor, 10u) << "nothing to stand on at " << spot.base.x << ", " << spot.base.z;
+  }
+  // The west pediment's places first, then the east's, mirrored.
+  EXPECT_LT(spots[0].base.z, 0.0f);
+  EXPECT_GT(spots[3].base.z, 0.0f);
+  EXPECT_FLOAT_EQ(spots[0].base.z, -spots[3].base.z);
+}
+
 }  // namespace
 }  // namespace ictinus::scene

@@ -69,6 +69,8 @@ class GlRenderer {
   std::size_t vertex_bytes() const { return vertex_bytes_; }
   std::size_t index_bytes() const { return index_bytes_; }
   int lod_count() const { return lod_count_; }
+  // The lit and LOD views' program, for the fragment shader's own uniforms.
+  const gl::Program& program() const { return program_; }
 
  private:
   struct Range {

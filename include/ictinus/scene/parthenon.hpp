@@ -124,6 +124,23 @@ struct FlythroughKey {
 // south-west. Every segment keeps clear of the walls and columns at default options.
 std::span<const FlythroughKey> parthenon_flythrough();
 
+// A place for a statue: a box standing on the scene's surface, free of the scene's
+// geometry (metres). `base` is the centre of its floor; `size` its extent (x, y up, z).
+struct StatueSpot {
+  vec3 base{0.0f};
+  vec3 size{0.0f};
+};
+// The pediment floors' statue places at default options (`curvature_rise` as given):
+// `per_pediment` places (1 .. 5) on each of the two pediments, the west first, spread
+// over the middle of the gable, on the cornice in front of the tympanum, each as tall
+// as the lowest point of the raking cornices above it allows. One size for all, so one
+// statue fits every place.
+std::vector<StatueSpot> pediment_statue_spots(int per_pediment, float curvature_rise = 0.06f);
+
+// The generated rock's height at (x, z) for `seed` (the heightfield the terrain is
+// triangulated from; the temple's apron is flat at -1.5).
+float parthenon_ground_height(float x, float z, std::uint32_t seed);
+
 // The procedural Pentelic marble at a point (metres, the scene's coordinates):
 // linear RGB, warm white with veins from turbulence and a low-frequency golden
 // patina. Deterministic and cheap (a few noise octaves); usable by texture bakers.

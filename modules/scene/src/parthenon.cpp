@@ -881,6 +881,30 @@ Result<Mesh> generate_parthenon(const ParthenonOptions& options, const Reporter&
   return mesh;
 }
 
+std::vector<StatueSpot> pediment_statue_spots(int per_pediment, float curvature_rise) {
+  per_pediment = std::clamp(per_pediment, 1, 5);
+  // The floor between the cornice's outer face and the tympanum (set back 0.7 m, see
+  // the pediments above); the middle half of the gable, where it is tallest.
+  const float cornice_out_z = 0.5f * D::kStylobateLength + 0.35f, floor_depth = 0.7f;
+  const float spread = 0.5f * (kCorniceOut - 0.3f);
+  const float pitch = 2.0f * spread / float(per_pediment);
+  // The raking cornices' undersides rise from the eaves with the gable's slope; the
+  // lowest over a place is at its outer edge. 10 cm to spare.
+  const float height = (kCorniceOut - spread) * kPedimentHeight / kCorniceOut - 0.1f;
+  std::vector<StatueSpot> spots;
+  for (int side = -1; side <= 1; side += 2)
+    for (int i = 0; i < per_pediment; ++i) {
+      const float x = -spread + pitch * (float(i) + 0.5f);
+      const float z = float(side) * (cornice_out_z - 0.5f * floor_depth);
+      const float u = 2.0f * x / D::kStylobateWidth, v = std::clamp(2.0f * z / D::kStylobateLength, -1.0f, 1.0f);
+      const float y = kCorniceTop + curvature_rise * (1.0f - 0.5f * (u * u + v * v));
+      spots.push_back({vec3(x, y, z), vec3(0.9f * pitch, height, floor_depth - 0.1f)});  // 5 cm to either face
+    }
+  return spots;
+}
+
+float parthenon_ground_height(float x, float z, std::uint32_t seed) { return rock_height(x, z, seed); }
+
 std::span<const FlythroughKey> parthenon_flythrough() {
   constexpr float kEye = 1.7f;  // eye height on the stylobate
   static constexpr FlythroughKey keys[] = {

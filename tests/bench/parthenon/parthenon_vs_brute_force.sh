@@ -23,7 +23,7 @@ demo="$build/bin/parthenon_demo"
 
 # 1. Preprocessing (skipped when the cache already holds the scene): time and peak memory.
 /usr/bin/time -f "preprocess + 1 frame: %e s wall, peak resident %M KB" \
-  "$demo" --headless --triangles "$triangles" --cache "$cache" --frames 1 --size 64x36 2>&1 | grep -v '\[' || true
+  "$demo" --headless --triangles "$triangles" --cache "$cache" --frames 1 --size 64x36 "${@:5}" 2>&1 | grep -v '\[' || true
 
 # 2. The flythrough at one time of day, both ways, the same frames.
 # --settle: the demo's buffers are resident before each frame (not timed), as when the
