@@ -45,12 +45,16 @@ struct StreamerOptions {
   // next coarser LOD's: LodBuffers::textures), so the residency's system and video
   // bytes include the texels and the budgets hold for textures too; the upload
   // makes them one two-level texture per buffer (albedo GL_SRGB8_ALPHA8, normal map
-  // GL_RGBA8) and the buffers draw with shaders/streaming/textured.frag, pb_texture's
-  // texture LOD blend by the geomorph weight, instead of fragment_shader. Where the
-  // package has a CBH atlas (PackageInfo::cbh_atlas_size) the coarse buffer draws
-  // textured from it (pb_texture/textured.frag; the atlas is always resident, outside
-  // the budgets, like the CBH); else it keeps fragment_shader, untextured.
+  // GL_RGBA8) and the buffers draw with textured_fragment_shader instead of
+  // fragment_shader. Where the package has a CBH atlas (PackageInfo::cbh_atlas_size)
+  // the coarse buffer draws textured from it with the same shader (its PB_UNIFORM_LOD
+  // is the coarsest LOD; the atlas is always resident, outside the budgets, like the
+  // CBH); else it keeps fragment_shader, untextured.
   bool textured = false;
+  // streaming/textured.frag: pb_texture's texture LOD blend by the geomorph weight on
+  // a buffer's own two-level texture, lit; or an application's that samples the same
+  // way (a G-buffer pass, say).
+  std::string textured_fragment_shader = "streaming/textured.frag";
   bool one_fetch = false;  // textured: one trilinear fetch instead of two (pb_texture::TextureBlend)
   bool normal_map = true;  // textured: shade with the baked normal map (else the vertex normals)
 };
@@ -111,8 +115,7 @@ class GlStreamer {
   // casters: the talk's one-draw shadow map), into the bound framebuffer.
   void draw_casters(const mat4& view_projection) const;
 
-  // Calls `f` with each program draw() uses, for the fragment shader's own uniforms
-  // (textured: streaming/textured.frag and, with a CBH atlas, pb_texture/textured.frag).
+  // Calls `f` with each program draw() uses, for the fragment shader's own uniforms.
   template <class F>
   void for_each_program(F&& f) const {
     f(program_);

@@ -45,7 +45,8 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
   if (!coarse) return coarse.error();
   s->coarse_.emplace(std::move(*coarse));
   const bool atlas = s->textured_ && info.cbh_atlas_size > 0;
-  auto cbh = cbh::GlRenderer::create(*s->coarse_, atlas ? "pb_texture/textured.frag" : options.fragment_shader.c_str());
+  auto cbh = cbh::GlRenderer::create(
+      *s->coarse_, atlas ? options.textured_fragment_shader.c_str() : options.fragment_shader.c_str());
   if (!cbh) return cbh.error();
   s->cbh_.emplace(std::move(*cbh));
   if (atlas) {
@@ -64,9 +65,8 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
       (normals ? s->atlas_normal_ : s->atlas_albedo_) = std::move(t);
     }
     const gl::Program& p = s->cbh_->program();
-    p.set(PB_UNIFORM_LOD, info.lod_count - 1);
+    p.set(PB_UNIFORM_LOD, info.lod_count - 1);  // the atlas' one level is the coarsest LOD's texture
     p.set(PBT_UNIFORM_BLEND, int(PBT_BLEND_TWO_FETCH));
-    p.set(PBT_UNIFORM_VIEW, int(PBT_VIEW_TEXTURED));
     p.set(PBT_UNIFORM_NORMAL_MAP, options.normal_map ? 1 : 0);
   }
   s->cut_.reserve(s->coarse_->tree);
@@ -74,7 +74,7 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
   // The progressive buffers draw with pb_geometry's own geomorph shaders.
   const gl::ShaderStage stages[] = {
       {GL_VERTEX_SHADER, "pb_geometry/geomorph.vert"},
-      {GL_FRAGMENT_SHADER, s->textured_ ? std::string("streaming/textured.frag") : options.fragment_shader}};
+      {GL_FRAGMENT_SHADER, s->textured_ ? options.textured_fragment_shader : options.fragment_shader}};
   auto program = gl::Program::load(stages);
   if (!program) return program.error();
   s->program_ = std::move(*program);
