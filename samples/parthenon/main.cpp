@@ -558,23 +558,29 @@ int main(int argc, char** argv) {
             if (i == 0 && !no_occlusion && offsets[0] == vec3(0.0f)) {
               // The cut's fine clusters go through the occlusion queries; the far ones
               // were drawn from the coarse buffer (not candidates: they come back visible).
-              // A cluster too light to pay for its probe box is drawn first, unculled: an occluder too.
+              // A cluster too light to pay for its probe box is drawn unculled (and before
+              // the probes: an occluder too). A draw inside a query is drawn at once, the
+              // others go into the streamer's multi-draws, flushed before the probes.
               for (std::uint32_t c : fine) {
                 const int lod = bands.cluster_lod(info.clusters[c].bounds, camera.eye);
                 if (info.clusters[c].lods[std::size_t(lod)].indices / 3 >= std::uint32_t(occlusion_min_triangles)) {
                   candidates[c] = 1;
                   ++occlusion_candidates;
                 } else {
-                  streamer->draw_cluster(c, streamed);
+                  streamer->queue_cluster(c, streamed);
                 }
               }
               culled = culler->render(
-                  camera, [&](std::uint32_t c) { streamer->draw_cluster(c, streamed); }, candidates);
+                  camera,
+                  [&](std::uint32_t c, bool queried) {
+                    queried ? streamer->draw_cluster(c, streamed) : streamer->queue_cluster(c, streamed);
+                  },
+                  candidates, [&] { streamer->flush(streamed); });
               for (std::uint32_t c : fine) candidates[c] = 0;
             } else {
-              for (std::uint32_t c : fine) streamer->draw_cluster(c, streamed);
+              for (std::uint32_t c : fine) streamer->queue_cluster(c, streamed);
             }
-            streamer->end_instance();
+            streamer->end_instance(streamed);
           }
           streamer->end_frame(streamed);
           triangles += streamed.triangles;

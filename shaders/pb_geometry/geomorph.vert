@@ -15,9 +15,17 @@ layout(location = PB_ATTRIB_COARSE_AMBIENT) in vec4 in_coarse_ambient;
 
 layout(location = PB_UNIFORM_VIEW_PROJECTION) uniform mat4 u_view_projection;
 layout(location = PB_UNIFORM_EYE) uniform vec3 u_eye;
+#ifdef PB_BATCHED
+// Many buffers in one multi-draw (streaming's GlStreamer): each draw's LOD comes by
+// its base instance from an instanced attribute, its morph from per-LOD arrays.
+layout(location = PB_ATTRIB_DRAW_LOD) in float in_lod;
+layout(location = PB_UNIFORM_MORPH_STARTS) uniform float u_morph_starts[PB_MAX_LODS];
+layout(location = PB_UNIFORM_INV_ZONES) uniform float u_inv_zones[PB_MAX_LODS];
+#else
 layout(location = PB_UNIFORM_MORPH_START) uniform float u_morph_start;
 layout(location = PB_UNIFORM_INV_ZONE) uniform float u_inv_zone;
 layout(location = PB_UNIFORM_LOD) uniform int u_lod;
+#endif
 
 // Captured by transform feedback in the CPU/GPU agreement test.
 layout(xfb_buffer = 0, xfb_offset = 0, location = 0) out vec3 v_position;
@@ -27,6 +35,10 @@ layout(location = 3) out float v_continuous_lod;
 layout(xfb_buffer = 0, xfb_offset = 16, location = PB_OUT_AMBIENT) out vec4 v_ambient;
 
 void main() {
+#ifdef PB_BATCHED
+  const int u_lod = int(in_lod);
+  const float u_morph_start = u_morph_starts[u_lod], u_inv_zone = u_inv_zones[u_lod];
+#endif
   // The same float expression as LodBands::morph_weight on the CPU.
   float t = pb_morph_weight(u_morph_start, u_inv_zone, length(u_eye - in_fine_position_u.xyz));
   vec4 position_u = pb_morph(in_fine_position_u, in_coarse_position_u, t);

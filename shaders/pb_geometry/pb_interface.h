@@ -13,6 +13,7 @@
 #define PB_ATTRIB_PARENT_INDEX 2  // geomorph_parent_index.vert: replaces the coarse attributes
 #define PB_ATTRIB_FINE_AMBIENT 4    // optional: bent normal xyz, ambient occlusion w (ClusterLod::ambient)
 #define PB_ATTRIB_COARSE_AMBIENT 5  // optional: the parent's (ClusterLod::ambient_coarse)
+#define PB_ATTRIB_DRAW_LOD 6        // geomorph.vert with PB_BATCHED: the draw's LOD (instanced, by base instance)
 
 #define PB_STORAGE_FINE_VERTICES 0  // geomorph_parent_index.vert: all fine vertices
 #define PB_STORAGE_FINE_AMBIENT 1   // geomorph_parent_index.vert: all fine vertices' ambient
@@ -21,6 +22,7 @@
 #define PB_BINDING_COARSE 1
 #define PB_BINDING_FINE_AMBIENT 2
 #define PB_BINDING_COARSE_AMBIENT 3
+#define PB_BINDING_DRAW_LOD 4  // PB_BATCHED: 0, 1, ..., PB_MAX_LODS - 1, divisor 1
 
 #define PB_UNIFORM_VIEW_PROJECTION 0
 #define PB_UNIFORM_EYE 1
@@ -32,6 +34,11 @@
 #define PB_UNIFORM_VIEW_MODE 7
 #define PB_UNIFORM_BACKFACE_PASS 8  // backfaces view: 0 draws front faces, 1 back faces
 #define PB_UNIFORM_HAS_AMBIENT 9    // geomorph_parent_index.vert: 1 when the ambient storage buffer is bound
+// geomorph.vert with PB_BATCHED: LodBands::Morph per LOD, arrays of PB_MAX_LODS
+// (locations 32..47 and 48..63).
+#define PB_MAX_LODS 16
+#define PB_UNIFORM_MORPH_STARTS 32
+#define PB_UNIFORM_INV_ZONES 48
 
 // Vertex shader outputs: 0 position, 1 normal, 2 uv, 3 continuous LOD, 5 ambient
 // (bent normal xyz, AO w; (0, 0, 0, 1) without an ambient stream). Location 4 is

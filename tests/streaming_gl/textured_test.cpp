@@ -8,11 +8,13 @@
 //   - a cluster whose wanted buffer cannot load draws the coarser resident buffer
 //     with that buffer's textures: the image is TexturedRenderer's with every
 //     cluster forced to that LOD (geomorphed as it would be);
+//   - untextured, the batched multi-draws render pb_geometry's renderer's image;
 //   - the residency counts the texels: its demand grows by exactly the texture
 //     bytes of the buffers it wants, and the budgets hold every frame.
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/gl/capture.hpp>
 #include <ictinus/gl/context.hpp>
+#include <ictinus/pb_geometry/gl_renderer.hpp>
 #include <ictinus/pb_texture/gl_renderer.hpp>
 #include <ictinus/streaming/gl_streamer.hpp>
 #include <ictinus/streaming/package.hpp>
@@ -184,6 +186,35 @@ TEST_F(TexturedStreaming, ResidentImageIsTheTexturedRenderersImage) {
     const Image8 want = reference(cam);
     ASSERT_GT(covered_pixels(want), std::size_t(kSize * kSize / 5)) << distance;
     // The same texels, blend weights and shading: the same image, bit for bit.
+    EXPECT_EQ(differing_pixels(got, want), 0u) << "distance " << distance << " radii";
+  }
+}
+
+TEST_F(TexturedStreaming, BatchedUntexturedImageIsTheGeometryRenderersImage) {
+  // Untextured, the resident buffers draw from shared pages in one multi-draw per
+  // page, each draw's LOD by its base instance: pb_geometry's renderer on the same
+  // decoded mesh, one draw per cluster with per-draw uniforms, is the reference.
+  auto streamer = streaming::GlStreamer::create(*package_, {});
+  ASSERT_TRUE(streamer) << streamer.error().message;
+  ASSERT_FALSE((*streamer)->textured());
+  auto mesh = package_->read_all();
+  ASSERT_TRUE(mesh) << mesh.error().message;
+  auto geometry = pb_geometry::GlRenderer::create(*mesh);
+  ASSERT_TRUE(geometry) << geometry.error().message;
+  for (const float distance : {3.0f, 4.75f}) {
+    const Camera cam = camera(distance);
+    settle(**streamer, cam, bands_);
+    streaming::StreamerFrameStats stats;
+    const Image8 got = streamed(**streamer, cam, stats);
+    EXPECT_EQ(stats.residency.unavailable, 0u) << distance;
+    EXPECT_EQ(stats.clusters_via_cbh, 0u) << distance;
+    EXPECT_GT(stats.clusters_streamed, 10u) << distance;
+    EXPECT_LT(stats.draw_calls, stats.clusters_streamed / 4) << distance << ": batched";
+    clear();
+    const pb_geometry::DrawStats drawn = geometry->draw(cam, {.bands = bands_, .to_light = kToLight});
+    EXPECT_EQ(drawn.triangles, stats.triangles) << distance;
+    const Image8 want = gl::read_pixels(*target_);
+    ASSERT_GT(covered_pixels(want), std::size_t(kSize * kSize / 5)) << distance;
     EXPECT_EQ(differing_pixels(got, want), 0u) << "distance " << distance << " radii";
   }
 }

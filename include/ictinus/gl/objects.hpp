@@ -67,14 +67,11 @@ class Buffer : public Handle<detail::BufferTraits> {
   Buffer() = default;
   // Immutable storage (glNamedBufferStorage) holding `bytes`; `flags` as for glBufferStorage.
   static Buffer create(std::span<const std::byte> bytes, GLbitfield flags = 0) {
-    GLuint id = 0;
-    glCreateBuffers(1, &id);
-    glNamedBufferStorage(id, static_cast<GLsizeiptr>(bytes.size()), bytes.empty() ? nullptr : bytes.data(), flags);
-    Buffer b;
-    static_cast<Handle&>(b) = Handle(id);
-    b.size_ = bytes.size();
-    return b;
+    return allocate(bytes.size(), bytes.empty() ? nullptr : bytes.data(), flags);
   }
+  // Immutable storage of `size` bytes, undefined contents (GL_DYNAMIC_STORAGE_BIT in
+  // `flags` to fill it with glNamedBufferSubData).
+  static Buffer uninitialized(std::size_t size, GLbitfield flags) { return allocate(size, nullptr, flags); }
   template <typename T>
   static Buffer of(std::span<const T> items, GLbitfield flags = 0) {
     return create(std::as_bytes(items), flags);
@@ -82,6 +79,15 @@ class Buffer : public Handle<detail::BufferTraits> {
   std::size_t size() const { return size_; }
 
  private:
+  static Buffer allocate(std::size_t size, const void* data, GLbitfield flags) {
+    GLuint id = 0;
+    glCreateBuffers(1, &id);
+    glNamedBufferStorage(id, static_cast<GLsizeiptr>(size), data, flags);
+    Buffer b;
+    static_cast<Handle&>(b) = Handle(id);
+    b.size_ = size;
+    return b;
+  }
   std::size_t size_ = 0;
 };
 

@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 namespace ictinus::occlusion {
@@ -67,18 +68,26 @@ class GlCuller {
   // vertex-array bindings; it must leave colour and depth writes on and not start
   // a query. No allocation (the callback is taken by reference).
   // `candidates`: as VisibilitySet::plan (empty: every cluster).
-  template <typename Draw>
-  FrameReport render(const Camera& camera, Draw&& draw, std::span<const std::uint8_t> candidates = {}) {
+  // A caller that batches its draws passes draw(id, queried) and flush(): a draw
+  // with queried false may be deferred until flush(), which render() calls once
+  // after the full draws and before the probes (they test against their depth).
+  template <typename Draw, typename Flush = void (*)()>
+  FrameReport render(const Camera& camera, Draw&& draw, std::span<const std::uint8_t> candidates = {},
+                     Flush&& flush = [] {}) {
     FrameReport report;
     poll(report);
     const std::span<const DrawEntry> draws = plan(camera, report, candidates);
     std::size_t i = 0;
     for (; i < draws.size() && draws[i].kind == DrawKind::kFull; ++i) {
       if (draws[i].query) glBeginQuery(GL_ANY_SAMPLES_PASSED, queries_[draws[i].cluster].id());
-      draw(clusters_[draws[i].cluster].id);
+      if constexpr (std::is_invocable_v<Draw&, std::uint32_t, bool>)
+        draw(clusters_[draws[i].cluster].id, draws[i].query);
+      else
+        draw(clusters_[draws[i].cluster].id);
       if (draws[i].query) glEndQuery(GL_ANY_SAMPLES_PASSED);
       ++report.clusters_drawn;
     }
+    flush();
     draw_probes(camera.view_projection(), draws.subspan(i), report);
     report.probes_drawn = static_cast<std::uint32_t>(draws.size() - i);
     previous_eye_ = camera.eye;

@@ -10,8 +10,14 @@
 //      in video memory, else the best resident coarser one, else its own range of
 //      the coarse buffer: never a hole.
 //
+// Video memory is a few large buffer pages (vertex streams and indices), each
+// buffer a range of one page (RangeAllocator, first fit); so the buffers of a page
+// draw in one glMultiDrawElementsIndirect, each draw's LOD by its base instance
+// (pb_geometry/geomorph.vert with PB_BATCHED). Textured buffers bind their own
+// textures, so they draw one by one.
+//
 // The render thread never waits on the disk: reads and decoding happen on the
-// loader thread; only uploads (glNamedBufferStorage of decoded buffers) are here.
+// loader thread; only uploads (glNamedBufferSubData into a page) are here.
 #pragma once
 
 #include <ictinus/cbh/gl_renderer.hpp>
@@ -22,6 +28,7 @@
 #include <ictinus/streaming/loader.hpp>
 #include <ictinus/streaming/lod_control.hpp>
 #include <ictinus/streaming/package.hpp>
+#include <ictinus/streaming/range_allocator.hpp>
 #include <ictinus/streaming/residency.hpp>
 
 #include <memory>
@@ -84,25 +91,29 @@ class GlStreamer {
                           const vec3& to_light, bool lod_colors);
 
   // draw() in pieces, for an application that culls or orders the fine clusters
-  // itself (occlusion queries around each cluster's draw):
+  // itself (occlusion queries around some clusters' draws):
   //
   //   streamer.begin_frame();
   //   for each instance offset:
   //     for (c : streamer.begin_instance(camera, bands, offset, to_light, lod_colors, stats))
-  //       if (wanted(c)) streamer.draw_cluster(c, stats);
-  //     streamer.end_instance();
+  //       if (wanted(c)) queried(c) ? streamer.draw_cluster(c, stats) : streamer.queue_cluster(c, stats);
+  //     streamer.end_instance();  // draws the queue
   //   streamer.end_frame(stats);
   //
   // begin_instance() draws the CBH cut's far clusters and returns the clusters left
-  // to draw (in the cut's order; valid until the next begin_instance()). draw_cluster()
-  // draws one of them now: its wanted buffer, else the best resident coarser one, else
-  // its own range of the coarse buffer. It may change the bound program and vertex array.
+  // to draw (in the cut's order; valid until the next begin_instance()). Each draws
+  // its wanted buffer, else the best resident coarser one, else its own range of the
+  // coarse buffer. draw_cluster() draws one now (inside a query, say); queue_cluster()
+  // adds one to the instance's multi-draws, which flush() or end_instance() issue.
+  // Both may change the bound program and vertex array.
   void begin_frame();
   std::span<const std::uint32_t> begin_instance(const Camera& camera, const pb_geometry::LodBands& bands,
                                                 const vec3& offset, const vec3& to_light, bool lod_colors,
                                                 StreamerFrameStats& stats);
   void draw_cluster(std::uint32_t cluster, StreamerFrameStats& stats);
-  void end_instance();
+  void queue_cluster(std::uint32_t cluster, StreamerFrameStats& stats);
+  void flush(StreamerFrameStats& stats);
+  void end_instance(StreamerFrameStats& stats);
   void end_frame(StreamerFrameStats& stats);
 
   // Loads until every buffer the current priorities want in video memory is there
@@ -135,13 +146,29 @@ class GlStreamer {
   GlStreamer(const Package& package, const StreamerOptions& options);
   void receive();
 
-  struct GpuLod {
-    gl::Buffer fine, coarse, indices;
-    gl::Buffer ambient, ambient_coarse;  // the optional ambient stream
-    gl::Texture albedo, normal;          // textured: level 0 this LOD's texture, level 1 the next coarser LOD's
+  // One page of video memory: the vertex streams and the indices of many buffers.
+  struct Page {
+    gl::Buffer fine, coarse, ambient, ambient_coarse, indices;
     gl::VertexArray vao;
-    std::uint32_t index_count = 0;
+    RangeAllocator vertices, index_space;
   };
+  struct GpuLod {
+    std::uint32_t page = 0;
+    std::uint32_t first_vertex = 0, vertex_count = 0;
+    std::uint32_t first_index = 0, index_count = 0;
+    gl::Texture albedo, normal;  // textured: level 0 this LOD's texture, level 1 the next coarser LOD's
+  };
+  struct IndirectCommand {  // GL's DrawElementsIndirectCommand
+    std::uint32_t count, instance_count, first_index;
+    std::int32_t base_vertex;
+    std::uint32_t base_instance;
+  };
+  // Where `lod` (vertices, indices) goes: a page with room, else a new one.
+  GpuLod place(const LodBuffers& lod);
+  void release(const GpuLod& g);
+  // The buffer cluster `c` draws this instance (its LOD), or -1: its CBH range.
+  int drawable(std::uint32_t c);
+  void bind_program();
 
   const Package& package_;
   StreamerOptions options_;
@@ -149,6 +176,17 @@ class GlStreamer {
   std::unique_ptr<Loader> loader_;
   std::vector<std::optional<LodBuffers>> system_;  // per buffer: its decoded copy
   std::vector<std::optional<GpuLod>> video_;       // per buffer: its GPU copy
+  std::vector<std::optional<Page>> pages_;         // empty slots are reused
+  std::uint64_t page_vertices_ = 0, page_indices_ = 0;
+  gl::Buffer draw_lods_;  // 0, 1, ..., PB_MAX_LODS - 1: each draw's LOD by its base instance
+  gl::Buffer commands_;   // the queue's indirect commands, grown as needed
+  struct Queued {
+    std::uint32_t page;
+    IndirectCommand command;
+  };
+  std::vector<Queued> queue_;  // this instance's, in queue_cluster() order
+  std::vector<IndirectCommand> commands_scratch_;
+  std::vector<cbh::DrawRange> queued_coarse_;  // queued clusters with nothing resident
   std::vector<std::uint64_t> system_bytes_, video_bytes_;
   bool textured_ = false;
   gl::Texture atlas_albedo_, atlas_normal_;  // textured with a CBH atlas

@@ -253,8 +253,13 @@ Result<Program> Program::load(std::span<const ShaderStage> stages,
     glGetActiveUniformName(program.id_, static_cast<GLuint>(i), longest, &length, name.data());
     const GLint location = glGetUniformLocation(program.id_, std::string(name.data(), length).c_str());
     if (location < 0) continue;  // in a block: not set by location
-    if (program.active_.size() <= static_cast<std::size_t>(location)) program.active_.resize(location + 1, false);
-    program.active_[location] = true;
+    // An array's elements take consecutive locations from its first.
+    const GLuint index = static_cast<GLuint>(i);
+    GLint elements = 1;
+    glGetActiveUniformsiv(program.id_, 1, &index, GL_UNIFORM_SIZE, &elements);
+    const auto last = static_cast<std::size_t>(location + std::max(elements, 1) - 1);
+    if (program.active_.size() <= last) program.active_.resize(last + 1, false);
+    for (std::size_t l = static_cast<std::size_t>(location); l <= last; ++l) program.active_[l] = true;
   }
   return program;
 }

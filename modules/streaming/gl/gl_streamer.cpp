@@ -4,10 +4,19 @@
 #include "../../../shaders/pb_geometry/pb_interface.h"
 #include "../../../shaders/pb_texture/pbt_interface.h"
 
+#include <algorithm>
 #include <chrono>
+#include <numeric>
 #include <thread>
 
 namespace ictinus::streaming {
+
+namespace {
+
+constexpr std::uint64_t kAmbientBytes = sizeof(vec4);
+constexpr std::uint64_t kMaxPageVertices = 1u << 18;  // 8 MB per vertex stream
+
+}  // namespace
 
 GlStreamer::GlStreamer(const Package& package, const StreamerOptions& options) : package_(package), options_(options) {}
 
@@ -40,6 +49,26 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
                       options.residency);
   s->system_.resize(buffers);
   s->video_.resize(buffers);
+  // Pages of about a quarter of the video budget (at most kMaxPageVertices), never
+  // smaller than the largest buffer, with indices in the package's own proportion.
+  std::uint64_t largest_vertices = 1, largest_indices = 3, all_vertices = 0, all_indices = 0;
+  for (const ClusterInfo& c : info.clusters)
+    for (const LodInfo& l : c.lods) {
+      largest_vertices = std::max<std::uint64_t>(largest_vertices, l.vertices);
+      largest_indices = std::max<std::uint64_t>(largest_indices, l.indices);
+      all_vertices += l.vertices;
+      all_indices += l.indices;
+    }
+  const std::uint64_t vertex_bytes = 2 * (sizeof(pb_geometry::PbVertex) + (info.has_ambient ? kAmbientBytes : 0));
+  const double indices_per_vertex = all_vertices ? double(all_indices) / double(all_vertices) : 3.0;
+  const std::uint64_t budget_vertices =
+      options.residency.video_budget / std::uint64_t(double(vertex_bytes) + 4.0 * indices_per_vertex);
+  s->page_vertices_ = std::max(largest_vertices, std::min(kMaxPageVertices, budget_vertices / 4));
+  s->page_indices_ =
+      std::max(largest_indices, std::uint64_t(std::ceil(double(s->page_vertices_) * indices_per_vertex * 1.1)));
+  std::vector<float> lods(PB_MAX_LODS);
+  std::iota(lods.begin(), lods.end(), 0.0f);
+  s->draw_lods_ = gl::Buffer::of<float>(lods);
 
   auto coarse = package.read_cbh();
   if (!coarse) return coarse.error();
@@ -71,11 +100,12 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
   }
   s->cut_.reserve(s->coarse_->tree);
 
-  // The progressive buffers draw with pb_geometry's own geomorph shaders.
+  // The progressive buffers draw with pb_geometry's own geomorph shader, batched.
   const gl::ShaderStage stages[] = {
       {GL_VERTEX_SHADER, "pb_geometry/geomorph.vert"},
       {GL_FRAGMENT_SHADER, s->textured_ ? options.textured_fragment_shader : options.fragment_shader}};
-  auto program = gl::Program::load(stages);
+  const std::pair<std::string, std::string> defines[] = {{"PB_BATCHED", "1"}};
+  auto program = gl::Program::load(stages, defines);
   if (!program) return program.error();
   s->program_ = std::move(*program);
   if (s->textured_) {
@@ -110,7 +140,10 @@ void GlStreamer::update(const Camera& camera, const pb_geometry::LodBands& bands
       residency_.want(c, continuous_lod(b, info.clusters[c].bounds, camera.eye - offset));
   residency_.plan(++frame_);
   for (std::uint32_t id : residency_.evicted_system()) system_[id].reset();
-  for (std::uint32_t id : residency_.evicted_video()) video_[id].reset();
+  for (std::uint32_t id : residency_.evicted_video()) {
+    if (video_[id]) release(*video_[id]);
+    video_[id].reset();
+  }
   for (std::uint32_t id : residency_.loads())
     loader_->submit({.buffer = id,
                      .cluster = residency_.cluster_of(id),
@@ -118,40 +151,18 @@ void GlStreamer::update(const Camera& camera, const pb_geometry::LodBands& bands
                      .priority = residency_.priority(id)});
   for (std::uint32_t id : residency_.uploads()) {
     const LodBuffers& lod = *system_[id];
-    GpuLod g;
-    g.fine = gl::Buffer::of<pb_geometry::PbVertex>(lod.fine);
-    g.coarse = gl::Buffer::of<pb_geometry::PbVertex>(lod.coarse);
-    g.indices = gl::Buffer::of<std::uint32_t>(lod.indices);
-    g.index_count = static_cast<std::uint32_t>(lod.indices.size());
-    g.vao = gl::VertexArray::create();
-    const GLuint vao = g.vao.id();
-    glVertexArrayVertexBuffer(vao, PB_BINDING_FINE, g.fine.id(), 0, sizeof(pb_geometry::PbVertex));
-    glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE, g.coarse.id(), 0, sizeof(pb_geometry::PbVertex));
-    struct Attribute {
-      GLuint location, binding, offset;
+    GpuLod g = place(lod);
+    const Page& page = *pages_[g.page];
+    const auto upload = [](const gl::Buffer& b, std::uint64_t first, std::size_t stride, const auto& items) {
+      glNamedBufferSubData(b.id(), GLintptr(first * stride), GLsizeiptr(items.size() * stride), items.data());
     };
-    const Attribute attributes[] = {{PB_ATTRIB_FINE_POSITION_U, PB_BINDING_FINE, 0},
-                                    {PB_ATTRIB_FINE_NORMAL_V, PB_BINDING_FINE, 16},
-                                    {PB_ATTRIB_COARSE_POSITION_U, PB_BINDING_COARSE, 0},
-                                    {PB_ATTRIB_COARSE_NORMAL_V, PB_BINDING_COARSE, 16}};
-    for (const Attribute& a : attributes) {
-      glEnableVertexArrayAttrib(vao, a.location);
-      glVertexArrayAttribFormat(vao, a.location, 4, GL_FLOAT, GL_FALSE, a.offset);
-      glVertexArrayAttribBinding(vao, a.location, a.binding);
+    upload(page.fine, g.first_vertex, sizeof(pb_geometry::PbVertex), lod.fine);
+    upload(page.coarse, g.first_vertex, sizeof(pb_geometry::PbVertex), lod.coarse);
+    upload(page.indices, g.first_index, sizeof(std::uint32_t), lod.indices);
+    if (!lod.ambient.empty() && page.ambient.id() != 0) {
+      upload(page.ambient, g.first_vertex, kAmbientBytes, lod.ambient);
+      upload(page.ambient_coarse, g.first_vertex, kAmbientBytes, lod.ambient_coarse);
     }
-    if (!lod.ambient.empty()) {
-      g.ambient = gl::Buffer::of<vec4>(lod.ambient);
-      g.ambient_coarse = gl::Buffer::of<vec4>(lod.ambient_coarse);
-      glVertexArrayVertexBuffer(vao, PB_BINDING_FINE_AMBIENT, g.ambient.id(), 0, sizeof(vec4));
-      glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE_AMBIENT, g.ambient_coarse.id(), 0, sizeof(vec4));
-      for (const Attribute& a : {Attribute{PB_ATTRIB_FINE_AMBIENT, PB_BINDING_FINE_AMBIENT, 0},
-                                 Attribute{PB_ATTRIB_COARSE_AMBIENT, PB_BINDING_COARSE_AMBIENT, 0}}) {
-        glEnableVertexArrayAttrib(vao, a.location);
-        glVertexArrayAttribFormat(vao, a.location, 4, GL_FLOAT, GL_FALSE, a.offset);
-        glVertexArrayAttribBinding(vao, a.location, a.binding);
-      }
-    }
-    glVertexArrayElementBuffer(vao, g.indices.id());
     if (textured_ && !lod.textures.empty()) {
       // One texture per kind with the buffer's texture LODs as mip levels, sampled as pb_texture's renderer does.
       for (const bool normals : {false, true}) {
@@ -175,13 +186,94 @@ void GlStreamer::update(const Camera& camera, const pb_geometry::LodBands& bands
   }
 }
 
+GlStreamer::GpuLod GlStreamer::place(const LodBuffers& lod) {
+  GpuLod g;
+  g.vertex_count = static_cast<std::uint32_t>(lod.fine.size());
+  g.index_count = static_cast<std::uint32_t>(lod.indices.size());
+  const auto fit = [&](Page& p) {
+    const auto v = p.vertices.allocate(std::max<std::uint64_t>(g.vertex_count, 1));
+    if (!v) return false;
+    const auto i = p.index_space.allocate(std::max<std::uint64_t>(g.index_count, 1));
+    if (!i) {
+      p.vertices.release(*v, std::max<std::uint64_t>(g.vertex_count, 1));
+      return false;
+    }
+    g.first_vertex = static_cast<std::uint32_t>(*v);
+    g.first_index = static_cast<std::uint32_t>(*i);
+    return true;
+  };
+  for (std::uint32_t p = 0; p < pages_.size(); ++p)
+    if (pages_[p] && fit(*pages_[p])) {
+      g.page = p;
+      return g;
+    }
+  // A new page, in the first free slot.
+  std::uint32_t slot = 0;
+  while (slot < pages_.size() && pages_[slot]) ++slot;
+  if (slot == pages_.size()) pages_.emplace_back();
+  Page& page = pages_[slot].emplace();
+  const std::uint64_t vertices = std::max<std::uint64_t>(page_vertices_, g.vertex_count);
+  const std::uint64_t indices = std::max<std::uint64_t>(page_indices_, g.index_count);
+  page.vertices = RangeAllocator(vertices);
+  page.index_space = RangeAllocator(indices);
+  const auto storage = [](std::uint64_t bytes) { return gl::Buffer::uninitialized(bytes, GL_DYNAMIC_STORAGE_BIT); };
+  page.fine = storage(vertices * sizeof(pb_geometry::PbVertex));
+  page.coarse = storage(vertices * sizeof(pb_geometry::PbVertex));
+  page.indices = storage(indices * sizeof(std::uint32_t));
+  page.vao = gl::VertexArray::create();
+  const GLuint vao = page.vao.id();
+  glVertexArrayVertexBuffer(vao, PB_BINDING_FINE, page.fine.id(), 0, sizeof(pb_geometry::PbVertex));
+  glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE, page.coarse.id(), 0, sizeof(pb_geometry::PbVertex));
+  struct Attribute {
+    GLuint location, binding, offset;
+  };
+  const Attribute attributes[] = {{PB_ATTRIB_FINE_POSITION_U, PB_BINDING_FINE, 0},
+                                  {PB_ATTRIB_FINE_NORMAL_V, PB_BINDING_FINE, 16},
+                                  {PB_ATTRIB_COARSE_POSITION_U, PB_BINDING_COARSE, 0},
+                                  {PB_ATTRIB_COARSE_NORMAL_V, PB_BINDING_COARSE, 16}};
+  for (const Attribute& a : attributes) {
+    glEnableVertexArrayAttrib(vao, a.location);
+    glVertexArrayAttribFormat(vao, a.location, 4, GL_FLOAT, GL_FALSE, a.offset);
+    glVertexArrayAttribBinding(vao, a.location, a.binding);
+  }
+  if (package_.info().has_ambient) {
+    page.ambient = storage(vertices * kAmbientBytes);
+    page.ambient_coarse = storage(vertices * kAmbientBytes);
+    glVertexArrayVertexBuffer(vao, PB_BINDING_FINE_AMBIENT, page.ambient.id(), 0, kAmbientBytes);
+    glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE_AMBIENT, page.ambient_coarse.id(), 0, kAmbientBytes);
+    for (const Attribute& a : {Attribute{PB_ATTRIB_FINE_AMBIENT, PB_BINDING_FINE_AMBIENT, 0},
+                               Attribute{PB_ATTRIB_COARSE_AMBIENT, PB_BINDING_COARSE_AMBIENT, 0}}) {
+      glEnableVertexArrayAttrib(vao, a.location);
+      glVertexArrayAttribFormat(vao, a.location, 4, GL_FLOAT, GL_FALSE, a.offset);
+      glVertexArrayAttribBinding(vao, a.location, a.binding);
+    }
+  }
+  glVertexArrayVertexBuffer(vao, PB_BINDING_DRAW_LOD, draw_lods_.id(), 0, sizeof(float));
+  glVertexArrayBindingDivisor(vao, PB_BINDING_DRAW_LOD, 1);
+  glEnableVertexArrayAttrib(vao, PB_ATTRIB_DRAW_LOD);
+  glVertexArrayAttribFormat(vao, PB_ATTRIB_DRAW_LOD, 1, GL_FLOAT, GL_FALSE, 0);
+  glVertexArrayAttribBinding(vao, PB_ATTRIB_DRAW_LOD, PB_BINDING_DRAW_LOD);
+  glVertexArrayElementBuffer(vao, page.indices.id());
+  const bool placed = fit(page);
+  (void)placed;  // a new page holds any one buffer
+  g.page = slot;
+  return g;
+}
+
+void GlStreamer::release(const GpuLod& g) {
+  Page& page = *pages_[g.page];
+  page.vertices.release(g.first_vertex, std::max<std::uint64_t>(g.vertex_count, 1));
+  page.index_space.release(g.first_index, std::max<std::uint64_t>(g.index_count, 1));
+  if (page.vertices.empty()) pages_[g.page].reset();  // its GL buffers go with it
+}
+
 StreamerFrameStats GlStreamer::draw(const Camera& camera, const pb_geometry::LodBands& bands,
                                     std::span<const vec3> offsets, const vec3& to_light, bool lod_colors) {
   StreamerFrameStats stats;
   begin_frame();
   for (const vec3& offset : offsets) {
-    for (std::uint32_t c : begin_instance(camera, bands, offset, to_light, lod_colors, stats)) draw_cluster(c, stats);
-    end_instance();
+    for (std::uint32_t c : begin_instance(camera, bands, offset, to_light, lod_colors, stats)) queue_cluster(c, stats);
+    end_instance(stats);
   }
   end_frame(stats);
   return stats;
@@ -203,7 +295,7 @@ std::span<const std::uint32_t> GlStreamer::begin_instance(const Camera& camera, 
   // Each instance in its own space: the eye moves, the geometry does not.
   instance_.view_projection = camera.view_projection() * glm::translate(mat4(1.0f), offset);
   instance_.eye = camera.eye - offset;
-  instance_.coarse_options = {.to_light = to_light, .lod_colors = lod_colors};
+  instance_.coarse_options = {.to_light = to_light, .lod_colors = lod_colors, .multi_draw_indirect = true};
   const Frustum frustum = Frustum::from_view_projection(instance_.view_projection);
   cbh::select_cut(coarse_->tree, frustum, instance_.bands, instance_.eye, cut_);
   bind_atlas();
@@ -212,23 +304,35 @@ std::span<const std::uint32_t> GlStreamer::begin_instance(const Camera& camera, 
   stats.draw_calls += far.draw_calls;
   stats.clusters_via_cbh += cut_.coarse_clusters;
 
-  glEnable(GL_DEPTH_TEST);
-  glEnable(GL_CULL_FACE);
   program_.set(PB_UNIFORM_VIEW_PROJECTION, instance_.view_projection);
   program_.set(PB_UNIFORM_EYE, instance_.eye);
   program_.set(PB_UNIFORM_LOD_COUNT, info.lod_count);
   program_.set(PB_UNIFORM_LIGHT_DIRECTION, to_light);
   program_.set(PB_UNIFORM_VIEW_MODE, lod_colors ? PB_MODE_LOD : PB_MODE_LIT);
-  program_.use();
-  instance_.program_bound = true;
+  for (int lod = 0; lod < info.lod_count; ++lod) {
+    const pb_geometry::LodBands::Morph morph = instance_.bands.morph(lod);
+    program_.set(PB_UNIFORM_MORPH_STARTS + lod, morph.morph_start);
+    program_.set(PB_UNIFORM_INV_ZONES + lod, morph.inv_zone);
+  }
+  instance_.program_bound = false;
   return cut_.fine_clusters;
 }
 
+int GlStreamer::drawable(std::uint32_t c) {
+  const int wanted = instance_.bands.cluster_lod(package_.info().clusters[c].bounds, instance_.eye);
+  return residency_.drawable_lod(c, wanted);
+}
+
+void GlStreamer::bind_program() {
+  if (instance_.program_bound) return;
+  glEnable(GL_DEPTH_TEST);
+  glEnable(GL_CULL_FACE);
+  program_.use();
+  instance_.program_bound = true;
+}
+
 void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
-  const PackageInfo& info = package_.info();
-  const pb_geometry::LodBands& b = instance_.bands;
-  const int wanted = b.cluster_lod(info.clusters[c].bounds, instance_.eye);
-  const int lod = residency_.drawable_lod(c, wanted);
+  const int lod = drawable(c);
   if (lod < 0) {
     // Unavailable: its own range of the always-resident coarse buffer, drawn now so
     // that an occlusion query around this call sees it.
@@ -241,27 +345,80 @@ void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
     instance_.program_bound = false;
     return;
   }
-  if (!instance_.program_bound) {
-    program_.use();
-    instance_.program_bound = true;
-  }
+  bind_program();
   const GpuLod& g = *video_[residency_.index(c, lod)];
-  const pb_geometry::LodBands::Morph morph = b.morph(lod);
-  program_.set(PB_UNIFORM_MORPH_START, morph.morph_start);
-  program_.set(PB_UNIFORM_INV_ZONE, morph.inv_zone);
-  program_.set(PB_UNIFORM_LOD, lod);
   if (textured_) {  // the drawn buffer's own textures, also when it stands in for a finer one
+    program_.set(PB_UNIFORM_LOD, lod);  // the fragment shader's texture LOD
     glBindTextureUnit(PBT_SAMPLER_ALBEDO, g.albedo.id());
     glBindTextureUnit(PBT_SAMPLER_NORMAL, g.normal.id());
   }
-  glBindVertexArray(g.vao.id());
-  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT, nullptr);
+  glBindVertexArray(pages_[g.page]->vao.id());
+  glDrawElementsInstancedBaseVertexBaseInstance(
+      GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT,
+      reinterpret_cast<const void*>(std::uintptr_t{g.first_index} * sizeof(std::uint32_t)), 1,
+      static_cast<GLint>(g.first_vertex), static_cast<GLuint>(lod));
   stats.triangles += g.index_count / 3;
   ++stats.draw_calls;
   ++stats.clusters_streamed;
 }
 
-void GlStreamer::end_instance() { glBindVertexArray(0); }
+void GlStreamer::queue_cluster(std::uint32_t c, StreamerFrameStats& stats) {
+  if (textured_) {  // each binds its own textures
+    draw_cluster(c, stats);
+    return;
+  }
+  const int lod = drawable(c);
+  if (lod < 0) {
+    queued_coarse_.push_back(
+        {coarse_->cluster_first_index[c], coarse_->cluster_index_count[c], static_cast<std::int32_t>(c)});
+    return;
+  }
+  const GpuLod& g = *video_[residency_.index(c, lod)];
+  queue_.push_back({g.page,
+                    {g.index_count, 1, g.first_index, static_cast<std::int32_t>(g.first_vertex),
+                     static_cast<std::uint32_t>(lod)}});
+  stats.triangles += g.index_count / 3;
+  ++stats.clusters_streamed;
+}
+
+void GlStreamer::flush(StreamerFrameStats& stats) {
+  if (!queue_.empty()) {
+    // In the queue's order (the caller's: near to far, say, so that early depth
+    // rejection saves the fragment work), one multi-draw per run of one page.
+    commands_scratch_.clear();
+    for (const Queued& q : queue_) commands_scratch_.push_back(q.command);
+    const std::size_t bytes = commands_scratch_.size() * sizeof(IndirectCommand);
+    if (commands_.size() < bytes)
+      commands_ = gl::Buffer::uninitialized(std::max(bytes, 2 * commands_.size()), GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferSubData(commands_.id(), 0, GLsizeiptr(bytes), commands_scratch_.data());
+    bind_program();
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, commands_.id());
+    for (std::size_t first = 0, end = 0; first < queue_.size(); first = end) {
+      const std::uint32_t page = queue_[first].page;
+      for (end = first + 1; end < queue_.size() && queue_[end].page == page;) ++end;
+      glBindVertexArray(pages_[page]->vao.id());
+      glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT,
+                                  reinterpret_cast<const void*>(first * sizeof(IndirectCommand)),
+                                  static_cast<GLsizei>(end - first), 0);
+      ++stats.draw_calls;
+    }
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+    queue_.clear();
+  }
+  if (!queued_coarse_.empty()) {  // the unavailable ones, from the coarse buffer in one draw
+    bind_atlas();
+    const cbh::DrawStats holes = cbh_->draw(instance_.view_projection, queued_coarse_, instance_.coarse_options);
+    stats.triangles += holes.triangles;
+    stats.draw_calls += holes.draw_calls;
+    queued_coarse_.clear();
+    instance_.program_bound = false;
+  }
+}
+
+void GlStreamer::end_instance(StreamerFrameStats& stats) {
+  flush(stats);
+  glBindVertexArray(0);
+}
 
 void GlStreamer::bind_atlas() const {
   if (!cbh_textured()) return;
