@@ -346,7 +346,7 @@ int main(int argc, char** argv) {
   if (!sky_path) return app.fail(sky_path.error());
   const streaming::PackageInfo& info = package->info();
 
-  const std::vector<vec3> offsets = {vec3(0.0f)};  // the scene's one instance
+  const vec3 offsets[] = {vec3(0.0f)};  // the scene's one instance (the streamer's API takes many)
   Aabb world = info.bounds;
 
   // The statues: the given mesh, else the data folder's dragon (with the generated scene only).
@@ -438,7 +438,7 @@ int main(int argc, char** argv) {
                                     .max_cluster_radius = info.max_cluster_radius},
                                    bands);
 
-  // Occlusion queries per cluster of the first instance (the others draw unculled).
+  // Occlusion queries per cluster of the scene.
   std::vector<occlusion::ClusterInput> boxes;
   for (std::uint32_t c = 0; c < info.clusters.size(); ++c) {
     const Sphere& s = info.clusters[c].bounds;
@@ -448,7 +448,8 @@ int main(int argc, char** argv) {
 
   auto culler = occlusion::GlCuller::create(boxes);
   if (!culler) return app.fail(culler.error());
-  culler->set_options({.probe_margin = 0.05f, .motion_margin = 1.0f, .probe_visible = true});
+  // A movement of more than 1 m in a frame (60 m/s at 60 Hz) is a cut: no query result holds.
+  culler->set_options({.probe_margin = 0.05f, .motion_margin = 1.0f, .cut_distance = 1.0f, .probe_visible = true});
   std::vector<std::uint8_t> candidates(info.clusters.size(), 0);
 
   auto opened_sky = videosky::GlSkyPlayer::open(*sky_path);
@@ -477,7 +478,6 @@ int main(int argc, char** argv) {
   std::uint32_t occlusion_candidates = 0, occlusion_hidden = 0;
   auto previous = std::chrono::steady_clock::now();
   const auto started = previous;
-  const mat4 identity(1.0f);
 
   return app.run(
       [&](const samples::Frame& frame, samples::FrameStats& stats) {
@@ -511,7 +511,7 @@ int main(int argc, char** argv) {
         }
         statues.update(camera);
 
-        // 2. The shadow map: the whole scene's coarse buffer in one draw per instance.
+        // 2. The shadow map: the whole scene's coarse buffer in one draw, each statue's in one more.
         std::uint64_t triangles = 0, draw_calls = 0;
         const float slice_far = std::min(camera.z_far, 250.0f);
         auto fit = shadows::fit_sun_to_view(camera, camera.z_near, slice_far, sun_up ? to_sun : vec3(0, 1, 0), world,
@@ -519,16 +519,13 @@ int main(int argc, char** argv) {
         const bool shadowed = !no_shadows && sun_up && fit.ok();
         if (shadowed) {
           shadows->render_map(*fit, [&](const mat4& light_view_projection) {
-            for (const vec3& offset : offsets) {
-              const mat4 vp = light_view_projection * glm::translate(identity, offset);
-              if (streamer) {
-                streamer->draw_casters(vp);
-              } else {
-                const cbh::DrawRange all[] = {casters->everything()};
-                casters->draw(vp, all, {});
-              }
-              ++draw_calls;
+            if (streamer) {
+              streamer->draw_casters(light_view_projection);
+            } else {
+              const cbh::DrawRange all[] = {casters->everything()};
+              casters->draw(light_view_projection, all, {});
             }
+            ++draw_calls;
             draw_calls += statues.draw_casters(light_view_projection);
           });
         }
@@ -539,49 +536,42 @@ int main(int argc, char** argv) {
         if (brute) {
           pb_geometry::DrawOptions draw{.bands = bands, .force_lod = 0, .frustum_culling = false};
           draw.view = lod_colors ? pb_geometry::ViewMode::kLod : pb_geometry::ViewMode::kLit;
-          for (const vec3& offset : offsets) {
-            Camera moved = camera;  // each instance in its own space: the eye moves, the geometry does not
-            moved.eye -= offset;
-            moved.target -= offset;
-            const pb_geometry::DrawStats d = brute->draw(moved, draw);
-            triangles += d.triangles;
-            draw_calls += d.draw_calls;
-          }
+          const pb_geometry::DrawStats d = brute->draw(camera, draw);
+          triangles += d.triangles;
+          draw_calls += d.draw_calls;
         } else {
           streamed = {};
           culled = {};
           occlusion_candidates = 0;
           streamer->begin_frame();
-          for (std::size_t i = 0; i < offsets.size(); ++i) {
-            const std::span<const std::uint32_t> fine =
-                streamer->begin_instance(camera, bands, offsets[i], to_sun, lod_colors, streamed);
-            if (i == 0 && !no_occlusion && offsets[0] == vec3(0.0f)) {
-              // The cut's fine clusters go through the occlusion queries; the far ones
-              // were drawn from the coarse buffer (not candidates: they come back visible).
-              // A cluster too light to pay for its probe box is drawn unculled (and before
-              // the probes: an occluder too). A draw inside a query is drawn at once, the
-              // others go into the streamer's multi-draws, flushed before the probes.
-              for (std::uint32_t c : fine) {
-                const int lod = bands.cluster_lod(info.clusters[c].bounds, camera.eye);
-                if (info.clusters[c].lods[std::size_t(lod)].indices / 3 >= std::uint32_t(occlusion_min_triangles)) {
-                  candidates[c] = 1;
-                  ++occlusion_candidates;
-                } else {
-                  streamer->queue_cluster(c, streamed);
-                }
+          const std::span<const std::uint32_t> fine =
+              streamer->begin_instance(camera, bands, vec3(0.0f), to_sun, lod_colors, streamed);
+          if (!no_occlusion) {
+            // The cut's fine clusters go through the occlusion queries; the far ones
+            // were drawn from the coarse buffer (not candidates: they come back visible).
+            // A cluster too light to pay for its probe box is drawn unculled (and before
+            // the probes: an occluder too). A draw inside a query is drawn at once, the
+            // others go into the streamer's multi-draws, flushed before the probes.
+            for (std::uint32_t c : fine) {
+              const int lod = bands.cluster_lod(info.clusters[c].bounds, camera.eye);
+              if (info.clusters[c].lods[std::size_t(lod)].indices / 3 >= std::uint32_t(occlusion_min_triangles)) {
+                candidates[c] = 1;
+                ++occlusion_candidates;
+              } else {
+                streamer->queue_cluster(c, streamed);
               }
-              culled = culler->render(
-                  camera,
-                  [&](std::uint32_t c, bool queried) {
-                    queried ? streamer->draw_cluster(c, streamed) : streamer->queue_cluster(c, streamed);
-                  },
-                  candidates, [&] { streamer->flush(streamed); });
-              for (std::uint32_t c : fine) candidates[c] = 0;
-            } else {
-              for (std::uint32_t c : fine) streamer->queue_cluster(c, streamed);
             }
-            streamer->end_instance(streamed);
+            culled = culler->render(
+                camera,
+                [&](std::uint32_t c, bool queried) {
+                  queried ? streamer->draw_cluster(c, streamed) : streamer->queue_cluster(c, streamed);
+                },
+                candidates, [&] { streamer->flush(streamed); });
+            for (std::uint32_t c : fine) candidates[c] = 0;
+          } else {
+            for (std::uint32_t c : fine) streamer->queue_cluster(c, streamed);
           }
+          streamer->end_instance(streamed);
           streamer->end_frame(streamed);
           triangles += streamed.triangles;
           draw_calls += streamed.draw_calls + culled.probes_drawn;
@@ -677,6 +667,7 @@ int main(int argc, char** argv) {
           const streaming::ResidencyStats& r = streamed.residency;
           stats.fields["system_bytes"] = r.system_bytes;
           stats.fields["video_bytes"] = r.video_bytes;
+          stats.fields["video_page_bytes"] = streamer->page_bytes();
           stats.fields["system_budget"] = options.residency.system_budget;
           stats.fields["video_budget"] = options.residency.video_budget;
           stats.fields["unavailable"] = r.unavailable;
@@ -688,6 +679,9 @@ int main(int argc, char** argv) {
           stats.fields["occlusion_candidates"] = occlusion_candidates;
           // Candidates in the frustum not drawn: their probe said hidden (or its result is late).
           stats.fields["occlusion_hidden"] = occlusion_hidden;
+          stats.fields["occlusion_results_late"] = culled.results_late;
+          stats.fields["occlusion_probe_margin"] = culled.probe_margin;
+          stats.fields["occlusion_results_dropped"] = culled.results_dropped;
           stats.fields["lod_k"] = bands.k;
           stats.fields["lod_s"] = bands.s;
         } else {

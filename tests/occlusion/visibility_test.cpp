@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <vector>
 
 using namespace ictinus;
@@ -206,6 +208,23 @@ TEST(Visibility, ProbeVisibleQueriesEveryClustersBoxAfterTheFullDraws) {
   const auto next = set.plan(s.boxes, s.camera.eye, s.frustum, options);
   EXPECT_EQ(find(next, 2)->kind, DrawKind::kProbe);
   EXPECT_EQ(find(next, 0)->kind, DrawKind::kFull);
+}
+
+TEST(Visibility, ForgetMakesEveryClusterVisibleAndIgnoresPendingResults) {
+  const Scene s({4.0f, 10.0f});
+  VisibilitySet v(2);
+  v.plan(s.boxes, s.camera.eye, s.frustum, {});
+  v.resolve(0, true);
+  v.resolve(1, false);                           // hidden
+  v.plan(s.boxes, s.camera.eye, s.frustum, {});  // cluster 1: a probe, its query pending
+  ASSERT_TRUE(v.query_pending(1));
+  v.forget();
+  EXPECT_EQ(v.state(1), ClusterState::kVisible);
+  v.resolve(1, false);  // the stale result
+  EXPECT_EQ(v.state(1), ClusterState::kVisible) << "a result issued before forget() is dropped";
+  const auto draws = v.plan(s.boxes, s.camera.eye, s.frustum, {});
+  EXPECT_EQ(std::count_if(draws.begin(), draws.end(), [](const DrawEntry& d) { return d.kind == DrawKind::kFull; }),
+            2);
 }
 
 TEST(Visibility, DistanceToBoxIsToTheNearestPoint) {

@@ -144,6 +144,38 @@ TEST_F(GlCullerTest, HiddenClusterStopsBeingDrawnTheFrameAfterItIsHidden) {
   EXPECT_GT(red_pixels(), 0u);
 }
 
+// With probes grown by the motion, a jump further than the last probes grew (a cut)
+// drops every result: the hidden cluster is drawn in the frame it comes into view,
+// not one frame late; standing still, it stays culled.
+TEST_F(GlCullerTest, AJumpBeyondTheProbeMarginDrawsTheUncoveredClusterAtOnce) {
+  culler_->set_options({.probe_margin = 0.05f, .motion_margin = 1.0f});
+  FrameReport report;
+  for (int f = 0; f < 4; ++f) {
+    frame(camera_at(0.0f), &report);
+    glFinish();
+  }
+  EXPECT_FALSE(has(frame(camera_at(0.0f), &report), kHidden)) << "hidden behind the wall";
+  EXPECT_FALSE(report.results_dropped);
+  glFinish();
+  EXPECT_TRUE(has(frame(camera_at(8.0f), &report), kHidden)) << "8 m beside the wall: drawn at once";
+  EXPECT_TRUE(report.results_dropped);
+  EXPECT_GT(red_pixels(), 0u);
+}
+
+// A cut (a move beyond cut_distance) drops the results even where the last probes
+// grew by more: here a steady 8 m a frame, behind the wall, then 8 m out beside it.
+TEST_F(GlCullerTest, ACutDropsTheResultsWhateverTheProbesGrew) {
+  culler_->set_options({.motion_margin = 1.0f, .cut_distance = 1.0f});
+  FrameReport report;
+  for (int f = 0; f < 4; ++f) {  // to and fro behind the wall, 8 m a frame: every frame a cut
+    frame(camera_at(f % 2 ? -8.0f : 0.0f), &report);
+    EXPECT_EQ(report.results_dropped, f > 0) << "frame " << f;
+    glFinish();
+  }
+  EXPECT_TRUE(has(frame(camera_at(8.0f), &report), kHidden));
+  EXPECT_TRUE(report.results_dropped);
+}
+
 // Without any synchronisation results arrive when they arrive. Whatever the
 // latency, a cluster is drawn in a frame exactly when the last result read (by
 // that frame's start) said visible, it is never drawn from a frame whose read said

@@ -44,6 +44,7 @@ struct FrameReport {
   // result only after GL_QUERY_RESULT_AVAILABLE said yes, with GL_QUERY_RESULT_NO_WAIT.
   std::uint32_t query_waits = 0;
   float probe_margin = 0.0f;  // how much the probe boxes grew this frame (world units)
+  bool results_dropped = false;  // a cut, or a move beyond the last probes' growth: every cluster drawn
   PlanCounts plan;
 };
 
@@ -114,6 +115,7 @@ class GlCuller {
   VisibilityOptions options_;
   vec3 previous_eye_{0.0f};
   bool has_previous_eye_ = false;
+  float previous_margin_ = 0.0f;  // the probes' growth last frame
   gl::Program program_;
   gl::Buffer cube_vertices_;
   gl::Buffer cube_indices_;  // 36 triangle indices, then 24 edge indices

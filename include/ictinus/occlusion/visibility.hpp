@@ -63,8 +63,16 @@ struct VisibilityOptions {
   // entry is handled by the reset to visible), and a box grown with the movement is
   // seen before the cluster itself is. Applied by the GL part (the probe it draws)
   // and by the inside test (a probe box holding the eye counts as the eye inside).
+  // With motion_margin > 0 the GL part also drops every result (forget()) in a frame
+  // whose movement exceeds the margin the last probes grew by: a sudden speed-up,
+  // which the boxes did not cover.
   float probe_margin = 0.0f;
   float motion_margin = 0.0f;
+  // A grown box stands in for the views from around the eye only while the movement
+  // is small against the distance to the occluders: from a wall 5 m away, rising 8 m
+  // reveals what a box grown by 8 m still hid. A movement beyond cut_distance in one
+  // frame is a cut: the GL part drops every result (0: no such bound).
+  float cut_distance = 0.0f;
   // false (the talk's scheme): a visible cluster's query wraps its own draw.
   // true: a visible cluster is drawn without a query and its (grown) probe box is
   // queried after all full draws, like an occluded one's. The talk's scheme decides
@@ -126,6 +134,15 @@ class VisibilitySet {
       return;
     }
     state_[cluster] = any_sample_passed ? ClusterState::kVisible : ClusterState::kOccluded;
+  }
+
+  // Drops what the queries said: every cluster visible again, and the results still
+  // pending are ignored when they come (a camera cut, where they no longer hold).
+  void forget() {
+    for (std::size_t i = 0; i < state_.size(); ++i) {
+      state_[i] = ClusterState::kVisible;
+      if (pending_[i]) ignore_result_[i] = 1;
+    }
   }
 
   // Plans one frame. `boxes[i]` is cluster i's world box (boxes.size() == size()).

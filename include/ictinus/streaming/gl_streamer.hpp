@@ -134,6 +134,9 @@ class GlStreamer {
   }
 
   const Residency& residency() const { return residency_; }
+  // GPU bytes of the buffer pages: the resident buffers (ResidencyStats::video_bytes,
+  // textures apart) plus the pages' free space.
+  std::uint64_t page_bytes() const;
   // What the current bands want, for automatic LOD control.
   LodDemand demand() const;
   const PackageInfo& info() const { return package_.info(); }

@@ -86,8 +86,17 @@ std::span<const DrawEntry> GlCuller::plan(const Camera& camera, FrameReport& rep
   // the probe's front faces away: an empty query would hide a cluster in front of us.
   const float half_height = camera.z_near * std::tan(0.5f * camera.fov_y);
   const float near_half_diagonal = half_height * std::sqrt(1.0f + camera.aspect * camera.aspect);
-  report.probe_margin = options.probe_margin +
-                        (has_previous_eye_ ? options.motion_margin * glm::length(camera.eye - previous_eye_) : 0.0f);
+  const float moved = has_previous_eye_ ? glm::length(camera.eye - previous_eye_) : 0.0f;
+  report.probe_margin = options.probe_margin + options.motion_margin * moved;
+  // The results read this frame came from probes grown by last frame's margin: a
+  // move beyond it, or a cut, may uncover what they hid.
+  const bool sped_up = options.motion_margin > 0.0f && moved > previous_margin_;
+  const bool cut = options.cut_distance > 0.0f && moved > options.cut_distance;
+  if (options.occlusion && has_previous_eye_ && (sped_up || cut)) {
+    visibility_.forget();
+    report.results_dropped = true;
+  }
+  previous_margin_ = report.probe_margin;
   options.inside_margin =
       std::max(options.inside_margin, 1.5f * std::hypot(near_half_diagonal, camera.z_near)) + report.probe_margin;
   const std::span<const DrawEntry> draws =

@@ -449,6 +449,13 @@ bool GlStreamer::prefill(const Camera& camera, const pb_geometry::LodBands& band
   }
 }
 
+std::uint64_t GlStreamer::page_bytes() const {
+  std::uint64_t bytes = 0;
+  for (const std::optional<Page>& p : pages_)
+    if (p) bytes += p->fine.size() + p->coarse.size() + p->ambient.size() + p->ambient_coarse.size() + p->indices.size();
+  return bytes;
+}
+
 LodDemand GlStreamer::demand() const {
   LodDemand d;
   const auto buffers = static_cast<std::uint32_t>(system_.size());
