@@ -356,9 +356,10 @@ int main(int argc, char** argv) {
       !no_statues && app.options().input.empty() && (!statue_option.empty() || fs::exists(statue_mesh));
   if (instances > 0 && !with_statues)
     return app.fail(make_error("--instances " + std::to_string(instances),
-                               no_statues ? "contradicts --no-statues"
-                                          : "needs the statue mesh " + statue_mesh.string() +
-                                                ": run scripts/setup.sh or give --statue FILE"));
+                               no_statues                      ? "contradicts --no-statues"
+                               : !app.options().input.empty() ? "the statues stand on the generated scene, not on a package"
+                                                               : "needs the statue mesh " + statue_mesh.string() +
+                                                                     ": run scripts/setup.sh or give --statue FILE"));
   std::optional<streaming::Package> statue_package;
   std::vector<vec3> statue_offsets;
   if (with_statues) {
