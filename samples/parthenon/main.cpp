@@ -92,8 +92,7 @@ struct Museum {
   static Result<Museum> load(const fs::path& exr) {
     Museum m;
     if (!fs::exists(exr)) {
-      m.irradiance[0] = vec3(1.0f / shlight::kShY00);  // 1 in every direction
-      m.mean = 1.0f;
+      m.irradiance[0] = vec3(1.0f / shlight::kShY00);  // 1 in every direction: mean 1
       return m;
     }
     auto image = load_image_float(exr);

@@ -46,6 +46,24 @@ Result<void> build_once(const fs::path& folder, Sound&& sound, Make&& make) {
   return {};
 }
 
+// The progressive buffers of `mesh` (freed once built), their coarse buffer
+// hierarchy and the package at `path`; the cluster count and the file's bytes.
+struct Packed {
+  std::size_t clusters = 0;
+  std::uint64_t bytes = 0;
+};
+Result<Packed> pack(Mesh mesh, const pb_geometry::BuildOptions& options, const fs::path& path,
+                    const Reporter& reporter) {
+  auto pm = pb_geometry::build_progressive_mesh(mesh, options, reporter);
+  if (!pm) return pm.error();
+  mesh = Mesh{};
+  auto coarse = cbh::build_coarse_buffer(*pm);
+  if (!coarse) return coarse.error();
+  auto written = streaming::write_package(path, *pm, *coarse, {}, reporter);
+  if (!written) return written.error();
+  return Packed{pm->clusters.size(), written->file_bytes};
+}
+
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -79,22 +97,16 @@ Result<fs::path> prepare_scene(const fs::path& cache, const SceneSettings& setti
     auto ao = shlight::bake_ambient_occlusion(
         *mesh, {.rays_per_vertex = settings.ao_rays, .max_distance = settings.ao_distance}, reporter);
     if (!ao) return ao.error();
-    std::vector<vec4> ambient(mesh->vertex_count());
-    for (std::size_t v = 0; v < ambient.size(); ++v) ambient[v] = vec4(ao->bent_normals[v], ao->ambient_occlusion[v]);
+    const std::vector<vec4> ambient = ao->ambient_stream();
     mesh->colors.clear();  // the marble is procedural in the shader (parthenon/marble.glsl)
-    auto pm = pb_geometry::build_progressive_mesh(*mesh,
-                                                  {.cluster_triangles = settings.cluster_triangles,
-                                                   .max_cluster_radius = settings.cluster_radius,
-                                                   .vertex_ambient = ambient},
-                                                  reporter);
-    if (!pm) return pm.error();
-    mesh = Mesh{};
-    auto coarse = cbh::build_coarse_buffer(*pm);
-    if (!coarse) return coarse.error();
-    auto written = streaming::write_package(scratch / "scene.ipb", *pm, *coarse, {}, reporter);
-    if (!written) return written.error();
-    reporter.info("  packed " + std::to_string(pm->clusters.size()) + " clusters into " +
-                  std::to_string(written->file_bytes / 1000000) + " MB in " +
+    auto packed = pack(std::move(*mesh),
+                       {.cluster_triangles = settings.cluster_triangles,
+                        .max_cluster_radius = settings.cluster_radius,
+                        .vertex_ambient = ambient},
+                       scratch / "scene.ipb", reporter);
+    if (!packed) return packed.error();
+    reporter.info("  packed " + std::to_string(packed->clusters) + " clusters into " +
+                  std::to_string(packed->bytes / 1000000) + " MB in " +
                   std::to_string(int(seconds_since(start))) + " s in all");
     return {};
   });
@@ -131,15 +143,10 @@ Result<fs::path> prepare_statue(const fs::path& cache, const fs::path& mesh_path
     mesh->colors.clear();  // marble, as the temple (parthenon/marble.glsl)
     auto ao = shlight::bake_ambient_occlusion(*mesh, {.rays_per_vertex = 64}, reporter);
     if (!ao) return ao.error();
-    std::vector<vec4> ambient(mesh->vertex_count());
-    for (std::size_t v = 0; v < ambient.size(); ++v) ambient[v] = vec4(ao->bent_normals[v], ao->ambient_occlusion[v]);
-    auto pm = pb_geometry::build_progressive_mesh(*mesh, {.cluster_triangles = 2048, .vertex_ambient = ambient},
-                                                  reporter);
-    if (!pm) return pm.error();
-    auto coarse = cbh::build_coarse_buffer(*pm);
-    if (!coarse) return coarse.error();
-    auto written = streaming::write_package(scratch / "statue.ipb", *pm, *coarse, {}, reporter);
-    if (!written) return written.error();
+    const std::vector<vec4> ambient = ao->ambient_stream();
+    auto packed =
+        pack(std::move(*mesh), {.cluster_triangles = 2048, .vertex_ambient = ambient}, scratch / "statue.ipb", reporter);
+    if (!packed) return packed.error();
     return {};
   });
   if (!made) return made.error();

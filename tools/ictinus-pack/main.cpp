@@ -261,8 +261,7 @@ int main(int argc, char** argv) {
     auto baked_ao =
         shlight::bake_ambient_occlusion(*mesh, {.rays_per_vertex = ambient_rays, .threads = options.threads}, progress);
     if (!baked_ao) return fail(input + ": " + baked_ao.error().message);
-    for (std::size_t v = 0; v < baked_ao->bent_normals.size(); ++v)
-      ambient.push_back(vec4(baked_ao->bent_normals[v], baked_ao->ambient_occlusion[v]));
+    ambient = baked_ao->ambient_stream();
     options.vertex_ambient = ambient;
   }
   auto charts = std::make_shared<pb_texture::ChartSet>();

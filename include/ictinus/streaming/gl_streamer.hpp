@@ -183,12 +183,8 @@ class GlStreamer {
   std::uint64_t page_vertices_ = 0, page_indices_ = 0;
   gl::Buffer draw_lods_;  // 0, 1, ..., PB_MAX_LODS - 1: each draw's LOD by its base instance
   gl::Buffer commands_;   // the queue's indirect commands, grown as needed
-  struct Queued {
-    std::uint32_t page;
-    IndirectCommand command;
-  };
-  std::vector<Queued> queue_;  // this instance's, in queue_cluster() order
-  std::vector<IndirectCommand> commands_scratch_;
+  std::vector<IndirectCommand> queue_;     // this instance's, in queue_cluster() order
+  std::vector<std::uint32_t> queue_page_;  // the page of each
   std::vector<cbh::DrawRange> queued_coarse_;  // queued clusters with nothing resident
   std::vector<std::uint64_t> system_bytes_, video_bytes_;
   bool textured_ = false;

@@ -16,6 +16,10 @@ namespace {
 constexpr std::uint64_t kAmbientBytes = sizeof(vec4);
 constexpr std::uint64_t kMaxPageVertices = 1u << 18;  // 8 MB per vertex stream
 
+// The elements a buffer of `n` takes in a page: an empty one still takes one, so that
+// every allocation is a range of its own.
+std::uint64_t extent(std::uint32_t n) { return std::max<std::uint64_t>(n, 1); }
+
 }  // namespace
 
 GlStreamer::GlStreamer(const Package& package, const StreamerOptions& options) : package_(package), options_(options) {}
@@ -153,8 +157,8 @@ void GlStreamer::update(const Camera& camera, const pb_geometry::LodBands& bands
     const LodBuffers& lod = *system_[id];
     GpuLod g = place(lod);
     const Page& page = *pages_[g.page];
-    const auto upload = [](const gl::Buffer& b, std::uint64_t first, std::size_t stride, const auto& items) {
-      glNamedBufferSubData(b.id(), GLintptr(first * stride), GLsizeiptr(items.size() * stride), items.data());
+    const auto upload = [](const gl::Buffer& buffer, std::uint64_t first, std::size_t stride, const auto& items) {
+      glNamedBufferSubData(buffer.id(), GLintptr(first * stride), GLsizeiptr(items.size() * stride), items.data());
     };
     upload(page.fine, g.first_vertex, sizeof(pb_geometry::PbVertex), lod.fine);
     upload(page.coarse, g.first_vertex, sizeof(pb_geometry::PbVertex), lod.coarse);
@@ -191,11 +195,11 @@ GlStreamer::GpuLod GlStreamer::place(const LodBuffers& lod) {
   g.vertex_count = static_cast<std::uint32_t>(lod.fine.size());
   g.index_count = static_cast<std::uint32_t>(lod.indices.size());
   const auto fit = [&](Page& p) {
-    const auto v = p.vertices.allocate(std::max<std::uint64_t>(g.vertex_count, 1));
+    const auto v = p.vertices.allocate(extent(g.vertex_count));
     if (!v) return false;
-    const auto i = p.index_space.allocate(std::max<std::uint64_t>(g.index_count, 1));
+    const auto i = p.index_space.allocate(extent(g.index_count));
     if (!i) {
-      p.vertices.release(*v, std::max<std::uint64_t>(g.vertex_count, 1));
+      p.vertices.release(*v, extent(g.vertex_count));
       return false;
     }
     g.first_vertex = static_cast<std::uint32_t>(*v);
@@ -262,8 +266,8 @@ GlStreamer::GpuLod GlStreamer::place(const LodBuffers& lod) {
 
 void GlStreamer::release(const GpuLod& g) {
   Page& page = *pages_[g.page];
-  page.vertices.release(g.first_vertex, std::max<std::uint64_t>(g.vertex_count, 1));
-  page.index_space.release(g.first_index, std::max<std::uint64_t>(g.index_count, 1));
+  page.vertices.release(g.first_vertex, extent(g.vertex_count));
+  page.index_space.release(g.first_index, extent(g.index_count));
   if (page.vertices.empty()) pages_[g.page].reset();  // its GL buffers go with it
 }
 
@@ -374,9 +378,9 @@ void GlStreamer::queue_cluster(std::uint32_t c, StreamerFrameStats& stats) {
     return;
   }
   const GpuLod& g = *video_[residency_.index(c, lod)];
-  queue_.push_back({g.page,
-                    {g.index_count, 1, g.first_index, static_cast<std::int32_t>(g.first_vertex),
-                     static_cast<std::uint32_t>(lod)}});
+  queue_.push_back(
+      {g.index_count, 1, g.first_index, static_cast<std::int32_t>(g.first_vertex), static_cast<std::uint32_t>(lod)});
+  queue_page_.push_back(g.page);
   stats.triangles += g.index_count / 3;
   ++stats.clusters_streamed;
 }
@@ -385,17 +389,15 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
   if (!queue_.empty()) {
     // In the queue's order (the caller's: near to far, say, so that early depth
     // rejection saves the fragment work), one multi-draw per run of one page.
-    commands_scratch_.clear();
-    for (const Queued& q : queue_) commands_scratch_.push_back(q.command);
-    const std::size_t bytes = commands_scratch_.size() * sizeof(IndirectCommand);
+    const std::size_t bytes = queue_.size() * sizeof(IndirectCommand);
     if (commands_.size() < bytes)
       commands_ = gl::Buffer::uninitialized(std::max(bytes, 2 * commands_.size()), GL_DYNAMIC_STORAGE_BIT);
-    glNamedBufferSubData(commands_.id(), 0, GLsizeiptr(bytes), commands_scratch_.data());
+    glNamedBufferSubData(commands_.id(), 0, GLsizeiptr(bytes), queue_.data());
     bind_program();
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, commands_.id());
     for (std::size_t first = 0, end = 0; first < queue_.size(); first = end) {
-      const std::uint32_t page = queue_[first].page;
-      for (end = first + 1; end < queue_.size() && queue_[end].page == page;) ++end;
+      const std::uint32_t page = queue_page_[first];
+      for (end = first + 1; end < queue_.size() && queue_page_[end] == page;) ++end;
       glBindVertexArray(pages_[page]->vao.id());
       glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT,
                                   reinterpret_cast<const void*>(first * sizeof(IndirectCommand)),
@@ -404,6 +406,7 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
     }
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
     queue_.clear();
+    queue_page_.clear();
   }
   if (!queued_coarse_.empty()) {  // the unavailable ones, from the coarse buffer in one draw
     bind_atlas();
