@@ -37,8 +37,8 @@ struct Loaded {
 
 fs::path default_input() { return samples::data_root() / "meshes/bunny00.off"; }
 
-Result<Loaded> load_or_build(const std::string& input, pb_geometry::BuildOptions build, const BakeOptions& bake,
-                             int ao_rays) {
+Result<Loaded> load_or_build(const std::string& input, pb_geometry::BuildOptions build, ChartOptions chart_options,
+                             const BakeOptions& bake, int ao_rays) {
   Loaded out;
   if (fs::path(input).extension() == ".ipb") {
     auto package = streaming::Package::open(input);
@@ -64,7 +64,9 @@ Result<Loaded> load_or_build(const std::string& input, pb_geometry::BuildOptions
   if (!mesh) return mesh.error();
   const Reporter progress = Reporter::stderr_reporter(LogLevel::kWarning, /*progress=*/true);
   auto charts = std::make_shared<ChartSet>();
-  build.chart_uvs = chart_uv_provider(charts, {}, progress);
+  chart_options.texture.lod_count = build.lod_count;
+  chart_options.texture.occlusion = ao_rays > 0;
+  build.chart_uvs = chart_uv_provider(charts, chart_options, progress);
   auto pm = pb_geometry::build_progressive_mesh(*mesh, build, progress);
   if (!pm) return Error{input + ": " + pm.error().message};
   BakeOptions b = bake;
@@ -97,6 +99,7 @@ int main(int argc, char** argv) {
       /*required=*/false);
   app.set_debug_views({"charts", "stretch", "texel-density", "occlusion"});
   pb_geometry::BuildOptions build;
+  ChartOptions chart_options;
   BakeOptions bake;
   TexturedDrawOptions draw;
   bool no_geomorph = false, no_normal_map = false;
@@ -121,9 +124,12 @@ int main(int argc, char** argv) {
   cli.add_option("--cluster-triangles", build.cluster_triangles, "target triangles per cluster when building")
       ->check(CLI::Range(16, 1 << 30))
       ->default_val(build.cluster_triangles);
-  cli.add_option("--texels", bake.texel_budget, "about this many LOD 0 texels over all clusters when baking")
+  cli.add_option("--texels", chart_options.texture.texel_budget,
+                 "about this many LOD 0 texels over all clusters when baking")
       ->check(CLI::Range(std::int64_t(1024), std::int64_t(1) << 30))
-      ->default_val(bake.texel_budget);
+      ->default_val(chart_options.texture.texel_budget);
+  cli.add_flag("--several-charts", chart_options.several_charts_per_cluster,
+               "when building: a cluster that is not a disk keeps its triangles, its charts packed into its texture");
   cli.add_option("--material", material, "what to bake: auto, marble, vertex-colors, texture")
       ->check(CLI::IsMember({"auto", "marble", "vertex-colors", "texture"}));
   cli.add_option("--ao-texture", ao_rays,
@@ -136,7 +142,7 @@ int main(int argc, char** argv) {
                                                 : MaterialSource::kAuto;
   const std::string input = app.options().input.empty() ? default_input().string() : app.options().input;
 
-  auto loaded = load_or_build(input, build, bake, ao_rays);
+  auto loaded = load_or_build(input, build, chart_options, bake, ao_rays);
   if (!loaded) return app.fail(loaded.error());
   const pb_geometry::ProgressiveMesh& mesh = loaded->mesh;
   const float safe_k = pb_geometry::LodBands::min_k(mesh.max_cluster_radius, draw.bands.s);

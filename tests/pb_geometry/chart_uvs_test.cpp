@@ -22,8 +22,8 @@ ChartUvProvider affine_provider(std::vector<std::uint32_t>* pinned_out = nullptr
   return [pinned_out](const Mesh& mesh, std::span<const std::uint32_t> triangle_cluster,
                       std::uint32_t cluster_count) -> Result<ChartUvs> {
     ChartUvs out;
-    out.triangle_cluster.assign(triangle_cluster.begin(), triangle_cluster.end());
-    out.cluster_count = cluster_count;
+    out.triangle_chart.assign(triangle_cluster.begin(), triangle_cluster.end());
+    out.chart_count = cluster_count;
     out.corner_uvs.resize(mesh.indices.size());
     for (std::size_t i = 0; i < mesh.indices.size(); ++i)
       out.corner_uvs[i] = chart_uv(mesh.positions[mesh.indices[i]], triangle_cluster[i / 3]);
@@ -107,6 +107,7 @@ TEST(PbChartUvs, ProviderErrorsAndBadAnswersAreOneClearError) {
                          std::uint32_t count) -> Result<ChartUvs> {
     ChartUvs out{std::vector<std::uint32_t>(ids.begin(), ids.end()),
                  count,
+                 {},
                  std::vector<vec2>(mesh.indices.size(), vec2(0.0f)),
                  {}};
     for (std::size_t i = 0; i < out.corner_uvs.size(); ++i) out.corner_uvs[i] = vec2(float(i), 0.0f);
@@ -117,7 +118,7 @@ TEST(PbChartUvs, ProviderErrorsAndBadAnswersAreOneClearError) {
   EXPECT_NE(inconsistent.error().message.find("two different UVs"), std::string::npos) << inconsistent.error().message;
 
   options.chart_uvs = [](const Mesh&, std::span<const std::uint32_t> ids, std::uint32_t count) -> Result<ChartUvs> {
-    return ChartUvs{std::vector<std::uint32_t>(ids.begin(), ids.end()), count, {}, {}};
+    return ChartUvs{std::vector<std::uint32_t>(ids.begin(), ids.end()), count, {}, {}, {}};
   };
   auto short_uvs = build_progressive_mesh(grid, options);
   ASSERT_FALSE(short_uvs.ok());
@@ -126,10 +127,98 @@ TEST(PbChartUvs, ProviderErrorsAndBadAnswersAreOneClearError) {
   options.chart_uvs = [](const Mesh& mesh, std::span<const std::uint32_t> ids, std::uint32_t) -> Result<ChartUvs> {
     return ChartUvs{std::vector<std::uint32_t>(ids.begin(), ids.end()),
                     1000,
+                    {},
                     std::vector<vec2>(mesh.indices.size(), vec2(0.0f)),
                     {}};
   };
   auto empty_cluster = build_progressive_mesh(grid, options);
   ASSERT_FALSE(empty_cluster.ok());
   EXPECT_NE(empty_cluster.error().message.find("no triangles"), std::string::npos) << empty_cluster.error().message;
+}
+
+// Two charts per cluster (ChartUvs::chart_cluster): each cluster split in halves
+// at its mean x, each half with its own affine UVs (chart_uv of the chart id). The
+// buffers are the clusters', a seam vertex is one buffer vertex per chart, every
+// triangle's corners and every vertex's coarse copy stay in one chart, no UV flips.
+TEST(PbChartUvs, SeveralChartsPerClusterKeepEachChartsUvs) {
+  const Mesh grid = testing_meshes::uv_grid(90);
+  std::uint32_t clusters_given = 0;
+  BuildOptions options;
+  options.cluster_triangles = 2048;
+  options.chart_uvs = [&](const Mesh& mesh, std::span<const std::uint32_t> triangle_cluster,
+                          std::uint32_t cluster_count) -> Result<ChartUvs> {
+    clusters_given = cluster_count;
+    std::vector<double> sum_x(cluster_count, 0.0), count(cluster_count, 0.0);
+    auto centroid_x = [&](std::size_t t) {
+      return (mesh.positions[mesh.indices[3 * t]].x + mesh.positions[mesh.indices[3 * t + 1]].x +
+              mesh.positions[mesh.indices[3 * t + 2]].x) /
+             3.0;
+    };
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t)
+      sum_x[triangle_cluster[t]] += centroid_x(t), count[triangle_cluster[t]] += 1.0;
+    ChartUvs out;
+    out.chart_count = 2 * cluster_count;
+    for (std::uint32_t c = 0; c < cluster_count; ++c) out.chart_cluster.insert(out.chart_cluster.end(), {c, c});
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+      const std::uint32_t c = triangle_cluster[t];
+      out.triangle_chart.push_back(2 * c + (centroid_x(t) > sum_x[c] / count[c]));
+    }
+    for (std::size_t i = 0; i < mesh.indices.size(); ++i)
+      out.corner_uvs.push_back(chart_uv(mesh.positions[mesh.indices[i]], out.triangle_chart[i / 3]));
+    return out;
+  };
+  auto pm = build_progressive_mesh(grid, options);
+  ASSERT_TRUE(pm.ok()) << pm.error().message;
+  ASSERT_GT(clusters_given, 2u);
+  EXPECT_EQ(pm->clusters.size(), clusters_given);
+  // The chart a vertex's UV was made in (-1: none of its cluster's two).
+  auto chart_of = [](const PbVertex& v, std::uint32_t cluster) {
+    for (std::uint32_t k : {2 * cluster, 2 * cluster + 1}) {
+      const vec2 want = chart_uv(v.position, k);
+      if (want.x == v.u && want.y == v.v) return int(k);
+    }
+    return -1;
+  };
+  std::size_t foreign = 0, mixed = 0, parent_elsewhere = 0, flipped = 0, seam_copies = 0;
+  for (std::uint32_t c = 0; c < pm->clusters.size(); ++c)
+    for (const ClusterLod& lod : pm->clusters[c].lods) {
+      std::set<std::tuple<float, float, float>> positions;
+      for (std::size_t j = 0; j < lod.fine.size(); ++j) {
+        const int fine = chart_of(lod.fine[j], c), coarse = chart_of(lod.coarse[j], c);
+        foreign += fine < 0 || coarse < 0;
+        parent_elsewhere += fine != coarse;
+        const vec3 p = lod.fine[j].position;
+        seam_copies += !positions.insert({p.x, p.y, p.z}).second;
+      }
+      for (std::size_t i = 0; i < lod.indices.size(); i += 3) {
+        const PbVertex &a = lod.fine[lod.indices[i]], &b = lod.fine[lod.indices[i + 1]],
+                       &d = lod.fine[lod.indices[i + 2]];
+        mixed += chart_of(a, c) != chart_of(b, c) || chart_of(a, c) != chart_of(d, c);
+        flipped += !((b.u - a.u) * (d.v - a.v) - (b.v - a.v) * (d.u - a.u) > 0.0f);
+      }
+    }
+  EXPECT_EQ(foreign, 0u);
+  EXPECT_EQ(mixed, 0u);
+  EXPECT_EQ(parent_elsewhere, 0u);
+  EXPECT_EQ(flipped, 0u);
+  EXPECT_GT(seam_copies, pm->clusters.size() * pm->lod_count);  // every cluster LOD has a seam
+}
+
+TEST(PbChartUvs, ChartClustersThatLeaveAGapAreOneClearError) {
+  const Mesh grid = testing_meshes::uv_grid(20);
+  BuildOptions options;
+  options.cluster_triangles = 256;
+  options.chart_uvs = [](const Mesh& mesh, std::span<const std::uint32_t> ids,
+                         std::uint32_t count) -> Result<ChartUvs> {
+    ChartUvs out{std::vector<std::uint32_t>(ids.begin(), ids.end()),
+                 count,
+                 std::vector<std::uint32_t>(count, 0),
+                 std::vector<vec2>(mesh.indices.size(), vec2(0.0f)),
+                 {}};
+    out.chart_cluster.back() = 2;  // cluster 1 gets no chart
+    return out;
+  };
+  auto gap = build_progressive_mesh(grid, options);
+  ASSERT_FALSE(gap.ok());
+  EXPECT_EQ(gap.error().message, "chart uvs: cluster 1 has no chart");
 }

@@ -6,6 +6,7 @@ ictinus_add_test(NAME pb_texture
     texture_lod_test.cpp
     tetris_test.cpp
     coarse_atlas_test.cpp
+    several_charts_test.cpp
   LIBS
     ictinus::pb_texture
     ictinus::cbh

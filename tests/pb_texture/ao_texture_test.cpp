@@ -53,18 +53,21 @@ Mesh corner_scene(bool walls) {
   return m;
 }
 
-Result<ChartSet> charts_of(const Mesh& m) {
+// Small textures for 3 LODs with AO.
+constexpr TextureLayout kSmall{.lod_count = 3, .occlusion = true, .texel_budget = 1 << 14, .max_size = 128};
+
+Result<ChartSet> charts_of(const Mesh& m, const TextureLayout& layout = kSmall) {
   std::vector<std::uint32_t> clusters(m.triangle_count(), 0);
   for (std::size_t t = 288; t < clusters.size(); ++t)
     clusters[t] = 1 + std::uint32_t(t - 288) / 2;  // 12^2 * 2 floor triangles
-  return build_charts(m, clusters, clusters.empty() ? 1 : clusters.back() + 1);
+  ChartOptions options;
+  options.texture = layout;
+  return build_charts(m, clusters, clusters.empty() ? 1 : clusters.back() + 1, options);
 }
 
 BakeOptions small_bake() {
   BakeOptions o;
-  o.lod_count = 3;
-  o.texel_budget = 1 << 14;
-  o.max_size = 128;
+  o.lod_count = kSmall.lod_count;
   o.threads = 2;
   return o;
 }
@@ -181,13 +184,23 @@ TEST(PbTextureAo, BadCallbackRepliesAreOneClearError) {
   auto failed = bake_textures(m, *charts, o);
   ASSERT_FALSE(failed.ok());
   EXPECT_NE(failed.error().message.find("caster: broken"), std::string::npos) << failed.error().message;
+  TextureLayout tiny = kSmall;
+  tiny.max_size = 4;  // below 2^lod_count = 8
+  auto small = charts_of(m, tiny);
+  ASSERT_FALSE(small.ok());
+  EXPECT_NE(small.error().message.find("max_size"), std::string::npos) << small.error().message;
+  // Textures laid out without AO are too small for it.
+  TextureLayout no_ao = kSmall;
+  no_ao.occlusion = false;
+  no_ao.texel_budget = 1;
+  auto without = charts_of(m, no_ao);
+  ASSERT_TRUE(without.ok()) << without.error().message;
   o = small_bake();
   o.ambient_occlusion = [](std::span<const vec3> p, std::span<const vec3>,
                            std::uint32_t) -> Result<std::vector<float>> { return std::vector<float>(p.size(), 1.0f); };
-  o.max_size = 4;  // below 2^lod_count = 8
-  auto small = bake_textures(m, *charts, o);
-  ASSERT_FALSE(small.ok());
-  EXPECT_NE(small.error().message.find("max_size"), std::string::npos) << small.error().message;
+  auto below = bake_textures(m, *without, o);
+  ASSERT_FALSE(below.ok());
+  EXPECT_NE(below.error().message.find("for AO textures"), std::string::npos) << below.error().message;
 }
 
 // The floor in the inside corner of two tall walls: AO 1/4 at every floor texel
@@ -196,7 +209,9 @@ TEST(PbTextureAo, BadCallbackRepliesAreOneClearError) {
 TEST(PbTextureAo, EmbreeAoTexelsMatchTheAnalyticCorner) {
   for (const bool walls : {true, false}) {
     const Mesh m = corner_scene(walls);
-    auto charts = charts_of(m);
+    TextureLayout layout = kSmall;
+    layout.texel_budget = 1 << 24;  // the walls' 20000x area share, capped at max_size: the floor gets 32^2
+    auto charts = charts_of(m, layout);
     ASSERT_TRUE(charts.ok()) << charts.error().message;
     shlight::AoBakeOptions ao_options;
     ao_options.rays_per_vertex = 512;
@@ -204,7 +219,6 @@ TEST(PbTextureAo, EmbreeAoTexelsMatchTheAnalyticCorner) {
     auto caster = shlight::AoCaster::create(m, ao_options);
     ASSERT_TRUE(caster.ok()) << caster.error().message;
     BakeOptions o = small_bake();
-    o.texel_budget = 1 << 24;  // the walls' 20000x area share, capped at max_size: the floor gets 32^2
     o.ambient_occlusion = [&](std::span<const vec3> p, std::span<const vec3> n, std::uint32_t first) {
       return caster->occlusion(p, n, nullptr, first);
     };

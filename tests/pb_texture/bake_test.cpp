@@ -65,12 +65,13 @@ Small small_case(MaterialSource material) {
     const vec3 c = s.mesh.positions[s.mesh.indices[3 * t]];
     ids[t] = (c.x < 0.5f ? 0u : 1u) + (c.y < 0.5f ? 0u : 2u);
   }
-  auto charts = build_charts(s.mesh, ids, 4);
+  ChartOptions chart_options;
+  chart_options.texture = {.lod_count = 3, .occlusion = true, .texel_budget = 4 * 128 * 128};
+  auto charts = build_charts(s.mesh, ids, 4, chart_options);
   EXPECT_TRUE(charts.ok()) << charts.error().message;
   s.charts = std::move(*charts);
   BakeOptions options;
   options.lod_count = 3;
-  options.texel_budget = 4 * 128 * 128;
   options.material = material;
   auto textures = bake_textures(s.mesh, s.charts, options);
   EXPECT_TRUE(textures.ok()) << textures.error().message;
@@ -204,7 +205,6 @@ TEST(PbTextureBake, BaseColourTextureIsSampledThroughTheMeshUvs) {
   s.mesh.materials = {m};
   BakeOptions options;
   options.lod_count = 3;
-  options.texel_budget = 4 * 128 * 128;
   auto textures = bake_textures(s.mesh, s.charts, options);  // kAuto picks the texture
   ASSERT_TRUE(textures.ok()) << textures.error().message;
   s.textures = std::move(*textures);
@@ -231,11 +231,16 @@ TEST(PbTextureBake, BadInputIsOneClearError) {
   EXPECT_NE(no_colours.error().message.find("vertex colours"), std::string::npos) << no_colours.error().message;
   options.material = MaterialSource::kBaseColorTexture;
   EXPECT_FALSE(bake_textures(s.mesh, s.charts, options).ok());
-  options = {};
-  options.max_size = 100;
-  auto size = bake_textures(s.mesh, s.charts, options);
+  ChartOptions chart_options;
+  chart_options.texture.max_size = 100;
+  auto size = build_charts(s.mesh, std::vector<std::uint32_t>(s.mesh.triangle_count(), 0), 1, chart_options);
   ASSERT_FALSE(size.ok());
   EXPECT_NE(size.error().message.find("max_size"), std::string::npos) << size.error().message;
+  options = {};
+  options.lod_count = 9;  // textures of 32^2 and more: too small for 9 LODs
+  auto too_many = bake_textures(s.mesh, s.charts, options);
+  ASSERT_FALSE(too_many.ok());
+  EXPECT_NE(too_many.error().message.find("below 2^8"), std::string::npos) << too_many.error().message;
   // Same triangle count, other vertices: the charts do not fit.
   Mesh shifted = s.mesh;
   for (std::uint32_t& i : shifted.indices) i = (i + 1) % std::uint32_t(shifted.vertex_count());
@@ -280,7 +285,6 @@ TEST(PbTexturePackage, RoundTripAndSingleLodReads) {
   // (cluster, LOD) read returns its AO level.
   BakeOptions bake;
   bake.lod_count = 3;
-  bake.texel_budget = 1 << 14;
   bake.threads = 2;
   bake.ambient_occlusion = [](std::span<const vec3> p, std::span<const vec3>, std::uint32_t) {
     std::vector<float> ao(p.size());

@@ -26,7 +26,9 @@ inline const TexturedMesh& textured_sphere() {
     pb_geometry::BuildOptions build;
     build.lod_count = 3;
     build.cluster_triangles = 256;
-    build.chart_uvs = chart_uv_provider(charts);
+    ChartOptions chart_options;
+    chart_options.texture = {.lod_count = build.lod_count, .texel_budget = 1 << 16};
+    build.chart_uvs = chart_uv_provider(charts, chart_options);
     auto pm = pb_geometry::build_progressive_mesh(mesh, build);
     if (!pm) {
       out.error = pm.error().message;
@@ -34,7 +36,6 @@ inline const TexturedMesh& textured_sphere() {
     }
     BakeOptions bake;
     bake.lod_count = pm->lod_count;
-    bake.texel_budget = 1 << 16;
     bake.material = MaterialSource::kMarble;
     bake.threads = 2;
     auto textures = bake_textures(mesh, *charts, bake);

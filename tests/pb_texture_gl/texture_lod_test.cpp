@@ -45,11 +45,12 @@ const Scene& scene() {
     if (!mesh.ok()) return out;
     auto charts = std::make_shared<ChartSet>();
     pb_geometry::BuildOptions build;
-    build.chart_uvs = chart_uv_provider(charts);
+    ChartOptions chart_options;
+    chart_options.texture = {.occlusion = true, .texel_budget = 1 << 20};
+    build.chart_uvs = chart_uv_provider(charts, chart_options);
     auto pm = pb_geometry::build_progressive_mesh(*mesh, build);
     EXPECT_TRUE(pm.ok()) << pm.error().message;
     BakeOptions bake;
-    bake.texel_budget = 1 << 20;
     auto textures = bake_textures(*mesh, *charts, bake);
     EXPECT_TRUE(textures.ok()) << textures.error().message;
     bake.ambient_occlusion = [](std::span<const vec3> p, std::span<const vec3>, std::uint32_t) {

@@ -85,7 +85,8 @@ nlohmann::json texture_json(const ProgressiveMesh& mesh, const pb_texture::Chart
   double improvement = 0.0;
   for (std::size_t c = 0; c < charts.charts.size(); ++c) {
     const pb_texture::Chart& chart = charts.charts[c];
-    per_chart.push_back({{"cluster", c},
+    const std::uint32_t cluster = charts.chart_cluster[c];
+    per_chart.push_back({{"cluster", cluster},
                          {"triangles", chart.triangles.size()},
                          {"corners", chart.corners.size()},
                          {"stretch_initial", chart.stretch_initial},
@@ -93,7 +94,7 @@ nlohmann::json texture_json(const ProgressiveMesh& mesh, const pb_texture::Chart
                          {"levels", chart.levels},
                          {"split", chart.split},
                          {"stretch_before_split", chart.stretch_unsplit},
-                         {"texture_size", textures.clusters[c].size}});
+                         {"texture_size", textures.clusters[cluster].size}});
     improvement += chart.stretch_initial > 0.0 ? 1.0 - chart.stretch / chart.stretch_initial : 0.0;
   }
   // Flipped UV triangles per LOD, counted from the buffers themselves.
@@ -113,6 +114,7 @@ nlohmann::json texture_json(const ProgressiveMesh& mesh, const pb_texture::Chart
   for (int lod = 0; lod < textures.lod_count; ++lod) texels.push_back(textures.texels(lod));
   return {{"charts", per_chart},
           {"input_clusters", charts.input_clusters},
+          {"clusters", charts.cluster_count()},
           {"stretch_split_rounds", charts.split_rounds},
           {"mean_stretch_reduction", charts.charts.empty() ? 0.0 : improvement / double(charts.charts.size())},
           {"flipped_uv_triangles_per_lod", flipped},
@@ -198,11 +200,16 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1 << 16));
   app.add_flag("--lossless", lossless, "store vertices as 32-byte floats instead of quantized (about 1.6x larger)");
   pb_texture::BakeOptions bake;
+  pb_texture::ChartOptions chart_options;
   std::string material = "auto";
   app.add_flag("--textures", textures,
                "straight-boundary charts + baked per-cluster textures, written into the package and as OUT.ipt");
-  app.add_option("--texels", bake.texel_budget, "with --textures: about this many LOD 0 texels over all clusters")
+  app.add_option("--texels", chart_options.texture.texel_budget,
+                 "with --textures: about this many LOD 0 texels over all clusters")
       ->check(CLI::Range(std::int64_t(1024), std::int64_t(1) << 30));
+  app.add_flag("--several-charts", chart_options.several_charts_per_cluster,
+               "with --textures: a cluster that is not a disk keeps its triangles, its charts packed into its one "
+               "texture (instead of one cluster per chart): for scenes of many small closed parts");
   app.add_option("--material", material, "with --textures: auto, marble, vertex-colors or texture")
       ->check(CLI::IsMember({"auto", "marble", "vertex-colors", "texture"}));
   int ao_texture_rays = 0;
@@ -266,8 +273,9 @@ int main(int argc, char** argv) {
   }
   auto charts = std::make_shared<pb_texture::ChartSet>();
   if (textures) {
-    pb_texture::ChartOptions chart_options;
     chart_options.threads = options.threads;
+    chart_options.texture.lod_count = options.lod_count;
+    chart_options.texture.occlusion = ao_texture_rays > 0;
     options.chart_uvs = pb_texture::chart_uv_provider(charts, chart_options, progress);
   }
   auto built = build_progressive_mesh(*mesh, options, progress, &report);

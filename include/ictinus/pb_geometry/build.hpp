@@ -16,7 +16,7 @@
 //                      indices in vertex-cache order (meshoptimizer).
 // The result holds the promises of shared/DESIGN.md "Invariants": a vertex shared by
 // two clusters has the same position, normal, UV (with chart UVs: its own UV in
-// each cluster's chart) and parent in both at every LOD (no cracks), and coarse[j]
+// each chart) and parent in both at every LOD (no cracks), and coarse[j]
 // is exactly LOD + 1's fine vertex parent[j] (no pops).
 #pragma once
 
@@ -34,16 +34,24 @@
 namespace ictinus::pb_geometry {
 
 // Texture-chart UVs for the LOD 0 clusters, given by a texture preprocess (e.g.
-// ictinus::pb_texture::chart_uv_provider) through BuildOptions::chart_uvs. Each
-// cluster is one chart: a vertex on a cluster boundary has one UV per cluster.
+// ictinus::pb_texture::chart_uv_provider) through BuildOptions::chart_uvs. A chart
+// is a piece of one cluster with its own UVs; a cluster holds one chart or several
+// (chart_cluster), all in the cluster's one texture. A vertex on a chart boundary
+// (a cluster boundary, or a seam between two charts of one cluster) has one UV per
+// chart: in the buffers it is one vertex per chart. The simplifier treats every
+// chart boundary like a cluster boundary: simplified once for both sides, a
+// boundary vertex only collapsing along it, each chart to 1/4 of its vertices.
 struct ChartUvs {
-  // The clustering to build with: one id per triangle in [0, cluster_count). The
-  // provider may refine the clustering it was given (split a cluster that is not a
-  // topological disk); every id must have at least one triangle.
-  std::vector<std::uint32_t> triangle_cluster;
-  std::uint32_t cluster_count = 0;
-  // 3 per triangle: the UV of each triangle corner in its cluster's chart. All
-  // corners of one vertex in one cluster must be equal (one UV per (cluster, vertex)).
+  // The charts: one id per triangle in [0, chart_count). The provider may refine
+  // the clustering it was given (split a cluster that is not a topological disk);
+  // every id must have at least one triangle.
+  std::vector<std::uint32_t> triangle_chart;
+  std::uint32_t chart_count = 0;
+  // Per chart: the cluster it is drawn in, ids in [0, N) each with at least one
+  // chart. Empty: every chart is a cluster of its own (N = chart_count).
+  std::vector<std::uint32_t> chart_cluster;
+  // 3 per triangle: the UV of each triangle corner in its chart. All corners of one
+  // vertex in one chart must be equal (one UV per (chart, vertex)).
   std::vector<vec2> corner_uvs;
   // Vertices that never collapse: the chart outline's corners. Every other chart
   // boundary vertex must lie on a straight segment between two of them in each of
@@ -58,7 +66,7 @@ using ChartUvProvider = std::function<Result<ChartUvs>(
 struct BuildOptions {
   int lod_count = 5;  // static buffers per cluster, 1..16
   int cluster_triangles =
-      8192;         // at most this many input triangles per cluster, >= 16 (8192: room for 4 quarter steps)
+      8192;  // at most this many input triangles per cluster, >= 16 (8192: room for 4 quarter steps)
   // > 0: clusters are also split until each one's bounding box half-diagonal is at
   // most this (world units). The LOD bands' smallest safe k grows with the largest
   // cluster radius, so a few sprawling clusters (sparse terrain, say) would push every
@@ -107,8 +115,9 @@ struct BuildReport {
 // Builds the progressive buffers of `mesh`. Input normals are not used: every
 // level's normals are the area-weighted normals of that level's whole mesh, so a
 // vertex shared by two clusters has one normal. UVs (when present) stay on the
-// vertices and never flip. With options.chart_uvs, the provider's per-cluster UVs
-// are used instead (a vertex shared by two clusters then has one UV per cluster),
+// vertices and never flip. With options.chart_uvs, the provider's per-chart UVs
+// are used instead (a vertex shared by two charts then has one UV, and one buffer
+// vertex, per chart), the provider's clusters (ChartUvs::chart_cluster) are built,
 // its pinned vertices never collapse, and no collapse flips a UV triangle.
 //
 // Progress goes to `reporter.progress` under the stages "clustering",
@@ -116,7 +125,8 @@ struct BuildReport {
 // Errors ("mesh: ..."): invalid or empty mesh, a mesh that is not an oriented
 // 2-manifold (non-manifold edges or vertices, inconsistent orientation, named with
 // the first offending vertices), options out of range, chart UVs of the wrong size,
-// not finite or not one per (cluster, vertex) ("chart uvs: ..."), a locked vertex out
+// not finite or not one per (chart, vertex), chart clusters that do not cover
+// [0, N) ("chart uvs: ..."), a locked vertex out
 // of range ("locked vertices: ..."), or the provider's error.
 // Cost: O(T log T) time, O(T * lod_count) memory for T triangles.
 Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOptions& options = {},

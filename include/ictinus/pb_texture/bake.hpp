@@ -1,9 +1,10 @@
 // ictinus/pb_texture/bake.hpp: per-cluster textures baked from the LOD 0 surface
 // (Sander & Mitchell 2005 §3.2, the talk's "Texture packing" and "Texture LOD").
 //
-// Layout: every chart (= cluster) has its own square texture of `size` x `size`
-// texels, size a power of two, its chart UVs [0, 1]^2 spanning the whole square
-// (GL convention: texel (x, y) covers [x, x+1) x [y, y+1) / size, row 0 at v = 0).
+// Layout: every cluster has its own square texture of `size` x `size` texels,
+// size a power of two from the charts' layout (ChartSet::texture_sizes), its
+// charts' UVs in [0, 1]^2 of it (GL convention: texel (x, y) covers
+// [x, x+1) x [y, y+1) / size, row 0 at v = 0).
 // LOD i's texture is mip level i: (size >> i)^2 texels, exactly 1/4 of LOD i-1's,
 // the 2x2 box filter of LOD i-1 (in linear colour), so each (cluster, LOD) can be
 // stored, streamed and uploaded on its own, and a renderer may also upload all of
@@ -15,7 +16,10 @@
 // normal are evaluated. Texels within one texel outside the chart take the
 // nearest chart point (so bilinear filtering at the chart edge sees the surface),
 // the rest of the square is filled by dilation (breadth first from the chart): no
-// background colour ever bleeds into the chart, at any LOD's mip.
+// background colour ever bleeds into the chart, at any LOD's mip. In a cluster of
+// several charts each chart writes, and dilates into, only its own texels (the
+// layout's grid of coarsest texels, charts.hpp step 7): no chart's colour bleeds
+// into another's, at any LOD's mip.
 //
 // Ambient occlusion (optional, BakeOptions::ambient_occlusion): a texture of half
 // the side per LOD, one channel, AO * 255, over the same [0, 1]^2 chart UVs:
@@ -57,15 +61,16 @@ using AmbientOcclusionFunction = std::function<Result<std::vector<float>>(
     std::span<const vec3> points, std::span<const vec3> normals, std::uint32_t first_index)>;
 
 struct BakeOptions {
-  int lod_count = 5;                    // textures per cluster (mip levels), 1..16: match the progressive mesh
-  std::int64_t texel_budget = 1 << 21;  // about this many LOD 0 texels over all clusters
-  int max_size = 1024;                  // largest cluster texture side (power of two)
+  // Textures per cluster (mip levels), 1..16: match the progressive mesh. The
+  // sizes come from the charts (ChartOptions::texture): at most its lod_count
+  // when a cluster has several charts.
+  int lod_count = 5;
   MaterialSource material = MaterialSource::kAuto;
   float marble_frequency = 3.0f;  // marble bands per bounding-box diagonal
   int threads = 0;                // clusters in parallel; 0: std::thread::hardware_concurrency
   // Set: every cluster also gets a half-resolution AO texture per LOD
-  // (ClusterTexture::occlusion), and texture sides are then at least 2^lod_count
-  // so the coarsest AO level has a texel. Called from the calling thread, one
+  // (ClusterTexture::occlusion); texture sides must then be at least 2^lod_count
+  // so the coarsest AO level has a texel (TextureLayout::occlusion). Called from the calling thread, one
   // batch per cluster (its texel centres inside or within a texel of the chart).
   AmbientOcclusionFunction ambient_occlusion;
 };
@@ -77,12 +82,12 @@ struct ClusterTexture {
   std::vector<Image8>
       occlusion;  // per LOD: half-resolution ambient occlusion ((size >> lod) / 2)^2, or empty when not baked
   std::size_t chart_texels = 0;  // LOD 0 texels whose centre lies inside the chart
-  float stretch = 1.0f;          // the chart's optimized L2 stretch (Chart::stretch), for views and reports
+  float stretch = 1.0f;  // the largest optimized L2 stretch of its charts (Chart::stretch), for views and reports
 };
 
 struct TextureSet {
   int lod_count = 0;
-  std::vector<ClusterTexture> clusters;  // clusters[c]: chart / cluster c
+  std::vector<ClusterTexture> clusters;  // clusters[c]: cluster c (ChartSet::chart_cluster)
   double seconds = 0.0;
 
   double efficiency() const;          // sum of chart_texels / sum of size^2 (LOD 0)
@@ -97,7 +102,8 @@ vec3 procedural_marble(const vec3& p, float frequency);
 
 // Bakes the textures of `charts` (built from `mesh`). Errors ("bake: ..."):
 // options out of range, a material source the mesh does not have, charts that do
-// not belong to the mesh; the AO callback's error, or a reply of the wrong size
+// not belong to the mesh, texture sides too small for lod_count (and AO), more
+// LODs (or AO) than a cluster of several charts was laid out for; the AO callback's error, or a reply of the wrong size
 // or out of [0, 1] ("bake: ambient occlusion: ..."). Cost: O(texels + triangles)
 // per LOD 0, plus the mips, plus the AO callback on a quarter of the texels.
 Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const BakeOptions& options = {},

@@ -7,13 +7,15 @@
 // BEFORE simplification:
 //   1. disks      a cluster that is not a topological disk (several components,
 //                 holes, handles) is split by disk-preserving region growing over
-//                 its triangles; each region becomes a cluster of its own, so a
-//                 chart is always exactly one cluster. Then "ears" (a triangle
+//                 its triangles into charts. By default each becomes a cluster of
+//                 its own (a chart is a cluster); with
+//                 ChartOptions::several_charts_per_cluster they stay in the
+//                 cluster and share its texture (7). Then "ears" (a triangle
 //                 sticking into a neighbour by two edges) move to that neighbour:
 //                 each would cost a corner, i.e. a vertex no LOD may remove;
 //   2. corners    the chart's boundary loop gets corners: vertices where 3+
-//                 clusters meet, where the neighbour across the boundary changes
-//                 (another cluster, the mesh border), plus what makes the
+//                 charts meet, where the neighbour across the boundary changes
+//                 (another chart, the mesh border), plus what makes the
 //                 embedding valid (see charts.cpp) and four "square" corners;
 //   3. outline    the corners are placed on the superellipse |x|^4 + |y|^4 = 1
 //                 (a strictly convex, square-like curve), spaced by 3D boundary arc
@@ -32,10 +34,20 @@
 //   6. bound      a chart still above ChartOptions::max_stretch (a near-closed
 //                 cap, a long tube piece) is split in two (breadth-first halves
 //                 from its two farthest-apart triangles), and steps 1 to 5 run
-//                 again on the halves and on the charts next to them.
-// Chart UVs are in [0, 1]^2, the unit square of the cluster's own texture.
+//                 again on the halves and on the charts next to them;
+//   7. layout     each cluster's texture side from the texel budget by its area
+//                 share (TextureLayout). A cluster of one chart: the chart's
+//                 [0, 1]^2 is the texture. Several: the charts are Tetris-packed
+//                 (pack.hpp) on the grid of the texture's coarsest texels (its
+//                 last mip, or its AO texture's with TextureLayout::occlusion),
+//                 each at its area share, a chart's mask being the texels
+//                 bilinear filtering may read for it. No texel of that grid
+//                 serves two charts, so no mip level ever mixes two charts (every
+//                 finer texel lies in one coarsest texel), and baking fills each
+//                 chart's texels from that chart only (bake.hpp).
+// Chart UVs are in [0, 1]^2, the unit square of the chart's cluster's texture.
 //
-// A vertex on a cluster boundary has one UV per cluster. The corners are pinned
+// A vertex on a chart boundary has one UV per chart. The corners are pinned
 // in pb_geometry's simplifier (ChartUvs::pinned), so a boundary vertex only ever
 // collapses along its straight segment and the chart outline stays put at every
 // LOD: LOD i's texture is mip level i of LOD 0's.
@@ -54,6 +66,14 @@
 
 namespace ictinus::pb_texture {
 
+// The cluster textures' sizes (charts.hpp step 7): bake_textures bakes these.
+struct TextureLayout {
+  int lod_count = 5;                    // texture LODs (mip levels) to keep charts apart at, 1..16: the mesh's
+  bool occlusion = false;               // AO textures will be baked too (half the side: one more level apart)
+  std::int64_t texel_budget = 1 << 21;  // about this many LOD 0 texels over all clusters
+  int max_size = 1024;                  // largest cluster texture side (power of two)
+};
+
 struct ChartOptions {
   // Line-search sweeps per level (hierarchical) or over the chart (single level);
   // 0: keep the Tutte embedding. The default, 2 per level coarse-to-fine, costs
@@ -67,15 +87,23 @@ struct ChartOptions {
   // (vertices no LOD removes) and packing space, hence a loose default.
   double max_stretch = 6.0;
   int max_split_rounds = 3;  // 0: never split for stretch (only to make disks)
-  int threads = 0;           // charts in parallel; 0: std::thread::hardware_concurrency
-  std::uint32_t seed = 1;    // of the random search directions (results are deterministic for a seed)
+  // false: every chart is a cluster of its own (a cluster that is not a disk
+  // becomes several clusters); true: a cluster keeps its triangles and its
+  // charts share its texture (step 7). A scene of many small closed parts (a
+  // temple's blocks and drums) keeps its clusters this way instead of turning
+  // into thousands of tiny ones; the price is texture space (each chart's
+  // texels are kept apart down to the coarsest mip).
+  bool several_charts_per_cluster = false;
+  TextureLayout texture;
+  int threads = 0;         // charts in parallel; 0: std::thread::hardware_concurrency
+  std::uint32_t seed = 1;  // of the random search directions (results are deterministic for a seed)
 };
 
-// One chart = one cluster of the (possibly refined) LOD 0 clustering.
+// One chart: a topological disk of the LOD 0 mesh, in one cluster.
 struct Chart {
   std::vector<std::uint32_t> triangles;  // mesh triangle ids
   std::vector<std::uint32_t> vertices;   // mesh vertex ids, sorted
-  std::vector<vec2> uvs;                 // beside `vertices`, in [0, 1]^2
+  std::vector<vec2> uvs;                 // beside `vertices`, in [0, 1]^2 of its cluster's texture
   std::vector<std::uint32_t> boundary;   // the boundary loop (mesh vertex ids), counter-clockwise in UV
   std::vector<std::uint32_t> corners;    // the subset of `boundary` that is a polygon corner, in loop order
   double area = 0.0;                     // 3D surface area
@@ -95,11 +123,16 @@ struct Chart {
 };
 
 struct ChartSet {
-  std::vector<Chart> charts;                  // charts[c] is cluster c
+  std::vector<Chart> charts;
   std::vector<std::uint32_t> triangle_chart;  // per mesh triangle
+  std::vector<std::uint32_t> chart_cluster;   // per chart: its cluster (the clusters pb_geometry builds)
+  std::vector<int> texture_sizes;             // per cluster: its texture's LOD 0 side (a power of two)
+  TextureLayout texture;                      // what the sizes and the layout were made for
   std::uint32_t input_clusters = 0;           // clusters before disk and stretch splitting
   int split_rounds = 0;                       // rounds in which some chart was split for its stretch
   double seconds = 0.0;                       // wall time of build_charts
+
+  std::size_t cluster_count() const { return texture_sizes.size(); }
 };
 
 // Triangles of all charts of `mesh` whose UV triangle has signed area <= 0 (float).
@@ -108,7 +141,9 @@ std::size_t flipped_uv_triangles(const Mesh& mesh, const ChartSet& charts);
 // The charts of `mesh` for the LOD 0 clustering `triangle_cluster` (ids in
 // [0, cluster_count)). Errors ("mesh: ..."): sizes that do not match, a cluster id
 // out of range, an edge of more than two triangles, a linear solve that fails;
-// ("options: ...") negative stretch_passes or max_split_rounds, max_stretch <= 1.
+// ("options: ...") negative stretch_passes or max_split_rounds, max_stretch <= 1,
+// a texture layout out of range; ("layout: ...") a cluster whose charts fit no
+// texture up to TextureLayout::max_size.
 // Cost: O(T log T) plus the solves (sparse, about O(V^1.5) per chart) and about
 // 3 * stretch_passes * O(T) line searches (the levels shrink geometrically);
 // each split round re-embeds only the split charts and those touching them.
@@ -116,12 +151,12 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
                               std::uint32_t cluster_count, const ChartOptions& options = {},
                               const Reporter& reporter = {});
 
-// The chart set as pb_geometry wants it: refined clustering, corner UVs, pinned corners.
+// The chart set as pb_geometry wants it: charts, their clusters, corner UVs, pinned corners.
 pb_geometry::ChartUvs to_chart_uvs(const Mesh& mesh, const ChartSet& charts);
 
 // A BuildOptions::chart_uvs provider: builds the charts, keeps them in `*out`
-// (for baking after the build), and hands pb_geometry their UVs. Splitting
-// refines the clustering; pb_geometry takes the refined one (ChartUvs).
+// (for baking after the build), and hands pb_geometry their UVs and clusters.
+// Set options.texture.lod_count to the build's lod_count.
 pb_geometry::ChartUvProvider chart_uv_provider(std::shared_ptr<ChartSet> out, ChartOptions options = {},
                                                Reporter reporter = {});
 

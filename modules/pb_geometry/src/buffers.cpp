@@ -12,6 +12,7 @@
 #include <meshoptimizer.h>
 
 #include <algorithm>
+#include <numeric>
 
 namespace ictinus::pb_geometry::detail {
 
@@ -19,38 +20,52 @@ namespace {
 constexpr unsigned kCacheSize = 16;
 }
 
-std::uint32_t OrderedLod::local_index(std::uint32_t global) const {
-  auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(global, 0u));
-  return it != sorted.end() && it->first == global ? it->second : UINT32_MAX;
+std::uint32_t OrderedLod::local_index(std::uint32_t chart, std::uint32_t global) const {
+  const std::uint64_t key = (std::uint64_t(chart) << 32) | global;
+  auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(key, 0u));
+  return it != sorted.end() && it->first == key ? it->second : UINT32_MAX;
 }
 
-OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles, std::span<const vec2> corner_uvs) {
+OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles, std::span<const std::uint32_t> triangle_charts,
+                             std::span<const vec2> corner_uvs) {
   OrderedLod lod;
-  std::vector<std::uint32_t> ids(triangles.begin(), triangles.end());
-  std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  auto key_of = [&](std::size_t i) {
+    const std::uint64_t chart = triangle_charts.empty() ? 0u : triangle_charts[i / 3];
+    return (chart << 32) | triangles[i];
+  };
+  std::vector<std::uint64_t> keys(triangles.size());
+  for (std::size_t i = 0; i < triangles.size(); ++i) keys[i] = key_of(i);
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
   lod.indices.resize(triangles.size());
   for (std::size_t i = 0; i < triangles.size(); ++i)
-    lod.indices[i] = std::uint32_t(std::lower_bound(ids.begin(), ids.end(), triangles[i]) - ids.begin());
-  const std::size_t vertex_count = ids.size();
+    lod.indices[i] = std::uint32_t(std::lower_bound(keys.begin(), keys.end(), key_of(i)) - keys.begin());
+  const std::size_t vertex_count = keys.size();
+  std::vector<unsigned int> remap(vertex_count);
+  std::iota(remap.begin(), remap.end(), 0u);
   if (!lod.indices.empty()) {
     meshopt_optimizeVertexCache(lod.indices.data(), lod.indices.data(), lod.indices.size(), vertex_count);
-    std::vector<unsigned int> remap(vertex_count);
     meshopt_optimizeVertexFetchRemap(remap.data(), lod.indices.data(), lod.indices.size(), vertex_count);
     meshopt_remapIndexBuffer(lod.indices.data(), lod.indices.data(), lod.indices.size(), remap.data());
-    lod.vertices.resize(vertex_count);
-    for (std::size_t v = 0; v < vertex_count; ++v) lod.vertices[remap[v]] = ids[v];
     const meshopt_VertexCacheStatistics stats =
         meshopt_analyzeVertexCache(lod.indices.data(), lod.indices.size(), vertex_count, kCacheSize, 0, 0);
     lod.acmr = stats.acmr;
     lod.atvr = stats.atvr;
   }
+  lod.vertices.resize(vertex_count);
+  lod.charts.resize(vertex_count);
   lod.sorted.resize(vertex_count);
-  for (std::size_t v = 0; v < vertex_count; ++v) lod.sorted[v] = {lod.vertices[v], std::uint32_t(v)};
-  std::sort(lod.sorted.begin(), lod.sorted.end());
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    lod.vertices[remap[v]] = std::uint32_t(keys[v]);
+    lod.charts[remap[v]] = std::uint32_t(keys[v] >> 32);
+    lod.sorted[v] = {keys[v], remap[v]};  // keys are sorted
+  }
   if (!corner_uvs.empty()) {
     lod.uvs.assign(vertex_count, vec2(0.0f));
-    for (std::size_t i = 0; i < triangles.size(); ++i) lod.uvs[lod.local_index(triangles[i])] = corner_uvs[i];
+    for (std::size_t i = 0; i < triangles.size(); ++i) {
+      const std::uint64_t key = key_of(i);
+      lod.uvs[lod.local_index(std::uint32_t(key >> 32), std::uint32_t(key))] = corner_uvs[i];
+    }
   }
   return lod;
 }
@@ -58,9 +73,10 @@ OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles, std::span
 void fill_cluster_lod(ClusterLod& out, const OrderedLod& fine, std::span<const vec3> fine_normals,
                       const OrderedLod* coarse, std::span<const vec3> coarse_normals,
                       std::span<const std::uint32_t> collapsed_into, const Mesh& mesh, std::span<const vec4> ambient) {
-  // UVs are per (cluster, vertex): from this cluster's LOD (fine or coarse).
-  auto vertex = [&](const OrderedLod& lod, std::uint32_t global, std::span<const vec3> normals) {
-    const vec2 uv = lod.uvs.empty() ? vec2(0.0f) : lod.uvs[lod.local_index(global)];
+  // UVs are per (chart, vertex): from this cluster's LOD (fine or coarse).
+  auto vertex = [&](const OrderedLod& lod, std::uint32_t local, std::span<const vec3> normals) {
+    const std::uint32_t global = lod.vertices[local];
+    const vec2 uv = lod.uvs.empty() ? vec2(0.0f) : lod.uvs[local];
     return PbVertex{mesh.positions[global], uv.x, normals[global], uv.y};
   };
   const std::size_t count = fine.vertices.size();
@@ -72,17 +88,17 @@ void fill_cluster_lod(ClusterLod& out, const OrderedLod& fine, std::span<const v
   out.atvr = fine.atvr;
   for (std::size_t j = 0; j < count; ++j) {
     const std::uint32_t global = fine.vertices[j];
-    out.fine[j] = vertex(fine, global, fine_normals);
+    out.fine[j] = vertex(fine, std::uint32_t(j), fine_normals);
     if (!coarse) {
       out.coarse[j] = out.fine[j];
       out.parent[j] = std::uint32_t(j);
       continue;
     }
     const std::uint32_t parent = collapsed_into[global];
-    // The simplifier keeps every vertex's parent in all the vertex's clusters; a
+    // The simplifier keeps every vertex's parent in all the vertex's charts; a
     // missing one is a bug, marked so the build reports it instead of reading past.
-    out.parent[j] = coarse->local_index(parent);
-    out.coarse[j] = out.parent[j] == UINT32_MAX ? out.fine[j] : vertex(*coarse, parent, coarse_normals);
+    out.parent[j] = coarse->local_index(fine.charts[j], parent);
+    out.coarse[j] = out.parent[j] == UINT32_MAX ? out.fine[j] : vertex(*coarse, out.parent[j], coarse_normals);
   }
   // A surviving vertex keeps its input attributes: its bent normal and AO are the input's.
   if (!ambient.empty()) {

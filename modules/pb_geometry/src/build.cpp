@@ -34,52 +34,58 @@ Result<void> check_options(const BuildOptions& options) {
   if (options.lod_count < 1 || options.lod_count > 16)
     return make_error("options", "lod_count " + std::to_string(options.lod_count) + " is outside [1, 16]");
   if (!(options.max_cluster_radius >= 0.0f) || !std::isfinite(options.max_cluster_radius))
-    return make_error("options", "max_cluster_radius " + std::to_string(options.max_cluster_radius) +
-                                     " is not a finite radius >= 0");
+    return make_error(
+        "options", "max_cluster_radius " + std::to_string(options.max_cluster_radius) + " is not a finite radius >= 0");
   if (options.cluster_triangles < 16)
     return make_error("options", "cluster_triangles " + std::to_string(options.cluster_triangles) + " is below 16");
   if (options.threads < 0) return make_error("options", "threads " + std::to_string(options.threads) + " is negative");
   return {};
 }
 
-// A provider's answer must fit the mesh: sizes, ids, finite UVs, one UV per (cluster, vertex).
+// A provider's answer must fit the mesh: sizes, ids, finite UVs, one UV per (chart, vertex).
 Result<void> check_chart_uvs(const Mesh& mesh, const ChartUvs& charts) {
   const std::size_t triangles = mesh.triangle_count();
-  if (charts.triangle_cluster.size() != triangles)
-    return make_error("chart uvs", std::to_string(charts.triangle_cluster.size()) + " cluster ids for " +
+  if (charts.triangle_chart.size() != triangles)
+    return make_error("chart uvs", std::to_string(charts.triangle_chart.size()) + " chart ids for " +
                                        std::to_string(triangles) + " triangles");
   if (charts.corner_uvs.size() != 3 * triangles)
     return make_error("chart uvs", std::to_string(charts.corner_uvs.size()) + " corner UVs for " +
                                        std::to_string(triangles) + " triangles (3 each)");
-  std::vector<std::uint8_t> used(charts.cluster_count, 0);
+  std::vector<std::uint8_t> used(charts.chart_count, 0);
   for (std::size_t t = 0; t < triangles; ++t) {
-    if (charts.triangle_cluster[t] >= charts.cluster_count)
-      return make_error("chart uvs", "triangle " + std::to_string(t) + " has cluster " +
-                                         std::to_string(charts.triangle_cluster[t]) + " of " +
-                                         std::to_string(charts.cluster_count));
-    used[charts.triangle_cluster[t]] = 1;
+    if (charts.triangle_chart[t] >= charts.chart_count)
+      return make_error("chart uvs", "triangle " + std::to_string(t) + " has chart " +
+                                         std::to_string(charts.triangle_chart[t]) + " of " +
+                                         std::to_string(charts.chart_count));
+    used[charts.triangle_chart[t]] = 1;
   }
-  for (std::uint32_t c = 0; c < charts.cluster_count; ++c)
-    if (!used[c]) return make_error("chart uvs", "cluster " + std::to_string(c) + " has no triangles");
-  for (std::uint32_t v : charts.pinned)
-    if (v >= mesh.vertex_count())
-      return make_error("chart uvs",
-                        "pinned vertex " + std::to_string(v) + " of " + std::to_string(mesh.vertex_count()));
-  // (cluster, vertex) -> UV, through a sort of the corners.
+  for (std::uint32_t c = 0; c < charts.chart_count; ++c)
+    if (!used[c]) return make_error("chart uvs", "chart " + std::to_string(c) + " has no triangles");
+  if (!charts.chart_cluster.empty()) {
+    if (charts.chart_cluster.size() != charts.chart_count)
+      return make_error("chart uvs", std::to_string(charts.chart_cluster.size()) + " chart clusters for " +
+                                         std::to_string(charts.chart_count) + " charts");
+    const std::uint32_t clusters = *std::max_element(charts.chart_cluster.begin(), charts.chart_cluster.end()) + 1;
+    std::vector<std::uint8_t> drawn(clusters, 0);
+    for (std::uint32_t c : charts.chart_cluster) drawn[c] = 1;
+    for (std::uint32_t c = 0; c < clusters; ++c)
+      if (!drawn[c]) return make_error("chart uvs", "cluster " + std::to_string(c) + " has no chart");
+  }
+  // (chart, vertex) -> UV, through a sort of the corners.
   std::vector<std::pair<std::uint64_t, std::uint32_t>> corners(3 * triangles);
   for (std::size_t i = 0; i < 3 * triangles; ++i) {
     const vec2 uv = charts.corner_uvs[i];
     if (!std::isfinite(uv.x) || !std::isfinite(uv.y))
       return make_error("chart uvs", "corner " + std::to_string(i % 3) + " of triangle " + std::to_string(i / 3) +
                                          " has a UV that is not finite");
-    corners[i] = {(std::uint64_t(charts.triangle_cluster[i / 3]) << 32) | mesh.indices[i], std::uint32_t(i)};
+    corners[i] = {(std::uint64_t(charts.triangle_chart[i / 3]) << 32) | mesh.indices[i], std::uint32_t(i)};
   }
   std::sort(corners.begin(), corners.end());
   for (std::size_t i = 1; i < corners.size(); ++i)
     if (corners[i].first == corners[i - 1].first &&
         charts.corner_uvs[corners[i].second] != charts.corner_uvs[corners[i - 1].second])
       return make_error("chart uvs", "vertex " + std::to_string(corners[i].first & 0xffffffffu) +
-                                         " has two different UVs in cluster " + std::to_string(corners[i].first >> 32));
+                                         " has two different UVs in chart " + std::to_string(corners[i].first >> 32));
   return {};
 }
 
@@ -149,20 +155,25 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
   const int lod_count = options.lod_count;
 
   reporter.report("clustering", 0.0f);
-  detail::Clustering clustering = detail::cluster_triangles(mesh, std::size_t(options.cluster_triangles), options.max_cluster_radius);
+  detail::Clustering clustering =
+      detail::cluster_triangles(mesh, std::size_t(options.cluster_triangles), options.max_cluster_radius);
   reporter.report("clustering", 1.0f);
   const double clustering_seconds = seconds_since(start);
 
   Clock::time_point stage = Clock::now();
   std::vector<vec2> corner_uvs;
   std::vector<std::uint32_t> pinned;
+  // The simplifier's units are the charts (without chart UVs: the clusters);
+  // chart_cluster groups them into the clusters that get buffers.
+  std::vector<std::uint32_t> chart_cluster;
   double chart_seconds = 0.0;
   if (options.chart_uvs) {
     auto charts = options.chart_uvs(mesh, clustering.triangle_cluster, clustering.cluster_count);
     if (!charts) return charts.error();
     if (auto ok = check_chart_uvs(mesh, *charts); !ok) return ok.error();
-    clustering.triangle_cluster = std::move(charts->triangle_cluster);
-    clustering.cluster_count = charts->cluster_count;
+    clustering.triangle_cluster = std::move(charts->triangle_chart);
+    clustering.cluster_count = charts->chart_count;
+    chart_cluster = std::move(charts->chart_cluster);
     corner_uvs = std::move(charts->corner_uvs);
     pinned = std::move(charts->pinned);
     chart_seconds = seconds_since(stage);
@@ -175,12 +186,30 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
   detail::Level level = (*simplifier)->current_level();
   double simplification_seconds = seconds_since(stage), buffer_seconds = 0.0;
 
-  const std::size_t cluster_count = clustering.cluster_count;
+  // Per cluster, its charts (one each without chart_cluster).
+  std::vector<std::vector<std::uint32_t>> cluster_charts;
+  if (chart_cluster.empty()) {
+    cluster_charts.resize(clustering.cluster_count);
+    for (std::uint32_t c = 0; c < clustering.cluster_count; ++c) cluster_charts[c] = {c};
+  } else {
+    cluster_charts.resize(*std::max_element(chart_cluster.begin(), chart_cluster.end()) + 1);
+    for (std::uint32_t c = 0; c < clustering.cluster_count; ++c) cluster_charts[chart_cluster[c]].push_back(c);
+  }
+  const std::size_t cluster_count = cluster_charts.size();
   auto order_level = [&](const detail::Level& l) {
     std::vector<detail::OrderedLod> ordered(cluster_count);
+    const bool uvs = !l.cluster_corner_uvs.empty();
     parallel_for(cluster_count, threads, [&](std::size_t c) {
-      ordered[c] = detail::order_cluster_lod(
-          l.cluster_triangles[c], l.cluster_corner_uvs.empty() ? std::span<const vec2>{} : l.cluster_corner_uvs[c]);
+      // The cluster's charts one after another, each triangle with its chart.
+      std::vector<std::uint32_t> triangles, triangle_charts;
+      std::vector<vec2> uv;
+      for (std::uint32_t chart : cluster_charts[c]) {
+        const std::vector<std::uint32_t>& t = l.cluster_triangles[chart];
+        triangles.insert(triangles.end(), t.begin(), t.end());
+        triangle_charts.insert(triangle_charts.end(), t.size() / 3, chart);
+        if (uvs) uv.insert(uv.end(), l.cluster_corner_uvs[chart].begin(), l.cluster_corner_uvs[chart].end());
+      }
+      ordered[c] = detail::order_cluster_lod(triangles, triangle_charts, uv);
     });
     return ordered;
   };

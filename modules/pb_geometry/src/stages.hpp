@@ -68,24 +68,31 @@ class Simplifier {
 // ---- buffers.cpp -------------------------------------------------------------
 
 // A cluster's LOD in vertex-cache order: which global vertices, in local order,
-// and the local index buffer.
+// and the local index buffer. A local vertex is a (chart, global vertex) pair: a
+// vertex on a seam between two charts of the cluster is two local vertices, one
+// per chart UV (without charts every triangle is chart 0).
 struct OrderedLod {
   std::vector<std::uint32_t> vertices;  // global ids, local order
+  std::vector<std::uint32_t> charts;    // beside `vertices`: the chart of each
   std::vector<std::uint32_t> indices;   // local
-  std::vector<vec2> uvs;                // per local vertex: its UV in this cluster (empty without UVs)
+  std::vector<vec2> uvs;                // per local vertex: its UV in its chart (empty without UVs)
   float acmr = 0.0f;
   float atvr = 0.0f;
-  // Local index of a global vertex of this LOD (binary search). Precondition: present.
-  std::uint32_t local_index(std::uint32_t global) const;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> sorted;  // (global, local)
+  // Local index of (chart, global vertex) (binary search); UINT32_MAX if absent.
+  std::uint32_t local_index(std::uint32_t chart, std::uint32_t global) const;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> sorted;  // ((chart << 32) | global, local)
 };
 
+// `triangle_charts`: one chart id per triangle (3 indices), or empty (all chart 0);
 // `corner_uvs`: beside `triangles` (one per index), or empty.
-OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles, std::span<const vec2> corner_uvs = {});
+OrderedLod order_cluster_lod(std::span<const std::uint32_t> triangles,
+                             std::span<const std::uint32_t> triangle_charts = {},
+                             std::span<const vec2> corner_uvs = {});
 
 // Fills the buffers of one cluster LOD. `coarse` and `coarse_normals` are LOD + 1's;
 // null for the coarsest LOD (coarse = fine, parents = self). `collapsed_into` maps a
-// global vertex of this level to its parent's global id.
+// global vertex of this level to its parent's global id; a vertex's parent is the
+// parent's vertex in the same chart.
 // `ambient`: per global vertex (bent normal, AO), or empty.
 void fill_cluster_lod(ClusterLod& out, const OrderedLod& fine, std::span<const vec3> fine_normals,
                       const OrderedLod* coarse, std::span<const vec3> coarse_normals,

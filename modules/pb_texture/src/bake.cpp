@@ -13,8 +13,6 @@
 namespace ictinus::pb_texture {
 namespace {
 
-bool power_of_two(int x) { return x > 0 && (x & (x - 1)) == 0; }
-
 float hash01(int x, int y, int z) {
   std::uint32_t h = std::uint32_t(x) * 0x8da6b343u ^ std::uint32_t(y) * 0xd8163841u ^ std::uint32_t(z) * 0xcb1ab31fu;
   h ^= h >> 13;
@@ -130,15 +128,24 @@ struct Texel {
   float distance = std::numeric_limits<float>::infinity();  // 0: inside the chart
 };
 
+constexpr std::uint32_t kNoOwner = std::numeric_limits<std::uint32_t>::max();
+
 // Breadth-first dilation: each unset texel takes the mean of its set 8-neighbours
-// at the moment the front reaches it.
-void dilate(std::vector<Texel>& texels, int size) {
+// at the moment the front reaches it. With `owner` (per texel, the chart whose
+// texels it is, kNoOwner for none), a chart's texel only takes its own chart's
+// values; what the front cannot reach that way is then filled from any texel.
+void dilate(std::vector<Texel>& texels, int size, std::span<const std::uint32_t> owner = {}) {
   std::deque<int> front;
   std::vector<std::uint8_t> set(texels.size(), 0);
   for (std::size_t i = 0; i < texels.size(); ++i)
     if (texels[i].distance < std::numeric_limits<float>::infinity()) set[i] = 1, front.push_back(int(i));
   if (front.empty()) return;
+  // May texel `to` take the value of texel `from`?
+  auto takes = [&](std::size_t to, std::size_t from) {
+    return owner.empty() || owner[to] == kNoOwner || owner[to] == owner[from];
+  };
   std::vector<std::uint8_t> queued(set);
+  bool unreached = false;
   while (!front.empty()) {
     const int i = front.front();
     front.pop_front();
@@ -149,9 +156,11 @@ void dilate(std::vector<Texel>& texels, int size) {
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const int xx = x + dx, yy = y + dy;
-          if (xx < 0 || yy < 0 || xx >= size || yy >= size || !set[std::size_t(yy * size + xx)]) continue;
-          sum.albedo += texels[std::size_t(yy * size + xx)].albedo;
-          sum.normal += texels[std::size_t(yy * size + xx)].normal;
+          if (xx < 0 || yy < 0 || xx >= size || yy >= size) continue;
+          const std::size_t j = std::size_t(yy * size + xx);
+          if (!set[j] || !takes(std::size_t(i), j)) continue;
+          sum.albedo += texels[j].albedo;
+          sum.normal += texels[j].normal;
           ++count;
         }
       texels[std::size_t(i)].albedo = sum.albedo / float(count);
@@ -163,9 +172,18 @@ void dilate(std::vector<Texel>& texels, int size) {
         const int xx = x + dx, yy = y + dy;
         if (xx < 0 || yy < 0 || xx >= size || yy >= size) continue;
         const std::size_t j = std::size_t(yy * size + xx);
-        if (!queued[j]) queued[j] = 1, front.push_back(int(j));
+        if (queued[j]) continue;
+        if (takes(j, std::size_t(i)))
+          queued[j] = 1, front.push_back(int(j));
+        else
+          unreached = true;
       }
   }
+  if (!unreached) return;
+  for (std::size_t i = 0; i < texels.size(); ++i)  // every set texel seeds the second pass
+    if (set[i] && texels[i].distance == std::numeric_limits<float>::infinity())
+      texels[i].distance = std::numeric_limits<float>::max();
+  dilate(texels, size);
 }
 
 Image8 encode(const std::vector<Texel>& texels, int size, bool normals) {
@@ -186,57 +204,83 @@ Image8 encode(const std::vector<Texel>& texels, int size, bool normals) {
   return image;
 }
 
-// The texels of a size x size texture over the chart's UVs: centres inside a UV
-// triangle (distance 0), then those within one texel of the chart, which take the
-// nearest chart point. Each holds its LOD 0 surface point, interpolated normal
-// (the face normal where that is zero) and, with `material`, the albedo there.
-std::vector<Texel> rasterize(const SurfaceSampler& sampler, const Chart& chart, int size, bool material) {
+// One cluster's texture layout: its charts and the owner of each coarsest-grid texel.
+struct ClusterLayout {
+  std::vector<const Chart*> charts;
+  std::vector<std::uint32_t> chart_ids;
+  std::vector<std::uint32_t> grid_owner;  // detail::layout_owners
+  int grid = 1;
+
+  // Per texel of a size x size texture: the chart whose texels it is, or kNoOwner.
+  std::vector<std::uint32_t> owners(int size) const {
+    std::vector<std::uint32_t> out(std::size_t(size) * std::size_t(size));
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x)
+        out[std::size_t(y) * std::size_t(size) + std::size_t(x)] =
+            grid_owner[std::size_t(y * grid / size) * std::size_t(grid) + std::size_t(x * grid / size)];
+    return out;
+  }
+};
+
+// The texels of a size x size texture over the cluster's charts' UVs: centres
+// inside a UV triangle (distance 0), then those within one texel of a chart,
+// which take the nearest point of that chart; a chart writes only its own texels
+// (`owner`). Each holds its LOD 0 surface point, interpolated normal (the face
+// normal where that is zero) and, with `material`, the albedo there.
+std::vector<Texel> rasterize(const SurfaceSampler& sampler, const ClusterLayout& layout,
+                             std::span<const std::uint32_t> owner, int size, bool material) {
   const Mesh& mesh = sampler.mesh;
   std::vector<Texel> texels(std::size_t(size) * std::size_t(size));
   const float scale = float(size);
-  for (int pass = 0; pass < 2; ++pass) {
-    const float reach = pass == 0 ? 0.0f : 1.0f;
-    for (std::uint32_t t : chart.triangles) {
-      const std::uint32_t* i = &mesh.indices[3 * t];
-      const vec2 a = chart.uv_of(i[0]) * scale, b = chart.uv_of(i[1]) * scale, c = chart.uv_of(i[2]) * scale;
-      const int x0 = std::max(0, int(std::floor(std::min({a.x, b.x, c.x}) - 0.5f - reach)));
-      const int y0 = std::max(0, int(std::floor(std::min({a.y, b.y, c.y}) - 0.5f - reach)));
-      const int x1 = std::min(size - 1, int(std::ceil(std::max({a.x, b.x, c.x}) - 0.5f + reach)));
-      const int y1 = std::min(size - 1, int(std::ceil(std::max({a.y, b.y, c.y}) - 0.5f + reach)));
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) {
-          Texel& texel = texels[std::size_t(y * size + x)];
-          const vec2 q(float(x) + 0.5f, float(y) + 0.5f);
-          vec3 w;
-          float distance = 0.0f;
-          if (pass == 0) {
-            w = barycentric(a, b, c, q);
-            if (!(w.x >= 0.0f && w.y >= 0.0f && w.z >= 0.0f) || texel.distance == 0.0f) continue;
-          } else {
-            if (texel.distance == 0.0f) continue;
-            std::tie(w, distance) = nearest_on_triangle(a, b, c, q);
-            if (!(distance <= reach) || distance >= texel.distance) continue;
+  for (std::size_t c = 0; c < layout.charts.size(); ++c) {
+    const Chart& chart = *layout.charts[c];
+    for (int pass = 0; pass < 2; ++pass) {
+      const float reach = pass == 0 ? 0.0f : 1.0f;
+      for (std::uint32_t t : chart.triangles) {
+        const std::uint32_t* i = &mesh.indices[3 * t];
+        const vec2 a = chart.uv_of(i[0]) * scale, b = chart.uv_of(i[1]) * scale, c2 = chart.uv_of(i[2]) * scale;
+        const int x0 = std::max(0, int(std::floor(std::min({a.x, b.x, c2.x}) - 0.5f - reach)));
+        const int y0 = std::max(0, int(std::floor(std::min({a.y, b.y, c2.y}) - 0.5f - reach)));
+        const int x1 = std::min(size - 1, int(std::ceil(std::max({a.x, b.x, c2.x}) - 0.5f + reach)));
+        const int y1 = std::min(size - 1, int(std::ceil(std::max({a.y, b.y, c2.y}) - 0.5f + reach)));
+        for (int y = y0; y <= y1; ++y)
+          for (int x = x0; x <= x1; ++x) {
+            const std::size_t index = std::size_t(y * size + x);
+            if (owner[index] != layout.chart_ids[c]) continue;
+            Texel& texel = texels[index];
+            const vec2 q(float(x) + 0.5f, float(y) + 0.5f);
+            vec3 w;
+            float distance = 0.0f;
+            if (pass == 0) {
+              w = barycentric(a, b, c2, q);
+              if (!(w.x >= 0.0f && w.y >= 0.0f && w.z >= 0.0f) || texel.distance == 0.0f) continue;
+            } else {
+              if (texel.distance == 0.0f) continue;
+              std::tie(w, distance) = nearest_on_triangle(a, b, c2, q);
+              if (!(distance <= reach) || distance >= texel.distance) continue;
+            }
+            const vec3 p = mesh.positions[i[0]] * w.x + mesh.positions[i[1]] * w.y + mesh.positions[i[2]] * w.z;
+            if (material) texel.albedo = sampler.albedo(t, w, p);
+            texel.normal = sampler.normals[i[0]] * w.x + sampler.normals[i[1]] * w.y + sampler.normals[i[2]] * w.z;
+            if (!(glm::length(texel.normal) > 1e-12f))
+              texel.normal =
+                  glm::cross(mesh.positions[i[1]] - mesh.positions[i[0]], mesh.positions[i[2]] - mesh.positions[i[0]]);
+            texel.position = p;
+            texel.distance = distance;
           }
-          const vec3 p = mesh.positions[i[0]] * w.x + mesh.positions[i[1]] * w.y + mesh.positions[i[2]] * w.z;
-          if (material) texel.albedo = sampler.albedo(t, w, p);
-          texel.normal = sampler.normals[i[0]] * w.x + sampler.normals[i[1]] * w.y + sampler.normals[i[2]] * w.z;
-          if (!(glm::length(texel.normal) > 1e-12f))
-            texel.normal =
-                glm::cross(mesh.positions[i[1]] - mesh.positions[i[0]], mesh.positions[i[2]] - mesh.positions[i[0]]);
-          texel.position = p;
-          texel.distance = distance;
-        }
+      }
     }
   }
   return texels;
 }
 
-void bake_cluster(const SurfaceSampler& sampler, const Chart& chart, int lod_count, ClusterTexture& out) {
+void bake_cluster(const SurfaceSampler& sampler, const ClusterLayout& layout, int lod_count, ClusterTexture& out) {
   const int size = out.size;
-  std::vector<Texel> texels = rasterize(sampler, chart, size, true);
+  const std::vector<std::uint32_t> owner = layout.owners(size);
+  std::vector<Texel> texels = rasterize(sampler, layout, owner, size, true);
   out.chart_texels = 0;
   for (const Texel& t : texels) out.chart_texels += t.distance == 0.0f;
-  dilate(texels, size);
+  dilate(texels, size, owner);
 
   out.albedo.clear();
   out.normal.clear();
@@ -262,8 +306,8 @@ void bake_cluster(const SurfaceSampler& sampler, const Chart& chart, int lod_cou
 
 // AO texels (albedo.x holds the AO) of side `side`, dilated, to lod_count levels
 // of one-channel images, each the 2x2 box filter of the finer.
-std::vector<Image8> occlusion_levels(std::vector<Texel> texels, int side, int lod_count) {
-  dilate(texels, side);
+std::vector<Image8> occlusion_levels(std::vector<Texel> texels, const ClusterLayout& layout, int side, int lod_count) {
+  dilate(texels, side, layout.owners(side));
   std::vector<Image8> levels;
   for (int lod = 0; lod < lod_count; ++lod) {
     const int s = side >> lod;
@@ -327,10 +371,6 @@ Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const
   const auto start = std::chrono::steady_clock::now();
   if (options.lod_count < 1 || options.lod_count > 16)
     return make_error("bake", "lod_count " + std::to_string(options.lod_count) + " is outside [1, 16]");
-  if (!power_of_two(options.max_size) || options.max_size < (1 << (options.lod_count - 1)))
-    return make_error("bake", "max_size " + std::to_string(options.max_size) +
-                                  " is not a power of two of at least 2^(lod_count - 1)");
-  if (options.texel_budget <= 0) return make_error("bake", "texel_budget must be positive");
   if (charts.triangle_chart.size() != mesh.triangle_count())
     return make_error("bake", "the charts were built for " + std::to_string(charts.triangle_chart.size()) +
                                   " triangles, the mesh has " + std::to_string(mesh.triangle_count()));
@@ -376,44 +416,66 @@ Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const
   const float diagonal = glm::length(box.max - box.min);
   sampler.inv_diagonal = diagonal > 0.0f ? 1.0f / diagonal : 1.0f;
 
+  // The charts' layout (charts.hpp step 7): it keeps charts apart down to the
+  // level it was made for, so a cluster of several charts must not bake more.
+  const std::size_t clusters = charts.cluster_count();
+  if (charts.chart_cluster.size() != charts.charts.size())
+    return make_error("bake", "the charts have no layout (" + std::to_string(charts.chart_cluster.size()) +
+                                  " chart clusters for " + std::to_string(charts.charts.size()) + " charts)");
+  std::vector<ClusterLayout> layouts(clusters);
+  for (std::uint32_t c = 0; c < charts.charts.size(); ++c) {
+    if (charts.chart_cluster[c] >= clusters)
+      return make_error("bake", "chart " + std::to_string(c) + " is in cluster " +
+                                    std::to_string(charts.chart_cluster[c]) + " of " + std::to_string(clusters));
+    layouts[charts.chart_cluster[c]].charts.push_back(&charts.charts[c]);
+    layouts[charts.chart_cluster[c]].chart_ids.push_back(c);
+  }
+  const bool occlusion = bool(options.ambient_occlusion);
+  for (std::size_t k = 0; k < clusters; ++k) {
+    const int size = charts.texture_sizes[k];
+    if (!(size >= 1 << (options.lod_count - (occlusion ? 0 : 1))))
+      return make_error("bake", "cluster " + std::to_string(k) + "'s texture side " + std::to_string(size) +
+                                    " is below 2^" + std::to_string(options.lod_count - (occlusion ? 0 : 1)) +
+                                    (occlusion ? " for AO textures" : "") + " for " +
+                                    std::to_string(options.lod_count) + " LODs (ChartOptions::texture)");
+    if (layouts[k].charts.size() > 1 &&
+        (options.lod_count > charts.texture.lod_count || (occlusion && !charts.texture.occlusion)))
+      return make_error("bake", "the charts were laid out for " + std::to_string(charts.texture.lod_count) + " LODs" +
+                                    (charts.texture.occlusion ? " with AO" : "") + ", not " +
+                                    std::to_string(options.lod_count) + (occlusion ? " with AO" : "") + ": cluster " +
+                                    std::to_string(k) + "'s charts would mix at the coarsest mip");
+  }
+
   TextureSet set;
   set.lod_count = options.lod_count;
-  set.clusters.resize(charts.charts.size());
-  double total_area = 0.0;
-  for (const Chart& c : charts.charts) total_area += c.area;
-  // With AO, the coarsest AO level ((size >> (lod_count - 1)) / 2) needs a texel.
-  const bool occlusion = bool(options.ambient_occlusion);
-  const int min_size = std::max(4, 1 << (options.lod_count - (occlusion ? 0 : 1)));
-  if (options.max_size < min_size)
-    return make_error("bake", "max_size " + std::to_string(options.max_size) + " is below " + std::to_string(min_size) +
-                                  ", the smallest texture side " + (occlusion ? "with AO textures" : "") + " for " +
-                                  std::to_string(options.lod_count) + " LODs");
-  for (std::size_t c = 0; c < charts.charts.size(); ++c) {
-    // The chart fills about 0.85 of its square; texels by its share of the area.
-    const double wanted =
-        std::sqrt(double(options.texel_budget) * charts.charts[c].area / std::max(total_area, 1e-30) / 0.85);
-    int size = min_size;
-    while (size < options.max_size && double(size) * std::sqrt(2.0) < wanted) size *= 2;
-    set.clusters[c].size = size;
-    set.clusters[c].stretch = float(charts.charts[c].stretch);
+  set.clusters.resize(clusters);
+  for (std::size_t k = 0; k < clusters; ++k) {
+    ClusterLayout& layout = layouts[k];
+    set.clusters[k].size = charts.texture_sizes[k];
+    layout.grid = detail::layout_grid(charts.texture_sizes[k], charts.texture);
+    layout.grid_owner = detail::layout_owners(mesh, charts, layout.chart_ids, layout.grid);
+    for (const Chart* chart : layout.charts)
+      set.clusters[k].stretch = std::max(set.clusters[k].stretch, float(chart->stretch));
   }
   const int threads = options.threads > 0 ? options.threads : std::max(1, int(std::thread::hardware_concurrency()));
   std::atomic<std::size_t> done{0};
   reporter.report("baking", 0.0f);
-  parallel_for(charts.charts.size(), threads, [&](std::size_t c) {
-    bake_cluster(sampler, charts.charts[c], options.lod_count, set.clusters[c]);
-    reporter.report("baking", float(++done) / float(charts.charts.size()));
+  parallel_for(clusters, threads, [&](std::size_t c) {
+    bake_cluster(sampler, layouts[c], options.lod_count, set.clusters[c]);
+    reporter.report("baking", float(++done) / float(clusters));
   });
   if (occlusion) {
     // Rasterize in parallel, ask the callback per cluster from this thread, then
     // dilate and filter in parallel.
-    std::vector<std::vector<Texel>> ao(charts.charts.size());
-    parallel_for(charts.charts.size(), threads,
-                 [&](std::size_t c) { ao[c] = rasterize(sampler, charts.charts[c], set.clusters[c].size / 2, false); });
+    std::vector<std::vector<Texel>> ao(clusters);
+    parallel_for(clusters, threads, [&](std::size_t c) {
+      const int side = set.clusters[c].size / 2;
+      ao[c] = rasterize(sampler, layouts[c], layouts[c].owners(side), side, false);
+    });
     std::uint32_t first_index = 0;
     std::vector<vec3> points, normals;
-    for (std::size_t c = 0; c < charts.charts.size(); ++c) {
-      reporter.report("ambient occlusion texels", float(c) / float(charts.charts.size()));
+    for (std::size_t c = 0; c < clusters; ++c) {
+      reporter.report("ambient occlusion texels", float(c) / float(clusters));
       points.clear();
       normals.clear();
       for (const Texel& t : ao[c])
@@ -438,8 +500,9 @@ Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const
       first_index += std::uint32_t(points.size());
     }
     reporter.report("ambient occlusion texels", 1.0f);
-    parallel_for(charts.charts.size(), threads, [&](std::size_t c) {
-      set.clusters[c].occlusion = occlusion_levels(std::move(ao[c]), set.clusters[c].size / 2, options.lod_count);
+    parallel_for(clusters, threads, [&](std::size_t c) {
+      set.clusters[c].occlusion =
+          occlusion_levels(std::move(ao[c]), layouts[c], set.clusters[c].size / 2, options.lod_count);
     });
   }
   set.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -551,14 +551,40 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
     chart.stretch_unsplit = std::isnan(first) ? chart.stretch : first;
     chart.split = !std::isnan(first);
   }
+  // Clusters: the charts themselves, or the input cluster most of a chart's
+  // triangles come from (an ear may have moved in from a neighbour), numbered
+  // densely in input order.
+  set.chart_cluster.resize(set.charts.size());
+  if (!options.several_charts_per_cluster) {
+    std::iota(set.chart_cluster.begin(), set.chart_cluster.end(), 0u);
+  } else {
+    std::vector<std::uint32_t> dense(cluster_count, kNone);
+    std::vector<std::uint32_t> majority(set.charts.size());
+    for (std::size_t c = 0; c < set.charts.size(); ++c) {
+      std::map<std::uint32_t, std::size_t> votes;
+      for (std::uint32_t t : set.charts[c].triangles) ++votes[triangle_cluster[t]];
+      majority[c] = std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) {
+                      return a.second < b.second;
+                    })->first;
+      dense[majority[c]] = 0;
+    }
+    std::uint32_t next_id = 0;
+    for (std::uint32_t& d : dense)
+      if (d != kNone) d = next_id++;
+    for (std::size_t c = 0; c < set.charts.size(); ++c) set.chart_cluster[c] = dense[majority[c]];
+  }
+  reporter.report("chart layout", 0.0f);
+  if (auto laid = detail::layout_textures(mesh, set, options.texture, threads); !laid) return laid.error();
+  reporter.report("chart layout", 1.0f);
   set.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return set;
 }
 
 pb_geometry::ChartUvs to_chart_uvs(const Mesh& mesh, const ChartSet& charts) {
   pb_geometry::ChartUvs out;
-  out.triangle_cluster = charts.triangle_chart;
-  out.cluster_count = std::uint32_t(charts.charts.size());
+  out.triangle_chart = charts.triangle_chart;
+  out.chart_count = std::uint32_t(charts.charts.size());
+  out.chart_cluster = charts.chart_cluster;
   out.corner_uvs.resize(mesh.indices.size());
   for (const Chart& chart : charts.charts) {
     for (std::uint32_t t : chart.triangles)

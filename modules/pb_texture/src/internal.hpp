@@ -4,11 +4,13 @@
 #include <ictinus/core/math.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/parallel.hpp>
+#include <ictinus/core/result.hpp>
 #include <ictinus/pb_texture/charts.hpp>
 
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <span>
 #include <thread>
 #include <vector>
 
@@ -42,5 +44,20 @@ inline StretchTerms stretch_terms(const vec3& q1f, const vec3& q2f, const vec3& 
 // triangle; corners stay. hierarchical: coarse-to-fine (stretch.cpp), `passes`
 // sweeps per level; else `passes` sweeps over the chart itself.
 void optimize_stretch(const Mesh& mesh, Chart& chart, int passes, bool hierarchical, std::uint32_t seed);
+
+// charts.hpp step 7 (pack.cpp): fills set.texture_sizes and set.texture from
+// set.chart_cluster and the charts' areas; a cluster of several charts gets them
+// Tetris-packed, its charts' uvs rewritten into its texture. Errors ("options:
+// ..."): a layout out of range; ("layout: ...") charts that fit no texture.
+Result<void> layout_textures(const Mesh& mesh, ChartSet& set, const TextureLayout& layout, int threads);
+
+// The side, in texels, of the grid of a cluster texture's coarsest texels (those
+// no two charts share): size >> (lod_count - 1), one more level with occlusion.
+int layout_grid(int size, const TextureLayout& layout);
+
+// Per texel of that grid (row-major): the chart of the cluster whose mask holds it,
+// or UINT32_MAX. `charts`: the cluster's charts (ids into set.charts).
+std::vector<std::uint32_t> layout_owners(const Mesh& mesh, const ChartSet& set, std::span<const std::uint32_t> charts,
+                                         int grid);
 
 }  // namespace ictinus::pb_texture::detail

@@ -2,6 +2,8 @@
 // coarsest cluster textures.
 #include <ictinus/pb_texture/pack.hpp>
 
+#include "internal.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -398,4 +400,133 @@ Result<void> rewrite_coarse_uvs(const CoarseAtlas& atlas, cbh::CoarseBuffer& coa
   return {};
 }
 
+namespace detail {
+namespace {
+
+bool power_of_two(int x) { return x > 0 && (x & (x - 1)) == 0; }
+
+// A chart's UV triangles (3 per triangle, its cluster texture's [0, 1]^2).
+std::vector<vec2> uv_triangles(const Mesh& mesh, const Chart& chart) {
+  std::vector<vec2> out;
+  out.reserve(3 * chart.triangles.size());
+  for (std::uint32_t t : chart.triangles)
+    for (int k = 0; k < 3; ++k) out.push_back(chart.uv_of(mesh.indices[3 * std::size_t(t) + k]));
+  return out;
+}
+
+// Packs the charts `members` (UVs in their own [0, 1]^2) into a texture, its side
+// starting at `size`: chart i at side s_i = f * grid * sqrt(its area share) coarsest
+// texels, its mask bilinear_footprint of its triangles at that side. Returns the
+// side used and rewrites the charts' UVs.
+Result<int> pack_cluster(const Mesh& mesh, ChartSet& set, std::span<const std::uint32_t> members, int size,
+                         const TextureLayout& layout, std::size_t cluster) {
+  double area = 0.0, largest = 0.0;
+  for (std::uint32_t c : members) area += set.charts[c].area, largest = std::max(largest, set.charts[c].area);
+  std::vector<std::vector<vec2>> uvs;
+  for (std::uint32_t c : members) uvs.push_back(uv_triangles(mesh, set.charts[c]));
+  const auto share = [&](std::uint32_t c) { return area > 0.0 ? std::sqrt(set.charts[c].area / area) : 1.0; };
+  double fill = 0.85;  // of the texture's side, by area (the single-chart rule)
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    const int grid = layout_grid(size, layout);
+    std::vector<ChartMask> masks;
+    std::vector<double> sides;
+    for (std::size_t i = 0; i < members.size(); ++i) {
+      const double side = std::max(1.0, fill * grid * share(members[i]));
+      const int texels = int(std::ceil(side));
+      std::vector<vec2> scaled(uvs[i]);
+      for (vec2& uv : scaled) uv *= float(side / texels);
+      masks.push_back(bilinear_footprint(scaled, texels));
+      sides.push_back(side);
+    }
+    auto packing = tetris_pack(masks, {.max_size = 4 * grid + 64});
+    if (packing && packing->size <= grid) {
+      for (std::size_t i = 0; i < members.size(); ++i) {
+        Chart& chart = set.charts[members[i]];
+        const ChartMask& m = masks[i];
+        const Placement& p = packing->placements[i];
+        for (vec2& uv : chart.uvs) {
+          const vec2 local = uv * float(sides[i]) - vec2(float(m.origin_x), float(m.origin_y));
+          uv = (rotate_point(local, m.width, m.height, p.rotation) + vec2(float(p.x), float(p.y))) / float(grid);
+        }
+      }
+      return size;
+    }
+    // Too many charts for this side: smaller charts while the largest keeps two
+    // coarsest texels, else a larger texture.
+    const double shrink = packing ? 0.97 * grid / packing->size : 0.5;
+    if (fill * shrink * grid * std::sqrt(largest / std::max(area, 1e-30)) >= 2.0 || size >= layout.max_size)
+      fill *= shrink;
+    else
+      size *= 2;
+  }
+  return make_error("layout", "cluster " + std::to_string(cluster) + ": its " + std::to_string(members.size()) +
+                                  " charts fit no texture up to " + std::to_string(layout.max_size) + " texels");
+}
+
+}  // namespace
+
+int layout_grid(int size, const TextureLayout& layout) {
+  return std::max(1, size >> (layout.lod_count - 1 + (layout.occlusion ? 1 : 0)));
+}
+
+std::vector<std::uint32_t> layout_owners(const Mesh& mesh, const ChartSet& set, std::span<const std::uint32_t> charts,
+                                         int grid) {
+  std::vector<std::uint32_t> owner(std::size_t(grid) * std::size_t(grid), UINT32_MAX);
+  for (std::uint32_t c : charts) {
+    const ChartMask m = bilinear_footprint(uv_triangles(mesh, set.charts[c]), grid);
+    for (int y = 0; y < m.height; ++y)
+      for (int x = 0; x < m.width; ++x) {
+        const int gx = x + m.origin_x, gy = y + m.origin_y;
+        if (m.at(x, y) && gx >= 0 && gy >= 0 && gx < grid && gy < grid)
+          owner[std::size_t(gy) * std::size_t(grid) + std::size_t(gx)] = c;
+      }
+  }
+  return owner;
+}
+
+Result<void> layout_textures(const Mesh& mesh, ChartSet& set, const TextureLayout& layout, int threads) {
+  if (layout.lod_count < 1 || layout.lod_count > 16)
+    return make_error("options", "texture lod_count " + std::to_string(layout.lod_count) + " is outside [1, 16]");
+  if (layout.texel_budget <= 0) return make_error("options", "texture texel_budget must be positive");
+  // With AO, the coarsest AO level ((size >> (lod_count - 1)) / 2) needs a texel.
+  const int min_size = std::max(4, 1 << (layout.lod_count - (layout.occlusion ? 0 : 1)));
+  if (!power_of_two(layout.max_size) || layout.max_size < min_size)
+    return make_error("options", "texture max_size " + std::to_string(layout.max_size) +
+                                     " is not a power of two of at least " + std::to_string(min_size) +
+                                     ", the smallest texture side " + (layout.occlusion ? "with AO textures " : "") +
+                                     "for " + std::to_string(layout.lod_count) + " LODs");
+  set.texture = layout;
+  const std::size_t clusters =
+      set.chart_cluster.empty() ? 0 : *std::max_element(set.chart_cluster.begin(), set.chart_cluster.end()) + 1;
+  std::vector<std::vector<std::uint32_t>> members(clusters);
+  std::vector<double> area(clusters, 0.0);
+  double total_area = 0.0;
+  for (std::uint32_t c = 0; c < set.charts.size(); ++c) {
+    members[set.chart_cluster[c]].push_back(c);
+    area[set.chart_cluster[c]] += set.charts[c].area;
+    total_area += set.charts[c].area;
+  }
+  set.texture_sizes.assign(clusters, 0);
+  std::vector<Result<void>> results(clusters);
+  parallel_for(clusters, threads, [&](std::size_t k) {
+    // The charts fill about 0.85 of the square; texels by the cluster's share of the area.
+    const double wanted = std::sqrt(double(layout.texel_budget) * area[k] / std::max(total_area, 1e-30) / 0.85);
+    int size = min_size;
+    while (size < layout.max_size && double(size) * std::sqrt(2.0) < wanted) size *= 2;
+    if (members[k].size() > 1) {
+      auto packed = pack_cluster(mesh, set, members[k], size, layout, k);
+      if (!packed) {
+        results[k] = packed.error();
+        return;
+      }
+      size = *packed;
+    }
+    set.texture_sizes[k] = size;
+  });
+  for (const Result<void>& r : results)
+    if (!r) return r.error();
+  return {};
+}
+
+}  // namespace detail
 }  // namespace ictinus::pb_texture

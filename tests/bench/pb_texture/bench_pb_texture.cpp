@@ -158,7 +158,7 @@ void packing(benchmark::State& state, const std::string& name, bool uniform) {
   std::vector<vec2> uvs;
   double total_area = 0.0;
   for (const pb_texture::Chart& chart : in->charts.charts) total_area += chart.area;
-  const double budget = double(pb_texture::BakeOptions{}.texel_budget);
+  const double budget = double(pb_texture::TextureLayout{}.texel_budget);
   for (std::size_t c = 0; c < in->charts.charts.size(); ++c) {
     const pb_texture::Chart& chart = in->charts.charts[c];
     uvs.clear();

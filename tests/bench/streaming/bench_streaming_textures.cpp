@@ -43,12 +43,13 @@ std::optional<Scene> make_scene(const std::filesystem::path& path) {
   s.triangles = mesh->indices.size() / 3;
   auto charts = std::make_shared<pb_texture::ChartSet>();
   pb_geometry::BuildOptions build;
-  build.chart_uvs = pb_texture::chart_uv_provider(charts);
+  pb_texture::ChartOptions chart_options;
+  chart_options.texture.texel_budget = 1 << 20;
+  build.chart_uvs = pb_texture::chart_uv_provider(charts, chart_options);
   auto pm = pb_geometry::build_progressive_mesh(*mesh, build);
   if (!pm) return std::nullopt;
   pb_texture::BakeOptions bake;
   bake.lod_count = pm->lod_count;
-  bake.texel_budget = 1 << 20;
   bake.material = pb_texture::MaterialSource::kMarble;
   auto textures = pb_texture::bake_textures(*mesh, *charts, bake);
   auto coarse = cbh::build_coarse_buffer(*pm);
