@@ -68,8 +68,9 @@ struct CompositeBlock {
   vec4 museum_to_light;
   vec4 museum_light;  // rgb irradiance of the museum's brightest light
   vec4 statues;       // x: the cross-fade, 0 museum .. 1 pediment
+  vec4 plain;         // rgb albedo of the land around the rock, w its height (above every eye: none)
 };
-static_assert(sizeof(CompositeBlock) == 3 * 112 + 7 * 16, "CompositeBlock must match composite.frag");
+static_assert(sizeof(CompositeBlock) == 3 * 112 + 8 * 16, "CompositeBlock must match composite.frag");
 
 // A lighting condition's mean irradiance over all normal directions (luminance):
 // the SH's over the six axes, plus a quarter of the directional light's.
@@ -347,6 +348,9 @@ int main(int argc, char** argv) {
 
   const vec3 offsets[] = {vec3(0.0f)};  // the scene's one instance (the streamer's API takes many)
   Aabb world = info.bounds;
+  // The generated rock stands in a dry plain at its foot; a package has none.
+  const vec4 plain = app.options().input.empty() ? vec4(0.22f, 0.20f, 0.15f, info.bounds.min.y)
+                                                 : vec4(0.0f, 0.0f, 0.0f, std::numeric_limits<float>::max());
 
   // The statues: the given mesh, else the data folder's dragon (with the generated scene only).
   const fs::path statue_mesh =
@@ -618,7 +622,8 @@ int main(int argc, char** argv) {
             .museum_irradiance = shlight::sh_cartesian(museum->irradiance * museum_scale),
             .museum_to_light = vec4(museum->to_light, 0.0f),
             .museum_light = vec4(museum->light * museum_scale, 0.0f),
-            .statues = vec4(fade, 0.0f, 0.0f, 0.0f)};
+            .statues = vec4(fade, 0.0f, 0.0f, 0.0f),
+            .plain = plain};
         glNamedBufferSubData(block.id(), 0, sizeof lighting, &lighting);
         glBindBufferBase(GL_UNIFORM_BUFFER, PARTHENON_BLOCK_LIGHTING, block.id());
         const GLuint textures[] = {gbuffer->depth.id(), gbuffer->albedo.id(), gbuffer->normal.id(), gbuffer->bent.id(),

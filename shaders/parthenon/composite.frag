@@ -6,8 +6,11 @@
 //   haze    = toward the sky colour at the horizon (SH radiance), by distance,
 //   statues = that light cross-faded with a museum's (its SH and its brightest light,
 //             unshadowed), the talk's "Fading in the sculptures",
+//   plain   = where no geometry was drawn below the horizon: the land around the
+//             rock, a plane at its foot under the same sky light and haze (so it
+//             fades into the horizon instead of showing the sky's lower half),
 // exposed and tone-mapped as the video sky is (videosky/sky.frag), which was drawn
-// first: this pass discards where no geometry was drawn.
+// first: this pass discards where the sky shows.
 #include "parthenon/parthenon_interface.h"
 #include "shlight/sh.glsl"
 #include "videosky/videosky.glsl"
@@ -31,6 +34,7 @@ layout(std140, binding = PARTHENON_BLOCK_LIGHTING) uniform CompositeBlock {
   vec4 u_museum_to_light;           // xyz unit
   vec4 u_museum_light;              // rgb
   vec4 u_statues;                   // x: cross-fade, 0 museum .. 1 pediment
+  vec4 u_plain;                     // rgb albedo of the land around, w its height (m)
 };
 
 layout(location = PARTHENON_UNIFORM_INVERSE_VIEW_PROJECTION) uniform mat4 u_inverse_view_projection;
@@ -59,10 +63,33 @@ float cloud_shadow(vec3 p, vec3 to_sun) {
   return 1.0 - u_haze.w * smoothstep(0.55, 0.9, whiteness) * (1.0 - glare);
 }
 
+// The horizontal direction of `view`.
+vec3 horizontal(vec3 view) {
+  const vec3 h = vec3(view.x, 0.0, view.z);
+  return dot(h, h) > 1e-8 ? normalize(h) : vec3(0.0, 0.0, -1.0);
+}
+
+// Haze toward `horizon` (the sky's colour there) by the length of `view`.
+vec3 hazed(vec3 color, vec3 view, vec3 horizon) {
+  return mix(color, horizon, 1.0 - exp(-u_haze.x * max(length(view) - u_haze.y, 0.0)));
+}
+
 void main() {
   const ivec2 pixel = ivec2(gl_FragCoord.xy);
   const float depth = texelFetch(u_depth, pixel, 0).x;
-  if (depth >= 1.0) discard;  // the sky, drawn before
+  if (depth >= 1.0) {
+    // No geometry: the sky (drawn before) above the horizon, the plain below it.
+    const vec4 far = u_inverse_view_projection * vec4(v_uv * 2.0 - 1.0, 1.0, 1.0);
+    const vec3 d = normalize(far.xyz / far.w - u_eye);
+    const float t = (u_plain.w - u_eye.y) / d.y;
+    if (d.y >= 0.0 || !(t > 0.0) || u_mode != PARTHENON_MODE_LIT) discard;
+    const vec3 q = u_eye + t * d, up = vec3(0.0, 1.0, 0.0);
+    vec3 irradiance = max(sh_evaluate(u_irradiance, up), 0.0);
+    irradiance += u_sun_irradiance.xyz * max(u_to_sun.y, 0.0) * cloud_shadow(q, u_to_sun.xyz);
+    const vec3 horizon = max(sh_evaluate(u_radiance, horizontal(d)), 0.0);
+    out_color = vec4(display(hazed(u_plain.xyz * irradiance / kPi, q - u_eye, horizon)), 1.0);
+    return;
+  }
   const vec4 clip = u_inverse_view_projection * vec4(v_uv * 2.0 - 1.0, depth * 2.0 - 1.0, 1.0);
   const vec3 p = clip.xyz / clip.w;
   const vec4 albedo_material = texelFetch(u_albedo, pixel, 0);
@@ -95,11 +122,6 @@ void main() {
     museum += u_museum_light.xyz * max(dot(n, u_museum_to_light.xyz), 0.0);
     irradiance = mix(museum, irradiance, u_statues.x);
   }
-  vec3 color = albedo * irradiance / kPi;
   const vec3 view = p - u_eye;
-  const float haze = 1.0 - exp(-u_haze.x * max(length(view) - u_haze.y, 0.0));
-  vec3 h = vec3(view.x, 0.0, view.z);
-  h = dot(h, h) > 1e-8 ? normalize(h) : vec3(0.0, 0.0, -1.0);
-  color = mix(color, max(sh_evaluate(u_radiance, h), 0.0), haze);
-  out_color = vec4(display(color), 1.0);
+  out_color = vec4(display(hazed(albedo * irradiance / kPi, view, max(sh_evaluate(u_radiance, horizontal(view)), 0.0))), 1.0);
 }

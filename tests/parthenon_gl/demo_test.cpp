@@ -2,7 +2,8 @@
 // progressive buffers match the brute-force baseline's image while drawing fewer
 // triangles, occlusion queries hide clusters without changing the image, the time
 // of day moves the sun and the light, budgets hold, the statues' lighting fades on the
-// statues only, instances stand on the rock, bad options give one clear error.
+// statues only, instances stand on the rock, the land around fades into the haze,
+// bad options give one clear error.
 #include <ictinus/core/image.hpp>
 
 #include "../common/sample_runner.hpp"
@@ -186,6 +187,49 @@ TEST_F(ParthenonDemo, InstancesPutStatuesOnTheRockWithSharedResidency) {
       << "the statues on the rock are drawn";
   EXPECT_LT(psnr(many.images[1], few.images[1]), 30.0) << "and seen";
   sample_test::expect_one_line_error(run(SAMPLE_EXE, kScene + " --instances 4 --no-statues"), "--instances 4");
+}
+
+// Far out on the plain, looking level at the rock: below the horizon, where no
+// geometry is, the land around (a plane at the rock's foot) under the sky light.
+// Without haze and cloud shadows it is one colour; with haze it fades from that
+// colour near the eye toward the sky's haze far away; the sky above is untouched.
+TEST_F(ParthenonDemo, TheLandAroundTheRockFadesIntoTheHaze) {
+  const fs::path path = write_path(
+      R"({"normalized": false, "keyframes": [{"time": 0, "eye": [0, 5, 600], "target": [0, 5, 0], "fov_y_deg": 45},
+                                              {"time": 1, "eye": [0, 5, 600], "target": [0, 5, 0], "fov_y_deg": 45}]})");
+  const std::string common = "--time-of-day 12:00 --no-auto-lod --no-clouds --camera-path " + path.string();
+  const Result clear = demo(common + " --no-haze", 1), hazy = demo(common, 1);
+  ASSERT_EQ(clear.images.size(), 1u);
+  ASSERT_EQ(hazy.images.size(), 1u);
+  const Image8 &a = clear.images[0], &b = hazy.images[0];
+  const int w = a.width, h = a.height;  // 256 x 144: the horizon is row 72 (PNG rows top down)
+  auto luma = [](const Image8& img, int x, int y) {
+    return 0.2126 * img.at(x, y, 0) + 0.7152 * img.at(x, y, 1) + 0.0722 * img.at(x, y, 2);
+  };
+  // The sky: the same with and without haze.
+  std::size_t sky_changed = 0;
+  for (int y = 0; y < h / 4; ++y)
+    for (int x = 0; x < w; ++x) sky_changed += std::abs(luma(a, x, y) - luma(b, x, y)) > 2.0;
+  EXPECT_EQ(sky_changed, 0u);
+  // The plain, left and right of the rock (which spans about +-12 degrees): without
+  // haze one colour from just below the horizon (kilometres away) to the bottom.
+  double clear_min = 255.0, clear_max = 0.0, far = 0.0, near = 0.0, clear_mean = 0.0;
+  int far_n = 0, near_n = 0, clear_n = 0;
+  for (int y = h / 2 + 3; y < h; ++y)
+    for (int x : {4, 20, 40, w - 41, w - 21, w - 5}) {
+      const double l = luma(a, x, y);
+      clear_min = std::min(clear_min, l);
+      clear_max = std::max(clear_max, l);
+      clear_mean += l, ++clear_n;
+      if (y < h / 2 + 6) far += luma(b, x, y), ++far_n;
+      if (y >= h - 8) near += luma(b, x, y), ++near_n;
+    }
+  clear_mean /= clear_n;
+  far /= far_n;
+  near /= near_n;
+  EXPECT_LE(clear_max - clear_min, 3.0) << "an unhazed plain in full sun is one colour";
+  EXPECT_LT(std::abs(near - clear_mean), std::abs(far - clear_mean)) << "haze grows with distance";
+  EXPECT_GT(std::abs(far - clear_mean), 8.0) << "kilometres away the plain is hazed";
 }
 
 TEST_F(ParthenonDemo, BadOptionsGiveOneClearError) {
