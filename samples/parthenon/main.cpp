@@ -62,8 +62,8 @@ struct CompositeBlock {
   shlight::ShCartesian radiance;
   vec4 to_sun;
   vec4 sun_irradiance;
-  vec4 switches;  // exposure, ambient occlusion, shadows, cloud shadows
-  vec4 haze;      // density, start, cloud height, cloud strength
+  vec4 switches;                           // exposure, ambient occlusion, shadows, cloud shadows
+  vec4 haze;                               // density, start, cloud height, cloud strength
   shlight::ShCartesian museum_irradiance;  // the statues' other lighting condition
   vec4 museum_to_light;
   vec4 museum_light;  // rgb irradiance of the museum's brightest light
@@ -118,8 +118,8 @@ struct Statues {
   std::optional<cbh::CoarseBuffer> coarse;
   std::optional<cbh::GlRenderer> casters;
 
-  static Result<void> create(Statues& s, const streaming::Package& package, std::vector<vec3> offsets,
-                             bool brute_force, streaming::StreamerOptions options) {
+  static Result<void> create(Statues& s, const streaming::Package& package, std::vector<vec3> offsets, bool brute_force,
+                             streaming::StreamerOptions options) {
     s.offsets = std::move(offsets);
     const streaming::PackageInfo& info = package.info();
     s.bands = {.s = 0.5f, .lod_count = info.lod_count};
@@ -358,11 +358,12 @@ int main(int argc, char** argv) {
   const bool with_statues =
       !no_statues && app.options().input.empty() && (!statue_option.empty() || fs::exists(statue_mesh));
   if (instances > 0 && !with_statues)
-    return app.fail(make_error("--instances " + std::to_string(instances),
-                               no_statues                      ? "contradicts --no-statues"
-                               : !app.options().input.empty() ? "the statues stand on the generated scene, not on a package"
-                                                               : "needs the statue mesh " + statue_mesh.string() +
-                                                                     ": run scripts/setup.sh or give --statue FILE"));
+    return app.fail(make_error(
+        "--instances " + std::to_string(instances),
+        no_statues ? "contradicts --no-statues"
+        : !app.options().input.empty()
+            ? "the statues stand on the generated scene, not on a package"
+            : "needs the statue mesh " + statue_mesh.string() + ": run scripts/setup.sh or give --statue FILE"));
   std::optional<streaming::Package> statue_package;
   std::vector<vec3> statue_offsets;
   if (with_statues) {
@@ -476,7 +477,8 @@ int main(int argc, char** argv) {
   const gl::VertexArray empty_vao = gl::VertexArray::create();
 
   float hour = fixed_hour.value_or(7.0f);
-  const std::string& view = app.options().debug_view;
+  // The debug view: --debug-view, then the HUD's choice ("nodes" needs its renderer from the start).
+  std::string view = app.options().debug_view;
   streaming::StreamerFrameStats streamed;
   occlusion::FrameReport culled;
   std::uint32_t occlusion_candidates = 0, occlusion_hidden = 0;
@@ -610,8 +612,7 @@ int main(int argc, char** argv) {
         }
         // The museum as bright as the pediment's light on average: the fade changes
         // the light's direction and colour, not the exposure.
-        const float museum_scale =
-            mean_irradiance(irradiance, sun_up ? sun_irradiance : vec3(0.0f)) / museum->mean;
+        const float museum_scale = mean_irradiance(irradiance, sun_up ? sun_irradiance : vec3(0.0f)) / museum->mean;
         CompositeBlock lighting{
             .irradiance = shlight::sh_cartesian(irradiance),
             .radiance = shlight::sh_cartesian(radiance),
@@ -639,7 +640,7 @@ int main(int argc, char** argv) {
         glBindVertexArray(empty_vao.id());
         glDrawArrays(GL_TRIANGLES, 0, 3);
         draw_calls += 2;
-        if (node_renderer) {
+        if (node_renderer && view == "nodes") {
           // Far clusters in their CBH node's colour; the nearer ones, which the demo
           // draws from their progressive buffers, as their coarsest LOD in grey.
           samples::clear_frame();
@@ -723,6 +724,14 @@ int main(int argc, char** argv) {
         ImGui::Checkbox("auto LOD", &auto_lod);
         no_shadows = !shadows_on, no_occlusion = !occlusion_on, no_haze = !haze_on, no_clouds = !clouds_on;
         no_ao = !ao_on, no_auto_lod = !auto_lod;
+        // The view: lit, or a debug view (the LOD colours among them).
+        static const char* const kViews[] = {"", "lod", "albedo", "ao", "shadow", "probes", "nodes"};
+        static const char* const kViewNames[] = {"lit", "LOD colours", "albedo", "AO", "shadow", "probes", "CBH nodes"};
+        const int view_count = node_renderer ? 7 : 6;
+        int chosen = 0;
+        for (int i = 0; i < view_count; ++i)
+          if (view == kViews[i]) chosen = i;
+        if (ImGui::Combo("view", &chosen, kViewNames, view_count)) view = kViews[chosen];
         if (streamer) {
           const streaming::ResidencyStats& r = streamed.residency;
           ImGui::Text("system %.0f / %.0f MB, video %.0f / %.0f MB", double(r.system_bytes) / 1e6, system_mb,

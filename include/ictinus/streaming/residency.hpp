@@ -55,7 +55,11 @@ struct ResidencyOptions {
   std::uint64_t video_budget = 256ull << 20;
   std::uint64_t upload_budget = 16ull << 20;  // bytes uploaded per frame at most
   bool prefetch = true;                       // false: only active (priority 3) buffers are loaded
-  int max_loads_in_flight = 8;
+  // Loads handed to the loader and not yet done; their bytes are reserved in the
+  // system budget. Enough that the loader thread works on between frames: at 8 its
+  // throughput was 8 buffers a frame, and the demo at llvmpipe's 4 fps, windowed,
+  // still drew 2000 clusters coarser than wanted after 30 s (docs/streaming.md).
+  int max_loads_in_flight = 64;
   int retry_after_frames = 30;  // a failed load is asked for again after this many frames
 };
 
