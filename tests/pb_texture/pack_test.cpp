@@ -84,6 +84,40 @@ TEST(PbTexturePack, WritesTexturesBesideThePackageAndReportsThem) {
   fs::remove_all(dir);
 }
 
+// --several-charts: the lion's 3 input clusters stay 3 (by default its 5 charts
+// become 5 clusters), each cluster's texture in the package; a texture side too
+// small for a cluster's charts is one line naming the cluster.
+TEST(PbTexturePack, SeveralChartsKeepTheInputClusters) {
+  if (!fs::exists(kLion)) GTEST_SKIP() << kLion << " missing: run scripts/setup.sh";
+  const fs::path dir = fs::temp_directory_path() / "ictinus_pb_texture_pack_several";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path ipb = dir / "lion.ipb", report = dir / "report.json";
+  const std::string common = kLion.string() + " -o " + ipb.string() + " --textures --texels 262144 --threads 2 ";
+  ASSERT_EQ(run(common + "--several-charts --report " + report.string(), dir / "log.txt"), 0) << slurp(dir / "log.txt");
+  const auto json = nlohmann::json::parse(slurp(report))["textures"];
+  const std::size_t input = json["input_clusters"].get<std::size_t>();
+  EXPECT_EQ(json["clusters"].get<std::size_t>(), input);
+  EXPECT_GT(json["charts"].size(), input) << "some input cluster is not a disk";
+  for (const auto& n : json["flipped_uv_triangles_per_lod"]) EXPECT_EQ(n.get<int>(), 0);
+  auto package = streaming::Package::open(ipb);
+  ASSERT_TRUE(package) << package.error().message;
+  EXPECT_EQ(package->info().clusters.size(), input);
+  auto textures = package->read_textures();
+  ASSERT_TRUE(textures.ok()) << textures.error().message;
+  EXPECT_EQ(textures->clusters.size(), input);
+
+  EXPECT_EQ(run(common + "--several-charts --max-texture-size 16", dir / "log.txt"), 1);
+  const std::string log = slurp(dir / "log.txt");
+  // One error line (after the progress lines of the work done before it).
+  const std::size_t error = log.find("ictinus-pack: ");
+  ASSERT_NE(error, std::string::npos) << log;
+  EXPECT_EQ(log.find("ictinus-pack: ", error + 1), std::string::npos) << log;
+  EXPECT_NE(log.find("lion-head.off: layout: cluster", error), std::string::npos) << log;
+  EXPECT_EQ(log.find('\n', error), log.size() - 1) << log;
+  fs::remove_all(dir);
+}
+
 // --ao-texture: every cluster LOD of the package carries its half-resolution AO
 // ((size >> lod) / 2)^2, one channel; the lion's head is not convex, so some
 // texels are occluded, and most of an outward surface sees most of the sky.

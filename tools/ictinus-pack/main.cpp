@@ -3,7 +3,8 @@
 // chunked write_package (plus pb_texture's charts and textures with --textures).
 //
 //   ictinus-pack MESH -o OUT.ipb [--lods N] [--cluster-triangles N] [--threads N] [--report report.json]
-//                [--textures [--texels N] [--material auto|marble|vertex-colors|texture] [--ao-texture RAYS]]
+//                [--textures [--texels N] [--max-texture-size N] [--several-charts] [--material
+//                auto|marble|vertex-colors|texture] [--ao-texture RAYS]]
 //
 // --textures parametrizes every LOD 0 cluster as a straight-boundary chart
 // (pb_texture), builds the LOD chain with those chart UVs, bakes the per-cluster
@@ -207,6 +208,10 @@ int main(int argc, char** argv) {
   app.add_option("--texels", chart_options.texture.texel_budget,
                  "with --textures: about this many LOD 0 texels over all clusters")
       ->check(CLI::Range(std::int64_t(1024), std::int64_t(1) << 30));
+  app.add_option("--max-texture-size", chart_options.texture.max_size,
+                 "with --textures: largest cluster texture side (a power of two); a cluster of many charts may "
+                 "need more than the default")
+      ->check(CLI::IsMember({16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192}));
   app.add_flag("--several-charts", chart_options.several_charts_per_cluster,
                "with --textures: a cluster that is not a disk keeps its triangles, its charts packed into its one "
                "texture (instead of one cluster per chart): for scenes of many small closed parts");
