@@ -4,6 +4,7 @@
 
 #include "internal.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -145,7 +146,6 @@ void dilate(std::vector<Texel>& texels, int size, std::span<const std::uint32_t>
     return owner.empty() || owner[to] == kNoOwner || owner[to] == owner[from];
   };
   std::vector<std::uint8_t> queued(set);
-  bool unreached = false;
   while (!front.empty()) {
     const int i = front.front();
     front.pop_front();
@@ -172,14 +172,10 @@ void dilate(std::vector<Texel>& texels, int size, std::span<const std::uint32_t>
         const int xx = x + dx, yy = y + dy;
         if (xx < 0 || yy < 0 || xx >= size || yy >= size) continue;
         const std::size_t j = std::size_t(yy * size + xx);
-        if (queued[j]) continue;
-        if (takes(j, std::size_t(i)))
-          queued[j] = 1, front.push_back(int(j));
-        else
-          unreached = true;
+        if (!queued[j] && takes(j, std::size_t(i))) queued[j] = 1, front.push_back(int(j));
       }
   }
-  if (!unreached) return;
+  if (std::find(set.begin(), set.end(), std::uint8_t{0}) == set.end()) return;
   for (std::size_t i = 0; i < texels.size(); ++i)  // every set texel seeds the second pass
     if (set[i] && texels[i].distance == std::numeric_limits<float>::infinity())
       texels[i].distance = std::numeric_limits<float>::max();
