@@ -196,6 +196,7 @@ TEST(PbTextureCharts, NonDiskClusterIsSplitIntoDisks) {
   EXPECT_GE(charts->charts.size(), 2u);
   EXPECT_EQ(charts->input_clusters, 1u);
   EXPECT_EQ(flipped_uv_triangles(tube, *charts), 0u);
+
   for (const Chart& chart : charts->charts) {
     std::set<std::pair<std::uint32_t, std::uint32_t>> edges;
     for (std::uint32_t t : chart.triangles)
@@ -205,6 +206,30 @@ TEST(PbTextureCharts, NonDiskClusterIsSplitIntoDisks) {
       }
     EXPECT_EQ(long(chart.vertices.size()) - long(edges.size()) + long(chart.triangles.size()), 1L);
   }
+}
+
+// A cluster's stray piece (a few triangles of cluster 1 at the border of cluster
+// 0's half, as where a cluster box cuts a part's edge off) is a sliver: it joins the
+// neighbouring chart, whose union with it is a disk, instead of becoming a chart of
+// its own with three corners or more.
+TEST(PbTextureCharts, SliversJoinANeighbouringChart) {
+  const Mesh grid = pb_geometry::testing_meshes::uv_grid(20);
+  std::vector<std::uint32_t> ids(grid.triangle_count());
+  std::size_t stray = 0;
+  for (std::size_t t = 0; t < ids.size(); ++t) {
+    const vec3 c = (grid.positions[grid.indices[3 * t]] + grid.positions[grid.indices[3 * t + 1]] +
+                    grid.positions[grid.indices[3 * t + 2]]) /
+                   3.0f;
+    const bool piece = c.x > 0.1f && c.x < 0.2f && c.y < 0.05f;
+    ids[t] = c.x >= 0.5f || piece ? 1u : 0u;
+    stray += piece;
+  }
+  ASSERT_GE(stray, 2u);
+  auto charts = build_charts(grid, ids, 2);
+  ASSERT_TRUE(charts.ok()) << charts.error().message;
+  EXPECT_EQ(charts->charts.size(), 2u);
+  for (const Chart& chart : charts->charts) EXPECT_GT(chart.triangles.size(), 16u);
+  EXPECT_EQ(flipped_uv_triangles(grid, *charts), 0u);
 }
 
 // Sander et al. 2001: an isometric parametrization has normalized L2 stretch 1

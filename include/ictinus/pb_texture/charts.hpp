@@ -11,8 +11,12 @@
 //                 its own (a chart is a cluster); with
 //                 ChartOptions::several_charts_per_cluster they stay in the
 //                 cluster and share its texture (7). Then "ears" (a triangle
-//                 sticking into a neighbour by two edges) move to that neighbour:
-//                 each would cost a corner, i.e. a vertex no LOD may remove;
+//                 sticking into a neighbour by two edges) move to that neighbour,
+//                 and "slivers" (regions of at most 16 triangles: what growing
+//                 left where it closed around a part, or a part's edge a cluster
+//                 cut off) join the neighbour they share most edges with where
+//                 the union is still a disk: each would cost corners, i.e.
+//                 vertices no LOD may remove;
 //   2. corners    the chart's boundary loop gets corners: vertices where 3+
 //                 charts meet, where the neighbour across the boundary changes
 //                 (another chart, the mesh border), plus what makes the

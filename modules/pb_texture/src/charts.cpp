@@ -174,6 +174,88 @@ void smooth_boundaries(const Mesh& mesh, const std::vector<std::uint32_t>& acros
   }
 }
 
+// Sliver merging: a region of at most kSliverTriangles triangles (left over where
+// growing closed around a part, or where a cluster cut a part's edge off) joins the
+// neighbour it shares most edges with, if the union is still a disk: the two
+// disks then meet along one path of boundary edges, i.e. their shared vertices
+// and edges form one connected piece with one vertex more than edges (a tree on
+// a boundary curve is a path), and the sliver keeps some boundary of its own (else
+// the union would close up). Each sliver would otherwise be a chart with at least
+// three corners (vertices no LOD removes) and, sharing a cluster's texture, a
+// gutter as wide as a coarsest texel. Returns the new region count (ids compacted).
+constexpr std::size_t kSliverTriangles = 16;
+
+std::uint32_t merge_slivers(const Mesh& mesh, const std::vector<std::uint32_t>& across,
+                            std::vector<std::uint32_t>& region, std::uint32_t region_count) {
+  const std::size_t triangles = mesh.triangle_count();
+  std::vector<std::vector<std::uint32_t>> members(region_count);
+  for (std::uint32_t t = 0; t < triangles; ++t) members[region[t]].push_back(t);
+  std::vector<std::uint32_t> begin(mesh.vertex_count() + 1, 0), fan(3 * triangles);
+  for (std::uint32_t v : mesh.indices) ++begin[v + 1];
+  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) begin[v + 1] += begin[v];
+  {
+    std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
+    for (std::size_t i = 0; i < 3 * triangles; ++i) fan[fill[mesh.indices[i]]++] = std::uint32_t(i / 3);
+  }
+  auto in_region = [&](std::uint32_t v, std::uint32_t q) {
+    for (std::uint32_t j = begin[v]; j < begin[v + 1]; ++j)
+      if (region[fan[j]] == q) return true;
+    return false;
+  };
+  for (std::uint32_t r = 0; r < region_count; ++r) {
+    std::vector<std::uint32_t>& sliver = members[r];
+    if (sliver.empty() || sliver.size() > kSliverTriangles) continue;
+    // Its boundary edges, by the region across (kNone: the mesh border).
+    std::map<std::uint32_t, std::vector<std::pair<std::uint32_t, std::uint32_t>>> shared;
+    std::size_t boundary = 0;
+    for (std::uint32_t t : sliver)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t n = across[3 * t + k];
+        if (n != kNone && region[n] == r) continue;
+        ++boundary;
+        if (n != kNone) shared[region[n]].emplace_back(mesh.indices[3 * t + k], mesh.indices[3 * t + (k + 1) % 3]);
+      }
+    std::uint32_t best = kNone;
+    std::size_t best_edges = 0;
+    for (const auto& [q, edges] : shared) {
+      if (edges.size() <= best_edges || edges.size() >= boundary) continue;
+      // The shared vertices: the sliver's vertices that are also q's.
+      std::vector<std::uint32_t> vertices;
+      for (std::uint32_t t : sliver)
+        for (int k = 0; k < 3; ++k) vertices.push_back(mesh.indices[3 * t + k]);
+      std::sort(vertices.begin(), vertices.end());
+      vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+      std::vector<std::uint32_t> common;
+      for (std::uint32_t v : vertices)
+        if (in_region(v, q)) common.push_back(v);
+      if (common.size() != edges.size() + 1) continue;
+      // Connected: a walk over the shared edges from one shared vertex reaches all.
+      std::vector<std::uint32_t> reached{edges.front().first};
+      for (bool grew = true; grew;) {
+        grew = false;
+        for (const auto& [a, b] : edges) {
+          const bool ha = std::find(reached.begin(), reached.end(), a) != reached.end();
+          const bool hb = std::find(reached.begin(), reached.end(), b) != reached.end();
+          if (ha != hb) reached.push_back(ha ? b : a), grew = true;
+        }
+      }
+      if (reached.size() != common.size()) continue;
+      best = q;
+      best_edges = edges.size();
+    }
+    if (best == kNone) continue;
+    for (std::uint32_t t : sliver) region[t] = best;
+    members[best].insert(members[best].end(), sliver.begin(), sliver.end());
+    sliver.clear();
+  }
+  std::vector<std::uint32_t> dense(region_count, kNone);
+  std::uint32_t next_id = 0;
+  for (std::uint32_t r = 0; r < region_count; ++r)
+    if (!members[r].empty()) dense[r] = next_id++;
+  for (std::uint32_t& r : region) r = dense[r];
+  return next_id;
+}
+
 vec2 superellipse_point(double angle) {
   const double c = std::cos(angle), s = std::sin(angle);
   const double r =
@@ -469,6 +551,7 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
     std::uint32_t region_count = 0;
     std::vector<std::uint32_t> region = grow_disks(mesh, clusters, cluster_ids, *across, region_count);
     smooth_boundaries(mesh, *across, region, region_count);
+    region_count = merge_slivers(mesh, *across, region, region_count);
     std::vector<Chart> charts(region_count);
     for (std::uint32_t t = 0; t < triangles; ++t) charts[region[t]].triangles.push_back(t);
 
