@@ -34,13 +34,19 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
+// An empty folder for one test's files.
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
 }  // namespace
 
 TEST(PbTexturePack, WritesTexturesBesideThePackageAndReportsThem) {
   if (!fs::exists(kLion)) GTEST_SKIP() << kLion << " missing: run scripts/setup.sh";
-  const fs::path dir = fs::temp_directory_path() / "ictinus_pb_texture_pack";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("ictinus_pb_texture_pack");
   const fs::path ipb = dir / "lion.ipb", report = dir / "report.json";
   ASSERT_EQ(run(kLion.string() + " -o " + ipb.string() + " --textures --texels 262144 --threads 2 --report " +
                     report.string(),
@@ -89,9 +95,7 @@ TEST(PbTexturePack, WritesTexturesBesideThePackageAndReportsThem) {
 // small for a cluster's charts is one line naming the cluster.
 TEST(PbTexturePack, SeveralChartsKeepTheInputClusters) {
   if (!fs::exists(kLion)) GTEST_SKIP() << kLion << " missing: run scripts/setup.sh";
-  const fs::path dir = fs::temp_directory_path() / "ictinus_pb_texture_pack_several";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("ictinus_pb_texture_pack_several");
   const fs::path ipb = dir / "lion.ipb", report = dir / "report.json";
   const std::string common = kLion.string() + " -o " + ipb.string() + " --textures --texels 262144 --threads 2 ";
   ASSERT_EQ(run(common + "--several-charts --report " + report.string(), dir / "log.txt"), 0) << slurp(dir / "log.txt");
@@ -123,9 +127,7 @@ TEST(PbTexturePack, SeveralChartsKeepTheInputClusters) {
 // texels are occluded, and most of an outward surface sees most of the sky.
 TEST(PbTexturePack, AoTextureRaysBakeTheHalfResolutionAo) {
   if (!fs::exists(kLion)) GTEST_SKIP() << kLion << " missing: run scripts/setup.sh";
-  const fs::path dir = fs::temp_directory_path() / "ictinus_pb_texture_pack_ao";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("ictinus_pb_texture_pack_ao");
   const fs::path ipb = dir / "lion.ipb", report = dir / "report.json";
   ASSERT_EQ(run(kLion.string() + " -o " + ipb.string() + " --textures --texels 65536 --ao-texture 16 --threads 2 " +
                     "--report " + report.string(),
@@ -175,8 +177,7 @@ TEST(PbTexturePack, AoTextureRaysBakeTheHalfResolutionAo) {
 }
 
 TEST(PbTexturePack, BadInputIsOneLineNamingIt) {
-  const fs::path dir = fs::temp_directory_path() / "ictinus_pb_texture_pack_bad";
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("ictinus_pb_texture_pack_bad");
   EXPECT_EQ(run("/no/such/mesh.off -o " + (dir / "x.ipb").string() + " --textures", dir / "log.txt"), 1);
   const std::string log = slurp(dir / "log.txt");
   EXPECT_NE(log.find("/no/such/mesh.off"), std::string::npos) << log;

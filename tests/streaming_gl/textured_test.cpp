@@ -127,6 +127,18 @@ class TexturedStreaming : public ::testing::Test {
     return gl::read_pixels(*target_);
   }
 
+  // Settles, draws one frame, and checks that every cluster drew a buffer it wanted
+  // (none coarser, none from the coarse buffer). `distance`: for the messages.
+  Image8 settled_frame(streaming::GlStreamer& s, const Camera& cam, streaming::StreamerFrameStats& stats,
+                       float distance) const {
+    settle(s, cam, bands_);
+    const Image8 got = streamed(s, cam, stats);
+    EXPECT_EQ(stats.residency.unavailable, 0u) << distance;
+    EXPECT_EQ(stats.clusters_via_cbh, 0u) << distance << ": the view should need no coarse buffer";
+    EXPECT_GT(stats.clusters_streamed, 10u) << distance;
+    return got;
+  }
+
   // Updates until every buffer the priorities want in video memory, and can load, is there.
   static void settle(streaming::GlStreamer& s, const Camera& cam, const pb_geometry::LodBands& bands,
                      std::span<const std::uint32_t> unloadable = {}) {
@@ -177,12 +189,8 @@ TEST_F(TexturedStreaming, ResidentImageIsTheTexturedRenderersImage) {
   ASSERT_TRUE((*streamer)->textured());
   for (const float distance : {3.0f, 4.75f}) {
     const Camera cam = camera(distance);
-    settle(**streamer, cam, bands_);
     streaming::StreamerFrameStats stats;
-    const Image8 got = streamed(**streamer, cam, stats);
-    EXPECT_EQ(stats.residency.unavailable, 0u) << distance;
-    EXPECT_EQ(stats.clusters_via_cbh, 0u) << distance << ": the view should need no coarse buffer";
-    EXPECT_GT(stats.clusters_streamed, 10u) << distance;
+    const Image8 got = settled_frame(**streamer, cam, stats, distance);
     const Image8 want = reference(cam);
     ASSERT_GT(covered_pixels(want), std::size_t(kSize * kSize / 5)) << distance;
     // The same texels, blend weights and shading: the same image, bit for bit.
@@ -203,12 +211,8 @@ TEST_F(TexturedStreaming, BatchedUntexturedImageIsTheGeometryRenderersImage) {
   ASSERT_TRUE(geometry) << geometry.error().message;
   for (const float distance : {3.0f, 4.75f}) {
     const Camera cam = camera(distance);
-    settle(**streamer, cam, bands_);
     streaming::StreamerFrameStats stats;
-    const Image8 got = streamed(**streamer, cam, stats);
-    EXPECT_EQ(stats.residency.unavailable, 0u) << distance;
-    EXPECT_EQ(stats.clusters_via_cbh, 0u) << distance;
-    EXPECT_GT(stats.clusters_streamed, 10u) << distance;
+    const Image8 got = settled_frame(**streamer, cam, stats, distance);
     EXPECT_LT(stats.draw_calls, stats.clusters_streamed / 4) << distance << ": batched";
     clear();
     const pb_geometry::DrawStats drawn = geometry->draw(cam, {.bands = bands_, .to_light = kToLight});
