@@ -28,8 +28,8 @@ namespace {
 
 using namespace ictinus;
 
-constexpr int kSide = 16;                              // grid cells per side
-constexpr int kTriangles = 2 * kSide * kSide;          // 512, about the demo's mean per draw
+constexpr int kSide = 16;                      // grid cells per side
+constexpr int kTriangles = 2 * kSide * kSide;  // 512, about the demo's mean per draw
 constexpr int kVertices = (kSide + 1) * (kSide + 1);
 
 struct IndirectCommand {
@@ -61,8 +61,8 @@ struct Scene {
   std::optional<gl::Framebuffer> target;
   gl::Program program;
   gl::Buffer vertices, indices, draws, commands;
-  gl::VertexArray shared;                  // all clusters in one buffer, per-draw data by base instance
-  std::vector<gl::VertexArray> separate;   // one vertex array per cluster (each its own buffers)
+  gl::VertexArray shared;                 // all clusters in one buffer, per-draw data by base instance
+  std::vector<gl::VertexArray> separate;  // one vertex array per cluster (each its own buffers)
   std::vector<gl::Buffer> separate_buffers;
   std::vector<vec4> draw_data;
   std::vector<gl::Query> queries;
@@ -159,6 +159,12 @@ void begin(Scene& s, bool by_instance) {
   s.program.use();
 }
 
+// Microseconds per cluster draw: the iteration's time over its clusters.
+void per_draw_counter(benchmark::State& state, const Scene& s) {
+  state.counters["us_per_draw"] = benchmark::Counter(
+      double(s.clusters), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 void separate_uniforms(benchmark::State& state) {
   Scene& s = *scene_for(int(state.range(0)));
   for (auto _ : state) {
@@ -170,8 +176,7 @@ void separate_uniforms(benchmark::State& state) {
     }
     glFinish();
   }
-  state.counters["us_per_draw"] = benchmark::Counter(double(s.clusters), benchmark::Counter::kIsIterationInvariantRate |
-                                                                          benchmark::Counter::kInvert);
+  per_draw_counter(state, s);
 }
 
 void separate_base_instance(benchmark::State& state) {
@@ -182,12 +187,11 @@ void separate_base_instance(benchmark::State& state) {
     for (int c = 0; c < s.clusters; ++c)
       glDrawElementsInstancedBaseVertexBaseInstance(
           GL_TRIANGLES, 3 * kTriangles, GL_UNSIGNED_INT,
-          reinterpret_cast<const void*>(std::uintptr_t(c) * 3 * kTriangles * sizeof(std::uint32_t)), 1,
-          c * kVertices, GLuint(c));
+          reinterpret_cast<const void*>(std::uintptr_t(c) * 3 * kTriangles * sizeof(std::uint32_t)), 1, c * kVertices,
+          GLuint(c));
     glFinish();
   }
-  state.counters["us_per_draw"] = benchmark::Counter(double(s.clusters), benchmark::Counter::kIsIterationInvariantRate |
-                                                                          benchmark::Counter::kInvert);
+  per_draw_counter(state, s);
 }
 
 void multi_draw_indirect(benchmark::State& state) {
@@ -200,8 +204,7 @@ void multi_draw_indirect(benchmark::State& state) {
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
     glFinish();
   }
-  state.counters["us_per_draw"] = benchmark::Counter(double(s.clusters), benchmark::Counter::kIsIterationInvariantRate |
-                                                                          benchmark::Counter::kInvert);
+  per_draw_counter(state, s);
 }
 
 // Probes: the first two triangles of each cluster stand in for its box's 12 (36 indices).
@@ -222,8 +225,7 @@ void probes(benchmark::State& state, bool by_instance) {
     glDepthMask(GL_TRUE);
     glFinish();
   }
-  state.counters["us_per_draw"] = benchmark::Counter(double(s.clusters), benchmark::Counter::kIsIterationInvariantRate |
-                                                                          benchmark::Counter::kInvert);
+  per_draw_counter(state, s);
 }
 
 void probes_uniforms(benchmark::State& state) { probes(state, false); }
