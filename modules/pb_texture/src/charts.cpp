@@ -130,23 +130,32 @@ std::vector<std::uint32_t> grow_disks(const Mesh& mesh, std::span<const std::uin
   return region;
 }
 
+// The triangles around each vertex: those of v are triangles[begin[v] .. begin[v + 1]).
+struct VertexFans {
+  std::vector<std::uint32_t> begin, triangles;
+
+  explicit VertexFans(const Mesh& mesh) : begin(mesh.vertex_count() + 1, 0), triangles(mesh.indices.size()) {
+    for (std::uint32_t v : mesh.indices) ++begin[v + 1];
+    for (std::size_t v = 0; v < mesh.vertex_count(); ++v) begin[v + 1] += begin[v];
+    std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
+    for (std::size_t i = 0; i < mesh.indices.size(); ++i) triangles[fill[mesh.indices[i]]++] = std::uint32_t(i / 3);
+  }
+  std::span<const std::uint32_t> of(std::uint32_t v) const {
+    return std::span<const std::uint32_t>(triangles).subspan(begin[v], begin[v + 1] - begin[v]);
+  }
+};
+
 // Boundary smoothing: an "ear" of region R (a triangle attached to R by one edge
 // whose other two edges both border the same region Q, its tip in no other
 // triangle of R) moves to Q. Both stay disks: R loses a triangle whose tip leaves
 // it, Q gains one sharing two edges that closes the fan of the tip (Q's one fan
 // piece there spans every other triangle of the tip). Each ear would otherwise be
 // a chart corner (charts.cpp: the ear's tip) and a vertex the simplifier must keep.
-void smooth_boundaries(const Mesh& mesh, const std::vector<std::uint32_t>& across, std::vector<std::uint32_t>& region,
-                       std::uint32_t region_count) {
+void smooth_boundaries(const Mesh& mesh, const std::vector<std::uint32_t>& across, const VertexFans& fans,
+                       std::vector<std::uint32_t>& region, std::uint32_t region_count) {
   const std::size_t triangles = mesh.triangle_count();
   std::vector<std::uint32_t> size(region_count, 0);
   for (std::uint32_t r : region) ++size[r];
-  // Triangles per vertex, to check that an ear's tip is in no other triangle of R.
-  std::vector<std::uint32_t> begin(mesh.vertex_count() + 1, 0), fan(3 * triangles);
-  for (std::uint32_t v : mesh.indices) ++begin[v + 1];
-  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) begin[v + 1] += begin[v];
-  std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
-  for (std::size_t i = 0; i < 3 * triangles; ++i) fan[fill[mesh.indices[i]]++] = std::uint32_t(i / 3);
   for (int pass = 0; pass < 8; ++pass) {
     std::size_t moved = 0;
     for (std::uint32_t t = 0; t < triangles; ++t) {
@@ -160,8 +169,9 @@ void smooth_boundaries(const Mesh& mesh, const std::vector<std::uint32_t>& acros
         const std::uint32_t q = other[(k + 1) % 3];
         if (other[k] != r || q == kNone || q == r || other[(k + 2) % 3] != q) continue;
         const std::uint32_t tip = mesh.indices[3 * t + (k + 2) % 3];
+        // The tip in no other triangle of R.
         bool alone = true;
-        for (std::uint32_t j = begin[tip]; j < begin[tip + 1] && alone; ++j) alone = fan[j] == t || region[fan[j]] != r;
+        for (std::uint32_t f : fans.of(tip)) alone = alone && (f == t || region[f] != r);
         if (!alone) continue;
         region[t] = q;
         --size[r];
@@ -185,21 +195,14 @@ void smooth_boundaries(const Mesh& mesh, const std::vector<std::uint32_t>& acros
 // gutter as wide as a coarsest texel. Returns the new region count (ids compacted).
 constexpr std::size_t kSliverTriangles = 16;
 
-std::uint32_t merge_slivers(const Mesh& mesh, const std::vector<std::uint32_t>& across,
+std::uint32_t merge_slivers(const Mesh& mesh, const std::vector<std::uint32_t>& across, const VertexFans& fans,
                             std::vector<std::uint32_t>& region, std::uint32_t region_count) {
   const std::size_t triangles = mesh.triangle_count();
   std::vector<std::vector<std::uint32_t>> members(region_count);
   for (std::uint32_t t = 0; t < triangles; ++t) members[region[t]].push_back(t);
-  std::vector<std::uint32_t> begin(mesh.vertex_count() + 1, 0), fan(3 * triangles);
-  for (std::uint32_t v : mesh.indices) ++begin[v + 1];
-  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) begin[v + 1] += begin[v];
-  {
-    std::vector<std::uint32_t> fill(begin.begin(), begin.end() - 1);
-    for (std::size_t i = 0; i < 3 * triangles; ++i) fan[fill[mesh.indices[i]]++] = std::uint32_t(i / 3);
-  }
   auto in_region = [&](std::uint32_t v, std::uint32_t q) {
-    for (std::uint32_t j = begin[v]; j < begin[v + 1]; ++j)
-      if (region[fan[j]] == q) return true;
+    for (std::uint32_t f : fans.of(v))
+      if (region[f] == q) return true;
     return false;
   };
   for (std::uint32_t r = 0; r < region_count; ++r) {
@@ -530,14 +533,8 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
 
   reporter.report("charts", 0.0f);
   const int threads = options.threads > 0 ? options.threads : std::max(1, int(std::thread::hardware_concurrency()));
-  // Triangles per vertex, to find the charts a chart's embedding depends on.
-  std::vector<std::uint32_t> fan_begin(mesh.vertex_count() + 1, 0), fan(3 * triangles);
-  for (std::uint32_t v : mesh.indices) ++fan_begin[v + 1];
-  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) fan_begin[v + 1] += fan_begin[v];
-  {
-    std::vector<std::uint32_t> fill(fan_begin.begin(), fan_begin.end() - 1);
-    for (std::size_t i = 0; i < 3 * triangles; ++i) fan[fill[mesh.indices[i]]++] = std::uint32_t(i / 3);
-  }
+  // Triangles per vertex: ears' tips, slivers' shared vertices, the charts a chart's embedding depends on.
+  const VertexFans fans(mesh);
 
   ChartSet set;
   set.input_clusters = cluster_count;
@@ -550,8 +547,8 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
   for (int round = 0;; ++round) {
     std::uint32_t region_count = 0;
     std::vector<std::uint32_t> region = grow_disks(mesh, clusters, cluster_ids, *across, region_count);
-    smooth_boundaries(mesh, *across, region, region_count);
-    region_count = merge_slivers(mesh, *across, region, region_count);
+    smooth_boundaries(mesh, *across, fans, region, region_count);
+    region_count = merge_slivers(mesh, *across, fans, region, region_count);
     std::vector<Chart> charts(region_count);
     for (std::uint32_t t = 0; t < triangles; ++t) charts[region[t]].triangles.push_back(t);
 
@@ -583,7 +580,7 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
         for (std::size_t i = 0; i < charts[c].triangles.size() && ok; ++i)
           for (int k = 0; k < 3 && ok; ++k) {
             const std::uint32_t v = mesh.indices[3 * std::size_t(charts[c].triangles[i]) + std::size_t(k)];
-            for (std::uint32_t j = fan_begin[v]; j < fan_begin[v + 1] && ok; ++j) ok = same[region[fan[j]]] >= 0;
+            for (std::uint32_t f : fans.of(v)) ok = ok && same[region[f]] >= 0;
           }
         keep[c] = ok;
       }
