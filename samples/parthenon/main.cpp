@@ -30,6 +30,7 @@
 #include <ictinus/cbh/gl_renderer.hpp>
 #include <ictinus/occlusion/gl_culler.hpp>
 #include <ictinus/pb_geometry/gl_renderer.hpp>
+#include <ictinus/pb_texture/gl_renderer.hpp>
 #include <ictinus/scene/parthenon.hpp>
 #include <ictinus/shadows/gl_shadows.hpp>
 #include <ictinus/shadows/light_fit.hpp>
@@ -108,13 +109,55 @@ struct Museum {
   }
 };
 
+// The baseline's renderer of a package: every cluster at LOD 0, one draw each, no
+// culling; with the package's textures where it has them (all of LOD 0's, mip-mapped
+// by the hardware: the reference the texture LOD approximates).
+struct BruteForce {
+  std::optional<pb_geometry::GlRenderer> plain;
+  std::optional<pb_texture::TexturedRenderer> textured;
+
+  static Result<void> create(BruteForce& b, const streaming::Package& package) {
+    auto pm = package.read_all();
+    if (!pm) return pm.error();
+    if (package.info().has_textures) {
+      auto textures = package.read_textures();
+      if (!textures) return textures.error();
+      auto renderer = pb_texture::TexturedRenderer::create(*pm, *textures, "parthenon/gbuffer_textured.frag");
+      if (!renderer) return renderer.error();
+      b.textured.emplace(std::move(*renderer));
+      return {};
+    }
+    auto renderer =
+        pb_geometry::GlRenderer::create(*pm, pb_geometry::ParentSource::kCoarseBuffer, "parthenon/gbuffer.frag");
+    if (!renderer) return renderer.error();
+    b.plain.emplace(std::move(*renderer));
+    return {};
+  }
+  explicit operator bool() const { return plain || textured; }
+  const gl::Program& program() const { return plain ? plain->program() : textured->program(); }
+  // Into the G-buffer; `lod_colors` is the LOD view (untextured only: the textured one shows its albedo).
+  pb_geometry::DrawStats draw(const Camera& camera, const pb_geometry::LodBands& bands, bool lod_colors) const {
+    if (textured)
+      return textured->draw(
+          camera,
+          {.bands = bands, .force_lod = 0, .frustum_culling = false, .blend = pb_texture::TextureBlend::kHardware});
+    pb_geometry::DrawOptions draw{.bands = bands, .force_lod = 0, .frustum_culling = false};
+    draw.view = lod_colors ? pb_geometry::ViewMode::kLod : pb_geometry::ViewMode::kLit;
+    return plain->draw(camera, draw);
+  }
+  std::uint64_t video_bytes() const {
+    return plain ? plain->vertex_bytes() + plain->index_bytes()
+                 : textured->vertex_bytes() + textured->index_bytes() + textured->texture_bytes();
+  }
+};
+
 // The statues: one package at many places, streamed (the demo) or all of LOD 0
 // resident (the baseline), in the G-buffer with the statue material.
 struct Statues {
   std::vector<vec3> offsets;
   pb_geometry::LodBands bands;
   std::unique_ptr<streaming::GlStreamer> streamer;
-  std::optional<pb_geometry::GlRenderer> brute;
+  BruteForce brute;
   std::optional<cbh::CoarseBuffer> coarse;
   std::optional<cbh::GlRenderer> casters;
 
@@ -125,13 +168,8 @@ struct Statues {
     s.bands = {.s = 0.5f, .lod_count = info.lod_count};
     s.bands.k = pb_geometry::LodBands::min_k(info.max_cluster_radius, s.bands.s);
     if (brute_force) {
-      auto pm = package.read_all();
-      if (!pm) return pm.error();
-      auto renderer =
-          pb_geometry::GlRenderer::create(*pm, pb_geometry::ParentSource::kCoarseBuffer, "parthenon/gbuffer.frag");
-      if (!renderer) return renderer.error();
-      s.brute.emplace(std::move(*renderer));
-      s.brute->program().set(PARTHENON_UNIFORM_MATERIAL, PARTHENON_MATERIAL_STATUE);
+      if (auto made = BruteForce::create(s.brute, package); !made) return made.error();
+      s.brute.program().set(PARTHENON_UNIFORM_MATERIAL, PARTHENON_MATERIAL_STATUE);
       auto cb = package.read_cbh();
       if (!cb) return cb.error();
       s.coarse.emplace(std::move(*cb));
@@ -171,13 +209,11 @@ struct Statues {
   void draw(const Camera& camera, const vec3& to_sun, bool lod_colors, std::uint64_t& triangles,
             std::uint64_t& draw_calls) const {
     if (brute) {
-      pb_geometry::DrawOptions draw{.bands = bands, .force_lod = 0, .frustum_culling = false};
-      draw.view = lod_colors ? pb_geometry::ViewMode::kLod : pb_geometry::ViewMode::kLit;
       for (const vec3& offset : offsets) {
         Camera moved = camera;  // each instance in its own space: the eye moves, the geometry does not
         moved.eye -= offset;
         moved.target -= offset;
-        const pb_geometry::DrawStats d = brute->draw(moved, draw);
+        const pb_geometry::DrawStats d = brute.draw(moved, bands, lod_colors);
         triangles += d.triangles;
         draw_calls += d.draw_calls;
       }
@@ -285,6 +321,9 @@ int main(int argc, char** argv) {
                  "largest cluster radius of the generated scene (m): bounds the smallest safe LOD band")
       ->default_val(scene_settings.cluster_radius)
       ->check(CLI::Range(0.25f, 1000.0f));
+  bool no_textures = false;
+  cli.add_flag("--no-textures", no_textures,
+               "the generated scene without baked textures: the marble procedural in the shader, no texture LOD");
   cli.add_option("--cache", cache_option,
                  "folder for the generated scene and sky (default: " + samples::cache_root().string() + ")");
   cli.add_option("--time-of-day", time_of_day,
@@ -324,6 +363,7 @@ int main(int argc, char** argv) {
   cli.add_flag("--no-clouds", no_clouds, "no cloud shadows");
   cli.add_flag("--no-ao", no_ao, "ambient from the plain normal, unoccluded");
   if (auto exit = app.parse(argc, argv)) return *exit;
+  scene_settings.textures = !no_textures;
   std::optional<float> fixed_hour;
   if (!time_of_day.empty()) {
     auto hour = parse_hour(time_of_day);
@@ -393,8 +433,10 @@ int main(int argc, char** argv) {
   options.residency.video_budget = std::uint64_t(video_mb * 1e6);
   options.residency.upload_budget = std::uint64_t(upload_mb * 1e6);
   options.fragment_shader = "parthenon/gbuffer.frag";
+  options.textured = true;  // where the package has textures
+  options.textured_fragment_shader = "parthenon/gbuffer_textured.frag";
   std::unique_ptr<streaming::GlStreamer> streamer;
-  std::optional<pb_geometry::GlRenderer> brute;
+  BruteForce brute;
   // The coarse buffer of the baseline's shadow casters and of the "nodes" view (the
   // CBH cut with each draw in its node's colour, cbh/coarse.frag); the streamer has its own.
   std::optional<cbh::CoarseBuffer> coarse;
@@ -411,12 +453,7 @@ int main(int argc, char** argv) {
   }
   if (brute_force) {
     reporter.info("parthenon_demo: --brute-force: uploading every cluster's buffers");
-    auto pm = package->read_all();
-    if (!pm) return app.fail(pm.error());
-    auto renderer =
-        pb_geometry::GlRenderer::create(*pm, pb_geometry::ParentSource::kCoarseBuffer, "parthenon/gbuffer.frag");
-    if (!renderer) return app.fail(renderer.error());
-    brute.emplace(std::move(*renderer));
+    if (auto made = BruteForce::create(brute, *package); !made) return app.fail(made.error());
     auto cr = cbh::GlRenderer::create(*coarse, "parthenon/gbuffer.frag");
     if (!cr) return app.fail(cr.error());
     casters.emplace(std::move(*cr));
@@ -425,6 +462,8 @@ int main(int argc, char** argv) {
     if (!created) return app.fail(created.error());
     streamer = std::move(*created);
   }
+  // Baked textures drawn at their texture LOD (else the procedural marble).
+  const bool textured = streamer ? streamer->textured() : bool(brute.textured);
   // The statues' own residency, an eighth of the scene's budgets.
   Statues statues;
   if (statue_package) {
@@ -540,9 +579,7 @@ int main(int argc, char** argv) {
         gbuffer->begin(size);
         const bool lod_colors = view == "lod";
         if (brute) {
-          pb_geometry::DrawOptions draw{.bands = bands, .force_lod = 0, .frustum_culling = false};
-          draw.view = lod_colors ? pb_geometry::ViewMode::kLod : pb_geometry::ViewMode::kLit;
-          const pb_geometry::DrawStats d = brute->draw(camera, draw);
+          const pb_geometry::DrawStats d = brute.draw(camera, bands, lod_colors);
           triangles += d.triangles;
           draw_calls += d.draw_calls;
         } else {
@@ -667,6 +704,7 @@ int main(int argc, char** argv) {
         stats.fields["sun_irradiance"] = {sun_irradiance.x, sun_irradiance.y, sun_irradiance.z};
         stats.fields["sky_irradiance_up"] = {sky_e.x, sky_e.y, sky_e.z};
         stats.fields["brute_force"] = brute_force;
+        stats.fields["textured"] = textured;
         stats.fields["statues"] = statues.offsets.size();
         stats.fields["statue_fade"] = fade;
         if (streamer) {
@@ -691,7 +729,7 @@ int main(int argc, char** argv) {
           stats.fields["lod_k"] = bands.k;
           stats.fields["lod_s"] = bands.s;
         } else {
-          stats.fields["video_bytes"] = brute->vertex_bytes() + brute->index_bytes();
+          stats.fields["video_bytes"] = brute.video_bytes();
         }
       },
       [&] {  // windowed: the time of day and a switch per module
@@ -739,7 +777,8 @@ int main(int argc, char** argv) {
           ImGui::Text("clusters: %u streamed, %u from the CBH; %u unavailable", streamed.clusters_streamed,
                       streamed.clusters_via_cbh, r.unavailable);
           ImGui::Text("occlusion: %u probes, %u hidden", culled.probes_drawn, occlusion_hidden);
-          ImGui::Text("k %.2f  s %.2f", double(bands.k), double(bands.s));
+          ImGui::Text("k %.2f  s %.2f  %s", double(bands.k), double(bands.s),
+                      textured ? "textured (texture LOD)" : "procedural marble");
         }
       },
       [&](const samples::Frame& frame) {  // a warm start, and with --settle every frame

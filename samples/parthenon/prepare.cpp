@@ -3,6 +3,9 @@
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pb_texture/bake.hpp>
+#include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/scene/parthenon.hpp>
 #include <ictinus/shlight/bake.hpp>
 #include <ictinus/streaming/package.hpp>
@@ -13,6 +16,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,20 +51,43 @@ Result<void> build_once(const fs::path& folder, Sound&& sound, Make&& make) {
   return {};
 }
 
-// The progressive buffers of `mesh` (freed once built), their coarse buffer
-// hierarchy and the package at `path`; the cluster count and the file's bytes.
+// The progressive buffers of `mesh` (freed once built and baked), their textures
+// when `charts` is set (several charts per cluster, the albedo from the vertex
+// colours), their coarse buffer hierarchy (textured from the coarse atlas) and the
+// package at `path`; the cluster count and the file's bytes.
 struct Packed {
   std::size_t clusters = 0;
   std::uint64_t bytes = 0;
 };
-Result<Packed> pack(Mesh mesh, const pb_geometry::BuildOptions& options, const fs::path& path,
-                    const Reporter& reporter) {
+Result<Packed> pack(Mesh mesh, pb_geometry::BuildOptions options, const std::optional<pb_texture::ChartOptions>& charts,
+                    const fs::path& path, const Reporter& reporter) {
+  auto chart_set = std::make_shared<pb_texture::ChartSet>();
+  if (charts) options.chart_uvs = pb_texture::chart_uv_provider(chart_set, *charts, reporter);
   auto pm = pb_geometry::build_progressive_mesh(mesh, options, reporter);
   if (!pm) return pm.error();
+  pb_texture::TextureSet textures;
+  if (charts) {
+    auto baked = pb_texture::bake_textures(
+        mesh, *chart_set, {.lod_count = pm->lod_count, .material = pb_texture::MaterialSource::kVertexColors},
+        reporter);
+    if (!baked) return baked.error();
+    textures = std::move(*baked);
+    *chart_set = {};
+  }
   mesh = Mesh{};
   auto coarse = cbh::build_coarse_buffer(*pm);
   if (!coarse) return coarse.error();
-  auto written = streaming::write_package(path, *pm, *coarse, {}, reporter);
+  streaming::WriteOptions write;
+  pb_texture::CoarseAtlas atlas;
+  if (charts) {
+    auto built = pb_texture::build_coarse_atlas(*pm, textures);
+    if (!built) return built.error();
+    atlas = std::move(*built);
+    if (auto moved = pb_texture::rewrite_coarse_uvs(atlas, *coarse); !moved) return moved.error();
+    write.textures = &textures;
+    write.cbh_atlas = &atlas;
+  }
+  auto written = streaming::write_package(path, *pm, *coarse, write, reporter);
   if (!written) return written.error();
   return Packed{pm->clusters.size(), written->file_bytes};
 }
@@ -75,9 +103,13 @@ double DayClock::frame_at(float hour) {
 }
 
 Result<fs::path> prepare_scene(const fs::path& cache, const SceneSettings& settings, const Reporter& reporter) {
-  const fs::path folder = cache / ("parthenon_" + std::to_string(settings.triangles) + "_seed" +
-                                   std::to_string(settings.seed) + "_c" + std::to_string(settings.cluster_triangles) +
-                                   "_r" + std::to_string(int(std::lround(settings.cluster_radius * 100.0f))) + "_v1");
+  const fs::path folder =
+      cache /
+      ("parthenon_" + std::to_string(settings.triangles) + "_seed" + std::to_string(settings.seed) + "_c" +
+       std::to_string(settings.cluster_triangles) + "_r" +
+       std::to_string(int(std::lround(settings.cluster_radius * 100.0f))) +
+       (settings.textures ? "_t" + std::to_string(int(std::lround(settings.texels_per_triangle * 100.0))) + "_v2"
+                          : "_v1"));
   const fs::path package = folder / "scene.ipb";
   const auto sound = [](const fs::path& f) {
     return fs::exists(f / "scene.ipb") && streaming::Package::open(f / "scene.ipb").ok();
@@ -98,16 +130,23 @@ Result<fs::path> prepare_scene(const fs::path& cache, const SceneSettings& setti
         *mesh, {.rays_per_vertex = settings.ao_rays, .max_distance = settings.ao_distance}, reporter);
     if (!ao) return ao.error();
     const std::vector<vec4> ambient = ao->ambient_stream();
-    mesh->colors.clear();  // the marble is procedural in the shader (parthenon/marble.glsl)
+    std::optional<pb_texture::ChartOptions> charts;
+    if (settings.textures) {
+      charts.emplace();
+      charts->several_charts_per_cluster = true;  // the temple's many small closed parts keep their clusters
+      charts->texture.texel_budget = std::int64_t(settings.texels_per_triangle * double(mesh->triangle_count()));
+    } else {
+      mesh->colors.clear();  // the marble is procedural in the shader (parthenon/marble.glsl)
+    }
     auto packed = pack(std::move(*mesh),
                        {.cluster_triangles = settings.cluster_triangles,
                         .max_cluster_radius = settings.cluster_radius,
                         .vertex_ambient = ambient},
-                       scratch / "scene.ipb", reporter);
+                       charts, scratch / "scene.ipb", reporter);
     if (!packed) return packed.error();
     reporter.info("  packed " + std::to_string(packed->clusters) + " clusters into " +
-                  std::to_string(packed->bytes / 1000000) + " MB in " +
-                  std::to_string(int(seconds_since(start))) + " s in all");
+                  std::to_string(packed->bytes / 1000000) + " MB in " + std::to_string(int(seconds_since(start))) +
+                  " s in all");
     return {};
   });
   if (!made) return made.error();
@@ -144,8 +183,8 @@ Result<fs::path> prepare_statue(const fs::path& cache, const fs::path& mesh_path
     auto ao = shlight::bake_ambient_occlusion(*mesh, {.rays_per_vertex = 64}, reporter);
     if (!ao) return ao.error();
     const std::vector<vec4> ambient = ao->ambient_stream();
-    auto packed =
-        pack(std::move(*mesh), {.cluster_triangles = 2048, .vertex_ambient = ambient}, scratch / "statue.ipb", reporter);
+    auto packed = pack(std::move(*mesh), {.cluster_triangles = 2048, .vertex_ambient = ambient}, std::nullopt,
+                       scratch / "statue.ipb", reporter);
     if (!packed) return packed.error();
     return {};
   });
@@ -173,15 +212,14 @@ std::vector<vec3> statue_offsets(std::span<const scene::StatueSpot> spots, const
       if (on_rock && !temple) places.push_back({x, z});
     }
   const vec2 west(0.0f, -0.5f * scene::ParthenonDimensions::kStylobateLength);
-  std::stable_sort(places.begin(), places.end(), [&](const vec2& a, const vec2& b) {
-    return glm::length(a - west) < glm::length(b - west);
-  });
+  std::stable_sort(places.begin(), places.end(),
+                   [&](const vec2& a, const vec2& b) { return glm::length(a - west) < glm::length(b - west); });
   if (std::size_t(extra) > places.size())
     reporter.warn("parthenon_demo: " + std::to_string(extra) + " statue instances asked, the plateau holds " +
                   std::to_string(places.size()));
   for (std::size_t i = 0; i < std::min(places.size(), std::size_t(extra)); ++i)
-    offsets.push_back(vec3(places[i].x, scene::parthenon_ground_height(places[i].x, places[i].y, seed) - 0.05f,
-                           places[i].y));
+    offsets.push_back(
+        vec3(places[i].x, scene::parthenon_ground_height(places[i].x, places[i].y, seed) - 0.05f, places[i].y));
   return offsets;
 }
 

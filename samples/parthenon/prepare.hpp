@@ -1,9 +1,13 @@
 // samples/parthenon/prepare.hpp: the demo's data, made on first run and cached.
 //
-//   scene:  scene::generate_parthenon (the procedural temple on its rock) ->
+//   scene:  scene::generate_parthenon (the procedural temple on its rock, its marble
+//           and limestone as vertex colours) ->
 //           shlight::bake_ambient_occlusion (bent normals + AO per vertex, Embree) ->
-//           pb_geometry::build_progressive_mesh (clusters, 5 LODs, the ambient stream) ->
-//           cbh::build_coarse_buffer -> streaming::write_package (scene.ipb);
+//           pb_geometry::build_progressive_mesh (clusters, 5 LODs, the ambient stream,
+//           with textures the chart UVs of pb_texture, several charts per cluster) ->
+//           with textures pb_texture::bake_textures (albedo from the vertex colours, the
+//           normal map from LOD 0) and the CBH atlas -> cbh::build_coarse_buffer ->
+//           streaming::write_package (scene.ipb);
 //   statue: a DATA.md scan (the talk's instancing example draws dragons), turned
 //           and scaled into the pediments' statue places -> shlight AO ->
 //           pb_geometry -> cbh -> statue.ipb, instanced on the pediments and the rock;
@@ -34,6 +38,10 @@ struct SceneSettings {
   float ao_distance = 12.0f;     // metres: the rays' reach (AO stays local)
   int cluster_triangles = 8192;  // the progressive buffers' cluster size
   float cluster_radius = 5.0f;   // metres: no sprawling terrain cluster pushes every LOD band out
+  // Baked per-cluster textures (texture LOD); false: the marble is procedural in the
+  // shader (parthenon/marble.glsl) and the package has no textures.
+  bool textures = true;
+  double texels_per_triangle = 1.0;  // LOD 0 texels asked for (the gutters between charts come on top)
 };
 
 struct DayClock {

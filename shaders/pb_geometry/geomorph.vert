@@ -16,9 +16,10 @@ layout(location = PB_ATTRIB_COARSE_AMBIENT) in vec4 in_coarse_ambient;
 layout(location = PB_UNIFORM_VIEW_PROJECTION) uniform mat4 u_view_projection;
 layout(location = PB_UNIFORM_EYE) uniform vec3 u_eye;
 #ifdef PB_BATCHED
-// Many buffers in one multi-draw (streaming's GlStreamer): each draw's LOD comes by
-// its base instance from an instanced attribute, its morph from per-LOD arrays.
-layout(location = PB_ATTRIB_DRAW_LOD) in float in_lod;
+// Many buffers in one multi-draw (streaming's GlStreamer): each draw's LOD (and its
+// texture's layer) comes by its base instance (PB_DRAW_ID) from an instanced
+// attribute, its morph from per-LOD arrays.
+layout(location = PB_ATTRIB_DRAW_LOD) in float in_draw;
 layout(location = PB_UNIFORM_MORPH_STARTS) uniform float u_morph_starts[PB_MAX_LODS];
 layout(location = PB_UNIFORM_INV_ZONES) uniform float u_inv_zones[PB_MAX_LODS];
 #else
@@ -33,10 +34,15 @@ layout(location = 1) out vec3 v_normal;
 layout(location = 2) out vec2 v_uv;
 layout(location = 3) out float v_continuous_lod;
 layout(xfb_buffer = 0, xfb_offset = 16, location = PB_OUT_AMBIENT) out vec4 v_ambient;
+#ifdef PB_BATCHED
+layout(location = PB_OUT_DRAW) flat out ivec2 v_draw;  // LOD, texture layer
+#endif
 
 void main() {
 #ifdef PB_BATCHED
-  const int u_lod = int(in_lod);
+  const int draw = int(in_draw);
+  const int u_lod = draw % PB_MAX_LODS;
+  v_draw = ivec2(u_lod, draw / PB_MAX_LODS);
   const float u_morph_start = u_morph_starts[u_lod], u_inv_zone = u_inv_zones[u_lod];
 #endif
   // The same float expression as LodBands::morph_weight on the CPU.

@@ -10,10 +10,10 @@
 #define PB_ATTRIB_FINE_NORMAL_V 1
 #define PB_ATTRIB_COARSE_POSITION_U 2
 #define PB_ATTRIB_COARSE_NORMAL_V 3
-#define PB_ATTRIB_PARENT_INDEX 2  // geomorph_parent_index.vert: replaces the coarse attributes
+#define PB_ATTRIB_PARENT_INDEX 2    // geomorph_parent_index.vert: replaces the coarse attributes
 #define PB_ATTRIB_FINE_AMBIENT 4    // optional: bent normal xyz, ambient occlusion w (ClusterLod::ambient)
 #define PB_ATTRIB_COARSE_AMBIENT 5  // optional: the parent's (ClusterLod::ambient_coarse)
-#define PB_ATTRIB_DRAW_LOD 6        // geomorph.vert with PB_BATCHED: the draw's LOD (instanced, by base instance)
+#define PB_ATTRIB_DRAW_LOD 6        // geomorph.vert with PB_BATCHED: the draw (instanced, by base instance): PB_DRAW_ID
 
 #define PB_STORAGE_FINE_VERTICES 0  // geomorph_parent_index.vert: all fine vertices
 #define PB_STORAGE_FINE_AMBIENT 1   // geomorph_parent_index.vert: all fine vertices' ambient
@@ -22,7 +22,7 @@
 #define PB_BINDING_COARSE 1
 #define PB_BINDING_FINE_AMBIENT 2
 #define PB_BINDING_COARSE_AMBIENT 3
-#define PB_BINDING_DRAW_LOD 4  // PB_BATCHED: 0, 1, ..., PB_MAX_LODS - 1, divisor 1
+#define PB_BINDING_DRAW_LOD 4  // PB_BATCHED: 0, 1, 2, ... as floats, divisor 1 (the base instance as an attribute)
 
 #define PB_UNIFORM_VIEW_PROJECTION 0
 #define PB_UNIFORM_EYE 1
@@ -37,13 +37,18 @@
 // geomorph.vert with PB_BATCHED: LodBands::Morph per LOD, arrays of PB_MAX_LODS
 // (locations 32..47 and 48..63).
 #define PB_MAX_LODS 16
+// PB_BATCHED: a draw's base instance is lod + PB_MAX_LODS * layer, the layer of its
+// texture in a texture array where it is textured (streaming's texture pages), else 0.
+#define PB_DRAW_ID(lod, layer) ((lod) + PB_MAX_LODS * (layer))
 #define PB_UNIFORM_MORPH_STARTS 32
 #define PB_UNIFORM_INV_ZONES 48
 
 // Vertex shader outputs: 0 position, 1 normal, 2 uv, 3 continuous LOD, 5 ambient
 // (bent normal xyz, AO w; (0, 0, 0, 1) without an ambient stream). Location 4 is
-// left to stage-specific outputs (backfaces.geom, cbh's node id).
+// left to stage-specific outputs (backfaces.geom, cbh's node id); 6, with PB_BATCHED,
+// is the draw's (LOD, texture layer), flat.
 #define PB_OUT_AMBIENT 5
+#define PB_OUT_DRAW 6
 
 #define PB_MODE_LIT 0
 #define PB_MODE_LOD 1

@@ -22,4 +22,12 @@ vec4 pbt_fetch(sampler2D s, vec2 uv, float continuous_lod, int lod, int blend) {
   return mix(textureLod(s, uv, float(lod)), textureLod(s, uv, float(lod + 1)), t);
 }
 
+// The same on one layer of a texture array: uv_layer = (u, v, layer).
+vec4 pbt_fetch(sampler2DArray s, vec3 uv_layer, float continuous_lod, int lod, int blend) {
+  if (blend == PBT_BLEND_HARDWARE) return texture(s, uv_layer);
+  float t = pbt_blend_weight(continuous_lod, lod);
+  if (blend == PBT_BLEND_ONE_FETCH) return textureLod(s, uv_layer, float(lod) + t);
+  return mix(textureLod(s, uv_layer, float(lod)), textureLod(s, uv_layer, float(lod + 1)), t);
+}
+
 #endif

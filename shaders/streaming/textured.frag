@@ -3,12 +3,12 @@
 // pb_texture's texture LOD blend (texture_lod.glsl: the texture morphs with the
 // geometry by the vertex geomorph weight t) on a streamed buffer's own two-level
 // texture: level 0 is its LOD's texture, level 1 the next coarser LOD's (the
-// coarsest LOD has level 0 only and never morphs). So a buffer in video memory
-// draws on its own, whatever else is resident. Shading as pb_texture/textured.frag.
+// coarsest LOD has level 0 only and never morphs), a layer of a texture page
+// (buffer_texture.glsl). So a buffer in video memory draws on its own, whatever else
+// is resident. Shading as pb_texture/textured.frag.
 #include "pb_geometry/pb_interface.h"
 #include "pb_geometry/lod.glsl"
-#include "pb_texture/pbt_interface.h"
-#include "pb_texture/texture_lod.glsl"
+#include "streaming/buffer_texture.glsl"
 #include "common/lighting.glsl"
 
 layout(location = 0) in vec3 v_position;
@@ -16,10 +16,9 @@ layout(location = 1) in vec3 v_normal;
 layout(location = 2) in vec2 v_uv;
 layout(location = 3) in float v_continuous_lod;
 
-layout(binding = PBT_SAMPLER_ALBEDO) uniform sampler2D u_albedo;  // sRGB texture: reads linear
-layout(binding = PBT_SAMPLER_NORMAL) uniform sampler2D u_normal_map;
+layout(binding = PBT_SAMPLER_ALBEDO) uniform PBT_TEXTURE u_albedo;  // sRGB texture: reads linear
+layout(binding = PBT_SAMPLER_NORMAL) uniform PBT_TEXTURE u_normal_map;
 
-layout(location = PB_UNIFORM_LOD) uniform int u_lod;
 layout(location = PB_UNIFORM_LOD_COUNT) uniform int u_lod_count;
 layout(location = PB_UNIFORM_LIGHT_DIRECTION) uniform vec3 u_to_light;
 layout(location = PB_UNIFORM_VIEW_MODE) uniform int u_view_mode;
@@ -29,13 +28,9 @@ layout(location = PBT_UNIFORM_NORMAL_MAP) uniform int u_use_normal_map;
 layout(location = 0) out vec4 out_color;
 
 void main() {
-  // The buffer's texture starts at its own LOD: level lod + t of the cluster's
-  // mip chain is level t here. pbt_blend_weight(lod + t - lod, 0) is the same
-  // float expression as pbt_blend_weight(lod + t, lod), so the same blend.
-  float relative_lod = v_continuous_lod - float(u_lod);
   vec3 n = v_normal;
-  if (u_use_normal_map != 0) n = pbt_fetch(u_normal_map, v_uv, relative_lod, 0, u_blend).xyz * 2.0 - 1.0;
+  if (u_use_normal_map != 0) n = pbt_buffer_fetch(u_normal_map, v_uv, v_continuous_lod, u_blend).xyz * 2.0 - 1.0;
   vec3 albedo = u_view_mode == PB_MODE_LOD ? pb_lod_color(v_continuous_lod, u_lod_count)
-                                           : pbt_fetch(u_albedo, v_uv, relative_lod, 0, u_blend).xyz;
+                                           : pbt_buffer_fetch(u_albedo, v_uv, v_continuous_lod, u_blend).xyz;
   out_color = vec4(linear_to_srgb(lambert(albedo, n, u_to_light)), 1.0);
 }

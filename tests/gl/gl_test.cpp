@@ -73,6 +73,32 @@ TEST_F(GlTest, DefinesAreVisibleAndProgramLinks) {
   EXPECT_EQ(size[0], 8);
 }
 
+// A renderer sets its own uniform list on an application's shaders; where one of
+// those locations is free in the application's shader, the linker may put a sampler
+// there. set() must not rebind that sampler to another unit.
+TEST_F(GlTest, SetNeverRebindsASampler) {
+  write("s.frag",
+        "#version 450 core\nlayout(location = 0) uniform float u_scale;\nlayout(binding = 3) uniform sampler2D "
+        "u_a;\nlayout(binding = 4) uniform sampler2D u_b;\nlayout(location = 0) out vec4 c;\nvoid main() { c = "
+        "u_scale * (texture(u_a, vec2(0.5)) + texture(u_b, vec2(0.5))); }\n");
+  const gl::ShaderStage stages[] = {{GL_FRAGMENT_SHADER, "s.frag"}};
+  const fs::path dirs[] = {dir_};
+  auto program = gl::Program::load(stages, {}, dirs);
+  ASSERT_TRUE(program.ok()) << program.error().message;
+  const GLint locations[] = {glGetUniformLocation(program->id(), "u_a"), glGetUniformLocation(program->id(), "u_b")};
+  for (const GLint l : locations) {
+    ASSERT_GE(l, 0);
+    EXPECT_FALSE(program->active(l));
+    program->set(l, 7);  // what a renderer setting "its" uniform at this location does
+  }
+  GLint units[2] = {-1, -1};
+  glGetUniformiv(program->id(), locations[0], &units[0]);
+  glGetUniformiv(program->id(), locations[1], &units[1]);
+  EXPECT_EQ(units[0], 3);
+  EXPECT_EQ(units[1], 4);
+  EXPECT_TRUE(program->active(0)) << "a plain uniform stays settable";
+}
+
 TEST_F(GlTest, IncludeCycleAndMissingIncludeAreErrorsWithLocation) {
   write("a.glsl", "#include \"b.glsl\"\n");
   write("b.glsl", "\n#include \"a.glsl\"\n");

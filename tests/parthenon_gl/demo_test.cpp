@@ -84,6 +84,31 @@ TEST_F(ParthenonDemo, ProgressiveBuffersMatchTheBruteForceImageWithFewerTriangle
   EXPECT_LT(double(fast_triangles), 0.8 * double(brute_triangles));
 }
 
+// The scene's baked textures at their texture LOD (each buffer's own level blended
+// towards the coarser one by the geomorph weight) against the baseline's LOD 0
+// textures mip-mapped by the hardware, albedo alone (unlit), from the overview down
+// to the steps (texels magnified there): the same picture. And the bake carries the
+// material: its albedo is the procedural marble's in the mean.
+TEST_F(ParthenonDemo, BakedTexturesAtTheirTextureLodMatchTheFullResolutionTextures) {
+  const fs::path path = write_path(
+      R"({"normalized": false, "keyframes": [{"time": 0, "eye": [70, 30, 95], "target": [0, 6, 0]},
+                                              {"time": 1, "eye": [22, 2.5, 34], "target": [8, 1, 8]}]})");
+  const std::string common = "--time-of-day 10:00 --no-auto-lod --debug-view albedo --camera-path " + path.string();
+  const Result fast = demo(common, 4), brute = demo(common + " --brute-force", 4),
+               procedural = demo(common + " --no-textures", 4);
+  ASSERT_EQ(fast.images.size(), 4u);
+  ASSERT_EQ(brute.images.size(), 4u);
+  ASSERT_EQ(procedural.images.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_TRUE(fast.frames[i]["textured"].get<bool>());
+    EXPECT_TRUE(brute.frames[i]["textured"].get<bool>());
+    EXPECT_FALSE(procedural.frames[i]["textured"].get<bool>());
+    EXPECT_GE(psnr(fast.images[i], brute.images[i]), 40.0) << "frame " << i;
+    EXPECT_NEAR(mean_luma(fast.images[i]), mean_luma(procedural.images[i]), 0.1 * mean_luma(procedural.images[i]))
+        << "frame " << i;
+  }
+}
+
 TEST_F(ParthenonDemo, OcclusionQueriesHideClustersWithoutChangingTheImage) {
   // Inside the cella looking at its west cross wall: most of the temple is behind it.
   const fs::path path = write_path(

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <tuple>
 
@@ -28,7 +29,8 @@ pb_texture::TextureSet synthetic_textures(const pb_geometry::ProgressiveMesh& me
     pb_texture::ClusterTexture t;
     t.size = size << (c % 2);  // two sizes, so a reader that assumes one fails
     t.chart_texels = std::size_t(t.size) * std::size_t(t.size) / 2 + c;
-    t.stretch = 1.0f + 0.125f * float(c);
+    // The last as a chart with a flipped UV triangle leaves it (pb_texture::Chart::stretch): a sound package.
+    t.stretch = c + 1 == mesh.clusters.size() ? std::numeric_limits<float>::infinity() : 1.0f + 0.125f * float(c);
     for (int lod = 0; lod < mesh.lod_count; ++lod) {
       const int side = t.size >> lod;
       Image8 albedo(side, side, 4), normal(side, side, 4);

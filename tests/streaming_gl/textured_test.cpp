@@ -1,10 +1,10 @@
 // Textured streaming on the GPU (llvmpipe), on pb_texture's small textured sphere
 // (marble) packed with its textures:
 //   - once every wanted buffer is resident, GlStreamer with StreamerOptions::textured
-//     renders the same image as pb_texture's TexturedRenderer on the same (decoded)
-//     data, at a view where LOD 0 morphs towards LOD 1 and one where LOD 1 morphs
-//     towards LOD 2: the streamed buffer's two-level texture blends like the
-//     cluster's full mip chain;
+//     renders, in multi-draws per texture page, the same image as pb_texture's
+//     TexturedRenderer (one draw per cluster) on the same (decoded) data, at a view where LOD 0 morphs towards LOD 1
+//     and one where LOD 1 morphs towards LOD 2: the streamed buffer's two-level texture blends like the cluster's full
+//     mip chain;
 //   - a cluster whose wanted buffer cannot load draws the coarser resident buffer
 //     with that buffer's textures: the image is TexturedRenderer's with every
 //     cluster forced to that LOD (geomorphed as it would be);
@@ -191,6 +191,8 @@ TEST_F(TexturedStreaming, ResidentImageIsTheTexturedRenderersImage) {
     const Camera cam = camera(distance);
     streaming::StreamerFrameStats stats;
     const Image8 got = settled_frame(**streamer, cam, stats, distance);
+    // Textures of one side and level count share a texture page: one multi-draw each.
+    EXPECT_LT(stats.draw_calls, stats.clusters_streamed / 4) << distance << ": batched by texture page";
     const Image8 want = reference(cam);
     ASSERT_GT(covered_pixels(want), std::size_t(kSize * kSize / 5)) << distance;
     // The same texels, blend weights and shading: the same image, bit for bit.

@@ -105,6 +105,17 @@ class Texture : public Handle<detail::TextureTraits> {
     t.height_ = height;
     return t;
   }
+  // An immutable 2D texture array of `layers` layers with `levels` mip levels.
+  static Texture create_2d_array(GLenum internal_format, int width, int height, int layers, int levels = 1) {
+    GLuint id = 0;
+    glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &id);
+    glTextureStorage3D(id, levels, internal_format, width, height, layers);
+    Texture t;
+    static_cast<Handle&>(t) = Handle(id);
+    t.width_ = width;
+    t.height_ = height;
+    return t;
+  }
   int width() const { return width_; }
   int height() const { return height_; }
 

@@ -30,14 +30,24 @@ enum class ParentSource {
 
 enum class ViewMode { kLit, kLod, kBackfaces };
 
+// Called before each cluster's draw with the cluster and its LOD, the program
+// bound: for per-cluster state of an application's fragment shader (its textures,
+// say: pb_texture's renderer). A plain function and its context: draw() allocates nothing.
+struct BeforeDraw {
+  void (*call)(const void* context, std::uint32_t cluster, int lod) = nullptr;
+  const void* context = nullptr;
+};
+
 struct DrawOptions {
   LodBands bands;
   bool geomorph = true;         // false: switch buffers without morphing (shows the popping it removes)
-  int force_lod = -1;           // >= 0: every cluster draws this LOD, unmorphed
+  int force_lod = -1;           // >= 0: every cluster draws this LOD, unmorphed (unless force_geomorph)
+  bool force_geomorph = false;  // with force_lod: still geomorph (t from the distance, as if selected)
   bool frustum_culling = true;  // false: every cluster is drawn (a brute-force baseline)
   ViewMode view = ViewMode::kLit;
   bool wireframe = false;
   vec3 to_light{0.0f, 1.0f, 0.0f};
+  BeforeDraw before_draw;
 };
 
 inline constexpr int kMaxLods = 8;

@@ -47,6 +47,7 @@ struct TexturedDrawOptions {
   bool geomorph = true;
   int force_lod = -1;           // >= 0: every cluster draws this LOD, unmorphed (unless force_geomorph)
   bool force_geomorph = false;  // with force_lod: still geomorph (t from the distance, as if selected)
+  bool frustum_culling = true;  // false: every cluster is drawn (a brute-force baseline)
   int only_cluster = -1;        // >= 0: draw just this cluster
   TextureBlend blend = TextureBlend::kTwoFetch;
   TextureView view = TextureView::kTextured;
@@ -57,40 +58,43 @@ struct TexturedDrawOptions {
 
 class TexturedRenderer {
  public:
-  // Uploads every cluster's LODs and textures. Errors: textures and mesh that do not
-  // match (cluster count, LOD count), more than pb_geometry::kMaxLods LODs, shader errors.
-  static Result<TexturedRenderer> create(const pb_geometry::ProgressiveMesh& mesh, const TextureSet& textures);
+  // Uploads every cluster's LODs (pb_geometry::GlRenderer: with the ambient stream
+  // where the mesh has one) and textures. `fragment_shader`: pb_texture's, or an
+  // application's that reads geomorph.vert's outputs and samples the textures of
+  // pbt_interface.h's units as textured.frag does (a G-buffer pass, say). Errors:
+  // textures and mesh that do not match (cluster count, LOD count, sizes), more
+  // than pb_geometry::kMaxLods LODs, shader errors.
+  static Result<TexturedRenderer> create(const pb_geometry::ProgressiveMesh& mesh, const TextureSet& textures,
+                                         const char* fragment_shader = "pb_texture/textured.frag");
 
   // Draws into the bound framebuffer (depth test on, back faces culled).
   pb_geometry::DrawStats draw(const Camera& camera, const TexturedDrawOptions& options) const;
 
-  std::size_t vertex_bytes() const { return vertex_bytes_; }
+  std::size_t vertex_bytes() const { return geometry_.vertex_bytes(); }
+  std::size_t index_bytes() const { return geometry_.index_bytes(); }
   std::size_t texture_bytes() const { return texture_bytes_; }
-  int lod_count() const { return lod_count_; }
+  int lod_count() const { return geometry_.lod_count(); }
   std::size_t cluster_count() const { return clusters_.size(); }
   const Sphere& cluster_bounds(std::size_t c) const { return clusters_[c].bounds; }
+  // The program draw() uses, for the fragment shader's own uniforms.
+  const gl::Program& program() const { return geometry_.program(); }
 
  private:
-  struct Range {
-    std::int32_t base_vertex = 0;
-    std::uint32_t first_index = 0;
-    std::uint32_t index_count = 0;
-  };
   struct ClusterDraw {
     Sphere bounds;
-    std::array<Range, pb_geometry::kMaxLods> lods;
     int texture_size = 0;
     float stretch = 1.0f;
     vec3 color{1.0f};
   };
-  int lod_count_ = 0;
+  // pb_geometry::BeforeDraw with a DrawContext (the renderer, the options): binds
+  // cluster `c`'s textures and sets its uniforms.
+  struct DrawContext;
+  static void bind_cluster(const void* context, std::uint32_t c, int lod);
+
+  pb_geometry::GlRenderer geometry_;
   std::vector<ClusterDraw> clusters_;
   std::vector<gl::Texture> albedo_, normal_, occlusion_;  // occlusion_[c]: empty where none was baked
   gl::Texture white_;                                     // 1x1 R8 255: the AO of a cluster without one
-  gl::Buffer fine_, coarse_, indices_;
-  gl::VertexArray vao_;
-  gl::Program program_;
-  std::size_t vertex_bytes_ = 0;
   std::size_t texture_bytes_ = 0;
 };
 

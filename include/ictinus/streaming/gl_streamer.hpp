@@ -11,10 +11,11 @@
 //      the coarse buffer: never a hole.
 //
 // Video memory is a few large buffer pages (vertex streams and indices), each
-// buffer a range of one page (RangeAllocator, first fit); so the buffers of a page
-// draw in one glMultiDrawElementsIndirect, each draw's LOD by its base instance
-// (pb_geometry/geomorph.vert with PB_BATCHED). Textured buffers bind their own
-// textures, so they draw one by one.
+// buffer a range of one page (RangeAllocator, first fit); textured buffers' textures
+// are layers of texture pages (2D texture arrays, one size and level count each). So
+// the buffers of a page (and texture page) draw in one glMultiDrawElementsIndirect,
+// each draw's LOD and texture layer by its base instance (PB_DRAW_ID,
+// pb_geometry/geomorph.vert with PB_BATCHED; streaming/buffer_texture.glsl).
 //
 // The render thread never waits on the disk: reads and decoding happen on the
 // loader thread; only uploads (glNamedBufferSubData into a page) are here.
@@ -52,15 +53,16 @@ struct StreamerOptions {
   // next coarser LOD's: LodBuffers::textures), so the residency's system and video
   // bytes include the texels and the budgets hold for textures too; the upload
   // makes them one two-level texture per buffer (albedo GL_SRGB8_ALPHA8, normal map
-  // GL_RGBA8) and the buffers draw with textured_fragment_shader instead of
-  // fragment_shader. Where the package has a CBH atlas (PackageInfo::cbh_atlas_size)
-  // the coarse buffer draws textured from it with the same shader (its PB_UNIFORM_LOD
-  // is the coarsest LOD; the atlas is always resident, outside the budgets, like the
-  // CBH); else it keeps fragment_shader, untextured.
+  // GL_RGBA8), a layer of a texture page, and the buffers draw with
+  // textured_fragment_shader instead of fragment_shader. Where the package has a CBH atlas
+  // (PackageInfo::cbh_atlas_size) the coarse buffer draws textured from it with the same shader (its PB_UNIFORM_LOD is
+  // the coarsest LOD; the atlas is always resident, outside the budgets, like the CBH); else it keeps fragment_shader,
+  // untextured.
   bool textured = false;
   // streaming/textured.frag: pb_texture's texture LOD blend by the geomorph weight on
   // a buffer's own two-level texture, lit; or an application's that samples the same
-  // way (a G-buffer pass, say).
+  // way (streaming/buffer_texture.glsl: a layer of a texture array with PB_BATCHED, the
+  // progressive buffers; a 2D texture without, the coarse buffer's atlas).
   std::string textured_fragment_shader = "streaming/textured.frag";
   bool one_fetch = false;  // textured: one trilinear fetch instead of two (pb_texture::TextureBlend)
   bool normal_map = true;  // textured: shade with the baked normal map (else the vertex normals)
@@ -134,8 +136,8 @@ class GlStreamer {
   }
 
   const Residency& residency() const { return residency_; }
-  // GPU bytes of the buffer pages: the resident buffers (ResidencyStats::video_bytes,
-  // textures apart) plus the pages' free space.
+  // GPU bytes of the buffer and texture pages: the resident buffers
+  // (ResidencyStats::video_bytes) plus the pages' free space.
   std::uint64_t page_bytes() const;
   // What the current bands want, for automatic LOD control.
   LodDemand demand() const;
@@ -155,20 +157,33 @@ class GlStreamer {
     gl::VertexArray vao;
     RangeAllocator vertices, index_space;
   };
+  // Textures of one side and level count: albedo and normal map arrays, a layer per buffer.
+  struct TexturePage {
+    int side = 0, levels = 0;
+    gl::Texture albedo, normal;
+    std::vector<std::uint32_t> free_layers;  // the unused, last to take at the back
+    std::uint32_t layers = 0;
+  };
+  static constexpr std::uint32_t kNoTexture = ~0u;  // GpuLod::texture_page of an untextured buffer
   struct GpuLod {
     std::uint32_t page = 0;
     std::uint32_t first_vertex = 0, vertex_count = 0;
     std::uint32_t first_index = 0, index_count = 0;
-    gl::Texture albedo, normal;  // textured: level 0 this LOD's texture, level 1 the next coarser LOD's
+    // Textured: its texture page and layer (level 0 this LOD's texture, level 1 the next coarser LOD's).
+    std::uint32_t texture_page = kNoTexture, layer = 0;
+    std::uint32_t draw_id(int lod) const;  // its base instance: PB_DRAW_ID(lod, layer)
   };
   struct IndirectCommand {  // GL's DrawElementsIndirectCommand
     std::uint32_t count, instance_count, first_index;
     std::int32_t base_vertex;
     std::uint32_t base_instance;
   };
-  // Where `lod` (vertices, indices) goes: a page with room, else a new one.
+  // Where `lod` (vertices, indices) goes: a page with room, else a new one; its
+  // textures likewise into a texture page's free layer.
   GpuLod place(const LodBuffers& lod);
+  void place_textures(const LodBuffers& lod, GpuLod& g);
   void release(const GpuLod& g);
+  void bind_textures(std::uint32_t texture_page) const;  // to the textured shaders' units (none: nothing)
   // The buffer cluster `c` draws this instance (its LOD), or -1: its CBH range.
   int drawable(std::uint32_t c);
   void bind_program();
@@ -180,11 +195,17 @@ class GlStreamer {
   std::vector<std::optional<LodBuffers>> system_;  // per buffer: its decoded copy
   std::vector<std::optional<GpuLod>> video_;       // per buffer: its GPU copy
   std::vector<std::optional<Page>> pages_;         // empty slots are reused
+  std::vector<std::optional<TexturePage>> texture_pages_;
   std::uint64_t page_vertices_ = 0, page_indices_ = 0;
-  gl::Buffer draw_lods_;  // 0, 1, ..., PB_MAX_LODS - 1: each draw's LOD by its base instance
-  gl::Buffer commands_;   // the queue's indirect commands, grown as needed
-  std::vector<IndirectCommand> queue_;     // this instance's, in queue_cluster() order
-  std::vector<std::uint32_t> queue_page_;  // the page of each
+  std::uint32_t max_layers_ = 1;  // layers per texture page at most (GL_MAX_ARRAY_TEXTURE_LAYERS)
+  gl::Buffer draw_ids_;           // 0, 1, 2, ... as floats: each draw's PB_DRAW_ID by its base instance
+  gl::Buffer indirect_;           // the queue's indirect commands, grown as needed
+  struct Queued {
+    IndirectCommand command;
+    std::uint32_t page, texture_page;
+  };
+  std::vector<Queued> queue_;                  // this instance's, in queue_cluster() order
+  std::vector<IndirectCommand> commands_;      // flush()'s upload
   std::vector<cbh::DrawRange> queued_coarse_;  // queued clusters with nothing resident
   std::vector<std::uint64_t> system_bytes_, video_bytes_;
   bool textured_ = false;

@@ -172,6 +172,18 @@ Program& Program::operator=(Program&& o) noexcept {
 
 namespace {
 
+// Whether a uniform of GL type `type` is a sampler or an image (GL 4.5's opaque types, by their enum ranges).
+bool is_opaque(GLenum type) {
+  const auto in = [type](GLenum first, GLenum last) { return type >= first && type <= last; };
+  return in(GL_SAMPLER_1D, GL_SAMPLER_2D_RECT_SHADOW) ||           // classic samplers
+         in(GL_SAMPLER_1D_ARRAY, GL_SAMPLER_CUBE_SHADOW) ||        // array and shadow samplers
+         in(GL_INT_SAMPLER_1D, GL_UNSIGNED_INT_SAMPLER_BUFFER) ||  // integer samplers (after the uvec types)
+         in(GL_SAMPLER_CUBE_MAP_ARRAY, GL_UNSIGNED_INT_SAMPLER_CUBE_MAP_ARRAY) ||
+         in(GL_IMAGE_1D, GL_UNSIGNED_INT_IMAGE_2D_MULTISAMPLE_ARRAY) ||  // images
+         in(GL_SAMPLER_2D_MULTISAMPLE, GL_UNSIGNED_INT_SAMPLER_2D_MULTISAMPLE_ARRAY) ||
+         type == GL_UNSIGNED_INT_ATOMIC_COUNTER;
+}
+
 std::string info_log(GLuint object, bool is_program) {
   GLint length = 0;
   is_program ? glGetProgramiv(object, GL_INFO_LOG_LENGTH, &length) : glGetShaderiv(object, GL_INFO_LOG_LENGTH, &length);
@@ -253,8 +265,15 @@ Result<Program> Program::load(std::span<const ShaderStage> stages,
     glGetActiveUniformName(program.id_, static_cast<GLuint>(i), longest, &length, name.data());
     const GLint location = glGetUniformLocation(program.id_, std::string(name.data(), length).c_str());
     if (location < 0) continue;  // in a block: not set by location
-    // An array's elements take consecutive locations from its first.
+    // Samplers and images take their units from layout(binding) and are never set
+    // through set(); left out, so a set() meant for a location this program does not
+    // use (one program's uniform list applied to another's shaders) cannot land on a
+    // sampler the linker put there and rebind it.
     const GLuint index = static_cast<GLuint>(i);
+    GLint type = 0;
+    glGetActiveUniformsiv(program.id_, 1, &index, GL_UNIFORM_TYPE, &type);
+    if (is_opaque(GLenum(type))) continue;
+    // An array's elements take consecutive locations from its first.
     GLint elements = 1;
     glGetActiveUniformsiv(program.id_, 1, &index, GL_UNIFORM_SIZE, &elements);
     const auto last = static_cast<std::size_t>(location + std::max(elements, 1) - 1);

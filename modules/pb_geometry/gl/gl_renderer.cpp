@@ -149,10 +149,12 @@ DrawStats GlRenderer::draw(const Camera& camera, const DrawOptions& options,
       }
       const int lod =
           forced ? std::min(options.force_lod, lod_count_ - 1) : bands.cluster_lod(cluster.bounds, camera.eye);
-      const LodBands::Morph morph = (options.geomorph && !forced) ? bands.morph(lod) : LodBands::Morph{0.0f, 0.0f};
+      const bool morphed = options.geomorph && (!forced || options.force_geomorph);
+      const LodBands::Morph morph = morphed ? bands.morph(lod) : LodBands::Morph{0.0f, 0.0f};
       p.set(PB_UNIFORM_MORPH_START, morph.morph_start);
       p.set(PB_UNIFORM_INV_ZONE, morph.inv_zone);
       p.set(PB_UNIFORM_LOD, lod);
+      if (options.before_draw.call) options.before_draw.call(options.before_draw.context, id, lod);
       const Range& range = cluster.lods[lod];
       glDrawElementsBaseVertex(GL_TRIANGLES, static_cast<GLsizei>(range.index_count), GL_UNSIGNED_INT,
                                reinterpret_cast<const void*>(std::uintptr_t{range.first_index} * sizeof(std::uint32_t)),

@@ -8,13 +8,22 @@
 #include <chrono>
 #include <numeric>
 #include <thread>
+#include <tuple>
 
 namespace ictinus::streaming {
 
 namespace {
 
 constexpr std::uint64_t kAmbientBytes = sizeof(vec4);
-constexpr std::uint64_t kMaxPageVertices = 1u << 18;  // 8 MB per vertex stream
+constexpr std::uint64_t kMaxPageVertices = 1u << 18;    // 8 MB per vertex stream
+constexpr std::uint64_t kTexturePageBytes = 16u << 20;  // about, per texture page (at least one layer)
+
+// GPU bytes of one layer of a texture page: albedo and normal map, RGBA8, `levels` mip levels from `side`.
+std::uint64_t layer_bytes(int side, int levels) {
+  std::uint64_t bytes = 0;
+  for (int level = 0; level < levels; ++level) bytes += std::uint64_t(side >> level) * std::uint64_t(side >> level) * 8;
+  return bytes;
+}
 
 // The elements a buffer of `n` takes in a page: an empty one still takes one, so that
 // every allocation is a range of its own.
@@ -70,9 +79,13 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
   s->page_vertices_ = std::max(largest_vertices, std::min(kMaxPageVertices, budget_vertices / 4));
   s->page_indices_ =
       std::max(largest_indices, std::uint64_t(std::ceil(double(s->page_vertices_) * indices_per_vertex * 1.1)));
-  std::vector<float> lods(PB_MAX_LODS);
-  std::iota(lods.begin(), lods.end(), 0.0f);
-  s->draw_lods_ = gl::Buffer::of<float>(lods);
+  // Texture pages of at most 256 layers: draw ids stay small (PB_DRAW_ID, exact as floats).
+  GLint max_layers = 1;
+  glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
+  s->max_layers_ = static_cast<std::uint32_t>(std::clamp(max_layers, 1, 256));
+  std::vector<float> ids(std::size_t(PB_DRAW_ID(0, s->max_layers_)));
+  std::iota(ids.begin(), ids.end(), 0.0f);
+  s->draw_ids_ = gl::Buffer::of<float>(ids);
 
   auto coarse = package.read_cbh();
   if (!coarse) return coarse.error();
@@ -167,26 +180,8 @@ void GlStreamer::update(const Camera& camera, const pb_geometry::LodBands& bands
       upload(page.ambient, g.first_vertex, kAmbientBytes, lod.ambient);
       upload(page.ambient_coarse, g.first_vertex, kAmbientBytes, lod.ambient_coarse);
     }
-    if (textured_ && !lod.textures.empty()) {
-      // One texture per kind with the buffer's texture LODs as mip levels, sampled as pb_texture's renderer does.
-      for (const bool normals : {false, true}) {
-        const int side = lod.textures.front().albedo.width, levels = static_cast<int>(lod.textures.size());
-        gl::Texture t = gl::Texture::create_2d(normals ? GL_RGBA8 : GL_SRGB8_ALPHA8, side, side, levels);
-        for (int level = 0; level < levels; ++level) {
-          const Image8& image =
-              normals ? lod.textures[std::size_t(level)].normal : lod.textures[std::size_t(level)].albedo;
-          glTextureSubImage2D(t.id(), level, 0, 0, image.width, image.height, GL_RGBA, GL_UNSIGNED_BYTE,
-                              image.pixels.data());
-        }
-        glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-        glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-        glTextureParameteri(t.id(), GL_TEXTURE_MAX_LEVEL, levels - 1);
-        (normals ? g.normal : g.albedo) = std::move(t);
-      }
-    }
-    video_[id].emplace(std::move(g));
+    if (textured_ && !lod.textures.empty()) place_textures(lod, g);
+    video_[id].emplace(g);
   }
 }
 
@@ -252,7 +247,7 @@ GlStreamer::GpuLod GlStreamer::place(const LodBuffers& lod) {
       glVertexArrayAttribBinding(vao, a.location, a.binding);
     }
   }
-  glVertexArrayVertexBuffer(vao, PB_BINDING_DRAW_LOD, draw_lods_.id(), 0, sizeof(float));
+  glVertexArrayVertexBuffer(vao, PB_BINDING_DRAW_LOD, draw_ids_.id(), 0, sizeof(float));
   glVertexArrayBindingDivisor(vao, PB_BINDING_DRAW_LOD, 1);
   glEnableVertexArrayAttrib(vao, PB_ATTRIB_DRAW_LOD);
   glVertexArrayAttribFormat(vao, PB_ATTRIB_DRAW_LOD, 1, GL_FLOAT, GL_FALSE, 0);
@@ -264,11 +259,69 @@ GlStreamer::GpuLod GlStreamer::place(const LodBuffers& lod) {
   return g;
 }
 
+void GlStreamer::place_textures(const LodBuffers& lod, GpuLod& g) {
+  const int side = lod.textures.front().albedo.width, levels = static_cast<int>(lod.textures.size());
+  std::uint32_t slot = 0;
+  const auto fits = [&](const std::optional<TexturePage>& t) {
+    return t && t->side == side && t->levels == levels && !t->free_layers.empty();
+  };
+  while (slot < texture_pages_.size() && !fits(texture_pages_[slot])) ++slot;
+  if (slot == texture_pages_.size()) {  // a new page, in the first free slot
+    slot = 0;
+    while (slot < texture_pages_.size() && texture_pages_[slot]) ++slot;
+    if (slot == texture_pages_.size()) texture_pages_.emplace_back();
+    TexturePage& t = texture_pages_[slot].emplace();
+    t.side = side;
+    t.levels = levels;
+    t.layers = static_cast<std::uint32_t>(
+        std::clamp<std::uint64_t>(kTexturePageBytes / layer_bytes(side, levels), 1, max_layers_));
+    for (std::uint32_t layer = t.layers; layer-- > 0;) t.free_layers.push_back(layer);
+    // Sampled as pb_texture's renderer samples its per-cluster textures.
+    for (const bool normals : {false, true}) {
+      gl::Texture a = gl::Texture::create_2d_array(normals ? GL_RGBA8 : GL_SRGB8_ALPHA8, side, side,
+                                                   static_cast<int>(t.layers), levels);
+      glTextureParameteri(a.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+      glTextureParameteri(a.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glTextureParameteri(a.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      glTextureParameteri(a.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+      glTextureParameteri(a.id(), GL_TEXTURE_MAX_LEVEL, levels - 1);
+      (normals ? t.normal : t.albedo) = std::move(a);
+    }
+  }
+  TexturePage& t = *texture_pages_[slot];
+  g.texture_page = slot;
+  g.layer = t.free_layers.back();
+  t.free_layers.pop_back();
+  for (int level = 0; level < levels; ++level) {
+    const TextureLod& images = lod.textures[std::size_t(level)];
+    for (const bool normals : {false, true}) {
+      const Image8& image = normals ? images.normal : images.albedo;
+      glTextureSubImage3D((normals ? t.normal : t.albedo).id(), level, 0, 0, static_cast<GLint>(g.layer), image.width,
+                          image.height, 1, GL_RGBA, GL_UNSIGNED_BYTE, image.pixels.data());
+    }
+  }
+}
+
+std::uint32_t GlStreamer::GpuLod::draw_id(int lod) const {
+  return static_cast<std::uint32_t>(PB_DRAW_ID(lod, texture_page == kNoTexture ? 0 : layer));
+}
+
 void GlStreamer::release(const GpuLod& g) {
   Page& page = *pages_[g.page];
   page.vertices.release(g.first_vertex, extent(g.vertex_count));
   page.index_space.release(g.first_index, extent(g.index_count));
   if (page.vertices.empty()) pages_[g.page].reset();  // its GL buffers go with it
+  if (g.texture_page == kNoTexture) return;
+  TexturePage& t = *texture_pages_[g.texture_page];
+  t.free_layers.push_back(g.layer);
+  if (t.free_layers.size() == t.layers) texture_pages_[g.texture_page].reset();
+}
+
+void GlStreamer::bind_textures(std::uint32_t texture_page) const {
+  if (texture_page == kNoTexture) return;
+  const TexturePage& t = *texture_pages_[texture_page];
+  glBindTextureUnit(PBT_SAMPLER_ALBEDO, t.albedo.id());
+  glBindTextureUnit(PBT_SAMPLER_NORMAL, t.normal.id());
 }
 
 StreamerFrameStats GlStreamer::draw(const Camera& camera, const pb_geometry::LodBands& bands,
@@ -351,26 +404,18 @@ void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
   }
   bind_program();
   const GpuLod& g = *video_[residency_.index(c, lod)];
-  if (textured_) {  // the drawn buffer's own textures, also when it stands in for a finer one
-    program_.set(PB_UNIFORM_LOD, lod);  // the fragment shader's texture LOD
-    glBindTextureUnit(PBT_SAMPLER_ALBEDO, g.albedo.id());
-    glBindTextureUnit(PBT_SAMPLER_NORMAL, g.normal.id());
-  }
+  bind_textures(g.texture_page);  // the drawn buffer's own, also when it stands in for a finer one
   glBindVertexArray(pages_[g.page]->vao.id());
   glDrawElementsInstancedBaseVertexBaseInstance(
       GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT,
       reinterpret_cast<const void*>(std::uintptr_t{g.first_index} * sizeof(std::uint32_t)), 1,
-      static_cast<GLint>(g.first_vertex), static_cast<GLuint>(lod));
+      static_cast<GLint>(g.first_vertex), g.draw_id(lod));
   stats.triangles += g.index_count / 3;
   ++stats.draw_calls;
   ++stats.clusters_streamed;
 }
 
 void GlStreamer::queue_cluster(std::uint32_t c, StreamerFrameStats& stats) {
-  if (textured_) {  // each binds its own textures
-    draw_cluster(c, stats);
-    return;
-  }
   const int lod = drawable(c);
   if (lod < 0) {
     queued_coarse_.push_back(
@@ -378,27 +423,36 @@ void GlStreamer::queue_cluster(std::uint32_t c, StreamerFrameStats& stats) {
     return;
   }
   const GpuLod& g = *video_[residency_.index(c, lod)];
-  queue_.push_back(
-      {g.index_count, 1, g.first_index, static_cast<std::int32_t>(g.first_vertex), static_cast<std::uint32_t>(lod)});
-  queue_page_.push_back(g.page);
+  queue_.push_back({{g.index_count, 1, g.first_index, static_cast<std::int32_t>(g.first_vertex), g.draw_id(lod)},
+                    g.page,
+                    g.texture_page});
   stats.triangles += g.index_count / 3;
   ++stats.clusters_streamed;
 }
 
 void GlStreamer::flush(StreamerFrameStats& stats) {
   if (!queue_.empty()) {
-    // In the queue's order (the caller's: near to far, say, so that early depth
-    // rejection saves the fragment work), one multi-draw per run of one page.
-    const std::size_t bytes = queue_.size() * sizeof(IndirectCommand);
-    if (commands_.size() < bytes)
-      commands_ = gl::Buffer::uninitialized(std::max(bytes, 2 * commands_.size()), GL_DYNAMIC_STORAGE_BIT);
-    glNamedBufferSubData(commands_.id(), 0, GLsizeiptr(bytes), queue_.data());
+    // One multi-draw per page and texture page: the queue sorted by them, stably, so
+    // that within one the caller's order holds (near to far, say, so that early depth
+    // rejection saves the fragment work).
+    std::stable_sort(queue_.begin(), queue_.end(), [](const Queued& a, const Queued& b) {
+      return std::tie(a.page, a.texture_page) < std::tie(b.page, b.texture_page);
+    });
+    commands_.clear();
+    for (const Queued& q : queue_) commands_.push_back(q.command);
+    const std::size_t bytes = commands_.size() * sizeof(IndirectCommand);
+    if (indirect_.size() < bytes)
+      indirect_ = gl::Buffer::uninitialized(std::max(bytes, 2 * indirect_.size()), GL_DYNAMIC_STORAGE_BIT);
+    glNamedBufferSubData(indirect_.id(), 0, GLsizeiptr(bytes), commands_.data());
     bind_program();
-    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, commands_.id());
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, indirect_.id());
     for (std::size_t first = 0, end = 0; first < queue_.size(); first = end) {
-      const std::uint32_t page = queue_page_[first];
-      for (end = first + 1; end < queue_.size() && queue_page_[end] == page;) ++end;
-      glBindVertexArray(pages_[page]->vao.id());
+      const Queued& run = queue_[first];
+      for (end = first + 1;
+           end < queue_.size() && queue_[end].page == run.page && queue_[end].texture_page == run.texture_page;)
+        ++end;
+      glBindVertexArray(pages_[run.page]->vao.id());
+      bind_textures(run.texture_page);
       glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT,
                                   reinterpret_cast<const void*>(first * sizeof(IndirectCommand)),
                                   static_cast<GLsizei>(end - first), 0);
@@ -406,7 +460,6 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
     }
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
     queue_.clear();
-    queue_page_.clear();
   }
   if (!queued_coarse_.empty()) {  // the unavailable ones, from the coarse buffer in one draw
     bind_atlas();
@@ -455,7 +508,10 @@ bool GlStreamer::prefill(const Camera& camera, const pb_geometry::LodBands& band
 std::uint64_t GlStreamer::page_bytes() const {
   std::uint64_t bytes = 0;
   for (const std::optional<Page>& p : pages_)
-    if (p) bytes += p->fine.size() + p->coarse.size() + p->ambient.size() + p->ambient_coarse.size() + p->indices.size();
+    if (p)
+      bytes += p->fine.size() + p->coarse.size() + p->ambient.size() + p->ambient_coarse.size() + p->indices.size();
+  for (const std::optional<TexturePage>& t : texture_pages_)
+    if (t) bytes += t->layers * layer_bytes(t->side, t->levels);
   return bytes;
 }
 

@@ -982,10 +982,13 @@ Result<Package> Package::open(const std::filesystem::path& path) {
       if (!m.get(side) || !m.get(ci.chart_texels) || !m.get(ci.stretch))
         return make_error(name, p.describe(meta_entry) + ": too short");
       // A power of two, at least 1 texel at the coarsest LOD, at most kMaxTextureSize.
-      if (side < (1u << (lod_count - 1)) || side > std::uint32_t(kMaxTextureSize) || (side & (side - 1)) != 0 ||
-          !std::isfinite(ci.stretch))
+      if (side < (1u << (lod_count - 1)) || side > std::uint32_t(kMaxTextureSize) || (side & (side - 1)) != 0)
         return make_error(name, p.describe(meta_entry) + ": cluster " + std::to_string(c) + " has a bad texture side " +
                                     std::to_string(side));
+      // Infinite where a chart has a flipped or degenerate UV triangle (pb_texture::Chart::stretch).
+      if (std::isnan(ci.stretch) || ci.stretch < 0.0f)
+        return make_error(name, p.describe(meta_entry) + ": cluster " + std::to_string(c) + " has a bad stretch " +
+                                    std::to_string(ci.stretch));
       ci.texture_size = static_cast<int>(side);
     }
   }
