@@ -279,6 +279,20 @@ std::string clock_text(float hour) {
   return text;
 }
 
+// LOD 0's mean edge length, estimated: the coarse buffer's surface area (simplification
+// keeps the surface) over LOD 0's triangle count, as equilateral triangles.
+float lod0_edge_length(const streaming::PackageInfo& info, const cbh::CoarseBuffer& coarse) {
+  double area = 0.0;
+  for (std::size_t i = 0; i + 2 < coarse.indices.size(); i += 3) {
+    const vec3 a = coarse.vertices[coarse.indices[i]].position, b = coarse.vertices[coarse.indices[i + 1]].position,
+               c = coarse.vertices[coarse.indices[i + 2]].position;
+    area += 0.5 * double(glm::length(glm::cross(b - a, c - a)));
+  }
+  double triangles = 0.0;
+  for (const streaming::ClusterInfo& c : info.clusters) triangles += double(c.lods.front().indices) / 3.0;
+  return triangles > 0.0 ? float(std::sqrt(4.0 * area / (std::sqrt(3.0) * triangles))) : 0.0f;
+}
+
 // The scene's flythrough as the App's default camera path.
 samples::CameraPath flythrough() {
   samples::CameraPath path;
@@ -346,6 +360,13 @@ int main(int argc, char** argv) {
   cli.add_option("--video-budget", video_mb, "video memory for streamed buffers, MB")->default_val(video_mb);
   cli.add_option("--upload-budget", upload_mb, "uploads per frame, MB")->default_val(upload_mb);
   cli.add_option("--target-ms", target_ms, "automatic LOD control: a frame-time bound too (0: memory only)");
+  float pixel_error = 2.0f;
+  cli.add_option("--pixel-error", pixel_error,
+                 "automatic LOD control: the bands grow no further than where LOD 0's edges (the package's mean) "
+                 "span this many pixels; each coarser LOD's are twice as long, twice as far (0: memory and "
+                 "frame time only)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cli.add_flag("--no-auto-lod", no_auto_lod, "fixed LOD bands (the smallest safe k)");
   cli.add_flag("--settle", settle,
                "headless: before each frame, wait (up to 10 s, not counted in the frame time) until every buffer "
@@ -481,6 +502,11 @@ int main(int argc, char** argv) {
                                     .target_ms = target_ms,
                                     .max_cluster_radius = info.max_cluster_radius},
                                    bands);
+  // The screen's bound on the bands (--pixel-error) needs LOD 0's edge length.
+  const float edge_length = streamer ? lod0_edge_length(info, streamer->coarse_buffer()) : 0.0f;
+  if (streamer && pixel_error > 0.0f)
+    reporter.info("parthenon_demo: LOD 0's edges are about " + std::to_string(int(std::lround(edge_length * 1000.0f))) +
+                  " mm; the bands end where each LOD's span " + std::to_string(pixel_error) + " pixels");
 
   // Occlusion queries per cluster of the scene.
   std::vector<occlusion::ClusterInput> boxes;
@@ -548,6 +574,8 @@ int main(int argc, char** argv) {
 
         // Streaming: the residency for this view, automatic LOD control.
         if (streamer) {
+          if (pixel_error > 0.0f)
+            control.set_max_k(streaming::screen_max_k(edge_length, camera.fov_y, size.y, pixel_error));
           if (!no_auto_lod && frame.index > 0)
             bands = control.update({.system_bytes = streamer->demand().system_bytes,
                                     .video_bytes = streamer->demand().video_bytes,
@@ -727,6 +755,8 @@ int main(int argc, char** argv) {
           stats.fields["occlusion_probe_margin"] = culled.probe_margin;
           stats.fields["occlusion_results_dropped"] = culled.results_dropped;
           stats.fields["lod_k"] = bands.k;
+          if (pixel_error > 0.0f)
+            stats.fields["lod_max_k"] = streaming::screen_max_k(edge_length, camera.fov_y, size.y, pixel_error);
           stats.fields["lod_s"] = bands.s;
         } else {
           stats.fields["video_bytes"] = brute.video_bytes();
@@ -783,6 +813,12 @@ int main(int argc, char** argv) {
       },
       [&](const samples::Frame& frame) {  // a warm start, and with --settle every frame
         if (!streamer || !(frame.index == 0 || (settle && frame.count > 0))) return;
+        if (frame.index == 0 && !no_auto_lod &&
+            pixel_error > 0.0f) {  // nothing drawn yet: start inside the screen's bound
+          control.set_max_k(streaming::screen_max_k(edge_length, frame.camera.fov_y, size.y, pixel_error));
+          control.jump_to_max_k();
+          bands = control.bands();
+        }
         const double seconds = frame.index == 0 ? 120.0 : 10.0;
         const bool fits = streamer->prefill(frame.camera, bands, offsets, seconds);
         if (!statues.prefill(frame.camera, seconds) || !fits) {

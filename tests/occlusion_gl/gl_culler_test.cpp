@@ -176,6 +176,30 @@ TEST_F(GlCullerTest, ACutDropsTheResultsWhateverTheProbesGrew) {
   EXPECT_TRUE(report.results_dropped);
 }
 
+// A cut's frame draws every cluster in the frustum and issues no query (its probes
+// would be grown by the cut); the first frame after it queries again, and the one
+// after that culls.
+TEST_F(GlCullerTest, ACutIssuesNoQueriesAndCullingResumesTwoFramesLater) {
+  culler_->set_options({.motion_margin = 1.0f, .cut_distance = 1.0f});
+  FrameReport report;
+  frame(camera_at(8.0f), &report);
+  glFinish();
+  for (int f = 0; f < 3; ++f) {  // 8 m a frame: every frame a cut
+    const auto drawn = frame(camera_at(f % 2 ? 8.0f : 0.0f), &report);
+    EXPECT_TRUE(report.results_dropped) << "frame " << f;
+    EXPECT_EQ(report.queries_issued, 0u) << "frame " << f;
+    EXPECT_EQ(report.probes_drawn, 0u) << "frame " << f;
+    EXPECT_TRUE(has(drawn, kHidden) && has(drawn, kWall)) << "frame " << f;
+    glFinish();
+  }
+  // Now behind the wall (the last cut) and standing still: queries again, then culled.
+  EXPECT_TRUE(has(frame(camera_at(0.0f), &report), kHidden)) << "no results yet";
+  EXPECT_FALSE(report.results_dropped);
+  EXPECT_GT(report.queries_issued, 0u);
+  glFinish();
+  EXPECT_FALSE(has(frame(camera_at(0.0f), &report), kHidden)) << "culled from the previous frame's query";
+}
+
 // Without any synchronisation results arrive when they arrive. Whatever the
 // latency, a cluster is drawn in a frame exactly when the last result read (by
 // that frame's start) said visible, it is never drawn from a frame whose read said

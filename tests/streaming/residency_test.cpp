@@ -243,6 +243,61 @@ TEST(LodControl, KeepsTheNoPopBoundAndShrinksSLast) {
   EXPECT_NEAR(control.bands().k, pb_geometry::LodBands::min_k(o.max_cluster_radius, o.min_s), 1e-3f);
 }
 
+TEST(LodControl, TheScreenBoundsTheBandsWithMemoryToSpare) {
+  // Plenty of memory: without a maximum band size the bands would grow without end.
+  LodControlOptions o;
+  o.video_budget = 1'000'000'000;
+  o.max_cluster_radius = 2.0f;
+  LodController control(o, {.k = 50.0f, .s = 0.5f, .lod_count = 5});
+  control.set_max_k(30.0f);
+  for (int frame = 0; frame < 400; ++frame) control.update({.video_bytes = 1000});
+  EXPECT_LE(control.bands().k, 30.0f);
+  EXPECT_GE(control.bands().k, 30.0f * o.relax * 0.95f);
+  EXPECT_FLOAT_EQ(control.bands().s, o.max_s) << "s stays where k alone can meet the bound";
+  // Below the no-pop floor at s = 0.5 (8 m), and at min_s (4.4 m): s shrinks to lower
+  // it, never past min_s, and k never below it.
+  control.set_max_k(3.0f);
+  for (int frame = 0; frame < 1000; ++frame) {
+    const auto& b = control.update({.video_bytes = 1000});
+    ASSERT_GE(b.k, pb_geometry::LodBands::min_k(o.max_cluster_radius, b.s) * 0.9999f) << "frame " << frame;
+  }
+  EXPECT_FLOAT_EQ(control.bands().s, o.min_s);
+  EXPECT_NEAR(control.bands().k, pb_geometry::LodBands::min_k(o.max_cluster_radius, o.min_s), 1e-3f);
+  // A wider screen lets the bands grow again.
+  control.set_max_k(60.0f);
+  for (int frame = 0; frame < 400; ++frame) control.update({.video_bytes = 1000});
+  EXPECT_GE(control.bands().k, 60.0f * o.relax * 0.95f);
+  EXPECT_LE(control.bands().k, 60.0f);
+}
+
+TEST(LodControl, AFirstViewJumpsInsideTheScreenBound) {
+  LodControlOptions o;
+  o.max_cluster_radius = 2.0f;  // floor 8 m at s = 0.5, 4.4 m at min_s
+  LodController control(o, {.k = 50.0f, .s = 0.5f, .lod_count = 5});
+  control.set_max_k(20.0f);
+  control.jump_to_max_k();
+  EXPECT_FLOAT_EQ(control.bands().k, 20.0f);
+  EXPECT_FLOAT_EQ(control.bands().s, 0.5f) << "k alone meets the bound";
+  control.set_max_k(6.0f);  // below the floor at s = 0.5: s shrinks just enough
+  control.jump_to_max_k();
+  EXPECT_NEAR(control.bands().k, 6.0f, 1e-4f);
+  EXPECT_NEAR(control.bands().k, pb_geometry::LodBands::min_k(o.max_cluster_radius, control.bands().s), 1e-3f);
+  EXPECT_GT(control.bands().s, o.min_s);
+  control.set_max_k(1.0f);  // below every floor: the floor at min_s
+  control.jump_to_max_k();
+  EXPECT_FLOAT_EQ(control.bands().s, o.min_s);
+  EXPECT_NEAR(control.bands().k, pb_geometry::LodBands::min_k(o.max_cluster_radius, o.min_s), 1e-3f);
+}
+
+TEST(LodControl, ScreenMaxKIsWhereLod0EdgesSpanThePixels) {
+  // 90 degrees over 200 pixels: a focal length of 100 pixels; a 5 cm edge spans one
+  // pixel at 5 m, two at 2.5 m.
+  const float fov = 2.0f * std::atan(1.0f);
+  EXPECT_NEAR(screen_max_k(0.05f, fov, 200, 1.0f), 5.0f, 1e-5f);
+  EXPECT_NEAR(screen_max_k(0.05f, fov, 200, 2.0f), 2.5f, 1e-5f);
+  EXPECT_NEAR(screen_max_k(0.05f, fov, 400, 1.0f), 10.0f, 1e-5f);
+}
+
 TEST(LodControl, FrameTimeIsABoundToo) {
   LodControlOptions o;
   o.target_ms = 10.0f;

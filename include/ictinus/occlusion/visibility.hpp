@@ -71,7 +71,8 @@ struct VisibilityOptions {
   // A grown box stands in for the views from around the eye only while the movement
   // is small against the distance to the occluders: from a wall 5 m away, rising 8 m
   // reveals what a box grown by 8 m still hid. A movement beyond cut_distance in one
-  // frame is a cut: the GL part drops every result (0: no such bound).
+  // frame is a cut: the GL part drops every result and issues no queries that frame
+  // (0: no such bound).
   float cut_distance = 0.0f;
   // false (the talk's scheme): a visible cluster's query wraps its own draw.
   // true: a visible cluster is drawn without a query and its (grown) probe box is

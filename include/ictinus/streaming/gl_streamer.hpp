@@ -136,6 +136,8 @@ class GlStreamer {
   }
 
   const Residency& residency() const { return residency_; }
+  // The package's coarse buffer hierarchy, as uploaded.
+  const cbh::CoarseBuffer& coarse_buffer() const { return *coarse_; }
   // GPU bytes of the buffer and texture pages: the resident buffers
   // (ResidencyStats::video_bytes) plus the pages' free space.
   std::uint64_t page_bytes() const;

@@ -10,11 +10,16 @@
 // controller settles instead of oscillating. k never goes below what keeps the
 // no-pop proof (2 r <= (1 - s) k); when memory still does not fit there, s
 // shrinks (which lowers that bound), and s recovers first when there is room.
+//
+// The maximum band size is a bound of the same kind (pressure k / max_k), so that
+// detail the screen cannot show is not drawn however much memory there is:
+// screen_max_k() derives it from LOD 0's edge length and the camera.
 #pragma once
 
 #include <ictinus/pb_geometry/lod.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 namespace ictinus::streaming {
 
@@ -22,12 +27,21 @@ struct LodControlOptions {
   std::uint64_t system_budget = 0;  // 0: not a bound
   std::uint64_t video_budget = 0;
   float target_ms = 0.0f;           // 0: frame time is not a bound
-  float max_k = 1e30f;              // the maximum band size (k: LOD 0's band)
+  float max_k = 1e30f;              // the maximum band size (k: LOD 0's band); LodController::set_max_k
   float max_cluster_radius = 0.0f;  // from the package: bounds k from below
   float rate = 0.02f;               // relative change per frame
   float relax = 0.9f;               // below this pressure the bands grow
   float min_s = 0.1f, max_s = 0.5f;
 };
+
+// The band size at which LOD 0's edges (mean length `edge`) span `pixels` pixels where
+// LOD 0 ends, for a camera of vertical field of view `fov_y` (radians) over
+// `viewport_height` pixels. Each coarser LOD's edges are twice as long and its band
+// starts twice as far, so with this k every band ends where its edges have shrunk to
+// `pixels` on the screen.
+inline float screen_max_k(float edge, float fov_y, int viewport_height, float pixels) {
+  return edge * 0.5f * float(viewport_height) / std::tan(0.5f * fov_y) / pixels;
+}
 
 struct LodDemand {
   std::uint64_t system_bytes = 0;  // what the current bands want in system memory (priorities 1-3)
@@ -62,6 +76,20 @@ class LodController {
     return bands_;
   }
 
+  // The maximum band size from now on (the screen's bound moves with the field of view).
+  void set_max_k(float max_k) { options_.max_k = max_k; }
+  // Moves the bands inside the maximum band size at once, not by `rate` a frame: k
+  // down to it, s down as far as the no-pop floor then needs (not below min_s). For
+  // a first view, where nothing was drawn that could pop.
+  void jump_to_max_k() {
+    if (bands_.k <= options_.max_k) return;
+    // The floor 2 r pad / (1 - s) meets max_k at s = 1 - 2 r pad / max_k.
+    const float floor_at_max_s = pb_geometry::LodBands::min_k(options_.max_cluster_radius, bands_.s);
+    if (floor_at_max_s > options_.max_k) bands_.s = 1.0f - floor_at_max_s * (1.0f - bands_.s) / options_.max_k;
+    bands_.k = options_.max_k;
+    clamp();
+  }
+
   const pb_geometry::LodBands& bands() const { return bands_; }
   float last_pressure() const { return last_pressure_; }
 
@@ -70,7 +98,7 @@ class LodController {
     if (options_.system_budget) p = std::max(p, float(double(d.system_bytes) / double(options_.system_budget)));
     if (options_.video_budget) p = std::max(p, float(double(d.video_bytes) / double(options_.video_budget)));
     if (options_.target_ms > 0.0f) p = std::max(p, d.frame_ms / options_.target_ms);
-    return p;
+    return std::max(p, bands_.k / options_.max_k);
   }
 
  private:

@@ -96,6 +96,11 @@ std::span<const DrawEntry> GlCuller::plan(const Camera& camera, FrameReport& rep
     visibility_.forget();
     report.results_dropped = true;
   }
+  // A cut's frame also issues no queries (every cluster in the frustum drawn in full,
+  // front to back, no probes): its probes, grown by the cut's movement, would hide
+  // little, and a next frame moving as far is a cut too and drops them unread. So a
+  // camera that moves fast (a slow renderer flying a path) pays nothing for them.
+  if (cut) options.occlusion = false;
   previous_margin_ = report.probe_margin;
   options.inside_margin =
       std::max(options.inside_margin, 1.5f * std::hypot(near_half_diagonal, camera.z_near)) + report.probe_margin;
