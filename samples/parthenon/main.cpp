@@ -504,6 +504,10 @@ int main(int argc, char** argv) {
                                    bands);
   // The screen's bound on the bands (--pixel-error) needs LOD 0's edge length.
   const float edge_length = streamer ? lod0_edge_length(info, streamer->coarse_buffer()) : 0.0f;
+  const auto screen_k = [&](const Camera& c) {
+    return pixel_error > 0.0f ? streaming::screen_max_k(edge_length, c.fov_y, size.y, pixel_error)
+                              : streaming::LodControlOptions{}.max_k;
+  };
   if (streamer && pixel_error > 0.0f)
     reporter.info("parthenon_demo: LOD 0's edges are about " + std::to_string(int(std::lround(edge_length * 1000.0f))) +
                   " mm; the bands end where each LOD's span " + std::to_string(pixel_error) + " pixels");
@@ -574,8 +578,7 @@ int main(int argc, char** argv) {
 
         // Streaming: the residency for this view, automatic LOD control.
         if (streamer) {
-          if (pixel_error > 0.0f)
-            control.set_max_k(streaming::screen_max_k(edge_length, camera.fov_y, size.y, pixel_error));
+          control.set_max_k(screen_k(camera));
           if (!no_auto_lod && frame.index > 0)
             bands = control.update({.system_bytes = streamer->demand().system_bytes,
                                     .video_bytes = streamer->demand().video_bytes,
@@ -755,8 +758,7 @@ int main(int argc, char** argv) {
           stats.fields["occlusion_probe_margin"] = culled.probe_margin;
           stats.fields["occlusion_results_dropped"] = culled.results_dropped;
           stats.fields["lod_k"] = bands.k;
-          if (pixel_error > 0.0f)
-            stats.fields["lod_max_k"] = streaming::screen_max_k(edge_length, camera.fov_y, size.y, pixel_error);
+          if (pixel_error > 0.0f) stats.fields["lod_max_k"] = screen_k(camera);
           stats.fields["lod_s"] = bands.s;
         } else {
           stats.fields["video_bytes"] = brute.video_bytes();
@@ -813,9 +815,8 @@ int main(int argc, char** argv) {
       },
       [&](const samples::Frame& frame) {  // a warm start, and with --settle every frame
         if (!streamer || !(frame.index == 0 || (settle && frame.count > 0))) return;
-        if (frame.index == 0 && !no_auto_lod &&
-            pixel_error > 0.0f) {  // nothing drawn yet: start inside the screen's bound
-          control.set_max_k(streaming::screen_max_k(edge_length, frame.camera.fov_y, size.y, pixel_error));
+        if (frame.index == 0 && !no_auto_lod) {  // nothing drawn yet: start inside the screen's bound
+          control.set_max_k(screen_k(frame.camera));
           control.jump_to_max_k();
           bands = control.bands();
         }
