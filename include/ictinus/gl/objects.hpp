@@ -118,6 +118,14 @@ class Texture : public Handle<detail::TextureTraits> {
   }
   int width() const { return width_; }
   int height() const { return height_; }
+  // Sampled bilinearly (trilinearly over its first `levels` mip levels), clamped to the edge.
+  void sample_linear_clamped(int levels = 1) const {
+    glTextureParameteri(id(), GL_TEXTURE_MIN_FILTER, levels > 1 ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
+    glTextureParameteri(id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(id(), GL_TEXTURE_MAX_LEVEL, levels - 1);
+  }
 
  private:
   int width_ = 0;

@@ -19,11 +19,7 @@ gl::Texture mipmapped(GLenum internal_format, GLenum format, int side, const std
     glTextureSubImage2D(t.id(), level, 0, 0, image.width, image.height, format, GL_UNSIGNED_BYTE, image.pixels.data());
   }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-  glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-  glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  glTextureParameteri(t.id(), GL_TEXTURE_MAX_LEVEL, levels - 1);
+  t.sample_linear_clamped(levels);
   return t;
 }
 

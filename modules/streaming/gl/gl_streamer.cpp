@@ -49,12 +49,11 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
       system_bytes[b] = Package::decoded_bytes(l, info.has_ambient);
       video_bytes[b] = std::uint64_t{l.vertices} * 2 * (sizeof(pb_geometry::PbVertex) + (info.has_ambient ? 16 : 0)) +
                        std::uint64_t{l.indices} * 4;
-      if (s->textured_)  // this LOD's texture and the next coarser one's; only albedo and normals go to the GPU
-        for (int t = lod; t <= std::min(lod + 1, info.lod_count - 1); ++t) {
-          const auto side = std::uint64_t(info.clusters[c].texture_size >> t);
-          system_bytes[b] += package.texture_bytes(static_cast<std::uint32_t>(c), t);
-          video_bytes[b] += side * side * 8;
-        }
+      if (s->textured_) {  // this LOD's texture and the next coarser one's; only albedo and normals go to the GPU
+        const int last = std::min(lod + 1, info.lod_count - 1);
+        for (int t = lod; t <= last; ++t) system_bytes[b] += package.texture_bytes(static_cast<std::uint32_t>(c), t);
+        video_bytes[b] += layer_bytes(info.clusters[c].texture_size >> lod, last - lod + 1);
+      }
     }
   s->system_bytes_ = system_bytes;
   s->video_bytes_ = video_bytes;
@@ -104,10 +103,7 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
       const Image8& image = normals ? images->normal : images->albedo;
       gl::Texture t = gl::Texture::create_2d(normals ? GL_RGBA8 : GL_SRGB8_ALPHA8, image.width, image.height, 1);
       glTextureSubImage2D(t.id(), 0, 0, 0, image.width, image.height, GL_RGBA, GL_UNSIGNED_BYTE, image.pixels.data());
-      glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-      glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-      glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-      glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+      t.sample_linear_clamped();
       (normals ? s->atlas_normal_ : s->atlas_albedo_) = std::move(t);
     }
     const gl::Program& p = s->cbh_->program();
@@ -280,11 +276,7 @@ void GlStreamer::place_textures(const LodBuffers& lod, GpuLod& g) {
     for (const bool normals : {false, true}) {
       gl::Texture a = gl::Texture::create_2d_array(normals ? GL_RGBA8 : GL_SRGB8_ALPHA8, side, side,
                                                    static_cast<int>(t.layers), levels);
-      glTextureParameteri(a.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-      glTextureParameteri(a.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-      glTextureParameteri(a.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-      glTextureParameteri(a.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-      glTextureParameteri(a.id(), GL_TEXTURE_MAX_LEVEL, levels - 1);
+      a.sample_linear_clamped(levels);
       (normals ? t.normal : t.albedo) = std::move(a);
     }
   }
