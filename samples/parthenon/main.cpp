@@ -173,7 +173,7 @@ struct Statues {
       auto cb = package.read_cbh();
       if (!cb) return cb.error();
       s.coarse.emplace(std::move(*cb));
-      auto cr = cbh::GlRenderer::create(*s.coarse, "parthenon/gbuffer.frag");
+      auto cr = cbh::GlRenderer::create(*s.coarse);  // casters only: depth
       if (!cr) return cr.error();
       s.casters.emplace(std::move(*cr));
       return {};
@@ -196,12 +196,7 @@ struct Statues {
   std::uint64_t draw_casters(const mat4& light_view_projection) const {
     for (const vec3& offset : offsets) {
       const mat4 vp = light_view_projection * glm::translate(mat4(1.0f), offset);
-      if (streamer) {
-        streamer->draw_casters(vp);
-      } else {
-        const cbh::DrawRange all[] = {casters->everything()};
-        casters->draw(vp, all, {});
-      }
+      streamer ? streamer->draw_casters(vp) : void(casters->draw_casters(vp));
     }
     return offsets.size();
   }
@@ -475,7 +470,7 @@ int main(int argc, char** argv) {
   if (brute_force) {
     reporter.info("parthenon_demo: --brute-force: uploading every cluster's buffers");
     if (auto made = BruteForce::create(brute, *package); !made) return app.fail(made.error());
-    auto cr = cbh::GlRenderer::create(*coarse, "parthenon/gbuffer.frag");
+    auto cr = cbh::GlRenderer::create(*coarse);  // casters only: depth
     if (!cr) return app.fail(cr.error());
     casters.emplace(std::move(*cr));
   } else {
@@ -522,8 +517,11 @@ int main(int argc, char** argv) {
 
   auto culler = occlusion::GlCuller::create(boxes);
   if (!culler) return app.fail(culler.error());
-  // A movement of more than 1 m in a frame (60 m/s at 60 Hz) is a cut: no query result holds.
-  culler->set_options({.probe_margin = 0.05f, .motion_margin = 1.0f, .cut_distance = 1.0f, .probe_visible = true});
+  // A movement of more than 1 m in a frame (60 m/s at 60 Hz) is a cut: no query result
+  // holds, and nothing on the screen was there before, so nothing can pop.
+  constexpr float kCutDistance = 1.0f;
+  culler->set_options(
+      {.probe_margin = 0.05f, .motion_margin = 1.0f, .cut_distance = kCutDistance, .probe_visible = true});
   std::vector<std::uint8_t> candidates(info.clusters.size(), 0);
 
   auto opened_sky = videosky::GlSkyPlayer::open(*sky_path);
@@ -551,6 +549,7 @@ int main(int argc, char** argv) {
   streaming::StreamerFrameStats streamed;
   occlusion::FrameReport culled;
   std::uint32_t occlusion_candidates = 0, occlusion_hidden = 0;
+  vec3 last_eye(0.0f);  // the last frame's eye: a cut moves it more than kCutDistance
   auto previous = std::chrono::steady_clock::now();
   const auto started = previous;
 
@@ -578,11 +577,19 @@ int main(int argc, char** argv) {
 
         // Streaming: the residency for this view, automatic LOD control.
         if (streamer) {
-          control.set_max_k(screen_k(camera));
-          if (!no_auto_lod && frame.index > 0)
+          const float max_k = screen_k(camera);
+          control.set_max_k(max_k);
+          if (!no_auto_lod && frame.index > 0) {
+            // After a cut the bands move inside the screen's bound at once, not by the
+            // controller's rate a frame: what they show was not on the screen before.
+            // (Finer only by the controller: the memory bounds may not hold it.)
+            if (glm::distance(camera.eye, last_eye) > kCutDistance && bands.k > max_k)
+              control.jump_to_max_k();
             bands = control.update({.system_bytes = streamer->demand().system_bytes,
                                     .video_bytes = streamer->demand().video_bytes,
                                     .frame_ms = frame_ms});
+          }
+          last_eye = camera.eye;
           streamer->update(camera, bands, offsets);
         }
         statues.update(camera);
@@ -595,12 +602,8 @@ int main(int argc, char** argv) {
         const bool shadowed = !no_shadows && sun_up && fit.ok();
         if (shadowed) {
           shadows->render_map(*fit, [&](const mat4& light_view_projection) {
-            if (streamer) {
-              streamer->draw_casters(light_view_projection);
-            } else {
-              const cbh::DrawRange all[] = {casters->everything()};
-              casters->draw(light_view_projection, all, {});
-            }
+            streamer ? streamer->draw_casters(light_view_projection)
+                     : void(casters->draw_casters(light_view_projection));
             ++draw_calls;
             draw_calls += statues.draw_casters(light_view_projection);
           });
@@ -658,15 +661,13 @@ int main(int argc, char** argv) {
         // 4. Shadows, resolved for the camera's pixels.
         if (shadowed) shadows->resolve({gbuffer->depth.id(), gbuffer->normal.id(), camera.view_projection()}, *fit);
 
-        // 5. The sky, then the lighting pass over it.
+        // 5. The lighting pass, then the sky where it shows: the lighting pass writes the
+        // G-buffer's depth, so the sky at the far plane is not shaded under the scene.
         glBindFramebuffer(GL_FRAMEBUFFER, GLuint(target));
         glViewport(0, 0, size.x, size.y);
         glClearColor(0, 0, 0, 1);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        glEnable(GL_DEPTH_TEST);
         const mat4 inverse_view_projection = glm::inverse(camera.view_projection());
-        sky.draw(inverse_view_projection, camera.eye, exposure);
-        glDisable(GL_DEPTH_TEST);
         sky.bind();  // the cloud shadows read the sky
         const shlight::SH9Color radiance = sky.sh();
         const shlight::SH9Color irradiance = shlight::sh_irradiance_from_radiance(radiance);
@@ -706,7 +707,12 @@ int main(int argc, char** argv) {
                                                                               : PARTHENON_MODE_LIT);
         composite->use();
         glBindVertexArray(empty_vao.id());
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_ALWAYS);
         glDrawArrays(GL_TRIANGLES, 0, 3);
+        glDepthFunc(GL_LESS);
+        sky.draw(inverse_view_projection, camera.eye, exposure);
+        glDisable(GL_DEPTH_TEST);
         draw_calls += 2;
         if (node_renderer && view == "nodes") {
           // Far clusters in their CBH node's colour; the nearer ones, which the demo
@@ -815,7 +821,7 @@ int main(int argc, char** argv) {
       },
       [&](const samples::Frame& frame) {  // a warm start, and with --settle every frame
         if (!streamer || !(frame.index == 0 || (settle && frame.count > 0))) return;
-        if (frame.index == 0 && !no_auto_lod) {  // nothing drawn yet: start inside the screen's bound
+        if (frame.index == 0 && !no_auto_lod) {  // nothing drawn yet: start at the screen's bound
           control.set_max_k(screen_k(frame.camera));
           control.jump_to_max_k();
           bands = control.bands();

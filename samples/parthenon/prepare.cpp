@@ -108,7 +108,7 @@ Result<fs::path> prepare_scene(const fs::path& cache, const SceneSettings& setti
       ("parthenon_" + std::to_string(settings.triangles) + "_seed" + std::to_string(settings.seed) + "_c" +
        std::to_string(settings.cluster_triangles) + "_r" +
        std::to_string(int(std::lround(settings.cluster_radius * 100.0f))) +
-       (settings.textures ? "_t" + std::to_string(int(std::lround(settings.texels_per_triangle * 100.0))) + "_v2"
+       (settings.textures ? "_t" + std::to_string(int(std::lround(settings.texels_per_triangle * 100.0))) + "_v3"
                           : "_v1"));
   const fs::path package = folder / "scene.ipb";
   const auto sound = [](const fs::path& f) {

@@ -9,8 +9,10 @@
 //   plain   = where no geometry was drawn below the horizon: the land around the
 //             rock, a plane at its foot under the same sky light and haze (so it
 //             fades into the horizon instead of showing the sky's lower half),
-// exposed and tone-mapped as the video sky is (videosky/sky.frag), which was drawn
-// first: this pass discards where the sky shows.
+// exposed and tone-mapped as the video sky is (videosky/sky.frag). This pass
+// discards where the sky shows and writes the G-buffer's depth elsewhere (the
+// plain's just in front of the sky), so the sky, drawn after it at the far plane,
+// is shaded only where it shows.
 #include "parthenon/parthenon_interface.h"
 #include "shlight/sh.glsl"
 #include "videosky/videosky.glsl"
@@ -44,6 +46,7 @@ layout(location = PARTHENON_UNIFORM_MODE) uniform int u_mode;
 layout(location = 0) out vec4 out_color;
 
 const float kPi = 3.14159265358979;
+const float kInFrontOfTheSky = 0.99999;  // nearer than the far plane in a 24-bit depth buffer
 
 vec3 display(vec3 radiance) {
   vec3 c = radiance * u_switches.x;
@@ -77,8 +80,9 @@ vec3 hazed(vec3 color, vec3 view, vec3 horizon) {
 void main() {
   const ivec2 pixel = ivec2(gl_FragCoord.xy);
   const float depth = texelFetch(u_depth, pixel, 0).x;
+  gl_FragDepth = min(depth, kInFrontOfTheSky);
   if (depth >= 1.0) {
-    // No geometry: the sky (drawn before) above the horizon, the plain below it.
+    // No geometry: the sky (drawn after) above the horizon, the plain below it.
     const vec4 far = u_inverse_view_projection * vec4(v_uv * 2.0 - 1.0, 1.0, 1.0);
     const vec3 d = normalize(far.xyz / far.w - u_eye);
     const float t = (u_plain.w - u_eye.y) / d.y;

@@ -104,6 +104,33 @@ TEST_F(CbhRendererTest, SameImageAsTheCoarsestStaticBuffers) {
   EXPECT_EQ(last_.draw_calls, 1u);
 }
 
+// The depth buffer of the bound target, row by row.
+std::vector<float> read_depth(const gl::Framebuffer& target) {
+  std::vector<float> depth(std::size_t(target.width()) * std::size_t(target.height()));
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, target.id());
+  glReadPixels(0, 0, target.width(), target.height(), GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+  return depth;
+}
+
+TEST_F(CbhRendererTest, CastersWriteTheDepthOfTheWholeCoarseBufferInOneDraw) {
+  const cbh::DrawRange all[] = {cbh_->everything()};
+  draw_cbh({.to_light = to_light_}, all);
+  const std::vector<float> reference = read_depth(*target_);
+  std::size_t covered = 0;
+  for (float d : reference) covered += d < 1.0f;
+  ASSERT_GT(covered, reference.size() / 10);
+
+  target_->bind();
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  const cbh::DrawStats stats = cbh_->draw_casters(camera_.view_projection());
+  EXPECT_EQ(stats.draw_calls, 1u);
+  EXPECT_EQ(stats.triangles, coarse_.indices.size() / 3);
+  const std::vector<float> depth = read_depth(*target_);
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < depth.size(); ++i) differing += depth[i] != reference[i];
+  EXPECT_EQ(differing, 0u) << "the casters' depth is not the coarse buffer's";
+}
+
 TEST_F(CbhRendererTest, NodeColoursTellDrawsApart) {
   std::vector<cbh::DrawRange> leaves;
   for (std::uint32_t c : coarse_.tree.cluster_order)

@@ -93,7 +93,8 @@ TEST_F(ParthenonDemo, BakedTexturesAtTheirTextureLodMatchTheFullResolutionTextur
   const fs::path path = write_path(
       R"({"normalized": false, "keyframes": [{"time": 0, "eye": [70, 30, 95], "target": [0, 6, 0]},
                                               {"time": 1, "eye": [22, 2.5, 34], "target": [8, 1, 8]}]})");
-  const std::string common = "--time-of-day 10:00 --no-auto-lod --debug-view albedo --camera-path " + path.string();
+  // The bands where LOD 0's edges span one pixel (at two, the overview's PSNR is 37 dB).
+  const std::string common = "--time-of-day 10:00 --pixel-error 1 --debug-view albedo --camera-path " + path.string();
   const Result fast = demo(common, 4), brute = demo(common + " --brute-force", 4),
                procedural = demo(common + " --no-textures", 4);
   ASSERT_EQ(fast.images.size(), 4u);

@@ -232,6 +232,55 @@ TEST(PbTextureCharts, SliversJoinANeighbouringChart) {
   EXPECT_EQ(flipped_uv_triangles(grid, *charts), 0u);
 }
 
+// A sliver that would reach out of its only neighbour's box stays a chart (and a
+// cluster) of its own: a sliver joining a cluster may not make that cluster larger
+// than the largest input cluster (half its box's diagonal, pb_geometry's cluster
+// radius), which sets the smallest safe LOD band of the whole mesh. Two clusters
+// of 10 x 19 cells side by side and a strip of 8 cells under the left one only.
+TEST(PbTextureCharts, SliversNeverRaiseTheLargestClusterRadius) {
+  constexpr int kCells = 20;
+  Mesh mesh;
+  std::vector<std::uint32_t> ids;
+  std::map<std::pair<int, int>, std::uint32_t> vertex;
+  const auto at = [&](int x, int y) {
+    auto [it, fresh] = vertex.try_emplace({x, y}, std::uint32_t(mesh.positions.size()));
+    if (fresh) mesh.positions.push_back({float(x) / kCells, float(y) / kCells, 0.0f});
+    return it->second;
+  };
+  for (int y = 0; y < kCells; ++y)
+    for (int x = 0; x < kCells; ++x) {
+      const bool strip = y == 0 && x >= 2 && x < 10;
+      if (y == 0 && !strip) continue;
+      const std::uint32_t cluster = strip ? 2u : x < kCells / 2 ? 0u : 1u;
+      mesh.indices.insert(mesh.indices.end(), {at(x, y), at(x + 1, y), at(x + 1, y + 1)});
+      mesh.indices.insert(mesh.indices.end(), {at(x, y), at(x + 1, y + 1), at(x, y + 1)});
+      ids.insert(ids.end(), {cluster, cluster});
+    }
+  compute_vertex_normals(mesh);
+  const auto half_diagonals = [&](std::span<const std::uint32_t> triangle_cluster, std::size_t clusters) {
+    std::vector<Aabb> boxes(clusters);
+    for (std::size_t i = 0; i < mesh.indices.size(); ++i)
+      boxes[triangle_cluster[i / 3]].expand(mesh.positions[mesh.indices[i]]);
+    std::vector<float> out;
+    for (const Aabb& b : boxes) out.push_back(0.5f * glm::length(b.extent()));
+    return out;
+  };
+  const std::vector<float> input = half_diagonals(ids, 3);
+  const float largest = *std::max_element(input.begin(), input.end());
+  for (bool several : {false, true}) {
+    ChartOptions options;
+    options.several_charts_per_cluster = several;
+    auto charts = build_charts(mesh, ids, 3, options);
+    ASSERT_TRUE(charts.ok()) << charts.error().message;
+    std::vector<std::uint32_t> cluster(mesh.triangle_count());
+    for (std::size_t t = 0; t < cluster.size(); ++t) cluster[t] = charts->chart_cluster[charts->triangle_chart[t]];
+    for (float r : half_diagonals(cluster, charts->cluster_count()))
+      EXPECT_LE(r, largest) << (several ? "several charts per cluster" : "a chart per cluster");
+    EXPECT_EQ(charts->cluster_count(), 3u) << "the strip stays a cluster of its own";
+    EXPECT_EQ(flipped_uv_triangles(mesh, *charts), 0u);
+  }
+}
+
 // Sander et al. 2001: an isometric parametrization has normalized L2 stretch 1
 // at any UV scale. uv = (x, 2y) on the unit square: Ss = dp/ds = (1, 0, 0),
 // St = dp/dt = (0, 1/2, 0), so L2 = sqrt((1 + 1/4) / 2) = sqrt(5/8); normalized by

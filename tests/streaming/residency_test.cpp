@@ -270,7 +270,7 @@ TEST(LodControl, TheScreenBoundsTheBandsWithMemoryToSpare) {
   EXPECT_LE(control.bands().k, 60.0f);
 }
 
-TEST(LodControl, AFirstViewJumpsInsideTheScreenBound) {
+TEST(LodControl, AFirstViewJumpsToTheScreenBound) {
   LodControlOptions o;
   o.max_cluster_radius = 2.0f;  // floor 8 m at s = 0.5, 4.4 m at min_s
   LodController control(o, {.k = 50.0f, .s = 0.5f, .lod_count = 5});
@@ -278,6 +278,13 @@ TEST(LodControl, AFirstViewJumpsInsideTheScreenBound) {
   control.jump_to_max_k();
   EXPECT_FLOAT_EQ(control.bands().k, 20.0f);
   EXPECT_FLOAT_EQ(control.bands().s, 0.5f) << "k alone meets the bound";
+  // Finer too: from the floor (where a controller starts) up to the bound, s at max_s.
+  LodController from_floor(o, {.k = 1.0f, .s = 0.2f, .lod_count = 5});
+  ASSERT_NEAR(from_floor.bands().k, pb_geometry::LodBands::min_k(o.max_cluster_radius, 0.2f), 1e-4f);
+  from_floor.set_max_k(40.0f);
+  from_floor.jump_to_max_k();
+  EXPECT_FLOAT_EQ(from_floor.bands().k, 40.0f);
+  EXPECT_FLOAT_EQ(from_floor.bands().s, o.max_s);
   control.set_max_k(6.0f);  // below the floor at s = 0.5: s shrinks just enough
   control.jump_to_max_k();
   EXPECT_NEAR(control.bands().k, 6.0f, 1e-4f);

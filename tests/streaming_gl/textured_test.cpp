@@ -28,7 +28,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <thread>
+#include <tuple>
 
 namespace fs = std::filesystem;
 using namespace ictinus;
@@ -181,6 +183,24 @@ class TexturedStreaming : public ::testing::Test {
 };
 fs::path* TexturedStreaming::path_ = nullptr;
 
+// The streamer's multi-draws go near to far: buckets never decrease with distance,
+// and a cluster twice as far (beyond a quarter of k) is some buckets later.
+TEST(DrawOrder, BucketsGoNearToFar) {
+  for (float k : {0.5f, 20.0f, 300.0f}) {
+    EXPECT_EQ(streaming::draw_order_bucket(0.0f, k), 0u);
+    std::uint32_t previous = 0;
+    for (float d = 0.0f; d < 64.0f * k; d += k / 64.0f) {
+      const std::uint32_t b = streaming::draw_order_bucket(d, k);
+      EXPECT_GE(b, previous) << "k " << k << ", distance " << d;
+      previous = b;
+    }
+    for (float d : {0.25f * k, k, 4.0f * k}) {
+      EXPECT_GE(streaming::draw_order_bucket(2.0f * d, k), streaming::draw_order_bucket(d, k) + 2);
+      EXPECT_LE(streaming::draw_order_bucket(2.0f * d, k), streaming::draw_order_bucket(d, k) + 4);
+    }
+  }
+}
+
 TEST_F(TexturedStreaming, ResidentImageIsTheTexturedRenderersImage) {
   streaming::StreamerOptions options;
   options.textured = true;
@@ -191,8 +211,17 @@ TEST_F(TexturedStreaming, ResidentImageIsTheTexturedRenderersImage) {
     const Camera cam = camera(distance);
     streaming::StreamerFrameStats stats;
     const Image8 got = settled_frame(**streamer, cam, stats, distance);
-    // Textures of one side and level count share a texture page: one multi-draw each.
-    EXPECT_LT(stats.draw_calls, stats.clusters_streamed / 4) << distance << ": batched by texture page";
+    // Textures of one side and level count share a texture page: one multi-draw per
+    // texture page and distance bucket, at most one per (bucket, side, LOD) of the
+    // clusters (all in one vertex page here).
+    std::set<std::tuple<std::uint32_t, int, int>> batches;
+    for (const streaming::ClusterInfo& c : package_->info().clusters) {
+      const float nearest = std::max(glm::length(cam.eye - c.bounds.center) - c.bounds.radius, 0.0f);
+      batches.emplace(streaming::draw_order_bucket(nearest, bands_.k), c.texture_size,
+                      bands_.cluster_lod(c.bounds, cam.eye));
+    }
+    EXPECT_LE(stats.draw_calls, batches.size()) << distance << ": batched by bucket and texture page";
+    EXPECT_LT(stats.draw_calls, stats.clusters_streamed / 2) << distance << ": batched";
     const Image8 want = reference(cam);
     ASSERT_GT(covered_pixels(want), std::size_t(kSize * kSize / 5)) << distance;
     // The same texels, blend weights and shading: the same image, bit for bit.

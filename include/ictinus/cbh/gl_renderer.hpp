@@ -42,9 +42,12 @@ class GlRenderer {
   // Draws `ranges` into the bound framebuffer (depth test on, back faces culled).
   DrawStats draw(const mat4& view_projection, std::span<const DrawRange> ranges, const DrawOptions& options) const;
 
-  // The whole scene's coarse geometry as one range: the shadow map's casters in
-  // one draw call (the talk's "Shadow map example").
+  // The whole scene's coarse geometry as one range.
   DrawRange everything() const { return {0, index_count_, root_}; }
+
+  // The shadow map's casters: everything() in one draw call (the talk's "Shadow map
+  // example"), depth only (cbh/depth.frag: no fragment work beyond the depth).
+  DrawStats draw_casters(const mat4& view_projection) const;
 
   // The program draw() uses: for a custom fragment shader's own uniforms.
   const gl::Program& program() const { return program_; }
@@ -66,6 +69,7 @@ class GlRenderer {
   gl::Buffer commands_;  // the indirect commands of one frame
   gl::VertexArray vao_;
   gl::Program program_;
+  gl::Program depth_program_;  // cbh/coarse.vert + cbh/depth.frag: draw_casters
   std::uint32_t index_count_ = 0;
   std::int32_t root_ = -1;
   int lod_count_ = 1;

@@ -15,8 +15,10 @@
 //                 and "slivers" (regions of at most 16 triangles: what growing
 //                 left where it closed around a part, or a part's edge a cluster
 //                 cut off) join the neighbour they share most edges with where
-//                 the union is still a disk: each would cost corners, i.e.
-//                 vertices no LOD may remove;
+//                 the union is still a disk and the neighbour's cluster stays
+//                 within the largest input cluster's radius (that radius sets
+//                 the smallest safe LOD band, pb_geometry/lod.hpp): each would
+//                 cost corners, i.e. vertices no LOD may remove;
 //   2. corners    the chart's boundary loop gets corners: vertices where 3+
 //                 charts meet, where the neighbour across the boundary changes
 //                 (another chart, the mesh border), plus what makes the

@@ -15,7 +15,9 @@
 // are layers of texture pages (2D texture arrays, one size and level count each). So
 // the buffers of a page (and texture page) draw in one glMultiDrawElementsIndirect,
 // each draw's LOD and texture layer by its base instance (PB_DRAW_ID,
-// pb_geometry/geomorph.vert with PB_BATCHED; streaming/buffer_texture.glsl).
+// pb_geometry/geomorph.vert with PB_BATCHED; streaming/buffer_texture.glsl); the
+// multi-draws go near to far by distance bucket (draw_order_bucket), so that early
+// depth rejection spares the farther clusters' fragments.
 //
 // The render thread never waits on the disk: reads and decoding happen on the
 // loader thread; only uploads (glNamedBufferSubData into a page) are here.
@@ -32,6 +34,8 @@
 #include <ictinus/streaming/range_allocator.hpp>
 #include <ictinus/streaming/residency.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <span>
@@ -39,6 +43,16 @@
 #include <vector>
 
 namespace ictinus::streaming {
+
+// The draw-order bucket of a cluster whose nearest point is `distance` from the eye,
+// for LOD bands of scale k (pb_geometry::LodBands::k): 4 buckets per doubling of
+// distance, from a quarter of k on (0 nearer than that). Buckets go near to far, each
+// in as many multi-draws as it has pages: on llvmpipe about 9 % less frame time than
+// one multi-draw per page in no depth order, for twice the draws (docs/streaming.md).
+inline std::uint32_t draw_order_bucket(float distance, float k) {
+  constexpr float kPerOctave = 4.0f;
+  return static_cast<std::uint32_t>(kPerOctave * std::log2(1.0f + std::max(distance, 0.0f) / (0.25f * k)));
+}
 
 struct StreamerOptions {
   ResidencyOptions residency;
@@ -204,7 +218,7 @@ class GlStreamer {
   gl::Buffer indirect_;           // the queue's indirect commands, grown as needed
   struct Queued {
     IndirectCommand command;
-    std::uint32_t page, texture_page;
+    std::uint32_t depth, page, texture_page;  // depth: draw_order_bucket()
   };
   std::vector<Queued> queue_;                  // this instance's, in queue_cluster() order
   std::vector<IndirectCommand> commands_;      // flush()'s upload

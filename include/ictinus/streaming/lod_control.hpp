@@ -78,14 +78,15 @@ class LodController {
 
   // The maximum band size from now on (the screen's bound moves with the field of view).
   void set_max_k(float max_k) { options_.max_k = max_k; }
-  // Moves the bands inside the maximum band size at once, not by `rate` a frame: k
-  // down to it, s down as far as the no-pop floor then needs (not below min_s). For
-  // a first view, where nothing was drawn that could pop.
+  // Moves the bands to the maximum band size at once, not by `rate` a frame, finer
+  // or coarser: k to max_k, s as large as the no-pop floor then allows (max_s at
+  // most, min_s at least; below the floor at min_s, k stops there). For a view where
+  // nothing drawn before could pop: the first, or after a camera cut (where a caller
+  // may well only let it go coarser, leaving finer to the memory bounds).
   void jump_to_max_k() {
-    if (bands_.k <= options_.max_k) return;
     // The floor 2 r pad / (1 - s) meets max_k at s = 1 - 2 r pad / max_k.
-    const float floor_at_max_s = pb_geometry::LodBands::min_k(options_.max_cluster_radius, bands_.s);
-    if (floor_at_max_s > options_.max_k) bands_.s = 1.0f - floor_at_max_s * (1.0f - bands_.s) / options_.max_k;
+    const float floor_at_zero = pb_geometry::LodBands::min_k(options_.max_cluster_radius, 0.0f);
+    bands_.s = std::min(options_.max_s, 1.0f - floor_at_zero / options_.max_k);
     bands_.k = options_.max_k;
     clamp();
   }

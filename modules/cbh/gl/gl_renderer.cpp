@@ -61,7 +61,23 @@ Result<GlRenderer> GlRenderer::create(const CoarseBuffer& coarse, const char* fr
   auto program = gl::Program::load(stages);
   if (!program) return program.error();
   r.program_ = std::move(*program);
+  const gl::ShaderStage depth_stages[] = {{GL_VERTEX_SHADER, "cbh/coarse.vert"},
+                                          {GL_FRAGMENT_SHADER, "cbh/depth.frag"}};
+  auto depth = gl::Program::load(depth_stages);
+  if (!depth) return depth.error();
+  r.depth_program_ = std::move(*depth);
   return r;
+}
+
+DrawStats GlRenderer::draw_casters(const mat4& view_projection) const {
+  glEnable(GL_DEPTH_TEST);
+  glEnable(GL_CULL_FACE);
+  depth_program_.set(CBH_UNIFORM_VIEW_PROJECTION, view_projection);
+  depth_program_.use();
+  glBindVertexArray(vao_.id());
+  glDrawElementsInstancedBaseInstance(GL_TRIANGLES, static_cast<GLsizei>(index_count_), GL_UNSIGNED_INT, nullptr, 1,
+                                      static_cast<GLuint>(std::max(root_, 0)));
+  return {.triangles = index_count_ / 3, .draw_calls = 1};
 }
 
 DrawStats GlRenderer::draw(const mat4& view_projection, std::span<const DrawRange> ranges,

@@ -192,14 +192,30 @@ void smooth_boundaries(const Mesh& mesh, const std::vector<std::uint32_t>& acros
 // a boundary curve is a path), and the sliver keeps some boundary of its own (else
 // the union would close up). Each sliver would otherwise be a chart with at least
 // three corners (vertices no LOD removes) and, sharing a cluster's texture, a
-// gutter as wide as a coarsest texel. Returns the new region count (ids compacted).
+// gutter as wide as a coarsest texel. A sliver joins a region of another cluster
+// only if that cluster's box then keeps half its diagonal (the clustering's
+// radius, pb_geometry) within `max_half_diagonal`, the input clusters' largest:
+// a sliver reaching out of its neighbour would raise the largest cluster radius,
+// and with it the smallest safe LOD band of the whole mesh (pb_geometry/lod.hpp).
+// `region_cluster`: per region, the cluster it belongs to. Returns the new region
+// count (ids compacted).
 constexpr std::size_t kSliverTriangles = 16;
 
+float half_diagonal(const Aabb& box) { return 0.5f * glm::length(box.extent()); }
+
 std::uint32_t merge_slivers(const Mesh& mesh, const std::vector<std::uint32_t>& across, const VertexFans& fans,
-                            std::vector<std::uint32_t>& region, std::uint32_t region_count) {
+                            std::vector<std::uint32_t>& region, std::uint32_t region_count,
+                            std::span<const std::uint32_t> region_cluster, float max_half_diagonal) {
+  if (region_count == 0) return 0;
   const std::size_t triangles = mesh.triangle_count();
   std::vector<std::vector<std::uint32_t>> members(region_count);
   for (std::uint32_t t = 0; t < triangles; ++t) members[region[t]].push_back(t);
+  const auto expand = [&](Aabb& box, std::span<const std::uint32_t> ts) {
+    for (std::uint32_t t : ts)
+      for (int k = 0; k < 3; ++k) box.expand(mesh.positions[mesh.indices[3 * std::size_t(t) + std::size_t(k)]]);
+  };
+  std::vector<Aabb> cluster_box(*std::max_element(region_cluster.begin(), region_cluster.end()) + 1);
+  for (std::uint32_t r = 0; r < region_count; ++r) expand(cluster_box[region_cluster[r]], members[r]);
   auto in_region = [&](std::uint32_t v, std::uint32_t q) {
     for (std::uint32_t f : fans.of(v))
       if (region[f] == q) return true;
@@ -222,6 +238,11 @@ std::uint32_t merge_slivers(const Mesh& mesh, const std::vector<std::uint32_t>& 
     std::size_t best_edges = 0;
     for (const auto& [q, edges] : shared) {
       if (edges.size() <= best_edges || edges.size() >= boundary) continue;
+      if (region_cluster[q] != region_cluster[r]) {
+        Aabb grown = cluster_box[region_cluster[q]];
+        expand(grown, sliver);
+        if (half_diagonal(grown) > max_half_diagonal) continue;
+      }
       // The shared vertices: the sliver's vertices that are also q's.
       std::vector<std::uint32_t> vertices;
       for (std::uint32_t t : sliver)
@@ -247,6 +268,7 @@ std::uint32_t merge_slivers(const Mesh& mesh, const std::vector<std::uint32_t>& 
       best_edges = edges.size();
     }
     if (best == kNone) continue;
+    expand(cluster_box[region_cluster[best]], sliver);
     for (std::uint32_t t : sliver) region[t] = best;
     members[best].insert(members[best].end(), sliver.begin(), sliver.end());
     sliver.clear();
@@ -257,6 +279,30 @@ std::uint32_t merge_slivers(const Mesh& mesh, const std::vector<std::uint32_t>& 
     if (!members[r].empty()) dense[r] = next_id++;
   for (std::uint32_t& r : region) r = dense[r];
   return next_id;
+}
+
+// Per region, the cluster it will belong to: itself (a chart is a cluster), or with
+// several charts per cluster the input cluster most of its triangles come from.
+std::vector<std::uint32_t> region_clusters(std::span<const std::uint32_t> triangle_cluster,
+                                           const std::vector<std::uint32_t>& region, std::uint32_t region_count,
+                                           const ChartOptions& options) {
+  std::vector<std::uint32_t> cluster(region_count);
+  if (!options.several_charts_per_cluster) {
+    std::iota(cluster.begin(), cluster.end(), 0u);
+    return cluster;
+  }
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // (region, input cluster) per triangle
+  pairs.reserve(region.size());
+  for (std::size_t t = 0; t < region.size(); ++t) pairs.emplace_back(region[t], triangle_cluster[t]);
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<std::size_t> best(region_count, 0);
+  for (std::size_t i = 0; i < pairs.size();) {
+    std::size_t j = i;
+    while (j < pairs.size() && pairs[j] == pairs[i]) ++j;
+    if (j - i > best[pairs[i].first]) best[pairs[i].first] = j - i, cluster[pairs[i].first] = pairs[i].second;
+    i = j;
+  }
+  return cluster;
 }
 
 vec2 superellipse_point(double angle) {
@@ -536,6 +582,13 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
   // Triangles per vertex: ears' tips, slivers' shared vertices, the charts a chart's embedding depends on.
   const VertexFans fans(mesh);
 
+  // The input clusters' largest radius (pb_geometry's: half the diagonal of the box).
+  std::vector<Aabb> input_box(cluster_count);
+  for (std::size_t i = 0; i < mesh.indices.size(); ++i)
+    input_box[triangle_cluster[i / 3]].expand(mesh.positions[mesh.indices[i]]);
+  float max_half_diagonal = 0.0f;
+  for (const Aabb& box : input_box) max_half_diagonal = std::max(max_half_diagonal, half_diagonal(box));
+
   ChartSet set;
   set.input_clusters = cluster_count;
   std::vector<std::uint32_t> clusters(triangle_cluster.begin(), triangle_cluster.end());
@@ -548,7 +601,8 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
     std::uint32_t region_count = 0;
     std::vector<std::uint32_t> region = grow_disks(mesh, clusters, cluster_ids, *across, region_count);
     smooth_boundaries(mesh, *across, fans, region, region_count);
-    region_count = merge_slivers(mesh, *across, fans, region, region_count);
+    region_count = merge_slivers(mesh, *across, fans, region, region_count,
+                                 region_clusters(triangle_cluster, region, region_count, options), max_half_diagonal);
     std::vector<Chart> charts(region_count);
     for (std::uint32_t t = 0; t < triangles; ++t) charts[region[t]].triangles.push_back(t);
 

@@ -415,7 +415,10 @@ void GlStreamer::queue_cluster(std::uint32_t c, StreamerFrameStats& stats) {
     return;
   }
   const GpuLod& g = *video_[residency_.index(c, lod)];
+  const Sphere& b = package_.info().clusters[c].bounds;
+  const float nearest = std::max(glm::length(instance_.eye - b.center) - b.radius, 0.0f);
   queue_.push_back({{g.index_count, 1, g.first_index, static_cast<std::int32_t>(g.first_vertex), g.draw_id(lod)},
+                    draw_order_bucket(nearest, instance_.bands.k),
                     g.page,
                     g.texture_page});
   stats.triangles += g.index_count / 3;
@@ -424,11 +427,11 @@ void GlStreamer::queue_cluster(std::uint32_t c, StreamerFrameStats& stats) {
 
 void GlStreamer::flush(StreamerFrameStats& stats) {
   if (!queue_.empty()) {
-    // One multi-draw per page and texture page: the queue sorted by them, stably, so
-    // that within one the caller's order holds (near to far, say, so that early depth
-    // rejection saves the fragment work).
+    // One multi-draw per distance bucket, page and texture page: the queue sorted by
+    // them, stably (within one the caller's order holds). Near buckets first, so that
+    // early depth rejection saves the farther clusters' fragment work.
     std::stable_sort(queue_.begin(), queue_.end(), [](const Queued& a, const Queued& b) {
-      return std::tie(a.page, a.texture_page) < std::tie(b.page, b.texture_page);
+      return std::tie(a.depth, a.page, a.texture_page) < std::tie(b.depth, b.page, b.texture_page);
     });
     commands_.clear();
     for (const Queued& q : queue_) commands_.push_back(q.command);
@@ -440,8 +443,8 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, indirect_.id());
     for (std::size_t first = 0, end = 0; first < queue_.size(); first = end) {
       const Queued& run = queue_[first];
-      for (end = first + 1;
-           end < queue_.size() && queue_[end].page == run.page && queue_[end].texture_page == run.texture_page;)
+      for (end = first + 1; end < queue_.size() && queue_[end].depth == run.depth && queue_[end].page == run.page &&
+                            queue_[end].texture_page == run.texture_page;)
         ++end;
       glBindVertexArray(pages_[run.page]->vao.id());
       bind_textures(run.texture_page);
@@ -474,10 +477,7 @@ void GlStreamer::bind_atlas() const {
   glBindTextureUnit(PBT_SAMPLER_NORMAL, atlas_normal_.id());
 }
 
-void GlStreamer::draw_casters(const mat4& view_projection) const {
-  const cbh::DrawRange all[] = {cbh_->everything()};
-  cbh_->draw(view_projection, all, {});
-}
+void GlStreamer::draw_casters(const mat4& view_projection) const { cbh_->draw_casters(view_projection); }
 
 bool GlStreamer::prefill(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets,
                          double timeout_seconds) {
