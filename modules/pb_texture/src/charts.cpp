@@ -281,8 +281,9 @@ std::uint32_t merge_slivers(const Mesh& mesh, const std::vector<std::uint32_t>& 
   return next_id;
 }
 
-// Per region, the cluster it will belong to: itself (a chart is a cluster), or with
-// several charts per cluster the input cluster most of its triangles come from.
+// Per region, the cluster it belongs to: itself (a chart is a cluster), or with
+// several charts per cluster the input cluster most of its triangles come from (an
+// ear may have moved in from a neighbour; ties to the lowest id).
 std::vector<std::uint32_t> region_clusters(std::span<const std::uint32_t> triangle_cluster,
                                            const std::vector<std::uint32_t>& region, std::uint32_t region_count,
                                            const ChartOptions& options) {
@@ -685,27 +686,16 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
     chart.stretch_unsplit = std::isnan(first) ? chart.stretch : first;
     chart.split = !std::isnan(first);
   }
-  // Clusters: the charts themselves, or the input cluster most of a chart's
-  // triangles come from (an ear may have moved in from a neighbour), numbered
-  // densely in input order.
-  set.chart_cluster.resize(set.charts.size());
-  if (!options.several_charts_per_cluster) {
-    std::iota(set.chart_cluster.begin(), set.chart_cluster.end(), 0u);
-  } else {
+  // Clusters: the charts themselves, or the input clusters most of their triangles
+  // come from, numbered densely in input order.
+  set.chart_cluster = region_clusters(triangle_cluster, set.triangle_chart, std::uint32_t(set.charts.size()), options);
+  if (options.several_charts_per_cluster) {
     std::vector<std::uint32_t> dense(cluster_count, kNone);
-    std::vector<std::uint32_t> majority(set.charts.size());
-    for (std::size_t c = 0; c < set.charts.size(); ++c) {
-      std::map<std::uint32_t, std::size_t> votes;
-      for (std::uint32_t t : set.charts[c].triangles) ++votes[triangle_cluster[t]];
-      majority[c] = std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) {
-                      return a.second < b.second;
-                    })->first;
-      dense[majority[c]] = 0;
-    }
+    for (std::uint32_t c : set.chart_cluster) dense[c] = 0;
     std::uint32_t next_id = 0;
     for (std::uint32_t& d : dense)
       if (d != kNone) d = next_id++;
-    for (std::size_t c = 0; c < set.charts.size(); ++c) set.chart_cluster[c] = dense[majority[c]];
+    for (std::uint32_t& c : set.chart_cluster) c = dense[c];
   }
   reporter.report("chart layout", 0.0f);
   if (auto laid = detail::layout_textures(mesh, set, options.texture, threads); !laid) return laid.error();
