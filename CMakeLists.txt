@@ -21,6 +21,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
+set(ICTINUS_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/ictinus")
 include(IctinusHelpers)
 
 if(ICTINUS_SANITIZE)
@@ -41,18 +42,12 @@ endif()
 # Dependencies of the modules themselves; samples, tests and tools find theirs below.
 include(IctinusDependencies)
 
-add_subdirectory(modules/core)
-add_subdirectory(modules/gl)
-add_subdirectory(modules/pb_geometry)
-add_subdirectory(modules/pb_geometry/gl)
-add_subdirectory(modules/occlusion)
-add_subdirectory(modules/pb_texture)
-add_subdirectory(modules/cbh)
-add_subdirectory(modules/streaming)
-add_subdirectory(modules/scene)
-add_subdirectory(modules/shlight)
-add_subdirectory(modules/videosky)
-add_subdirectory(modules/shadows)
+# Each module in three tiers at most (<m>, <m>_bake, <m>_gl; docs/architecture.md),
+# in dependency order; pipeline is the one that knows several.
+foreach(module IN ITEMS core gl pb_geometry cbh pb_texture streaming occlusion shadows shlight videosky scene pipeline)
+  add_subdirectory(modules/${module})
+endforeach()
+ictinus_check_headers()
 
 # What samples, tools and tests use beyond the modules' own dependencies.
 if(ICTINUS_BUILD_SAMPLES OR ICTINUS_BUILD_TOOLS OR ICTINUS_BUILD_TESTS)
@@ -71,13 +66,13 @@ if(ICTINUS_BUILD_TESTS OR ICTINUS_BUILD_BENCHMARKS OR ICTINUS_BUILD_FUZZERS)
   add_subdirectory(tests)
 endif()
 
-# Package: consumers use find_package with COMPONENTS core gl ... after cmake --install (tests/consumer).
+# Package: find_package(ictinus COMPONENTS <tier> ...) after cmake --install loads
+# those tiers and what they link, and finds only their packages (tests/consumer).
 include(CMakePackageConfigHelpers)
-set(ICTINUS_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/ictinus")
-install(EXPORT ictinusTargets NAMESPACE ictinus:: DESTINATION "${ICTINUS_CMAKE_DIR}")
+ictinus_write_component_table("${PROJECT_BINARY_DIR}/ictinusComponents.cmake")
 configure_package_config_file(cmake/ictinusConfig.cmake.in "${PROJECT_BINARY_DIR}/ictinusConfig.cmake"
   INSTALL_DESTINATION "${ICTINUS_CMAKE_DIR}" PATH_VARS CMAKE_INSTALL_DATADIR)
 write_basic_package_version_file("${PROJECT_BINARY_DIR}/ictinusConfigVersion.cmake" COMPATIBILITY SameMinorVersion)
 install(FILES "${PROJECT_BINARY_DIR}/ictinusConfig.cmake" "${PROJECT_BINARY_DIR}/ictinusConfigVersion.cmake"
-  cmake/IctinusDependencies.cmake DESTINATION "${ICTINUS_CMAKE_DIR}")
+  "${PROJECT_BINARY_DIR}/ictinusComponents.cmake" cmake/IctinusDependencies.cmake DESTINATION "${ICTINUS_CMAKE_DIR}")
 install(DIRECTORY shaders/ DESTINATION "${CMAKE_INSTALL_DATADIR}/ictinus/shaders")

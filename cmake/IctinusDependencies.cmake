@@ -1,8 +1,12 @@
-# The third-party packages the SDK's modules link, all from Debian 12
-# (scripts/setup.sh installs them). Shared by the build and by the installed
-# package config, so a consumer of the installed SDK finds exactly the same ones.
+# The third-party packages the SDK's tiers link, all from Debian 12
+# (scripts/setup.sh installs them), by the key a tier names in
+# ictinus_add_module(FIND ...). Shared by the build, which finds them all, and by
+# the installed package config, which finds only those of the components asked
+# for (ictinusConfig.cmake), so both see exactly the same targets.
 include(CMakeFindDependencyMacro)
 
+# _ictinus_find(<package> [args]): find_package in the build, find_dependency in a
+# package config (where a missing package makes the component not found).
 macro(_ictinus_find name)
   if(CMAKE_FIND_PACKAGE_NAME)  # inside ictinusConfig.cmake
     find_dependency(${name} ${ARGN})
@@ -11,38 +15,51 @@ macro(_ictinus_find name)
   endif()
 endmacro()
 
-# core: GLM for math; OpenMesh, tinygltf, OpenEXR and OpenCV for mesh and image IO.
-_ictinus_find(glm)
-_ictinus_find(OpenMesh)
-_ictinus_find(TinyGLTF)
-_ictinus_find(OpenEXR)
-_ictinus_find(OpenCV COMPONENTS core imgproc imgcodecs videoio video)
-
-# pb_geometry: meshoptimizer for vertex-cache order and ACMR/ATVR.
-_ictinus_find(meshoptimizer)
-
-# pb_texture: Eigen's sparse solvers for the chart embeddings.
-_ictinus_find(Eigen3 3.3 NO_MODULE)
-
-# streaming: zstd compresses package chunks (config package, target zstd::libzstd_shared).
-_ictinus_find(zstd)
-
-# shlight: Embree ray casts for ambient occlusion and bent normals.
-_ictinus_find(embree 3)
-
-# gl: libepoxy loads GL and EGL entry points; GLFW makes windows.
-find_package(PkgConfig QUIET)
-if(NOT TARGET PkgConfig::epoxy)
-  if(CMAKE_FIND_PACKAGE_NAME)
-    find_dependency(PkgConfig)
-  else()
-    find_package(PkgConfig REQUIRED)
+macro(_ictinus_find_pkg_config target module)
+  if(NOT TARGET PkgConfig::${target})
+    _ictinus_find(PkgConfig)
+    pkg_check_modules(${target} REQUIRED IMPORTED_TARGET ${module})
   endif()
-  pkg_check_modules(epoxy REQUIRED IMPORTED_TARGET epoxy)
-endif()
-_ictinus_find(glfw3)
+endmacro()
 
-# streaming: xxHash checksums package chunks (pkg-config only on Debian 12).
-if(NOT TARGET PkgConfig::xxhash)
-  pkg_check_modules(xxhash REQUIRED IMPORTED_TARGET libxxhash)
+# ictinus_find_dependency(<key>): one key, one package, one purpose.
+macro(ictinus_find_dependency key)
+  if(NOT _ictinus_found_${key})
+    set(_ictinus_found_${key} TRUE)
+    if("${key}" STREQUAL "glm")  # core: vector math
+      _ictinus_find(glm)
+    elseif("${key}" STREQUAL "OpenMesh")  # core_io: PLY, OBJ, OFF readers
+      _ictinus_find(OpenMesh)
+    elseif("${key}" STREQUAL "TinyGLTF")  # core_io: glTF 2.0
+      _ictinus_find(TinyGLTF)
+    elseif("${key}" STREQUAL "OpenEXR")  # core_io: EXR images
+      _ictinus_find(OpenEXR)
+    elseif("${key}" STREQUAL "OpenCV")  # core_io: PNG/JPEG/HDR; gl_capture, videosky: video; videosky_bake: optic flow
+      _ictinus_find(OpenCV COMPONENTS core imgproc imgcodecs videoio video)
+    elseif("${key}" STREQUAL "meshoptimizer")  # pb_geometry_bake: vertex-cache order; streaming_bake: codecs
+      _ictinus_find(meshoptimizer)
+    elseif("${key}" STREQUAL "Eigen3")  # pb_texture_bake: sparse solvers for the chart embeddings
+      _ictinus_find(Eigen3 3.3 NO_MODULE)
+    elseif("${key}" STREQUAL "zstd")  # streaming_bake: chunk compression (target zstd::libzstd_shared)
+      _ictinus_find(zstd)
+    elseif("${key}" STREQUAL "embree")  # shlight_bake: ray casts for AO and bent normals
+      _ictinus_find(embree 3)
+    elseif("${key}" STREQUAL "xxhash")  # streaming_bake, pb_texture_bake: checksums (pkg-config only on Debian 12)
+      _ictinus_find_pkg_config(xxhash libxxhash)
+    elseif("${key}" STREQUAL "epoxy")  # gl: GL and EGL entry points
+      _ictinus_find_pkg_config(epoxy epoxy)
+    elseif("${key}" STREQUAL "glfw3")  # gl: windows
+      _ictinus_find(glfw3)
+    else()
+      message(FATAL_ERROR "ictinus_find_dependency: unknown package key '${key}'")
+    endif()
+  endif()
+endmacro()
+
+# The build finds every package once, at the top level, so every folder sees the
+# same imported targets.
+if(NOT CMAKE_FIND_PACKAGE_NAME)
+  foreach(_ictinus_key IN ITEMS glm OpenMesh TinyGLTF OpenEXR OpenCV meshoptimizer Eigen3 zstd embree xxhash epoxy glfw3)
+    ictinus_find_dependency(${_ictinus_key})
+  endforeach()
 endif()

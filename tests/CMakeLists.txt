@@ -6,12 +6,12 @@ set(ICTINUS_DATA_DIR "${PROJECT_SOURCE_DIR}/.cache/data" CACHE PATH "Test data f
 
 if(ICTINUS_BUILD_TESTS)
   # CPU tests (label unit): also built and run under the sanitizers.
-  foreach(dir IN ITEMS core pb_geometry occlusion pb_texture cbh streaming scene shlight videosky shadows)
+  foreach(dir IN ITEMS core pb_geometry occlusion pb_texture cbh streaming scene shlight videosky shadows pipeline)
     add_subdirectory(${dir})
   endforeach()
   # Tests that need a GL context, glslang or an installed SDK (labels gl, install).
   if(ICTINUS_BUILD_GL_TESTS)
-    foreach(dir IN ITEMS gl shaders pb_geometry_gl occlusion_gl pb_texture_gl cbh_gl streaming_gl shlight_gl videosky_gl
+    foreach(dir IN ITEMS headers gl shaders pb_geometry_gl occlusion_gl pb_texture_gl cbh_gl pipeline_gl shlight_gl videosky_gl
                          shadows_gl parthenon_gl consumer)
       add_subdirectory(${dir})
     endforeach()

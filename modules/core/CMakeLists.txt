@@ -1,15 +1,16 @@
-# core: math, bounds, camera, views, results and callbacks (header-only, GLM),
-# plus mesh and image IO (compiled, behind the heavy readers).
+# core: the header-only base every tier shares (math on GLM, bounds, frustum,
+# camera, strided views, results, progress, the LOD contract, the mesh and image
+# types with their small operations), and core_io, the readers and writers of
+# meshes and images behind the heavy libraries.
 ictinus_add_module(NAME core
-  SOURCES
-    src/mesh_io.cpp
-    src/mesh_ops.cpp
-    src/image_io.cpp
-  PUBLIC
-    glm::glm
-  PRIVATE
-    OpenMeshCore
-    TinyGLTF::TinyGLTF
-    OpenEXR::OpenEXR
-    opencv_core opencv_imgproc opencv_imgcodecs
-)
+  HEADERS bounds.hpp camera.hpp hash.hpp image.hpp lod.hpp log.hpp math.hpp memory.hpp mesh.hpp mesh_ops.hpp parallel.hpp
+          result.hpp strided_view.hpp
+  PUBLIC glm::glm
+  FIND glm)
+
+ictinus_add_module(NAME core_io
+  HEADERS mesh_io.hpp image_io.hpp
+  SOURCES src/mesh_io.cpp src/image_io.cpp
+  PUBLIC ictinus::core
+  PRIVATE OpenMeshCore TinyGLTF::TinyGLTF OpenEXR::OpenEXR opencv_core opencv_imgproc opencv_imgcodecs
+  FIND OpenMesh TinyGLTF OpenEXR OpenCV)

@@ -1,5 +1,11 @@
 # occlusion: per-cluster occlusion-query culling with probe boxes.
-# Runtime (header-only, GL-free): include/ictinus/occlusion/visibility.hpp.
-ictinus_add_module(NAME occlusion PUBLIC ictinus::core)
-# GL part: queries, probe boxes, polling (include/ictinus/occlusion/gl_culler.hpp).
-ictinus_add_module(NAME occlusion_gl SOURCES gl/gl_culler.cpp PUBLIC ictinus::core ictinus::gl ictinus::occlusion)
+#   occlusion     runtime: the visibility state machine
+#   occlusion_gl  queries, probe boxes, polling
+ictinus_add_module(NAME occlusion
+  HEADERS visibility.hpp
+  PUBLIC ictinus::core)
+
+ictinus_add_module(NAME occlusion_gl
+  HEADERS gl_culler.hpp shaders/occlusion/occlusion_interface.h
+  SOURCES gl/gl_culler.cpp
+  PUBLIC ictinus::occlusion ictinus::gl)

@@ -1,15 +1,19 @@
 # shlight: SH lighting from environment maps.
-# Runtime (header-only, GL-free): include/ictinus/shlight/sh.hpp, envmap.hpp.
-# Compiled preprocess: projection of images, sun extraction, AO / bent-normal baking (Embree 3).
+#   shlight       runtime: SH9, irradiance, Cartesian evaluation, environment maps, the sun and AO as data
+#   shlight_bake  SH projection of images, sun extraction, AO / bent-normal baking (Embree 3)
+#   shlight_gl    SH ambient, sun, haze, cloud shadows, cross-fade
 ictinus_add_module(NAME shlight
-  SOURCES
-    src/projection.cpp
-    src/bake.cpp
-    src/sun.cpp
-  PUBLIC
-    ictinus::core
-  PRIVATE
-    embree
-)
-# GL part: SH ambient, sun, haze, cloud shadows, cross-fade (include/ictinus/shlight/gl_renderer.hpp).
-ictinus_add_module(NAME shlight_gl SOURCES gl/gl_renderer.cpp PUBLIC ictinus::core ictinus::gl ictinus::shlight)
+  HEADERS sh.hpp envmap.hpp lighting.hpp
+  PUBLIC ictinus::core)
+
+ictinus_add_module(NAME shlight_bake
+  HEADERS projection.hpp sun.hpp bake.hpp
+  SOURCES src/projection.cpp src/bake.cpp src/sun.cpp
+  PUBLIC ictinus::shlight
+  PRIVATE embree
+  FIND embree)
+
+ictinus_add_module(NAME shlight_gl
+  HEADERS gl_renderer.hpp shaders/shlight/shlight_interface.h
+  SOURCES gl/gl_renderer.cpp
+  PUBLIC ictinus::shlight ictinus::gl)

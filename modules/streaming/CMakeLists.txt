@@ -1,16 +1,14 @@
-# streaming: out-of-core progressive buffers. Compiled: the chunked package
-# (zstd, meshoptimizer codecs, xxHash) and the loader thread. Runtime
-# (header-only): residency priorities, budgets, LRU, automatic LOD control.
+# streaming: out-of-core progressive buffers.
+#   streaming       runtime: residency priorities, budgets, LRU, automatic LOD control, range allocation
+#   streaming_bake  the chunked .ipb package (zstd, meshoptimizer codecs, xxHash) and the loader thread
 ictinus_add_module(NAME streaming
-  SOURCES
-    src/package.cpp
-    src/loader.cpp
-    src/out_of_core.cpp
-  PUBLIC
-    ictinus::core ictinus::pb_geometry ictinus::cbh
-    ictinus::pb_texture  # TextureSet: the per-cluster textures stored as texture chunks
-  PRIVATE
-    meshoptimizer::meshoptimizer zstd::libzstd_shared PkgConfig::xxhash
-)
-# GL part: uploads within the per-frame budget, the never-a-hole draw (include/ictinus/streaming/gl_streamer.hpp).
-ictinus_add_module(NAME streaming_gl SOURCES gl/gl_streamer.cpp PUBLIC ictinus::streaming ictinus::cbh_gl ictinus::gl)
+  HEADERS residency.hpp lod_control.hpp range_allocator.hpp
+  PUBLIC ictinus::core)
+
+ictinus_add_module(NAME streaming_bake
+  HEADERS package.hpp loader.hpp
+  SOURCES src/package.cpp src/loader.cpp
+  PUBLIC ictinus::streaming ictinus::pb_geometry ictinus::cbh
+         ictinus::pb_texture_bake  # TextureSet and the CBH atlas, stored as texture chunks
+  PRIVATE meshoptimizer::meshoptimizer zstd::libzstd_shared PkgConfig::xxhash
+  FIND meshoptimizer zstd xxhash)

@@ -7,6 +7,7 @@
 // colours each coarse draw.
 #include <app.hpp>
 
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/cbh/gl_renderer.hpp>
 #include <ictinus/cbh/hierarchy.hpp>
@@ -98,7 +99,7 @@ int main(int argc, char** argv) {
                coarse->tree.nodes.size(), coarse->indices.size() / 3);
 
   pb_geometry::DrawOptions pb_draw;
-  pb_draw.bands.k = pb_geometry::LodBands::min_k(scene.max_cluster_radius, pb_draw.bands.s);
+  pb_draw.bands.k = LodBands::min_k(scene.max_cluster_radius, pb_draw.bands.s);
   pb_draw.bands.lod_count = scene.lod_count;
   const std::string& view = app.options().debug_view;
   pb_draw.view = view == "lod" ? pb_geometry::ViewMode::kLod : pb_geometry::ViewMode::kLit;

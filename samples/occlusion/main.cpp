@@ -8,13 +8,14 @@
 //   occlusion_sample [MESH] [--no-occlusion] [--debug-view probes] [common options]
 #include <app.hpp>
 
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/gl/gl.hpp>
 #include <ictinus/gl/objects.hpp>
 #include <ictinus/gl/program.hpp>
 #include <ictinus/occlusion/gl_culler.hpp>
 
-#include "../../shaders/occlusion/occlusion_interface.h"
+#include <ictinus/occlusion/occlusion_interface.h>
 
 #include <cmath>
 #include <numbers>

@@ -27,6 +27,7 @@
 #include <app.hpp>
 #include <cache.hpp>
 
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/cbh/gl_renderer.hpp>
 #include <ictinus/occlusion/gl_culler.hpp>
 #include <ictinus/pb_geometry/gl_renderer.hpp>
@@ -36,13 +37,13 @@
 #include <ictinus/shadows/light_fit.hpp>
 #include <ictinus/shlight/sh.hpp>
 #include <ictinus/shlight/sun.hpp>
-#include <ictinus/streaming/gl_streamer.hpp>
+#include <ictinus/pipeline/gl_streamer.hpp>
 #include <ictinus/streaming/lod_control.hpp>
 #include <ictinus/streaming/package.hpp>
 #include <ictinus/videosky/gl_player.hpp>
 
 #include "../../shaders/parthenon/parthenon_interface.h"
-#include "../../shaders/pb_geometry/pb_interface.h"
+#include <ictinus/pb_geometry/pb_interface.h>
 
 #include <imgui.h>
 
@@ -136,7 +137,7 @@ struct BruteForce {
   explicit operator bool() const { return plain || textured; }
   const gl::Program& program() const { return plain ? plain->program() : textured->program(); }
   // Into the G-buffer; `lod_colors` is the LOD view (untextured only: the textured one shows its albedo).
-  pb_geometry::DrawStats draw(const Camera& camera, const pb_geometry::LodBands& bands, bool lod_colors) const {
+  pb_geometry::DrawStats draw(const Camera& camera, const LodBands& bands, bool lod_colors) const {
     if (textured)
       return textured->draw(
           camera,
@@ -155,18 +156,18 @@ struct BruteForce {
 // resident (the baseline), in the G-buffer with the statue material.
 struct Statues {
   std::vector<vec3> offsets;
-  pb_geometry::LodBands bands;
-  std::unique_ptr<streaming::GlStreamer> streamer;
+  LodBands bands;
+  std::unique_ptr<pipeline::GlStreamer> streamer;
   BruteForce brute;
   std::optional<cbh::CoarseBuffer> coarse;
   std::optional<cbh::GlRenderer> casters;
 
   static Result<void> create(Statues& s, const streaming::Package& package, std::vector<vec3> offsets, bool brute_force,
-                             streaming::StreamerOptions options) {
+                             pipeline::StreamerOptions options) {
     s.offsets = std::move(offsets);
     const streaming::PackageInfo& info = package.info();
     s.bands = {.s = 0.5f, .lod_count = info.lod_count};
-    s.bands.k = pb_geometry::LodBands::min_k(info.max_cluster_radius, s.bands.s);
+    s.bands.k = LodBands::min_k(info.max_cluster_radius, s.bands.s);
     if (brute_force) {
       if (auto made = BruteForce::create(s.brute, package); !made) return made.error();
       s.brute.program().set(PARTHENON_UNIFORM_MATERIAL, PARTHENON_MATERIAL_STATUE);
@@ -178,7 +179,7 @@ struct Statues {
       s.casters.emplace(std::move(*cr));
       return {};
     }
-    auto streamer = streaming::GlStreamer::create(package, options);
+    auto streamer = pipeline::GlStreamer::create(package, options);
     if (!streamer) return streamer.error();
     s.streamer = std::move(*streamer);
     s.streamer->for_each_program(
@@ -215,7 +216,7 @@ struct Statues {
       return;
     }
     if (!streamer) return;  // no statues
-    const streaming::StreamerFrameStats d = streamer->draw(camera, bands, offsets, to_sun, lod_colors);
+    const pipeline::StreamerFrameStats d = streamer->draw(camera, bands, offsets, to_sun, lod_colors);
     triangles += d.triangles;
     draw_calls += d.draw_calls;
   }
@@ -444,14 +445,14 @@ int main(int argc, char** argv) {
   const ivec2 size = app.options().size;
 
   // The geometry: streamed (the demo) or all of LOD 0 resident (the baseline).
-  streaming::StreamerOptions options;
+  pipeline::StreamerOptions options;
   options.residency.system_budget = std::uint64_t(system_mb * 1e6);
   options.residency.video_budget = std::uint64_t(video_mb * 1e6);
   options.residency.upload_budget = std::uint64_t(upload_mb * 1e6);
   options.fragment_shader = "parthenon/gbuffer.frag";
   options.textured = true;  // where the package has textures
   options.textured_fragment_shader = "parthenon/gbuffer_textured.frag";
-  std::unique_ptr<streaming::GlStreamer> streamer;
+  std::unique_ptr<pipeline::GlStreamer> streamer;
   BruteForce brute;
   // The coarse buffer of the baseline's shadow casters and of the "nodes" view (the
   // CBH cut with each draw in its node's colour, cbh/coarse.frag); the streamer has its own.
@@ -474,7 +475,7 @@ int main(int argc, char** argv) {
     if (!cr) return app.fail(cr.error());
     casters.emplace(std::move(*cr));
   } else {
-    auto created = streaming::GlStreamer::create(*package, options);
+    auto created = pipeline::GlStreamer::create(*package, options);
     if (!created) return app.fail(created.error());
     streamer = std::move(*created);
   }
@@ -483,15 +484,15 @@ int main(int argc, char** argv) {
   // The statues' own residency, an eighth of the scene's budgets.
   Statues statues;
   if (statue_package) {
-    streaming::StreamerOptions statue_options = options;
+    pipeline::StreamerOptions statue_options = options;
     statue_options.residency.system_budget /= 8;
     statue_options.residency.video_budget /= 8;
     statue_options.residency.upload_budget /= 8;
     if (auto made = Statues::create(statues, *statue_package, statue_offsets, brute_force, statue_options); !made)
       return app.fail(made.error());
   }
-  pb_geometry::LodBands bands{.s = 0.5f, .lod_count = info.lod_count};
-  bands.k = pb_geometry::LodBands::min_k(info.max_cluster_radius, bands.s);
+  LodBands bands{.s = 0.5f, .lod_count = info.lod_count};
+  bands.k = LodBands::min_k(info.max_cluster_radius, bands.s);
   streaming::LodController control({.system_budget = options.residency.system_budget,
                                     .video_budget = options.residency.video_budget,
                                     .target_ms = target_ms,
@@ -546,7 +547,7 @@ int main(int argc, char** argv) {
   float hour = fixed_hour.value_or(7.0f);
   // The debug view: --debug-view, then the HUD's choice ("nodes" needs its renderer from the start).
   std::string view = app.options().debug_view;
-  streaming::StreamerFrameStats streamed;
+  pipeline::StreamerFrameStats streamed;
   occlusion::FrameReport culled;
   std::uint32_t occlusion_candidates = 0, occlusion_hidden = 0;
   vec3 last_eye(0.0f);  // the last frame's eye: a cut moves it more than kCutDistance

@@ -1,5 +1,7 @@
 #include "prepare.hpp"
 
+#include <ictinus/videosky/sidecar.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/pb_geometry/build.hpp>

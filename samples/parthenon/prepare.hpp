@@ -18,6 +18,7 @@
 // interrupted or concurrent run never leaves (or sees) half of one.
 #pragma once
 
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/log.hpp>
 #include <ictinus/core/math.hpp>
 #include <ictinus/core/result.hpp>

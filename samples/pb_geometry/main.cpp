@@ -5,6 +5,7 @@
 // the talk's picture; `--no-geomorph` shows the popping the morph removes.
 #include <app.hpp>
 
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_geometry/gl_renderer.hpp>

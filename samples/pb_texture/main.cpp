@@ -10,6 +10,7 @@
 #include <app.hpp>
 #include <cache.hpp>
 
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_texture/bake.hpp>
@@ -145,7 +146,7 @@ int main(int argc, char** argv) {
   auto loaded = load_or_build(input, build, chart_options, bake, ao_rays);
   if (!loaded) return app.fail(loaded.error());
   const pb_geometry::ProgressiveMesh& mesh = loaded->mesh;
-  const float safe_k = pb_geometry::LodBands::min_k(mesh.max_cluster_radius, draw.bands.s);
+  const float safe_k = LodBands::min_k(mesh.max_cluster_radius, draw.bands.s);
   draw.bands.k = k > 0.0f ? k : safe_k;
   draw.geomorph = !no_geomorph;
   draw.normal_map = !no_normal_map;

@@ -11,6 +11,7 @@
 
 #include "scene.hpp"
 
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/gl/gl.hpp>
 #include <ictinus/gl/program.hpp>

@@ -11,7 +11,7 @@
 #include <ictinus/gl/objects.hpp>
 #include <ictinus/gl/program.hpp>
 
-#include "../../shaders/shadows/shadows_interface.h"
+#include <ictinus/shadows/shadows_interface.h>
 
 #include <cmath>
 #include <cstddef>

@@ -1,1 +1,1 @@
-ictinus_add_sample(NAME shlight_sample SOURCES main.cpp LIBS ictinus::shlight ictinus::shlight_gl)
+ictinus_add_sample(NAME shlight_sample SOURCES main.cpp LIBS ictinus::shlight_bake ictinus::shlight_gl)

@@ -12,7 +12,10 @@
 #include <app.hpp>
 #include <cache.hpp>
 
+#include <ictinus/core/mesh_io.hpp>
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_ops.hpp>
 #include <ictinus/shlight/bake.hpp>
 #include <ictinus/shlight/gl_renderer.hpp>
 #include <ictinus/shlight/sun.hpp>

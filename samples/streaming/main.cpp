@@ -9,13 +9,14 @@
 // texture towards the next coarser LOD's by the geomorph weight (pb_texture).
 #include <app.hpp>
 
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_texture/bake.hpp>
 #include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_texture/pack.hpp>
-#include <ictinus/streaming/gl_streamer.hpp>
+#include <ictinus/pipeline/gl_streamer.hpp>
 #include <ictinus/streaming/lod_control.hpp>
 #include <ictinus/streaming/package.hpp>
 
@@ -128,7 +129,7 @@ int main(int argc, char** argv) {
     scene.expand(info.bounds.max + offsets.back());
   }
 
-  streaming::StreamerOptions options;
+  pipeline::StreamerOptions options;
   options.residency.system_budget = std::uint64_t(system_mb * 1e6);
   options.residency.video_budget = std::uint64_t(video_mb * 1e6);
   options.residency.upload_budget = std::uint64_t(upload_mb * 1e6);
@@ -136,8 +137,8 @@ int main(int argc, char** argv) {
   options.textured = textured;
   options.loader.throttle_bytes_per_second = throttle_mb * 1e6;
   options.loader.latency_ms = latency_ms;
-  pb_geometry::LodBands bands{.s = 0.5f, .lod_count = info.lod_count};
-  const float safe_k = pb_geometry::LodBands::min_k(info.max_cluster_radius, bands.s);
+  LodBands bands{.s = 0.5f, .lod_count = info.lod_count};
+  const float safe_k = LodBands::min_k(info.max_cluster_radius, bands.s);
   bands.k = k > 0.0f ? std::max(k, safe_k) : safe_k;
   streaming::LodController control({.system_budget = options.residency.system_budget,
                                     .video_budget = options.residency.video_budget,
@@ -146,11 +147,11 @@ int main(int argc, char** argv) {
                                    bands);
 
   if (auto started = app.start(Sphere::around(scene)); !started) return app.fail(started.error());
-  auto streamer = streaming::GlStreamer::create(*package, options);
+  auto streamer = pipeline::GlStreamer::create(*package, options);
   if (!streamer) return app.fail(streamer.error());
   auto& s = **streamer;
 
-  streaming::StreamerFrameStats last;
+  pipeline::StreamerFrameStats last;
   auto previous = std::chrono::steady_clock::now();
   return app.run(
       [&](const samples::Frame& frame, samples::FrameStats& stats) {

@@ -10,6 +10,7 @@
 #include <app.hpp>
 #include <cache.hpp>
 
+#include <ictinus/videosky/sidecar.hpp>
 #include <ictinus/gl/gl.hpp>
 #include <ictinus/gl/objects.hpp>
 #include <ictinus/gl/program.hpp>
@@ -17,7 +18,7 @@
 #include <ictinus/videosky/preprocess.hpp>
 #include <ictinus/videosky/sky_model.hpp>
 
-#include "../../shaders/videosky/videosky_interface.h"
+#include <ictinus/videosky/videosky_interface.h>
 
 #include <imgui.h>
 

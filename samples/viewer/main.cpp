@@ -4,6 +4,7 @@
 // LOD modules: a closed mesh must show no magenta from outside.
 #include <app.hpp>
 
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/gl/gl.hpp>
 #include <ictinus/gl/objects.hpp>

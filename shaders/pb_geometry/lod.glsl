@@ -1,4 +1,4 @@
-// The GLSL side of include/ictinus/pb_geometry/lod.hpp: the same expression,
+// The GLSL side of include/ictinus/core/lod.hpp: the same expression,
 // with the per-draw constants computed once on the CPU (LodBands::morph), so a
 // vertex shared by two clusters gets the same weight in both.
 #ifndef ICTINUS_PB_LOD_GLSL

@@ -10,12 +10,12 @@ function(ictinus_add_benchmark name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endfunction()
 
-ictinus_add_benchmark(bench_core ictinus::core benchmark::benchmark_main)
+ictinus_add_benchmark(bench_core ictinus::core ictinus::core_io benchmark::benchmark_main)
 # pb_vs_full.sh: viewer vs pb_geometry_sample along one path.
-ictinus_add_benchmark(compare_runs ictinus::core nlohmann_json::nlohmann_json)
+ictinus_add_benchmark(compare_runs ictinus::core ictinus::core_io nlohmann_json::nlohmann_json)
 # bench_pb_geometry: progressive-buffer preprocess vs meshopt_simplify.
-ictinus_add_benchmark(bench_pb_geometry ictinus::pb_geometry meshoptimizer::meshoptimizer benchmark::benchmark)
-ictinus_add_benchmark(occlusion_walk_summary ictinus::core nlohmann_json::nlohmann_json)  # occlusion_walk.sh: culled vs not along the walk
+ictinus_add_benchmark(bench_pb_geometry ictinus::pb_geometry_bake ictinus::core_io meshoptimizer::meshoptimizer benchmark::benchmark)
+ictinus_add_benchmark(occlusion_walk_summary ictinus::core ictinus::core_io nlohmann_json::nlohmann_json)  # occlusion_walk.sh: culled vs not along the walk
 
 # Per-module benchmarks, each in its own folder.
 add_subdirectory(pb_texture)

@@ -175,7 +175,7 @@ TEST(CbhCut, MatchesPerClusterSelectionOverRandomCameras) {
   for (std::uint32_t c = 0; c < n; ++c)
     for (std::uint32_t i = 0; i < 6; ++i) cluster_of_index[h.nodes[c].first_index + i] = c;
 
-  pb_geometry::LodBands bands{.k = 4.0f, .s = 0.5f, .lod_count = 5};  // coarsest from 32 units on
+  LodBands bands{.k = 4.0f, .s = 0.5f, .lod_count = 5};  // coarsest from 32 units on
   Cut cut;
   cut.reserve(h);
   const auto* ranges_data = cut.ranges.data();

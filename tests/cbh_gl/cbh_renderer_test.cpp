@@ -1,6 +1,7 @@
 // cbh_gl on a real headless context: the coarse buffer draws exactly the pixels
 // of the clusters' own coarsest static buffers (no pop when a cluster moves into
 // the CBH), in one call per range or one multi-draw.
+#include <ictinus/cbh/build.hpp>
 #include <ictinus/cbh/gl_renderer.hpp>
 #include <ictinus/gl/capture.hpp>
 #include <ictinus/gl/context.hpp>

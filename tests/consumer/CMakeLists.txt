@@ -1,12 +1,26 @@
-# Installs the SDK into a scratch prefix and builds a tiny outside project
-# against it with find_package(ictinus COMPONENTS core gl): the exported
-# targets, the package config and the installed headers and shaders must be
-# enough on their own.
-add_test(NAME install.consumer_builds_against_installed_sdk
+# Installs the SDK into a scratch prefix and builds outside projects against it:
+# per module, one consumer of its runtime tier and one of its GL tier, each
+# asking for that component alone (run_consumer.cmake checks what they find and
+# link), and the pipeline consumer, which packs a mesh.
+set(tiers
+  "core|ictinus/core/lod.hpp"
+  "pb_geometry|ictinus/pb_geometry/progressive_mesh.hpp" "pb_geometry_gl|ictinus/pb_geometry/gl_renderer.hpp"
+  "pb_texture|ictinus/pb_texture/texture_lod.hpp" "pb_texture_gl|ictinus/pb_texture/gl_renderer.hpp"
+  "cbh|ictinus/cbh/hierarchy.hpp" "cbh_gl|ictinus/cbh/gl_renderer.hpp"
+  "streaming|ictinus/streaming/residency.hpp"
+  "videosky|ictinus/videosky/playback.hpp" "videosky_gl|ictinus/videosky/gl_player.hpp"
+  "shlight|ictinus/shlight/sh.hpp" "shlight_gl|ictinus/shlight/gl_renderer.hpp"
+  "shadows|ictinus/shadows/pcf.hpp" "shadows_gl|ictinus/shadows/gl_shadows.hpp"
+  "occlusion|ictinus/occlusion/visibility.hpp" "occlusion_gl|ictinus/occlusion/gl_culler.hpp")
+string(REPLACE ";" "," tiers "${tiers}")  # a list through the command line
+add_test(NAME install.each_tier_comes_alone
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${PROJECT_BINARY_DIR}
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
-    -DPROJECT_DIR=${CMAKE_CURRENT_SOURCE_DIR}/project
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
     -DGENERATOR=${CMAKE_GENERATOR}
+    "-DTIERS=${tiers}"
+    -DMESH=${ICTINUS_DATA_DIR}/meshes/bunny00.off
+    -DINSPECT=$<TARGET_FILE:ictinus-inspect>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
-set_tests_properties(install.consumer_builds_against_installed_sdk PROPERTIES LABELS install TIMEOUT 600)
+set_tests_properties(install.each_tier_comes_alone PROPERTIES LABELS install TIMEOUT 900)

@@ -1,6 +1,7 @@
 // Image reading and writing: the real DWAB skies, round trips through every
 // writer, channel order against files OpenCV wrote in its own BGR order, and
 // the errors the header promises.
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
 
 #include <OpenEXR/ImfChannelList.h>

@@ -6,7 +6,7 @@
 #include <ictinus/gl/context.hpp>
 #include <ictinus/gl/program.hpp>
 
-#include "../../shaders/occlusion/occlusion_interface.h"
+#include <ictinus/occlusion/occlusion_interface.h>
 
 #include <gtest/gtest.h>
 

@@ -4,6 +4,7 @@
 // of day moves the sun and the light, budgets hold, the statues' lighting fades on the
 // statues only, instances stand on the rock, the land around fades into the haze,
 // bad options give one clear error.
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
 
 #include "../common/sample_runner.hpp"

@@ -3,5 +3,5 @@ ictinus_add_test(NAME pb_geometry
     build_test.cpp
     chart_uvs_test.cpp
   LIBS
-    ictinus::pb_geometry
+    ictinus::pb_geometry_bake ictinus::core_io
 )

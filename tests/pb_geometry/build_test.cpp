@@ -6,7 +6,7 @@
 #include "test_meshes.hpp"
 
 #include <ictinus/pb_geometry/build.hpp>
-#include <ictinus/pb_geometry/lod.hpp>
+#include <ictinus/core/lod.hpp>
 
 #include <gtest/gtest.h>
 

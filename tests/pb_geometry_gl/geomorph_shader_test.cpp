@@ -4,10 +4,10 @@
 // ambient stream (bent normal + AO) morphs with the same weight.
 #include <ictinus/gl/context.hpp>
 #include <ictinus/gl/program.hpp>
-#include <ictinus/pb_geometry/lod.hpp>
+#include <ictinus/core/lod.hpp>
 #include <ictinus/pb_geometry/progressive_mesh.hpp>
 
-#include "../../shaders/pb_geometry/pb_interface.h"
+#include <ictinus/pb_geometry/pb_interface.h>
 
 #include <gtest/gtest.h>
 

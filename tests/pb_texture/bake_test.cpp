@@ -2,6 +2,8 @@
 // efficiency on the bunny (and against the charts' own UV area), the baked texel
 // is the material and normal at the texel's surface point, package round trip and
 // its errors.
+#include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_texture/bake.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
 

@@ -2,6 +2,7 @@
 // .ipb reads back with one texture per cluster of the package, and report.json's
 // texture figures agree with the files (efficiency from the texel counts stored in
 // the .ipt, zero flipped UV triangles at every LOD of the .ipb's buffers).
+#include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
 #include <ictinus/streaming/package.hpp>
 

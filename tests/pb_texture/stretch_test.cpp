@@ -10,6 +10,7 @@
 //     came from;
 //   - a gently curved flat patch is not split at the same bound.
 #include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/core/mesh_ops.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"
 

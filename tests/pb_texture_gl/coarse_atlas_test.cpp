@@ -23,14 +23,15 @@
 // the CBH has one UV per vertex. The bounds asserted are those: at most 1 level
 // (2 with the normal map), on at most 0.05% (3%) of the covered pixels; a UV
 // error of a quarter texel, checked last, breaks them by far.
+#include <ictinus/cbh/build.hpp>
 #include <ictinus/cbh/gl_renderer.hpp>
 #include <ictinus/gl/capture.hpp>
 #include <ictinus/gl/context.hpp>
 #include <ictinus/pb_texture/gl_renderer.hpp>
 #include <ictinus/pb_texture/pack.hpp>
 
-#include "../../shaders/pb_geometry/pb_interface.h"
-#include "../../shaders/pb_texture/pbt_interface.h"
+#include <ictinus/pb_geometry/pb_interface.h>
+#include <ictinus/pb_texture/pbt_interface.h>
 #include "../pb_texture/textured_sphere.hpp"
 
 #include <gtest/gtest.h>

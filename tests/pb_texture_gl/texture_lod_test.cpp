@@ -8,6 +8,7 @@
 //     the distance where LOD 2 is drawn: PSNR >= 30 dB over every covered pixel
 //     (4x4 supersampled), and LOD 2's silhouette within a pixel of LOD 0's;
 //   - the half-resolution AO texture is fetched and scales the ambient term.
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/gl/capture.hpp>
 #include <ictinus/gl/context.hpp>
 #include <ictinus/pb_geometry/build.hpp>
@@ -82,7 +83,7 @@ class TextureLod : public ::testing::Test {
     auto target = gl::Framebuffer::create(kSize, kSize);
     ASSERT_TRUE(target.ok()) << target.error().message;
     target_.emplace(std::move(*target));
-    options_.bands.k = pb_geometry::LodBands::min_k(scene().pm.max_cluster_radius, options_.bands.s);
+    options_.bands.k = LodBands::min_k(scene().pm.max_cluster_radius, options_.bands.s);
   }
 
   Image8 render(const Camera& camera, const TexturedDrawOptions& options,
@@ -162,7 +163,7 @@ TEST_F(TextureLod, OneFetchAgreesWithTwoFetchWithinQuantization) {
 // same UVs (a parent's UV in the same chart) and, since LOD i + 1's texture is mip
 // level i + 1, the same texels. The images must be identical.
 TEST_F(TextureLod, NoTextureSeamShiftAtABufferSwitch) {
-  const pb_geometry::LodBands bands{options_.bands.k, options_.bands.s, scene().pm.lod_count};
+  const LodBands bands{options_.bands.k, options_.bands.s, scene().pm.lod_count};
   const Sphere& mesh = scene().bounds;
   int switches = 0;
   for (std::size_t c = 0; c < renderer_->cluster_count(); c += 3) {
@@ -170,7 +171,7 @@ TEST_F(TextureLod, NoTextureSeamShiftAtABufferSwitch) {
     const vec3 outward = cluster.center - mesh.center;
     for (int lod = 0; lod + 1 < bands.lod_count - 1; ++lod) {
       const float at =
-          bands.band_start(lod + 1) * (1.0f + 1e-5f) + cluster.radius * pb_geometry::LodBands::kRadiusPadding;
+          bands.band_start(lod + 1) * (1.0f + 1e-5f) + cluster.radius * kLodRadiusPadding;
       const Camera camera = look_at(cluster, glm::length(outward) > 0.0f ? outward : vec3(0, 0, 1), at);
       for (const TextureBlend blend : {TextureBlend::kTwoFetch, TextureBlend::kOneFetch}) {
         TexturedDrawOptions after = options_;

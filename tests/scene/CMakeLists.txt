@@ -3,8 +3,8 @@ ictinus_add_test(NAME scene
   SOURCES
     parthenon_test.cpp
   LIBS
-    ictinus::scene
-    ictinus::pb_geometry
+    ictinus::scene_bake
+    ictinus::pb_geometry_bake ictinus::core_io
 )
 
 # test_scene_tool: runs ictinus-scene (only where tools are built).
@@ -13,7 +13,7 @@ if(TARGET ictinus-scene)
     SOURCES
       tool_test.cpp
     LIBS
-      ictinus::core
+      ictinus::core ictinus::core_io
       nlohmann_json::nlohmann_json
   )
   target_compile_definitions(test_scene_tool PRIVATE TOOL_EXE="$<TARGET_FILE:ictinus-scene>")

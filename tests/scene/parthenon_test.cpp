@@ -3,6 +3,7 @@
 // components of the mesh), the stylobate's curvature, oriented closed parts that
 // pb_geometry accepts, determinism, and clear errors for bad options.
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_ops.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/scene/parthenon.hpp>
 

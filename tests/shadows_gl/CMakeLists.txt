@@ -1,2 +1,2 @@
-ictinus_add_test(NAME shadows_gl SOURCES shadows_gl_test.cpp LIBS ictinus::shadows_gl LABELS gl)
-ictinus_add_sample_test(NAME shadows_sample SAMPLE shadows_sample SOURCES shadows_sample_test.cpp LIBS ictinus::core)
+ictinus_add_test(NAME shadows_gl SOURCES shadows_gl_test.cpp LIBS ictinus::shadows_gl ictinus::gl_capture ictinus::core_io LABELS gl)
+ictinus_add_sample_test(NAME shadows_sample SAMPLE shadows_sample SOURCES shadows_sample_test.cpp LIBS ictinus::core ictinus::core_io)

@@ -5,5 +5,5 @@ ictinus_add_test(NAME shlight
     bake_test.cpp
     sun_test.cpp
   LIBS
-    ictinus::shlight
+    ictinus::shlight_bake ictinus::core_io
 )

@@ -4,12 +4,13 @@
 // with transform feedback) and in the fragment stage (sh_probe.frag: a 128x128
 // float image, one octahedral-encoded normal per pixel), for random SH and for the
 // irradiance and radiance packings of a real sky's SH.
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/gl/context.hpp>
 #include <ictinus/gl/program.hpp>
 #include <ictinus/shlight/projection.hpp>
 #include <ictinus/shlight/sh.hpp>
 
-#include "../../shaders/shlight/shlight_interface.h"
+#include <ictinus/shlight/shlight_interface.h>
 
 #include <gtest/gtest.h>
 

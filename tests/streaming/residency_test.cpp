@@ -48,7 +48,7 @@ TEST(Residency, InstancesShareResidencyAtTheirHighestPriority) {
 }
 
 TEST(Residency, ContinuousLodIsTheBandPlusPositionInIt) {
-  const pb_geometry::LodBands bands{.k = 2.0f, .s = 0.5f, .lod_count = 4};  // bands [0,2) [2,4) [4,8) [8,inf)
+  const LodBands bands{.k = 2.0f, .s = 0.5f, .lod_count = 4};  // bands [0,2) [2,4) [4,8) [8,inf)
   const Sphere s{{0, 0, 0}, 0.0f};
   EXPECT_FLOAT_EQ(continuous_lod(bands, s, {1, 0, 0}), 0.5f);
   EXPECT_FLOAT_EQ(continuous_lod(bands, s, {3, 0, 0}), 1.5f);
@@ -237,10 +237,10 @@ TEST(LodControl, KeepsTheNoPopBoundAndShrinksSLast) {
   LodController control(o, {.k = 50.0f, .s = 0.5f, .lod_count = 5});
   for (int frame = 0; frame < 1000; ++frame) {
     const auto& b = control.update({.system_bytes = 1000});
-    ASSERT_GE(b.k, pb_geometry::LodBands::min_k(o.max_cluster_radius, b.s) * 0.9999f) << "frame " << frame;
+    ASSERT_GE(b.k, LodBands::min_k(o.max_cluster_radius, b.s) * 0.9999f) << "frame " << frame;
   }
   EXPECT_FLOAT_EQ(control.bands().s, o.min_s);
-  EXPECT_NEAR(control.bands().k, pb_geometry::LodBands::min_k(o.max_cluster_radius, o.min_s), 1e-3f);
+  EXPECT_NEAR(control.bands().k, LodBands::min_k(o.max_cluster_radius, o.min_s), 1e-3f);
 }
 
 TEST(LodControl, TheScreenBoundsTheBandsWithMemoryToSpare) {
@@ -259,10 +259,10 @@ TEST(LodControl, TheScreenBoundsTheBandsWithMemoryToSpare) {
   control.set_max_k(3.0f);
   for (int frame = 0; frame < 1000; ++frame) {
     const auto& b = control.update({.video_bytes = 1000});
-    ASSERT_GE(b.k, pb_geometry::LodBands::min_k(o.max_cluster_radius, b.s) * 0.9999f) << "frame " << frame;
+    ASSERT_GE(b.k, LodBands::min_k(o.max_cluster_radius, b.s) * 0.9999f) << "frame " << frame;
   }
   EXPECT_FLOAT_EQ(control.bands().s, o.min_s);
-  EXPECT_NEAR(control.bands().k, pb_geometry::LodBands::min_k(o.max_cluster_radius, o.min_s), 1e-3f);
+  EXPECT_NEAR(control.bands().k, LodBands::min_k(o.max_cluster_radius, o.min_s), 1e-3f);
   // A wider screen lets the bands grow again.
   control.set_max_k(60.0f);
   for (int frame = 0; frame < 400; ++frame) control.update({.video_bytes = 1000});
@@ -280,7 +280,7 @@ TEST(LodControl, AFirstViewJumpsToTheScreenBound) {
   EXPECT_FLOAT_EQ(control.bands().s, 0.5f) << "k alone meets the bound";
   // Finer too: from the floor (where a controller starts) up to the bound, s at max_s.
   LodController from_floor(o, {.k = 1.0f, .s = 0.2f, .lod_count = 5});
-  ASSERT_NEAR(from_floor.bands().k, pb_geometry::LodBands::min_k(o.max_cluster_radius, 0.2f), 1e-4f);
+  ASSERT_NEAR(from_floor.bands().k, LodBands::min_k(o.max_cluster_radius, 0.2f), 1e-4f);
   from_floor.set_max_k(40.0f);
   from_floor.jump_to_max_k();
   EXPECT_FLOAT_EQ(from_floor.bands().k, 40.0f);
@@ -288,12 +288,12 @@ TEST(LodControl, AFirstViewJumpsToTheScreenBound) {
   control.set_max_k(6.0f);  // below the floor at s = 0.5: s shrinks just enough
   control.jump_to_max_k();
   EXPECT_NEAR(control.bands().k, 6.0f, 1e-4f);
-  EXPECT_NEAR(control.bands().k, pb_geometry::LodBands::min_k(o.max_cluster_radius, control.bands().s), 1e-3f);
+  EXPECT_NEAR(control.bands().k, LodBands::min_k(o.max_cluster_radius, control.bands().s), 1e-3f);
   EXPECT_GT(control.bands().s, o.min_s);
   control.set_max_k(1.0f);  // below every floor: the floor at min_s
   control.jump_to_max_k();
   EXPECT_FLOAT_EQ(control.bands().s, o.min_s);
-  EXPECT_NEAR(control.bands().k, pb_geometry::LodBands::min_k(o.max_cluster_radius, o.min_s), 1e-3f);
+  EXPECT_NEAR(control.bands().k, LodBands::min_k(o.max_cluster_radius, o.min_s), 1e-3f);
 }
 
 TEST(LodControl, ScreenMaxKIsWhereLod0EdgesSpanThePixels) {

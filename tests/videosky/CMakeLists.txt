@@ -3,5 +3,5 @@ ictinus_add_test(NAME videosky
     sky_model_test.cpp
     pipeline_test.cpp
   LIBS
-    ictinus::videosky
+    ictinus::videosky_bake ictinus::core_io
 )

@@ -1,6 +1,7 @@
 // The GL playback against the CPU reference: the warp shader's HDR paraboloid
 // equals decode_sky() at fractional times, with and without flow; the decoder
 // thread delivers the frames the player asks for, after jumps back and forth.
+#include <ictinus/videosky/sidecar.hpp>
 #include <ictinus/gl/context.hpp>
 #include <ictinus/videosky/gl_player.hpp>
 #include <ictinus/videosky/preprocess.hpp>

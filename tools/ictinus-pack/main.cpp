@@ -1,6 +1,5 @@
 // ictinus-pack: mesh -> progressive-buffer package (.ipb), a thin main over
-// pb_geometry's build_progressive_mesh, cbh's coarse buffer and streaming's
-// chunked write_package (plus pb_texture's charts and textures with --textures).
+// pipeline::pack_scene (charts, LOD chain, bake, CBH, atlas, package).
 //
 //   ictinus-pack MESH -o OUT.ipb [--lods N] [--cluster-triangles N] [--threads N] [--report report.json]
 //                [--textures [--texels N] [--max-texture-size N] [--several-charts] [--material
@@ -17,7 +16,7 @@
 // (pb_texture's ClusterTexture::occlusion) with shlight's Embree ray caster,
 // RAYS cosine-weighted rays per AO texel.
 //
-// --max-memory MB packs out of core (streaming::pack_out_of_core): the PLY is
+// --max-memory MB packs out of core (pipeline::pack_out_of_core): the PLY is
 // streamed, cut into blocks sized from MB, each block built on its own with its cut
 // vertices locked and appended to the package; whenever the option is given (for
 // a PLY; other formats are loaded in core with a warning). Its temporary files
@@ -27,18 +26,10 @@
 //
 // Progress goes to stderr as one rewritten line per stage; on bad input it prints
 // one line naming the file and the problem and exits 1.
-#include <ictinus/cbh/build.hpp>
-#include <ictinus/core/mesh.hpp>
-#include <ictinus/pb_geometry/build.hpp>
-#include <ictinus/pb_geometry/lod.hpp>
-#include <ictinus/pb_texture/bake.hpp>
 #include <ictinus/pb_texture/charts.hpp>
-#include <ictinus/pb_texture/pack.hpp>
-#include <ictinus/pb_texture/texture_package.hpp>
-
-#include <ictinus/shlight/bake.hpp>
-#include <ictinus/streaming/out_of_core.hpp>
-#include <ictinus/streaming/package.hpp>
+#include <ictinus/core/lod.hpp>
+#include <ictinus/core/memory.hpp>
+#include <ictinus/pipeline/pack_scene.hpp>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -55,7 +46,7 @@ namespace {
 using namespace ictinus;
 using namespace ictinus::pb_geometry;
 
-nlohmann::json to_json(const BuildReport& report, const ProgressiveMesh& mesh, float s) {
+nlohmann::json to_json(const BuildReport& report, const pipeline::PackReport& packed, float s) {
   nlohmann::json clusters = nlohmann::json::array();
   for (const BuildReport::Cluster& c : report.clusters) {
     nlohmann::json lods = nlohmann::json::array();
@@ -65,7 +56,7 @@ nlohmann::json to_json(const BuildReport& report, const ProgressiveMesh& mesh, f
   }
   return {
       {"input", {{"vertices", report.input_vertices}, {"triangles", report.input_triangles}}},
-      {"lod_count", mesh.lod_count},
+      {"lod_count", packed.lod_count},
       {"clusters", clusters},
       {"seconds",
        {{"clustering", report.clustering_seconds},
@@ -74,20 +65,19 @@ nlohmann::json to_json(const BuildReport& report, const ProgressiveMesh& mesh, f
         {"buffers", report.buffer_seconds},
         {"total", report.total_seconds}}},
       {"peak_memory_bytes", report.peak_memory_bytes},
-      {"max_cluster_radius", mesh.max_cluster_radius},
-      {"lod_bands", {{"s", s}, {"min_k", LodBands::min_k(mesh.max_cluster_radius, s)}}},
+      {"max_cluster_radius", packed.max_cluster_radius},
+      {"lod_bands", {{"s", s}, {"min_k", LodBands::min_k(packed.max_cluster_radius, s)}}},
   };
 }
 
 // The texture half of the report: what a reader of the package can re-check.
-nlohmann::json texture_json(const ProgressiveMesh& mesh, const pb_texture::ChartSet& charts,
-                            const pb_texture::TextureSet& textures) {
+nlohmann::json texture_json(const pipeline::PackReport& packed) {
+  const pb_texture::ChartSet& charts = *packed.charts;
   nlohmann::json per_chart = nlohmann::json::array();
   double improvement = 0.0;
   for (std::size_t c = 0; c < charts.charts.size(); ++c) {
     const pb_texture::Chart& chart = charts.charts[c];
-    const std::uint32_t cluster = charts.chart_cluster[c];
-    per_chart.push_back({{"cluster", cluster},
+    per_chart.push_back({{"cluster", charts.chart_cluster[c]},
                          {"triangles", chart.triangles.size()},
                          {"corners", chart.corners.size()},
                          {"stretch_initial", chart.stretch_initial},
@@ -95,33 +85,18 @@ nlohmann::json texture_json(const ProgressiveMesh& mesh, const pb_texture::Chart
                          {"levels", chart.levels},
                          {"split", chart.split},
                          {"stretch_before_split", chart.stretch_unsplit},
-                         {"texture_size", textures.clusters[cluster].size}});
+                         {"texture_size", packed.chart_texture_sizes[c]}});
     improvement += chart.stretch_initial > 0.0 ? 1.0 - chart.stretch / chart.stretch_initial : 0.0;
   }
-  // Flipped UV triangles per LOD, counted from the buffers themselves.
-  nlohmann::json flipped = nlohmann::json::array();
-  for (int lod = 0; lod < mesh.lod_count; ++lod) {
-    std::size_t count = 0;
-    for (const Cluster& cluster : mesh.clusters) {
-      const ClusterLod& l = cluster.lods[std::size_t(lod)];
-      for (std::size_t i = 0; i < l.indices.size(); i += 3) {
-        const PbVertex &a = l.fine[l.indices[i]], &b = l.fine[l.indices[i + 1]], &d = l.fine[l.indices[i + 2]];
-        count += !((b.u - a.u) * (d.v - a.v) - (b.v - a.v) * (d.u - a.u) > 0.0f);
-      }
-    }
-    flipped.push_back(count);
-  }
-  nlohmann::json texels = nlohmann::json::array();
-  for (int lod = 0; lod < textures.lod_count; ++lod) texels.push_back(textures.texels(lod));
   return {{"charts", per_chart},
           {"input_clusters", charts.input_clusters},
           {"clusters", charts.cluster_count()},
           {"stretch_split_rounds", charts.split_rounds},
           {"mean_stretch_reduction", charts.charts.empty() ? 0.0 : improvement / double(charts.charts.size())},
-          {"flipped_uv_triangles_per_lod", flipped},
-          {"atlas_efficiency", textures.efficiency()},
-          {"texels_per_lod", texels},
-          {"seconds", {{"charts", charts.seconds}, {"baking", textures.seconds}}}};
+          {"flipped_uv_triangles_per_lod", packed.flipped_uv_triangles},
+          {"atlas_efficiency", packed.texture_efficiency},
+          {"texels_per_lod", packed.texels},
+          {"seconds", {{"charts", charts.seconds}, {"baking", packed.bake_seconds}}}};
 }
 
 int fail(const std::string& message) {
@@ -149,7 +124,7 @@ nlohmann::json package_json(const streaming::WriteReport& written, std::size_t i
 
 // The out-of-core build's report: what to_json gives for the in-core one, in totals
 // (per-cluster figures would be the one thing that grows with the input), plus the blocks.
-nlohmann::json out_of_core_json(const streaming::OutOfCoreReport& r, int lod_count, std::uint64_t max_memory,
+nlohmann::json out_of_core_json(const pipeline::OutOfCoreReport& r, int lod_count, std::uint64_t max_memory,
                                 bool quantized) {
   return {{"mode", "out-of-core"},
           {"input",
@@ -200,7 +175,6 @@ int main(int argc, char** argv) {
                  "the progressive buffers' ambient stream (0: none)")
       ->check(CLI::Range(0, 1 << 16));
   app.add_flag("--lossless", lossless, "store vertices as 32-byte floats instead of quantized (about 1.6x larger)");
-  pb_texture::BakeOptions bake;
   pb_texture::ChartOptions chart_options;
   std::string material = "auto";
   app.add_flag("--textures", textures,
@@ -232,119 +206,54 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 1;  // --help is not an error; anything else exits 1
   }
-  const auto start = std::chrono::steady_clock::now();
-
+  pipeline::PackOptions pack;
+  pack.build = options;
+  pack.bent_normal_rays = ambient_rays;
+  pack.textures = textures;
+  pack.charts = chart_options;
+  pack.material = material == "marble"          ? pb_texture::MaterialSource::kMarble
+                  : material == "vertex-colors" ? pb_texture::MaterialSource::kVertexColors
+                  : material == "texture"       ? pb_texture::MaterialSource::kBaseColorTexture
+                                                : pb_texture::MaterialSource::kAuto;
+  pack.ao_texture_rays = ao_texture_rays;
+  pack.quantize = !lossless;
+  pack.max_memory_bytes = max_memory_mb << 20;
   if (ao_texture_rays > 0 && !textures) return fail("--ao-texture: needs --textures (it bakes into their atlas)");
   if (max_memory_mb > 0 && (textures || ambient_rays > 0))
     return fail("--max-memory: --textures and --bent-normals need the whole mesh in memory; pack without them");
-  if (max_memory_mb > 0 && !streaming::can_pack_out_of_core(input))
-    std::fprintf(stderr, "ictinus-pack: warning: --max-memory streams PLY only; %s is loaded in core\n", input.c_str());
-  if (max_memory_mb > 0 && streaming::can_pack_out_of_core(input)) {
-    streaming::OutOfCoreOptions ooc;
-    ooc.max_memory_bytes = max_memory_mb << 20;
-    ooc.build = options;  // no chart UVs or ambient yet: those come below, in core only
-    ooc.write.quantize = !lossless;
-    ooc.temp_directory = std::filesystem::path(output).parent_path();
-    if (ooc.temp_directory.empty()) ooc.temp_directory = ".";
-    auto packed = streaming::pack_out_of_core(input, output, ooc, Reporter::stderr_reporter(LogLevel::kWarning, true));
-    if (!packed) return fail(packed.error().message);
+
+  auto packed = pipeline::pack_scene(input, output, pack, Reporter::stderr_reporter(LogLevel::kWarning, true));
+  if (!packed) return fail(packed.error().message);
+  if (packed->out_of_core) {
+    const pipeline::OutOfCoreReport& ooc = packed->out_of_core_report;
     if (!report_path.empty()) {
       std::ofstream out(report_path);
-      out << out_of_core_json(*packed, options.lod_count, ooc.max_memory_bytes, !lossless).dump(2) << '\n';
+      out << out_of_core_json(ooc, options.lod_count, pack.max_memory_bytes, !lossless).dump(2) << '\n';
       if (!out) return fail(report_path + ": cannot write the report");
     }
     std::fprintf(stderr,
                  "%s: %zu triangles -> %zu blocks, %zu clusters x %d LODs, max cluster radius %g, %.2f s, peak %.0f "
                  "MB (budget %llu MB; in core about %.0f MB)\n",
-                 output.c_str(), packed->input_triangles, packed->blocks, packed->clusters, options.lod_count,
-                 packed->max_cluster_radius, packed->total_seconds, double(packed->peak_memory_bytes) / 1048576.0,
+                 output.c_str(), ooc.input_triangles, ooc.blocks, ooc.clusters, options.lod_count,
+                 ooc.max_cluster_radius, ooc.total_seconds, double(ooc.peak_memory_bytes) / 1048576.0,
                  static_cast<unsigned long long>(max_memory_mb),
-                 double(streaming::estimate_in_core_bytes(packed->input_triangles)) / 1048576.0);
+                 double(pipeline::estimate_in_core_bytes(ooc.input_triangles)) / 1048576.0);
     return 0;
-  }
-
-  auto mesh = load_mesh(input, {}, Reporter::stderr_reporter());
-  if (!mesh) return fail(mesh.error().message);
-
-  BuildReport report;
-  const Reporter progress = Reporter::stderr_reporter(LogLevel::kWarning, true);
-  std::vector<vec4> ambient;
-  if (ambient_rays > 0) {
-    auto baked_ao =
-        shlight::bake_ambient_occlusion(*mesh, {.rays_per_vertex = ambient_rays, .threads = options.threads}, progress);
-    if (!baked_ao) return fail(input + ": " + baked_ao.error().message);
-    ambient = baked_ao->ambient_stream();
-    options.vertex_ambient = ambient;
-  }
-  auto charts = std::make_shared<pb_texture::ChartSet>();
-  if (textures) {
-    chart_options.threads = options.threads;
-    chart_options.texture.lod_count = options.lod_count;
-    chart_options.texture.occlusion = ao_texture_rays > 0;
-    options.chart_uvs = pb_texture::chart_uv_provider(charts, chart_options, progress);
-  }
-  auto built = build_progressive_mesh(*mesh, options, progress, &report);
-  if (!built) return fail(input + ": " + built.error().message);
-  pb_texture::TextureSet baked;
-  if (textures) {
-    bake.lod_count = built->lod_count;
-    bake.threads = options.threads;
-    bake.material = material == "marble"          ? pb_texture::MaterialSource::kMarble
-                    : material == "vertex-colors" ? pb_texture::MaterialSource::kVertexColors
-                    : material == "texture"       ? pb_texture::MaterialSource::kBaseColorTexture
-                                                  : pb_texture::MaterialSource::kAuto;
-    std::optional<shlight::AoCaster> caster;  // outlives the bake that calls it
-    if (ao_texture_rays > 0) {
-      auto created = shlight::AoCaster::create(*mesh, {.rays_per_vertex = ao_texture_rays, .threads = options.threads});
-      if (!created) return fail(input + ": " + created.error().message);
-      caster.emplace(std::move(*created));
-      bake.ambient_occlusion = [&caster](std::span<const vec3> points, std::span<const vec3> normals,
-                                         std::uint32_t first) {
-        return caster->occlusion(points, normals, nullptr, first);
-      };
-    }
-    auto set = pb_texture::bake_textures(*mesh, *charts, bake, progress);
-    if (!set) return fail(input + ": " + set.error().message);
-    baked = std::move(*set);
-  }
-
-  auto coarse = cbh::build_coarse_buffer(*built);
-  if (!coarse) return fail(input + ": " + coarse.error().message);
-  streaming::WriteOptions write_options;
-  write_options.quantize = !lossless;
-  pb_texture::CoarseAtlas atlas;
-  if (textures) {
-    // The CBH draws textured from one atlas of the clusters' coarsest textures: its UVs move into it.
-    auto built_atlas = pb_texture::build_coarse_atlas(*built, baked);
-    if (!built_atlas) return fail(input + ": " + built_atlas.error().message);
-    atlas = std::move(*built_atlas);
-    if (auto r = pb_texture::rewrite_coarse_uvs(atlas, *coarse); !r) return fail(input + ": " + r.error().message);
-    write_options.textures = &baked;
-    write_options.cbh_atlas = &atlas;
-  }
-  auto written = streaming::write_package(output, *built, *coarse, write_options, progress);
-  if (!written) return fail(written.error().message);
-  if (textures) {
-    const std::string texture_path = std::filesystem::path(output).replace_extension(".ipt").string();
-    if (auto textures_written = pb_texture::write_texture_package(texture_path, baked); !textures_written)
-      return fail(textures_written.error().message);
   }
   if (!report_path.empty()) {
     std::ofstream out(report_path);
-    nlohmann::json json = to_json(report, *built, 0.5f);
-    if (textures) json["textures"] = texture_json(*built, *charts, baked);
+    nlohmann::json json = to_json(packed->build, *packed, 0.5f);
+    if (textures) json["textures"] = texture_json(*packed);
     if (textures) json["textures"]["ao_texture_rays"] = ao_texture_rays;
     json["mode"] = "in-core";
-    json["package"] = package_json(*written, report.input_triangles, !lossless);
-    json["peak_memory_bytes"] = streaming::peak_resident_bytes();  // the whole run, not only the build
-    json["seconds"]["wall"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    json["package"] = package_json(packed->package, packed->input_triangles, !lossless);
+    json["peak_memory_bytes"] = peak_resident_bytes();  // the whole run, not only the build
+    json["seconds"]["wall"] = packed->seconds;
     out << json.dump(2) << '\n';
     if (!out) return fail(report_path + ": cannot write the report");
   }
   std::fprintf(stderr, "%s: %zu triangles -> %zu clusters x %d LODs, max cluster radius %g, %.2f s, peak %.0f MB\n",
-               output.c_str(), report.input_triangles, built->clusters.size(), built->lod_count,
-               built->max_cluster_radius,
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-               double(streaming::peak_resident_bytes()) / 1048576.0);
+               output.c_str(), packed->input_triangles, packed->clusters, packed->lod_count,
+               packed->max_cluster_radius, packed->seconds, double(peak_resident_bytes()) / 1048576.0);
   return 0;
 }

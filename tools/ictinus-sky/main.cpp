@@ -7,6 +7,7 @@
 //   ictinus-sky decode SKY.isky --time T -o OUT.exr [--no-flow] [--layout latlong|paraboloid]
 //
 // On bad input it prints one line naming the input and the problem and exits 1.
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/videosky/preprocess.hpp>
 #include <ictinus/videosky/sky_model.hpp>
 

@@ -10,6 +10,7 @@
 // are recomputed.
 #pragma once
 
+#include <ictinus/cbh/coarse_buffer.hpp>
 #include <ictinus/cbh/hierarchy.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/pb_geometry/progressive_mesh.hpp>
@@ -33,18 +34,6 @@ struct TreeOptions {
 // every node's clusters and indices are contiguous.
 Hierarchy build_hierarchy(std::span<const Sphere> clusters, std::span<const std::uint32_t> index_counts = {},
                           const TreeOptions& options = {});
-
-// The coarse buffer: the coarsest LOD of every cluster in one vertex and one
-// index buffer (indices already absolute), laid out in the tree's cluster order.
-struct CoarseBuffer {
-  Hierarchy tree;
-  int lod_count = 1;  // of the progressive mesh: these are its LOD lod_count - 1
-  std::vector<pb_geometry::PbVertex> vertices;
-  std::vector<vec4> ambient;  // beside `vertices` when the mesh has an ambient stream (bent normal, AO), else empty
-  std::vector<std::uint32_t> indices;
-  std::vector<std::uint32_t> cluster_first_index;  // per cluster id: its range in `indices`
-  std::vector<std::uint32_t> cluster_index_count;
-};
 
 // Builds the tree over mesh's cluster spheres and gathers the coarsest LODs.
 // UVs are copied as they are (a CBH atlas rewrites them; see docs/cbh.md).

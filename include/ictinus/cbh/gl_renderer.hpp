@@ -7,7 +7,7 @@
 // draw() allocates nothing.
 #pragma once
 
-#include <ictinus/cbh/build.hpp>
+#include <ictinus/cbh/coarse_buffer.hpp>
 #include <ictinus/cbh/hierarchy.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/gl/objects.hpp>

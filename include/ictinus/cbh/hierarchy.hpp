@@ -1,5 +1,5 @@
 // ictinus/cbh/hierarchy.hpp: the coarse buffer hierarchy (CBH) and its per-frame
-// cut. Runtime header (GLM + core + pb_geometry's header-only LOD bands), no
+// cut. Runtime header (GLM + core, whose LOD bands it shares), no
 // allocation per frame once a Cut is reserved.
 //
 // Sander & Mitchell, SIGGRAPH 2006 talk, "Coarse buffer hierarchy (CBH)": the
@@ -17,8 +17,8 @@
 #pragma once
 
 #include <ictinus/core/bounds.hpp>
+#include <ictinus/core/lod.hpp>
 #include <ictinus/core/math.hpp>
-#include <ictinus/pb_geometry/lod.hpp>
 
 #include <cstdint>
 #include <vector>
@@ -75,7 +75,7 @@ struct Cut {
 // LOD, the test pb_geometry's renderer uses, so a cluster moves between its
 // coarsest static buffer and the CBH at the same moment it would switch buffers.
 // O(nodes visited); no allocation after cut.reserve(h).
-inline void select_cut(const Hierarchy& h, const Frustum& frustum, const pb_geometry::LodBands& bands, const vec3& eye,
+inline void select_cut(const Hierarchy& h, const Frustum& frustum, const LodBands& bands, const vec3& eye,
                        Cut& cut) {
   cut.ranges.clear();
   cut.fine_clusters.clear();
@@ -88,8 +88,7 @@ inline void select_cut(const Hierarchy& h, const Frustum& frustum, const pb_geom
     if (n.leaf()) return bands.cluster_lod(n.bounds, eye) == coarsest;
     // Every cluster's nearest point is at least as far as the node's (its sphere
     // holds theirs): then all of them are in the coarsest band.
-    const float nearest = glm::length(eye - n.bounds.center) - n.bounds.radius * pb_geometry::LodBands::kRadiusPadding;
-    return nearest >= coarsest_start;
+    return nearest_point_distance(n.bounds, eye) >= coarsest_start;
   };
 
   cut.stack.clear();

@@ -22,8 +22,8 @@ struct Camera {
   float z_far = 100.0f;
 
   vec3 forward() const { return glm::normalize(target - eye); }
-  mat4 view() const { return glm::lookAt(eye, target, up); }
-  mat4 projection() const { return glm::perspective(fov_y, aspect, z_near, z_far); }
+  mat4 view() const { return glm::lookAtRH(eye, target, up); }
+  mat4 projection() const { return glm::perspectiveRH_NO(fov_y, aspect, z_near, z_far); }
   mat4 view_projection() const { return projection() * view(); }
   Frustum frustum() const { return Frustum::from_view_projection(view_projection()); }
 

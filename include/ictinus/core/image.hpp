@@ -1,16 +1,12 @@
-// ictinus/core/image.hpp: one image type for every pixel format the SDK reads,
-// and the readers and writers for the formats it meets: OpenEXR (all compressions
-// the library supports, DWAB included), Radiance .hdr, PNG and JPEG.
+// ictinus/core/image.hpp: one image type for every pixel format the SDK reads.
+// Its readers and writers are core_io's (ictinus/core/image_io.hpp).
 //
 // Layout: rows top to bottom, pixels left to right, channels interleaved in RGBA
 // order (never BGR); `channels` is 1 (gray), 3 (RGB) or 4 (RGBA).
 #pragma once
 
-#include <ictinus/core/result.hpp>
-
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
 #include <vector>
 
 namespace ictinus {
@@ -33,20 +29,5 @@ struct Image {
 
 using ImageF = Image<float>;         // linear HDR values
 using Image8 = Image<std::uint8_t>;  // 8-bit, as stored (sRGB for photographs)
-
-// Reads an image as floats. EXR and .hdr give linear values as stored; PNG/JPEG
-// give value / 255 (no sRGB decoding: that is the caller's choice). An EXR must
-// have R, G and B channels (A optional) or a single Y channel; anything else is an
-// error that names the missing channels.
-// Errors: missing or unreadable file, unknown extension, corrupt data.
-Result<ImageF> load_image_float(const std::filesystem::path& path);
-
-// Reads a PNG or JPEG as 8-bit.
-Result<Image8> load_image_8bit(const std::filesystem::path& path);
-
-// Writes PNG (8-bit) and EXR (half-float RGB/RGBA, ZIP compression). Creates no
-// folders: the parent must exist.
-Result<void> save_png(const std::filesystem::path& path, const Image8& image);
-Result<void> save_exr(const std::filesystem::path& path, const ImageF& image);
 
 }  // namespace ictinus

@@ -1,9 +1,12 @@
-// ictinus/core/math.hpp: the SDK's vector math is GLM; this header fixes its
-// configuration (radians, depth range [-1, 1] as in OpenGL) and adds the few
+// ictinus/core/math.hpp: the SDK's vector math is GLM, as the engine configured
+// it: no GLM define is forced here, so an engine's own glm::vec4 (v.r, swizzles)
+// stays as it was whatever the include order. The SDK's inline code calls GLM's
+// explicit conventions (lookAtRH, perspectiveRH_NO, orthoRH_NO: right-handed,
+// depth range [-1, 1] as in OpenGL), so GLM_FORCE_DEPTH_ZERO_TO_ONE or
+// GLM_FORCE_LEFT_HANDED in the engine changes none of its results. Adds the few
 // constants everyone needs. Runtime header: GLM only.
 #pragma once
 
-#define GLM_FORCE_XYZW_ONLY
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>

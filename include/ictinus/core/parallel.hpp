@@ -10,6 +10,12 @@
 
 namespace ictinus {
 
+// The threads an option asks for: `requested`, or every core for 0 (the SDK's
+// one rule for `threads = 0`). At least 1.
+inline int worker_threads(int requested) {
+  return requested > 0 ? requested : std::max(1, int(std::thread::hardware_concurrency()));
+}
+
 // Runs body(i) for every i in [0, count) on `threads` threads (the caller's is
 // one of them); items are handed out one at a time, so uneven items balance.
 // body must be safe to call concurrently for different i.

@@ -9,10 +9,10 @@
 #pragma once
 
 #include <ictinus/core/camera.hpp>
+#include <ictinus/core/lod.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/gl/objects.hpp>
 #include <ictinus/gl/program.hpp>
-#include <ictinus/pb_geometry/lod.hpp>
 #include <ictinus/pb_geometry/progressive_mesh.hpp>
 
 #include <array>

@@ -12,6 +12,7 @@
 #include <ictinus/core/bounds.hpp>
 #include <ictinus/core/math.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -24,7 +25,9 @@ struct PbVertex {
   vec3 normal;
   float v;
 };
-static_assert(sizeof(PbVertex) == 32, "PbVertex must match shaders/pb_geometry/pb_interface.h");
+static_assert(sizeof(PbVertex) == 32 && offsetof(PbVertex, u) == 12 && offsetof(PbVertex, normal) == 16 &&
+                  offsetof(PbVertex, v) == 28,
+              "PbVertex must match shaders/pb_geometry/pb_interface.h (position_u, normal_v)");
 
 struct ClusterLod {
   std::vector<PbVertex> fine;

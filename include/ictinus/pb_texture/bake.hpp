@@ -37,6 +37,7 @@
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/pb_texture/texture_set.hpp>
 
 #include <cstdint>
 #include <functional>
@@ -75,25 +76,6 @@ struct BakeOptions {
   AmbientOcclusionFunction ambient_occlusion;
 };
 
-struct ClusterTexture {
-  int size = 0;                // LOD 0 side, a power of two >= 2^(lod_count - 1)
-  std::vector<Image8> albedo;  // per LOD: (size >> lod)^2 RGBA, sRGB-encoded colour, alpha 255
-  std::vector<Image8> normal;  // per LOD: object-space unit normal n as RGBA (n * 0.5 + 0.5) * 255
-  std::vector<Image8>
-      occlusion;  // per LOD: half-resolution ambient occlusion ((size >> lod) / 2)^2, or empty when not baked
-  std::size_t chart_texels = 0;  // LOD 0 texels whose centre lies inside the chart
-  float stretch = 1.0f;  // the largest optimized L2 stretch of its charts (Chart::stretch), for views and reports
-};
-
-struct TextureSet {
-  int lod_count = 0;
-  std::vector<ClusterTexture> clusters;  // clusters[c]: cluster c (ChartSet::chart_cluster)
-  double seconds = 0.0;
-
-  double efficiency() const;          // sum of chart_texels / sum of size^2 (LOD 0)
-  std::size_t texels(int lod) const;  // LOD `lod`'s texels over all clusters
-};
-
 // Procedural marble (linear RGB in [0, 1]): white stone with grey-blue veins
 // from a sine of a position coordinate turbulated by 3D value-noise fBm
 // (Perlin 1985, "An Image Synthesizer"). `p` is in units of the bounding box
@@ -108,9 +90,5 @@ vec3 procedural_marble(const vec3& p, float frequency);
 // per LOD 0, plus the mips, plus the AO callback on a quarter of the texels.
 Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const BakeOptions& options = {},
                                  const Reporter& reporter = {});
-
-// sRGB transfer (IEC 61966-2-1), per channel, in [0, 1].
-float srgb_encode(float linear);
-float srgb_decode(float encoded);
 
 }  // namespace ictinus::pb_texture

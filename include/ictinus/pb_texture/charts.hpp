@@ -63,7 +63,7 @@
 #include <ictinus/core/math.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/result.hpp>
-#include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pb_geometry/chart_uvs.hpp>
 
 #include <cstdint>
 #include <memory>

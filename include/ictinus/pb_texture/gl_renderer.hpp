@@ -15,13 +15,13 @@
 #pragma once
 
 #include <ictinus/core/camera.hpp>
+#include <ictinus/core/lod.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/gl/objects.hpp>
 #include <ictinus/gl/program.hpp>
 #include <ictinus/pb_geometry/gl_renderer.hpp>
-#include <ictinus/pb_geometry/lod.hpp>
 #include <ictinus/pb_geometry/progressive_mesh.hpp>
-#include <ictinus/pb_texture/bake.hpp>
+#include <ictinus/pb_texture/texture_set.hpp>
 
 #include <vector>
 
@@ -43,7 +43,7 @@ enum class TextureView {
 };
 
 struct TexturedDrawOptions {
-  pb_geometry::LodBands bands;
+  LodBands bands;
   bool geomorph = true;
   int force_lod = -1;           // >= 0: every cluster draws this LOD, unmorphed (unless force_geomorph)
   bool force_geomorph = false;  // with force_lod: still geomorph (t from the distance, as if selected)

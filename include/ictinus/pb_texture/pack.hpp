@@ -25,7 +25,7 @@
 // so integer texel coordinates map to integer texel coordinates: exact.
 #pragma once
 
-#include <ictinus/cbh/build.hpp>
+#include <ictinus/cbh/coarse_buffer.hpp>
 #include <ictinus/core/image.hpp>
 #include <ictinus/core/math.hpp>
 #include <ictinus/core/result.hpp>

@@ -4,7 +4,7 @@
 // shaders/pb_texture/texture_lod.glsl is the same math on the GPU.
 //
 // A cluster drawn from LOD `lod`'s buffer with vertex geomorph weight t (0: the
-// vertex itself, 1: its parent in LOD + 1; pb_geometry::LodBands::morph_weight)
+// vertex itself, 1: its parent in LOD + 1; LodBands::morph_weight)
 // shows its texture at continuous level lod + t:
 //   two fetches  mix(texture(LOD), texture(LOD + 1), t): the talk;
 //   one fetch    one trilinear fetch at mip level lod + t of one mipmapped

@@ -61,7 +61,7 @@ namespace detail {
 inline mat4 light_rotation(const vec3& to_sun) {
   // Any up not parallel to the light; +z when the sun is near the zenith.
   const vec3 up = std::abs(to_sun.y) > 0.99f ? vec3(0.0f, 0.0f, -1.0f) : vec3(0.0f, 1.0f, 0.0f);
-  return glm::lookAt(vec3(0.0f), -to_sun, up);
+  return glm::lookAtRH(vec3(0.0f), -to_sun, up);
 }
 
 inline Result<void> check(const vec3& to_sun, const LightFitOptions& options) {
@@ -97,7 +97,7 @@ inline LightFit fit_sphere(const Sphere& sphere, const Aabb& casters, const vec3
       near_depth = std::min(near_depth, -vec3(f.view * vec4(corner, 1.0f)).z - margin);
     }
   f.depth_range = far_depth - near_depth;
-  f.projection = glm::ortho(c.x - sphere.radius, c.x + sphere.radius, c.y - sphere.radius, c.y + sphere.radius,
+  f.projection = glm::orthoRH_NO(c.x - sphere.radius, c.x + sphere.radius, c.y - sphere.radius, c.y + sphere.radius,
                             near_depth, far_depth);
   f.view_projection = f.projection * f.view;
   return f;

@@ -22,6 +22,7 @@
 #include <ictinus/core/math.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/result.hpp>
+#include <ictinus/shlight/lighting.hpp>
 
 #include <cstdint>
 #include <memory>
@@ -40,20 +41,6 @@ struct AoBakeOptions {
   // Ray origins are pushed off the surface along the normal by this fraction of the
   // bounding-box diagonal, against self-intersection.
   float bias = 1e-4f;
-};
-
-struct AoBake {
-  std::vector<float> ambient_occlusion;  // one per vertex, in [0, 1], 1 = unoccluded
-  std::vector<vec3> bent_normals;        // one unit vector per vertex (the normal when every ray is blocked)
-  std::uint64_t rays = 0;                // rays cast
-  double seconds = 0.0;                  // wall time of the ray casting (BVH build excluded)
-
-  // Per vertex (bent normal, AO): the ambient stream pb_geometry::BuildOptions::vertex_ambient takes.
-  std::vector<vec4> ambient_stream() const {
-    std::vector<vec4> stream(bent_normals.size());
-    for (std::size_t v = 0; v < stream.size(); ++v) stream[v] = vec4(bent_normals[v], ambient_occlusion[v]);
-    return stream;
-  }
 };
 
 // Bakes AO and bent normals for every vertex of `mesh` against the mesh itself.

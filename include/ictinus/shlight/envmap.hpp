@@ -31,12 +31,15 @@
 // smooth; 16 x 16 sub-cells where the circle cuts the texel).
 #pragma once
 
+#include <ictinus/core/image.hpp>
 #include <ictinus/core/math.hpp>
+#include <ictinus/core/result.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <string>
 #include <string_view>
 
 namespace ictinus::shlight {
@@ -232,6 +235,34 @@ inline vec3 paraboloid_direction(const vec2& st) { return detail::paraboloid_dir
 inline vec2 paraboloid_uv(const vec3& d) {
   const float k = 1.0f / (1.0f + d.y);
   return {0.5f * (d.x * k + 1.0f), 0.5f * (d.z * k + 1.0f)};
+}
+
+// Checks that `image` can be read as an environment map in `layout`: non-empty,
+// 1, 3 or 4 channels, the layout's aspect (2:1, 1:1, 1:1, 6:1) and every value
+// finite. The error names `subject` and the problem ("sky.exr: pixel (12, 40)
+// channel 1 is NaN", "sky.exr: a latlong map must be 2:1, got 1000x600").
+inline Result<void> validate_environment(const ImageF& image, EnvLayout layout, std::string_view subject = "image") {
+  if (image.width <= 0 || image.height <= 0 || image.pixels.empty())
+    return make_error(subject, "the environment map is empty (zero size)");
+  if (image.channels != 1 && image.channels != 3 && image.channels != 4)
+    return make_error(subject, "an environment map needs 1, 3 or 4 channels, got " + std::to_string(image.channels));
+  if (image.pixels.size() != std::size_t(image.width) * image.height * image.channels)
+    return make_error(subject, "pixel array does not match " + std::to_string(image.width) + "x" +
+                                   std::to_string(image.height) + "x" + std::to_string(image.channels));
+  const int aspect = layout_aspect(layout);
+  if (image.width != aspect * image.height)
+    return make_error(subject, std::string("a ") + to_string(layout) + " map must be " + std::to_string(aspect) +
+                                   ":1, got " + std::to_string(image.width) + "x" + std::to_string(image.height));
+  const int colour_channels = image.channels == 4 ? 3 : image.channels;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      for (int c = 0; c < colour_channels; ++c) {
+        const float v = image.at(x, y, c);
+        if (!std::isfinite(v))
+          return make_error(subject, "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") channel " +
+                                         std::to_string(c) + " is " + (std::isnan(v) ? "NaN" : "infinite"));
+      }
+  return {};
 }
 
 }  // namespace ictinus::shlight

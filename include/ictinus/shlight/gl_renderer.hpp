@@ -26,9 +26,9 @@
 #include <ictinus/core/result.hpp>
 #include <ictinus/gl/objects.hpp>
 #include <ictinus/gl/program.hpp>
-#include <ictinus/shlight/bake.hpp>
+#include <ictinus/shlight/envmap.hpp>
+#include <ictinus/shlight/lighting.hpp>
 #include <ictinus/shlight/sh.hpp>
-#include <ictinus/shlight/sun.hpp>
 
 #include <filesystem>
 #include <span>

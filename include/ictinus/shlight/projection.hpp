@@ -11,12 +11,6 @@
 
 namespace ictinus::shlight {
 
-// Checks that `image` can be read as an environment map in `layout`: non-empty,
-// 1, 3 or 4 channels, the layout's aspect (2:1, 1:1, 1:1, 6:1) and every value
-// finite. The error names `subject` and the problem ("sky.exr: pixel (12, 40)
-// channel 1 is NaN", "sky.exr: a latlong map must be 2:1, got 1000x600").
-Result<void> validate_environment(const ImageF& image, EnvLayout layout, std::string_view subject = "image");
-
 // The 9 RGB radiance coefficients of the map: sum over texels of
 // L(texel) Y_lm(texel centre) solid_angle(texel), accumulated in double. A gray
 // (1-channel) map gives equal channels; alpha is ignored. O(pixels), allocates nothing

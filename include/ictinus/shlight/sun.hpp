@@ -20,6 +20,7 @@
 
 #include <ictinus/core/image.hpp>
 #include <ictinus/core/result.hpp>
+#include <ictinus/shlight/lighting.hpp>
 #include <ictinus/shlight/sh.hpp>
 
 #include <string_view>
@@ -30,24 +31,6 @@ struct SunOptions {
   float threshold = 0.1f;         // of (peak - background), above background: the region's edge
   float max_radius_deg = 8.0f;    // the region never reaches farther than this from the peak
   float distinct_ratio = 100.0f;  // peak / background at and above which the sun is "distinct"
-};
-
-struct Sun {
-  vec3 direction{0.0f, 1.0f, 0.0f};  // unit, from the scene toward the sun (SDK axes, envmap.hpp)
-  vec3 irradiance{0.0f};             // RGB irradiance on a surface facing the sun (image units x sr)
-  vec3 color{1.0f};                  // irradiance / intensity: unit luminance
-  float intensity = 0.0f;            // luminance of `irradiance`
-  float peak_to_background = 0.0f;   // of the filtered luminance
-  bool distinct = false;             // peak_to_background >= SunOptions::distinct_ratio
-  float radius_deg = 0.0f;           // angular radius of the region
-  int texels = 0;                    // in the region
-};
-
-struct SunExtraction {
-  Sun sun;
-  SH9Color sky;              // radiance SH of the whole map
-  SH9Color sky_without_sun;  // radiance SH with the sun's region filled by the sky behind it
-  ImageF without_sun;        // the map with the region filled (same size, 3 channels)
 };
 
 // Finds the sun in a latlong (2:1) HDR sky. Shading then uses

@@ -16,7 +16,7 @@
 // screen_max_k() derives it from LOD 0's edge length and the camera.
 #pragma once
 
-#include <ictinus/pb_geometry/lod.hpp>
+#include <ictinus/core/lod.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -51,17 +51,17 @@ struct LodDemand {
 
 class LodController {
  public:
-  explicit LodController(const LodControlOptions& options, pb_geometry::LodBands start)
+  explicit LodController(const LodControlOptions& options, LodBands start)
       : options_(options), bands_(start) {
     clamp();
   }
 
   // One frame's adjustment; returns the bands to use next frame.
-  const pb_geometry::LodBands& update(const LodDemand& demand) {
+  const LodBands& update(const LodDemand& demand) {
     const float p = pressure(demand);
     last_pressure_ = p;
     if (p > 1.0f) {
-      const float k_floor = pb_geometry::LodBands::min_k(options_.max_cluster_radius, bands_.s);
+      const float k_floor = LodBands::min_k(options_.max_cluster_radius, bands_.s);
       if (bands_.k * (1.0f - options_.rate) >= k_floor || bands_.s <= options_.min_s)
         bands_.k *= 1.0f - options_.rate;
       else
@@ -85,13 +85,13 @@ class LodController {
   // may well only let it go coarser, leaving finer to the memory bounds).
   void jump_to_max_k() {
     // The floor 2 r pad / (1 - s) meets max_k at s = 1 - 2 r pad / max_k.
-    const float floor_at_zero = pb_geometry::LodBands::min_k(options_.max_cluster_radius, 0.0f);
+    const float floor_at_zero = LodBands::min_k(options_.max_cluster_radius, 0.0f);
     bands_.s = std::min(options_.max_s, 1.0f - floor_at_zero / options_.max_k);
     bands_.k = options_.max_k;
     clamp();
   }
 
-  const pb_geometry::LodBands& bands() const { return bands_; }
+  const LodBands& bands() const { return bands_; }
   float last_pressure() const { return last_pressure_; }
 
   float pressure(const LodDemand& d) const {
@@ -105,12 +105,12 @@ class LodController {
  private:
   void clamp() {
     bands_.s = std::clamp(bands_.s, options_.min_s, options_.max_s);
-    const float k_floor = pb_geometry::LodBands::min_k(options_.max_cluster_radius, bands_.s);
+    const float k_floor = LodBands::min_k(options_.max_cluster_radius, bands_.s);
     bands_.k = std::clamp(bands_.k, k_floor, std::max(k_floor, options_.max_k));
   }
 
   LodControlOptions options_;
-  pb_geometry::LodBands bands_;
+  LodBands bands_;
   float last_pressure_ = 0.0f;
 };
 

@@ -25,7 +25,7 @@
 // fine vertices): checksum mismatch").
 #pragma once
 
-#include <ictinus/cbh/build.hpp>
+#include <ictinus/cbh/coarse_buffer.hpp>
 #include <ictinus/core/image.hpp>
 #include <ictinus/core/log.hpp>
 #include <ictinus/core/result.hpp>

@@ -1,5 +1,5 @@
 // ictinus/streaming/residency.hpp: which progressive buffers live in system and
-// video memory. Runtime header (GLM + core + pb_geometry's LOD bands); nothing
+// video memory. Runtime header (GLM + core and its LOD bands); nothing
 // allocates per frame once reset() sized it.
 //
 // The talk, "Memory management": every frame each cluster's continuous LOD
@@ -23,8 +23,8 @@
 #pragma once
 
 #include <ictinus/core/bounds.hpp>
+#include <ictinus/core/lod.hpp>
 #include <ictinus/core/math.hpp>
-#include <ictinus/pb_geometry/lod.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -38,9 +38,8 @@ namespace ictinus::streaming {
 // Continuous LOD of a cluster: the band of its nearest point plus how far into
 // that band it is, in [lod, lod + 1); the coarsest LOD is exactly lod_count - 1.
 // floor() of it is always LodBands::cluster_lod().
-inline float continuous_lod(const pb_geometry::LodBands& bands, const Sphere& bounds, const vec3& eye) {
-  const float d =
-      std::max(glm::length(eye - bounds.center) - bounds.radius * pb_geometry::LodBands::kRadiusPadding, 0.0f);
+inline float continuous_lod(const LodBands& bands, const Sphere& bounds, const vec3& eye) {
+  const float d = nearest_point_distance(bounds, eye);
   const int lod = bands.band_of(d);
   if (lod >= bands.lod_count - 1) return float(bands.lod_count - 1);
   const float start = bands.band_start(lod), end = bands.band_start(lod + 1);

@@ -14,7 +14,7 @@
 #include <ictinus/gl/objects.hpp>
 #include <ictinus/gl/program.hpp>
 #include <ictinus/videosky/decoder.hpp>
-#include <ictinus/videosky/preprocess.hpp>
+#include <ictinus/videosky/sidecar.hpp>
 
 #include <array>
 #include <chrono>

@@ -29,6 +29,7 @@
 #include <ictinus/shlight/envmap.hpp>
 #include <ictinus/shlight/sun.hpp>
 #include <ictinus/videosky/playback.hpp>
+#include <ictinus/videosky/sidecar.hpp>
 
 #include <cstdint>
 #include <filesystem>
@@ -38,8 +39,6 @@
 
 namespace ictinus::videosky {
 
-enum class Codec : std::uint32_t { kH264 = 0, kMpeg4 = 1 };
-const char* to_string(Codec codec);  // "h264", "mpeg4"
 
 // Negative values down to -max(kNegativeTolerance, kNegativeRelativeTolerance x
 // the frame's mean value) are clamped to 0 with a warning: lossy EXR compression
@@ -105,29 +104,6 @@ ImageF restore_frame(const Image8& pixels, const FrameParams& params);
 // almost no structure (clear sky) take the weighted mean of their neighbours.
 std::vector<vec2> compute_flow(const ReducedFrame& a, const ReducedFrame& b, int grid);
 
-// The sidecar's contents.
-struct Sidecar {
-  std::uint32_t version = 1;
-  int frame_count = 0;
-  int size = 0;  // of the square paraboloid frames
-  int flow_grid = 16;
-  Codec codec = Codec::kH264;
-  float fps = 30.0f;
-  FlowAttenuation attenuation;
-  std::string video_name;  // relative to the sidecar
-  std::uint64_t video_bytes = 0;
-  std::uint32_t video_crc = 0;
-  std::vector<FrameParams> frames;
-  std::vector<std::vector<vec2>> flow;  // frame_count - 1 fields, as decoded from half floats
-};
-
-Result<void> write_sidecar(const std::filesystem::path& path, const Sidecar& sidecar);
-// Errors name the file and what is wrong: not a sidecar, version, truncated, sizes
-// out of range, checksum mismatch.
-Result<Sidecar> read_sidecar(const std::filesystem::path& path);
-
-// CRC-32 (IEEE, zlib's) of bytes, continuing from `crc`.
-std::uint32_t crc32(std::span<const std::byte> bytes, std::uint32_t crc = 0);
 
 struct EncodeOptions {
   shlight::EnvLayout input_layout = shlight::EnvLayout::kLatlong;  // or kAngular

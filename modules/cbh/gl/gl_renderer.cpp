@@ -1,8 +1,9 @@
 // cbh_gl: the coarse buffer in video memory and the draw of a cut.
 #include <ictinus/cbh/gl_renderer.hpp>
 
-#include "../../../shaders/cbh/cbh_interface.h"
-#include "../../../shaders/pb_geometry/pb_interface.h"
+#include <ictinus/cbh/cbh_interface.h>
+#include <ictinus/pb_geometry/pb_interface.h>
+#include <ictinus/pb_geometry/gl_vertex_format.hpp>
 
 #include <numeric>
 
@@ -38,11 +39,7 @@ Result<GlRenderer> GlRenderer::create(const CoarseBuffer& coarse, const char* fr
   r.vao_ = gl::VertexArray::create();
   const GLuint vao = r.vao_.id();
   glVertexArrayVertexBuffer(vao, CBH_BINDING_VERTICES, r.vertices_.id(), 0, sizeof(pb_geometry::PbVertex));
-  for (const auto& [location, offset] : {std::pair{CBH_ATTRIB_POSITION_U, 0u}, std::pair{CBH_ATTRIB_NORMAL_V, 16u}}) {
-    glEnableVertexArrayAttrib(vao, location);
-    glVertexArrayAttribFormat(vao, location, 4, GL_FLOAT, GL_FALSE, offset);
-    glVertexArrayAttribBinding(vao, location, CBH_BINDING_VERTICES);
-  }
+  pb_geometry::pb_vertex_format(vao, CBH_BINDING_VERTICES, CBH_ATTRIB_POSITION_U, CBH_ATTRIB_NORMAL_V);
   glVertexArrayVertexBuffer(vao, CBH_BINDING_NODES, r.node_ids_.id(), 0, sizeof(std::uint32_t));
   glVertexArrayBindingDivisor(vao, CBH_BINDING_NODES, 1);
   glEnableVertexArrayAttrib(vao, CBH_ATTRIB_NODE);
@@ -51,9 +48,7 @@ Result<GlRenderer> GlRenderer::create(const CoarseBuffer& coarse, const char* fr
   if (!coarse.ambient.empty()) {
     r.ambient_ = gl::Buffer::of<vec4>(coarse.ambient);
     glVertexArrayVertexBuffer(vao, CBH_BINDING_AMBIENT, r.ambient_.id(), 0, sizeof(vec4));
-    glEnableVertexArrayAttrib(vao, CBH_ATTRIB_AMBIENT);
-    glVertexArrayAttribFormat(vao, CBH_ATTRIB_AMBIENT, 4, GL_FLOAT, GL_FALSE, 0);
-    glVertexArrayAttribBinding(vao, CBH_ATTRIB_AMBIENT, CBH_BINDING_AMBIENT);
+    pb_geometry::vec4_stream_format(vao, CBH_BINDING_AMBIENT, CBH_ATTRIB_AMBIENT);
   }
   glVertexArrayElementBuffer(vao, r.indices_.id());
 

@@ -2,7 +2,8 @@
 // compression it has, DWAB included), Radiance .hdr, PNG and JPEG through OpenCV.
 // OpenCV orders channels BGR(A); everything here converts at the boundary, so
 // the SDK's images are RGB(A) only.
-#include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
+
 
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>

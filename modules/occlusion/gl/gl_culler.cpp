@@ -1,7 +1,7 @@
 // Occlusion-query culling in GL: see include/ictinus/occlusion/gl_culler.hpp.
 #include <ictinus/occlusion/gl_culler.hpp>
 
-#include "../../../shaders/occlusion/occlusion_interface.h"
+#include <ictinus/occlusion/occlusion_interface.h>
 
 #include <array>
 #include <cmath>

@@ -3,7 +3,8 @@
 // its band, geomorphed per vertex in the vertex shader).
 #include <ictinus/pb_geometry/gl_renderer.hpp>
 
-#include "../../../shaders/pb_geometry/pb_interface.h"
+#include <ictinus/pb_geometry/gl_vertex_format.hpp>
+#include <ictinus/pb_geometry/pb_interface.h>
 
 #include <numeric>
 
@@ -58,22 +59,15 @@ Result<GlRenderer> GlRenderer::create(const ProgressiveMesh& mesh, ParentSource 
   r.index_bytes_ = r.indices_.size();
   r.vao_ = gl::VertexArray::create();
   const GLuint vao = r.vao_.id();
-  auto attribute = [vao](GLuint location, GLuint binding, GLuint offset) {
-    glEnableVertexArrayAttrib(vao, location);
-    glVertexArrayAttribFormat(vao, location, 4, GL_FLOAT, GL_FALSE, offset);
-    glVertexArrayAttribBinding(vao, location, binding);
-  };
   glVertexArrayVertexBuffer(vao, PB_BINDING_FINE, r.fine_.id(), 0, sizeof(PbVertex));
-  attribute(PB_ATTRIB_FINE_POSITION_U, PB_BINDING_FINE, 0);
-  attribute(PB_ATTRIB_FINE_NORMAL_V, PB_BINDING_FINE, 16);
+  pb_vertex_format(vao, PB_BINDING_FINE, PB_ATTRIB_FINE_POSITION_U, PB_ATTRIB_FINE_NORMAL_V);
   glVertexArrayElementBuffer(vao, r.indices_.id());
 
   const char* vertex_shader = nullptr;
   if (source == ParentSource::kCoarseBuffer) {
     r.parents_ = gl::Buffer::of<PbVertex>(coarse);
     glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE, r.parents_.id(), 0, sizeof(PbVertex));
-    attribute(PB_ATTRIB_COARSE_POSITION_U, PB_BINDING_COARSE, 0);
-    attribute(PB_ATTRIB_COARSE_NORMAL_V, PB_BINDING_COARSE, 16);
+    pb_vertex_format(vao, PB_BINDING_COARSE, PB_ATTRIB_COARSE_POSITION_U, PB_ATTRIB_COARSE_NORMAL_V);
     vertex_shader = "pb_geometry/geomorph.vert";
   } else {
     r.parents_ = gl::Buffer::of<std::uint32_t>(parents);
@@ -86,11 +80,11 @@ Result<GlRenderer> GlRenderer::create(const ProgressiveMesh& mesh, ParentSource 
   if (ambient) {
     r.fine_ambient_ = gl::Buffer::of<vec4>(fine_ambient);
     glVertexArrayVertexBuffer(vao, PB_BINDING_FINE_AMBIENT, r.fine_ambient_.id(), 0, sizeof(vec4));
-    attribute(PB_ATTRIB_FINE_AMBIENT, PB_BINDING_FINE_AMBIENT, 0);
+    vec4_stream_format(vao, PB_BINDING_FINE_AMBIENT, PB_ATTRIB_FINE_AMBIENT);
     if (source == ParentSource::kCoarseBuffer) {
       r.coarse_ambient_ = gl::Buffer::of<vec4>(coarse_ambient);
       glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE_AMBIENT, r.coarse_ambient_.id(), 0, sizeof(vec4));
-      attribute(PB_ATTRIB_COARSE_AMBIENT, PB_BINDING_COARSE_AMBIENT, 0);
+      vec4_stream_format(vao, PB_BINDING_COARSE_AMBIENT, PB_ATTRIB_COARSE_AMBIENT);
     }
   }
   r.vertex_bytes_ = r.fine_.size() + r.parents_.size() + r.fine_ambient_.size() + r.coarse_ambient_.size();

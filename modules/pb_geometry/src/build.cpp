@@ -2,6 +2,9 @@
 // LOD i+1's vertex order (parents index into it), so the loop keeps two levels:
 // simplify to i+1, order i+1's clusters, then fill i's buffers.
 #include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/core/memory.hpp>
+#include <ictinus/core/parallel.hpp>
+#include <ictinus/core/mesh_ops.hpp>
 
 #include "stages.hpp"
 
@@ -20,15 +23,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-// VmHWM of /proc/self/status: the process's peak resident set.
-std::size_t peak_memory_bytes() {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::size_t(std::strtoull(line.c_str() + 6, nullptr, 10)) * 1024;
-  return 0;
-}
 
 Result<void> check_options(const BuildOptions& options) {
   if (options.lod_count < 1 || options.lod_count > 16)
@@ -151,7 +145,7 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
     if (v >= mesh.vertex_count())
       return make_error("locked vertices",
                         "vertex " + std::to_string(v) + " of " + std::to_string(mesh.vertex_count()));
-  const int threads = options.threads > 0 ? options.threads : std::max(1, int(std::thread::hardware_concurrency()));
+  const int threads = worker_threads(options.threads);
   const int lod_count = options.lod_count;
 
   reporter.report("clustering", 0.0f);
@@ -280,7 +274,7 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
     report->simplification_seconds = simplification_seconds;
     report->buffer_seconds = buffer_seconds;
     report->total_seconds = seconds_since(start);
-    report->peak_memory_bytes = peak_memory_bytes();
+    report->peak_memory_bytes = std::size_t(peak_resident_bytes());
   }
   return result;
 }

@@ -27,6 +27,8 @@
 //               or leaves the heap until its ring changes.
 #include "stages.hpp"
 
+#include <ictinus/core/mesh_ops.hpp>
+
 #include <algorithm>
 #include <array>
 #include <cstring>

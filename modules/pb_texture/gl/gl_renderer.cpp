@@ -2,8 +2,8 @@
 // geometry, per cluster its mipmapped textures bound before its draw.
 #include <ictinus/pb_texture/gl_renderer.hpp>
 
-#include "../../../shaders/pb_geometry/pb_interface.h"
-#include "../../../shaders/pb_texture/pbt_interface.h"
+#include <ictinus/pb_geometry/pb_interface.h>
+#include <ictinus/pb_texture/pbt_interface.h>
 
 namespace ictinus::pb_texture {
 

@@ -1,6 +1,9 @@
 // Baking (bake.hpp): sizes, the texel rasterizer over UV triangles, the
 // materials, dilation and the mip chain.
+#include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/core/parallel.hpp>
 #include <ictinus/pb_texture/bake.hpp>
+#include <ictinus/core/mesh_ops.hpp>
 
 #include "internal.hpp"
 
@@ -327,15 +330,6 @@ std::vector<Image8> occlusion_levels(std::vector<Texel> texels, const ClusterLay
 
 }  // namespace
 
-float srgb_encode(float x) {
-  x = std::clamp(x, 0.0f, 1.0f);
-  return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
-}
-float srgb_decode(float x) {
-  x = std::clamp(x, 0.0f, 1.0f);
-  return x <= 0.04045f ? x / 12.92f : std::pow((x + 0.055f) / 1.055f, 2.4f);
-}
-
 vec3 procedural_marble(const vec3& p, float frequency) {
   const float bands = frequency * (p.x + 0.6f * p.y + 0.3f * p.z) + 1.6f * turbulence(p * 4.0f);
   const float m = 0.5f + 0.5f * std::sin(6.2831853f * bands);
@@ -343,23 +337,6 @@ vec3 procedural_marble(const vec3& p, float frequency) {
   const vec3 stone(0.82f, 0.80f, 0.76f), dark(0.18f, 0.20f, 0.26f);
   const float grain = 0.9f + 0.1f * value_noise(p * 40.0f);
   return glm::mix(stone * grain, dark, vein);
-}
-
-double TextureSet::efficiency() const {
-  double chart = 0.0, all = 0.0;
-  for (const ClusterTexture& c : clusters) {
-    chart += double(c.chart_texels);
-    all += double(c.size) * double(c.size);
-  }
-  return all > 0.0 ? chart / all : 0.0;
-}
-
-std::size_t TextureSet::texels(int lod) const {
-  std::size_t sum = 0;
-  for (const ClusterTexture& c : clusters)
-    if (lod < int(c.albedo.size()))
-      sum += std::size_t(c.albedo[std::size_t(lod)].width) * c.albedo[std::size_t(lod)].height;
-  return sum;
 }
 
 Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const BakeOptions& options,
@@ -453,7 +430,7 @@ Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const
     for (const Chart* chart : layout.charts)
       set.clusters[k].stretch = std::max(set.clusters[k].stretch, float(chart->stretch));
   }
-  const int threads = options.threads > 0 ? options.threads : std::max(1, int(std::thread::hardware_concurrency()));
+  const int threads = worker_threads(options.threads);
   std::atomic<std::size_t> done{0};
   reporter.report("baking", 0.0f);
   parallel_for(clusters, threads, [&](std::size_t c) {

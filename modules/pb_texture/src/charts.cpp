@@ -10,7 +10,9 @@
 // boundary we make sure each of the two boundary arcs between them has a corner
 // strictly inside it. That also covers the "ear" (a triangle with two boundary
 // edges): its third edge is such an edge and the ear's tip becomes a corner.
+#include <ictinus/core/parallel.hpp>
 #include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/core/mesh_ops.hpp>
 
 #include "internal.hpp"
 
@@ -579,7 +581,7 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
     return make_error("options", "max_split_rounds " + std::to_string(options.max_split_rounds) + " is negative");
 
   reporter.report("charts", 0.0f);
-  const int threads = options.threads > 0 ? options.threads : std::max(1, int(std::thread::hardware_concurrency()));
+  const int threads = worker_threads(options.threads);
   // Triangles per vertex: ears' tips, slivers' shared vertices, the charts a chart's embedding depends on.
   const VertexFans fans(mesh);
 

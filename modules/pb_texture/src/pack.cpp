@@ -1,5 +1,6 @@
 // pb_texture: Tetris chart packing (Lévy et al. 2002) and the CBH atlas of the
 // coarsest cluster textures.
+#include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_texture/pack.hpp>
 
 #include "internal.hpp"

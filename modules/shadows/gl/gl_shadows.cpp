@@ -3,7 +3,7 @@
 
 #include <ictinus/shadows/reprojection.hpp>
 
-#include "../../../shaders/shadows/shadows_interface.h"
+#include <ictinus/shadows/shadows_interface.h>
 
 #include <string>
 #include <vector>

@@ -1,9 +1,10 @@
 // The talk's SH ambient, sun, haze, cloud shadows and cross-fade in GL: see
 // include/ictinus/shlight/gl_renderer.hpp.
 #include <ictinus/shlight/gl_renderer.hpp>
-#include <ictinus/shlight/projection.hpp>
+#include <ictinus/core/mesh_ops.hpp>
+#include <ictinus/shlight/envmap.hpp>
 
-#include "../../../shaders/shlight/shlight_interface.h"
+#include <ictinus/shlight/shlight_interface.h>
 
 #include <cmath>
 #include <string>

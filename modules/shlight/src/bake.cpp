@@ -2,7 +2,9 @@
 // cosine-weighted Hammersley rays per vertex, Cranley-Patterson rotated by a hash of
 // the vertex (or point) index, cast with rtcOccluded1 from std::thread workers.
 // AoCaster holds the Embree scene; bake_ambient_occlusion queries it at the vertices.
+#include <ictinus/core/parallel.hpp>
 #include <ictinus/core/hash.hpp>
+#include <ictinus/core/mesh_ops.hpp>
 #include <ictinus/shlight/bake.hpp>
 
 #include <embree3/rtcore.h>
@@ -90,7 +92,7 @@ Result<AoCaster> AoCaster::create(const Mesh& mesh, const AoBakeOptions& options
   caster.impl_ = std::make_unique<Impl>();
   Impl& impl = *caster.impl_;
   impl.options = options;
-  impl.threads = options.threads > 0 ? unsigned(options.threads) : std::max(1u, std::thread::hardware_concurrency());
+  impl.threads = unsigned(worker_threads(options.threads));
   EmbreeScene& embree = impl.embree;
   const std::string config = "threads=" + std::to_string(impl.threads);
   embree.device = rtcNewDevice(config.c_str());

@@ -8,30 +8,6 @@
 
 namespace ictinus::shlight {
 
-Result<void> validate_environment(const ImageF& image, EnvLayout layout, std::string_view subject) {
-  if (image.width <= 0 || image.height <= 0 || image.pixels.empty())
-    return make_error(subject, "the environment map is empty (zero size)");
-  if (image.channels != 1 && image.channels != 3 && image.channels != 4)
-    return make_error(subject, "an environment map needs 1, 3 or 4 channels, got " + std::to_string(image.channels));
-  if (image.pixels.size() != std::size_t(image.width) * image.height * image.channels)
-    return make_error(subject, "pixel array does not match " + std::to_string(image.width) + "x" +
-                                   std::to_string(image.height) + "x" + std::to_string(image.channels));
-  const int aspect = layout_aspect(layout);
-  if (image.width != aspect * image.height)
-    return make_error(subject, std::string("a ") + to_string(layout) + " map must be " + std::to_string(aspect) +
-                                   ":1, got " + std::to_string(image.width) + "x" + std::to_string(image.height));
-  const int colour_channels = image.channels == 4 ? 3 : image.channels;
-  for (int y = 0; y < image.height; ++y)
-    for (int x = 0; x < image.width; ++x)
-      for (int c = 0; c < colour_channels; ++c) {
-        const float v = image.at(x, y, c);
-        if (!std::isfinite(v))
-          return make_error(subject, "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") channel " +
-                                         std::to_string(c) + " is " + (std::isnan(v) ? "NaN" : "infinite"));
-      }
-  return {};
-}
-
 namespace {
 
 vec3 texel_rgb(const ImageF& image, int x, int y) {

@@ -1,4 +1,5 @@
 // streaming: the chunked package writer and the reader that trusts nothing.
+#include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <meshoptimizer.h>

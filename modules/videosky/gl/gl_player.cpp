@@ -1,7 +1,8 @@
 // GlSkyPlayer: decoder ring -> texture array -> warp shader.
+#include <ictinus/videosky/sidecar.hpp>
 #include <ictinus/videosky/gl_player.hpp>
 
-#include "../../../shaders/videosky/videosky_interface.h"
+#include <ictinus/videosky/videosky_interface.h>
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,6 @@
 // Range reduction, optic flow, video encode and decode, and the CPU reference of playback.
+#include <ictinus/videosky/sidecar.hpp>
+#include <ictinus/shlight/sun.hpp>
 #include <ictinus/videosky/preprocess.hpp>
 
 #include <ictinus/shlight/projection.hpp>

@@ -1,4 +1,5 @@
 // Frame loading, validation and resampling to the paraboloid map.
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/videosky/preprocess.hpp>
 
 #include <algorithm>

@@ -1,5 +1,6 @@
 // Synthetic day: Preetham et al. 1999 clear sky, sun path, sun disk, fBm clouds.
 // See include/ictinus/videosky/sky_model.hpp for the models and their sources.
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/videosky/sky_model.hpp>
 
 #include <ictinus/shlight/envmap.hpp>

@@ -44,8 +44,8 @@ void BM_BuildHierarchy(benchmark::State& state) {
 BENCHMARK(BM_BuildHierarchy)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond);
 
 // The default LOD bands for these clusters: the tightest k the no-pop constraint allows.
-pb_geometry::LodBands bands_for(float max_radius) {
-  return {.k = pb_geometry::LodBands::min_k(max_radius, 0.5f), .s = 0.5f, .lod_count = 5};
+LodBands bands_for(float max_radius) {
+  return {.k = LodBands::min_k(max_radius, 0.5f), .s = 0.5f, .lod_count = 5};
 }
 
 Camera receding_camera(float distance, float scene_radius) {
@@ -77,7 +77,7 @@ void receding_table(std::size_t count) {
   const std::vector<std::uint32_t> counts(spheres.size(), 3 * 128);
   const cbh::Hierarchy h = cbh::build_hierarchy(spheres, counts);
   const float scene_radius = h.nodes[static_cast<std::size_t>(h.root)].bounds.radius;
-  const pb_geometry::LodBands bands = bands_for(1.2f);
+  const LodBands bands = bands_for(1.2f);
   cbh::Cut cut;
   cut.reserve(h);
   std::printf("\n%zu clusters, scene radius %.0f, coarsest LOD from %.1f\n", count, double(scene_radius),

@@ -1,3 +1,3 @@
 # bench_scene: procedural Parthenon generation (time, peak memory) and the
 # pb_geometry preprocess of the generated scene.
-ictinus_add_benchmark(bench_scene ictinus::scene ictinus::pb_geometry)
+ictinus_add_benchmark(bench_scene ictinus::scene_bake ictinus::pb_geometry_bake)

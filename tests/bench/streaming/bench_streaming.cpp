@@ -4,6 +4,7 @@
 //  - the extra memory prefetching keeps resident along a camera path.
 //
 //   build-bench/bin/bench_streaming [MESH]      (default: bunny00.off from scripts/setup.sh)
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/cbh/hierarchy.hpp>
 #include <ictinus/core/camera.hpp>
@@ -43,7 +44,7 @@ struct Scene {
   std::vector<Sphere> spheres;
   cbh::Hierarchy tree;
   streaming::Residency residency;
-  pb_geometry::LodBands bands{.k = pb_geometry::LodBands::min_k(1.2f, 0.5f), .s = 0.5f, .lod_count = kLods};
+  LodBands bands{.k = LodBands::min_k(1.2f, 0.5f), .s = 0.5f, .lod_count = kLods};
 };
 
 // A buffer of LOD l holds ~4096 / 4^l triangles: sizes as a real package's.

@@ -1,6 +1,11 @@
-// Mesh invariants and the small whole-mesh operations loading needs: edge-use
-// topology, area-weighted vertex normals, bit-exact welding, validation.
+// ictinus/core/mesh_ops.hpp: the small whole-mesh operations that loading and
+// the preprocessors share: edge-use topology, area-weighted vertex normals,
+// bit-exact welding, degenerate-triangle removal and validation. Header-only
+// (core), no allocation beyond the results.
+#pragma once
+
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/result.hpp>
 
 #include <algorithm>
 #include <array>
@@ -8,22 +13,24 @@
 #include <cstdint>
 #include <numeric>
 #include <string>
+#include <string_view>
 #include <utility>
+#include <vector>
 
 namespace ictinus {
-namespace {
+namespace detail {
 
-bool has_repeated_index(std::uint32_t a, std::uint32_t b, std::uint32_t c) { return a == b || b == c || c == a; }
+inline bool has_repeated_index(std::uint32_t a, std::uint32_t b, std::uint32_t c) { return a == b || b == c || c == a; }
 
 // Twice the triangle's area, in double so that tiny (scanned) triangles do not
 // underflow to zero and get called degenerate.
-double doubled_area(const vec3& a, const vec3& b, const vec3& c) {
+inline double doubled_area(const vec3& a, const vec3& b, const vec3& c) {
   const glm::dvec3 u = glm::dvec3(b) - glm::dvec3(a);
   const glm::dvec3 v = glm::dvec3(c) - glm::dvec3(a);
   return glm::length(glm::cross(u, v));
 }
 
-bool is_degenerate(const Mesh& mesh, std::size_t t) {
+inline bool is_degenerate(const Mesh& mesh, std::size_t t) {
   const std::uint32_t* tri = &mesh.indices[3 * t];
   return has_repeated_index(tri[0], tri[1], tri[2]) ||
          doubled_area(mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]) == 0.0;
@@ -32,7 +39,7 @@ bool is_degenerate(const Mesh& mesh, std::size_t t) {
 // The attributes welding compares, as bits: absent attributes contribute zeros.
 using VertexBits = std::array<std::uint32_t, 12>;
 
-VertexBits vertex_bits(const Mesh& mesh, std::size_t v) {
+inline VertexBits vertex_bits(const Mesh& mesh, std::size_t v) {
   VertexBits bits{};
   auto put = [&bits](std::size_t at, float value) { bits[at] = std::bit_cast<std::uint32_t>(value); };
   for (int i = 0; i < 3; ++i) put(i, mesh.positions[v][i]);
@@ -46,7 +53,7 @@ VertexBits vertex_bits(const Mesh& mesh, std::size_t v) {
 }
 
 template <typename T>
-void keep_vertices(std::vector<T>& attribute, const std::vector<std::uint32_t>& kept) {
+inline void keep_vertices(std::vector<T>& attribute, const std::vector<std::uint32_t>& kept) {
   if (attribute.empty()) return;
   std::vector<T> out;
   out.reserve(kept.size());
@@ -54,9 +61,10 @@ void keep_vertices(std::vector<T>& attribute, const std::vector<std::uint32_t>& 
   attribute = std::move(out);
 }
 
-}  // namespace
+}  // namespace detail
 
-MeshTopology analyze_topology(const Mesh& mesh) {
+// O(T log T) in the number of triangles.
+inline MeshTopology analyze_topology(const Mesh& mesh) {
   MeshTopology topology;
   struct Use {
     std::uint32_t lo, hi;
@@ -69,9 +77,9 @@ MeshTopology analyze_topology(const Mesh& mesh) {
   uses.reserve(mesh.indices.size());
   for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
     const std::uint32_t* tri = &mesh.indices[3 * t];
-    if (is_degenerate(mesh, t)) ++topology.degenerate_triangles;
+    if (detail::is_degenerate(mesh, t)) ++topology.degenerate_triangles;
     // A repeated index would add a loop edge and count its other edge twice.
-    if (has_repeated_index(tri[0], tri[1], tri[2])) continue;
+    if (detail::has_repeated_index(tri[0], tri[1], tri[2])) continue;
     for (int i = 0; i < 3; ++i) {
       const std::uint32_t a = tri[i], b = tri[(i + 1) % 3];
       uses.push_back({std::min(a, b), std::max(a, b), a < b});
@@ -92,10 +100,13 @@ MeshTopology analyze_topology(const Mesh& mesh) {
   return topology;
 }
 
-std::size_t remove_degenerate_triangles(Mesh& mesh) {
+// Drops triangles with a repeated index or zero area (the same test as
+// MeshTopology::degenerate_triangles), keeping triangle_materials in step.
+// Returns the number removed. O(T).
+inline std::size_t remove_degenerate_triangles(Mesh& mesh) {
   std::size_t kept = 0;
   for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
-    if (is_degenerate(mesh, t)) continue;
+    if (detail::is_degenerate(mesh, t)) continue;
     std::copy_n(&mesh.indices[3 * t], 3, &mesh.indices[3 * kept]);
     if (!mesh.triangle_materials.empty()) mesh.triangle_materials[kept] = mesh.triangle_materials[t];
     ++kept;
@@ -106,7 +117,9 @@ std::size_t remove_degenerate_triangles(Mesh& mesh) {
   return removed;
 }
 
-void compute_vertex_normals(Mesh& mesh) {
+// Area-weighted vertex normals (replaces mesh.normals). Vertices of only degenerate
+// triangles get +z. O(V + T).
+inline void compute_vertex_normals(Mesh& mesh) {
   std::vector<glm::dvec3> sums(mesh.vertex_count(), glm::dvec3(0.0));
   for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
     const std::uint32_t* tri = &mesh.indices[3 * t];
@@ -123,10 +136,12 @@ void compute_vertex_normals(Mesh& mesh) {
   }
 }
 
-std::size_t weld_vertices(Mesh& mesh) {
+// Merges vertices whose position, normal, UV and colour are bit-identical and
+// rewrites the indices. Returns the number of vertices removed. O(V log V).
+inline std::size_t weld_vertices(Mesh& mesh) {
   const std::size_t count = mesh.vertex_count();
-  std::vector<VertexBits> bits(count);
-  for (std::size_t v = 0; v < count; ++v) bits[v] = vertex_bits(mesh, v);
+  std::vector<detail::VertexBits> bits(count);
+  for (std::size_t v = 0; v < count; ++v) bits[v] = detail::vertex_bits(mesh, v);
   std::vector<std::uint32_t> order(count);
   std::iota(order.begin(), order.end(), 0u);
   // Ties broken by index, so each run of equal vertices starts with its first occurrence.
@@ -150,14 +165,16 @@ std::size_t weld_vertices(Mesh& mesh) {
   const std::size_t removed = count - kept.size();
   if (removed == 0) return 0;
   for (std::uint32_t& index : mesh.indices) index = new_index[representative[index]];
-  keep_vertices(mesh.positions, kept);
-  keep_vertices(mesh.normals, kept);
-  keep_vertices(mesh.uvs, kept);
-  keep_vertices(mesh.colors, kept);
+  detail::keep_vertices(mesh.positions, kept);
+  detail::keep_vertices(mesh.normals, kept);
+  detail::keep_vertices(mesh.uvs, kept);
+  detail::keep_vertices(mesh.colors, kept);
   return removed;
 }
 
-Result<void> validate_mesh(const Mesh& mesh, std::string_view subject) {
+// Checks the invariants of the struct (attribute sizes, indices in range, finite
+// positions); the error names `subject` and the first offending element.
+inline Result<void> validate_mesh(const Mesh& mesh, std::string_view subject) {
   const std::size_t vertices = mesh.vertex_count();
   auto attribute_size = [&](std::size_t size, const char* name) -> Result<void> {
     if (size != 0 && size != vertices)

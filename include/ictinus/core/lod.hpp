@@ -1,10 +1,11 @@
-// ictinus/pb_geometry/lod.hpp: continuous LOD of progressive buffers: which
-// static buffer a cluster draws, and each vertex's geomorph weight.
-// Runtime header (GLM + core only, no allocation); shaders/pb_geometry/lod.glsl
-// is the same math, and a test checks the two agree.
+// ictinus/core/lod.hpp: the LOD contract every module that picks a level of
+// detail shares (pb_geometry's renderer, the CBH's cut, streaming's residency):
+// which static buffer a cluster draws, and each vertex's geomorph weight.
+// Header-only, no allocation; shaders/pb_geometry/lod.glsl is the same math on
+// the GPU, and a test checks the two agree.
 //
 // Sander & Mitchell, "Progressive Buffers", SGP 2005, §4 (LOD bands and
-// geomorph weights); the formulation below is shared/DESIGN.md "LOD bands":
+// geomorph weights); the formulation below is docs/architecture.md "LOD bands":
 //
 //   Band boundaries in distance: d_0 = 0, d_i = k * 2^(i-1) for i >= 1 (each coarser
 //   LOD has 1/4 of the vertices, twice the edge length, so serves twice the distance).
@@ -25,7 +26,20 @@
 #include <algorithm>
 #include <cmath>
 
-namespace ictinus::pb_geometry {
+namespace ictinus {
+
+// Cluster spheres are padded by this relative amount when choosing a LOD, so
+// float rounding of a vertex's distance (on the CPU or the GPU) never puts it
+// nearer than the cluster's nearest point: t is exactly 0 or 1 at a switch.
+inline constexpr float kLodRadiusPadding = 1.0f + 1e-4f;
+
+// The distance from `eye` to the nearest point of a cluster's (padded) bounding
+// sphere, 0 inside it: |eye - c| - r. The one expression every LOD decision uses,
+// so a cluster and its CBH node, its residency and its draw never disagree
+// (a disagreement is a crack).
+inline float nearest_point_distance(const Sphere& bounds, const vec3& eye) {
+  return std::max(glm::length(eye - bounds.center) - bounds.radius * kLodRadiusPadding, 0.0f);
+}
 
 struct LodBands {
   float k = 1.0f;     // distance scale: where LOD 0 ends
@@ -42,14 +56,9 @@ struct LodBands {
     return std::min(band, lod_count - 1);
   }
 
-  // Cluster spheres are padded by this relative amount when choosing a LOD, so
-  // float rounding of a vertex's distance (on the CPU or the GPU) never puts it
-  // nearer than the cluster's nearest point: t is exactly 0 or 1 at a switch.
-  static constexpr float kRadiusPadding = 1.0f + 1e-4f;
-
   // The LOD a cluster draws: the band of its nearest point to the eye.
   int cluster_lod(const Sphere& bounds, const vec3& eye) const {
-    return band_of(std::max(glm::length(eye - bounds.center) - bounds.radius * kRadiusPadding, 0.0f));
+    return band_of(nearest_point_distance(bounds, eye));
   }
 
   // What a shader needs to geomorph LOD `lod`: t = clamp((d - morph_start) * inv_zone, 0, 1).
@@ -74,10 +83,10 @@ struct LodBands {
   float morph_weight(int lod, float distance) const { return morph_weight(morph(lod), distance); }
 
   // The largest cluster radius for which the no-pop / no-crack proofs hold.
-  float max_cluster_radius() const { return 0.5f * (1.0f - s) * k / kRadiusPadding; }
+  float max_cluster_radius() const { return 0.5f * (1.0f - s) * k / kLodRadiusPadding; }
 
   // The smallest k that keeps clusters of radius `radius` safe for this s.
-  static float min_k(float radius, float s) { return 2.0f * radius * kRadiusPadding / (1.0f - s); }
+  static float min_k(float radius, float s) { return 2.0f * radius * kLodRadiusPadding / (1.0f - s); }
 };
 
-}  // namespace ictinus::pb_geometry
+}  // namespace ictinus

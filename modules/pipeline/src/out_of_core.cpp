@@ -1,7 +1,11 @@
 // streaming: the out-of-core package build (out_of_core.hpp), in its four stages:
 // scan (streaming PLY reader), partition (kd split of a centroid grid), build
 // (pb_geometry per block, cut vertices locked) and finish (CBH, meta, TOC).
-#include <ictinus/streaming/out_of_core.hpp>
+#include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/core/mesh_io.hpp>
+#include <ictinus/pipeline/out_of_core.hpp>
+#include <ictinus/core/memory.hpp>
+#include <ictinus/core/mesh_ops.hpp>
 
 #include <ictinus/cbh/build.hpp>
 
@@ -28,7 +32,7 @@
 #include <string>
 #include <unordered_map>
 
-namespace ictinus::streaming {
+namespace ictinus::pipeline {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -731,16 +735,6 @@ std::uint64_t estimate_in_core_bytes(std::size_t triangles) {
   return std::uint64_t{235} * triangles + (std::uint64_t{16} << 20);
 }
 
-std::uint64_t peak_resident_bytes() {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::strtoull(line.c_str() + 6, nullptr, 10) * 1024;
-  rusage usage{};
-  if (::getrusage(RUSAGE_SELF, &usage) == 0) return std::uint64_t(usage.ru_maxrss) * 1024;
-  return 0;
-}
-
 namespace {
 std::uint64_t current_resident_bytes() {
   std::ifstream status("/proc/self/status");
@@ -885,11 +879,11 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
 
   // 3. Build block by block, appending clusters to the package.
   stage = Clock::now();
-  PackageLayout layout;
+  streaming::PackageLayout layout;
   layout.bounds = table.bounds;
   layout.lod_count = build.lod_count;
   layout.has_uvs = !table.uvs.empty();
-  auto writer = PackageWriter::create(output, layout, options.write);
+  auto writer = streaming::PackageWriter::create(output, layout, options.write);
   if (!writer) return writer.error();
   pb_geometry::ProgressiveMesh coarsest;  // every cluster's coarsest LOD, for the CBH
   coarsest.lod_count = build.lod_count;
@@ -971,4 +965,4 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
   return report;
 }
 
-}  // namespace ictinus::streaming
+}  // namespace ictinus::pipeline

@@ -1,4 +1,4 @@
-// ictinus/streaming/out_of_core.hpp: packing a mesh file whose triangles do not
+// ictinus/pipeline/out_of_core.hpp: packing a mesh file whose triangles do not
 // fit in memory, block by block (compiled into ictinus::streaming).
 //
 // The in-core path (load_mesh, pb_geometry::build_progressive_mesh, write_package)
@@ -44,7 +44,7 @@
 #include <filesystem>
 #include <vector>
 
-namespace ictinus::streaming {
+namespace ictinus::pipeline {
 
 struct OutOfCoreOptions {
   // The memory budget of the whole build, in bytes: it sets the block size after
@@ -57,7 +57,7 @@ struct OutOfCoreOptions {
   // lod_count, cluster_triangles and threads are used; chart_uvs, vertex_ambient
   // and locked_vertices must be empty (textures and bent normals need the whole mesh).
   pb_geometry::BuildOptions build;
-  WriteOptions write;  // write.textures must be null
+  streaming::WriteOptions write;  // write.textures must be null
   // Where the spill file goes; empty: std::filesystem::temp_directory_path(). It is
   // removed when the call returns, on success or error.
   std::filesystem::path temp_directory;
@@ -79,7 +79,7 @@ struct OutOfCoreReport {
   double total_seconds = 0.0;
   std::uint64_t spill_bytes = 0;        // temporary file, at its largest
   std::uint64_t peak_memory_bytes = 0;  // peak_resident_bytes() at the end
-  WriteReport package;
+  streaming::WriteReport package;
 };
 
 // Can pack_out_of_core read this file (a .ply, ASCII or binary, either endianness)?
@@ -103,8 +103,5 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
 // (80 MB at 0.3M triangles, 716 MB at 3M, 3.6 GB at 15M). For messages and reports.
 std::uint64_t estimate_in_core_bytes(std::size_t triangles);
 
-// The process's peak resident set (VmHWM of /proc/self/status, else getrusage's
-// ru_maxrss), in bytes.
-std::uint64_t peak_resident_bytes();
 
-}  // namespace ictinus::streaming
+}  // namespace ictinus::pipeline

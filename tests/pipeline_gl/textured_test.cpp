@@ -11,12 +11,13 @@
 //   - untextured, the batched multi-draws render pb_geometry's renderer's image;
 //   - the residency counts the texels: its demand grows by exactly the texture
 //     bytes of the buffers it wants, and the budgets hold every frame.
+#include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/gl/capture.hpp>
 #include <ictinus/gl/context.hpp>
 #include <ictinus/pb_geometry/gl_renderer.hpp>
 #include <ictinus/pb_texture/gl_renderer.hpp>
-#include <ictinus/streaming/gl_streamer.hpp>
+#include <ictinus/pipeline/gl_streamer.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include "../pb_texture/textured_sphere.hpp"
@@ -90,7 +91,7 @@ class TexturedStreaming : public ::testing::Test {
     radius_ = 0.5f * std::max({bounds.extent().x, bounds.extent().y, bounds.extent().z});
     center_ = 0.5f * (bounds.min + bounds.max);
     bands_ = {.k = 3.0f * radius_, .s = 0.5f, .lod_count = package_->info().lod_count};
-    ASSERT_GE(bands_.k, pb_geometry::LodBands::min_k(package_->info().max_cluster_radius, bands_.s));
+    ASSERT_GE(bands_.k, LodBands::min_k(package_->info().max_cluster_radius, bands_.s));
   }
 
   Camera camera(float distance) const {
@@ -121,7 +122,7 @@ class TexturedStreaming : public ::testing::Test {
     return gl::read_pixels(*target_);
   }
 
-  Image8 streamed(streaming::GlStreamer& s, const Camera& cam, streaming::StreamerFrameStats& stats) const {
+  Image8 streamed(pipeline::GlStreamer& s, const Camera& cam, pipeline::StreamerFrameStats& stats) const {
     const vec3 offsets[] = {vec3(0.0f)};
     s.update(cam, bands_, offsets);
     clear();
@@ -131,7 +132,7 @@ class TexturedStreaming : public ::testing::Test {
 
   // Settles, draws one frame, and checks that every cluster drew a buffer it wanted
   // (none coarser, none from the coarse buffer). `distance`: for the messages.
-  Image8 settled_frame(streaming::GlStreamer& s, const Camera& cam, streaming::StreamerFrameStats& stats,
+  Image8 settled_frame(pipeline::GlStreamer& s, const Camera& cam, pipeline::StreamerFrameStats& stats,
                        float distance) const {
     settle(s, cam, bands_);
     const Image8 got = streamed(s, cam, stats);
@@ -142,7 +143,7 @@ class TexturedStreaming : public ::testing::Test {
   }
 
   // Updates until every buffer the priorities want in video memory, and can load, is there.
-  static void settle(streaming::GlStreamer& s, const Camera& cam, const pb_geometry::LodBands& bands,
+  static void settle(pipeline::GlStreamer& s, const Camera& cam, const LodBands& bands,
                      std::span<const std::uint32_t> unloadable = {}) {
     const vec3 offsets[] = {vec3(0.0f)};
     for (int i = 0; i < 2000; ++i) {
@@ -177,7 +178,7 @@ class TexturedStreaming : public ::testing::Test {
   std::optional<streaming::Package> package_;
   std::optional<pb_texture::TexturedRenderer> reference_;
   std::optional<gl::Framebuffer> target_;
-  pb_geometry::LodBands bands_;
+  LodBands bands_;
   float radius_ = 1.0f;
   vec3 center_{0.0f};
 };
@@ -187,29 +188,29 @@ fs::path* TexturedStreaming::path_ = nullptr;
 // and a cluster twice as far (beyond a quarter of k) is some buckets later.
 TEST(DrawOrder, BucketsGoNearToFar) {
   for (float k : {0.5f, 20.0f, 300.0f}) {
-    EXPECT_EQ(streaming::draw_order_bucket(0.0f, k), 0u);
+    EXPECT_EQ(pipeline::draw_order_bucket(0.0f, k), 0u);
     std::uint32_t previous = 0;
     for (float d = 0.0f; d < 64.0f * k; d += k / 64.0f) {
-      const std::uint32_t b = streaming::draw_order_bucket(d, k);
+      const std::uint32_t b = pipeline::draw_order_bucket(d, k);
       EXPECT_GE(b, previous) << "k " << k << ", distance " << d;
       previous = b;
     }
     for (float d : {0.25f * k, k, 4.0f * k}) {
-      EXPECT_GE(streaming::draw_order_bucket(2.0f * d, k), streaming::draw_order_bucket(d, k) + 2);
-      EXPECT_LE(streaming::draw_order_bucket(2.0f * d, k), streaming::draw_order_bucket(d, k) + 4);
+      EXPECT_GE(pipeline::draw_order_bucket(2.0f * d, k), pipeline::draw_order_bucket(d, k) + 2);
+      EXPECT_LE(pipeline::draw_order_bucket(2.0f * d, k), pipeline::draw_order_bucket(d, k) + 4);
     }
   }
 }
 
 TEST_F(TexturedStreaming, ResidentImageIsTheTexturedRenderersImage) {
-  streaming::StreamerOptions options;
+  pipeline::StreamerOptions options;
   options.textured = true;
-  auto streamer = streaming::GlStreamer::create(*package_, options);
+  auto streamer = pipeline::GlStreamer::create(*package_, options);
   ASSERT_TRUE(streamer) << streamer.error().message;
   ASSERT_TRUE((*streamer)->textured());
   for (const float distance : {3.0f, 4.75f}) {
     const Camera cam = camera(distance);
-    streaming::StreamerFrameStats stats;
+    pipeline::StreamerFrameStats stats;
     const Image8 got = settled_frame(**streamer, cam, stats, distance);
     // Textures of one side and level count share a texture page: one multi-draw per
     // texture page and distance bucket, at most one per (bucket, side, LOD) of the
@@ -217,7 +218,7 @@ TEST_F(TexturedStreaming, ResidentImageIsTheTexturedRenderersImage) {
     std::set<std::tuple<std::uint32_t, int, int>> batches;
     for (const streaming::ClusterInfo& c : package_->info().clusters) {
       const float nearest = std::max(glm::length(cam.eye - c.bounds.center) - c.bounds.radius, 0.0f);
-      batches.emplace(streaming::draw_order_bucket(nearest, bands_.k), c.texture_size,
+      batches.emplace(pipeline::draw_order_bucket(nearest, bands_.k), c.texture_size,
                       bands_.cluster_lod(c.bounds, cam.eye));
     }
     EXPECT_LE(stats.draw_calls, batches.size()) << distance << ": batched by bucket and texture page";
@@ -233,7 +234,7 @@ TEST_F(TexturedStreaming, BatchedUntexturedImageIsTheGeometryRenderersImage) {
   // Untextured, the resident buffers draw from shared pages in one multi-draw per
   // page, each draw's LOD by its base instance: pb_geometry's renderer on the same
   // decoded mesh, one draw per cluster with per-draw uniforms, is the reference.
-  auto streamer = streaming::GlStreamer::create(*package_, {});
+  auto streamer = pipeline::GlStreamer::create(*package_, {});
   ASSERT_TRUE(streamer) << streamer.error().message;
   ASSERT_FALSE((*streamer)->textured());
   auto mesh = package_->read_all();
@@ -242,7 +243,7 @@ TEST_F(TexturedStreaming, BatchedUntexturedImageIsTheGeometryRenderersImage) {
   ASSERT_TRUE(geometry) << geometry.error().message;
   for (const float distance : {3.0f, 4.75f}) {
     const Camera cam = camera(distance);
-    streaming::StreamerFrameStats stats;
+    pipeline::StreamerFrameStats stats;
     const Image8 got = settled_frame(**streamer, cam, stats, distance);
     EXPECT_LT(stats.draw_calls, stats.clusters_streamed / 4) << distance << ": batched";
     clear();
@@ -255,15 +256,15 @@ TEST_F(TexturedStreaming, BatchedUntexturedImageIsTheGeometryRenderersImage) {
 }
 
 TEST_F(TexturedStreaming, CoarseBufferDrawsTexturedFromItsAtlas) {
-  streaming::StreamerOptions options;
+  pipeline::StreamerOptions options;
   options.textured = true;
-  auto streamer = streaming::GlStreamer::create(*package_, options);
+  auto streamer = pipeline::GlStreamer::create(*package_, options);
   ASSERT_TRUE(streamer) << streamer.error().message;
   ASSERT_TRUE((*streamer)->cbh_textured());
   // 9 radii away every cluster is in the coarsest band (from 2k = 6 radii): all of
   // them go through the coarse buffer, textured from the atlas.
   const Camera cam = camera(9.0f);
-  streaming::StreamerFrameStats stats;
+  pipeline::StreamerFrameStats stats;
   const Image8 got = streamed(**streamer, cam, stats);
   EXPECT_EQ(stats.clusters_streamed, 0u);
   EXPECT_EQ(stats.clusters_via_cbh, package_->info().clusters.size());
@@ -287,19 +288,19 @@ TEST_F(TexturedStreaming, CoarseBufferDrawsTexturedFromItsAtlas) {
 }
 
 TEST_F(TexturedStreaming, FallbackBufferDrawsWithItsOwnTextures) {
-  streaming::StreamerOptions options;
+  pipeline::StreamerOptions options;
   options.textured = true;
   const int lods = package_->info().lod_count;
   // Every LOD 0 buffer fails to load: clusters that want LOD 0 draw their LOD 1 buffer.
   options.loader.inject_failure = [lods](std::uint32_t buffer, int) { return buffer % std::uint32_t(lods) == 0; };
   options.loader.retries = 0;
-  auto streamer = streaming::GlStreamer::create(*package_, options);
+  auto streamer = pipeline::GlStreamer::create(*package_, options);
   ASSERT_TRUE(streamer) << streamer.error().message;
   std::vector<std::uint32_t> unloadable;
   for (std::uint32_t c = 0; c < package_->info().clusters.size(); ++c) unloadable.push_back(c * std::uint32_t(lods));
   const Camera cam = camera(3.0f);
   settle(**streamer, cam, bands_, unloadable);
-  streaming::StreamerFrameStats stats;
+  pipeline::StreamerFrameStats stats;
   const Image8 got = streamed(**streamer, cam, stats);
   EXPECT_GT(stats.residency.unavailable, 0u) << "some clusters want LOD 0 at this view";
   EXPECT_EQ(stats.clusters_via_cbh, 0u);
@@ -312,10 +313,10 @@ TEST_F(TexturedStreaming, FallbackBufferDrawsWithItsOwnTextures) {
 TEST_F(TexturedStreaming, ResidencyCountsTexelsAndBudgetsHold) {
   const Camera cam = camera(3.0f);
   const vec3 offsets[] = {vec3(0.0f)};
-  streaming::StreamerOptions plain_options, textured_options;
+  pipeline::StreamerOptions plain_options, textured_options;
   textured_options.textured = true;
-  auto plain = streaming::GlStreamer::create(*package_, plain_options);
-  auto textured = streaming::GlStreamer::create(*package_, textured_options);
+  auto plain = pipeline::GlStreamer::create(*package_, plain_options);
+  auto textured = pipeline::GlStreamer::create(*package_, textured_options);
   ASSERT_TRUE(plain && textured);
   ASSERT_FALSE((*plain)->textured());
   (*plain)->update(cam, bands_, offsets);
@@ -342,15 +343,15 @@ TEST_F(TexturedStreaming, ResidencyCountsTexelsAndBudgetsHold) {
   EXPECT_EQ((*textured)->demand().video_bytes - (*plain)->demand().video_bytes, video_texels);
 
   // Budgets below what the view wants, flying in and out: never exceeded, textures included.
-  streaming::StreamerOptions tight = textured_options;
+  pipeline::StreamerOptions tight = textured_options;
   tight.residency.video_budget = (*textured)->demand().video_bytes / 2;
   tight.residency.system_budget = (*textured)->demand().system_bytes * 3 / 4;
-  auto small = streaming::GlStreamer::create(*package_, tight);
+  auto small = pipeline::GlStreamer::create(*package_, tight);
   ASSERT_TRUE(small);
   std::uint64_t peak_video = 0;
   for (int frame = 0; frame < 60; ++frame) {
     const float distance = 2.5f + 3.0f * std::abs(std::sin(float(frame) * 0.1f));
-    streaming::StreamerFrameStats stats;
+    pipeline::StreamerFrameStats stats;
     streamed(**small, camera(distance), stats);
     EXPECT_LE(stats.residency.video_bytes, tight.residency.video_budget) << frame;
     EXPECT_LE(stats.residency.system_bytes, tight.residency.system_budget) << frame;

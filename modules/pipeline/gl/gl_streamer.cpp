@@ -1,8 +1,9 @@
 // streaming_gl: residency-driven uploads and the never-a-hole draw.
-#include <ictinus/streaming/gl_streamer.hpp>
+#include <ictinus/pipeline/gl_streamer.hpp>
 
-#include "../../../shaders/pb_geometry/pb_interface.h"
-#include "../../../shaders/pb_texture/pbt_interface.h"
+#include <ictinus/pb_geometry/gl_vertex_format.hpp>
+#include <ictinus/pb_geometry/pb_interface.h>
+#include <ictinus/pb_texture/pbt_interface.h>
 
 #include <algorithm>
 #include <chrono>
@@ -10,7 +11,7 @@
 #include <thread>
 #include <tuple>
 
-namespace ictinus::streaming {
+namespace ictinus::pipeline {
 
 namespace {
 
@@ -31,22 +32,22 @@ std::uint64_t extent(std::uint32_t n) { return std::max<std::uint64_t>(n, 1); }
 
 }  // namespace
 
-GlStreamer::GlStreamer(const Package& package, const StreamerOptions& options) : package_(package), options_(options) {}
+GlStreamer::GlStreamer(const streaming::Package& package, const StreamerOptions& options) : package_(package), options_(options) {}
 
 GlStreamer::~GlStreamer() = default;
 
-Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, const StreamerOptions& options) {
+Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const streaming::Package& package, const StreamerOptions& options) {
   std::unique_ptr<GlStreamer> s(new GlStreamer(package, options));
-  const PackageInfo& info = package.info();
+  const streaming::PackageInfo& info = package.info();
   s->textured_ = options.textured && info.has_textures;
   s->options_.loader.textures = s->textured_;
   const std::size_t buffers = info.clusters.size() * std::size_t(info.lod_count);
   std::vector<std::uint64_t> system_bytes(buffers), video_bytes(buffers);
   for (std::size_t c = 0; c < info.clusters.size(); ++c)
     for (int lod = 0; lod < info.lod_count; ++lod) {
-      const LodInfo& l = info.clusters[c].lods[std::size_t(lod)];
+      const streaming::LodInfo& l = info.clusters[c].lods[std::size_t(lod)];
       const std::size_t b = c * std::size_t(info.lod_count) + std::size_t(lod);
-      system_bytes[b] = Package::decoded_bytes(l, info.has_ambient);
+      system_bytes[b] = streaming::Package::decoded_bytes(l, info.has_ambient);
       video_bytes[b] = std::uint64_t{l.vertices} * 2 * (sizeof(pb_geometry::PbVertex) + (info.has_ambient ? 16 : 0)) +
                        std::uint64_t{l.indices} * 4;
       if (s->textured_) {  // this LOD's texture and the next coarser one's; only albedo and normals go to the GPU
@@ -64,8 +65,8 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
   // Pages of about a quarter of the video budget (at most kMaxPageVertices), never
   // smaller than the largest buffer, with indices in the package's own proportion.
   std::uint64_t largest_vertices = 1, largest_indices = 3, all_vertices = 0, all_indices = 0;
-  for (const ClusterInfo& c : info.clusters)
-    for (const LodInfo& l : c.lods) {
+  for (const streaming::ClusterInfo& c : info.clusters)
+    for (const streaming::LodInfo& l : c.lods) {
       largest_vertices = std::max<std::uint64_t>(largest_vertices, l.vertices);
       largest_indices = std::max<std::uint64_t>(largest_indices, l.indices);
       all_vertices += l.vertices;
@@ -125,14 +126,14 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const Package& package, c
     s->program_.set(PBT_UNIFORM_BLEND, options.one_fetch ? PBT_BLEND_ONE_FETCH : PBT_BLEND_TWO_FETCH);
     s->program_.set(PBT_UNIFORM_NORMAL_MAP, options.normal_map ? 1 : 0);
   }
-  s->loader_ = std::make_unique<Loader>(package, s->options_.loader);
+  s->loader_ = std::make_unique<streaming::Loader>(package, s->options_.loader);
   return s;
 }
 
 void GlStreamer::receive() {
   results_.clear();
   loader_->poll(results_);
-  for (LoadResult& r : results_) {
+  for (streaming::LoadResult& r : results_) {
     if (r.buffers) {
       residency_.on_loaded(r.buffer);
       system_[r.buffer] = std::move(*r.buffers);
@@ -143,14 +144,14 @@ void GlStreamer::receive() {
   }
 }
 
-void GlStreamer::update(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets) {
+void GlStreamer::update(const Camera& camera, const LodBands& bands, std::span<const vec3> offsets) {
   receive();
-  const PackageInfo& info = package_.info();
-  pb_geometry::LodBands b = bands;
+  const streaming::PackageInfo& info = package_.info();
+  LodBands b = bands;
   b.lod_count = info.lod_count;
   for (std::uint32_t c = 0; c < info.clusters.size(); ++c)
     for (const vec3& offset : offsets)
-      residency_.want(c, continuous_lod(b, info.clusters[c].bounds, camera.eye - offset));
+      residency_.want(c, streaming::continuous_lod(b, info.clusters[c].bounds, camera.eye - offset));
   residency_.plan(++frame_);
   for (std::uint32_t id : residency_.evicted_system()) system_[id].reset();
   for (std::uint32_t id : residency_.evicted_video()) {
@@ -163,7 +164,7 @@ void GlStreamer::update(const Camera& camera, const pb_geometry::LodBands& bands
                      .lod = residency_.lod_of(id),
                      .priority = residency_.priority(id)});
   for (std::uint32_t id : residency_.uploads()) {
-    const LodBuffers& lod = *system_[id];
+    const streaming::LodBuffers& lod = *system_[id];
     GpuLod g = place(lod);
     const Page& page = *pages_[g.page];
     const auto upload = [](const gl::Buffer& buffer, std::uint64_t first, std::size_t stride, const auto& items) {
@@ -181,7 +182,7 @@ void GlStreamer::update(const Camera& camera, const pb_geometry::LodBands& bands
   }
 }
 
-GlStreamer::GpuLod GlStreamer::place(const LodBuffers& lod) {
+GlStreamer::GpuLod GlStreamer::place(const streaming::LodBuffers& lod) {
   GpuLod g;
   g.vertex_count = static_cast<std::uint32_t>(lod.fine.size());
   g.index_count = static_cast<std::uint32_t>(lod.indices.size());
@@ -209,8 +210,8 @@ GlStreamer::GpuLod GlStreamer::place(const LodBuffers& lod) {
   Page& page = pages_[slot].emplace();
   const std::uint64_t vertices = std::max<std::uint64_t>(page_vertices_, g.vertex_count);
   const std::uint64_t indices = std::max<std::uint64_t>(page_indices_, g.index_count);
-  page.vertices = RangeAllocator(vertices);
-  page.index_space = RangeAllocator(indices);
+  page.vertices = streaming::RangeAllocator(vertices);
+  page.index_space = streaming::RangeAllocator(indices);
   const auto storage = [](std::uint64_t bytes) { return gl::Buffer::uninitialized(bytes, GL_DYNAMIC_STORAGE_BIT); };
   page.fine = storage(vertices * sizeof(pb_geometry::PbVertex));
   page.coarse = storage(vertices * sizeof(pb_geometry::PbVertex));
@@ -219,29 +220,15 @@ GlStreamer::GpuLod GlStreamer::place(const LodBuffers& lod) {
   const GLuint vao = page.vao.id();
   glVertexArrayVertexBuffer(vao, PB_BINDING_FINE, page.fine.id(), 0, sizeof(pb_geometry::PbVertex));
   glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE, page.coarse.id(), 0, sizeof(pb_geometry::PbVertex));
-  struct Attribute {
-    GLuint location, binding, offset;
-  };
-  const Attribute attributes[] = {{PB_ATTRIB_FINE_POSITION_U, PB_BINDING_FINE, 0},
-                                  {PB_ATTRIB_FINE_NORMAL_V, PB_BINDING_FINE, 16},
-                                  {PB_ATTRIB_COARSE_POSITION_U, PB_BINDING_COARSE, 0},
-                                  {PB_ATTRIB_COARSE_NORMAL_V, PB_BINDING_COARSE, 16}};
-  for (const Attribute& a : attributes) {
-    glEnableVertexArrayAttrib(vao, a.location);
-    glVertexArrayAttribFormat(vao, a.location, 4, GL_FLOAT, GL_FALSE, a.offset);
-    glVertexArrayAttribBinding(vao, a.location, a.binding);
-  }
+  pb_geometry::pb_vertex_format(vao, PB_BINDING_FINE, PB_ATTRIB_FINE_POSITION_U, PB_ATTRIB_FINE_NORMAL_V);
+  pb_geometry::pb_vertex_format(vao, PB_BINDING_COARSE, PB_ATTRIB_COARSE_POSITION_U, PB_ATTRIB_COARSE_NORMAL_V);
   if (package_.info().has_ambient) {
     page.ambient = storage(vertices * kAmbientBytes);
     page.ambient_coarse = storage(vertices * kAmbientBytes);
     glVertexArrayVertexBuffer(vao, PB_BINDING_FINE_AMBIENT, page.ambient.id(), 0, kAmbientBytes);
     glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE_AMBIENT, page.ambient_coarse.id(), 0, kAmbientBytes);
-    for (const Attribute& a : {Attribute{PB_ATTRIB_FINE_AMBIENT, PB_BINDING_FINE_AMBIENT, 0},
-                               Attribute{PB_ATTRIB_COARSE_AMBIENT, PB_BINDING_COARSE_AMBIENT, 0}}) {
-      glEnableVertexArrayAttrib(vao, a.location);
-      glVertexArrayAttribFormat(vao, a.location, 4, GL_FLOAT, GL_FALSE, a.offset);
-      glVertexArrayAttribBinding(vao, a.location, a.binding);
-    }
+    pb_geometry::vec4_stream_format(vao, PB_BINDING_FINE_AMBIENT, PB_ATTRIB_FINE_AMBIENT);
+    pb_geometry::vec4_stream_format(vao, PB_BINDING_COARSE_AMBIENT, PB_ATTRIB_COARSE_AMBIENT);
   }
   glVertexArrayVertexBuffer(vao, PB_BINDING_DRAW_LOD, draw_ids_.id(), 0, sizeof(float));
   glVertexArrayBindingDivisor(vao, PB_BINDING_DRAW_LOD, 1);
@@ -255,7 +242,7 @@ GlStreamer::GpuLod GlStreamer::place(const LodBuffers& lod) {
   return g;
 }
 
-void GlStreamer::place_textures(const LodBuffers& lod, GpuLod& g) {
+void GlStreamer::place_textures(const streaming::LodBuffers& lod, GpuLod& g) {
   const int side = lod.textures.front().albedo.width, levels = static_cast<int>(lod.textures.size());
   std::uint32_t slot = 0;
   const auto fits = [&](const std::optional<TexturePage>& t) {
@@ -285,7 +272,7 @@ void GlStreamer::place_textures(const LodBuffers& lod, GpuLod& g) {
   g.layer = t.free_layers.back();
   t.free_layers.pop_back();
   for (int level = 0; level < levels; ++level) {
-    const TextureLod& images = lod.textures[std::size_t(level)];
+    const streaming::TextureLod& images = lod.textures[std::size_t(level)];
     for (const bool normals : {false, true}) {
       const Image8& image = normals ? images.normal : images.albedo;
       glTextureSubImage3D((normals ? t.normal : t.albedo).id(), level, 0, 0, static_cast<GLint>(g.layer), image.width,
@@ -316,7 +303,7 @@ void GlStreamer::bind_textures(std::uint32_t texture_page) const {
   glBindTextureUnit(PBT_SAMPLER_NORMAL, t.normal.id());
 }
 
-StreamerFrameStats GlStreamer::draw(const Camera& camera, const pb_geometry::LodBands& bands,
+StreamerFrameStats GlStreamer::draw(const Camera& camera, const LodBands& bands,
                                     std::span<const vec3> offsets, const vec3& to_light, bool lod_colors) {
   StreamerFrameStats stats;
   begin_frame();
@@ -335,10 +322,10 @@ void GlStreamer::end_frame(StreamerFrameStats& stats) {
   stats.load_errors = std::exchange(load_errors_, 0);
 }
 
-std::span<const std::uint32_t> GlStreamer::begin_instance(const Camera& camera, const pb_geometry::LodBands& bands,
+std::span<const std::uint32_t> GlStreamer::begin_instance(const Camera& camera, const LodBands& bands,
                                                           const vec3& offset, const vec3& to_light, bool lod_colors,
                                                           StreamerFrameStats& stats) {
-  const PackageInfo& info = package_.info();
+  const streaming::PackageInfo& info = package_.info();
   instance_.bands = bands;
   instance_.bands.lod_count = info.lod_count;
   // Each instance in its own space: the eye moves, the geometry does not.
@@ -359,7 +346,7 @@ std::span<const std::uint32_t> GlStreamer::begin_instance(const Camera& camera, 
   program_.set(PB_UNIFORM_LIGHT_DIRECTION, to_light);
   program_.set(PB_UNIFORM_VIEW_MODE, lod_colors ? PB_MODE_LOD : PB_MODE_LIT);
   for (int lod = 0; lod < info.lod_count; ++lod) {
-    const pb_geometry::LodBands::Morph morph = instance_.bands.morph(lod);
+    const LodBands::Morph morph = instance_.bands.morph(lod);
     program_.set(PB_UNIFORM_MORPH_STARTS + lod, morph.morph_start);
     program_.set(PB_UNIFORM_INV_ZONES + lod, morph.inv_zone);
   }
@@ -415,8 +402,7 @@ void GlStreamer::queue_cluster(std::uint32_t c, StreamerFrameStats& stats) {
     return;
   }
   const GpuLod& g = *video_[residency_.index(c, lod)];
-  const Sphere& b = package_.info().clusters[c].bounds;
-  const float nearest = std::max(glm::length(instance_.eye - b.center) - b.radius, 0.0f);
+  const float nearest = nearest_point_distance(package_.info().clusters[c].bounds, instance_.eye);
   queue_.push_back({{g.index_count, 1, g.first_index, static_cast<std::int32_t>(g.first_vertex), g.draw_id(lod)},
                     draw_order_bucket(nearest, instance_.bands.k),
                     g.page,
@@ -479,7 +465,7 @@ void GlStreamer::bind_atlas() const {
 
 void GlStreamer::draw_casters(const mat4& view_projection) const { cbh_->draw_casters(view_projection); }
 
-bool GlStreamer::prefill(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets,
+bool GlStreamer::prefill(const Camera& camera, const LodBands& bands, std::span<const vec3> offsets,
                          double timeout_seconds) {
   const auto start = std::chrono::steady_clock::now();
   const int wanted = options_.residency.prefetch ? 2 : 3;
@@ -507,8 +493,8 @@ std::uint64_t GlStreamer::page_bytes() const {
   return bytes;
 }
 
-LodDemand GlStreamer::demand() const {
-  LodDemand d;
+streaming::LodDemand GlStreamer::demand() const {
+  streaming::LodDemand d;
   const auto buffers = static_cast<std::uint32_t>(system_.size());
   for (std::uint32_t id = 0; id < buffers; ++id) {
     const int p = residency_.priority(id);
@@ -518,4 +504,4 @@ LodDemand GlStreamer::demand() const {
   return d;
 }
 
-}  // namespace ictinus::streaming
+}  // namespace ictinus::pipeline

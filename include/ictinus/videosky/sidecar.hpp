@@ -1,18 +1,51 @@
-// The .isky sidecar: versioned, checksummed, bounds-checked on read.
-#include <ictinus/videosky/preprocess.hpp>
+// ictinus/videosky/sidecar.hpp: the .isky sidecar beside a video sky, the
+// per-frame SH, sun and flow the player needs: versioned, checksummed (CRC-32),
+// bounds-checked on read (docs/file_formats.md). Runtime header (core and
+// playback.hpp): the bake tier writes it, the GL player reads it.
+#pragma once
 
+#include <ictinus/core/math.hpp>
+#include <ictinus/core/result.hpp>
+#include <ictinus/videosky/playback.hpp>
+
+#include <algorithm>
 #include <array>
+#include <cstddef>
+#include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <span>
+#include <string>
+#include <vector>
 
 namespace ictinus::videosky {
 
-namespace {
+enum class Codec : std::uint32_t { kH264 = 0, kMpeg4 = 1 };
 
-constexpr char kMagic[4] = {'I', 'S', 'K', 'Y'};
-constexpr std::uint32_t kVersion = 1;
-constexpr std::uint32_t kRecordFloats = 27 + 3 + 3 + 3 + 1;
-constexpr std::size_t kHeaderBytes = 4 + 4 * 5 + 4 * 3 + 4 + 8 + 4 + 4;
+// The sidecar's contents.
+struct Sidecar {
+  std::uint32_t version = 1;
+  int frame_count = 0;
+  int size = 0;  // of the square paraboloid frames
+  int flow_grid = 16;
+  Codec codec = Codec::kH264;
+  float fps = 30.0f;
+  FlowAttenuation attenuation;
+  std::string video_name;  // relative to the sidecar
+  std::uint64_t video_bytes = 0;
+  std::uint32_t video_crc = 0;
+  std::vector<FrameParams> frames;
+  std::vector<std::vector<vec2>> flow;  // frame_count - 1 fields, as decoded from half floats
+};
+
+
+namespace detail {
+
+inline constexpr char kMagic[4] = {'I', 'S', 'K', 'Y'};
+inline constexpr std::uint32_t kVersion = 1;
+inline constexpr std::uint32_t kRecordFloats = 27 + 3 + 3 + 3 + 1;
+inline constexpr std::size_t kHeaderBytes = 4 + 4 * 5 + 4 * 3 + 4 + 8 + 4 + 4;
 
 class Writer {
  public:
@@ -47,11 +80,12 @@ class Reader {
   std::size_t pos_ = 0;
 };
 
-}  // namespace
+}  // namespace detail
 
-const char* to_string(Codec codec) { return codec == Codec::kH264 ? "h264" : "mpeg4"; }
+inline const char* to_string(Codec codec) { return codec == Codec::kH264 ? "h264" : "mpeg4"; }
 
-std::uint32_t crc32(std::span<const std::byte> bytes, std::uint32_t crc) {
+// CRC-32 (IEEE, zlib's) of bytes, continuing from `crc`.
+inline std::uint32_t crc32(std::span<const std::byte> bytes, std::uint32_t crc = 0) {
   static const std::array<std::uint32_t, 256> table = [] {
     std::array<std::uint32_t, 256> t{};
     for (std::uint32_t i = 0; i < 256; ++i) {
@@ -66,14 +100,14 @@ std::uint32_t crc32(std::span<const std::byte> bytes, std::uint32_t crc) {
   return ~crc;
 }
 
-Result<void> write_sidecar(const std::filesystem::path& path, const Sidecar& s) {
+inline Result<void> write_sidecar(const std::filesystem::path& path, const Sidecar& s) {
   const std::size_t fields = std::size_t(std::max(s.frame_count - 1, 0));
   if (int(s.frames.size()) != s.frame_count || s.flow.size() != fields)
     return make_error(path.string(), "sidecar frame and flow counts disagree");
-  Writer w;
-  w.bytes.insert(w.bytes.end(), reinterpret_cast<const std::byte*>(kMagic),
-                 reinterpret_cast<const std::byte*>(kMagic) + 4);
-  w.put(kVersion);
+  detail::Writer w;
+  w.bytes.insert(w.bytes.end(), reinterpret_cast<const std::byte*>(detail::kMagic),
+                 reinterpret_cast<const std::byte*>(detail::kMagic) + 4);
+  w.put(detail::kVersion);
   w.put(std::uint32_t(s.frame_count));
   w.put(std::uint32_t(s.size));
   w.put(std::uint32_t(s.flow_grid));
@@ -84,7 +118,7 @@ Result<void> write_sidecar(const std::filesystem::path& path, const Sidecar& s) 
   w.put(std::uint32_t(s.video_name.size()));
   w.put(s.video_bytes);
   w.put(s.video_crc);
-  w.put(kRecordFloats);
+  w.put(detail::kRecordFloats);
   for (char c : s.video_name) w.put(c);
   for (const FrameParams& f : s.frames) {
     for (int i = 0; i < 9; ++i)
@@ -109,7 +143,9 @@ Result<void> write_sidecar(const std::filesystem::path& path, const Sidecar& s) 
   return {};
 }
 
-Result<Sidecar> read_sidecar(const std::filesystem::path& path) {
+// Errors name the file and what is wrong: not a sidecar, version, truncated, sizes
+// out of range, checksum mismatch.
+inline Result<Sidecar> read_sidecar(const std::filesystem::path& path) {
   const std::string name = path.string();
   std::ifstream in(path, std::ios::binary);
   if (!in) return make_error(name, "cannot open the sidecar");
@@ -117,17 +153,17 @@ Result<Sidecar> read_sidecar(const std::filesystem::path& path) {
   std::vector<std::byte> bytes(std::size_t(in.tellg()));
   in.seekg(0);
   in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
-  if (bytes.size() < kHeaderBytes + 4) return make_error(name, "truncated: shorter than a sidecar header");
-  if (std::memcmp(bytes.data(), kMagic, 4) != 0) return make_error(name, "not a video-sky sidecar (no ISKY magic)");
-  Reader r(bytes);
+  if (bytes.size() < detail::kHeaderBytes + 4) return make_error(name, "truncated: shorter than a sidecar header");
+  if (std::memcmp(bytes.data(), detail::kMagic, 4) != 0) return make_error(name, "not a video-sky sidecar (no ISKY magic)");
+  detail::Reader r(bytes);
   char magic[4];
   r.get_bytes(magic, 4);
   Sidecar s;
   std::uint32_t frame_count, size, grid, codec, name_length, record_floats;
   r.get(s.version);
-  if (s.version != kVersion)
+  if (s.version != detail::kVersion)
     return make_error(name, "sidecar version " + std::to_string(s.version) + ", this reader knows version " +
-                                std::to_string(kVersion));
+                                std::to_string(detail::kVersion));
   r.get(frame_count);
   r.get(size);
   r.get(grid);
@@ -144,9 +180,9 @@ Result<Sidecar> read_sidecar(const std::filesystem::path& path) {
   if (grid < 1 || grid > 1024) return make_error(name, "flow grid out of range");
   if (codec > 1) return make_error(name, "unknown codec " + std::to_string(codec));
   if (name_length < 1 || name_length > 4096) return make_error(name, "video name length out of range");
-  if (record_floats != kRecordFloats) return make_error(name, "unexpected frame record size");
-  const std::uint64_t expected = kHeaderBytes + std::uint64_t(name_length) +
-                                 std::uint64_t(frame_count) * kRecordFloats * 4 +
+  if (record_floats != detail::kRecordFloats) return make_error(name, "unexpected frame record size");
+  const std::uint64_t expected = detail::kHeaderBytes + std::uint64_t(name_length) +
+                                 std::uint64_t(frame_count) * detail::kRecordFloats * 4 +
                                  std::uint64_t(frame_count - 1) * grid * grid * 4 + 4;
   if (bytes.size() != expected)
     return make_error(name, "truncated or padded: " + std::to_string(bytes.size()) + " bytes, the header says " +

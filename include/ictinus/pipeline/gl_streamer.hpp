@@ -1,4 +1,4 @@
-// ictinus/streaming/gl_streamer.hpp (target ictinus::streaming_gl): progressive
+// ictinus/pipeline/gl_streamer.hpp (target ictinus::streaming_gl): progressive
 // buffers drawn out of core. One frame:
 //
 //   1. results of the loader thread enter system memory;
@@ -42,10 +42,10 @@
 #include <string>
 #include <vector>
 
-namespace ictinus::streaming {
+namespace ictinus::pipeline {
 
 // The draw-order bucket of a cluster whose nearest point is `distance` from the eye,
-// for LOD bands of scale k (pb_geometry::LodBands::k): 4 buckets per doubling of
+// for LOD bands of scale k (LodBands::k): 4 buckets per doubling of
 // distance, from a quarter of k on (0 nearer than that). Buckets go near to far, each
 // in as many multi-draws as it has pages: on llvmpipe about 9 % less frame time than
 // one multi-draw per page in no depth order, for twice the draws (docs/streaming.md).
@@ -55,8 +55,8 @@ inline std::uint32_t draw_order_bucket(float distance, float k) {
 }
 
 struct StreamerOptions {
-  ResidencyOptions residency;
-  LoaderOptions loader;
+  streaming::ResidencyOptions residency;
+  streaming::LoaderOptions loader;
   // The fragment shader of both the progressive buffers (after pb_geometry/geomorph.vert)
   // and the coarse buffer (after cbh/coarse.vert): pb_geometry's, or an application's
   // that reads geomorph.vert's outputs (a G-buffer pass, say). Its own uniforms are set
@@ -83,7 +83,7 @@ struct StreamerOptions {
 };
 
 struct StreamerFrameStats {
-  ResidencyStats residency;
+  streaming::ResidencyStats residency;
   std::uint64_t triangles = 0;
   std::uint64_t draw_calls = 0;
   std::uint32_t clusters_via_cbh = 0;   // drawn from the coarse buffer by the cut
@@ -96,14 +96,14 @@ class GlStreamer {
   // Opens the residency over `package` (which must outlive the streamer), uploads
   // its coarse buffer hierarchy and starts the loader. Errors: a corrupt CBH chunk,
   // shader errors.
-  static Result<std::unique_ptr<GlStreamer>> create(const Package& package, const StreamerOptions& options);
+  static Result<std::unique_ptr<GlStreamer>> create(const streaming::Package& package, const StreamerOptions& options);
   ~GlStreamer();
 
   // Steps 1 and 2 for the instances at `offsets` (translations of the package's
   // geometry) seen from `camera` with LOD bands `bands`.
-  void update(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets);
+  void update(const Camera& camera, const LodBands& bands, std::span<const vec3> offsets);
   // Step 3 into the bound framebuffer. `lod_colors`: the LOD debug view.
-  StreamerFrameStats draw(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets,
+  StreamerFrameStats draw(const Camera& camera, const LodBands& bands, std::span<const vec3> offsets,
                           const vec3& to_light, bool lod_colors);
 
   // draw() in pieces, for an application that culls or orders the fine clusters
@@ -123,7 +123,7 @@ class GlStreamer {
   // adds one to the instance's multi-draws, which flush() or end_instance() issue.
   // Both may change the bound program and vertex array.
   void begin_frame();
-  std::span<const std::uint32_t> begin_instance(const Camera& camera, const pb_geometry::LodBands& bands,
+  std::span<const std::uint32_t> begin_instance(const Camera& camera, const LodBands& bands,
                                                 const vec3& offset, const vec3& to_light, bool lod_colors,
                                                 StreamerFrameStats& stats);
   void draw_cluster(std::uint32_t cluster, StreamerFrameStats& stats);
@@ -135,7 +135,7 @@ class GlStreamer {
   // Loads until every buffer the current priorities want in video memory is there
   // (a warm start before the first frame); false if `timeout_seconds` passed first
   // or the budgets cannot hold them all.
-  bool prefill(const Camera& camera, const pb_geometry::LodBands& bands, std::span<const vec3> offsets,
+  bool prefill(const Camera& camera, const LodBands& bands, std::span<const vec3> offsets,
                double timeout_seconds);
 
   // The whole scene's coarse geometry in one draw with `view_projection` (shadow
@@ -149,29 +149,29 @@ class GlStreamer {
     f(cbh_->program());
   }
 
-  const Residency& residency() const { return residency_; }
+  const streaming::Residency& residency() const { return residency_; }
   // The package's coarse buffer hierarchy, as uploaded.
   const cbh::CoarseBuffer& coarse_buffer() const { return *coarse_; }
   // GPU bytes of the buffer and texture pages: the resident buffers
   // (ResidencyStats::video_bytes) plus the pages' free space.
   std::uint64_t page_bytes() const;
   // What the current bands want, for automatic LOD control.
-  LodDemand demand() const;
-  const PackageInfo& info() const { return package_.info(); }
+  streaming::LodDemand demand() const;
+  const streaming::PackageInfo& info() const { return package_.info(); }
   // Whether the progressive buffers draw textured (StreamerOptions::textured and a package with textures).
   bool textured() const { return textured_; }
   // Whether the coarse buffer draws textured from the package's CBH atlas.
   bool cbh_textured() const { return atlas_albedo_.id() != 0; }
 
  private:
-  GlStreamer(const Package& package, const StreamerOptions& options);
+  GlStreamer(const streaming::Package& package, const StreamerOptions& options);
   void receive();
 
   // One page of video memory: the vertex streams and the indices of many buffers.
   struct Page {
     gl::Buffer fine, coarse, ambient, ambient_coarse, indices;
     gl::VertexArray vao;
-    RangeAllocator vertices, index_space;
+    streaming::RangeAllocator vertices, index_space;
   };
   // Textures of one side and level count: albedo and normal map arrays, a layer per buffer.
   struct TexturePage {
@@ -196,19 +196,19 @@ class GlStreamer {
   };
   // Where `lod` (vertices, indices) goes: a page with room, else a new one; its
   // textures likewise into a texture page's free layer.
-  GpuLod place(const LodBuffers& lod);
-  void place_textures(const LodBuffers& lod, GpuLod& g);
+  GpuLod place(const streaming::LodBuffers& lod);
+  void place_textures(const streaming::LodBuffers& lod, GpuLod& g);
   void release(const GpuLod& g);
   void bind_textures(std::uint32_t texture_page) const;  // to the textured shaders' units (none: nothing)
   // The buffer cluster `c` draws this instance (its LOD), or -1: its CBH range.
   int drawable(std::uint32_t c);
   void bind_program();
 
-  const Package& package_;
+  const streaming::Package& package_;
   StreamerOptions options_;
-  Residency residency_;
-  std::unique_ptr<Loader> loader_;
-  std::vector<std::optional<LodBuffers>> system_;  // per buffer: its decoded copy
+  streaming::Residency residency_;
+  std::unique_ptr<streaming::Loader> loader_;
+  std::vector<std::optional<streaming::LodBuffers>> system_;  // per buffer: its decoded copy
   std::vector<std::optional<GpuLod>> video_;       // per buffer: its GPU copy
   std::vector<std::optional<Page>> pages_;         // empty slots are reused
   std::vector<std::optional<TexturePage>> texture_pages_;
@@ -232,15 +232,15 @@ class GlStreamer {
   gl::Program program_;
   cbh::Cut cut_;
   struct Instance {  // what begin_instance() set up for draw_cluster()
-    pb_geometry::LodBands bands;
+    LodBands bands;
     mat4 view_projection{1.0f};
     vec3 eye{0.0f};
     cbh::DrawOptions coarse_options;
     bool program_bound = false;
   } instance_;
-  std::vector<LoadResult> results_;
+  std::vector<streaming::LoadResult> results_;
   std::uint64_t frame_ = 0;
   std::uint32_t load_errors_ = 0;
 };
 
-}  // namespace ictinus::streaming
+}  // namespace ictinus::pipeline

@@ -1,0 +1,87 @@
+// ictinus/pipeline/pack_scene.hpp: a mesh file in, a progressive-buffer package
+// (.ipb) out: the whole preprocess in the one order every caller needs, in core
+// or out of core. The chain (in core):
+//
+//   1. load          core_io's load_mesh (repairs reported through the Reporter)
+//   2. bent normals  optional: shlight's per-vertex AO and bent normals (Embree),
+//                    the progressive buffers' ambient stream
+//   3. charts        optional (textures): pb_texture's straight-boundary charts,
+//                    handed to the build as chart UVs
+//   4. LOD chain     pb_geometry's clusters and static buffers
+//   5. bake          optional (textures): pb_texture's per-cluster textures, with
+//                    shlight's AO texture where asked
+//   6. CBH           cbh's tree and coarse buffer; with textures its atlas of the
+//                    clusters' coarsest textures, the coarse UVs moved into it
+//   7. write         streaming's package (and, with textures, the .ipt beside it)
+//
+// Out of core (PackOptions::max_memory_bytes, a PLY): pack_out_of_core streams
+// the mesh in blocks instead of steps 1-6 (no textures or bent normals there).
+// The package is written under a temporary name and renamed when complete.
+#pragma once
+
+#include <ictinus/core/log.hpp>
+#include <ictinus/core/result.hpp>
+#include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pb_texture/bake.hpp>
+#include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/pipeline/out_of_core.hpp>
+#include <ictinus/streaming/package.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+namespace ictinus::pipeline {
+
+struct PackOptions {
+  // lod_count, cluster_triangles, threads (0: all cores); chart_uvs and
+  // vertex_ambient are pack_scene's to set.
+  pb_geometry::BuildOptions build;
+  // Cosine-weighted rays per vertex for bent normals and AO in the ambient stream (0: none).
+  int bent_normal_rays = 0;
+  // Straight-boundary charts and baked per-cluster textures, in the package and as OUT.ipt.
+  bool textures = false;
+  pb_texture::ChartOptions charts;  // with textures; lod_count, threads and occlusion are set from the rest
+  pb_texture::MaterialSource material = pb_texture::MaterialSource::kAuto;
+  int ao_texture_rays = 0;  // with textures: half-resolution AO textures, rays per texel (0: none)
+  bool quantize = true;     // vertices stored as 16 bytes (false: 32-byte floats, lossless)
+  // Out of core within about this many bytes (a PLY; other formats are loaded in
+  // core with a warning); 0: in core. Not with textures or bent normals.
+  std::uint64_t max_memory_bytes = 0;
+};
+
+// What a pack measured: the figures of ictinus-pack's --report.
+struct PackReport {
+  bool out_of_core = false;
+  std::size_t input_vertices = 0, input_triangles = 0;
+  std::size_t clusters = 0;
+  int lod_count = 0;
+  float max_cluster_radius = 0.0f;
+  // In core: the build's figures per cluster and LOD. Out of core: `out_of_core_report`.
+  pb_geometry::BuildReport build;
+  OutOfCoreReport out_of_core_report;
+  // With textures: the charts (per-chart stretch, corners, splits), the texture
+  // totals, and flipped UV triangles per LOD counted from the buffers.
+  std::shared_ptr<const pb_texture::ChartSet> charts;
+  std::vector<int> chart_texture_sizes;  // per chart: its cluster's LOD 0 texture side
+  std::vector<std::size_t> flipped_uv_triangles;  // per LOD
+  std::vector<std::size_t> texels;                // per LOD, over all clusters
+  double texture_efficiency = 0.0;                // TextureSet::efficiency
+  double bake_seconds = 0.0;
+  streaming::WriteReport package;
+  std::filesystem::path texture_package;  // the .ipt written beside, or empty
+  double seconds = 0.0;                   // wall time of the whole call
+};
+
+// Packs the mesh file `input` into `output` (see the top of this file). Progress
+// and warnings go to `reporter` (stages "loading" ... "writing"). Errors name the
+// input and the problem: a missing, unreadable or malformed mesh, options out of
+// range or that do not go together ("--max-memory" with textures), a stage's own
+// error (a non-manifold mesh, a chart layout that does not fit), a package that
+// cannot be written. Nothing is left at `output` on error.
+Result<PackReport> pack_scene(const std::filesystem::path& input, const std::filesystem::path& output,
+                              const PackOptions& options = {}, const Reporter& reporter = {});
+
+}  // namespace ictinus::pipeline

@@ -1,0 +1,216 @@
+// The whole preprocess in one order: see include/ictinus/pipeline/pack_scene.hpp.
+#include <ictinus/pipeline/pack_scene.hpp>
+
+#include <ictinus/cbh/build.hpp>
+#include <ictinus/core/mesh_io.hpp>
+#include <ictinus/pb_texture/pack.hpp>
+#include <ictinus/pb_texture/texture_package.hpp>
+#include <ictinus/shlight/bake.hpp>
+
+#include <chrono>
+#include <optional>
+#include <string>
+#include <system_error>
+#include <unistd.h>
+
+namespace ictinus::pipeline {
+namespace {
+
+using namespace pb_geometry;
+
+// Where a file is written before it is complete: beside it, so the rename stays
+// on one filesystem, named by the process so two packs never share it.
+std::filesystem::path partial_path(const std::filesystem::path& path) {
+  std::filesystem::path partial = path;
+  partial += ".partial-" + std::to_string(::getpid());
+  return partial;
+}
+
+// Renames the complete `partial` over `path`.
+Result<void> publish(const std::filesystem::path& partial, const std::filesystem::path& path) {
+  std::error_code error;
+  std::filesystem::rename(partial, path, error);
+  if (error) {
+    std::filesystem::remove(partial, error);
+    return make_error(path.string(), "cannot write: " + error.message());
+  }
+  return {};
+}
+
+// An error about `partial` as one about `path`: the user named `path`.
+Error about(Error error, const std::filesystem::path& partial, const std::filesystem::path& path) {
+  for (std::size_t at; (at = error.message.find(partial.string())) != std::string::npos;)
+    error.message.replace(at, partial.string().size(), path.string());
+  return error;
+}
+
+// Removes the partial files on every way out but success.
+struct PartialFiles {
+  std::vector<std::filesystem::path> paths;
+  ~PartialFiles() {
+    std::error_code ignored;
+    for (const auto& p : paths) std::filesystem::remove(p, ignored);
+  }
+};
+
+std::vector<std::size_t> flipped_uv_triangles(const ProgressiveMesh& mesh) {
+  std::vector<std::size_t> flipped;
+  for (int lod = 0; lod < mesh.lod_count; ++lod) {
+    std::size_t count = 0;
+    for (const Cluster& cluster : mesh.clusters) {
+      const ClusterLod& l = cluster.lods[std::size_t(lod)];
+      for (std::size_t i = 0; i < l.indices.size(); i += 3) {
+        const PbVertex &a = l.fine[l.indices[i]], &b = l.fine[l.indices[i + 1]], &d = l.fine[l.indices[i + 2]];
+        count += !((b.u - a.u) * (d.v - a.v) - (b.v - a.v) * (d.u - a.u) > 0.0f);
+      }
+    }
+    flipped.push_back(count);
+  }
+  return flipped;
+}
+
+Result<void> check_options(const PackOptions& options) {
+  if (options.ao_texture_rays > 0 && !options.textures)
+    return make_error("pack options", "ao_texture_rays needs textures (it bakes into their atlas)");
+  if (options.max_memory_bytes > 0 && (options.textures || options.bent_normal_rays > 0))
+    return make_error("pack options",
+                      "out of core (max_memory_bytes): textures and bent normals need the whole mesh in memory");
+  if (options.bent_normal_rays < 0 || options.ao_texture_rays < 0)
+    return make_error("pack options", "ray counts must be >= 0");
+  return {};
+}
+
+Result<PackReport> pack_out_of_core_scene(const std::filesystem::path& input, const std::filesystem::path& output,
+                                          const PackOptions& options, const Reporter& reporter) {
+  OutOfCoreOptions ooc;
+  ooc.max_memory_bytes = options.max_memory_bytes;
+  ooc.build = options.build;
+  ooc.write.quantize = options.quantize;
+  ooc.temp_directory = output.parent_path().empty() ? std::filesystem::path(".") : output.parent_path();
+  PartialFiles partial{{partial_path(output)}};
+  auto packed = pack_out_of_core(input, partial.paths[0], ooc, reporter);
+  if (!packed) return about(packed.error(), partial.paths[0], output);
+  if (auto r = publish(partial.paths[0], output); !r) return r.error();
+  PackReport report;
+  report.out_of_core = true;
+  report.input_vertices = packed->input_vertices;
+  report.input_triangles = packed->input_triangles;
+  report.clusters = packed->clusters;
+  report.lod_count = options.build.lod_count;
+  report.max_cluster_radius = packed->max_cluster_radius;
+  report.package = packed->package;
+  report.out_of_core_report = std::move(*packed);
+  return report;
+}
+
+}  // namespace
+
+Result<PackReport> pack_scene(const std::filesystem::path& input, const std::filesystem::path& output,
+                              const PackOptions& options, const Reporter& reporter) {
+  const auto start = std::chrono::steady_clock::now();
+  if (auto valid = check_options(options); !valid) return valid.error();
+  const std::string subject = input.string();
+  if (options.max_memory_bytes > 0) {
+    if (can_pack_out_of_core(input)) {
+      auto report = pack_out_of_core_scene(input, output, options, reporter);
+      if (report) report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return report;
+    }
+    reporter.warn(subject + ": out of core streams PLY only; loaded in core");
+  }
+
+  // 1. load
+  auto mesh = load_mesh(input, {}, reporter);
+  if (!mesh) return mesh.error();
+
+  PackReport report;
+  BuildOptions build = options.build;
+  // 2. bent normals
+  std::vector<vec4> ambient;
+  if (options.bent_normal_rays > 0) {
+    auto baked_ao = shlight::bake_ambient_occlusion(
+        *mesh, {.rays_per_vertex = options.bent_normal_rays, .threads = build.threads}, reporter);
+    if (!baked_ao) return make_error(subject, baked_ao.error().message);
+    ambient = baked_ao->ambient_stream();
+    build.vertex_ambient = ambient;
+  }
+  // 3. charts, handed to the LOD chain
+  auto charts = std::make_shared<pb_texture::ChartSet>();
+  if (options.textures) {
+    pb_texture::ChartOptions chart_options = options.charts;
+    chart_options.threads = build.threads;
+    chart_options.texture.lod_count = build.lod_count;
+    chart_options.texture.occlusion = options.ao_texture_rays > 0;
+    build.chart_uvs = pb_texture::chart_uv_provider(charts, chart_options, reporter);
+  }
+  // 4. LOD chain
+  auto built = build_progressive_mesh(*mesh, build, reporter, &report.build);
+  if (!built) return make_error(subject, built.error().message);
+  // 5. bake
+  pb_texture::TextureSet baked;
+  if (options.textures) {
+    pb_texture::BakeOptions bake;
+    bake.lod_count = built->lod_count;
+    bake.threads = build.threads;
+    bake.material = options.material;
+    std::optional<shlight::AoCaster> caster;  // outlives the bake that calls it
+    if (options.ao_texture_rays > 0) {
+      auto created =
+          shlight::AoCaster::create(*mesh, {.rays_per_vertex = options.ao_texture_rays, .threads = build.threads});
+      if (!created) return make_error(subject, created.error().message);
+      caster.emplace(std::move(*created));
+      bake.ambient_occlusion = [&caster](std::span<const vec3> points, std::span<const vec3> normals,
+                                         std::uint32_t first) {
+        return caster->occlusion(points, normals, nullptr, first);
+      };
+    }
+    auto set = pb_texture::bake_textures(*mesh, *charts, bake, reporter);
+    if (!set) return make_error(subject, set.error().message);
+    baked = std::move(*set);
+  }
+  // 6. CBH, with the coarse UVs moved into the atlas of the coarsest textures
+  auto coarse = cbh::build_coarse_buffer(*built);
+  if (!coarse) return make_error(subject, coarse.error().message);
+  streaming::WriteOptions write_options;
+  write_options.quantize = options.quantize;
+  pb_texture::CoarseAtlas atlas;
+  if (options.textures) {
+    auto built_atlas = pb_texture::build_coarse_atlas(*built, baked);
+    if (!built_atlas) return make_error(subject, built_atlas.error().message);
+    atlas = std::move(*built_atlas);
+    if (auto r = pb_texture::rewrite_coarse_uvs(atlas, *coarse); !r) return make_error(subject, r.error().message);
+    write_options.textures = &baked;
+    write_options.cbh_atlas = &atlas;
+  }
+  // 7. write, each file complete before it takes its name
+  PartialFiles partial{{partial_path(output)}};
+  auto written = streaming::write_package(partial.paths[0], *built, *coarse, write_options, reporter);
+  if (!written) return about(written.error(), partial.paths[0], output);
+  if (options.textures) {
+    report.texture_package = std::filesystem::path(output).replace_extension(".ipt");
+    partial.paths.push_back(partial_path(report.texture_package));
+    if (auto r = pb_texture::write_texture_package(partial.paths[1], baked); !r)
+      return about(r.error(), partial.paths[1], report.texture_package);
+    if (auto r = publish(partial.paths[1], report.texture_package); !r) return r.error();
+  }
+  if (auto r = publish(partial.paths[0], output); !r) return r.error();
+
+  report.input_vertices = report.build.input_vertices;
+  report.input_triangles = report.build.input_triangles;
+  report.clusters = built->clusters.size();
+  report.lod_count = built->lod_count;
+  report.max_cluster_radius = built->max_cluster_radius;
+  report.package = *written;
+  if (options.textures) {
+    for (std::uint32_t cluster : charts->chart_cluster) report.chart_texture_sizes.push_back(baked.clusters[cluster].size);
+    report.flipped_uv_triangles = flipped_uv_triangles(*built);
+    for (int lod = 0; lod < baked.lod_count; ++lod) report.texels.push_back(baked.texels(lod));
+    report.texture_efficiency = baked.efficiency();
+    report.bake_seconds = baked.seconds;
+    report.charts = std::move(charts);
+  }
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+}  // namespace ictinus::pipeline

@@ -1,0 +1,77 @@
+// Packages must not change when the code that writes them is reorganized: the
+// XXH64 of ictinus-pack's output for bunny00 (plain, and textured with bent
+// normals) and for the 120k-triangle generated Parthenon (textured, and out of
+// core), as written by the release before the SDK was split into tiers (commit
+// 872733e, same Debian 12 toolchain and libraries). A change that means to
+// change the format bumps kPackageVersion and these values together.
+#define XXH_INLINE_ALL
+#include <xxhash.h>
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+int run(const std::string& command, const fs::path& log) {
+  const int status = std::system((command + " >" + log.string() + " 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+std::string xxh64_hex(const fs::path& p) {
+  const std::string bytes = slurp(p);
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(XXH64(bytes.data(), bytes.size(), 0)));
+  return hex;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+const fs::path kBunny = fs::path(ICTINUS_DATA_DIR) / "meshes/bunny00.off";
+
+void expect_pack(const fs::path& dir, const std::string& input, const std::string& name, const std::string& options,
+                 const std::string& expected) {
+  const fs::path out = dir / (name + ".ipb"), log = dir / (name + ".log");
+  ASSERT_EQ(run(std::string(PACK_EXE) + " " + input + " -o " + out.string() + " " + options, log), 0) << slurp(log);
+  EXPECT_EQ(xxh64_hex(out), expected) << name << ": " << options;
+}
+
+}  // namespace
+
+TEST(GoldenPackage, Bunny00IsByteIdentical) {
+  if (!fs::exists(kBunny)) GTEST_SKIP() << kBunny << " missing: run scripts/setup.sh";
+  const fs::path dir = fresh_dir("ictinus_golden_bunny");
+  expect_pack(dir, kBunny.string(), "bunny", "", "8da76a9be1443ef6");
+  expect_pack(dir, kBunny.string(), "bunny_textured", "--textures --bent-normals 16", "f516ae52b1c576a9");
+}
+
+TEST(GoldenPackage, GeneratedParthenonIsByteIdentical) {
+  const fs::path dir = fresh_dir("ictinus_golden_parthenon");
+  ASSERT_EQ(run(std::string(SCENE_EXE) + " parthenon -q --triangles 120000 -o " + (dir / "scene").string(),
+                dir / "scene.log"),
+            0)
+      << slurp(dir / "scene.log");
+  const std::string ply = (dir / "scene/parthenon.ply").string();
+  expect_pack(dir, ply, "parthenon", "--textures --cluster-triangles 1024", "949524689c67933c");
+  expect_pack(dir, ply, "parthenon_out_of_core", "--max-memory 64 --cluster-triangles 1024", "309d562f0581fbb1");
+}
