@@ -44,8 +44,6 @@ macro(ictinus_find_dependency key)
       _ictinus_find(zstd)
     elseif("${key}" STREQUAL "embree")  # shlight_bake: ray casts for AO and bent normals
       _ictinus_find(embree 3)
-    elseif("${key}" STREQUAL "xxhash")  # streaming_bake, pb_texture_bake: checksums (pkg-config only on Debian 12)
-      _ictinus_find_pkg_config(xxhash libxxhash)
     elseif("${key}" STREQUAL "epoxy")  # gl: GL and EGL entry points
       _ictinus_find_pkg_config(epoxy epoxy)
     elseif("${key}" STREQUAL "glfw3")  # gl: windows
@@ -59,7 +57,7 @@ endmacro()
 # The build finds every package once, at the top level, so every folder sees the
 # same imported targets.
 if(NOT CMAKE_FIND_PACKAGE_NAME)
-  foreach(_ictinus_key IN ITEMS glm OpenMesh TinyGLTF OpenEXR OpenCV meshoptimizer Eigen3 zstd embree xxhash epoxy glfw3)
+  foreach(_ictinus_key IN ITEMS glm OpenMesh TinyGLTF OpenEXR OpenCV meshoptimizer Eigen3 zstd embree epoxy glfw3)
     ictinus_find_dependency(${_ictinus_key})
   endforeach()
 endif()

@@ -6,8 +6,8 @@
 ictinus_add_module(NAME pipeline
   HEADERS pack_scene.hpp out_of_core.hpp
   SOURCES src/pack_scene.cpp src/out_of_core.cpp
-  PUBLIC ictinus::streaming_bake ictinus::pb_geometry_bake ictinus::pb_texture_bake
-  PRIVATE ictinus::cbh_bake ictinus::shlight_bake ictinus::core_io)
+  PUBLIC ictinus::streaming_bake ictinus::pb_geometry_bake ictinus::pb_texture_bake ictinus::shlight_bake
+  PRIVATE ictinus::cbh_bake ictinus::core_io)
 
 ictinus_add_module(NAME pipeline_gl
   HEADERS gl_streamer.hpp

@@ -3,7 +3,7 @@
 #   shlight_bake  SH projection of images, sun extraction, AO / bent-normal baking (Embree 3)
 #   shlight_gl    SH ambient, sun, haze, cloud shadows, cross-fade
 ictinus_add_module(NAME shlight
-  HEADERS sh.hpp envmap.hpp lighting.hpp
+  HEADERS sh.hpp envmap.hpp lighting.hpp shaders/shlight/shlight_blocks.h
   PUBLIC ictinus::core)
 
 ictinus_add_module(NAME shlight_bake

@@ -7,11 +7,11 @@
 // colours each coarse draw.
 #include <app.hpp>
 
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/cbh/gl_renderer.hpp>
 #include <ictinus/cbh/hierarchy.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_geometry/gl_renderer.hpp>
 #include <ictinus/streaming/package.hpp>

@@ -1,7 +1,7 @@
 #include "app.hpp"
 
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/gl/capture.hpp>
 #include <ictinus/gl/gl.hpp>
 

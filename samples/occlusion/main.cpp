@@ -7,9 +7,10 @@
 //
 //   occlusion_sample [MESH] [--no-occlusion] [--debug-view probes] [common options]
 #include <app.hpp>
+#include <shapes.hpp>
 
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/gl/gl.hpp>
 #include <ictinus/gl/objects.hpp>
 #include <ictinus/gl/program.hpp>
@@ -26,132 +27,10 @@ using namespace ictinus;
 
 namespace {
 
-struct Vertex {
-  vec3 position;
-  vec3 normal;
-};
-
-// A shape's index range in the shared buffers and its local box.
-struct Shape {
-  GLsizei first = 0;
-  GLsizei count = 0;
-  GLint base_vertex = 0;
-  Aabb box;
-};
-
-// One object: a shape placed by `model` (translation and positive scale).
-struct Object {
-  const Shape* shape = nullptr;
-  mat4 model{1.0f};
-  vec3 albedo{0.8f};
-};
-
-class ShapeBuilder {
- public:
-  Shape add(const std::vector<Vertex>& vertices, const std::vector<std::uint32_t>& indices) {
-    Shape s{GLsizei(indices_.size()), GLsizei(indices.size()), GLint(vertices_.size()), {}};
-    for (const Vertex& v : vertices) s.box.expand(v.position);
-    vertices_.insert(vertices_.end(), vertices.begin(), vertices.end());
-    indices_.insert(indices_.end(), indices.begin(), indices.end());
-    return s;
-  }
-  std::vector<Vertex> vertices_;
-  std::vector<std::uint32_t> indices_;
-};
-
-// The unit cube [0,1]^3, flat-shaded.
-Shape add_cube(ShapeBuilder& b) {
-  std::vector<Vertex> v;
-  std::vector<std::uint32_t> i;
-  for (int axis = 0; axis < 3; ++axis)
-    for (int side = 0; side < 2; ++side) {
-      vec3 n(0.0f);
-      n[axis] = side ? 1.0f : -1.0f;
-      const int u = (axis + 1) % 3, w = (axis + 2) % 3;
-      const auto base = std::uint32_t(v.size());
-      for (int c = 0; c < 4; ++c) {
-        vec3 p(0.0f);
-        p[axis] = float(side);
-        p[u] = float(c & 1);
-        p[w] = float(c >> 1);
-        v.push_back({p, n});
-      }
-      // Counter-clockwise seen from outside.
-      if (side)
-        i.insert(i.end(), {base, base + 1, base + 3, base, base + 3, base + 2});
-      else
-        i.insert(i.end(), {base, base + 3, base + 1, base, base + 2, base + 3});
-    }
-  return b.add(v, i);
-}
-
-// A cylinder of radius 1 from y = 0 to 1 around the y axis, with caps.
-Shape add_cylinder(ShapeBuilder& b, int segments) {
-  std::vector<Vertex> v;
-  std::vector<std::uint32_t> i;
-  for (int s = 0; s <= segments; ++s) {
-    const float a = 2.0f * std::numbers::pi_v<float> * float(s) / float(segments);
-    const vec3 n(std::cos(a), 0.0f, -std::sin(a));
-    v.push_back({n, n});
-    v.push_back({n + vec3(0, 1, 0), n});
-  }
-  for (std::uint32_t s = 0; s < std::uint32_t(segments); ++s)
-    i.insert(i.end(), {2 * s, 2 * s + 2, 2 * s + 1, 2 * s + 1, 2 * s + 2, 2 * s + 3});
-  for (int cap = 0; cap < 2; ++cap) {
-    const vec3 n(0.0f, cap ? 1.0f : -1.0f, 0.0f);
-    const auto centre = std::uint32_t(v.size());
-    v.push_back({vec3(0.0f, float(cap), 0.0f), n});
-    for (int s = 0; s <= segments; ++s) {
-      const float a = 2.0f * std::numbers::pi_v<float> * float(s) / float(segments);
-      v.push_back({vec3(std::cos(a), float(cap), -std::sin(a)), n});
-    }
-    for (std::uint32_t s = 0; s < std::uint32_t(segments); ++s)
-      if (cap)
-        i.insert(i.end(), {centre, centre + 1 + s, centre + 2 + s});
-      else
-        i.insert(i.end(), {centre, centre + 2 + s, centre + 1 + s});
-  }
-  return b.add(v, i);
-}
-
-// A UV sphere of radius 1 at the origin.
-Shape add_sphere(ShapeBuilder& b, int slices, int stacks) {
-  std::vector<Vertex> v;
-  std::vector<std::uint32_t> i;
-  for (int t = 0; t <= stacks; ++t)
-    for (int s = 0; s <= slices; ++s) {
-      const float theta = std::numbers::pi_v<float> * float(t) / float(stacks);
-      const float phi = 2.0f * std::numbers::pi_v<float> * float(s) / float(slices);
-      const vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
-      v.push_back({n, n});
-    }
-  const auto row = std::uint32_t(slices + 1);
-  for (std::uint32_t t = 0; t < std::uint32_t(stacks); ++t)
-    for (std::uint32_t s = 0; s < std::uint32_t(slices); ++s) {
-      const std::uint32_t a = t * row + s, c = a + row;
-      i.insert(i.end(), {a, c, a + 1, a + 1, c, c + 1});
-    }
-  return b.add(v, i);
-}
-
-Shape add_mesh(ShapeBuilder& b, const Mesh& mesh) {
-  std::vector<Vertex> v(mesh.vertex_count());
-  for (std::size_t k = 0; k < v.size(); ++k)
-    v[k] = {mesh.positions[k], mesh.normals.empty() ? vec3(0, 1, 0) : mesh.normals[k]};
-  return b.add(v, mesh.indices);
-}
-
-mat4 place(const vec3& offset, const vec3& scale) { return glm::scale(glm::translate(mat4(1.0f), offset), scale); }
-
-// The world box of an object: its shape's box corners, transformed.
-Aabb world_box(const Object& o) {
-  Aabb box;
-  for (int c = 0; c < 8; ++c) {
-    const vec3 corner = glm::mix(o.shape->box.min, o.shape->box.max, vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1));
-    box.expand(vec3(o.model * vec4(corner, 1.0f)));
-  }
-  return box;
-}
+using Vertex = samples::ShapeVertex;
+using samples::place;
+using samples::Shape;
+using Object = samples::PlacedShape;
 
 // The corridor: x in [-kCorridor, kCorridor], z from 0 to -kLength.
 constexpr float kCorridor = 4.0f, kLength = 60.0f, kWallHeight = 5.0f, kWallThickness = 0.4f;
@@ -235,27 +114,27 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   if (auto exit = app.parse(argc, argv)) return *exit;
 
-  ShapeBuilder builder;
-  Shape cube = add_cube(builder), column = add_cylinder(builder, 24), filler;
+  samples::ShapeBuilder builder;
+  Shape cube = builder.add_cube(), column = builder.add_cylinder(24), filler;
   const bool procedural = app.options().input.empty();
   if (procedural) {
-    filler = add_sphere(builder, 64, 32);
+    filler = builder.add_sphere(64, 32);
   } else {
     auto loaded = load_mesh(app.options().input, {}, Reporter::stderr_reporter());
     if (!loaded) return app.fail(loaded.error());
-    filler = add_mesh(builder, *loaded);
+    filler = builder.add_mesh(*loaded);
   }
   const std::vector<Object> objects = build_scene(&cube, &column, &filler, procedural);
   std::vector<occlusion::ClusterInput> clusters;
   Aabb scene;
   for (std::uint32_t k = 0; k < objects.size(); ++k) {
-    clusters.push_back({k, world_box(objects[k])});
+    clusters.push_back({k, objects[k].world_box()});
     scene.expand(clusters.back().box);
   }
   if (auto started = app.start(Sphere::around(scene)); !started) return app.fail(started.error());
 
-  const gl::Buffer vertex_buffer = gl::Buffer::of<Vertex>(builder.vertices_);
-  const gl::Buffer index_buffer = gl::Buffer::of<std::uint32_t>(builder.indices_);
+  const gl::Buffer vertex_buffer = gl::Buffer::of<Vertex>(builder.vertices());
+  const gl::Buffer index_buffer = gl::Buffer::of<std::uint32_t>(builder.indices());
   const gl::VertexArray vao = gl::VertexArray::create();
   glVertexArrayVertexBuffer(vao.id(), 0, vertex_buffer.id(), 0, sizeof(Vertex));
   glVertexArrayElementBuffer(vao.id(), index_buffer.id());

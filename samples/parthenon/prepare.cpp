@@ -1,17 +1,12 @@
 #include "prepare.hpp"
 
-#include <ictinus/videosky/sidecar.hpp>
-#include <ictinus/core/mesh_io.hpp>
-#include <ictinus/cbh/build.hpp>
 #include <ictinus/core/mesh.hpp>
-#include <ictinus/pb_geometry/build.hpp>
-#include <ictinus/pb_texture/bake.hpp>
-#include <ictinus/pb_texture/charts.hpp>
-#include <ictinus/pb_texture/pack.hpp>
+#include <ictinus/core/mesh_io.hpp>
+#include <ictinus/pipeline/pack_scene.hpp>
 #include <ictinus/scene/parthenon.hpp>
-#include <ictinus/shlight/bake.hpp>
 #include <ictinus/streaming/package.hpp>
 #include <ictinus/videosky/preprocess.hpp>
+#include <ictinus/videosky/sidecar.hpp>
 #include <ictinus/videosky/sky_model.hpp>
 
 #include <unistd.h>
@@ -53,47 +48,6 @@ Result<void> build_once(const fs::path& folder, Sound&& sound, Make&& make) {
   return {};
 }
 
-// The progressive buffers of `mesh` (freed once built and baked), their textures
-// when `charts` is set (several charts per cluster, the albedo from the vertex
-// colours), their coarse buffer hierarchy (textured from the coarse atlas) and the
-// package at `path`; the cluster count and the file's bytes.
-struct Packed {
-  std::size_t clusters = 0;
-  std::uint64_t bytes = 0;
-};
-Result<Packed> pack(Mesh mesh, pb_geometry::BuildOptions options, const std::optional<pb_texture::ChartOptions>& charts,
-                    const fs::path& path, const Reporter& reporter) {
-  auto chart_set = std::make_shared<pb_texture::ChartSet>();
-  if (charts) options.chart_uvs = pb_texture::chart_uv_provider(chart_set, *charts, reporter);
-  auto pm = pb_geometry::build_progressive_mesh(mesh, options, reporter);
-  if (!pm) return pm.error();
-  pb_texture::TextureSet textures;
-  if (charts) {
-    auto baked = pb_texture::bake_textures(
-        mesh, *chart_set, {.lod_count = pm->lod_count, .material = pb_texture::MaterialSource::kVertexColors},
-        reporter);
-    if (!baked) return baked.error();
-    textures = std::move(*baked);
-    *chart_set = {};
-  }
-  mesh = Mesh{};
-  auto coarse = cbh::build_coarse_buffer(*pm);
-  if (!coarse) return coarse.error();
-  streaming::WriteOptions write;
-  pb_texture::CoarseAtlas atlas;
-  if (charts) {
-    auto built = pb_texture::build_coarse_atlas(*pm, textures);
-    if (!built) return built.error();
-    atlas = std::move(*built);
-    if (auto moved = pb_texture::rewrite_coarse_uvs(atlas, *coarse); !moved) return moved.error();
-    write.textures = &textures;
-    write.cbh_atlas = &atlas;
-  }
-  auto written = streaming::write_package(path, *pm, *coarse, write, reporter);
-  if (!written) return written.error();
-  return Packed{pm->clusters.size(), written->file_bytes};
-}
-
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -128,27 +82,23 @@ Result<fs::path> prepare_scene(const fs::path& cache, const SceneSettings& setti
     if (!mesh) return mesh.error();
     reporter.info("  generated " + std::to_string(mesh->triangle_count()) + " triangles in " +
                   std::to_string(int(seconds_since(start))) + " s");
-    auto ao = shlight::bake_ambient_occlusion(
-        *mesh, {.rays_per_vertex = settings.ao_rays, .max_distance = settings.ao_distance}, reporter);
-    if (!ao) return ao.error();
-    const std::vector<vec4> ambient = ao->ambient_stream();
-    std::optional<pb_texture::ChartOptions> charts;
+    pipeline::PackOptions pack;
+    pack.build = {.cluster_triangles = settings.cluster_triangles, .max_cluster_radius = settings.cluster_radius};
+    pack.bent_normals = {.rays_per_vertex = settings.ao_rays, .max_distance = settings.ao_distance};
     if (settings.textures) {
-      charts.emplace();
-      charts->several_charts_per_cluster = true;  // the temple's many small closed parts keep their clusters
-      charts->texture.texel_budget = std::int64_t(settings.texels_per_triangle * double(mesh->triangle_count()));
+      pack.textures = true;
+      pack.texture_package = false;  // the package's own texture chunks are what the demo streams
+      pack.material = pb_texture::MaterialSource::kVertexColors;
+      pack.charts.several_charts_per_cluster = true;  // the temple's many small closed parts keep their clusters
+      pack.charts.texture.texel_budget = std::int64_t(settings.texels_per_triangle * double(mesh->triangle_count()));
     } else {
       mesh->colors.clear();  // the marble is procedural in the shader (parthenon/marble.glsl)
     }
-    auto packed = pack(std::move(*mesh),
-                       {.cluster_triangles = settings.cluster_triangles,
-                        .max_cluster_radius = settings.cluster_radius,
-                        .vertex_ambient = ambient},
-                       charts, scratch / "scene.ipb", reporter);
+    auto packed = pipeline::pack_mesh(std::move(*mesh), scratch / "scene.ipb", pack, reporter, "parthenon");
     if (!packed) return packed.error();
     reporter.info("  packed " + std::to_string(packed->clusters) + " clusters into " +
-                  std::to_string(packed->bytes / 1000000) + " MB in " + std::to_string(int(seconds_since(start))) +
-                  " s in all");
+                  std::to_string(packed->package.file_bytes / 1000000) + " MB in " +
+                  std::to_string(int(seconds_since(start))) + " s in all");
     return {};
   });
   if (!made) return made.error();
@@ -182,11 +132,10 @@ Result<fs::path> prepare_statue(const fs::path& cache, const fs::path& mesh_path
     const vec3 floor_centre(box.center().x, box.min.y, box.center().z);
     for (vec3& p : mesh->positions) p = (p - floor_centre) * scale;
     mesh->colors.clear();  // marble, as the temple (parthenon/marble.glsl)
-    auto ao = shlight::bake_ambient_occlusion(*mesh, {.rays_per_vertex = 64}, reporter);
-    if (!ao) return ao.error();
-    const std::vector<vec4> ambient = ao->ambient_stream();
-    auto packed = pack(std::move(*mesh), {.cluster_triangles = 2048, .vertex_ambient = ambient}, std::nullopt,
-                       scratch / "statue.ipb", reporter);
+    pipeline::PackOptions pack;
+    pack.build.cluster_triangles = 2048;
+    pack.bent_normals.rays_per_vertex = 64;
+    auto packed = pipeline::pack_mesh(std::move(*mesh), scratch / "statue.ipb", pack, reporter, mesh_path.string());
     if (!packed) return packed.error();
     return {};
   });

@@ -1,16 +1,13 @@
 // samples/parthenon/prepare.hpp: the demo's data, made on first run and cached.
 //
 //   scene:  scene::generate_parthenon (the procedural temple on its rock, its marble
-//           and limestone as vertex colours) ->
-//           shlight::bake_ambient_occlusion (bent normals + AO per vertex, Embree) ->
-//           pb_geometry::build_progressive_mesh (clusters, 5 LODs, the ambient stream,
-//           with textures the chart UVs of pb_texture, several charts per cluster) ->
-//           with textures pb_texture::bake_textures (albedo from the vertex colours, the
-//           normal map from LOD 0) and the CBH atlas -> cbh::build_coarse_buffer ->
-//           streaming::write_package (scene.ipb);
-//   statue: a DATA.md scan (the talk's instancing example draws dragons), turned
-//           and scaled into the pediments' statue places -> shlight AO ->
-//           pb_geometry -> cbh -> statue.ipb, instanced on the pediments and the rock;
+//           and limestone as vertex colours) -> pipeline::pack_mesh (bent normals +
+//           AO per vertex, clusters, 5 LODs with the ambient stream, with textures
+//           several charts per cluster and the albedo baked from the vertex colours,
+//           the CBH with its atlas) -> scene.ipb;
+//   statue: a scan (the talk's instancing example draws dragons), turned and
+//           scaled into the pediments' statue places -> pipeline::pack_mesh (AO,
+//           2048-triangle clusters) -> statue.ipb, instanced on the pediments and the rock;
 //   sky:    videosky::render_sky_frame over a summer day in Athens (06:00 to 19:00,
 //           one frame per quarter hour) -> videosky::encode_sky (sky.isky + video).
 //
@@ -18,9 +15,9 @@
 // interrupted or concurrent run never leaves (or sees) half of one.
 #pragma once
 
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/log.hpp>
 #include <ictinus/core/math.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/scene/parthenon.hpp>
 

@@ -5,8 +5,8 @@
 // the talk's picture; `--no-geomorph` shows the popping the morph removes.
 #include <app.hpp>
 
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_geometry/gl_renderer.hpp>
 #include <ictinus/streaming/package.hpp>

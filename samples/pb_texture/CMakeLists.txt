@@ -1,1 +1,1 @@
-ictinus_add_sample(NAME pb_texture_sample SOURCES main.cpp LIBS ictinus::pipeline ictinus::pb_texture_bake ictinus::pb_geometry_bake ictinus::pb_texture_gl ictinus::streaming_bake ictinus::shlight_bake)
+ictinus_add_sample(NAME pb_texture_sample SOURCES main.cpp LIBS ictinus::pipeline ictinus::pb_texture_gl)

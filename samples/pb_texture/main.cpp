@@ -1,6 +1,6 @@
-// pb_texture_sample: textured progressive buffers end to end. Builds (or reads)
-// a progressive mesh with straight-boundary charts, bakes (or reads) per-cluster
-// textures whose LOD i is mip level i, and draws each cluster at the LOD of its
+// pb_texture_sample: textured progressive buffers end to end. Packs a mesh once
+// (pipeline::pack_scene into the cache: straight-boundary charts, per-cluster
+// textures whose LOD i is mip level i) or reads a package, and draws each cluster at the LOD of its
 // band with the texture blended by the vertex geomorph weight (Sander & Mitchell
 // 2005; the talk's "Texture LOD"). Default input: the Stanford bunny in procedural
 // marble. `--blend one-fetch` uses the talk's improvement (one fetch at mip
@@ -9,15 +9,11 @@
 // Embree caster) that scale the ambient term, `--debug-view occlusion` shows them.
 #include <app.hpp>
 #include <cache.hpp>
+#include <packages.hpp>
 
-#include <ictinus/core/mesh_io.hpp>
-#include <ictinus/core/mesh.hpp>
-#include <ictinus/pb_geometry/build.hpp>
-#include <ictinus/pb_texture/bake.hpp>
-#include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_texture/gl_renderer.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
-#include <ictinus/shlight/bake.hpp>
+#include <ictinus/pipeline/pack_scene.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <imgui.h>
@@ -38,53 +34,29 @@ struct Loaded {
 
 fs::path default_input() { return samples::data_root() / "meshes/bunny00.off"; }
 
-Result<Loaded> load_or_build(const std::string& input, pb_geometry::BuildOptions build, ChartOptions chart_options,
-                             const BakeOptions& bake, int ao_rays) {
+// The progressive buffers and textures of `input`: a package's own (its texture
+// chunks, else the .ipt beside it), or a mesh packed once into the cache with
+// charts and baked textures, losslessly so the sample draws exactly what was built.
+Result<Loaded> load(const fs::path& input, const pipeline::PackOptions& pack, const std::string& variant) {
+  auto path = samples::package_of(input, pack, variant);
+  if (!path) return path.error();
+  auto package = streaming::Package::open(*path);
+  if (!package) return package.error();
+  auto mesh = package->read_all();
+  if (!mesh) return mesh.error();
   Loaded out;
-  if (fs::path(input).extension() == ".ipb") {
-    auto package = streaming::Package::open(input);
-    if (!package) return package.error();
-    auto mesh = package->read_all();
-    if (!mesh) return mesh.error();
-    if (package->info().has_textures) {  // the package's own texture chunks (AO included where baked)
-      auto set = package->read_textures();
-      if (!set) return set.error();
-      out.mesh = std::move(*mesh);
-      out.textures = std::move(*set);
-      return out;
-    }
-    const fs::path textures = fs::path(input).replace_extension(".ipt");
-    if (!fs::exists(textures)) return make_error(textures.string(), "missing: write it with ictinus-pack --textures");
-    auto set = read_texture_package(textures);
+  out.mesh = std::move(*mesh);
+  if (package->info().has_textures) {  // the package's own texture chunks (AO included where baked)
+    auto set = package->read_textures();
     if (!set) return set.error();
-    out.mesh = std::move(*mesh);
     out.textures = std::move(*set);
     return out;
   }
-  auto mesh = load_mesh(input, {}, Reporter::stderr_reporter());
-  if (!mesh) return mesh.error();
-  const Reporter progress = Reporter::stderr_reporter(LogLevel::kWarning, /*progress=*/true);
-  auto charts = std::make_shared<ChartSet>();
-  chart_options.texture.lod_count = build.lod_count;
-  chart_options.texture.occlusion = ao_rays > 0;
-  build.chart_uvs = chart_uv_provider(charts, chart_options, progress);
-  auto pm = pb_geometry::build_progressive_mesh(*mesh, build, progress);
-  if (!pm) return Error{input + ": " + pm.error().message};
-  BakeOptions b = bake;
-  b.lod_count = pm->lod_count;
-  std::optional<shlight::AoCaster> caster;
-  if (ao_rays > 0) {
-    auto created = shlight::AoCaster::create(*mesh, {.rays_per_vertex = ao_rays});
-    if (!created) return Error{input + ": " + created.error().message};
-    caster.emplace(std::move(*created));
-    b.ambient_occlusion = [&caster](std::span<const vec3> points, std::span<const vec3> normals, std::uint32_t first) {
-      return caster->occlusion(points, normals, nullptr, first);
-    };
-  }
-  auto textures = bake_textures(*mesh, *charts, b, progress);
-  if (!textures) return Error{input + ": " + textures.error().message};
-  out.mesh = std::move(*pm);
-  out.textures = std::move(*textures);
+  const fs::path textures = fs::path(*path).replace_extension(".ipt");
+  if (!fs::exists(textures)) return make_error(textures.string(), "missing: write it with ictinus-pack --textures");
+  auto set = read_texture_package(textures);
+  if (!set) return set.error();
+  out.textures = std::move(*set);
   return out;
 }
 
@@ -101,7 +73,6 @@ int main(int argc, char** argv) {
   app.set_debug_views({"charts", "stretch", "texel-density", "occlusion"});
   pb_geometry::BuildOptions build;
   ChartOptions chart_options;
-  BakeOptions bake;
   TexturedDrawOptions draw;
   bool no_geomorph = false, no_normal_map = false;
   float k = 0.0f;
@@ -137,13 +108,24 @@ int main(int argc, char** argv) {
                  "when baking: half-resolution ambient occlusion textures with this many rays per texel (0: none)")
       ->check(CLI::Range(0, 1 << 16));
   if (auto exit = app.parse(argc, argv)) return *exit;
-  bake.material = material == "marble"          ? MaterialSource::kMarble
+  pipeline::PackOptions pack;
+  pack.build = build;
+  pack.textures = true;
+  pack.charts = chart_options;
+  pack.material = material == "marble"          ? MaterialSource::kMarble
                   : material == "vertex-colors" ? MaterialSource::kVertexColors
                   : material == "texture"       ? MaterialSource::kBaseColorTexture
                                                 : MaterialSource::kAuto;
-  const std::string input = app.options().input.empty() ? default_input().string() : app.options().input;
+  pack.ao_texture_rays = ao_rays;
+  pack.quantize = false;
+  pack.texture_package = false;
+  const std::string variant = "l" + std::to_string(build.lod_count) + "_c" + std::to_string(build.cluster_triangles) +
+                              "_t" + std::to_string(chart_options.texture.texel_budget) +
+                              (chart_options.several_charts_per_cluster ? "_several" : "") + "_" + material + "_ao" +
+                              std::to_string(ao_rays);
+  const fs::path input = app.options().input.empty() ? default_input() : fs::path(app.options().input);
 
-  auto loaded = load_or_build(input, build, chart_options, bake, ao_rays);
+  auto loaded = load(input, pack, variant);
   if (!loaded) return app.fail(loaded.error());
   const pb_geometry::ProgressiveMesh& mesh = loaded->mesh;
   const float safe_k = LodBands::min_k(mesh.max_cluster_radius, draw.bands.s);
@@ -159,7 +141,7 @@ int main(int argc, char** argv) {
                                         : TextureView::kTextured;
 
   if (auto started = app.start(Sphere::around(mesh.bounds)); !started) return app.fail(started.error());
-  auto renderer = TexturedRenderer::create(mesh, loaded->textures);
+  auto renderer = pb_texture::GlRenderer::create(mesh, loaded->textures);
   if (!renderer) return app.fail(renderer.error());
 
   pb_geometry::DrawStats last;

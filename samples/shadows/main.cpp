@@ -11,8 +11,8 @@
 
 #include "scene.hpp"
 
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/gl/gl.hpp>
 #include <ictinus/gl/program.hpp>
 #include <ictinus/shadows/gl_shadows.hpp>
@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
   if (auto started = app.start(Sphere::around(framed)); !started) return app.fail(started.error());
   geometry.upload();
 
-  auto renderer = shadows::ShadowRenderer::create(app.options().size, map_size);
+  auto renderer = shadows::GlShadows::create(app.options().size, map_size);
   if (!renderer) return app.fail(renderer.error());
   shadows::ShadowSettings settings;
   settings.taps = amortized ? shadows::kAmortizedTaps : pcf;

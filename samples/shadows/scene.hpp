@@ -4,6 +4,8 @@
 // draws (casters into the shadow map, the scene into the G-buffer).
 #pragma once
 
+#include <shapes.hpp>
+
 #include <ictinus/core/bounds.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/result.hpp>
@@ -21,119 +23,18 @@
 
 namespace ictinus::shadows_sample {
 
-struct Vertex {
-  vec3 position;
-  vec3 normal;
-};
+using Vertex = samples::ShapeVertex;
+using Shape = samples::Shape;
+using Object = samples::PlacedShape;  // id: 0..255, written to the normal target's alpha
+using samples::place;
 
-// A mesh's index range in the shared buffers, and its local box.
-struct Shape {
-  GLsizei first = 0;
-  GLsizei count = 0;
-  GLint base_vertex = 0;
-  Aabb box;
-};
-
-struct Object {
-  const Shape* shape = nullptr;
-  mat4 model{1.0f};
-  vec3 albedo{0.8f};
-  int id = 0;  // 0..255, written to the normal target's alpha
-
-  Aabb world_box() const {
-    Aabb b;
-    for (int c = 0; c < 8; ++c)
-      b.expand(
-          vec3(model * vec4(glm::mix(shape->box.min, shape->box.max, vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1)), 1)));
-    return b;
-  }
-};
-
-inline mat4 place(const vec3& offset, const vec3& scale) {
-  return glm::scale(glm::translate(mat4(1.0f), offset), scale);
-}
-
-class Geometry {
+// samples::ShapeBuilder's shapes in GL, drawn with the shadows sample's programs.
+class Geometry : public samples::ShapeBuilder {
  public:
-  Shape add(const std::vector<Vertex>& v, const std::vector<std::uint32_t>& i) {
-    Shape s{GLsizei(indices_.size()), GLsizei(i.size()), GLint(vertices_.size()), {}};
-    for (const Vertex& x : v) s.box.expand(x.position);
-    vertices_.insert(vertices_.end(), v.begin(), v.end());
-    indices_.insert(indices_.end(), i.begin(), i.end());
-    return s;
-  }
-
-  // The unit cube [0,1]^3, flat-shaded, counter-clockwise outside.
-  Shape add_cube() {
-    std::vector<Vertex> v;
-    std::vector<std::uint32_t> i;
-    for (int axis = 0; axis < 3; ++axis)
-      for (int side = 0; side < 2; ++side) {
-        vec3 n(0.0f);
-        n[axis] = side ? 1.0f : -1.0f;
-        const int u = (axis + 1) % 3, w = (axis + 2) % 3;
-        const auto base = std::uint32_t(v.size());
-        for (int c = 0; c < 4; ++c) {
-          vec3 p(0.0f);
-          p[axis] = float(side);
-          p[u] = float(c & 1);
-          p[w] = float(c >> 1);
-          v.push_back({p, n});
-        }
-        if (side)
-          i.insert(i.end(), {base, base + 1, base + 3, base, base + 3, base + 2});
-        else
-          i.insert(i.end(), {base, base + 3, base + 1, base, base + 2, base + 3});
-      }
-    return add(v, i);
-  }
-
-  // A cylinder of radius 1 from y = 0 to 1, with caps.
-  Shape add_cylinder(int segments) {
-    std::vector<Vertex> v;
-    std::vector<std::uint32_t> i;
-    for (int s = 0; s <= segments; ++s) {
-      const float a = 2.0f * std::numbers::pi_v<float> * float(s) / float(segments);
-      const vec3 n(std::cos(a), 0.0f, -std::sin(a));
-      v.push_back({n, n});
-      v.push_back({n + vec3(0, 1, 0), n});
-    }
-    for (std::uint32_t s = 0; s < std::uint32_t(segments); ++s)
-      i.insert(i.end(), {2 * s, 2 * s + 2, 2 * s + 1, 2 * s + 1, 2 * s + 2, 2 * s + 3});
-    for (int cap = 0; cap < 2; ++cap) {
-      const vec3 n(0.0f, cap ? 1.0f : -1.0f, 0.0f);
-      const auto centre = std::uint32_t(v.size());
-      v.push_back({vec3(0.0f, float(cap), 0.0f), n});
-      for (int s = 0; s <= segments; ++s) {
-        const float a = 2.0f * std::numbers::pi_v<float> * float(s) / float(segments);
-        v.push_back({vec3(std::cos(a), float(cap), -std::sin(a)), n});
-      }
-      for (std::uint32_t s = 0; s < std::uint32_t(segments); ++s)
-        if (cap)
-          i.insert(i.end(), {centre, centre + 1 + s, centre + 2 + s});
-        else
-          i.insert(i.end(), {centre, centre + 2 + s, centre + 1 + s});
-    }
-    return add(v, i);
-  }
-
-  // The square [-1,1] x [-1,1] at y = 0, facing +y.
-  Shape add_ground() {
-    const vec3 n(0, 1, 0);
-    return add({{{-1, 0, -1}, n}, {{1, 0, -1}, n}, {{1, 0, 1}, n}, {{-1, 0, 1}, n}}, {0, 2, 1, 0, 3, 2});
-  }
-
-  Shape add_mesh(const Mesh& mesh) {
-    std::vector<Vertex> v(mesh.vertex_count());
-    for (std::size_t k = 0; k < v.size(); ++k)
-      v[k] = {mesh.positions[k], mesh.normals.empty() ? vec3(0, 1, 0) : mesh.normals[k]};
-    return add(v, mesh.indices);
-  }
-
   // Uploads the buffers and builds the vertex array (call once, after every add).
   void upload() {
-    vertex_buffer_ = gl::Buffer::of<Vertex>(vertices_);
-    index_buffer_ = gl::Buffer::of<std::uint32_t>(indices_);
+    vertex_buffer_ = gl::Buffer::of<Vertex>(vertices());
+    index_buffer_ = gl::Buffer::of<std::uint32_t>(indices());
     vao_ = gl::VertexArray::create();
     glVertexArrayVertexBuffer(vao_.id(), 0, vertex_buffer_.id(), 0, sizeof(Vertex));
     glVertexArrayElementBuffer(vao_.id(), index_buffer_.id());
@@ -167,8 +68,6 @@ class Geometry {
   }
 
  private:
-  std::vector<Vertex> vertices_;
-  std::vector<std::uint32_t> indices_;
   gl::Buffer vertex_buffer_, index_buffer_;
   gl::VertexArray vao_;
 };

@@ -12,9 +12,9 @@
 #include <app.hpp>
 #include <cache.hpp>
 
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/image_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh_ops.hpp>
 #include <ictinus/shlight/bake.hpp>
 #include <ictinus/shlight/gl_renderer.hpp>
@@ -196,7 +196,7 @@ int main(int argc, char** argv) {
   for (float ao : bake->ambient_occlusion) ao_mean += ao / double(bake->ambient_occlusion.size());
 
   if (auto started = app.start(Sphere{vec3(0.0f, 0.5f, 0.0f), 0.9f}); !started) return app.fail(started.error());
-  auto renderer = ShlightRenderer::create();
+  auto renderer = shlight::GlRenderer::create();
   if (!renderer) return app.fail(renderer.error());
   auto id = renderer->upload(mesh, *bake);
   if (!id) return app.fail(id.error());

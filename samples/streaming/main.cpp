@@ -8,15 +8,10 @@
 // package's per-cluster textures with the geometry and blends each buffer's
 // texture towards the next coarser LOD's by the geomorph weight (pb_texture).
 #include <app.hpp>
+#include <packages.hpp>
 
-#include <ictinus/core/mesh_io.hpp>
-#include <ictinus/cbh/build.hpp>
-#include <ictinus/core/mesh.hpp>
-#include <ictinus/pb_geometry/build.hpp>
-#include <ictinus/pb_texture/bake.hpp>
-#include <ictinus/pb_texture/charts.hpp>
-#include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/pipeline/gl_streamer.hpp>
+#include <ictinus/pipeline/pack_scene.hpp>
 #include <ictinus/streaming/lod_control.hpp>
 #include <ictinus/streaming/package.hpp>
 
@@ -27,49 +22,6 @@
 #include <thread>
 
 using namespace ictinus;
-
-namespace {
-
-// A mesh is packed once into the system's temporary folder (with charts and baked
-// textures when `textured`, as ictinus-pack --textures does); a package is used as is.
-Result<std::filesystem::path> package_for(const std::filesystem::path& input, int cluster_triangles, bool textured) {
-  if (input.extension() == ".ipb") return input;
-  auto mesh = load_mesh(input, {}, Reporter::stderr_reporter());
-  if (!mesh) return mesh.error();
-  const Reporter progress = Reporter::stderr_reporter(LogLevel::kWarning, /*progress=*/true);
-  pb_geometry::BuildOptions build{.cluster_triangles = cluster_triangles};
-  auto charts = std::make_shared<pb_texture::ChartSet>();
-  if (textured) build.chart_uvs = pb_texture::chart_uv_provider(charts, {}, progress);
-  auto pm = pb_geometry::build_progressive_mesh(*mesh, build, progress);
-  if (!pm) return pm.error();
-  streaming::WriteOptions write;
-  pb_texture::TextureSet textures;
-  if (textured) {
-    auto baked = pb_texture::bake_textures(*mesh, *charts, {.lod_count = pm->lod_count}, progress);
-    if (!baked) return make_error(input.string(), baked.error().message);
-    textures = std::move(*baked);
-    write.textures = &textures;
-  }
-  auto coarse = cbh::build_coarse_buffer(*pm);
-  if (!coarse) return coarse.error();
-  pb_texture::CoarseAtlas atlas;
-  if (textured) {  // the CBH textured from the atlas of the coarsest textures
-    auto built = pb_texture::build_coarse_atlas(*pm, textures);
-    if (!built) return make_error(input.string(), built.error().message);
-    atlas = std::move(*built);
-    if (auto r = pb_texture::rewrite_coarse_uvs(atlas, *coarse); !r)
-      return make_error(input.string(), r.error().message);
-    write.cbh_atlas = &atlas;
-  }
-  const auto dir = std::filesystem::temp_directory_path() / "ictinus_streaming";
-  std::filesystem::create_directories(dir);
-  const auto path =
-      dir / (input.stem().string() + "_" + std::to_string(cluster_triangles) + (textured ? "_textured" : "") + ".ipb");
-  if (auto written = streaming::write_package(path, *pm, *coarse, write, progress); !written) return written.error();
-  return path;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   samples::App app("streaming_sample",
@@ -106,7 +58,14 @@ int main(int argc, char** argv) {
                "weight; a mesh is packed with baked textures");
   if (auto exit = app.parse(argc, argv)) return *exit;
 
-  auto path = package_for(app.options().input, cluster_triangles, textured);
+  // A mesh is packed once into the cache (with charts and baked textures when
+  // `textured`, as ictinus-pack --textures does); a package is used as is.
+  pipeline::PackOptions pack;
+  pack.build.cluster_triangles = cluster_triangles;
+  pack.textures = textured;
+  pack.texture_package = false;
+  auto path = samples::package_of(app.options().input, pack,
+                                  "c" + std::to_string(cluster_triangles) + (textured ? "_textured" : ""));
   if (!path) return app.fail(path.error());
   auto package = streaming::Package::open(*path);
   if (!package) return app.fail(package.error());

@@ -10,12 +10,12 @@
 #include <app.hpp>
 #include <cache.hpp>
 
-#include <ictinus/videosky/sidecar.hpp>
 #include <ictinus/gl/gl.hpp>
 #include <ictinus/gl/objects.hpp>
 #include <ictinus/gl/program.hpp>
 #include <ictinus/videosky/gl_player.hpp>
 #include <ictinus/videosky/preprocess.hpp>
+#include <ictinus/videosky/sidecar.hpp>
 #include <ictinus/videosky/sky_model.hpp>
 
 #include <ictinus/videosky/videosky_interface.h>
@@ -125,9 +125,9 @@ int main(int argc, char** argv) {
 
   const Sphere scene{vec3(0.0f), 86.0f};  // the whole ground: it reaches the far plane
   if (auto started = app.start(scene); !started) return app.fail(started.error());
-  auto player = GlSkyPlayer::open(input, {.use_flow = !no_flow});
+  auto player = GlPlayer::open(input, {.use_flow = !no_flow});
   if (!player) return app.fail(player.error());
-  GlSkyPlayer& sky = **player;
+  GlPlayer& sky = **player;
   const int frame_count = sky.sidecar().frame_count;
 
   std::vector<Vertex> vertices;

@@ -4,8 +4,8 @@
 // LOD modules: a closed mesh must show no magenta from outside.
 #include <app.hpp>
 
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/gl/gl.hpp>
 #include <ictinus/gl/objects.hpp>
 #include <ictinus/gl/program.hpp>

@@ -6,6 +6,18 @@
 
 #define PB_VERTEX_BYTES 32
 
+// The uniform locations of the progressive-buffer program family: geomorph.vert,
+// geomorph_parent_index.vert, cbh/coarse.vert and every fragment shader drawn after
+// them (pb_geometry's, pb_texture's, streaming's, an application's). One registry,
+// so no two parts of one program take the same location:
+//    0 .. 15  pb_geometry (PB_UNIFORM_*; cbh_interface.h's CBH_UNIFORM_* are the same)
+//   16 .. 31  pb_texture (PBT_UNIFORM_*, pbt_interface.h)
+//   32 .. 63  PB_BATCHED's per-LOD morph arrays (PB_UNIFORM_MORPH_STARTS, PB_UNIFORM_INV_ZONES)
+//   64 .. 79  the application's own fragment shader uniforms (PB_UNIFORM_APPLICATION + n)
+#define PB_UNIFORM_TEXTURE_FIRST 16
+#define PB_UNIFORM_APPLICATION 64
+#define PB_UNIFORM_APPLICATION_END 80
+
 #define PB_ATTRIB_FINE_POSITION_U 0
 #define PB_ATTRIB_FINE_NORMAL_V 1
 #define PB_ATTRIB_COARSE_POSITION_U 2

@@ -1,26 +1,14 @@
-// The lighting uniform block of shade.frag and sky.frag, mirrored by
-// ictinus::shlight::LightingBlock (std140, SHL_LIGHTING_BYTES), and the helpers
-// both use.
+// The lighting uniform block of shade.frag and sky.frag (its layout,
+// LightingBlock, is shlight_blocks.h's, shared with C++), and the helpers both use.
 #ifndef ICTINUS_SHLIGHT_LIGHTING_GLSL
 #define ICTINUS_SHLIGHT_LIGHTING_GLSL
 
 #include "shlight_interface.h"
 #include "sh.glsl"
 
-struct ShlightCondition {
-  ShCartesian irradiance;  // the sky without its sun
-  ShCartesian radiance;    // the sky colour (haze)
-  vec4 sun_direction;      // xyz: unit, toward the sun
-  vec4 sun_irradiance;     // rgb
-};
+#include "shlight_blocks.h"
 
-layout(std140, binding = SHL_BINDING_LIGHTING) uniform ShlightLighting {
-  ShlightCondition u_condition[2];
-  vec4 u_albedo_exposure;  // rgb albedo, exposure
-  vec4 u_haze;             // density, start, horizon width (radians), fade
-  vec4 u_clouds;           // height, strength, start
-  vec4 u_detail;           // scale, strength
-};
+layout(std140, binding = SHL_BINDING_LIGHTING) uniform ShlightLighting { LightingBlock u_lighting; };
 
 const float kShlightPi = 3.14159265358979;
 
@@ -34,12 +22,12 @@ vec2 shlight_latlong_uv(vec3 d) {
 vec3 shlight_haze_color(vec3 view_dir) {
   vec3 h = vec3(view_dir.x, 0.0, view_dir.z);
   h = dot(h, h) > 1e-8 ? normalize(h) : vec3(0.0, 0.0, -1.0);
-  return max(mix(sh_evaluate(u_condition[0].radiance, h), sh_evaluate(u_condition[1].radiance, h), u_haze.w), 0.0);
+  return max(mix(sh_evaluate(u_lighting.condition[0].radiance, h), sh_evaluate(u_lighting.condition[1].radiance, h), u_lighting.haze.w), 0.0);
 }
 
 // Linear radiance -> display: exposure, 1 - exp(-x), sRGB encoding.
 vec3 shlight_display(vec3 radiance) {
-  vec3 c = 1.0 - exp(-max(radiance, 0.0) * u_albedo_exposure.w);
+  vec3 c = 1.0 - exp(-max(radiance, 0.0) * u_lighting.albedo_exposure.w);
   return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
 }
 

@@ -8,11 +8,7 @@
 #define ICTINUS_SHLIGHT_SH_GLSL
 
 // std140: 7 vec4s, 112 bytes (static_assert'ed on the C++ side).
-struct ShCartesian {
-  vec4 linear[3];     // r, g, b: (x, y, z, constant)
-  vec4 quadratic[3];  // r, g, b: coefficients of (xy, yz, zz, zx)
-  vec4 xx_yy;         // rgb: coefficient of x^2 - y^2
-};
+#include "shlight_blocks.h"  // ShCartesian
 
 // The function the SH represents at unit direction n (irradiance or radiance,
 // whichever was packed).

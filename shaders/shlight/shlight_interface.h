@@ -1,6 +1,6 @@
 // Locations and binding points shared by shlight_gl (C++) and shaders/shlight (GLSL).
-// The lighting block's C++ mirror is ictinus::shlight::gl::LightingBlock
-// (include/ictinus/shlight/gl_renderer.hpp), static_assert'ed to SHL_LIGHTING_BYTES.
+// The lighting block's layout is LightingBlock in shlight_blocks.h, one definition
+// for both languages, static_assert'ed to SHL_LIGHTING_BYTES.
 #ifndef ICTINUS_SHLIGHT_INTERFACE_H
 #define ICTINUS_SHLIGHT_INTERFACE_H
 

@@ -17,7 +17,7 @@ void main() {
   vec3 d = normalize(far.xyz / far.w - u_eye);
   vec2 uv = shlight_latlong_uv(d);
   // Explicit LOD: the longitude seam would otherwise pick a tiny mip (there is one level anyway).
-  vec3 sky = mix(textureLod(u_sky, uv, 0.0).xyz, textureLod(u_sky_b, uv, 0.0).xyz, u_haze.w);
-  if (u_haze.z > 0.0) sky = mix(sky, shlight_haze_color(d), (1.0 - smoothstep(0.0, u_haze.z, abs(d.y))) * 0.8);
+  vec3 sky = mix(textureLod(u_sky, uv, 0.0).xyz, textureLod(u_sky_b, uv, 0.0).xyz, u_lighting.haze.w);
+  if (u_lighting.haze.z > 0.0) sky = mix(sky, shlight_haze_color(d), (1.0 - smoothstep(0.0, u_lighting.haze.z, abs(d.y))) * 0.8);
   out_color = vec4(shlight_display(sky), 1.0);
 }

@@ -5,8 +5,8 @@
 //
 //   cmake -S . -B build-rel -G Ninja -DCMAKE_BUILD_TYPE=Release -DICTINUS_BUILD_BENCHMARKS=ON
 //   cmake --build build-rel --target bench_pb_geometry && ./build-rel/bin/bench_pb_geometry
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 
 #include <benchmark/benchmark.h>

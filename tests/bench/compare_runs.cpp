@@ -1,8 +1,8 @@
 // compare_runs A_STATS A_FRAMES B_STATS B_FRAMES: the side-by-side of two sample
 // runs over the same camera path: frame times, triangles and draw calls from
 // their --stats files, and the PSNR of B's frames against A's (frame_NNNN.png).
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 
 #include <nlohmann/json.hpp>
 

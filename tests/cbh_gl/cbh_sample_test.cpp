@@ -2,8 +2,8 @@
 // default camera path: the CBH draws the same image as drawing every cluster
 // separately (no pop when a cluster moves into the coarse buffer), and in the far
 // view a handful of draw calls covers every cluster.
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 
 #include "../common/sample_runner.hpp"
 

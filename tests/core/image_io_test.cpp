@@ -1,8 +1,8 @@
 // Image reading and writing: the real DWAB skies, round trips through every
 // writer, channel order against files OpenCV wrote in its own BGR order, and
 // the errors the header promises.
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>

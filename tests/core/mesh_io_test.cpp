@@ -2,8 +2,8 @@
 // written here whose right answer is known: counts, closedness, normal
 // orientation, welding, triangulation, round trips, glTF transforms and
 // textures, and every kind of bad input the header promises an error for.
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh_ops.hpp>
 
 #include <gtest/gtest.h>

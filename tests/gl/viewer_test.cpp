@@ -1,11 +1,11 @@
 // The viewer sample end to end, headless: what it draws is checked against an
 // independent CPU rasterization, the backfaces view against a closed and an open
 // mesh, and the common options (camera path, capture, stats, bad input).
-#include <ictinus/core/mesh_io.hpp>
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/camera.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 
 #include "../common/sample_runner.hpp"
 

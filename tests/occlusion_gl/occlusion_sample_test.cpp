@@ -2,8 +2,8 @@
 // (static camera: equal; along the walk: at most 0.1% wrong pixels per frame),
 // the triangle saving inside the colonnade, no CPU wait on a query ever, the
 // probes debug view, a user mesh and bad input.
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 
 #include "../common/sample_runner.hpp"
 

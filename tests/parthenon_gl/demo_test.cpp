@@ -4,13 +4,16 @@
 // of day moves the sun and the light, budgets hold, the statues' lighting fades on the
 // statues only, instances stand on the rock, the land around fades into the haze,
 // bad options give one clear error.
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 
 #include "../common/sample_runner.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#define XXH_INLINE_ALL
+#include <xxhash.h>
 
 #include <cmath>
 
@@ -66,6 +69,30 @@ double mean_luma(const Image8& a) {
   for (int y = 0; y < a.height; ++y)
     for (int x = 0; x < a.width; ++x) sum += 0.2126 * a.at(x, y, 0) + 0.7152 * a.at(x, y, 1) + 0.0722 * a.at(x, y, 2);
   return sum / (a.width * a.height);
+}
+
+// The demo's packages must not change when the code that prepares them is
+// reorganized: XXH64 of the scene (textured and not) and the statue package,
+// prepared into a fresh cache by this build, against those of the release before
+// the SDK was split into tiers (commit 872733e, same Debian 12 toolchain).
+TEST_F(ParthenonDemo, PreparedPackagesAreByteIdenticalToTheReleaseBefore) {
+  const fs::path cache = dir_ / "fresh_cache";
+  fs::remove_all(cache);
+  const std::string scene =
+      "--triangles 120000 --cluster-triangles 1024 --cache " + cache.string() + " --frames 1 --size 64x36";
+  for (const std::string& extra : {"", " --no-textures"}) {
+    const auto r = run(SAMPLE_EXE, scene + extra);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  auto xxh64 = [](const fs::path& p) {
+    const std::string bytes = sample_test::slurp(p);
+    return XXH64(bytes.data(), bytes.size(), 0);
+  };
+  EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_t100_v3/scene.ipb"), 0x27182c19f84c6f3cull);
+  EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_v1/scene.ipb"), 0xf07dffea7f42da7bull);
+  const fs::path statue = cache / "statue_ChineseDragon-10kv_465x199x120_v1/statue.ipb";
+  if (fs::exists(statue)) EXPECT_EQ(xxh64(statue), 0x231eae423ac0964full);
+  fs::remove_all(cache);
 }
 
 TEST_F(ParthenonDemo, ProgressiveBuffersMatchTheBruteForceImageWithFewerTriangles) {

@@ -5,8 +5,8 @@
 // flipped triangles or UVs, and bad input gives an error that says what is wrong.
 #include "test_meshes.hpp"
 
-#include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/core/lod.hpp>
+#include <ictinus/pb_geometry/build.hpp>
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 // Procedural meshes for the pb_geometry tests, and one cached load per real mesh.
 #pragma once
 
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh_ops.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 

@@ -2,9 +2,9 @@
 // morph weights and positions for vertices spread across a morph zone, captured
 // with transform feedback. Both parent sources are checked, and the optional
 // ambient stream (bent normal + AO) morphs with the same weight.
+#include <ictinus/core/lod.hpp>
 #include <ictinus/gl/context.hpp>
 #include <ictinus/gl/program.hpp>
-#include <ictinus/core/lod.hpp>
 #include <ictinus/pb_geometry/progressive_mesh.hpp>
 
 #include <ictinus/pb_geometry/pb_interface.h>

@@ -3,8 +3,8 @@
 // LODs, while switching buffers without the morph does crack (so the detector is
 // not blind). The geometric no-pop and no-crack proofs are tested exactly on the
 // CPU in tests/pb_geometry.
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 
 #include "../common/sample_runner.hpp"
 

@@ -7,8 +7,8 @@
 //     floor in the inside corner of two tall walls every floor texel sees exactly
 //     a quarter of the cosine-weighted sky (AO 1/4: every direction with x < 0 or
 //     z < 0 hits a wall), and an open floor sees all of it (AO 1), within 0.02.
-#include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_texture/bake.hpp>
+#include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/shlight/bake.hpp>
 
 #include "../common/quads.hpp"

@@ -2,14 +2,16 @@
 // efficiency on the bunny (and against the charts' own UV area), the baked texel
 // is the material and normal at the texel's surface point, package round trip and
 // its errors.
-#include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_texture/bake.hpp>
+#include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cstring>
 
 #include <cstdio>
 #include <filesystem>
@@ -116,6 +118,11 @@ void expect_texels(const Small& s, bool normals, Expected expected) {
   }
   EXPECT_GT(checked, 1000u);
   EXPECT_EQ(wrong, 0u) << "of " << checked << " texels";
+}
+
+std::string file_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 }  // namespace
@@ -314,15 +321,48 @@ TEST(PbTexturePackage, RoundTripAndSingleLodReads) {
   fs::remove(path);
 }
 
+// Version 2 files (FNV-1a 64 checksums, the format before XXH64) still read: the
+// same file rewritten as version 2 with its blocks' FNV-1a sums reads back equal.
+TEST(PbTexturePackage, ReadsVersion2FilesWithFnvChecksums) {
+  const Small s = small_case(MaterialSource::kMarble);
+  const fs::path path = fs::temp_directory_path() / "pb_texture_version2.ipt";
+  ASSERT_TRUE(write_texture_package(path, s.textures).ok());
+  std::string bytes = file_bytes(path);
+  auto u32 = [&](std::size_t at) {
+    std::uint32_t v;
+    std::memcpy(&v, bytes.data() + at, 4);
+    return v;
+  };
+  auto u64 = [&](std::size_t at) {
+    std::uint64_t v;
+    std::memcpy(&v, bytes.data() + at, 8);
+    return v;
+  };
+  ASSERT_EQ(u32(4), 3u);
+  const std::uint32_t lods = u32(8), clusters = u32(12);
+  bytes[4] = 2;
+  const std::size_t table = 20 + std::size_t(clusters) * 12;
+  for (std::size_t b = 0; b < std::size_t(clusters) * lods; ++b) {
+    const std::size_t entry = table + b * 24;
+    std::uint64_t fnv = 14695981039346656037ull;  // FNV-1a 64 over the block
+    for (std::uint64_t i = 0; i < u64(entry + 8); ++i)
+      fnv = (fnv ^ std::uint8_t(bytes[std::size_t(u64(entry) + i)])) * 1099511628211ull;
+    std::memcpy(bytes.data() + entry + 16, &fnv, 8);
+  }
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  auto read = read_texture_package(path);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  ASSERT_EQ(read->clusters.size(), s.textures.clusters.size());
+  for (std::size_t c = 0; c < s.textures.clusters.size(); ++c)
+    EXPECT_EQ(read->clusters[c].albedo[0].pixels, s.textures.clusters[c].albedo[0].pixels);
+  fs::remove(path);
+}
+
 TEST(PbTexturePackage, CorruptFilesGiveOneErrorNamingTheFile) {
   const Small s = small_case(MaterialSource::kMarble);
   const fs::path path = fs::temp_directory_path() / "pb_texture_corrupt.ipt";
   ASSERT_TRUE(write_texture_package(path, s.textures).ok());
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  }
+  std::string bytes = file_bytes(path);
   auto write = [&](const std::string& data) { std::ofstream(path, std::ios::binary | std::ios::trunc) << data; };
   auto expect_error = [&](const std::string& part) {
     auto r = read_texture_package(path);
@@ -330,10 +370,10 @@ TEST(PbTexturePackage, CorruptFilesGiveOneErrorNamingTheFile) {
     EXPECT_NE(r.error().message.find(path.string()), std::string::npos) << r.error().message;
     EXPECT_NE(r.error().message.find(part), std::string::npos) << r.error().message;
   };
-  std::string v3 = bytes;
-  v3[4] = 3;
-  write(v3);
-  expect_error("version 3");
+  std::string v4 = bytes;
+  v4[4] = 4;
+  write(v4);
+  expect_error("version 4");
   write(bytes.substr(0, bytes.size() / 2));
   expect_error("past the end");
   std::string flipped = bytes;

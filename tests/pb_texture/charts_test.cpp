@@ -2,9 +2,9 @@
 // at every LOD of every DATA.md mesh, chart outlines that never move (every LOD's
 // cluster boundary lies on the LOD 0 outline polygon), Tutte's barycentric
 // property, disk splitting, stretch against analytic values and its optimization.
+#include <ictinus/core/mesh_ops.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_texture/charts.hpp>
-#include <ictinus/core/mesh_ops.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"
 

@@ -9,8 +9,8 @@
 //     ends below the bound, and its record names the stretch of the chart it
 //     came from;
 //   - a gently curved flat patch is not split at the same bound.
-#include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/core/mesh_ops.hpp>
+#include <ictinus/pb_texture/charts.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"
 

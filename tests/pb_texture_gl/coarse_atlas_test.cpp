@@ -2,7 +2,7 @@
 // (issue #5), with textures: the coarse buffer, its UVs rewritten into the CBH
 // atlas (build_coarse_atlas + rewrite_coarse_uvs) and drawn in one call by
 // cbh::GlRenderer with pb_texture/textured.frag sampling the atlas, against
-// pb_texture's TexturedRenderer drawing every cluster's coarsest static buffer
+// pb_texture's pb_texture::GlRenderer drawing every cluster's coarsest static buffer
 // with its own mipmapped texture (force_lod = coarsest). Same vertices, same
 // texels (tests/pb_texture/coarse_atlas_test.cpp proves the bilinear samples
 // equal in exact arithmetic), same fragment shader.
@@ -93,7 +93,7 @@ TEST(CoarseAtlasGl, CbhWithTheAtlasDrawsTheCoarsestStaticBuffersPixelForPixel) {
   ASSERT_TRUE(rewrite_coarse_uvs(*atlas, *coarse).ok());
   auto cbh_renderer = cbh::GlRenderer::create(*coarse, "pb_texture/textured.frag");
   ASSERT_TRUE(cbh_renderer.ok()) << cbh_renderer.error().message;
-  auto reference_renderer = TexturedRenderer::create(s.pm, s.textures);
+  auto reference_renderer = pb_texture::GlRenderer::create(s.pm, s.textures);
   ASSERT_TRUE(reference_renderer.ok()) << reference_renderer.error().message;
   const gl::Texture albedo = upload(atlas->albedo, GL_SRGB8_ALPHA8);
   const gl::Texture normal = upload(atlas->normal, GL_RGBA8);

@@ -3,8 +3,8 @@
 // efficiency and the LODs drawn, --force-lod draws every cluster at that LOD,
 // both texture blends give the same image, --ao-texture with the occlusion view
 // shows grey AO, and bad input is one line naming it.
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 
 #include "../common/sample_runner.hpp"
 

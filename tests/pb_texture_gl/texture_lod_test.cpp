@@ -77,7 +77,7 @@ class TextureLod : public ::testing::Test {
     ASSERT_TRUE(context.ok()) << context.error().message;
     context_ = std::move(*context);
     ASSERT_FALSE(scene().pm.clusters.empty());
-    auto renderer = TexturedRenderer::create(scene().pm, scene().textures);
+    auto renderer = pb_texture::GlRenderer::create(scene().pm, scene().textures);
     ASSERT_TRUE(renderer.ok()) << renderer.error().message;
     renderer_.emplace(std::move(*renderer));
     auto target = gl::Framebuffer::create(kSize, kSize);
@@ -108,7 +108,7 @@ class TextureLod : public ::testing::Test {
   }
 
   std::unique_ptr<gl::Context> context_;
-  std::optional<TexturedRenderer> renderer_;
+  std::optional<pb_texture::GlRenderer> renderer_;
   std::optional<gl::Framebuffer> target_;
   TexturedDrawOptions options_;
 };
@@ -170,8 +170,7 @@ TEST_F(TextureLod, NoTextureSeamShiftAtABufferSwitch) {
     const Sphere& cluster = renderer_->cluster_bounds(c);
     const vec3 outward = cluster.center - mesh.center;
     for (int lod = 0; lod + 1 < bands.lod_count - 1; ++lod) {
-      const float at =
-          bands.band_start(lod + 1) * (1.0f + 1e-5f) + cluster.radius * kLodRadiusPadding;
+      const float at = bands.band_start(lod + 1) * (1.0f + 1e-5f) + cluster.radius * kLodRadiusPadding;
       const Camera camera = look_at(cluster, glm::length(outward) > 0.0f ? outward : vec3(0, 0, 1), at);
       for (const TextureBlend blend : {TextureBlend::kTwoFetch, TextureBlend::kOneFetch}) {
         TexturedDrawOptions after = options_;
@@ -328,12 +327,12 @@ TEST_F(TextureLod, PsnrAgainstFullResolutionAtTheLod2Distance) {
 // ambient term alone) the lit colour is exactly half the linear colour of the
 // same render with the AO switched off.
 TEST_F(TextureLod, AoTextureScalesTheAmbientTerm) {
-  auto with_ao = TexturedRenderer::create(scene().pm, scene().textures_ao);
+  auto with_ao = pb_texture::GlRenderer::create(scene().pm, scene().textures_ao);
   ASSERT_TRUE(with_ao.ok()) << with_ao.error().message;
   EXPECT_GT(with_ao->texture_bytes(), renderer_->texture_bytes());
   const Sphere& s = scene().bounds;
   const Camera camera = look_at(s, vec3(0.3f, 0.35f, 1.0f), 1.8f * options_.bands.k + s.radius);
-  auto draw = [&](const TexturedRenderer& r, const TexturedDrawOptions& o) {
+  auto draw = [&](const pb_texture::GlRenderer& r, const TexturedDrawOptions& o) {
     target_->bind();
     glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);

@@ -1,9 +1,9 @@
 // Out-of-core packing: a mesh cut into several blocks packs to the same LOD 0 as the
 // in-core build, stays watertight across the block cuts at every LOD, decodes, reads
 // the same from ASCII and big-endian PLY, and fails cleanly on bad files.
-#include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/core/mesh_io.hpp>
+#include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pipeline/out_of_core.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"

@@ -3,13 +3,13 @@
 // prefetching does not), a damaged chunk costs detail but never a hole, and
 // automatic LOD control brings the wanted memory under the budget and stays;
 // --textured streams the package's textures within the same budgets and shows them.
-#include <ictinus/pb_texture/pack.hpp>
-#include <ictinus/core/mesh_io.hpp>
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include "../common/sample_runner.hpp"

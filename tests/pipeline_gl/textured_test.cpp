@@ -2,21 +2,21 @@
 // (marble) packed with its textures:
 //   - once every wanted buffer is resident, GlStreamer with StreamerOptions::textured
 //     renders, in multi-draws per texture page, the same image as pb_texture's
-//     TexturedRenderer (one draw per cluster) on the same (decoded) data, at a view where LOD 0 morphs towards LOD 1
-//     and one where LOD 1 morphs towards LOD 2: the streamed buffer's two-level texture blends like the cluster's full
-//     mip chain;
+//     pb_texture::GlRenderer (one draw per cluster) on the same (decoded) data, at a view where LOD 0 morphs towards
+//     LOD 1 and one where LOD 1 morphs towards LOD 2: the streamed buffer's two-level texture blends like the cluster's
+//     full mip chain;
 //   - a cluster whose wanted buffer cannot load draws the coarser resident buffer
-//     with that buffer's textures: the image is TexturedRenderer's with every
+//     with that buffer's textures: the image is pb_texture::GlRenderer's with every
 //     cluster forced to that LOD (geomorphed as it would be);
 //   - untextured, the batched multi-draws render pb_geometry's renderer's image;
 //   - the residency counts the texels: its demand grows by exactly the texture
 //     bytes of the buffers it wants, and the budgets hold every frame.
-#include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/gl/capture.hpp>
 #include <ictinus/gl/context.hpp>
 #include <ictinus/pb_geometry/gl_renderer.hpp>
 #include <ictinus/pb_texture/gl_renderer.hpp>
+#include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/pipeline/gl_streamer.hpp>
 #include <ictinus/streaming/package.hpp>
 
@@ -79,7 +79,7 @@ class TexturedStreaming : public ::testing::Test {
     ASSERT_TRUE(mesh) << mesh.error().message;
     auto textures = package_->read_textures();
     ASSERT_TRUE(textures) << textures.error().message;
-    auto reference = pb_texture::TexturedRenderer::create(*mesh, *textures);
+    auto reference = pb_texture::GlRenderer::create(*mesh, *textures);
     ASSERT_TRUE(reference) << reference.error().message;
     reference_.emplace(std::move(*reference));
     auto target = gl::Framebuffer::create(kSize, kSize);
@@ -176,7 +176,7 @@ class TexturedStreaming : public ::testing::Test {
   static fs::path* path_;
   std::unique_ptr<gl::Context> context_;
   std::optional<streaming::Package> package_;
-  std::optional<pb_texture::TexturedRenderer> reference_;
+  std::optional<pb_texture::GlRenderer> reference_;
   std::optional<gl::Framebuffer> target_;
   LodBands bands_;
   float radius_ = 1.0f;

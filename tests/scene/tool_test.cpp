@@ -1,7 +1,7 @@
 // ictinus-scene: the files it writes (a mesh core reads back, scene.json with the
 // part list and a camera path that keeps clear of the temple) and its one-line errors.
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -1,4 +1,4 @@
-// ShadowRenderer on a real headless context (llvmpipe here), with the sample's
+// GlShadows on a real headless context (llvmpipe here), with the sample's
 // scene code: shadows land where the analytic answer puts them, no acne on a lit
 // plane at grazing sun, amortized 4-tap converges to the 16-tap reference, a
 // disocclusion never reuses another surface's history, and the edge blur touches
@@ -82,7 +82,7 @@ class ShadowsGl : public ::testing::Test {
   }
 
   void make_renderer(int map_resolution, const ShadowSettings& settings) {
-    auto r = ShadowRenderer::create(kSize, map_resolution);
+    auto r = GlShadows::create(kSize, map_resolution);
     ASSERT_TRUE(r.ok()) << r.error().message;
     renderer_.emplace(std::move(*r));
     auto ok = renderer_->set_settings(settings);
@@ -108,7 +108,7 @@ class ShadowsGl : public ::testing::Test {
   Geometry geometry_;
   Shape ground_, cube_, column_;
   std::vector<Object> objects_;
-  std::optional<ShadowRenderer> renderer_;
+  std::optional<GlShadows> renderer_;
 };
 
 // A slab floating over the ground, the sun 45 degrees up towards +x: on the
@@ -430,10 +430,10 @@ TEST_F(ShadowsGl, EdgeBlurTouchesOnlyPenumbraPixels) {
 }
 
 TEST_F(ShadowsGl, BadSettingsAreOneClearError) {
-  auto r = ShadowRenderer::create(kSize, 8);
+  auto r = GlShadows::create(kSize, 8);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("resolution 8"), std::string::npos);
-  auto ok = ShadowRenderer::create({0, 10}, 512);
+  auto ok = GlShadows::create({0, 10}, 512);
   EXPECT_FALSE(ok.ok());
   make_renderer(64, {});
   auto bad = renderer_->set_settings({.taps = 3});

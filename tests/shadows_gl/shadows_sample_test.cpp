@@ -2,8 +2,8 @@
 // and penumbra pixels; 16 taps make wider soft edges than 1 tap; a mesh on the
 // ground adds its shadow; the stats carry every pass's GPU time; bad input is one
 // line on stderr.
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 
 #include "../common/sample_runner.hpp"
 

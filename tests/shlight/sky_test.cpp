@@ -6,8 +6,8 @@
 // (docs/shlight.md): interior 3.0%, night 3.5%, courtyard 3.7%, city 4.0%, studio
 // 6.8% (small bright lamps), sunrise 8.4% (its sun: handled by sun_test.cpp, which
 // takes the sun out of the SH and adds it back as a directional light).
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/shlight/envmap.hpp>
 #include <ictinus/shlight/projection.hpp>
 #include <ictinus/shlight/sh.hpp>

@@ -5,8 +5,8 @@
 // independently: the peak of a 5x5-filtered luminance), and the sunrise's SH
 // irradiance plus the sun as a directional light matches brute-force integration
 // (R&H's 3%, which the SH alone misses with the sun in it: 8.4%).
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/shlight/envmap.hpp>
 #include <ictinus/shlight/projection.hpp>
 #include <ictinus/shlight/sun.hpp>

@@ -2,8 +2,8 @@
 // L00 = 2 sqrt(pi) L and zero elsewhere, in the documented order with the axis
 // convention stated; `irradiance` gives pi L; bad input (unknown layout, NaN pixel,
 // wrong aspect, missing file, bad --normal) exits 1 with one line naming it.
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 
 #include "../common/sample_runner.hpp"
 

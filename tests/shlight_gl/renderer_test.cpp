@@ -1,4 +1,4 @@
-// shade.frag through ShlightRenderer against closed forms: a quad facing the camera
+// shade.frag through shlight::GlRenderer against closed forms: a quad facing the camera
 // with known AO and bent normal under constant skies and a known sun, read back and
 // compared with the display transform of the expected radiance:
 //   ambient   albedo * L * AO              (SH irradiance pi L, / pi, x AO)
@@ -37,7 +37,7 @@ class ShlightRendererTest : public ::testing::Test {
     auto context = gl::Context::create({}, Reporter::stderr_reporter());
     ASSERT_TRUE(context.ok()) << context.error().message;
     context_ = std::move(*context);
-    auto renderer = ShlightRenderer::create();
+    auto renderer = shlight::GlRenderer::create();
     ASSERT_TRUE(renderer.ok()) << renderer.error().message;
     renderer_.emplace(std::move(*renderer));
     Mesh quad;
@@ -70,7 +70,7 @@ class ShlightRendererTest : public ::testing::Test {
   }
 
   std::unique_ptr<gl::Context> context_;
-  std::optional<ShlightRenderer> renderer_;
+  std::optional<shlight::GlRenderer> renderer_;
   Camera camera_;
   mat4 model_ = glm::translate(mat4(1.0f), vec3(20, 0, 0));
   ShadeOptions options_;

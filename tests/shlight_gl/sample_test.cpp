@@ -4,8 +4,8 @@
 // view is white on open ground and darker where the mesh meets it. Cycling the
 // skies visits them in order with fades in [0, 1]; two constant skies held at a fade
 // weight give the mixed value exactly; bad input is one line.
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 
 #include "../common/sample_runner.hpp"
 

@@ -1,9 +1,9 @@
 // ictinus-inspect on a textured package: --verify reads every texture chunk and the
 // CBH atlas (exit 0, the JSON says textures are present with their sides and texels
 // per LOD), and a damaged texture chunk is exit 1 with one line naming that chunk.
-#include <ictinus/pb_texture/pack.hpp>
-#include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/cbh/build.hpp>
+#include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"

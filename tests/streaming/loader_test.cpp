@@ -1,7 +1,7 @@
 // streaming loader thread: loads what the package holds, in priority order,
 // retries and reports read errors, and honours a throttled disk.
-#include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/cbh/build.hpp>
+#include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/streaming/loader.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"

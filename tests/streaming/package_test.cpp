@@ -1,8 +1,8 @@
 // streaming package: exact round trip, and a reader that survives every flipped
 // byte and every truncation with an error that names the file (and the chunk).
-#include <ictinus/pb_texture/pack.hpp>
-#include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/cbh/build.hpp>
+#include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"

@@ -1,11 +1,11 @@
 // The video-sky preprocess and its CPU reference: validation, resampling,
 // range reduction, SH, sun, sidecar, video round trip, flow interpolation.
-#include <ictinus/videosky/sidecar.hpp>
 #include <ictinus/core/image_io.hpp>
 #include <ictinus/shlight/envmap.hpp>
 #include <ictinus/shlight/sh.hpp>
 #include <ictinus/videosky/playback.hpp>
 #include <ictinus/videosky/preprocess.hpp>
+#include <ictinus/videosky/sidecar.hpp>
 #include <ictinus/videosky/sky_model.hpp>
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // ictinus-sky end to end: generate -> encode (with --report) -> decode, and one
 // line naming the input for every kind of bad input.
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 
 #include "../common/sample_runner.hpp"
 

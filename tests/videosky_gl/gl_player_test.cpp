@@ -1,10 +1,10 @@
 // The GL playback against the CPU reference: the warp shader's HDR paraboloid
 // equals decode_sky() at fractional times, with and without flow; the decoder
 // thread delivers the frames the player asks for, after jumps back and forth.
-#include <ictinus/videosky/sidecar.hpp>
 #include <ictinus/gl/context.hpp>
 #include <ictinus/videosky/gl_player.hpp>
 #include <ictinus/videosky/preprocess.hpp>
+#include <ictinus/videosky/sidecar.hpp>
 #include <ictinus/videosky/sky_model.hpp>
 
 #include <gtest/gtest.h>
@@ -22,7 +22,7 @@ using namespace ictinus::videosky;
 
 namespace {
 
-class GlPlayer : public ::testing::Test {
+class GlPlayerTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = fs::temp_directory_path() / ("ictinus_videosky_gl_" + std::to_string(::getpid()));
@@ -47,7 +47,7 @@ class GlPlayer : public ::testing::Test {
   static fs::path dir_;
   std::unique_ptr<gl::Context> context_;
 };
-fs::path GlPlayer::dir_;
+fs::path GlPlayerTest::dir_;
 
 struct Difference {
   double mean_relative = 0.0;
@@ -70,10 +70,10 @@ Difference compare(const ImageF& gpu, const ImageF& cpu) {
 
 }  // namespace
 
-TEST_F(GlPlayer, ShaderEqualsCpuReferenceWithAndWithoutFlow) {
+TEST_F(GlPlayerTest, ShaderEqualsCpuReferenceWithAndWithoutFlow) {
   auto sky = open_sky(dir_ / "sky.isky");
   ASSERT_TRUE(sky.ok()) << sky.error().message;
-  auto player = GlSkyPlayer::open(dir_ / "sky.isky");
+  auto player = videosky::GlPlayer::open(dir_ / "sky.isky");
   ASSERT_TRUE(player.ok()) << player.error().message;
   for (const bool flow : {true, false})
     for (const double t : {0.0, 1.3, 2.5, 3.75}) {
@@ -94,8 +94,8 @@ TEST_F(GlPlayer, ShaderEqualsCpuReferenceWithAndWithoutFlow) {
   EXPECT_GT(compare(with_flow, decode_sky(*sky, 2.5, false, shlight::EnvLayout::kParaboloid)).mean_relative, 0.005);
 }
 
-TEST_F(GlPlayer, DecoderFollowsJumpsBackAndForth) {
-  auto player = GlSkyPlayer::open(dir_ / "sky.isky", {.ring_capacity = 2});
+TEST_F(GlPlayerTest, DecoderFollowsJumpsBackAndForth) {
+  auto player = videosky::GlPlayer::open(dir_ / "sky.isky", {.ring_capacity = 2});
   ASSERT_TRUE(player.ok()) << player.error().message;
   auto sky = open_sky(dir_ / "sky.isky");
   ASSERT_TRUE(sky.ok());
@@ -114,13 +114,13 @@ TEST_F(GlPlayer, DecoderFollowsJumpsBackAndForth) {
   EXPECT_NEAR((*player)->sh()[0].y, expected[0].y, 1e-5f * std::abs(expected[0].y));
 }
 
-TEST_F(GlPlayer, CorruptVideoIsNamed) {
+TEST_F(GlPlayerTest, CorruptVideoIsNamed) {
   fs::copy_file(dir_ / "sky.isky", dir_ / "other.isky", fs::copy_options::overwrite_existing);
   auto sidecar = read_sidecar(dir_ / "other.isky");
   ASSERT_TRUE(sidecar.ok());
   sidecar->video_name = "missing.mp4";
   ASSERT_TRUE(write_sidecar(dir_ / "other.isky", *sidecar).ok());
-  auto player = GlSkyPlayer::open(dir_ / "other.isky");
+  auto player = videosky::GlPlayer::open(dir_ / "other.isky");
   ASSERT_FALSE(player.ok());
   EXPECT_NE(player.error().message.find("missing.mp4"), std::string::npos) << player.error().message;
 }

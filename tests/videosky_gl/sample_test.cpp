@@ -2,8 +2,8 @@
 // drawn behind the scene, it moves with time (clouds advect) without pops, the
 // optic flow changes the in-between frames (not the whole-frame ones), the debug views differ, and bad
 // input gives one line naming the file.
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 
 #include "../common/sample_runner.hpp"
 

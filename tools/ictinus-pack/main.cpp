@@ -26,7 +26,6 @@
 //
 // Progress goes to stderr as one rewritten line per stage; on bad input it prints
 // one line naming the file and the problem and exits 1.
-#include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/core/lod.hpp>
 #include <ictinus/core/memory.hpp>
 #include <ictinus/pipeline/pack_scene.hpp>
@@ -72,31 +71,29 @@ nlohmann::json to_json(const BuildReport& report, const pipeline::PackReport& pa
 
 // The texture half of the report: what a reader of the package can re-check.
 nlohmann::json texture_json(const pipeline::PackReport& packed) {
-  const pb_texture::ChartSet& charts = *packed.charts;
   nlohmann::json per_chart = nlohmann::json::array();
   double improvement = 0.0;
-  for (std::size_t c = 0; c < charts.charts.size(); ++c) {
-    const pb_texture::Chart& chart = charts.charts[c];
-    per_chart.push_back({{"cluster", charts.chart_cluster[c]},
-                         {"triangles", chart.triangles.size()},
-                         {"corners", chart.corners.size()},
+  for (const pipeline::PackReport::Chart& chart : packed.charts) {
+    per_chart.push_back({{"cluster", chart.cluster},
+                         {"triangles", chart.triangles},
+                         {"corners", chart.corners},
                          {"stretch_initial", chart.stretch_initial},
                          {"stretch", chart.stretch},
                          {"levels", chart.levels},
                          {"split", chart.split},
-                         {"stretch_before_split", chart.stretch_unsplit},
-                         {"texture_size", packed.chart_texture_sizes[c]}});
+                         {"stretch_before_split", chart.stretch_before_split},
+                         {"texture_size", chart.texture_size}});
     improvement += chart.stretch_initial > 0.0 ? 1.0 - chart.stretch / chart.stretch_initial : 0.0;
   }
   return {{"charts", per_chart},
-          {"input_clusters", charts.input_clusters},
-          {"clusters", charts.cluster_count()},
-          {"stretch_split_rounds", charts.split_rounds},
-          {"mean_stretch_reduction", charts.charts.empty() ? 0.0 : improvement / double(charts.charts.size())},
+          {"input_clusters", packed.input_clusters},
+          {"clusters", packed.chart_clusters},
+          {"stretch_split_rounds", packed.stretch_split_rounds},
+          {"mean_stretch_reduction", packed.charts.empty() ? 0.0 : improvement / double(packed.charts.size())},
           {"flipped_uv_triangles_per_lod", packed.flipped_uv_triangles},
           {"atlas_efficiency", packed.texture_efficiency},
           {"texels_per_lod", packed.texels},
-          {"seconds", {{"charts", charts.seconds}, {"baking", packed.bake_seconds}}}};
+          {"seconds", {{"charts", packed.chart_seconds}, {"baking", packed.bake_seconds}}}};
 }
 
 int fail(const std::string& message) {
@@ -208,7 +205,7 @@ int main(int argc, char** argv) {
   }
   pipeline::PackOptions pack;
   pack.build = options;
-  pack.bent_normal_rays = ambient_rays;
+  pack.bent_normals.rays_per_vertex = ambient_rays;
   pack.textures = textures;
   pack.charts = chart_options;
   pack.material = material == "marble"          ? pb_texture::MaterialSource::kMarble
@@ -253,7 +250,7 @@ int main(int argc, char** argv) {
     if (!out) return fail(report_path + ": cannot write the report");
   }
   std::fprintf(stderr, "%s: %zu triangles -> %zu clusters x %d LODs, max cluster radius %g, %.2f s, peak %.0f MB\n",
-               output.c_str(), packed->input_triangles, packed->clusters, packed->lod_count,
-               packed->max_cluster_radius, packed->seconds, double(peak_resident_bytes()) / 1048576.0);
+               output.c_str(), packed->input_triangles, packed->clusters, packed->lod_count, packed->max_cluster_radius,
+               packed->seconds, double(peak_resident_bytes()) / 1048576.0);
   return 0;
 }

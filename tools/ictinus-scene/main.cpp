@@ -8,8 +8,8 @@
 // scene's bounds and a suggested flythrough in the camera-path format of
 // samples/common/camera_path.hpp ("normalized": false, metres). On bad input it
 // prints one line naming the option and the problem and exits 1.
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/scene/parthenon.hpp>
 
 #include <CLI/CLI.hpp>

@@ -5,8 +5,8 @@
 //   ictinus-sh irradiance IMAGE --normal x,y,z [--layout ...] [--json]
 //
 // On bad input it prints one line naming the input and the problem and exits 1.
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/shlight/envmap.hpp>
 #include <ictinus/shlight/projection.hpp>
 #include <ictinus/shlight/sh.hpp>

@@ -1,5 +1,5 @@
 // ictinus/cbh/build.hpp: building the coarse buffer hierarchy (preprocess,
-// compiled into ictinus::cbh).
+// tier cbh_bake).
 //
 // Tree: bottom-up greedy merging, as in the talk ("Coarse buffer hierarchy"):
 // repeatedly merge the pair of nodes whose merged bounding sphere is smallest.

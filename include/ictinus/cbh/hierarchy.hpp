@@ -75,8 +75,7 @@ struct Cut {
 // LOD, the test pb_geometry's renderer uses, so a cluster moves between its
 // coarsest static buffer and the CBH at the same moment it would switch buffers.
 // O(nodes visited); no allocation after cut.reserve(h).
-inline void select_cut(const Hierarchy& h, const Frustum& frustum, const LodBands& bands, const vec3& eye,
-                       Cut& cut) {
+inline void select_cut(const Hierarchy& h, const Frustum& frustum, const LodBands& bands, const vec3& eye, Cut& cut) {
   cut.ranges.clear();
   cut.fine_clusters.clear();
   cut.coarse_clusters = 0;

@@ -57,9 +57,7 @@ struct LodBands {
   }
 
   // The LOD a cluster draws: the band of its nearest point to the eye.
-  int cluster_lod(const Sphere& bounds, const vec3& eye) const {
-    return band_of(nearest_point_distance(bounds, eye));
-  }
+  int cluster_lod(const Sphere& bounds, const vec3& eye) const { return band_of(nearest_point_distance(bounds, eye)); }
 
   // What a shader needs to geomorph LOD `lod`: t = clamp((d - morph_start) * inv_zone, 0, 1).
   // Computed once per draw on the CPU, so CPU and GPU use the same constants.

@@ -56,7 +56,7 @@ struct TexturedDrawOptions {
   vec3 to_light{0.0f, 1.0f, 0.0f};
 };
 
-class TexturedRenderer {
+class GlRenderer {
  public:
   // Uploads every cluster's LODs (pb_geometry::GlRenderer: with the ambient stream
   // where the mesh has one) and textures. `fragment_shader`: pb_texture's, or an
@@ -64,8 +64,8 @@ class TexturedRenderer {
   // pbt_interface.h's units as textured.frag does (a G-buffer pass, say). Errors:
   // textures and mesh that do not match (cluster count, LOD count, sizes), more
   // than pb_geometry::kMaxLods LODs, shader errors.
-  static Result<TexturedRenderer> create(const pb_geometry::ProgressiveMesh& mesh, const TextureSet& textures,
-                                         const char* fragment_shader = "pb_texture/textured.frag");
+  static Result<GlRenderer> create(const pb_geometry::ProgressiveMesh& mesh, const TextureSet& textures,
+                                   const char* fragment_shader = "pb_texture/textured.frag");
 
   // Draws into the bound framebuffer (depth test on, back faces culled).
   pb_geometry::DrawStats draw(const Camera& camera, const TexturedDrawOptions& options) const;

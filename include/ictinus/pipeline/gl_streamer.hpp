@@ -1,4 +1,4 @@
-// ictinus/pipeline/gl_streamer.hpp (target ictinus::streaming_gl): progressive
+// ictinus/pipeline/gl_streamer.hpp (tier pipeline_gl): progressive
 // buffers drawn out of core. One frame:
 //
 //   1. results of the loader thread enter system memory;
@@ -123,9 +123,8 @@ class GlStreamer {
   // adds one to the instance's multi-draws, which flush() or end_instance() issue.
   // Both may change the bound program and vertex array.
   void begin_frame();
-  std::span<const std::uint32_t> begin_instance(const Camera& camera, const LodBands& bands,
-                                                const vec3& offset, const vec3& to_light, bool lod_colors,
-                                                StreamerFrameStats& stats);
+  std::span<const std::uint32_t> begin_instance(const Camera& camera, const LodBands& bands, const vec3& offset,
+                                                const vec3& to_light, bool lod_colors, StreamerFrameStats& stats);
   void draw_cluster(std::uint32_t cluster, StreamerFrameStats& stats);
   void queue_cluster(std::uint32_t cluster, StreamerFrameStats& stats);
   void flush(StreamerFrameStats& stats);
@@ -135,8 +134,7 @@ class GlStreamer {
   // Loads until every buffer the current priorities want in video memory is there
   // (a warm start before the first frame); false if `timeout_seconds` passed first
   // or the budgets cannot hold them all.
-  bool prefill(const Camera& camera, const LodBands& bands, std::span<const vec3> offsets,
-               double timeout_seconds);
+  bool prefill(const Camera& camera, const LodBands& bands, std::span<const vec3> offsets, double timeout_seconds);
 
   // The whole scene's coarse geometry in one draw with `view_projection` (shadow
   // casters: the talk's one-draw shadow map), into the bound framebuffer.
@@ -209,8 +207,8 @@ class GlStreamer {
   streaming::Residency residency_;
   std::unique_ptr<streaming::Loader> loader_;
   std::vector<std::optional<streaming::LodBuffers>> system_;  // per buffer: its decoded copy
-  std::vector<std::optional<GpuLod>> video_;       // per buffer: its GPU copy
-  std::vector<std::optional<Page>> pages_;         // empty slots are reused
+  std::vector<std::optional<GpuLod>> video_;                  // per buffer: its GPU copy
+  std::vector<std::optional<Page>> pages_;                    // empty slots are reused
   std::vector<std::optional<TexturePage>> texture_pages_;
   std::uint64_t page_vertices_ = 0, page_indices_ = 0;
   std::uint32_t max_layers_ = 1;  // layers per texture page at most (GL_MAX_ARRAY_TEXTURE_LAYERS)

@@ -1,5 +1,5 @@
 // ictinus/pipeline/out_of_core.hpp: packing a mesh file whose triangles do not
-// fit in memory, block by block (compiled into ictinus::streaming).
+// fit in memory, block by block (tier pipeline).
 //
 // The in-core path (load_mesh, pb_geometry::build_progressive_mesh, write_package)
 // holds the whole mesh, every LOD and the decimation state at once: about 240 bytes
@@ -102,6 +102,5 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
 // triangle plus 16 MiB, fitted to ictinus-pack's VmHWM on the procedural Parthenon
 // (80 MB at 0.3M triangles, 716 MB at 3M, 3.6 GB at 15M). For messages and reports.
 std::uint64_t estimate_in_core_bytes(std::size_t triangles);
-
 
 }  // namespace ictinus::pipeline

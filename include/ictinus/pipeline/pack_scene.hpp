@@ -25,12 +25,13 @@
 #include <ictinus/pb_texture/bake.hpp>
 #include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pipeline/out_of_core.hpp>
+#include <ictinus/shlight/bake.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
-#include <memory>
+#include <string_view>
 #include <vector>
 
 namespace ictinus::pipeline {
@@ -39,14 +40,16 @@ struct PackOptions {
   // lod_count, cluster_triangles, threads (0: all cores); chart_uvs and
   // vertex_ambient are pack_scene's to set.
   pb_geometry::BuildOptions build;
-  // Cosine-weighted rays per vertex for bent normals and AO in the ambient stream (0: none).
-  int bent_normal_rays = 0;
+  // Bent normals and AO per vertex in the ambient stream (shlight, Embree):
+  // bent_normals.rays_per_vertex rays each (0: none); threads from `build`.
+  shlight::AoBakeOptions bent_normals{.rays_per_vertex = 0};
   // Straight-boundary charts and baked per-cluster textures, in the package and as OUT.ipt.
   bool textures = false;
   pb_texture::ChartOptions charts;  // with textures; lod_count, threads and occlusion are set from the rest
   pb_texture::MaterialSource material = pb_texture::MaterialSource::kAuto;
-  int ao_texture_rays = 0;  // with textures: half-resolution AO textures, rays per texel (0: none)
-  bool quantize = true;     // vertices stored as 16 bytes (false: 32-byte floats, lossless)
+  int ao_texture_rays = 0;      // with textures: half-resolution AO textures, rays per texel (0: none)
+  bool quantize = true;         // vertices stored as 16 bytes (false: 32-byte floats, lossless)
+  bool texture_package = true;  // with textures: also OUT.ipt beside the package (pb_texture's own format)
   // Out of core within about this many bytes (a PLY; other formats are loaded in
   // core with a warning); 0: in core. Not with textures or bent normals.
   std::uint64_t max_memory_bytes = 0;
@@ -62,10 +65,21 @@ struct PackReport {
   // In core: the build's figures per cluster and LOD. Out of core: `out_of_core_report`.
   pb_geometry::BuildReport build;
   OutOfCoreReport out_of_core_report;
-  // With textures: the charts (per-chart stretch, corners, splits), the texture
-  // totals, and flipped UV triangles per LOD counted from the buffers.
-  std::shared_ptr<const pb_texture::ChartSet> charts;
-  std::vector<int> chart_texture_sizes;  // per chart: its cluster's LOD 0 texture side
+  // With textures: per chart, what its parametrization did; the charts' totals,
+  // the textures' totals, and flipped UV triangles per LOD counted from the buffers.
+  struct Chart {
+    std::uint32_t cluster = 0;
+    std::size_t triangles = 0, corners = 0;
+    double stretch_initial = 0.0, stretch = 0.0, stretch_before_split = 0.0;  // L2 stretch (pb_texture::Chart)
+    int levels = 0;
+    bool split = false;
+    int texture_size = 0;  // its cluster's LOD 0 texture side
+  };
+  std::vector<Chart> charts;
+  std::uint32_t input_clusters = 0;  // before disk and stretch splitting
+  std::size_t chart_clusters = 0;    // the clusters built
+  int stretch_split_rounds = 0;
+  double chart_seconds = 0.0;
   std::vector<std::size_t> flipped_uv_triangles;  // per LOD
   std::vector<std::size_t> texels;                // per LOD, over all clusters
   double texture_efficiency = 0.0;                // TextureSet::efficiency
@@ -83,5 +97,11 @@ struct PackReport {
 // cannot be written. Nothing is left at `output` on error.
 Result<PackReport> pack_scene(const std::filesystem::path& input, const std::filesystem::path& output,
                               const PackOptions& options = {}, const Reporter& reporter = {});
+
+// pack_scene for a mesh already in memory (a generated scene, a transformed scan):
+// steps 2-7, always in core. The mesh is taken by value and freed once the
+// textures are baked, so the rest of the chain runs without it. Errors name `subject`.
+Result<PackReport> pack_mesh(Mesh mesh, const std::filesystem::path& output, const PackOptions& options = {},
+                             const Reporter& reporter = {}, std::string_view subject = "mesh");
 
 }  // namespace ictinus::pipeline

@@ -14,7 +14,7 @@
 // Each stage is timed on the GPU (gl::GpuTimer, results a few frames late, never
 // waited for). Output: shadow_texture(), an R16F factor per pixel, 1 lit, 0 shadowed.
 //
-//   auto shadows = shadows::ShadowRenderer::create({1280, 720}, 2048);
+//   auto shadows = shadows::GlShadows::create({1280, 720}, 2048);
 //   each frame:
 //     auto fit = shadows::fit_sun_to_view(camera, near, far, to_sun, casters_box);
 //     shadows->render_map(*fit, [&](const mat4& light_vp) { draw_casters(light_vp); });
@@ -77,10 +77,10 @@ struct PassTimes {
 
 // A square depth texture with a comparison sampler (GL_LEQUAL, bilinear: each
 // texture() is a 2x2 PCF), clamped to a border at the far plane (outside is lit).
-class ShadowMap {
+class GlShadowMap {
  public:
   // Errors: a resolution outside 16..16384, an incomplete framebuffer.
-  static Result<ShadowMap> create(int resolution);
+  static Result<GlShadowMap> create(int resolution);
   int resolution() const { return resolution_; }
   GLuint texture() const { return depth_.id(); }
   // Clears the map, binds it with its viewport and calls `draw` with the fit's
@@ -93,14 +93,14 @@ class ShadowMap {
   int resolution_ = 0;
 };
 
-class ShadowRenderer {
+class GlShadows {
  public:
   // Targets for a `size` screen (fixed: create another renderer to resize), a `map_resolution` shadow map, the programs
   // (from `shader_dirs`, default gl::default_shader_dirs()) and the noise texture.
   // Needs a current context. Errors: a size that is not positive, a bad map
   // resolution, a shader that does not compile.
-  static Result<ShadowRenderer> create(ivec2 size, int map_resolution,
-                                       std::span<const std::filesystem::path> shader_dirs = {});
+  static Result<GlShadows> create(ivec2 size, int map_resolution,
+                                  std::span<const std::filesystem::path> shader_dirs = {});
 
   // Errors: taps other than 1, 4 or 16; non-positive radius, tolerance or history.
   Result<void> set_settings(const ShadowSettings& settings);
@@ -121,7 +121,7 @@ class ShadowRenderer {
   // before the blur); view depth 0 where there is no geometry. View depths must stay
   // below 65504 (half float).
   GLuint history_texture() const { return history_[current_].id(); }
-  const ShadowMap& shadow_map() const { return map_; }
+  const GlShadowMap& shadow_map() const { return map_; }
   const gl::Program& caster_program() const { return caster_; }
   ivec2 size() const { return size_; }
   std::uint32_t frames_resolved() const { return frame_; }
@@ -130,9 +130,9 @@ class ShadowRenderer {
   PassTimes times();
 
  private:
-  ShadowRenderer() = default;
+  GlShadows() = default;
 
-  ShadowMap map_;
+  GlShadowMap map_;
   ivec2 size_{0};
   ShadowSettings settings_;
   gl::Program caster_, resolve_, mask_, blur_;

@@ -98,7 +98,7 @@ inline LightFit fit_sphere(const Sphere& sphere, const Aabb& casters, const vec3
     }
   f.depth_range = far_depth - near_depth;
   f.projection = glm::orthoRH_NO(c.x - sphere.radius, c.x + sphere.radius, c.y - sphere.radius, c.y + sphere.radius,
-                            near_depth, far_depth);
+                                 near_depth, far_depth);
   f.view_projection = f.projection * f.view;
   return f;
 }

@@ -1,5 +1,5 @@
 // ictinus/shlight/bake.hpp: per-vertex ambient occlusion and bent normals of a
-// mesh by ray casting with Embree 3. Compiled (ictinus::shlight); no GL.
+// mesh by ray casting with Embree 3. Tier shlight_bake; no GL.
 //
 // For each vertex, N cosine-weighted rays leave the surface around its normal
 // (Landis, "Production-Ready Global Illumination", SIGGRAPH 2002 course 16):

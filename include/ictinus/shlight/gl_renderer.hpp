@@ -14,12 +14,13 @@
 //              weight ("Fading in the sculptures": drawn once, lit twice).
 // Output: linear radiance x exposure, tone-mapped 1 - exp(-x), sRGB-encoded.
 //
-//   auto r = ShlightRenderer::create();                // current context
+//   auto r = GlRenderer::create();                // current context
 //   auto id = r->upload(mesh, bake);                   // positions, normals, AO, bent normals
 //   r->set_skies(sky_a, sky_b);                         // latlong HDR (background, clouds)
 //   each frame: r->draw_sky(camera, shading); r->draw(id, camera, model, shading);
 #pragma once
 
+#include <ictinus/shlight/shlight_blocks.h>
 #include <ictinus/core/camera.hpp>
 #include <ictinus/core/image.hpp>
 #include <ictinus/core/mesh.hpp>
@@ -66,28 +67,14 @@ struct ShadeOptions {
 };
 
 // The std140 uniform block shade.frag and sky.frag read (lighting.glsl).
-struct LightingBlock {
-  struct Condition {
-    ShCartesian irradiance;  // of the sky without the sun
-    ShCartesian radiance;    // the sky colour, for haze
-    vec4 sun_direction;      // xyz
-    vec4 sun_irradiance;     // rgb
-  };
-  Condition condition[2];
-  vec4 albedo_exposure;  // rgb albedo, exposure
-  vec4 haze;             // density, start, horizon width, fade
-  vec4 clouds;           // height, strength, start, unused
-  vec4 detail;           // scale, strength, unused, unused
-};
-static_assert(sizeof(LightingBlock) == 576, "LightingBlock must match shaders/shlight/lighting.glsl");
-
+// The lighting block's layout is shlight_blocks.h's LightingBlock (shared with GLSL).
 LightingBlock make_lighting_block(const ShadeOptions& options);
 
-class ShlightRenderer {
+class GlRenderer {
  public:
   // Compiles the programs (from `shader_dirs`, default gl::default_shader_dirs()),
   // makes the bump detail texture. Needs a current context.
-  static Result<ShlightRenderer> create(std::span<const std::filesystem::path> shader_dirs = {});
+  static Result<GlRenderer> create(std::span<const std::filesystem::path> shader_dirs = {});
 
   // Uploads a mesh with its bake (same vertex count). Returns its id for draw().
   // Errors: sizes that do not match, an invalid mesh.

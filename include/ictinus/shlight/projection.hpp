@@ -1,5 +1,5 @@
 // ictinus/shlight/projection.hpp: SH projection of whole environment maps, and a
-// brute-force irradiance reference. Compiled (ictinus::shlight); no GL.
+// brute-force irradiance reference. Tier shlight_bake; no GL.
 #pragma once
 
 #include <ictinus/core/image.hpp>

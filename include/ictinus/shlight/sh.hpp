@@ -31,6 +31,7 @@
 // A Lambertian surface of albedo rho leaves radiance rho E / pi.
 #pragma once
 
+#include <ictinus/shlight/shlight_blocks.h>
 #include <ictinus/core/math.hpp>
 
 #include <array>
@@ -277,13 +278,8 @@ inline SH9Color sh_rotate(const ShRotation& rot, const SH9Color& sh) {
 //   f(n) = dot(linear, n) + dot(quadratic, (xy, yz, zz, zx)) + xx_yy * (x^2 - y^2),
 // three dot products and a multiply-add per channel (the talk's "12 instructions").
 // The same struct packs radiance (sky colour in a direction) or irradiance.
-// Layout: std140-compatible, 7 vec4s, mirrored by ShCartesian in shaders/shlight/sh.glsl.
-struct ShCartesian {
-  vec4 linear[3];     // per channel r, g, b: (x, y, z, constant)
-  vec4 quadratic[3];  // per channel: coefficients of xy, yz, zz, zx
-  vec4 xx_yy;         // rgb: coefficient of x^2 - y^2; w unused
-};
-static_assert(sizeof(ShCartesian) == 7 * 16, "ShCartesian must match the GLSL block");
+// Layout: std140, 7 vec4s: ShCartesian, defined once for C++ and GLSL in
+// <ictinus/shlight/shlight_blocks.h> (shaders/shlight/shlight_blocks.h).
 
 // Packs `sh` (any function: radiance, or irradiance from sh_irradiance_from_radiance)
 // so that the Cartesian form equals sh_evaluate(sh, n) for unit n.

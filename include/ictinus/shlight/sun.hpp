@@ -1,7 +1,7 @@
 // ictinus/shlight/sun.hpp: the sun of an HDR latlong sky, as a directional light,
 // and the sky's SH with the sun taken out so it is not counted twice (the talk:
 // "per frame sun color, intensity and position extracted from skybox").
-// Compiled (ictinus::shlight); no GL.
+// Tier shlight_bake; no GL.
 //
 // Method. Luminance (Rec. 709 weights) is box-filtered 3x3 (hot pixels and sensor
 // noise do not make a sun); its peak seeds a region grown over connected texels

@@ -1,4 +1,4 @@
-// ictinus/streaming/loader.hpp: the loader thread (compiled into ictinus::streaming).
+// ictinus/streaming/loader.hpp: the loader thread (tier streaming_bake).
 //
 // The talk, "Memory management": "a separate thread loads data". The render
 // thread submits requests (a buffer id and its cluster and LOD) and polls for

@@ -51,8 +51,7 @@ struct LodDemand {
 
 class LodController {
  public:
-  explicit LodController(const LodControlOptions& options, LodBands start)
-      : options_(options), bands_(start) {
+  explicit LodController(const LodControlOptions& options, LodBands start) : options_(options), bands_(start) {
     clamp();
   }
 

@@ -1,5 +1,5 @@
 // ictinus/streaming/package.hpp: the chunked, out-of-core progressive-buffer
-// package (.ipb) and its reader (compiled into ictinus::streaming).
+// package (.ipb) and its reader (tier streaming_bake).
 //
 // A package is a header, the chunks, and a table of contents at the end. Each
 // chunk is one (cluster, LOD, kind) buffer, compressed on its own so a loader
@@ -30,8 +30,7 @@
 #include <ictinus/core/log.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/pb_geometry/progressive_mesh.hpp>
-#include <ictinus/pb_texture/bake.hpp>
-#include <ictinus/pb_texture/pack.hpp>
+#include <ictinus/pb_texture/texture_set.hpp>
 
 #include <cstddef>
 #include <cstdint>
@@ -40,6 +39,10 @@
 #include <span>
 #include <string>
 #include <vector>
+
+namespace ictinus::pb_texture {
+struct CoarseAtlas;  // pb_texture_bake's (pack.hpp): written, never read back as such
+}  // namespace ictinus::pb_texture
 
 namespace ictinus::streaming {
 

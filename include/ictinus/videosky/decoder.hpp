@@ -1,6 +1,6 @@
 // ictinus/videosky/decoder.hpp: the playback side's decoder thread (the talk: "video
-// is decompressed on the fly in its own thread"). Compiled (ictinus::videosky,
-// OpenCV videoio); no GL, so an engine with another graphics API uses it as is.
+// is decompressed on the fly in its own thread"). Tier videosky_gl, the
+// player's (OpenCV videoio); it makes no GL call itself.
 //
 // A FrameDecoder owns one thread that reads the video sequentially (OpenCV
 // VideoCapture, FFmpeg) into a ring of `capacity` frames and waits while the ring is

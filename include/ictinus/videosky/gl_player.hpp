@@ -30,13 +30,13 @@ struct PlayerOptions {
   bool use_flow = true;   // false: plain lerp between frames
 };
 
-class GlSkyPlayer {
+class GlPlayer {
  public:
   // Reads the sidecar, checks the video against it (size and checksum), uploads the
   // flow volume, compiles the shaders and starts the decoder.
   // Errors: as read_sidecar / open_sky, shader compile errors.
-  static Result<std::unique_ptr<GlSkyPlayer>> open(const std::filesystem::path& sidecar,
-                                                   const PlayerOptions& options = {});
+  static Result<std::unique_ptr<GlPlayer>> open(const std::filesystem::path& sidecar,
+                                                const PlayerOptions& options = {});
 
   // Makes frames floor(time) and floor(time) + 1 current (time in frames, clamped to
   // [0, frame_count - 1]). Uploads decoded frames as they arrive; returns true when
@@ -69,7 +69,7 @@ class GlSkyPlayer {
   void set_use_flow(bool use) { options_.use_flow = use; }
 
  private:
-  GlSkyPlayer() = default;
+  GlPlayer() = default;
   void upload_block(SkyView view, float exposure);
   int slot_of(int frame) const;
 

@@ -1,6 +1,6 @@
 // ictinus/videosky/preprocess.hpp: HDR sky frames -> video sky (the talk's slides
-// "Input Skybox Imagery" through "Preprocessing: Optic Flow"). Compiled
-// (ictinus::videosky: OpenCV's videoio for the codec, video for optic flow).
+// "Input Skybox Imagery" through "Preprocessing: Optic Flow"). Tier
+// videosky_bake (OpenCV's videoio for the codec, video for optic flow).
 //
 // Pipeline per frame: load + validate -> resample to a paraboloid map of the upper
 // hemisphere (supersampled) -> SH (shlight::project_environment) and sun
@@ -10,17 +10,8 @@
 // al., "Fast Optical Flow using Dense Inverse Search", ECCV 2016, as OpenCV has it),
 // averaged to a grid x grid field in texture units, stored as half floats.
 //
-// Files. `SKY.isky` is the sidecar; the video is `SKY.mp4` beside it (the name is
-// in the sidecar). Sidecar layout (little-endian), version 1:
-//   header   "ISKY" u32 version, u32 frame_count, u32 size, u32 flow_grid,
-//            u32 codec (0 H.264, 1 MPEG-4 Part 2), f32 fps, f32 attenuation inner/outer
-//            deg, u32 name_length, u64 video_bytes, u32 video_crc32, u32 record_floats (37)
-//   name     name_length bytes: the video's file name, relative to the sidecar
-//   records  frame_count x 37 f32: SH (9 x RGB), floor, log_lo, log_hi, sun
-//            direction (3), sun irradiance (3), sun radius (deg)
-//   flow     (frame_count - 1) x grid x grid x u32: packHalf2x16(du, dv), row 0 at v = 0
-//   crc32    of every byte before it (IEEE 802.3 polynomial, as zlib)
-// A reader trusts no count or size before checking it against the file's length.
+// Files. `SKY.isky` is the sidecar (sidecar.hpp; layout in docs/file_formats.md);
+// the video is `SKY.mp4` beside it (the name is in the sidecar).
 #pragma once
 
 #include <ictinus/core/image.hpp>
@@ -38,7 +29,6 @@
 #include <vector>
 
 namespace ictinus::videosky {
-
 
 // Negative values down to -max(kNegativeTolerance, kNegativeRelativeTolerance x
 // the frame's mean value) are clamped to 0 with a warning: lossy EXR compression
@@ -103,7 +93,6 @@ ImageF restore_frame(const Image8& pixels, const FrameParams& params);
 // gradient, as flow is only measurable where the image has structure); cells with
 // almost no structure (clear sky) take the weighted mean of their neighbours.
 std::vector<vec2> compute_flow(const ReducedFrame& a, const ReducedFrame& b, int grid);
-
 
 struct EncodeOptions {
   shlight::EnvLayout input_layout = shlight::EnvLayout::kLatlong;  // or kAngular

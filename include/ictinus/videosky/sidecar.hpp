@@ -39,7 +39,6 @@ struct Sidecar {
   std::vector<std::vector<vec2>> flow;  // frame_count - 1 fields, as decoded from half floats
 };
 
-
 namespace detail {
 
 inline constexpr char kMagic[4] = {'I', 'S', 'K', 'Y'};
@@ -154,7 +153,8 @@ inline Result<Sidecar> read_sidecar(const std::filesystem::path& path) {
   in.seekg(0);
   in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
   if (bytes.size() < detail::kHeaderBytes + 4) return make_error(name, "truncated: shorter than a sidecar header");
-  if (std::memcmp(bytes.data(), detail::kMagic, 4) != 0) return make_error(name, "not a video-sky sidecar (no ISKY magic)");
+  if (std::memcmp(bytes.data(), detail::kMagic, 4) != 0)
+    return make_error(name, "not a video-sky sidecar (no ISKY magic)");
   detail::Reader r(bytes);
   char magic[4];
   r.get_bytes(magic, 4);

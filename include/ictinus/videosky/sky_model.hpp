@@ -1,5 +1,5 @@
 // ictinus/videosky/sky_model.hpp: a synthetic HDR sky time-lapse, the video sky's
-// default input (there is no real HDR time-lapse in reach). Compiled (ictinus::videosky).
+// default input (there is no real HDR time-lapse in reach). Tier videosky_bake.
 //
 //  - Clear sky: A. J. Preetham, P. Shirley, B. Smits, "A Practical Analytic Model
 //    for Daylight", SIGGRAPH 1999: the Perez et al. distribution of luminance and of

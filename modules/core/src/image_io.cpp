@@ -4,7 +4,6 @@
 // the SDK's images are RGB(A) only.
 #include <ictinus/core/image_io.hpp>
 
-
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>

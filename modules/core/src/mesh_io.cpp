@@ -7,7 +7,6 @@
 //   4. measure the topology and say what was found.
 // Writers are our own: OFF, OBJ and binary PLY are a few lines each.
 #include <ictinus/core/mesh_io.hpp>
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh_ops.hpp>
 
 #include <tiny_gltf.h>

@@ -3,8 +3,8 @@
 // its band, geomorphed per vertex in the vertex shader).
 #include <ictinus/pb_geometry/gl_renderer.hpp>
 
-#include <ictinus/pb_geometry/gl_vertex_format.hpp>
 #include <ictinus/pb_geometry/pb_interface.h>
+#include <ictinus/pb_geometry/gl_vertex_format.hpp>
 
 #include <numeric>
 

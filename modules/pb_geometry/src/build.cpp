@@ -1,10 +1,10 @@
 // build_progressive_mesh: the stages of build.hpp in order. LOD i's buffers need
 // LOD i+1's vertex order (parents index into it), so the loop keeps two levels:
 // simplify to i+1, order i+1's clusters, then fill i's buffers.
-#include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/core/memory.hpp>
-#include <ictinus/core/parallel.hpp>
 #include <ictinus/core/mesh_ops.hpp>
+#include <ictinus/core/parallel.hpp>
+#include <ictinus/pb_geometry/build.hpp>
 
 #include "stages.hpp"
 

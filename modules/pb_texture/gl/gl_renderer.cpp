@@ -7,6 +7,10 @@
 
 namespace ictinus::pb_texture {
 
+// pb_texture's uniforms take their range of the program family's registry (pb_interface.h).
+static_assert(PBT_UNIFORM_BLEND >= PB_UNIFORM_TEXTURE_FIRST && PBT_UNIFORM_OCCLUSION < PB_UNIFORM_MORPH_STARTS,
+              "PBT_UNIFORM_* must stay in 16..31");
+
 namespace {
 
 // An immutable texture of `levels` mip levels, level i from images[i], sampled trilinearly and clamped.
@@ -35,13 +39,13 @@ bool is_chain(const std::vector<Image8>& images, int lod_count, int side, int ch
 
 }  // namespace
 
-struct TexturedRenderer::DrawContext {
-  const TexturedRenderer* renderer;
+struct GlRenderer::DrawContext {
+  const GlRenderer* renderer;
   bool occlusion;
 };
 
-Result<TexturedRenderer> TexturedRenderer::create(const pb_geometry::ProgressiveMesh& mesh, const TextureSet& textures,
-                                                  const char* fragment_shader) {
+Result<GlRenderer> GlRenderer::create(const pb_geometry::ProgressiveMesh& mesh, const TextureSet& textures,
+                                      const char* fragment_shader) {
   if (textures.clusters.size() != mesh.clusters.size())
     return make_error("textures", std::to_string(textures.clusters.size()) + " cluster textures for " +
                                       std::to_string(mesh.clusters.size()) + " clusters");
@@ -64,7 +68,7 @@ Result<TexturedRenderer> TexturedRenderer::create(const pb_geometry::Progressive
   }
   auto geometry = pb_geometry::GlRenderer::create(mesh, pb_geometry::ParentSource::kCoarseBuffer, fragment_shader);
   if (!geometry) return geometry.error();
-  TexturedRenderer r;
+  GlRenderer r;
   r.geometry_ = std::move(*geometry);
   for (std::size_t c = 0; c < mesh.clusters.size(); ++c) {
     const ClusterTexture& texture = textures.clusters[c];
@@ -84,9 +88,9 @@ Result<TexturedRenderer> TexturedRenderer::create(const pb_geometry::Progressive
   return r;
 }
 
-void TexturedRenderer::bind_cluster(const void* context, std::uint32_t c, int /*lod*/) {
+void GlRenderer::bind_cluster(const void* context, std::uint32_t c, int /*lod*/) {
   const DrawContext& d = *static_cast<const DrawContext*>(context);
-  const TexturedRenderer& r = *d.renderer;
+  const GlRenderer& r = *d.renderer;
   const ClusterDraw& cluster = r.clusters_[c];
   const gl::Program& p = r.program();
   p.set(PBT_UNIFORM_CHART_COLOR, cluster.color);
@@ -99,7 +103,7 @@ void TexturedRenderer::bind_cluster(const void* context, std::uint32_t c, int /*
   p.set(PBT_UNIFORM_OCCLUSION, d.occlusion && ao ? 1 : 0);
 }
 
-pb_geometry::DrawStats TexturedRenderer::draw(const Camera& camera, const TexturedDrawOptions& options) const {
+pb_geometry::DrawStats GlRenderer::draw(const Camera& camera, const TexturedDrawOptions& options) const {
   const gl::Program& p = program();
   p.set(PBT_UNIFORM_BLEND, int(options.blend == TextureBlend::kTwoFetch   ? PBT_BLEND_TWO_FETCH
                                : options.blend == TextureBlend::kOneFetch ? PBT_BLEND_ONE_FETCH
@@ -118,7 +122,7 @@ pb_geometry::DrawStats TexturedRenderer::draw(const Camera& camera, const Textur
                                       .force_geomorph = options.force_geomorph,
                                       .frustum_culling = options.frustum_culling,
                                       .to_light = options.to_light,
-                                      .before_draw = {&TexturedRenderer::bind_cluster, &context}};
+                                      .before_draw = {&GlRenderer::bind_cluster, &context}};
   if (options.only_cluster < 0) return geometry_.draw(camera, draw);
   const std::uint32_t only[] = {std::uint32_t(options.only_cluster)};
   return geometry_.draw(camera, draw, only);

@@ -1,9 +1,9 @@
 // Baking (bake.hpp): sizes, the texel rasterizer over UV triangles, the
 // materials, dilation and the mip chain.
-#include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/core/mesh_ops.hpp>
 #include <ictinus/core/parallel.hpp>
 #include <ictinus/pb_texture/bake.hpp>
-#include <ictinus/core/mesh_ops.hpp>
+#include <ictinus/pb_texture/charts.hpp>
 
 #include "internal.hpp"
 

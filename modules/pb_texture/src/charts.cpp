@@ -10,9 +10,9 @@
 // boundary we make sure each of the two boundary arcs between them has a corner
 // strictly inside it. That also covers the "ear" (a triangle with two boundary
 // edges): its third edge is such an edge and the ear's tip becomes a corner.
+#include <ictinus/core/mesh_ops.hpp>
 #include <ictinus/core/parallel.hpp>
 #include <ictinus/pb_texture/charts.hpp>
-#include <ictinus/core/mesh_ops.hpp>
 
 #include "internal.hpp"
 

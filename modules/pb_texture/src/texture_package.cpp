@@ -1,6 +1,9 @@
 // Texture package IO (.ipt, layout in texture_package.hpp).
 #include <ictinus/pb_texture/texture_package.hpp>
 
+#define XXH_INLINE_ALL  // header-only: no library to link
+#include <xxhash.h>
+
 #include <bit>
 #include <cstring>
 #include <fstream>
@@ -15,7 +18,10 @@ constexpr char kMagic[4] = {'I', 'P', 'T', '0'};
 constexpr std::uint32_t kMaxLods = 16;
 constexpr std::uint32_t kMaxSize = 1u << 15;
 
-std::uint64_t fnv1a64(const std::uint8_t* data, std::size_t size) {
+// A block's checksum: XXH64 (seed 0) from version 3 on, as the .ipb's chunks;
+// versions 1 and 2 stored FNV-1a 64.
+std::uint64_t checksum(std::uint32_t version, const std::uint8_t* data, std::size_t size) {
+  if (version >= 3) return XXH64(data, size, 0);
   std::uint64_t hash = 14695981039346656037ull;
   for (std::size_t i = 0; i < size; ++i) hash = (hash ^ data[i]) * 1099511628211ull;
   return hash;
@@ -41,6 +47,7 @@ struct Block {
 
 // The header, cluster table and block table, checked against the file size.
 struct Directory {
+  std::uint32_t version = 0;
   std::uint32_t lod_count = 0;
   bool occlusion = false;  // version 2, flag bit 0: each block also holds the AO level
   std::vector<std::uint32_t> sizes, chart_texels;
@@ -60,9 +67,10 @@ Result<Directory> read_directory(std::ifstream& in, const std::string& subject) 
   Directory d;
   if (!read(magic, 4) || std::memcmp(magic, kMagic, 4) != 0) return make_error(subject, "not a texture package (.ipt)");
   if (!read(&version, 4)) return make_error(subject, "truncated header");
-  if (version != 1 && version != kTexturePackageVersion)
-    return make_error(subject, "version " + std::to_string(version) + ", this reader reads versions 1 and " +
+  if (version < 1 || version > kTexturePackageVersion)
+    return make_error(subject, "version " + std::to_string(version) + ", this reader reads versions 1 to " +
                                    std::to_string(kTexturePackageVersion));
+  d.version = version;
   if (!read(&d.lod_count, 4) || !read(&clusters, 4)) return make_error(subject, "truncated header");
   std::uint32_t flags = 0;
   if (version >= 2 && !read(&flags, 4)) return make_error(subject, "truncated header");
@@ -108,13 +116,15 @@ Result<Directory> read_directory(std::ifstream& in, const std::string& subject) 
   return d;
 }
 
-Result<std::pair<Image8, Image8>> read_block(std::ifstream& in, const std::string& subject, const Block& b, int side,
-                                             bool has_occlusion, Image8* occlusion, const std::string& what) {
+Result<std::pair<Image8, Image8>> read_block(std::ifstream& in, const std::string& subject, std::uint32_t version,
+                                             const Block& b, int side, bool has_occlusion, Image8* occlusion,
+                                             const std::string& what) {
   std::vector<std::uint8_t> bytes(b.bytes);
   in.seekg(std::streamoff(b.offset));
   if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size())))
     return make_error(subject, what + ": truncated block");
-  if (fnv1a64(bytes.data(), bytes.size()) != b.checksum) return make_error(subject, what + ": checksum mismatch");
+  if (checksum(version, bytes.data(), bytes.size()) != b.checksum)
+    return make_error(subject, what + ": checksum mismatch");
   std::pair<Image8, Image8> out{Image8(side, side, 4), Image8(side, side, 4)};
   const std::size_t level = 4 * std::size_t(side) * std::size_t(side);
   std::memcpy(out.first.pixels.data(), bytes.data(), level);
@@ -180,7 +190,7 @@ Result<void> write_texture_package(const std::filesystem::path& path, const Text
       const std::uint64_t bytes = data_start + data.size() - offset;
       put(head, offset);
       put(head, bytes);
-      put(head, fnv1a64(data.data() + (offset - data_start), bytes));
+      put(head, checksum(kTexturePackageVersion, data.data() + (offset - data_start), bytes));
     }
   }
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -206,8 +216,8 @@ Result<TextureSet> read_texture_package(const std::filesystem::path& path) {
     t.stretch = d->stretch[c];
     for (std::uint32_t lod = 0; lod < d->lod_count; ++lod) {
       Image8 ao;
-      auto block = read_block(in, subject, d->blocks[c * d->lod_count + lod], t.size >> lod, d->occlusion, &ao,
-                              "cluster " + std::to_string(c) + " LOD " + std::to_string(lod));
+      auto block = read_block(in, subject, d->version, d->blocks[c * d->lod_count + lod], t.size >> lod, d->occlusion,
+                              &ao, "cluster " + std::to_string(c) + " LOD " + std::to_string(lod));
       if (!block) return block.error();
       t.albedo.push_back(std::move(block->first));
       t.normal.push_back(std::move(block->second));
@@ -228,8 +238,9 @@ Result<std::pair<Image8, Image8>> read_texture_lod(const std::filesystem::path& 
     return make_error(subject, "no cluster " + std::to_string(cluster) + " LOD " + std::to_string(lod) + " (" +
                                    std::to_string(d->sizes.size()) + " clusters, " + std::to_string(d->lod_count) +
                                    " LODs)");
-  return read_block(in, subject, d->blocks[cluster * d->lod_count + std::uint32_t(lod)], int(d->sizes[cluster] >> lod),
-                    d->occlusion, occlusion, "cluster " + std::to_string(cluster) + " LOD " + std::to_string(lod));
+  return read_block(in, subject, d->version, d->blocks[cluster * d->lod_count + std::uint32_t(lod)],
+                    int(d->sizes[cluster] >> lod), d->occlusion, occlusion,
+                    "cluster " + std::to_string(cluster) + " LOD " + std::to_string(lod));
 }
 
 }  // namespace ictinus::pb_texture

@@ -1,9 +1,9 @@
 // streaming_gl: residency-driven uploads and the never-a-hole draw.
 #include <ictinus/pipeline/gl_streamer.hpp>
 
-#include <ictinus/pb_geometry/gl_vertex_format.hpp>
 #include <ictinus/pb_geometry/pb_interface.h>
 #include <ictinus/pb_texture/pbt_interface.h>
+#include <ictinus/pb_geometry/gl_vertex_format.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -32,11 +32,13 @@ std::uint64_t extent(std::uint32_t n) { return std::max<std::uint64_t>(n, 1); }
 
 }  // namespace
 
-GlStreamer::GlStreamer(const streaming::Package& package, const StreamerOptions& options) : package_(package), options_(options) {}
+GlStreamer::GlStreamer(const streaming::Package& package, const StreamerOptions& options)
+    : package_(package), options_(options) {}
 
 GlStreamer::~GlStreamer() = default;
 
-Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const streaming::Package& package, const StreamerOptions& options) {
+Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const streaming::Package& package,
+                                                       const StreamerOptions& options) {
   std::unique_ptr<GlStreamer> s(new GlStreamer(package, options));
   const streaming::PackageInfo& info = package.info();
   s->textured_ = options.textured && info.has_textures;
@@ -303,8 +305,8 @@ void GlStreamer::bind_textures(std::uint32_t texture_page) const {
   glBindTextureUnit(PBT_SAMPLER_NORMAL, t.normal.id());
 }
 
-StreamerFrameStats GlStreamer::draw(const Camera& camera, const LodBands& bands,
-                                    std::span<const vec3> offsets, const vec3& to_light, bool lod_colors) {
+StreamerFrameStats GlStreamer::draw(const Camera& camera, const LodBands& bands, std::span<const vec3> offsets,
+                                    const vec3& to_light, bool lod_colors) {
   StreamerFrameStats stats;
   begin_frame();
   for (const vec3& offset : offsets) {

@@ -1,14 +1,15 @@
 // streaming: the out-of-core package build (out_of_core.hpp), in its four stages:
 // scan (streaming PLY reader), partition (kd split of a centroid grid), build
 // (pb_geometry per block, cut vertices locked) and finish (CBH, meta, TOC).
-#include <ictinus/pb_geometry/build.hpp>
-#include <ictinus/core/mesh_io.hpp>
-#include <ictinus/pipeline/out_of_core.hpp>
 #include <ictinus/core/memory.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh_ops.hpp>
+#include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pipeline/out_of_core.hpp>
 
 #include <ictinus/cbh/build.hpp>
 
+#define XXH_INLINE_ALL  // header-only: no library to link
 #include <xxhash.h>
 
 #include <sys/resource.h>

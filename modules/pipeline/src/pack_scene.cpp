@@ -7,11 +7,11 @@
 #include <ictinus/pb_texture/texture_package.hpp>
 #include <ictinus/shlight/bake.hpp>
 
+#include <unistd.h>
 #include <chrono>
 #include <optional>
 #include <string>
 #include <system_error>
-#include <unistd.h>
 
 namespace ictinus::pipeline {
 namespace {
@@ -69,13 +69,32 @@ std::vector<std::size_t> flipped_uv_triangles(const ProgressiveMesh& mesh) {
   return flipped;
 }
 
+void collect_chart_report(const pb_texture::ChartSet& charts, const pb_texture::TextureSet& textures,
+                          PackReport& report) {
+  if (textures.clusters.empty()) return;
+  for (std::size_t c = 0; c < charts.charts.size(); ++c) {
+    const pb_texture::Chart& chart = charts.charts[c];
+    const std::uint32_t cluster = charts.chart_cluster[c];
+    report.charts.push_back({cluster, chart.triangles.size(), chart.corners.size(), chart.stretch_initial,
+                             chart.stretch, chart.stretch_unsplit, chart.levels, chart.split,
+                             textures.clusters[cluster].size});
+  }
+  report.input_clusters = charts.input_clusters;
+  report.chart_clusters = charts.cluster_count();
+  report.stretch_split_rounds = charts.split_rounds;
+  report.chart_seconds = charts.seconds;
+  for (int lod = 0; lod < textures.lod_count; ++lod) report.texels.push_back(textures.texels(lod));
+  report.texture_efficiency = textures.efficiency();
+  report.bake_seconds = textures.seconds;
+}
+
 Result<void> check_options(const PackOptions& options) {
   if (options.ao_texture_rays > 0 && !options.textures)
     return make_error("pack options", "ao_texture_rays needs textures (it bakes into their atlas)");
-  if (options.max_memory_bytes > 0 && (options.textures || options.bent_normal_rays > 0))
+  if (options.max_memory_bytes > 0 && (options.textures || options.bent_normals.rays_per_vertex > 0))
     return make_error("pack options",
                       "out of core (max_memory_bytes): textures and bent normals need the whole mesh in memory");
-  if (options.bent_normal_rays < 0 || options.ao_texture_rays < 0)
+  if (options.bent_normals.rays_per_vertex < 0 || options.ao_texture_rays < 0)
     return make_error("pack options", "ray counts must be >= 0");
   return {};
 }
@@ -122,14 +141,24 @@ Result<PackReport> pack_scene(const std::filesystem::path& input, const std::fil
   // 1. load
   auto mesh = load_mesh(input, {}, reporter);
   if (!mesh) return mesh.error();
+  auto report = pack_mesh(std::move(*mesh), output, options, reporter, subject);
+  if (report) report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
 
+Result<PackReport> pack_mesh(Mesh mesh, const std::filesystem::path& output, const PackOptions& options,
+                             const Reporter& reporter, std::string_view subject_view) {
+  const auto start = std::chrono::steady_clock::now();
+  if (auto valid = check_options(options); !valid) return valid.error();
+  const std::string subject(subject_view);
   PackReport report;
   BuildOptions build = options.build;
   // 2. bent normals
   std::vector<vec4> ambient;
-  if (options.bent_normal_rays > 0) {
-    auto baked_ao = shlight::bake_ambient_occlusion(
-        *mesh, {.rays_per_vertex = options.bent_normal_rays, .threads = build.threads}, reporter);
+  if (options.bent_normals.rays_per_vertex > 0) {
+    shlight::AoBakeOptions ao = options.bent_normals;
+    ao.threads = build.threads;
+    auto baked_ao = shlight::bake_ambient_occlusion(mesh, ao, reporter);
     if (!baked_ao) return make_error(subject, baked_ao.error().message);
     ambient = baked_ao->ambient_stream();
     build.vertex_ambient = ambient;
@@ -144,7 +173,7 @@ Result<PackReport> pack_scene(const std::filesystem::path& input, const std::fil
     build.chart_uvs = pb_texture::chart_uv_provider(charts, chart_options, reporter);
   }
   // 4. LOD chain
-  auto built = build_progressive_mesh(*mesh, build, reporter, &report.build);
+  auto built = build_progressive_mesh(mesh, build, reporter, &report.build);
   if (!built) return make_error(subject, built.error().message);
   // 5. bake
   pb_texture::TextureSet baked;
@@ -156,7 +185,7 @@ Result<PackReport> pack_scene(const std::filesystem::path& input, const std::fil
     std::optional<shlight::AoCaster> caster;  // outlives the bake that calls it
     if (options.ao_texture_rays > 0) {
       auto created =
-          shlight::AoCaster::create(*mesh, {.rays_per_vertex = options.ao_texture_rays, .threads = build.threads});
+          shlight::AoCaster::create(mesh, {.rays_per_vertex = options.ao_texture_rays, .threads = build.threads});
       if (!created) return make_error(subject, created.error().message);
       caster.emplace(std::move(*created));
       bake.ambient_occlusion = [&caster](std::span<const vec3> points, std::span<const vec3> normals,
@@ -164,10 +193,14 @@ Result<PackReport> pack_scene(const std::filesystem::path& input, const std::fil
         return caster->occlusion(points, normals, nullptr, first);
       };
     }
-    auto set = pb_texture::bake_textures(*mesh, *charts, bake, reporter);
+    auto set = pb_texture::bake_textures(mesh, *charts, bake, reporter);
     if (!set) return make_error(subject, set.error().message);
     baked = std::move(*set);
   }
+  // The rest needs neither the mesh nor the charts: free them before the CBH and the write.
+  mesh = Mesh{};
+  collect_chart_report(*charts, baked, report);
+  charts.reset();
   // 6. CBH, with the coarse UVs moved into the atlas of the coarsest textures
   auto coarse = cbh::build_coarse_buffer(*built);
   if (!coarse) return make_error(subject, coarse.error().message);
@@ -186,7 +219,7 @@ Result<PackReport> pack_scene(const std::filesystem::path& input, const std::fil
   PartialFiles partial{{partial_path(output)}};
   auto written = streaming::write_package(partial.paths[0], *built, *coarse, write_options, reporter);
   if (!written) return about(written.error(), partial.paths[0], output);
-  if (options.textures) {
+  if (options.textures && options.texture_package) {
     report.texture_package = std::filesystem::path(output).replace_extension(".ipt");
     partial.paths.push_back(partial_path(report.texture_package));
     if (auto r = pb_texture::write_texture_package(partial.paths[1], baked); !r)
@@ -201,14 +234,7 @@ Result<PackReport> pack_scene(const std::filesystem::path& input, const std::fil
   report.lod_count = built->lod_count;
   report.max_cluster_radius = built->max_cluster_radius;
   report.package = *written;
-  if (options.textures) {
-    for (std::uint32_t cluster : charts->chart_cluster) report.chart_texture_sizes.push_back(baked.clusters[cluster].size);
-    report.flipped_uv_triangles = flipped_uv_triangles(*built);
-    for (int lod = 0; lod < baked.lod_count; ++lod) report.texels.push_back(baked.texels(lod));
-    report.texture_efficiency = baked.efficiency();
-    report.bake_seconds = baked.seconds;
-    report.charts = std::move(charts);
-  }
+  if (options.textures) report.flipped_uv_triangles = flipped_uv_triangles(*built);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }

@@ -41,10 +41,10 @@ void nearest_clamp(GLuint texture) {
 
 }  // namespace
 
-Result<ShadowMap> ShadowMap::create(int resolution) {
+Result<GlShadowMap> GlShadowMap::create(int resolution) {
   if (resolution < 16 || resolution > 16384)
     return make_error("shadow map resolution " + std::to_string(resolution), "expected 16..16384 texels");
-  ShadowMap m;
+  GlShadowMap m;
   m.resolution_ = resolution;
   m.depth_ = gl::Texture::create_2d(GL_DEPTH_COMPONENT32F, resolution, resolution);
   const GLuint t = m.depth_.id();
@@ -64,7 +64,7 @@ Result<ShadowMap> ShadowMap::create(int resolution) {
   return m;
 }
 
-void ShadowMap::render(const LightFit& fit, const CasterCallback& draw) const {
+void GlShadowMap::render(const LightFit& fit, const CasterCallback& draw) const {
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.id());
   glViewport(0, 0, resolution_, resolution_);
   glDepthMask(GL_TRUE);
@@ -77,14 +77,14 @@ void ShadowMap::render(const LightFit& fit, const CasterCallback& draw) const {
   if (fit.resolution == resolution_ && draw) draw(fit.view_projection);
 }
 
-Result<ShadowRenderer> ShadowRenderer::create(ivec2 size, int map_resolution,
-                                              std::span<const std::filesystem::path> shader_dirs) {
+Result<GlShadows> GlShadows::create(ivec2 size, int map_resolution,
+                                    std::span<const std::filesystem::path> shader_dirs) {
   if (size.x <= 0 || size.y <= 0 || size.x > 16384 || size.y > 16384)
     return make_error("shadow target size " + std::to_string(size.x) + "x" + std::to_string(size.y),
                       "expected 1..16384 per side");
-  auto map = ShadowMap::create(map_resolution);
+  auto map = GlShadowMap::create(map_resolution);
   if (!map) return map.error();
-  ShadowRenderer r;
+  GlShadows r;
   r.map_ = std::move(*map);
   r.size_ = size;
   auto caster = load(shader_dirs, "shadows/caster.vert", "shadows/caster.frag");
@@ -137,7 +137,7 @@ Result<ShadowRenderer> ShadowRenderer::create(ivec2 size, int map_resolution,
   return r;
 }
 
-Result<void> ShadowRenderer::set_settings(const ShadowSettings& s) {
+Result<void> GlShadows::set_settings(const ShadowSettings& s) {
   if (!s.amortized && !supported_tap_count(s.taps))
     return make_error("pcf taps " + std::to_string(s.taps), "expected 1, 4 or 16");
   if (!(s.filter_radius_texels > 0.0f)) return make_error("filter radius", "must be positive");
@@ -151,13 +151,13 @@ Result<void> ShadowRenderer::set_settings(const ShadowSettings& s) {
   return {};
 }
 
-void ShadowRenderer::render_map(const LightFit& fit, const CasterCallback& draw) {
+void GlShadows::render_map(const LightFit& fit, const CasterCallback& draw) {
   map_timer_.begin(frame_);
   map_.render(fit, draw);
   map_timer_.end();
 }
 
-void ShadowRenderer::resolve(const ResolveInput& input, const LightFit& fit) {
+void GlShadows::resolve(const ResolveInput& input, const LightFit& fit) {
   const int next = have_history_ ? 1 - current_ : current_;
   const GLuint history_in = history_[have_history_ ? current_ : 1 - current_].id();
 
@@ -234,7 +234,7 @@ void ShadowRenderer::resolve(const ResolveInput& input, const LightFit& fit) {
   ++frame_;
 }
 
-PassTimes ShadowRenderer::times() {
+PassTimes GlShadows::times() {
   auto latest = [&](gl::GpuTimer& timer, double& into) {
     samples_.clear();  // keeps its capacity: no allocation after the first frames
     timer.collect(samples_);

@@ -1,8 +1,8 @@
 // The talk's SH ambient, sun, haze, cloud shadows and cross-fade in GL: see
 // include/ictinus/shlight/gl_renderer.hpp.
-#include <ictinus/shlight/gl_renderer.hpp>
 #include <ictinus/core/mesh_ops.hpp>
 #include <ictinus/shlight/envmap.hpp>
+#include <ictinus/shlight/gl_renderer.hpp>
 
 #include <ictinus/shlight/shlight_interface.h>
 
@@ -76,7 +76,7 @@ Result<gl::Texture> make_sky_texture(const ImageF& sky, std::string_view subject
   return t;
 }
 
-LightingBlock::Condition pack(const LightingCondition& c) {
+LightingBlockCondition pack(const LightingCondition& c) {
   return {sh_cartesian(sh_irradiance_from_radiance(c.sky)), sh_cartesian(c.sky), vec4(c.sun_direction, 0.0f),
           vec4(c.sun_irradiance, 0.0f)};
 }
@@ -94,8 +94,8 @@ LightingBlock make_lighting_block(const ShadeOptions& o) {
   return b;
 }
 
-Result<ShlightRenderer> ShlightRenderer::create(std::span<const std::filesystem::path> shader_dirs) {
-  ShlightRenderer r;
+Result<GlRenderer> GlRenderer::create(std::span<const std::filesystem::path> shader_dirs) {
+  GlRenderer r;
   const gl::ShaderStage shade[] = {{GL_VERTEX_SHADER, "shlight/shade.vert"},
                                    {GL_FRAGMENT_SHADER, "shlight/shade.frag"}};
   auto program = gl::Program::load(shade, {}, shader_dirs);
@@ -113,7 +113,7 @@ Result<ShlightRenderer> ShlightRenderer::create(std::span<const std::filesystem:
   return r;
 }
 
-Result<int> ShlightRenderer::upload(const Mesh& mesh, const AoBake& bake, std::string_view subject) {
+Result<int> GlRenderer::upload(const Mesh& mesh, const AoBake& bake, std::string_view subject) {
   if (auto valid = validate_mesh(mesh, subject); !valid) return valid.error();
   if (mesh.normals.size() != mesh.vertex_count()) return make_error(subject, "needs one normal per vertex");
   if (bake.ambient_occlusion.size() != mesh.vertex_count() || bake.bent_normals.size() != mesh.vertex_count())
@@ -141,7 +141,7 @@ Result<int> ShlightRenderer::upload(const Mesh& mesh, const AoBake& bake, std::s
   return int(meshes_.size() - 1);
 }
 
-Result<void> ShlightRenderer::set_skies(const ImageF& sky_a, const ImageF& sky_b) {
+Result<void> GlRenderer::set_skies(const ImageF& sky_a, const ImageF& sky_b) {
   auto a = make_sky_texture(sky_a, "sky A");
   if (!a) return a.error();
   auto b = make_sky_texture(sky_b, "sky B");
@@ -151,7 +151,7 @@ Result<void> ShlightRenderer::set_skies(const ImageF& sky_a, const ImageF& sky_b
   return {};
 }
 
-void ShlightRenderer::bind_lighting(const ShadeOptions& options) const {
+void GlRenderer::bind_lighting(const ShadeOptions& options) const {
   const LightingBlock block = make_lighting_block(options);
   glNamedBufferSubData(lighting_.id(), 0, sizeof block, &block);
   glBindBufferBase(GL_UNIFORM_BUFFER, SHL_BINDING_LIGHTING, lighting_.id());
@@ -160,7 +160,7 @@ void ShlightRenderer::bind_lighting(const ShadeOptions& options) const {
   glBindTextureUnit(SHL_TEXTURE_DETAIL, detail_.id());
 }
 
-void ShlightRenderer::draw_sky(const Camera& camera, const ShadeOptions& options) const {
+void GlRenderer::draw_sky(const Camera& camera, const ShadeOptions& options) const {
   bind_lighting(options);
   sky_.set(SHL_UNIFORM_INV_VIEW_PROJECTION, glm::inverse(camera.view_projection()));
   sky_.set(SHL_UNIFORM_EYE, camera.eye);
@@ -173,7 +173,7 @@ void ShlightRenderer::draw_sky(const Camera& camera, const ShadeOptions& options
   glEnable(GL_DEPTH_TEST);
 }
 
-void ShlightRenderer::draw(int id, const Camera& camera, const mat4& model, const ShadeOptions& options) const {
+void GlRenderer::draw(int id, const Camera& camera, const mat4& model, const ShadeOptions& options) const {
   const GpuMesh& m = meshes_[id];
   bind_lighting(options);
   shade_.set(SHL_UNIFORM_VIEW_PROJECTION, camera.view_projection());

@@ -2,9 +2,9 @@
 // cosine-weighted Hammersley rays per vertex, Cranley-Patterson rotated by a hash of
 // the vertex (or point) index, cast with rtcOccluded1 from std::thread workers.
 // AoCaster holds the Embree scene; bake_ambient_occlusion queries it at the vertices.
-#include <ictinus/core/parallel.hpp>
 #include <ictinus/core/hash.hpp>
 #include <ictinus/core/mesh_ops.hpp>
+#include <ictinus/core/parallel.hpp>
 #include <ictinus/shlight/bake.hpp>
 
 #include <embree3/rtcore.h>

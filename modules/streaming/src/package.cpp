@@ -3,6 +3,7 @@
 #include <ictinus/streaming/package.hpp>
 
 #include <meshoptimizer.h>
+#define XXH_INLINE_ALL  // header-only: no library to link
 #include <xxhash.h>
 #include <zstd.h>
 

@@ -1,6 +1,6 @@
-// GlSkyPlayer: decoder ring -> texture array -> warp shader.
-#include <ictinus/videosky/sidecar.hpp>
+// GlPlayer: decoder ring -> texture array -> warp shader.
 #include <ictinus/videosky/gl_player.hpp>
+#include <ictinus/videosky/sidecar.hpp>
 
 #include <ictinus/videosky/videosky_interface.h>
 
@@ -53,11 +53,11 @@ GlSkyFrame gl_frame(const FrameParams& p, int layer) {
 
 }  // namespace
 
-Result<std::unique_ptr<GlSkyPlayer>> GlSkyPlayer::open(const std::filesystem::path& sidecar_path,
-                                                       const PlayerOptions& options) {
+Result<std::unique_ptr<GlPlayer>> GlPlayer::open(const std::filesystem::path& sidecar_path,
+                                                 const PlayerOptions& options) {
   auto sidecar = read_sidecar(sidecar_path);
   if (!sidecar) return sidecar.error();
-  std::unique_ptr<GlSkyPlayer> p(new GlSkyPlayer());
+  std::unique_ptr<GlPlayer> p(new GlPlayer());
   p->sidecar_ = std::move(*sidecar);
   p->options_ = options;
   const Sidecar& s = p->sidecar_;
@@ -114,13 +114,13 @@ Result<std::unique_ptr<GlSkyPlayer>> GlSkyPlayer::open(const std::filesystem::pa
   return p;
 }
 
-int GlSkyPlayer::slot_of(int frame) const {
+int GlPlayer::slot_of(int frame) const {
   for (int i = 0; i < 3; ++i)
     if (slot_frame_[i] == frame) return i;
   return -1;
 }
 
-bool GlSkyPlayer::update(double time, std::chrono::milliseconds wait) {
+bool GlPlayer::update(double time, std::chrono::milliseconds wait) {
   const int n = sidecar_.frame_count;
   time = std::clamp(time, 0.0, double(n - 1));
   int a = int(std::floor(time));
@@ -159,7 +159,7 @@ bool GlSkyPlayer::update(double time, std::chrono::milliseconds wait) {
   return true;
 }
 
-void GlSkyPlayer::upload_block(SkyView view, float exposure) {
+void GlPlayer::upload_block(SkyView view, float exposure) {
   const int a = pair_, b = std::min(pair_ + 1, sidecar_.frame_count - 1);
   GlSkyBlock block{};
   block.frame[0] = gl_frame(sidecar_.frames[a], std::max(slot_of(a), 0));
@@ -174,7 +174,7 @@ void GlSkyPlayer::upload_block(SkyView view, float exposure) {
   glBindTextureUnit(VIDEOSKY_TEXTURE_FLOW, flow_.id());
 }
 
-void GlSkyPlayer::draw(const mat4& inverse_view_projection, const vec3& eye, float exposure, SkyView view) {
+void GlPlayer::draw(const mat4& inverse_view_projection, const vec3& eye, float exposure, SkyView view) {
   upload_block(view, exposure);
   screen_.use();
   screen_.set(VIDEOSKY_UNIFORM_INV_VIEW_PROJECTION, inverse_view_projection);
@@ -185,7 +185,7 @@ void GlSkyPlayer::draw(const mat4& inverse_view_projection, const vec3& eye, flo
   glDepthFunc(GL_LESS);
 }
 
-ImageF GlSkyPlayer::render_paraboloid(int size) {
+ImageF GlPlayer::render_paraboloid(int size) {
   const gl::Texture color = gl::Texture::create_2d(GL_RGBA32F, size, size);
   GLuint fbo = 0;
   glCreateFramebuffers(1, &fbo);
@@ -209,15 +209,15 @@ ImageF GlSkyPlayer::render_paraboloid(int size) {
   return out;
 }
 
-shlight::SH9Color GlSkyPlayer::sh() const {
+shlight::SH9Color GlPlayer::sh() const {
   const int b = std::min(pair_ + 1, sidecar_.frame_count - 1);
   return sidecar_.frames[pair_].sh * (1.0f - t_) + sidecar_.frames[b].sh * t_;
 }
-vec3 GlSkyPlayer::sun_direction() const {
+vec3 GlPlayer::sun_direction() const {
   const int b = std::min(pair_ + 1, sidecar_.frame_count - 1);
   return glm::normalize(glm::mix(sidecar_.frames[pair_].sun_direction, sidecar_.frames[b].sun_direction, t_));
 }
-vec3 GlSkyPlayer::sun_irradiance() const {
+vec3 GlPlayer::sun_irradiance() const {
   const int b = std::min(pair_ + 1, sidecar_.frame_count - 1);
   return glm::mix(sidecar_.frames[pair_].sun_irradiance, sidecar_.frames[b].sun_irradiance, t_);
 }

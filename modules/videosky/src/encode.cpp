@@ -1,7 +1,7 @@
 // Range reduction, optic flow, video encode and decode, and the CPU reference of playback.
-#include <ictinus/videosky/sidecar.hpp>
 #include <ictinus/shlight/sun.hpp>
 #include <ictinus/videosky/preprocess.hpp>
+#include <ictinus/videosky/sidecar.hpp>
 
 #include <ictinus/shlight/projection.hpp>
 

@@ -44,9 +44,7 @@ void BM_BuildHierarchy(benchmark::State& state) {
 BENCHMARK(BM_BuildHierarchy)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond);
 
 // The default LOD bands for these clusters: the tightest k the no-pop constraint allows.
-LodBands bands_for(float max_radius) {
-  return {.k = LodBands::min_k(max_radius, 0.5f), .s = 0.5f, .lod_count = 5};
-}
+LodBands bands_for(float max_radius) { return {.k = LodBands::min_k(max_radius, 0.5f), .s = 0.5f, .lod_count = 5}; }
 
 Camera receding_camera(float distance, float scene_radius) {
   Camera camera;

@@ -87,7 +87,7 @@ struct Fixture {
 
 void resolve_pass(benchmark::State& state, const char* key, int taps, bool amortized) {
   Fixture& f = Fixture::get();
-  auto renderer = shadows::ShadowRenderer::create(g_size, 2048);
+  auto renderer = shadows::GlShadows::create(g_size, 2048);
   if (!renderer) {
     state.SkipWithError(renderer.error().message.c_str());
     return;
@@ -133,8 +133,8 @@ void BM_TimerFloor(benchmark::State& state) {
 // load (llvmpipe shares the CPU with whatever else runs): the ratio of their sums.
 void BM_PairedAmortizedVs16Tap(benchmark::State& state) {
   Fixture& f = Fixture::get();
-  auto sixteen = shadows::ShadowRenderer::create(g_size, 2048);
-  auto amortized = shadows::ShadowRenderer::create(g_size, 2048);
+  auto sixteen = shadows::GlShadows::create(g_size, 2048);
+  auto amortized = shadows::GlShadows::create(g_size, 2048);
   if (!sixteen || !amortized) {
     state.SkipWithError("cannot create the renderers");
     return;
@@ -147,7 +147,7 @@ void BM_PairedAmortizedVs16Tap(benchmark::State& state) {
     for (int warm = 0; warm < 8; ++warm) r->resolve(input, f.fit);
   }
   const gl::Query begin = gl::Query::create(GL_TIMESTAMP), end = gl::Query::create(GL_TIMESTAMP);
-  auto time_one = [&](shadows::ShadowRenderer& r) {
+  auto time_one = [&](shadows::GlShadows& r) {
     glQueryCounter(begin.id(), GL_TIMESTAMP);
     r.resolve(input, f.fit);
     glQueryCounter(end.id(), GL_TIMESTAMP);

@@ -2,10 +2,10 @@
 // per layout, one thread), sun extraction, and AO / bent-normal baking with Embree
 // (rays per second, 1 and 2 threads) on the Stanford bunny of DATA.md (a
 // procedural sphere when it is missing).
-#include <ictinus/core/mesh_io.hpp>
-#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/image_io.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/shlight/bake.hpp>
 #include <ictinus/shlight/projection.hpp>
 #include <ictinus/shlight/sun.hpp>

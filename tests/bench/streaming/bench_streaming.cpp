@@ -4,11 +4,11 @@
 //  - the extra memory prefetching keeps resident along a camera path.
 //
 //   build-bench/bin/bench_streaming [MESH]      (default: bunny00.off from scripts/setup.sh)
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/cbh/hierarchy.hpp>
 #include <ictinus/core/camera.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/streaming/package.hpp>
 #include <ictinus/streaming/residency.hpp>

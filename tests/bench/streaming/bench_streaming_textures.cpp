@@ -6,9 +6,9 @@
 //  - decode speed: Package::read_texture over every (cluster, LOD), in texels/s.
 //
 //   build-fast-rel/bin/bench_streaming_textures [MESH]   (default: bunny00.off from scripts/setup.sh)
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/core/mesh.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_texture/bake.hpp>
 #include <ictinus/pb_texture/charts.hpp>

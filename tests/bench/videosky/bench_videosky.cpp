@@ -93,12 +93,12 @@ void BM_DecodeUpload1024(benchmark::State& state) {
     state.SkipWithError(context.error().message.c_str());
     return;
   }
-  auto player = GlSkyPlayer::open(scratch() / "day1024.isky");
+  auto player = GlPlayer::open(scratch() / "day1024.isky");
   if (!player) {
     state.SkipWithError(player.error().message.c_str());
     return;
   }
-  GlSkyPlayer& sky = **player;
+  GlPlayer& sky = **player;
   const int n = sky.sidecar().frame_count;
   int frames = 0;
   double time = 0.0;

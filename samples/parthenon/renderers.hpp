@@ -1,0 +1,189 @@
+// samples/parthenon/renderers.hpp: the demo's geometry passes beside the
+// streamer: the brute-force baseline, the instanced statues, the G-buffer.
+#pragma once
+
+#include <ictinus/cbh/gl_renderer.hpp>
+#include <ictinus/core/camera.hpp>
+#include <ictinus/core/lod.hpp>
+#include <ictinus/core/result.hpp>
+#include <ictinus/pb_geometry/gl_renderer.hpp>
+#include <ictinus/pb_texture/gl_renderer.hpp>
+#include <ictinus/pipeline/gl_streamer.hpp>
+#include <ictinus/streaming/package.hpp>
+
+#include <ictinus/pb_geometry/pb_interface.h>
+
+#include "../../shaders/parthenon/parthenon_interface.h"
+
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace ictinus::parthenon {
+
+static_assert(PARTHENON_UNIFORM_MATERIAL >= PB_UNIFORM_APPLICATION &&
+                  PARTHENON_UNIFORM_MATERIAL < PB_UNIFORM_APPLICATION_END,
+              "the G-buffer's uniforms take the application's locations of pb_interface.h's registry");
+
+// The baseline's renderer of a package: every cluster at LOD 0, one draw each, no
+// culling; with the package's textures where it has them (all of LOD 0's, mip-mapped
+// by the hardware: the reference the texture LOD approximates).
+struct BruteForce {
+  std::optional<pb_geometry::GlRenderer> plain;
+  std::optional<pb_texture::GlRenderer> textured;
+
+  static Result<void> create(BruteForce& b, const streaming::Package& package) {
+    auto pm = package.read_all();
+    if (!pm) return pm.error();
+    if (package.info().has_textures) {
+      auto textures = package.read_textures();
+      if (!textures) return textures.error();
+      auto renderer = pb_texture::GlRenderer::create(*pm, *textures, "parthenon/gbuffer_textured.frag");
+      if (!renderer) return renderer.error();
+      b.textured.emplace(std::move(*renderer));
+      return {};
+    }
+    auto renderer =
+        pb_geometry::GlRenderer::create(*pm, pb_geometry::ParentSource::kCoarseBuffer, "parthenon/gbuffer.frag");
+    if (!renderer) return renderer.error();
+    b.plain.emplace(std::move(*renderer));
+    return {};
+  }
+  explicit operator bool() const { return plain || textured; }
+  const gl::Program& program() const { return plain ? plain->program() : textured->program(); }
+  // Into the G-buffer; `lod_colors` is the LOD view (untextured only: the textured one shows its albedo).
+  pb_geometry::DrawStats draw(const Camera& camera, const LodBands& bands, bool lod_colors) const {
+    if (textured)
+      return textured->draw(
+          camera,
+          {.bands = bands, .force_lod = 0, .frustum_culling = false, .blend = pb_texture::TextureBlend::kHardware});
+    pb_geometry::DrawOptions draw{.bands = bands, .force_lod = 0, .frustum_culling = false};
+    draw.view = lod_colors ? pb_geometry::ViewMode::kLod : pb_geometry::ViewMode::kLit;
+    return plain->draw(camera, draw);
+  }
+  std::uint64_t video_bytes() const {
+    return plain ? plain->vertex_bytes() + plain->index_bytes()
+                 : textured->vertex_bytes() + textured->index_bytes() + textured->texture_bytes();
+  }
+};
+
+// The statues: one package at many places, streamed (the demo) or all of LOD 0
+// resident (the baseline), in the G-buffer with the statue material.
+struct Statues {
+  std::vector<vec3> offsets;
+  LodBands bands;
+  std::unique_ptr<pipeline::GlStreamer> streamer;
+  BruteForce brute;
+  std::optional<cbh::CoarseBuffer> coarse;
+  std::optional<cbh::GlRenderer> casters;
+
+  static Result<void> create(Statues& s, const streaming::Package& package, std::vector<vec3> offsets, bool brute_force,
+                             pipeline::StreamerOptions options) {
+    s.offsets = std::move(offsets);
+    const streaming::PackageInfo& info = package.info();
+    s.bands = {.s = 0.5f, .lod_count = info.lod_count};
+    s.bands.k = LodBands::min_k(info.max_cluster_radius, s.bands.s);
+    if (brute_force) {
+      if (auto made = BruteForce::create(s.brute, package); !made) return made.error();
+      s.brute.program().set(PARTHENON_UNIFORM_MATERIAL, PARTHENON_MATERIAL_STATUE);
+      auto cb = package.read_cbh();
+      if (!cb) return cb.error();
+      s.coarse.emplace(std::move(*cb));
+      auto cr = cbh::GlRenderer::create(*s.coarse);  // casters only: depth
+      if (!cr) return cr.error();
+      s.casters.emplace(std::move(*cr));
+      return {};
+    }
+    auto streamer = pipeline::GlStreamer::create(package, options);
+    if (!streamer) return streamer.error();
+    s.streamer = std::move(*streamer);
+    s.streamer->for_each_program(
+        [](const gl::Program& p) { p.set(PARTHENON_UNIFORM_MATERIAL, PARTHENON_MATERIAL_STATUE); });
+    return {};
+  }
+
+  void update(const Camera& camera) {
+    if (streamer) streamer->update(camera, bands, offsets);
+  }
+  bool prefill(const Camera& camera, double seconds) {
+    return !streamer || streamer->prefill(camera, bands, offsets, seconds);
+  }
+  // Shadow casters: each statue's coarse buffer in one draw.
+  std::uint64_t draw_casters(const mat4& light_view_projection) const {
+    for (const vec3& offset : offsets) {
+      const mat4 vp = light_view_projection * glm::translate(mat4(1.0f), offset);
+      streamer ? streamer->draw_casters(vp) : void(casters->draw_casters(vp));
+    }
+    return offsets.size();
+  }
+  // Into the G-buffer; adds the triangles and draws.
+  void draw(const Camera& camera, const vec3& to_sun, bool lod_colors, std::uint64_t& triangles,
+            std::uint64_t& draw_calls) const {
+    if (brute) {
+      for (const vec3& offset : offsets) {
+        Camera moved = camera;  // each instance in its own space: the eye moves, the geometry does not
+        moved.eye -= offset;
+        moved.target -= offset;
+        const pb_geometry::DrawStats d = brute.draw(moved, bands, lod_colors);
+        triangles += d.triangles;
+        draw_calls += d.draw_calls;
+      }
+      return;
+    }
+    if (!streamer) return;  // no statues
+    const pipeline::StreamerFrameStats d = streamer->draw(camera, bands, offsets, to_sun, lod_colors);
+    triangles += d.triangles;
+    draw_calls += d.draw_calls;
+  }
+};
+
+struct GBuffer {
+  gl::Texture albedo, normal, bent, depth;
+  gl::Handle<gl::detail::FramebufferTraits> framebuffer;
+
+  static Result<GBuffer> create(ivec2 size) {
+    GBuffer g;
+    g.albedo = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
+    g.normal = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
+    g.bent = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
+    g.depth = gl::Texture::create_2d(GL_DEPTH_COMPONENT32F, size.x, size.y);
+    GLuint id = 0;
+    glCreateFramebuffers(1, &id);
+    g.framebuffer = gl::Handle<gl::detail::FramebufferTraits>(id);
+    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0 + PARTHENON_OUT_ALBEDO, g.albedo.id(), 0);
+    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0 + PARTHENON_OUT_NORMAL, g.normal.id(), 0);
+    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0 + PARTHENON_OUT_BENT, g.bent.id(), 0);
+    glNamedFramebufferTexture(id, GL_DEPTH_ATTACHMENT, g.depth.id(), 0);
+    const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    glNamedFramebufferDrawBuffers(id, 3, buffers);
+    if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      return make_error("g-buffer", "framebuffer incomplete");
+    return g;
+  }
+  void begin(ivec2 size) const {
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer.id());
+    glViewport(0, 0, size.x, size.y);
+    glClearColor(0, 0, 0, 0);
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+  }
+};
+
+// LOD 0's mean edge length, estimated: the coarse buffer's surface area (simplification
+// keeps the surface) over LOD 0's triangle count, as equilateral triangles.
+inline float lod0_edge_length(const streaming::PackageInfo& info, const cbh::CoarseBuffer& coarse) {
+  double area = 0.0;
+  for (std::size_t i = 0; i + 2 < coarse.indices.size(); i += 3) {
+    const vec3 a = coarse.vertices[coarse.indices[i]].position, b = coarse.vertices[coarse.indices[i + 1]].position,
+               c = coarse.vertices[coarse.indices[i + 2]].position;
+    area += 0.5 * double(glm::length(glm::cross(b - a, c - a)));
+  }
+  double triangles = 0.0;
+  for (const streaming::ClusterInfo& c : info.clusters) triangles += double(c.lods.front().indices) / 3.0;
+  return triangles > 0.0 ? float(std::sqrt(4.0 * area / (std::sqrt(3.0) * triangles))) : 0.0f;
+}
+
+}  // namespace ictinus::parthenon
