@@ -1,10 +1,10 @@
 // Out-of-core packing: a mesh cut into several blocks packs to the same LOD 0 as the
 // in-core build, stays watertight across the block cuts at every LOD, decodes, reads
 // the same from ASCII and big-endian PLY, and fails cleanly on bad files.
-#include <ictinus/cbh/build.hpp>
 #include <ictinus/core/mesh_io.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pipeline/out_of_core.hpp>
+#include <ictinus/pipeline/pack_scene.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"
 
@@ -180,7 +180,7 @@ std::vector<char> bytes_of(const fs::path& p) {
 }
 
 // With one block nothing is cut or locked: the streamed build must be the in-core
-// build (load_mesh, build_progressive_mesh, build_coarse_buffer, write_package), byte for byte.
+// pack_scene (load_mesh, build_progressive_mesh, build_coarse_buffer, write_package), byte for byte.
 TEST_F(OutOfCoreTest, OneBlockIsByteIdenticalToTheInCoreBuild) {
   const Mesh mesh = pb_geometry::testing_meshes::uv_grid(48);  // with UVs and an open border
   ASSERT_TRUE(save_mesh(dir_ / "grid.ply", mesh));
@@ -190,13 +190,12 @@ TEST_F(OutOfCoreTest, OneBlockIsByteIdenticalToTheInCoreBuild) {
   EXPECT_EQ(report->blocks, 1u);
   EXPECT_EQ(report->cut_vertices, 0u);
 
-  auto loaded = load_mesh(dir_ / "grid.ply");
-  ASSERT_TRUE(loaded);
-  auto pm = pb_geometry::build_progressive_mesh(*loaded, options.build);
-  ASSERT_TRUE(pm) << pm.error().message;
-  auto coarse = cbh::build_coarse_buffer(*pm);
-  ASSERT_TRUE(coarse);
-  ASSERT_TRUE(write_package(dir_ / "in_core.ipb", *pm, *coarse, options.write));
+  PackOptions in_core_options;
+  in_core_options.build = options.build;
+  in_core_options.quantize = options.write.quantize;
+  auto in_core_report = pack_scene(dir_ / "grid.ply", dir_ / "in_core.ipb", in_core_options);
+  ASSERT_TRUE(in_core_report) << in_core_report.error().message;
+  EXPECT_FALSE(in_core_report->out_of_core);
   const auto in_core = bytes_of(dir_ / "in_core.ipb");
   ASSERT_GT(in_core.size(), 48u);
   EXPECT_TRUE(in_core == bytes_of(dir_ / "ooc.ipb")) << "one block packed differently from the in-core build";
