@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package Ictinus needs (idempotent) and fetches the
-# real test data named in shared/DATA.md into a git-ignored cache.
+# real test data (Debian packages libcgal-demo and blender-data) into a git-ignored cache.
 #
 #   scripts/setup.sh            packages + data
 #   scripts/setup.sh --no-data  packages only
@@ -60,7 +60,7 @@ fi
 
 ((want_data)) || exit 0
 
-# Real data (DATA.md). Research-use meshes: fetched here, never committed.
+# Real data. Research-use meshes: fetched here, never committed.
 # unpack_deb PACKAGE DEST: downloads PACKAGE's .deb and unpacks it under DEST/root.
 unpack_deb() {
   rm -rf "$2"; mkdir -p "$2"

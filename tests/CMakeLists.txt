@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Real data fetched by scripts/setup.sh (see shared/DATA.md).
+# Real data fetched by scripts/setup.sh (Debian packages libcgal-demo and blender-data).
 set(ICTINUS_DATA_DIR "${PROJECT_SOURCE_DIR}/.cache/data" CACHE PATH "Test data fetched by scripts/setup.sh")
 
 if(ICTINUS_BUILD_TESTS)

@@ -1,6 +1,6 @@
 // samples/common/cache.hpp: where samples keep what they generate once (a default
 // sky, a packed default scene): $XDG_CACHE_HOME/ictinus, else ~/.cache/ictinus, else
-// the system's temporary folder; and where they find the real data of DATA.md
+// the system's temporary folder; and where they find the real test data
 // (scripts/setup.sh fetches it): $ICTINUS_DATA_DIR, else the source tree's .cache/data.
 #pragma once
 

@@ -18,7 +18,8 @@
 
 namespace ictinus::parthenon {
 
-// What the HUD shows and changes (the demo's own state, by reference).
+// What the HUD shows and changes: the demo's own state, by reference (the values
+// held by value are fixed once the demo has started).
 struct Hud {
   float& hour;
   std::optional<float>& fixed_hour;
@@ -29,7 +30,7 @@ struct Hud {
   const pipeline::GlStreamer* streamer;  // null in the baseline
   const pipeline::StreamerFrameStats& streamed;
   const occlusion::FrameReport& culled;
-  std::uint32_t occlusion_hidden;
+  const std::uint32_t& occlusion_hidden;
   const LodBands& bands;
   bool textured;
 };

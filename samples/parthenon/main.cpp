@@ -15,7 +15,7 @@
 // The residency keeps the buffers the LOD bands want within the memory budgets, and
 // automatic LOD control adjusts the bands to stay within them.
 //
-// Statues (a DATA.md scan: the talk's instancing example draws dragons) stand on both
+// Statues (a scan scripts/setup.sh fetches: the talk's instancing example draws dragons) stand on both
 // pediments, and with --instances N more on the rock: one package, instanced, its
 // lighting cross-faded in the lighting pass between a museum's (an HDR interior's SH
 // and its brightest light) and the pediment's, as in the talk's "Fading in the sculptures".
@@ -235,6 +235,9 @@ int main(int argc, char** argv) {
   vec3 last_eye(0.0f);  // the last frame's eye: a cut moves it more than kCutDistance
   auto previous = std::chrono::steady_clock::now();
   const auto started = previous;
+  // What the HUD and the --stats fields show of this frame (by reference: always current).
+  const Hud shown{hour,           fixed_hour, o,      !statues.offsets.empty(), view,  node_renderer.has_value(),
+                  streamer.get(), streamed,   culled, occlusion_hidden,         bands, textured};
 
   return app.run(
       [&](const samples::Frame& frame, samples::FrameStats& stats) {
@@ -418,9 +421,6 @@ int main(int argc, char** argv) {
         stats.fields["statues"] = statues.offsets.size();
         stats.fields["statue_fade"] = fade;
         if (streamer) {
-          const Hud shown{
-              hour,           fixed_hour, o,      !statues.offsets.empty(), view,  node_renderer.has_value(),
-              streamer.get(), streamed,   culled, occlusion_hidden,         bands, textured};
           streaming_fields(stats.fields, shown, options, occlusion_candidates,
                            o.pixel_error > 0.0f ? std::optional<float>(screen_k(camera)) : std::nullopt);
         } else {
@@ -428,8 +428,7 @@ int main(int argc, char** argv) {
         }
       },
       [&] {  // windowed: the time of day and a switch per module
-        draw_hud({hour, fixed_hour, o, !statues.offsets.empty(), view, node_renderer.has_value(), streamer.get(),
-                  streamed, culled, occlusion_hidden, bands, textured});
+        draw_hud(shown);
       },
       [&](const samples::Frame& frame) {  // a warm start, and with --settle every frame
         if (!streamer || !(frame.index == 0 || (o.settle && frame.count > 0))) return;

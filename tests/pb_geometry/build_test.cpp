@@ -1,4 +1,4 @@
-// build_progressive_mesh against the paper's promises (shared/DESIGN.md
+// build_progressive_mesh against the paper's promises (docs/architecture.md
 // "Invariants"): each coarser LOD has ~1/4 of the vertices per cluster, parents are
 // consistent (no pop in geometry), closed input stays closed at any mix of LODs
 // (no cracks), the two buffers agree at every switch distance (no pops), no LOD has

@@ -1,5 +1,5 @@
 // pb_texture charts through pb_geometry's simplifier: zero flipped UV triangles
-// at every LOD of every DATA.md mesh, chart outlines that never move (every LOD's
+// at every LOD of every fetched test mesh, chart outlines that never move (every LOD's
 // cluster boundary lies on the LOD 0 outline polygon), Tutte's barycentric
 // property, disk splitting, stretch against analytic values and its optimization.
 #include <ictinus/core/mesh_ops.hpp>

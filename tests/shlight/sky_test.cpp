@@ -1,5 +1,5 @@
 // SH irradiance against irradiance integrated by brute force over the real HDR
-// skies of DATA.md (blender-data's studio lights, 1024x512 latlong, read at half
+// skies scripts/setup.sh fetches (blender-data's studio lights, 1024x512 latlong, read at half
 // resolution). Ramamoorthi & Hanrahan's bound, a few percent for skies without a
 // concentrated source, is asserted at 3% on the skies where it was measured to
 // hold: forest (2.6%) and sunset (1.4%, a low, veiled sun). Measured on the others

@@ -2,7 +2,7 @@
 // clusters in OpenGL 4.5: one GL_ANY_SAMPLES_PASSED query per cluster, probe
 // boxes from one unit-cube vertex array and a tiny shader (shaders/occlusion/probe.*),
 // results polled with GL_QUERY_RESULT_AVAILABLE only, so the CPU never waits on
-// the GPU (DESIGN.md, "nothing blocks"). The per-cluster logic is the GL-free
+// the GPU (docs/architecture.md, "nothing blocks"). The per-cluster logic is the GL-free
 // VisibilitySet of visibility.hpp; this class maps its draw list to GL.
 //
 //   auto culler = occlusion::GlCuller::create(clusters);   // {id, world box} each

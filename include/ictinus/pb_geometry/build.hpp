@@ -14,7 +14,7 @@
 //                      normal or texture-coordinate flips;
 //   3. buffers.cpp     per cluster and LOD: fine / coarse / parent buffers and
 //                      indices in vertex-cache order (meshoptimizer).
-// The result holds the promises of shared/DESIGN.md "Invariants": a vertex shared by
+// The result holds the promises of docs/architecture.md "Invariants": a vertex shared by
 // two clusters has the same position, normal, UV (with chart UVs: its own UV in
 // each chart) and parent in both at every LOD (no cracks), and coarse[j]
 // is exactly LOD + 1's fine vertex parent[j] (no pops).

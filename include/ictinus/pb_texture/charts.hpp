@@ -84,7 +84,7 @@ struct ChartOptions {
   // Line-search sweeps per level (hierarchical) or over the chart (single level);
   // 0: keep the Tutte embedding. The default, 2 per level coarse-to-fine, costs
   // about what 8 single-level sweeps cost and ends with lower stretch on every
-  // DATA.md mesh (docs/pb_texture.md, bench_pb_texture parametrization_*).
+  // test mesh scripts/setup.sh fetches (docs/pb_texture.md, bench_pb_texture parametrization_*).
   int stretch_passes = 2;
   bool hierarchical = true;  // coarse-to-fine over a simplification of the chart (Sander et al. 2001 §4)
   // Stretch bound: a chart whose optimized L2 stretch is above it is split in two

@@ -2,7 +2,7 @@
 // bounding box (a kd-tree build). Each split divides the triangles in proportion to
 // the number of leaves on either side, so every cluster gets within one triangle of
 // T / ceil(T / max_triangles): clusters are compact (small bounding spheres, which
-// is what bounds the LOD bands, DESIGN.md "LOD bands") and of equal size. With a
+// is what bounds the LOD bands, docs/architecture.md "LOD bands") and of equal size. With a
 // radius bound, a cluster whose vertices' box is still too large is halved again
 // (at its median along its longest axis) until it fits.
 #include "stages.hpp"

@@ -7,7 +7,7 @@
 // simplifying the boundary vertices to its neighbor", respecting boundary
 // constraints and preventing texture flips [Cohen 98, Sander 01]. Decimating the
 // whole mesh at once is what makes a boundary simplified once for both clusters:
-// both see the same vertices and parents at every level (DESIGN.md "no cracks").
+// both see the same vertices and parents at every level (docs/architecture.md "Invariants").
 //
 // The representation follows meshoptimizer's simplifier (src/simplifier.cpp): flat
 // index buffer, per-vertex lists of incident triangles in one flat pool, no
@@ -240,7 +240,7 @@ bool is_neighbour(const Ring& r, std::uint32_t w) {
 }
 
 // u's fan, neighbours, clusters and kind.
-// Shared boundaries (DESIGN.md "no cracks"), by kind:
+// Shared boundaries (docs/architecture.md "Invariants": no cracks), by kind:
 //   Interior         inside one cluster, off the mesh border: anywhere;
 //   ClusterBoundary  on the boundary of exactly two clusters: only along it;
 //   MeshBorder       on the mesh border inside one cluster: only along the border;

@@ -1,4 +1,4 @@
-// streaming_gl: residency-driven uploads and the never-a-hole draw.
+// pipeline_gl: the streamed renderer, residency-driven uploads and the never-a-hole draw.
 #include <ictinus/pipeline/gl_streamer.hpp>
 
 #include <ictinus/pb_geometry/pb_interface.h>

@@ -1,4 +1,4 @@
-// streaming: the out-of-core package build (out_of_core.hpp), in its four stages:
+// pipeline: the out-of-core package build (out_of_core.hpp), in its four stages:
 // scan (streaming PLY reader), partition (kd split of a centroid grid), build
 // (pb_geometry per block, cut vertices locked) and finish (CBH, meta, TOC).
 #include <ictinus/core/memory.hpp>

@@ -1,5 +1,5 @@
 // Preprocess cost of pb_texture, in seconds per million input triangles, one
-// thread, on the DATA.md meshes:
+// thread, on the meshes scripts/setup.sh fetches:
 //   parametrization  build_charts on pb_geometry's LOD 0 clustering, default
 //                    options: disk splitting, corners, Tutte solves, the
 //                    coarse-to-fine L2 stretch passes and stretch-bound splits;
@@ -224,7 +224,7 @@ void coarse_atlas(benchmark::State& state, const std::string& name) {
 
 int main(int argc, char** argv) {
   // Single-level (the whole chart, 8 passes) against coarse-to-fine (per level
-  // 2, 4 or 8 passes) on every DATA.md mesh, no stretch-bound splitting (the
+  // 2, 4 or 8 passes) on every fetched test mesh, no stretch-bound splitting (the
   // optimizers alone): the stretch counters and the time. parametrization/ below
   // is the default (coarse-to-fine, 2 per level, splitting on).
   for (const std::string name :

@@ -1,6 +1,6 @@
 // shlight throughput: SH projection of environment maps (megapixels per second,
 // per layout, one thread), sun extraction, and AO / bent-normal baking with Embree
-// (rays per second, 1 and 2 threads) on the Stanford bunny of DATA.md (a
+// (rays per second, 1 and 2 threads) on the Stanford bunny scripts/setup.sh fetches (a
 // procedural sphere when it is missing).
 #include <ictinus/core/image.hpp>
 #include <ictinus/core/image_io.hpp>
