@@ -11,7 +11,7 @@ if(ICTINUS_BUILD_TESTS)
   endforeach()
   # Tests that need a GL context, glslang or an installed SDK (labels gl, install).
   if(ICTINUS_BUILD_GL_TESTS)
-    foreach(dir IN ITEMS headers gl shaders pb_geometry_gl occlusion_gl pb_texture_gl cbh_gl pipeline_gl shlight_gl videosky_gl
+    foreach(dir IN ITEMS headers gl shaders pb_geometry_gl occlusion_gl pb_texture_gl cbh_gl streaming_gl pipeline_gl shlight_gl videosky_gl
                          shadows_gl parthenon_gl consumer)
       add_subdirectory(${dir})
     endforeach()

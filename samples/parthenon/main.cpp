@@ -121,9 +121,9 @@ int main(int argc, char** argv) {
     statue_package.emplace(std::move(*opened));
     statue_offsets = parthenon::statue_offsets(spots, statue_package->info().bounds.extent(), o.instances,
                                                o.scene_settings.seed, reporter);
-    for (const vec3& o : statue_offsets) {
-      world.expand(statue_package->info().bounds.min + o);
-      world.expand(statue_package->info().bounds.max + o);
+    for (const vec3& offset : statue_offsets) {
+      world.expand(statue_package->info().bounds.min + offset);
+      world.expand(statue_package->info().bounds.max + offset);
     }
   }
   auto museum = Museum::load(samples::data_root() / "skies/interior.exr");
@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
   std::optional<cbh::CoarseBuffer> coarse;
   std::optional<cbh::GlRenderer> casters, node_renderer;
   if (o.brute_force || app.options().debug_view == "nodes") {
-    auto cb = package->read_cbh();
+    auto cb = pipeline::read_cbh(*package);
     if (!cb) return app.fail(cb.error());
     coarse.emplace(std::move(*cb));
   }

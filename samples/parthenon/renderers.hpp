@@ -9,6 +9,7 @@
 #include <ictinus/pb_geometry/gl_renderer.hpp>
 #include <ictinus/pb_texture/gl_renderer.hpp>
 #include <ictinus/pipeline/gl_streamer.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <ictinus/pb_geometry/pb_interface.h>
@@ -34,10 +35,10 @@ struct BruteForce {
   std::optional<pb_texture::GlRenderer> textured;
 
   static Result<void> create(BruteForce& b, const streaming::Package& package) {
-    auto pm = package.read_all();
+    auto pm = pipeline::read_mesh(package);
     if (!pm) return pm.error();
     if (package.info().has_textures) {
-      auto textures = package.read_textures();
+      auto textures = pipeline::read_textures(package);
       if (!textures) return textures.error();
       auto renderer = pb_texture::GlRenderer::create(*pm, *textures, "parthenon/gbuffer_textured.frag");
       if (!renderer) return renderer.error();
@@ -87,7 +88,7 @@ struct Statues {
     if (brute_force) {
       if (auto made = BruteForce::create(s.brute, package); !made) return made.error();
       s.brute.program().set(PARTHENON_UNIFORM_MATERIAL, PARTHENON_MATERIAL_STATUE);
-      auto cb = package.read_cbh();
+      auto cb = pipeline::read_cbh(package);
       if (!cb) return cb.error();
       s.coarse.emplace(std::move(*cb));
       auto cr = cbh::GlRenderer::create(*s.coarse);  // casters only: depth

@@ -9,6 +9,7 @@
 #include <ictinus/core/mesh_io.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_geometry/gl_renderer.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <imgui.h>
@@ -23,7 +24,7 @@ Result<ProgressiveMesh> load_or_build(const std::string& input, const BuildOptio
   if (std::filesystem::path(input).extension() == ".ipb") {
     auto package = streaming::Package::open(input);
     if (!package) return package.error();
-    return package->read_all();
+    return pipeline::read_mesh(*package);
   }
   auto mesh = load_mesh(input, {}, Reporter::stderr_reporter());
   if (!mesh) return mesh.error();

@@ -14,6 +14,7 @@
 #include <ictinus/pb_texture/gl_renderer.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
 #include <ictinus/pipeline/pack_scene.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <imgui.h>
@@ -42,12 +43,12 @@ Result<Loaded> load(const fs::path& input, const pipeline::PackOptions& pack, co
   if (!path) return path.error();
   auto package = streaming::Package::open(*path);
   if (!package) return package.error();
-  auto mesh = package->read_all();
+  auto mesh = pipeline::read_mesh(*package);
   if (!mesh) return mesh.error();
   Loaded out;
   out.mesh = std::move(*mesh);
   if (package->info().has_textures) {  // the package's own texture chunks (AO included where baked)
-    auto set = package->read_textures();
+    auto set = pipeline::read_textures(*package);
     if (!set) return set.error();
     out.textures = std::move(*set);
     return out;

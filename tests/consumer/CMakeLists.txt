@@ -7,7 +7,7 @@ set(tiers
   "pb_geometry|ictinus/pb_geometry/progressive_mesh.hpp" "pb_geometry_gl|ictinus/pb_geometry/gl_renderer.hpp"
   "pb_texture|ictinus/pb_texture/texture_lod.hpp" "pb_texture_gl|ictinus/pb_texture/gl_renderer.hpp"
   "cbh|ictinus/cbh/hierarchy.hpp" "cbh_gl|ictinus/cbh/gl_renderer.hpp"
-  "streaming|ictinus/streaming/residency.hpp"
+  "streaming|ictinus/streaming/residency.hpp" "streaming_gl|ictinus/streaming/gl_pages.hpp"
   "videosky|ictinus/videosky/playback.hpp" "videosky_gl|ictinus/videosky/gl_player.hpp"
   "shlight|ictinus/shlight/sh.hpp" "shlight_gl|ictinus/shlight/gl_renderer.hpp"
   "shadows|ictinus/shadows/pcf.hpp" "shadows_gl|ictinus/shadows/gl_shadows.hpp"

@@ -5,6 +5,7 @@
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh_ops.hpp>
+#include <ictinus/core/ply.hpp>
 
 #include <gtest/gtest.h>
 
@@ -12,11 +13,13 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cctype>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -709,6 +712,171 @@ TEST(MeshErrors, GarbageIsAnErrorNotACrash) {
     ASSERT_FALSE(mesh.ok()) << name;
     EXPECT_NE(mesh.error().message.find(name), std::string::npos) << mesh.error().message;
   }
+}
+
+// --- the PLY parser (ictinus/core/ply.hpp), shared with the out-of-core scan ---------
+
+// A PLY of a unit square split into a quad and a triangle fan corner (5 vertices,
+// 2 faces: one quad, one triangle), with normals, uchar colours and s/t, written in
+// `format` with optional extras: an unknown vertex float and list before the
+// known ones, and an unknown element with a list property before the faces.
+std::string square_ply(ply::Format format, bool extras) {
+  const float positions[5][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5f, 1.5f, 0}};
+  const std::uint8_t colors[5][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {10, 20, 30}, {128, 128, 128}};
+  const std::vector<std::vector<std::int32_t>> faces = {{0, 1, 2, 3}, {3, 2, 4}};
+  const char* names[] = {"ascii", "binary_little_endian", "binary_big_endian"};
+  std::string out = std::string("ply\nformat ") + names[int(format)] + " 1.0\ncomment made by the test\n";
+  out += "element vertex 5\n";
+  if (extras) out += "property float quality\nproperty list uchar ushort neighbours\n";
+  out +=
+      "property float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
+      "property float nz\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "property float s\nproperty float t\n";
+  if (extras) out += "element material 1\nproperty list uchar float shininess\nproperty uchar id\n";
+  out += "element face 2\nproperty list uchar int vertex_indices\n";
+  if (extras) out += "property uint flags\n";
+  out += "end_header\n";
+  auto put = [&](auto value) {
+    if (format == ply::Format::kAscii) {
+      std::ostringstream text;
+      text << std::setprecision(9) << +value << ' ';  // 9 digits: every float reads back exactly
+      out += text.str();
+      return;
+    }
+    auto bytes = std::bit_cast<std::array<char, sizeof value>>(value);
+    if ((format == ply::Format::kBinaryBigEndian) == (std::endian::native == std::endian::little))
+      std::reverse(bytes.begin(), bytes.end());
+    out.append(bytes.data(), bytes.size());
+  };
+  auto end_record = [&] {
+    if (format == ply::Format::kAscii) out += '\n';
+  };
+  for (int v = 0; v < 5; ++v) {
+    if (extras) {
+      put(0.25f * float(v));
+      put(std::uint8_t{2}), put(std::uint16_t(v)), put(std::uint16_t(v + 1));
+    }
+    for (float p : positions[v]) put(p);
+    for (float n : {0.0f, 0.0f, 1.0f}) put(n);
+    for (std::uint8_t c : colors[v]) put(c);
+    put(positions[v][0]), put(positions[v][1] / 1.5f);
+    end_record();
+  }
+  if (extras) {
+    put(std::uint8_t{3}), put(0.5f), put(1.5f), put(2.5f), put(std::uint8_t{7});
+    end_record();
+  }
+  for (const auto& face : faces) {
+    put(static_cast<std::uint8_t>(face.size()));
+    for (std::int32_t i : face) put(i);
+    if (extras) put(std::uint32_t{0xabcd});
+    end_record();
+  }
+  return out;
+}
+
+void expect_same_mesh(const Mesh& a, const Mesh& b) {
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.normals, b.normals);
+  EXPECT_EQ(a.uvs, b.uvs);
+  EXPECT_EQ(a.colors, b.colors);
+  EXPECT_EQ(a.indices, b.indices);
+}
+
+TEST(Ply, AsciiAndBothBinaryOrdersLoadTheSameMesh) {
+  std::vector<Mesh> meshes;
+  for (ply::Format format : {ply::Format::kAscii, ply::Format::kBinaryLittleEndian, ply::Format::kBinaryBigEndian}) {
+    const fs::path path = temp_path("square_" + std::to_string(int(format)) + ".ply");
+    write_file(path, square_ply(format, false));
+    MeshLoadReport report;
+    const Result<Mesh> mesh = load_mesh(path, {}, {}, &report);
+    ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+    EXPECT_EQ(report.triangulated_polygons, 1u);
+    EXPECT_FALSE(report.computed_normals);
+    meshes.push_back(*mesh);
+  }
+  const Mesh& m = meshes[0];
+  ASSERT_EQ(m.vertex_count(), 5u);
+  EXPECT_EQ(m.indices, (std::vector<std::uint32_t>{0, 1, 2, 0, 2, 3, 3, 2, 4}));  // the quad fanned from corner 0
+  ASSERT_EQ(m.colors.size(), 5u);
+  EXPECT_EQ(m.colors[0], vec4(1, 0, 0, 1));
+  ASSERT_EQ(m.uvs.size(), 5u);
+  EXPECT_EQ(m.uvs[2], vec2(1.0f, 1.0f - 1.0f / 1.5f));  // t runs up, v down
+  for (std::size_t i = 1; i < meshes.size(); ++i) {
+    SCOPED_TRACE(i);
+    expect_same_mesh(meshes[i], m);
+  }
+}
+
+TEST(Ply, UnknownElementsAndPropertiesAreReadPast) {
+  for (ply::Format format : {ply::Format::kAscii, ply::Format::kBinaryLittleEndian, ply::Format::kBinaryBigEndian}) {
+    SCOPED_TRACE(int(format));
+    const fs::path plain = temp_path("plain.ply"), odd = temp_path("odd.ply");
+    write_file(plain, square_ply(format, false));
+    write_file(odd, square_ply(format, true));
+    const Result<Mesh> a = load_mesh(plain), b = load_mesh(odd);
+    ASSERT_TRUE(a.ok()) << a.error().message;
+    ASSERT_TRUE(b.ok()) << b.error().message;
+    expect_same_mesh(*b, *a);
+
+    // The header as the parser sees it, and a walk that skips everything.
+    auto reader = ply::Reader::open(odd);
+    ASSERT_TRUE(reader.ok()) << reader.error().message;
+    const ply::Header& header = reader->header();
+    EXPECT_EQ(header.format, format);
+    EXPECT_EQ(header.comments, std::vector<std::string>{"made by the test"});
+    ASSERT_EQ(header.elements.size(), 3u);
+    EXPECT_EQ(header.elements[1].name, "material");
+    EXPECT_TRUE(header.elements[0].properties[1].list);
+    EXPECT_EQ(header.elements[0].properties[1].type, ply::Type::kUInt16);
+    std::size_t elements = 0;
+    while (reader->next_element()) ++elements;
+    EXPECT_EQ(elements, 3u);
+    EXPECT_FALSE(reader->failed());
+  }
+}
+
+TEST(Ply, TruncatedBinaryBodyIsOneErrorNamingTheFile) {
+  const std::string bytes = square_ply(ply::Format::kBinaryBigEndian, true);
+  const std::size_t body = bytes.find("end_header\n") + 11;
+  for (std::size_t cut : {body + 10, body + 100, bytes.size() - 3}) {
+    SCOPED_TRACE(cut);
+    const fs::path path = temp_path("cut_body.ply");
+    write_file(path, bytes.substr(0, cut));
+    const Result<Mesh> mesh = load_mesh(path);
+    expect_error(mesh, path, "truncated");
+    if (!mesh.ok()) {
+      EXPECT_EQ(mesh.error().message.find('\n'), std::string::npos);
+    }
+  }
+  // The parser's own message: where the data ended.
+  const fs::path path = temp_path("cut_body.ply");
+  write_file(path, bytes.substr(0, body + 10));
+  auto reader = ply::Reader::open(path);
+  ASSERT_TRUE(reader.ok()) << reader.error().message;
+  while (reader->next_element()) {
+  }
+  ASSERT_TRUE(reader->truncated());
+  EXPECT_NE(reader->error().message.find("cut_body.ply: truncated in vertex 0 of 5"), std::string::npos)
+      << reader->error().message;
+}
+
+TEST(Ply, BadListsAreErrors) {
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
+  // An index past the vertices is named by the face that uses it, as before.
+  const fs::path index = temp_path("list_index.ply");
+  write_file(index, head + "3 0 1 7\n");
+  expect_error(load_mesh(index), index, "face 0 refers to vertex 7, but there are 3 vertices");
+  // A count past the data: the file ends inside the list.
+  const fs::path count = temp_path("list_count.ply");
+  write_file(count, head + "9 0 1 2\n");
+  expect_error(load_mesh(count), count, "truncated");
+  // A count that is no number.
+  const fs::path word = temp_path("list_word.ply");
+  write_file(word, head + "three 0 1 2\n");
+  expect_error(load_mesh(word), word, "face 0 of 1 has an unreadable value 'three'");
 }
 
 TEST(MeshOps, ValidateNamesTheFirstProblem) {

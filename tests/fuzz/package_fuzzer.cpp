@@ -5,6 +5,7 @@
 // so mutations reach the decoders and the structural checks behind them.
 //
 //   build/fuzz/bin/fuzz_package -max_total_time=30 CORPUS_DIR   (scripts/test.sh seeds CORPUS_DIR)
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <unistd.h>
@@ -32,8 +33,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto& info = package->info();
   for (std::uint32_t c = 0; c < info.clusters.size(); ++c)
     for (int lod = 0; lod < info.lod_count; ++lod) (void)package->read_lod(c, lod, /*textures=*/true);
-  (void)package->read_cbh();
-  if (info.has_textures) (void)package->read_textures();
+  (void)pipeline::read_cbh(*package);
+  if (info.has_textures) (void)pipeline::read_textures(*package);
   if (info.cbh_atlas_size > 0) (void)package->read_cbh_atlas();
   return 0;
 }

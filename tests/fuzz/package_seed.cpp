@@ -2,6 +2,7 @@
 //   fuzz_package_seed CORPUS_DIR
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"
@@ -47,11 +48,10 @@ int main(int argc, char** argv) {
     const bool quantize = variant != 1;
     streaming::WriteOptions options;
     options.quantize = quantize;
-    if (variant == 2) options.textures = &textures;
     const auto path = std::filesystem::path(argv[1]) / (variant == 2 ? "textured.ipb"
                                                         : quantize   ? "quantized.ipb"
                                                                      : "lossless.ipb");
-    if (auto r = streaming::write_package(path, *pm, *coarse, options); !r) {
+    if (auto r = pipeline::write_package(path, *pm, *coarse, options, {variant == 2 ? &textures : nullptr}); !r) {
       std::fprintf(stderr, "%s\n", r.error().message.c_str());
       return 1;
     }

@@ -19,7 +19,7 @@ endif()
 # ictinus-pack --textures, where the tools are built.
 if(TARGET ictinus-pack)
   target_sources(test_pb_texture PRIVATE pack_test.cpp)
-  target_link_libraries(test_pb_texture PRIVATE nlohmann_json::nlohmann_json ictinus::streaming_bake)
+  target_link_libraries(test_pb_texture PRIVATE nlohmann_json::nlohmann_json ictinus::pipeline_io)
   target_compile_definitions(test_pb_texture PRIVATE PACK_EXE="$<TARGET_FILE:ictinus-pack>")
   add_dependencies(test_pb_texture ictinus-pack)
 endif()

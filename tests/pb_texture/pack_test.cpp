@@ -4,6 +4,7 @@
 // the .ipt, zero flipped UV triangles at every LOD of the .ipb's buffers).
 #include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <gtest/gtest.h>
@@ -56,7 +57,7 @@ TEST(PbTexturePack, WritesTexturesBesideThePackageAndReportsThem) {
       << slurp(dir / "log.txt");
   auto package = streaming::Package::open(ipb);
   ASSERT_TRUE(package) << package.error().message;
-  auto mesh = package->read_all();
+  auto mesh = pipeline::read_mesh(*package);
   ASSERT_TRUE(mesh.ok()) << mesh.error().message;
   auto textures = pb_texture::read_texture_package(dir / "lion.ipt");
   ASSERT_TRUE(textures.ok()) << textures.error().message;
@@ -108,7 +109,7 @@ TEST(PbTexturePack, SeveralChartsKeepTheInputClusters) {
   auto package = streaming::Package::open(ipb);
   ASSERT_TRUE(package) << package.error().message;
   EXPECT_EQ(package->info().clusters.size(), input);
-  auto textures = package->read_textures();
+  auto textures = pipeline::read_textures(*package);
   ASSERT_TRUE(textures.ok()) << textures.error().message;
   EXPECT_EQ(textures->clusters.size(), input);
 
@@ -137,7 +138,7 @@ TEST(PbTexturePack, AoTextureRaysBakeTheHalfResolutionAo) {
       << slurp(dir / "log.txt");
   auto package = streaming::Package::open(ipb);
   ASSERT_TRUE(package) << package.error().message;
-  auto textures = package->read_textures();
+  auto textures = pipeline::read_textures(*package);
   ASSERT_TRUE(textures.ok()) << textures.error().message;
   std::size_t texels = 0, occluded = 0;
   double sum = 0.0;

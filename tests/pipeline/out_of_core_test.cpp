@@ -5,6 +5,7 @@
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pipeline/out_of_core.hpp>
 #include <ictinus/pipeline/pack_scene.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"
 
@@ -136,9 +137,9 @@ TEST_F(OutOfCoreTest, SeveralBlocksMatchInCoreAtLodZeroAndStayWatertight) {
 
   auto package = Package::open(dir_ / "ooc.ipb");
   ASSERT_TRUE(package) << package.error().message;
-  auto all = package->read_all();  // every cluster's every LOD decodes and passes the reader's checks
+  auto all = pipeline::read_mesh(*package);  // every cluster's every LOD decodes and passes the reader's checks
   ASSERT_TRUE(all) << all.error().message;
-  ASSERT_TRUE(package->read_cbh());
+  ASSERT_TRUE(pipeline::read_cbh(*package));
   EXPECT_EQ(all->clusters.size(), report->clusters);
   EXPECT_EQ(triangles_at(*all, 0), triangles_at(*in_core, 0));
   EXPECT_EQ(triangles_at(*all, 0), 20480u);
@@ -210,7 +211,7 @@ TEST_F(OutOfCoreTest, OpenMeshWithUvsKeepsItsBorderOnlyAtTheBorder) {
   auto package = Package::open(dir_ / "grid.ipb");
   ASSERT_TRUE(package) << package.error().message;
   EXPECT_TRUE(package->info().has_uvs);
-  auto all = package->read_all();
+  auto all = pipeline::read_mesh(*package);
   ASSERT_TRUE(all) << all.error().message;
   EXPECT_EQ(triangles_at(*all, 0), 8192u);
   const float tolerance = 1e-5f;  // quantization of positions on the 21-bit grid

@@ -10,6 +10,7 @@
 #include <ictinus/core/mesh_io.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_texture/pack.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include "../common/sample_runner.hpp"
@@ -40,7 +41,7 @@ class StreamingSample : public sample_test::SampleTest {
     ASSERT_TRUE(pm);
     auto coarse = cbh::build_coarse_buffer(*pm);
     ASSERT_TRUE(coarse);
-    ASSERT_TRUE(streaming::write_package(package_, *pm, *coarse));
+    ASSERT_TRUE(pipeline::write_package(package_, *pm, *coarse));
   }
 
   nlohmann::json sample(const std::string& args, const fs::path& package, const std::string& capture = "") {
@@ -147,14 +148,12 @@ class TexturedStreamingSample : public sample_test::SampleTest {
     ASSERT_TRUE(sphere.error.empty()) << sphere.error;
     auto coarse = cbh::build_coarse_buffer(sphere.pm);
     ASSERT_TRUE(coarse);
-    ASSERT_TRUE(streaming::write_package(dir_ / "plain.ipb", sphere.pm, *coarse));
+    ASSERT_TRUE(pipeline::write_package(dir_ / "plain.ipb", sphere.pm, *coarse));
     auto atlas = pb_texture::build_coarse_atlas(sphere.pm, sphere.textures);
     ASSERT_TRUE(atlas) << atlas.error().message;
     ASSERT_TRUE(pb_texture::rewrite_coarse_uvs(*atlas, *coarse));  // the CBH textured from the atlas
-    streaming::WriteOptions options;
-    options.textures = &sphere.textures;
-    options.cbh_atlas = &*atlas;
-    ASSERT_TRUE(streaming::write_package(dir_ / "textured.ipb", sphere.pm, *coarse, options));
+    ASSERT_TRUE(pipeline::write_package(dir_ / "textured.ipb", sphere.pm, *coarse, {},
+                                        {&sphere.textures, &atlas->albedo, &atlas->normal}));
   }
 
   // Frames' stats, and the number of bluish pixels on the sphere (the marble's

@@ -18,6 +18,7 @@
 #include <ictinus/pb_texture/gl_renderer.hpp>
 #include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/pipeline/gl_streamer.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include "../pb_texture/textured_sphere.hpp"
@@ -48,15 +49,13 @@ class TexturedStreaming : public ::testing::Test {
         new fs::path(fs::temp_directory_path() / ("ictinus_textured_streaming_" + std::to_string(::getpid()) + ".ipb"));
     const auto& sphere = pb_texture::atlas_testing::textured_sphere();
     ASSERT_TRUE(sphere.error.empty()) << sphere.error;
-    streaming::WriteOptions options;
-    options.textures = &sphere.textures;
     auto coarse = cbh::build_coarse_buffer(sphere.pm);
     ASSERT_TRUE(coarse) << coarse.error().message;
     auto atlas = pb_texture::build_coarse_atlas(sphere.pm, sphere.textures);
     ASSERT_TRUE(atlas) << atlas.error().message;
     ASSERT_TRUE(pb_texture::rewrite_coarse_uvs(*atlas, *coarse));
-    options.cbh_atlas = &*atlas;
-    auto written = streaming::write_package(*path_, sphere.pm, *coarse, options);
+    auto written =
+        pipeline::write_package(*path_, sphere.pm, *coarse, {}, {&sphere.textures, &atlas->albedo, &atlas->normal});
     ASSERT_TRUE(written) << written.error().message;
   }
   static void TearDownTestSuite() {
@@ -75,9 +74,9 @@ class TexturedStreaming : public ::testing::Test {
     ASSERT_TRUE(package_->info().has_textures);
     // The reference draws the package's own decoded data (quantized vertices, the
     // texels as stored), so any difference is the streamer's.
-    auto mesh = package_->read_all();
+    auto mesh = pipeline::read_mesh(*package_);
     ASSERT_TRUE(mesh) << mesh.error().message;
-    auto textures = package_->read_textures();
+    auto textures = pipeline::read_textures(*package_);
     ASSERT_TRUE(textures) << textures.error().message;
     auto reference = pb_texture::GlRenderer::create(*mesh, *textures);
     ASSERT_TRUE(reference) << reference.error().message;
@@ -237,7 +236,7 @@ TEST_F(TexturedStreaming, BatchedUntexturedImageIsTheGeometryRenderersImage) {
   auto streamer = pipeline::GlStreamer::create(*package_, {});
   ASSERT_TRUE(streamer) << streamer.error().message;
   ASSERT_FALSE((*streamer)->textured());
-  auto mesh = package_->read_all();
+  auto mesh = pipeline::read_mesh(*package_);
   ASSERT_TRUE(mesh) << mesh.error().message;
   auto geometry = pb_geometry::GlRenderer::create(*mesh);
   ASSERT_TRUE(geometry) << geometry.error().message;

@@ -4,6 +4,7 @@
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_texture/pack.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"
@@ -71,11 +72,8 @@ TEST(InspectTextures, VerifyReadsTheTexturesAndNamesADamagedChunk) {
   auto atlas = pb_texture::build_coarse_atlas(*pm, textures);
   ASSERT_TRUE(atlas) << atlas.error().message;
   ASSERT_TRUE(pb_texture::rewrite_coarse_uvs(*atlas, *coarse));
-  streaming::WriteOptions options;
-  options.textures = &textures;
-  options.cbh_atlas = &*atlas;
   const fs::path path = dir / "textured.ipb";
-  ASSERT_TRUE(streaming::write_package(path, *pm, *coarse, options));
+  ASSERT_TRUE(pipeline::write_package(path, *pm, *coarse, {}, {&textures, &atlas->albedo, &atlas->normal}));
 
   const ToolRun good = inspect(dir, "--verify --json " + path.string());
   ASSERT_EQ(good.exit_code, 0) << good.err;

@@ -2,6 +2,7 @@
 // retries and reports read errors, and honours a throttled disk.
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/loader.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"
@@ -29,7 +30,7 @@ class LoaderTest : public ::testing::Test {
     ASSERT_TRUE(coarse);
     path_ = fs::temp_directory_path() /
             ("ictinus_loader_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".ipb");
-    ASSERT_TRUE(write_package(path_, mesh_, *coarse));
+    ASSERT_TRUE(pipeline::write_package(path_, mesh_, *coarse));
     auto package = Package::open(path_);
     ASSERT_TRUE(package) << package.error().message;
     package_.emplace(std::move(*package));
@@ -58,16 +59,17 @@ TEST_F(LoaderTest, LoadsEveryBufferAsStored) {
   ASSERT_EQ(results.size(), mesh_.clusters.size() * std::size_t(lods));
   std::set<std::uint32_t> seen;
   for (const LoadResult& r : results) {
-    ASSERT_TRUE(r.buffers) << r.buffers.error().message;
+    ASSERT_TRUE(r.chunks) << r.chunks.error().message;
     seen.insert(r.buffer);
     const std::uint32_t cluster = r.buffer / std::uint32_t(lods);
     const int lod = int(r.buffer % std::uint32_t(lods));
     auto want = package_->read_lod(cluster, lod);  // what the package holds, read on this thread
     ASSERT_TRUE(want);
-    ASSERT_EQ(r.buffers->fine.size(), mesh_.clusters[cluster].lods[std::size_t(lod)].fine.size());
-    ASSERT_EQ(r.buffers->fine.size(), want->fine.size());
-    EXPECT_EQ(std::memcmp(r.buffers->fine.data(), want->fine.data(), want->fine.size() * sizeof(want->fine[0])), 0);
-    EXPECT_EQ(r.buffers->indices, want->indices);
+    const pipeline::LodBuffers loaded = pipeline::to_buffers(*r.chunks);
+    ASSERT_EQ(loaded.fine.size(), mesh_.clusters[cluster].lods[std::size_t(lod)].fine.size());
+    EXPECT_EQ(r.chunks->vertex_count, loaded.fine.size());
+    EXPECT_EQ(r.chunks->fine, want->fine);
+    EXPECT_EQ(r.chunks->indices, want->indices);
     EXPECT_EQ(r.attempts, 1);
   }
   EXPECT_EQ(seen.size(), results.size());
@@ -95,11 +97,11 @@ TEST_F(LoaderTest, RetriesThenReportsReadErrors) {
   for (std::uint32_t b = 0; b < 4; ++b) loader.submit({.buffer = b, .cluster = b, .lod = 0});
   for (const LoadResult& r : drain(loader)) {
     if (r.buffer == 2) {
-      ASSERT_FALSE(r.buffers);
+      ASSERT_FALSE(r.chunks);
       EXPECT_EQ(r.attempts, 3);
-      EXPECT_NE(r.buffers.error().message.find("cluster 2 LOD 0: read error"), std::string::npos);
+      EXPECT_NE(r.chunks.error().message.find("cluster 2 LOD 0: read error"), std::string::npos);
     } else {
-      EXPECT_TRUE(r.buffers) << r.buffer;
+      EXPECT_TRUE(r.chunks) << r.buffer;
       EXPECT_EQ(r.attempts, r.buffer == 1 ? 2 : 1);
     }
   }

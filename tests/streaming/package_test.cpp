@@ -3,6 +3,7 @@
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_texture/pack.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"
@@ -91,10 +92,8 @@ class PackageTest : public ::testing::Test {
     fs::create_directories(dir_);
     path_ = dir_ / "sphere.ipb";
     // The damage tests run on a textured package: texture chunks get the same checks.
-    WriteOptions options;
-    options.textures = textures_;
-    options.cbh_atlas = atlas_;
-    auto written = write_package(path_, *mesh_, *atlas_coarse_, options);
+    auto written = pipeline::write_package(path_, *mesh_, *atlas_coarse_, {},
+                                           {textures_, &atlas_->albedo, &atlas_->normal});
     ASSERT_TRUE(written) << written.error().message;
     report_ = *written;
     std::ifstream in(path_, std::ios::binary);
@@ -108,12 +107,12 @@ class PackageTest : public ::testing::Test {
     std::ofstream(p, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
     auto package = Package::open(p);
     if (!package) return package.error();
-    auto all = package->read_all();
+    auto all = pipeline::read_mesh(*package);
     if (!all) return all.error();
-    auto coarse = package->read_cbh();
+    auto coarse = pipeline::read_cbh(*package);
     if (!coarse) return coarse.error();
     if (!package->info().has_textures) return make_error(p.string(), "the textures are gone");
-    auto textures = package->read_textures();
+    auto textures = pipeline::read_textures(*package);
     if (!textures) return textures.error();
     if (package->info().cbh_atlas_size == 0) return make_error(p.string(), "the CBH atlas is gone");
     auto atlas = package->read_cbh_atlas();
@@ -158,13 +157,13 @@ bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
 TEST_F(PackageTest, RoundTripIsExactWithoutQuantization) {
   WriteOptions lossless;
   lossless.quantize = false;
-  auto written = write_package(dir_ / "lossless.ipb", *mesh_, *coarse_, lossless);
+  auto written = pipeline::write_package(dir_ / "lossless.ipb", *mesh_, *coarse_, lossless);
   ASSERT_TRUE(written) << written.error().message;
   auto package = Package::open(dir_ / "lossless.ipb");
   ASSERT_TRUE(package) << package.error().message;
   EXPECT_EQ(package->file_bytes(), written->file_bytes);
   EXPECT_EQ(package->info().lod_count, mesh_->lod_count);
-  auto mesh = package->read_all();
+  auto mesh = pipeline::read_mesh(*package);
   ASSERT_TRUE(mesh) << mesh.error().message;
   ASSERT_EQ(mesh->clusters.size(), mesh_->clusters.size());
   EXPECT_EQ(mesh->max_cluster_radius, mesh_->max_cluster_radius);
@@ -180,7 +179,7 @@ TEST_F(PackageTest, RoundTripIsExactWithoutQuantization) {
       EXPECT_TRUE(same_bytes(a.parent, b.parent)) << "cluster " << c << " LOD " << lod;
     }
   }
-  auto coarse = package->read_cbh();
+  auto coarse = pipeline::read_cbh(*package);
   ASSERT_TRUE(coarse) << coarse.error().message;
   EXPECT_TRUE(same_bytes(coarse->vertices, coarse_->vertices));
   EXPECT_TRUE(same_bytes(coarse->indices, coarse_->indices));
@@ -197,7 +196,7 @@ TEST_F(PackageTest, RoundTripIsExactWithoutQuantization) {
 TEST_F(PackageTest, QuantizedVerticesKeepNoCrackAndNoPop) {
   auto package = Package::open(path_);
   ASSERT_TRUE(package) << package.error().message;
-  auto mesh = package->read_all();
+  auto mesh = pipeline::read_mesh(*package);
   ASSERT_TRUE(mesh) << mesh.error().message;
   const float extent = glm::length(mesh_->bounds.extent());
   std::map<std::tuple<float, float, float>, vec3> decoded_at;  // original position -> decoded, over all clusters
@@ -230,7 +229,7 @@ TEST_F(PackageTest, QuantizedVerticesKeepNoCrackAndNoPop) {
   EXPECT_GT(shared, 100u) << "the test needs vertices shared between clusters or LODs";
   // The CBH holds the coarsest LOD's vertices: each decodes to exactly what the static
   // buffers decode the same input to (no pop into the CBH, no crack beside it).
-  auto coarse = package->read_cbh();
+  auto coarse = pipeline::read_cbh(*package);
   ASSERT_TRUE(coarse) << coarse.error().message;
   ASSERT_EQ(coarse->vertices.size(), coarse_->vertices.size());
   for (std::size_t i = 0; i < coarse_->vertices.size(); ++i) {
@@ -247,7 +246,7 @@ TEST_F(PackageTest, ChunksCompressAndTheCodecsPay) {
   EXPECT_LT(report_.file_bytes, report_.raw_bytes / 2);
   WriteOptions plain;
   plain.meshopt_codecs = false;
-  auto zstd_only = write_package(dir_ / "plain.ipb", *mesh_, *coarse_, plain);
+  auto zstd_only = pipeline::write_package(dir_ / "plain.ipb", *mesh_, *coarse_, plain);
   ASSERT_TRUE(zstd_only);
   const auto fine = std::size_t(ChunkKind::kFineVertices), indices = std::size_t(ChunkKind::kIndices);
   EXPECT_LT(report_.bytes_per_kind[fine], zstd_only->bytes_per_kind[fine]);
@@ -354,7 +353,7 @@ TEST_F(PackageTest, TexturesRoundTripExactly) {
     ASSERT_TRUE(plain);
     EXPECT_TRUE(plain->textures.empty());
   }
-  auto all = package->read_textures();
+  auto all = pipeline::read_textures(*package);
   ASSERT_TRUE(all) << all.error().message;
   EXPECT_EQ(all->lod_count, textures_->lod_count);
   EXPECT_EQ(all->texels(0), textures_->texels(0));
@@ -370,7 +369,7 @@ TEST_F(PackageTest, TheCbhAtlasAndItsUvsRoundTrip) {
   ASSERT_TRUE(stored) << stored.error().message;
   EXPECT_TRUE(same_image(stored->albedo, atlas->albedo));
   EXPECT_TRUE(same_image(stored->normal, atlas->normal));
-  auto coarse = package->read_cbh();
+  auto coarse = pipeline::read_cbh(*package);
   ASSERT_TRUE(coarse);
   ASSERT_EQ(coarse->vertices.size(), rewritten.vertices.size());
   for (std::size_t i = 0; i < rewritten.vertices.size(); ++i) {
@@ -378,14 +377,13 @@ TEST_F(PackageTest, TheCbhAtlasAndItsUvsRoundTrip) {
     EXPECT_EQ(coarse->vertices[i].v, rewritten.vertices[i].v) << i;
   }
   // Without one there is none; and an atlas needs textures, of the same clusters.
-  ASSERT_TRUE(write_package(dir_ / "plain.ipb", *mesh_, *coarse_));
+  ASSERT_TRUE(pipeline::write_package(dir_ / "plain.ipb", *mesh_, *coarse_));
   auto plain = Package::open(dir_ / "plain.ipb");
   ASSERT_TRUE(plain);
   EXPECT_EQ(plain->info().cbh_atlas_size, 0);
   EXPECT_FALSE(plain->read_cbh_atlas());
-  WriteOptions atlas_only;
-  atlas_only.cbh_atlas = atlas_;
-  auto refused = write_package(dir_ / "atlas_only.ipb", *mesh_, *atlas_coarse_, atlas_only);
+  auto refused = pipeline::write_package(dir_ / "atlas_only.ipb", *mesh_, *atlas_coarse_, {},
+                                         {.atlas_albedo = &atlas_->albedo, .atlas_normal = &atlas_->normal});
   ASSERT_FALSE(refused);
   EXPECT_NE(refused.error().message.find("CBH atlas without cluster textures"), std::string::npos)
       << refused.error().message;
@@ -393,9 +391,8 @@ TEST_F(PackageTest, TheCbhAtlasAndItsUvsRoundTrip) {
 
 TEST_F(PackageTest, TexelPredictionPaysOnSmoothTextures) {
   WriteOptions options;
-  options.textures = textures_;
   options.texel_prediction = false;
-  auto zstd_only = write_package(dir_ / "zstd_textures.ipb", *mesh_, *coarse_, options);
+  auto zstd_only = pipeline::write_package(dir_ / "zstd_textures.ipb", *mesh_, *coarse_, options, {textures_});
   ASSERT_TRUE(zstd_only) << zstd_only.error().message;
   const auto texture = std::size_t(ChunkKind::kTexture);
   EXPECT_LT(report_.bytes_per_kind[texture], zstd_only->bytes_per_kind[texture]);
@@ -408,28 +405,27 @@ TEST_F(PackageTest, TexelPredictionPaysOnSmoothTextures) {
 }
 
 TEST_F(PackageTest, TexturesThatDoNotFitTheMeshAreOneClearError) {
-  WriteOptions options;
   pb_texture::TextureSet wrong = *textures_;
-  options.textures = &wrong;
+  const pipeline::PackageTextures textures{&wrong};
   wrong.clusters.pop_back();
-  auto r = write_package(dir_ / "wrong.ipb", *mesh_, *coarse_, options);
+  auto r = pipeline::write_package(dir_ / "wrong.ipb", *mesh_, *coarse_, {}, textures);
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("textures:"), std::string::npos) << r.error().message;
 
   wrong = *textures_;
   wrong.clusters[2].albedo[1] = Image8(3, 3, 4);
-  r = write_package(dir_ / "wrong.ipb", *mesh_, *coarse_, options);
+  r = pipeline::write_package(dir_ / "wrong.ipb", *mesh_, *coarse_, {}, textures);
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("cluster 2 texture LOD 1"), std::string::npos) << r.error().message;
 
   wrong = *textures_;
   wrong.clusters[0].size = 24;  // not a power of two
-  r = write_package(dir_ / "wrong.ipb", *mesh_, *coarse_, options);
+  r = pipeline::write_package(dir_ / "wrong.ipb", *mesh_, *coarse_, {}, textures);
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("cluster 0 texture: side 24"), std::string::npos) << r.error().message;
 
   // A package without textures says so.
-  auto written = write_package(dir_ / "plain.ipb", *mesh_, *coarse_);
+  auto written = pipeline::write_package(dir_ / "plain.ipb", *mesh_, *coarse_);
   ASSERT_TRUE(written);
   auto plain = Package::open(dir_ / "plain.ipb");
   ASSERT_TRUE(plain);
@@ -461,38 +457,26 @@ TEST_F(PackageTest, DamagedTextureChunkIsNamedAndGeometryStillReads) {
   EXPECT_TRUE(opened->read_lod(1, 2, true));
 }
 
-TEST_F(PackageTest, OcclusionTexturesRoundTripWherePbTextureHasThem) {
+TEST_F(PackageTest, OcclusionTexturesRoundTrip) {
   pb_texture::TextureSet with = *textures_;
-  bool has_field = false;
-  auto fill = [&](auto& cluster_texture) {
-    if constexpr (requires { cluster_texture.occlusion; }) {
-      has_field = true;
-      for (int lod = 0; lod < with.lod_count; ++lod) {
-        const int side = (cluster_texture.size >> lod) / 2;
-        Image8 o(side, side, 1);
-        for (std::size_t i = 0; i < o.pixels.size(); ++i)
-          o.pixels[i] = std::uint8_t(200 - (i * 7 + std::size_t(lod)) % 61);
-        cluster_texture.occlusion.push_back(std::move(o));
-      }
+  for (pb_texture::ClusterTexture& t : with.clusters)
+    for (int lod = 0; lod < with.lod_count; ++lod) {
+      const int side = (t.size >> lod) / 2;
+      Image8 o(side, side, 1);
+      for (std::size_t i = 0; i < o.pixels.size(); ++i) o.pixels[i] = std::uint8_t(200 - (i * 7 + std::size_t(lod)) % 61);
+      t.occlusion.push_back(std::move(o));
     }
-  };
-  for (pb_texture::ClusterTexture& t : with.clusters) fill(t);
-  if (!has_field) GTEST_SKIP() << "pb_texture::ClusterTexture has no occlusion field yet";
-  WriteOptions options;
-  options.textures = &with;
-  ASSERT_TRUE(write_package(dir_ / "occlusion.ipb", *mesh_, *coarse_, options));
+  ASSERT_TRUE(pipeline::write_package(dir_ / "occlusion.ipb", *mesh_, *coarse_, {}, {&with}));
   auto package = Package::open(dir_ / "occlusion.ipb");
   ASSERT_TRUE(package) << package.error().message;
   EXPECT_EQ(package->info().occlusion_channels, 1);
-  auto back = package->read_textures();
+  auto back = pipeline::read_textures(*package);
   ASSERT_TRUE(back) << back.error().message;
-  auto compare = [&](const auto& a, const auto& b) {
-    if constexpr (requires { a.occlusion; }) {
-      ASSERT_EQ(a.occlusion.size(), b.occlusion.size());
-      for (std::size_t l = 0; l < a.occlusion.size(); ++l) EXPECT_TRUE(same_image(a.occlusion[l], b.occlusion[l]));
-    }
-  };
-  for (std::size_t c = 0; c < with.clusters.size(); ++c) compare(back->clusters[c], with.clusters[c]);
+  for (std::size_t c = 0; c < with.clusters.size(); ++c) {
+    ASSERT_EQ(back->clusters[c].occlusion.size(), with.clusters[c].occlusion.size());
+    for (std::size_t l = 0; l < with.clusters[c].occlusion.size(); ++l)
+      EXPECT_TRUE(same_image(back->clusters[c].occlusion[l], with.clusters[c].occlusion[l])) << c << " " << l;
+  }
 }
 
 }  // namespace
@@ -515,12 +499,12 @@ TEST(PackageAmbient, TheAmbientStreamRoundTripsExactlyLosslessAndKeepsNoPopQuant
   const fs::path path = fs::temp_directory_path() / "ictinus_package_ambient.ipb";
   WriteOptions lossless;
   lossless.quantize = false;
-  auto exact = write_package(path, *pm, *coarse, lossless);
+  auto exact = pipeline::write_package(path, *pm, *coarse, lossless);
   ASSERT_TRUE(exact);
   auto package = Package::open(path);
   ASSERT_TRUE(package) << package.error().message;
   EXPECT_TRUE(package->info().has_ambient);
-  auto back = package->read_all();
+  auto back = pipeline::read_mesh(*package);
   ASSERT_TRUE(back) << back.error().message;
   for (std::size_t c = 0; c < pm->clusters.size(); ++c)
     for (int lod = 0; lod < pm->lod_count; ++lod) {
@@ -529,19 +513,19 @@ TEST(PackageAmbient, TheAmbientStreamRoundTripsExactlyLosslessAndKeepsNoPopQuant
       EXPECT_TRUE(same_bytes(a.ambient, b.ambient)) << "cluster " << c << " LOD " << lod;
       EXPECT_TRUE(same_bytes(a.ambient_coarse, b.ambient_coarse)) << "cluster " << c << " LOD " << lod;
     }
-  auto coarse_back = package->read_cbh();
+  auto coarse_back = pipeline::read_cbh(*package);
   ASSERT_TRUE(coarse_back) << coarse_back.error().message;
   EXPECT_TRUE(same_bytes(coarse_back->ambient, coarse->ambient));
 
   // Quantized (the default): 8 bytes a vertex before compression instead of 16, close
   // to the input, and still bit for bit the same where the geometry needs it.
-  auto small = write_package(path, *pm, *coarse);
+  auto small = pipeline::write_package(path, *pm, *coarse);
   ASSERT_TRUE(small);
   const auto kind = std::size_t(ChunkKind::kAmbient);
   EXPECT_LT(2 * small->bytes_per_kind[kind], exact->bytes_per_kind[kind]);
   package = Package::open(path);
   ASSERT_TRUE(package) << package.error().message;
-  back = package->read_all();
+  back = pipeline::read_mesh(*package);
   ASSERT_TRUE(back) << back.error().message;
   std::map<std::tuple<float, float, float, float>, vec4> decoded_at;  // input value -> decoded, over all clusters
   std::size_t shared = 0;
@@ -567,6 +551,110 @@ TEST(PackageAmbient, TheAmbientStreamRoundTripsExactlyLosslessAndKeepsNoPopQuant
             << "cluster " << c << " LOD " << lod << " vertex " << j;
     }
   EXPECT_GT(shared, 100u);
+  fs::remove(path);
+}
+
+}  // namespace
+
+namespace {
+
+// The container alone, no typed layer: bytes in, the same bytes out.
+template <class T>
+std::vector<std::byte> bytes_of(const std::vector<T>& values) {
+  const auto b = std::as_bytes(std::span(values));
+  return {b.begin(), b.end()};
+}
+
+struct Floats8 {  // a progressive-buffer vertex as the container sees it: 8 floats
+  float f[8];
+};
+
+TEST(PackageContainer, ChunksComeBackAsTheBytesWritten) {
+  const fs::path path = fs::temp_directory_path() / "ictinus_container_bytes.ipb";
+  const Aabb bounds{vec3(-1.0f), vec3(1.0f)};
+  WriteOptions lossless;
+  lossless.quantize = false;
+  auto writer = PackageWriter::create(path, {bounds, 2, true, -1.0f}, lossless);
+  ASSERT_TRUE(writer) << writer.error().message;
+  // Two clusters, LOD 0 of 4 vertices and 2 triangles, LOD 1 of 3 vertices and 1 triangle.
+  std::vector<std::vector<std::byte>> keep;  // the spans below point into these
+  auto buffer = [&](std::vector<std::byte> b) -> std::span<const std::byte> { return keep.emplace_back(std::move(b)); };
+  std::vector<ClusterChunks> clusters(2);
+  for (std::uint32_t c = 0; c < 2; ++c) {
+    ClusterChunks& cluster = clusters[c];
+    cluster.bounds = {vec3(float(c), 0.0f, 0.0f), 0.5f};
+    for (const std::uint32_t n : {4u, 3u}) {
+      std::vector<Floats8> fine(n), coarse(n);
+      for (std::uint32_t i = 0; i < n; ++i)
+        for (int k = 0; k < 8; ++k) {
+          fine[i].f[k] = 0.1f * float(k) - 0.01f * float(i) + float(c);
+          coarse[i].f[k] = fine[i].f[k] * 0.5f;
+        }
+      std::vector<std::uint32_t> indices = n == 4 ? std::vector<std::uint32_t>{0, 1, 2, 2, 1, 3}
+                                                  : std::vector<std::uint32_t>{0, 1, 2};
+      std::vector<std::uint32_t> parents(n, 0);  // every vertex's parent: vertex 0 of the next LOD
+      ClusterChunks::Lod& lod = cluster.lods.emplace_back();
+      lod.indices = buffer(bytes_of(indices));
+      lod.fine = buffer(bytes_of(fine));
+      lod.coarse = buffer(bytes_of(coarse));
+      lod.parents = buffer(bytes_of(parents));
+      lod.acmr = 1.5f;
+    }
+    auto id = writer->add_cluster(cluster);
+    ASSERT_TRUE(id) << id.error().message;
+    EXPECT_EQ(*id, c);
+  }
+  // The CBH chunk is the typed layer's business: any bytes do here.
+  const std::vector<std::byte> cbh(24, std::byte{7});
+  ASSERT_TRUE(writer->finish(cbh));
+
+  auto package = Package::open(path);
+  ASSERT_TRUE(package) << package.error().message;
+  EXPECT_EQ(package->info().clusters.size(), 2u);
+  EXPECT_EQ(package->info().clusters[1].lods[0].vertices, 4u);
+  EXPECT_EQ(package->info().clusters[1].lods[1].indices, 3u);
+  for (std::uint32_t c = 0; c < 2; ++c)
+    for (int l = 0; l < 2; ++l) {
+      auto got = package->read_lod(c, l);
+      ASSERT_TRUE(got) << got.error().message;
+      const ClusterChunks::Lod& want = clusters[c].lods[std::size_t(l)];
+      auto same = [](const std::vector<std::byte>& a, std::span<const std::byte> b) {
+        return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin());
+      };
+      EXPECT_TRUE(same(got->indices, want.indices)) << c << " " << l;
+      EXPECT_TRUE(same(got->fine, want.fine)) << c << " " << l;
+      EXPECT_TRUE(same(got->coarse, want.coarse)) << c << " " << l;
+      EXPECT_TRUE(same(got->parents, want.parents)) << c << " " << l;
+      EXPECT_EQ(got->vertex_count, want.fine.size() / kVertexBytes);
+    }
+  auto stored_cbh = package->read_raw(package->cbh_chunk());
+  ASSERT_TRUE(stored_cbh);
+  EXPECT_EQ(*stored_cbh, cbh);
+  fs::remove(path);
+}
+
+TEST(PackageContainer, RefusesChunksThatDoNotFitTheCluster) {
+  const fs::path path = fs::temp_directory_path() / "ictinus_container_refuses.ipb";
+  auto writer = PackageWriter::create(path, {Aabb{vec3(0.0f), vec3(1.0f)}, 1, false, -1.0f});
+  ASSERT_TRUE(writer);
+  const std::vector<std::byte> vertices(3 * kVertexBytes), indices(12), parents(12);
+  ClusterChunks cluster;
+  cluster.lods.push_back({.indices = indices, .fine = vertices, .coarse = vertices, .parents = parents});
+  ClusterChunks short_coarse = cluster;
+  short_coarse.lods[0].coarse = std::span(vertices).first(kVertexBytes);
+  auto r = writer->add_cluster(short_coarse);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("cluster 0 LOD 0: buffers of different sizes"), std::string::npos)
+      << r.error().message;
+  ClusterChunks textured = cluster;
+  textured.texture_size = 4;
+  const std::vector<std::byte> texels(4 * 4 * 8 - 1);  // one byte short of two 4^2 RGBA8 images
+  textured.lods[0].texture = texels;
+  r = writer->add_cluster(textured);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("cluster 0 texture LOD 0: not two 4^2 RGBA images"), std::string::npos)
+      << r.error().message;
+  EXPECT_TRUE(writer->add_cluster(cluster)) << "a refused cluster leaves the writer usable";
   fs::remove(path);
 }
 

@@ -6,6 +6,7 @@
 //
 // Exit 0 when the package is sound (with --verify: every chunk read, checksummed
 // and decoded); 1 with one line naming the file and the chunk otherwise.
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <CLI/CLI.hpp>
@@ -51,7 +52,7 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "ictinus-inspect: %s\n", r.error().message.c_str());
           return 1;
         }
-    if (auto r = package->read_cbh(); !r) {
+    if (auto r = pipeline::read_cbh(*package); !r) {
       std::fprintf(stderr, "ictinus-inspect: %s\n", r.error().message.c_str());
       return 1;
     }

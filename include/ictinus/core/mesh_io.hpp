@@ -1,5 +1,6 @@
-// ictinus/core/mesh_io.hpp: the readers and writers of Mesh: PLY, OBJ and OFF
-// through OpenMesh's readers, glTF 2.0 (.gltf / .glb) through tinygltf.
+// ictinus/core/mesh_io.hpp: the readers and writers of Mesh: PLY through core's
+// parser (ply.hpp), OBJ through OpenMesh's reader, OFF by our own, glTF 2.0
+// (.gltf / .glb) through tinygltf.
 // Tier core_io (compiled; OpenMesh and tinygltf stay private to it).
 //
 // Loading never silently changes geometry: what it repairs it says through the

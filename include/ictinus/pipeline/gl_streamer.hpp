@@ -1,7 +1,8 @@
 // ictinus/pipeline/gl_streamer.hpp (tier pipeline_gl): progressive
 // buffers drawn out of core. One frame:
 //
-//   1. results of the loader thread enter system memory;
+//   1. results of the loader thread (streaming::Loader: each buffer's chunks, as
+//      bytes) enter system memory;
 //   2. every cluster's continuous LOD (the finest over its instances) sets the
 //      residency priorities; evictions free system copies and GPU buffers, new
 //      loads go to the loader, uploads run within the per-frame upload budget;
@@ -10,17 +11,19 @@
 //      in video memory, else the best resident coarser one, else its own range of
 //      the coarse buffer: never a hole.
 //
-// Video memory is a few large buffer pages (vertex streams and indices), each
-// buffer a range of one page (RangeAllocator, first fit); textured buffers' textures
-// are layers of texture pages (2D texture arrays, one size and level count each). So
-// the buffers of a page (and texture page) draw in one glMultiDrawElementsIndirect,
+// Video memory is streaming_gl's pages (streaming/gl_pages.hpp): a few large buffer
+// pages (vertex streams and indices), each buffer a range of one page; textured
+// buffers' textures are layers of texture pages (2D texture arrays, one size and
+// level count each). This class is the wiring: the residency, the loader, the pages
+// (whose vertex formats it declares as pb_geometry's) and the draws. The buffers of
+// a page (and texture page) draw in one glMultiDrawElementsIndirect,
 // each draw's LOD and texture layer by its base instance (PB_DRAW_ID,
 // pb_geometry/geomorph.vert with PB_BATCHED; streaming/buffer_texture.glsl); the
 // multi-draws go near to far by distance bucket (draw_order_bucket), so that early
 // depth rejection spares the farther clusters' fragments.
 //
 // The render thread never waits on the disk: reads and decoding happen on the
-// loader thread; only uploads (glNamedBufferSubData into a page) are here.
+// loader thread; only uploads (the chunks' bytes into a page) are here.
 #pragma once
 
 #include <ictinus/cbh/gl_renderer.hpp>
@@ -28,10 +31,10 @@
 #include <ictinus/core/result.hpp>
 #include <ictinus/gl/objects.hpp>
 #include <ictinus/gl/program.hpp>
+#include <ictinus/streaming/gl_pages.hpp>
 #include <ictinus/streaming/loader.hpp>
 #include <ictinus/streaming/lod_control.hpp>
 #include <ictinus/streaming/package.hpp>
-#include <ictinus/streaming/range_allocator.hpp>
 #include <ictinus/streaming/residency.hpp>
 
 #include <algorithm>
@@ -64,7 +67,7 @@ struct StreamerOptions {
   std::string fragment_shader = "pb_geometry/shade.frag";
   // Textured progressive buffers, where the package has textures (else ignored):
   // the loader brings each buffer's texture with its geometry (its LOD's and the
-  // next coarser LOD's: LodBuffers::textures), so the residency's system and video
+  // next coarser LOD's: LodChunks::textures), so the residency's system and video
   // bytes include the texels and the budgets hold for textures too; the upload
   // makes them one two-level texture per buffer (albedo GL_SRGB8_ALPHA8, normal map
   // GL_RGBA8), a layer of a texture page, and the buffers draw with
@@ -165,26 +168,11 @@ class GlStreamer {
   GlStreamer(const streaming::Package& package, const StreamerOptions& options);
   void receive();
 
-  // One page of video memory: the vertex streams and the indices of many buffers.
-  struct Page {
-    gl::Buffer fine, coarse, ambient, ambient_coarse, indices;
-    gl::VertexArray vao;
-    streaming::RangeAllocator vertices, index_space;
-  };
-  // Textures of one side and level count: albedo and normal map arrays, a layer per buffer.
-  struct TexturePage {
-    int side = 0, levels = 0;
-    gl::Texture albedo, normal;
-    std::vector<std::uint32_t> free_layers;  // the unused, last to take at the back
-    std::uint32_t layers = 0;
-  };
-  static constexpr std::uint32_t kNoTexture = ~0u;  // GpuLod::texture_page of an untextured buffer
+  static constexpr std::uint32_t kNoTexture = ~0u;  // GpuLod::texture.page of an untextured buffer
   struct GpuLod {
-    std::uint32_t page = 0;
-    std::uint32_t first_vertex = 0, vertex_count = 0;
-    std::uint32_t first_index = 0, index_count = 0;
+    streaming::BufferRange buffer;
     // Textured: its texture page and layer (level 0 this LOD's texture, level 1 the next coarser LOD's).
-    std::uint32_t texture_page = kNoTexture, layer = 0;
+    streaming::TextureLayer texture{kNoTexture, 0};
     std::uint32_t draw_id(int lod) const;  // its base instance: PB_DRAW_ID(lod, layer)
   };
   struct IndirectCommand {  // GL's DrawElementsIndirectCommand
@@ -192,11 +180,10 @@ class GlStreamer {
     std::int32_t base_vertex;
     std::uint32_t base_instance;
   };
-  // Where `lod` (vertices, indices) goes: a page with room, else a new one; its
-  // textures likewise into a texture page's free layer.
-  GpuLod place(const streaming::LodBuffers& lod);
-  void place_textures(const streaming::LodBuffers& lod, GpuLod& g);
-  void release(const GpuLod& g);
+  // A buffer's chunks into the pages: geometry into a buffer page's range, textures
+  // into a texture page's layer.
+  GpuLod upload(const streaming::LodChunks& lod);
+  void set_up_page(GLuint vao, std::span<const GLuint> streams) const;  // pb_geometry's vertex formats
   void bind_textures(std::uint32_t texture_page) const;  // to the textured shaders' units (none: nothing)
   // The buffer cluster `c` draws this instance (its LOD), or -1: its CBH range.
   int drawable(std::uint32_t c);
@@ -206,14 +193,12 @@ class GlStreamer {
   StreamerOptions options_;
   streaming::Residency residency_;
   std::unique_ptr<streaming::Loader> loader_;
-  std::vector<std::optional<streaming::LodBuffers>> system_;  // per buffer: its decoded copy
-  std::vector<std::optional<GpuLod>> video_;                  // per buffer: its GPU copy
-  std::vector<std::optional<Page>> pages_;                    // empty slots are reused
-  std::vector<std::optional<TexturePage>> texture_pages_;
-  std::uint64_t page_vertices_ = 0, page_indices_ = 0;
-  std::uint32_t max_layers_ = 1;  // layers per texture page at most (GL_MAX_ARRAY_TEXTURE_LAYERS)
-  gl::Buffer draw_ids_;           // 0, 1, 2, ... as floats: each draw's PB_DRAW_ID by its base instance
-  gl::Buffer indirect_;           // the queue's indirect commands, grown as needed
+  std::vector<std::optional<streaming::LodChunks>> system_;  // per buffer: its decoded copy
+  std::vector<std::optional<GpuLod>> video_;                 // per buffer: its GPU copy
+  streaming::GlBufferPages buffer_pages_;    // streams fine, coarse (with ambient: their ambient values)
+  streaming::GlTexturePages texture_pages_;  // planes albedo, normal map
+  gl::Buffer draw_ids_;                      // 0, 1, 2, ... as floats: each draw's PB_DRAW_ID by its base instance
+  gl::Buffer indirect_;                      // the queue's indirect commands, grown as needed
   struct Queued {
     IndirectCommand command;
     std::uint32_t depth, page, texture_page;  // depth: draw_order_bucket()

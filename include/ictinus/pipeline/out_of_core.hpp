@@ -1,7 +1,7 @@
 // ictinus/pipeline/out_of_core.hpp: packing a mesh file whose triangles do not
 // fit in memory, block by block (tier pipeline).
 //
-// The in-core path (load_mesh, pb_geometry::build_progressive_mesh, write_package)
+// The in-core path (load_mesh, pb_geometry::build_progressive_mesh, package_io.hpp's write_package)
 // holds the whole mesh, every LOD and the decimation state at once: about 240 bytes
 // per input triangle (3.6 GB for the 15M-triangle Parthenon). pack_out_of_core()
 // holds, for V vertices and a block of B triangles, about 24 bytes per vertex (the
@@ -22,7 +22,7 @@
 //                every LOD, so they meet without cracks (the block-boundary analogue
 //                of the shared cluster boundaries of Sander & Mitchell 2005 §3). A
 //                cut vertex gets the normal of the whole input at every LOD, so
-//                both sides shade alike. The clusters go to a PackageWriter at once;
+//                both sides shade alike. The clusters go to a MeshPackageWriter at once;
 //                only their coarsest LODs stay;
 //   4. finish    the CBH over the coarsest LODs (cbh::build_coarse_buffer), the meta
 //                chunk and the table of contents.
@@ -57,7 +57,7 @@ struct OutOfCoreOptions {
   // lod_count, cluster_triangles and threads are used; chart_uvs, vertex_ambient
   // and locked_vertices must be empty (textures and bent normals need the whole mesh).
   pb_geometry::BuildOptions build;
-  streaming::WriteOptions write;  // write.textures must be null
+  streaming::WriteOptions write;
   // Where the spill file goes; empty: std::filesystem::temp_directory_path(). It is
   // removed when the call returns, on success or error.
   std::filesystem::path temp_directory;

@@ -2,9 +2,9 @@
 //
 // The talk, "Memory management": "a separate thread loads data". The render
 // thread submits requests (a buffer id and its cluster and LOD) and polls for
-// results; the loader reads and decodes the chunks (Package::read_lod, with the
-// buffer's textures when LoaderOptions::textures) in
-// priority order, so the render thread never touches the disk. A failed read is
+// results; the loader reads, verifies and decodes the chunks (Package::read_lod,
+// with the buffer's textures when LoaderOptions::textures) in priority order, so
+// the render thread never touches the disk; it hands over bytes (LodChunks). A failed read is
 // retried, then reported; it never takes the loader down.
 #pragma once
 
@@ -42,7 +42,7 @@ struct LoadRequest {
 
 struct LoadResult {
   std::uint32_t buffer = 0;
-  Result<LodBuffers> buffers = Error{"not loaded"};
+  Result<LodChunks> chunks = Error{"not loaded"};
   int attempts = 0;
 };
 

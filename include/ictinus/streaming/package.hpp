@@ -1,5 +1,10 @@
 // ictinus/streaming/package.hpp: the chunked, out-of-core progressive-buffer
-// package (.ipb) and its reader (tier streaming_bake).
+// package (.ipb), its writer and its reader (tier streaming_bake).
+//
+// The container knows chunks, codecs and checksums; its payloads are bytes. What
+// the bytes mean (a pb_geometry cluster, a cbh hierarchy, a pb_texture set) is the
+// typed layer's, in ictinus::pipeline (<ictinus/pipeline/package_io.hpp>). Each
+// codec is its own file under modules/streaming/src/codecs/.
 //
 // A package is a header, the chunks, and a table of contents at the end. Each
 // chunk is one (cluster, LOD, kind) buffer, compressed on its own so a loader
@@ -25,12 +30,10 @@
 // fine vertices): checksum mismatch").
 #pragma once
 
-#include <ictinus/cbh/coarse_buffer.hpp>
+#include <ictinus/core/bounds.hpp>
 #include <ictinus/core/image.hpp>
-#include <ictinus/core/log.hpp>
+#include <ictinus/core/math.hpp>
 #include <ictinus/core/result.hpp>
-#include <ictinus/pb_geometry/progressive_mesh.hpp>
-#include <ictinus/pb_texture/texture_set.hpp>
 
 #include <cstddef>
 #include <cstdint>
@@ -39,10 +42,6 @@
 #include <span>
 #include <string>
 #include <vector>
-
-namespace ictinus::pb_texture {
-struct CoarseAtlas;  // pb_texture_bake's (pack.hpp): written, never read back as such
-}  // namespace ictinus::pb_texture
 
 namespace ictinus::streaming {
 
@@ -82,6 +81,12 @@ inline constexpr std::uint8_t kCodecQuantized = 8;  // vertices stored as 16 byt
 inline constexpr std::uint8_t kCodecTexelPredict = 16;
 
 inline constexpr std::uint32_t kNoCluster = 0xffffffffu;  // cluster of the meta and CBH chunks
+
+// The element sizes of the vertex-stream chunks, decoded: a progressive-buffer
+// vertex (pb_geometry::PbVertex: position xyz, u, normal xyz, v as floats) and an
+// ambient value (bent normal xyz, AO as floats).
+inline constexpr std::size_t kVertexBytes = 32;
+inline constexpr std::size_t kAmbientBytes = 16;
 
 struct ChunkEntry {  // 40 bytes on disk
   std::uint32_t cluster = kNoCluster;
@@ -140,15 +145,6 @@ struct WriteOptions {
   // The ambient stream likewise as 8 bytes instead of 16: the bent normal as an
   // octahedral unit direction (2 x 16 bits), AO in 16 bits over [0, 1].
   bool quantize = true;
-  // Optional: per-cluster textures (pb_texture::bake_textures of the same clusters
-  // and LOD count), written as one kTexture chunk per (cluster, LOD), plus one
-  // kTextureOcclusion chunk where the set carries ambient occlusion textures. Not owned.
-  const pb_texture::TextureSet* textures = nullptr;
-  // Optional, with textures: the CBH atlas (pb_texture::build_coarse_atlas of the
-  // same mesh and textures), stored as the always-resident kCbhAtlas chunk so the
-  // coarse buffer draws textured too. The `coarse` given to write_package must then
-  // have its UVs in atlas coordinates already (pb_texture::rewrite_coarse_uvs). Not owned.
-  const pb_texture::CoarseAtlas* cbh_atlas = nullptr;
   bool texel_prediction = true;  // try kCodecTexelPredict before zstd (kept where smaller)
 };
 
@@ -158,13 +154,6 @@ struct WriteReport {
   std::uint64_t bytes_per_kind[kChunkKinds] = {};
   std::uint64_t chunks = 0;
 };
-
-// Writes `mesh` and its coarse buffer hierarchy `coarse` to `path` (overwrites):
-// a PackageWriter fed the mesh's clusters in order.
-// Errors: the file cannot be written; a buffer over 1 GiB.
-Result<WriteReport> write_package(const std::filesystem::path& path, const pb_geometry::ProgressiveMesh& mesh,
-                                  const cbh::CoarseBuffer& coarse, const WriteOptions& options = {},
-                                  const Reporter& reporter = {});
 
 // What a package says about all its clusters, known before the first one is written.
 struct PackageLayout {
@@ -178,13 +167,33 @@ struct PackageLayout {
   float max_cluster_radius = -1.0f;
 };
 
+// One cluster's chunks, as bytes: per LOD the decoded buffers (kIndices u32,
+// kFineVertices / kCoarseVertices kVertexBytes each, kParents u32, and optionally
+// kAmbient / kAmbientCoarse kAmbientBytes each, kTexture the albedo then normal
+// texels, kTextureOcclusion). Empty spans of the optional kinds: no such chunk.
+struct ClusterChunks {
+  struct Lod {
+    std::span<const std::byte> indices, fine, coarse, parents;
+    std::span<const std::byte> ambient, ambient_coarse;  // both or neither
+    std::span<const std::byte> texture, occlusion;       // with ClusterInfo::texture_size > 0
+    float acmr = 0.0f, atvr = 0.0f;
+  };
+  Sphere bounds;
+  // With ClusterInfo's meaning; 0: no texture. The texture chunks must then hold
+  // ((texture_size >> lod)^2 x 8) and (((texture_size >> lod) / 2)^2 x occlusion_channels) bytes.
+  int texture_size = 0;
+  std::uint32_t chart_texels = 0;
+  float stretch = 1.0f;
+  int occlusion_channels = 0;
+  std::vector<Lod> lods;
+};
+
 // The one package writer, cluster by cluster, so a caller never holds the whole
-// progressive mesh (the out-of-core build, out_of_core.hpp). Each add_cluster()
-// compresses and writes that cluster's chunks at once and keeps only its meta
-// record (a few dozen bytes); finish() writes the meta chunk, the CBH chunk, the
-// table of contents (meta chunk listed first, wherever it lies in the file) and the
-// header. Until finish() the file has no valid header: a reader rejects it.
-// Not thread-safe.
+// progressive mesh (the out-of-core build). Each add_cluster() compresses and
+// writes that cluster's chunks at once and keeps only its meta record (a few dozen
+// bytes); finish() writes the meta chunk, the CBH chunk, the table of contents
+// (meta chunk listed first, wherever it lies in the file) and the header. Until
+// finish() the file has no valid header: a reader rejects it. Not thread-safe.
 class PackageWriter {
  public:
   // Creates (truncates) `path`. Errors: it cannot be written; lod_count outside
@@ -199,26 +208,37 @@ class PackageWriter {
   ~PackageWriter();
 
   // Appends one cluster (exactly layout.lod_count LODs; an ambient stream in every
-  // cluster or in none; a texture in every cluster or in none, as pb_texture bakes
-  // it, stored as one kTexture chunk per LOD beside that LOD's geometry, plus a
-  // kTextureOcclusion chunk where it has occlusion) and returns its id: 0, 1, ... in call order.
-  // Errors: wrong LOD count, buffers of mismatched sizes, a texture of the wrong
-  // sides or LOD count, a buffer over 1 GiB, a write failure.
-  Result<std::uint32_t> add_cluster(const pb_geometry::Cluster& cluster,
-                                    const pb_texture::ClusterTexture* texture = nullptr);
+  // cluster or in none; a texture in every cluster or in none, with the same
+  // occlusion channels) and returns its id: 0, 1, ... in call order.
+  // Errors: wrong LOD count, buffers of mismatched sizes, texture chunks of the
+  // wrong size, a buffer over 1 GiB, a write failure.
+  Result<std::uint32_t> add_cluster(const ClusterChunks& cluster);
   std::uint32_t cluster_count() const;
 
-  // Completes the file. `coarse` must be built over the added clusters, by id.
-  // `atlas` (optional, with textures): the CBH atlas, `coarse`'s UVs already in its
-  // coordinates (pb_texture::rewrite_coarse_uvs). Errors: a CBH of another cluster
-  // count, an atlas without textures or of bad sides, a write failure, a second call.
-  Result<WriteReport> finish(const cbh::CoarseBuffer& coarse, const pb_texture::CoarseAtlas* atlas = nullptr);
+  // Completes the file. `cbh`: the coarse buffer hierarchy chunk, built over the
+  // added clusters by id (its bytes are the typed layer's). `atlas` (optional, with
+  // textures): the CBH atlas chunk, albedo then normal texels of atlas_size^2 RGBA8
+  // each. Errors: an atlas without textures or of bad sides, a write failure, a second call.
+  Result<WriteReport> finish(std::span<const std::byte> cbh, std::span<const std::byte> atlas = {},
+                             int atlas_size = 0);
+
+  const PackageLayout& layout() const;
+  const WriteOptions& options() const;
 
  private:
   PackageWriter();
   struct State;
   std::unique_ptr<State> state_;
 };
+
+// The values a quantized package (WriteOptions::quantize) decodes vertices to:
+// positions on the grid of `bounds` (PackageLayout::bounds), normals through the
+// octahedral code; UVs untouched. `vertices` holds kVertexBytes records. For
+// buffers stored outside the vertex chunks (the CBH's) that must match them bit
+// for bit: no crack, no pop where a cluster moves into the coarse buffer.
+void snap_vertices(const Aabb& bounds, std::span<std::byte> vertices);
+// The same for ambient values (bent normal xyz, AO w).
+void snap_ambient(std::span<vec4> ambient);
 
 // One (cluster, LOD) texture as read from a package.
 struct TextureLod {
@@ -228,17 +248,19 @@ struct TextureLod {
   std::size_t bytes() const { return albedo.pixels.size() + normal.pixels.size() + occlusion.pixels.size(); }
 };
 
-// One cluster LOD's buffers as read from a package.
-struct LodBuffers {
-  std::vector<pb_geometry::PbVertex> fine;
-  std::vector<pb_geometry::PbVertex> coarse;
-  std::vector<std::uint32_t> indices;
-  std::vector<std::uint32_t> parent;
-  std::vector<vec4> ambient, ambient_coarse;  // empty without PackageInfo::has_ambient
+// One cluster LOD's chunks as read from a package: decoded bytes, checked against
+// the meta chunk (sizes; indices in range of the LOD's vertices, parents of LOD + 1's).
+struct LodChunks {
+  std::uint32_t vertex_count = 0, index_count = 0;
+  std::vector<std::byte> indices;         // index_count x u32
+  std::vector<std::byte> fine, coarse;    // vertex_count x kVertexBytes
+  std::vector<std::byte> parents;         // vertex_count x u32
+  std::vector<std::byte> ambient, ambient_coarse;  // vertex_count x kAmbientBytes; empty without PackageInfo::has_ambient
   // With read_lod(..., textures = true) on a package with textures: this LOD's
   // texture, then the next coarser LOD's (the geomorph blends towards it), so a
   // buffer draws on its own; just one at the coarsest LOD. Empty otherwise.
   std::vector<TextureLod> textures;
+  std::size_t bytes() const;  // all of it, decoded
 };
 
 // An open package. Reads are thread-safe (positioned reads on one descriptor).
@@ -265,30 +287,25 @@ class Package {
 
   // Reads, verifies and decodes one chunk into raw bytes.
   Result<std::vector<std::byte>> read_raw(const ChunkEntry& entry) const;
-  // The buffers of one cluster LOD, checked against the meta chunk (indices in
+  // The chunks of one cluster LOD, checked against the meta chunk (indices in
   // range, parents in range of LOD + 1); with `textures` (and a package that has
-  // them) also LodBuffers::textures.
-  Result<LodBuffers> read_lod(std::uint32_t cluster, int lod, bool textures = false) const;
+  // them) also LodChunks::textures.
+  Result<LodChunks> read_lod(std::uint32_t cluster, int lod, bool textures = false) const;
   // One (cluster, LOD) texture. Errors: no textures in the package, no such cluster
   // LOD, a damaged chunk (named).
   Result<TextureLod> read_texture(std::uint32_t cluster, int lod) const;
-  // Every texture, as the pb_texture set it was written from (occlusion included
-  // where pb_texture::ClusterTexture has it). Errors as read_texture().
-  Result<pb_texture::TextureSet> read_textures() const;
-  Result<cbh::CoarseBuffer> read_cbh() const;
+  // The coarse buffer hierarchy chunk (always there; its bytes are the typed layer's).
+  const ChunkEntry& cbh_chunk() const { return entries_[static_cast<std::size_t>(cbh_entry_)]; }
   // The CBH atlas (PackageInfo::cbh_atlas_size > 0): albedo (sRGB) and normal map,
   // each cbh_atlas_size^2 RGBA8. Errors: no atlas, a damaged chunk (named).
   struct CbhAtlas {
     Image8 albedo, normal;
   };
   Result<CbhAtlas> read_cbh_atlas() const;
-  // Everything, as one in-memory progressive mesh.
-  Result<pb_geometry::ProgressiveMesh> read_all() const;
-
   // Bytes one cluster LOD takes decoded (fine + coarse + indices + parents, and the
   // ambient stream with `ambient`).
   static std::uint64_t decoded_bytes(const LodInfo& lod, bool ambient = false) {
-    return std::uint64_t{lod.vertices} * (2 * sizeof(pb_geometry::PbVertex) + 4 + (ambient ? 2 * sizeof(vec4) : 0)) +
+    return std::uint64_t{lod.vertices} * (2 * kVertexBytes + 4 + (ambient ? 2 * kAmbientBytes : 0)) +
            std::uint64_t{lod.indices} * 4;
   }
   // Bytes one (cluster, LOD) texture takes decoded (albedo, normals, occlusion); 0

@@ -4,6 +4,8 @@
 #include <ictinus/pb_geometry/pb_interface.h>
 #include <ictinus/pb_texture/pbt_interface.h>
 #include <ictinus/pb_geometry/gl_vertex_format.hpp>
+#include <ictinus/pb_geometry/progressive_mesh.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -15,25 +17,49 @@ namespace ictinus::pipeline {
 
 namespace {
 
-constexpr std::uint64_t kAmbientBytes = sizeof(vec4);
-constexpr std::uint64_t kMaxPageVertices = 1u << 18;    // 8 MB per vertex stream
-constexpr std::uint64_t kTexturePageBytes = 16u << 20;  // about, per texture page (at least one layer)
+// The package's vertex chunks are PbVertex as bytes: the pages take them as they are.
+static_assert(sizeof(pb_geometry::PbVertex) == streaming::kVertexBytes);
 
-// GPU bytes of one layer of a texture page: albedo and normal map, RGBA8, `levels` mip levels from `side`.
-std::uint64_t layer_bytes(int side, int levels) {
-  std::uint64_t bytes = 0;
-  for (int level = 0; level < levels; ++level) bytes += std::uint64_t(side >> level) * std::uint64_t(side >> level) * 8;
-  return bytes;
+// A buffer page's vertex streams (fine, coarse, and with ambient their ambient
+// values), bound to pb_geometry's binding points by set_up_page().
+enum Stream : std::size_t { kFine, kCoarse, kFineAmbient, kCoarseAmbient };
+constexpr GLuint kStreamBindings[] = {PB_BINDING_FINE, PB_BINDING_COARSE, PB_BINDING_FINE_AMBIENT,
+                                      PB_BINDING_COARSE_AMBIENT};
+// A texture page's planes, and the units the textured shaders sample them from.
+enum Plane : std::size_t { kAlbedo, kNormal };
+constexpr GLuint kPlaneUnits[] = {PBT_SAMPLER_ALBEDO, PBT_SAMPLER_NORMAL};
+// Texture pages of at most 256 layers: draw ids stay small (PB_DRAW_ID, exact as floats).
+constexpr std::uint32_t kMaxTextureLayers = 256;
+
+std::vector<std::uint32_t> stream_strides(const streaming::PackageInfo& info) {
+  std::vector<std::uint32_t> strides{streaming::kVertexBytes, streaming::kVertexBytes};
+  if (info.has_ambient) strides.insert(strides.end(), {streaming::kAmbientBytes, streaming::kAmbientBytes});
+  return strides;
 }
 
-// The elements a buffer of `n` takes in a page: an empty one still takes one, so that
-// every allocation is a range of its own.
-std::uint64_t extent(std::uint32_t n) { return std::max<std::uint64_t>(n, 1); }
+// Pages of about a quarter of the video budget, with indices in the package's own proportion.
+streaming::PageCapacity page_capacity(const streaming::PackageInfo& info, std::uint64_t video_budget) {
+  streaming::PagedBuffers buffers;
+  std::uint64_t vertex_bytes = 0;
+  for (const std::uint32_t stride : stream_strides(info)) vertex_bytes += stride;
+  for (const streaming::ClusterInfo& c : info.clusters)
+    for (const streaming::LodInfo& l : c.lods) {
+      buffers.largest_vertices = std::max<std::uint64_t>(buffers.largest_vertices, l.vertices);
+      buffers.largest_indices = std::max<std::uint64_t>(buffers.largest_indices, l.indices);
+      buffers.all_vertices += l.vertices;
+      buffers.all_indices += l.indices;
+    }
+  return streaming::buffer_page_capacity(buffers, vertex_bytes, video_budget);
+}
 
 }  // namespace
 
 GlStreamer::GlStreamer(const streaming::Package& package, const StreamerOptions& options)
-    : package_(package), options_(options) {}
+    : package_(package),
+      options_(options),
+      buffer_pages_(stream_strides(package.info()), page_capacity(package.info(), options.residency.video_budget),
+                    [this](GLuint vao, std::span<const GLuint> streams) { set_up_page(vao, streams); }),
+      texture_pages_({GL_SRGB8_ALPHA8, GL_RGBA8}, kMaxTextureLayers) {}
 
 GlStreamer::~GlStreamer() = default;
 
@@ -50,12 +76,11 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const streaming::Package&
       const streaming::LodInfo& l = info.clusters[c].lods[std::size_t(lod)];
       const std::size_t b = c * std::size_t(info.lod_count) + std::size_t(lod);
       system_bytes[b] = streaming::Package::decoded_bytes(l, info.has_ambient);
-      video_bytes[b] = std::uint64_t{l.vertices} * 2 * (sizeof(pb_geometry::PbVertex) + (info.has_ambient ? 16 : 0)) +
-                       std::uint64_t{l.indices} * 4;
+      video_bytes[b] = std::uint64_t{l.vertices} * s->buffer_pages_.vertex_bytes() + std::uint64_t{l.indices} * 4;
       if (s->textured_) {  // this LOD's texture and the next coarser one's; only albedo and normals go to the GPU
         const int last = std::min(lod + 1, info.lod_count - 1);
         for (int t = lod; t <= last; ++t) system_bytes[b] += package.texture_bytes(static_cast<std::uint32_t>(c), t);
-        video_bytes[b] += layer_bytes(info.clusters[c].texture_size >> lod, last - lod + 1);
+        video_bytes[b] += s->texture_pages_.layer_bytes(info.clusters[c].texture_size >> lod, last - lod + 1);
       }
     }
   s->system_bytes_ = system_bytes;
@@ -64,32 +89,11 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const streaming::Package&
                       options.residency);
   s->system_.resize(buffers);
   s->video_.resize(buffers);
-  // Pages of about a quarter of the video budget (at most kMaxPageVertices), never
-  // smaller than the largest buffer, with indices in the package's own proportion.
-  std::uint64_t largest_vertices = 1, largest_indices = 3, all_vertices = 0, all_indices = 0;
-  for (const streaming::ClusterInfo& c : info.clusters)
-    for (const streaming::LodInfo& l : c.lods) {
-      largest_vertices = std::max<std::uint64_t>(largest_vertices, l.vertices);
-      largest_indices = std::max<std::uint64_t>(largest_indices, l.indices);
-      all_vertices += l.vertices;
-      all_indices += l.indices;
-    }
-  const std::uint64_t vertex_bytes = 2 * (sizeof(pb_geometry::PbVertex) + (info.has_ambient ? kAmbientBytes : 0));
-  const double indices_per_vertex = all_vertices ? double(all_indices) / double(all_vertices) : 3.0;
-  const std::uint64_t budget_vertices =
-      options.residency.video_budget / std::uint64_t(double(vertex_bytes) + 4.0 * indices_per_vertex);
-  s->page_vertices_ = std::max(largest_vertices, std::min(kMaxPageVertices, budget_vertices / 4));
-  s->page_indices_ =
-      std::max(largest_indices, std::uint64_t(std::ceil(double(s->page_vertices_) * indices_per_vertex * 1.1)));
-  // Texture pages of at most 256 layers: draw ids stay small (PB_DRAW_ID, exact as floats).
-  GLint max_layers = 1;
-  glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
-  s->max_layers_ = static_cast<std::uint32_t>(std::clamp(max_layers, 1, 256));
-  std::vector<float> ids(std::size_t(PB_DRAW_ID(0, s->max_layers_)));
+  std::vector<float> ids(std::size_t(PB_DRAW_ID(0, s->texture_pages_.max_layers())));
   std::iota(ids.begin(), ids.end(), 0.0f);
   s->draw_ids_ = gl::Buffer::of<float>(ids);
 
-  auto coarse = package.read_cbh();
+  auto coarse = read_cbh(package);
   if (!coarse) return coarse.error();
   s->coarse_.emplace(std::move(*coarse));
   const bool atlas = s->textured_ && info.cbh_atlas_size > 0;
@@ -136,9 +140,9 @@ void GlStreamer::receive() {
   results_.clear();
   loader_->poll(results_);
   for (streaming::LoadResult& r : results_) {
-    if (r.buffers) {
+    if (r.chunks) {
       residency_.on_loaded(r.buffer);
-      system_[r.buffer] = std::move(*r.buffers);
+      system_[r.buffer] = std::move(*r.chunks);
     } else {
       residency_.on_load_failed(r.buffer);
       ++load_errors_;
@@ -157,7 +161,10 @@ void GlStreamer::update(const Camera& camera, const LodBands& bands, std::span<c
   residency_.plan(++frame_);
   for (std::uint32_t id : residency_.evicted_system()) system_[id].reset();
   for (std::uint32_t id : residency_.evicted_video()) {
-    if (video_[id]) release(*video_[id]);
+    if (const std::optional<GpuLod>& g = video_[id]) {
+      buffer_pages_.release(g->buffer);
+      if (g->texture.page != kNoTexture) texture_pages_.release(g->texture);
+    }
     video_[id].reset();
   }
   for (std::uint32_t id : residency_.loads())
@@ -165,70 +172,35 @@ void GlStreamer::update(const Camera& camera, const LodBands& bands, std::span<c
                      .cluster = residency_.cluster_of(id),
                      .lod = residency_.lod_of(id),
                      .priority = residency_.priority(id)});
-  for (std::uint32_t id : residency_.uploads()) {
-    const streaming::LodBuffers& lod = *system_[id];
-    GpuLod g = place(lod);
-    const Page& page = *pages_[g.page];
-    const auto upload = [](const gl::Buffer& buffer, std::uint64_t first, std::size_t stride, const auto& items) {
-      glNamedBufferSubData(buffer.id(), GLintptr(first * stride), GLsizeiptr(items.size() * stride), items.data());
-    };
-    upload(page.fine, g.first_vertex, sizeof(pb_geometry::PbVertex), lod.fine);
-    upload(page.coarse, g.first_vertex, sizeof(pb_geometry::PbVertex), lod.coarse);
-    upload(page.indices, g.first_index, sizeof(std::uint32_t), lod.indices);
-    if (!lod.ambient.empty() && page.ambient.id() != 0) {
-      upload(page.ambient, g.first_vertex, kAmbientBytes, lod.ambient);
-      upload(page.ambient_coarse, g.first_vertex, kAmbientBytes, lod.ambient_coarse);
-    }
-    if (textured_ && !lod.textures.empty()) place_textures(lod, g);
-    video_[id].emplace(g);
-  }
+  for (std::uint32_t id : residency_.uploads()) video_[id].emplace(upload(*system_[id]));
 }
 
-GlStreamer::GpuLod GlStreamer::place(const streaming::LodBuffers& lod) {
-  GpuLod g;
-  g.vertex_count = static_cast<std::uint32_t>(lod.fine.size());
-  g.index_count = static_cast<std::uint32_t>(lod.indices.size());
-  const auto fit = [&](Page& p) {
-    const auto v = p.vertices.allocate(extent(g.vertex_count));
-    if (!v) return false;
-    const auto i = p.index_space.allocate(extent(g.index_count));
-    if (!i) {
-      p.vertices.release(*v, extent(g.vertex_count));
-      return false;
-    }
-    g.first_vertex = static_cast<std::uint32_t>(*v);
-    g.first_index = static_cast<std::uint32_t>(*i);
-    return true;
-  };
-  for (std::uint32_t p = 0; p < pages_.size(); ++p)
-    if (pages_[p] && fit(*pages_[p])) {
-      g.page = p;
-      return g;
-    }
-  // A new page, in the first free slot.
-  std::uint32_t slot = 0;
-  while (slot < pages_.size() && pages_[slot]) ++slot;
-  if (slot == pages_.size()) pages_.emplace_back();
-  Page& page = pages_[slot].emplace();
-  const std::uint64_t vertices = std::max<std::uint64_t>(page_vertices_, g.vertex_count);
-  const std::uint64_t indices = std::max<std::uint64_t>(page_indices_, g.index_count);
-  page.vertices = streaming::RangeAllocator(vertices);
-  page.index_space = streaming::RangeAllocator(indices);
-  const auto storage = [](std::uint64_t bytes) { return gl::Buffer::uninitialized(bytes, GL_DYNAMIC_STORAGE_BIT); };
-  page.fine = storage(vertices * sizeof(pb_geometry::PbVertex));
-  page.coarse = storage(vertices * sizeof(pb_geometry::PbVertex));
-  page.indices = storage(indices * sizeof(std::uint32_t));
-  page.vao = gl::VertexArray::create();
-  const GLuint vao = page.vao.id();
-  glVertexArrayVertexBuffer(vao, PB_BINDING_FINE, page.fine.id(), 0, sizeof(pb_geometry::PbVertex));
-  glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE, page.coarse.id(), 0, sizeof(pb_geometry::PbVertex));
+GlStreamer::GpuLod GlStreamer::upload(const streaming::LodChunks& lod) {
+  GpuLod g{.buffer = buffer_pages_.place(lod.vertex_count, lod.index_count)};
+  buffer_pages_.upload(g.buffer, kFine, lod.fine);
+  buffer_pages_.upload(g.buffer, kCoarse, lod.coarse);
+  if (!lod.ambient.empty()) {  // the package has ambient streams, so the pages do
+    buffer_pages_.upload(g.buffer, kFineAmbient, lod.ambient);
+    buffer_pages_.upload(g.buffer, kCoarseAmbient, lod.ambient_coarse);
+  }
+  buffer_pages_.upload_indices(g.buffer, lod.indices);
+  if (!textured_ || lod.textures.empty()) return g;
+  const int levels = static_cast<int>(lod.textures.size());
+  g.texture = texture_pages_.place(lod.textures.front().albedo.width, levels);
+  for (int level = 0; level < levels; ++level) {
+    const streaming::TextureLod& images = lod.textures[std::size_t(level)];
+    texture_pages_.upload(g.texture, kAlbedo, level, std::as_bytes(std::span(images.albedo.pixels)));
+    texture_pages_.upload(g.texture, kNormal, level, std::as_bytes(std::span(images.normal.pixels)));
+  }
+  return g;
+}
+
+void GlStreamer::set_up_page(GLuint vao, std::span<const GLuint> streams) const {
+  for (std::size_t i = 0; i < streams.size(); ++i)
+    glVertexArrayVertexBuffer(vao, kStreamBindings[i], streams[i], 0, GLsizei(buffer_pages_.strides()[i]));
   pb_geometry::pb_vertex_format(vao, PB_BINDING_FINE, PB_ATTRIB_FINE_POSITION_U, PB_ATTRIB_FINE_NORMAL_V);
   pb_geometry::pb_vertex_format(vao, PB_BINDING_COARSE, PB_ATTRIB_COARSE_POSITION_U, PB_ATTRIB_COARSE_NORMAL_V);
-  if (package_.info().has_ambient) {
-    page.ambient = storage(vertices * kAmbientBytes);
-    page.ambient_coarse = storage(vertices * kAmbientBytes);
-    glVertexArrayVertexBuffer(vao, PB_BINDING_FINE_AMBIENT, page.ambient.id(), 0, kAmbientBytes);
-    glVertexArrayVertexBuffer(vao, PB_BINDING_COARSE_AMBIENT, page.ambient_coarse.id(), 0, kAmbientBytes);
+  if (streams.size() > kFineAmbient) {
     pb_geometry::vec4_stream_format(vao, PB_BINDING_FINE_AMBIENT, PB_ATTRIB_FINE_AMBIENT);
     pb_geometry::vec4_stream_format(vao, PB_BINDING_COARSE_AMBIENT, PB_ATTRIB_COARSE_AMBIENT);
   }
@@ -237,72 +209,14 @@ GlStreamer::GpuLod GlStreamer::place(const streaming::LodBuffers& lod) {
   glEnableVertexArrayAttrib(vao, PB_ATTRIB_DRAW_LOD);
   glVertexArrayAttribFormat(vao, PB_ATTRIB_DRAW_LOD, 1, GL_FLOAT, GL_FALSE, 0);
   glVertexArrayAttribBinding(vao, PB_ATTRIB_DRAW_LOD, PB_BINDING_DRAW_LOD);
-  glVertexArrayElementBuffer(vao, page.indices.id());
-  const bool placed = fit(page);
-  (void)placed;  // a new page holds any one buffer
-  g.page = slot;
-  return g;
-}
-
-void GlStreamer::place_textures(const streaming::LodBuffers& lod, GpuLod& g) {
-  const int side = lod.textures.front().albedo.width, levels = static_cast<int>(lod.textures.size());
-  std::uint32_t slot = 0;
-  const auto fits = [&](const std::optional<TexturePage>& t) {
-    return t && t->side == side && t->levels == levels && !t->free_layers.empty();
-  };
-  while (slot < texture_pages_.size() && !fits(texture_pages_[slot])) ++slot;
-  if (slot == texture_pages_.size()) {  // a new page, in the first free slot
-    slot = 0;
-    while (slot < texture_pages_.size() && texture_pages_[slot]) ++slot;
-    if (slot == texture_pages_.size()) texture_pages_.emplace_back();
-    TexturePage& t = texture_pages_[slot].emplace();
-    t.side = side;
-    t.levels = levels;
-    t.layers = static_cast<std::uint32_t>(
-        std::clamp<std::uint64_t>(kTexturePageBytes / layer_bytes(side, levels), 1, max_layers_));
-    for (std::uint32_t layer = t.layers; layer-- > 0;) t.free_layers.push_back(layer);
-    // Sampled as pb_texture's renderer samples its per-cluster textures.
-    for (const bool normals : {false, true}) {
-      gl::Texture a = gl::Texture::create_2d_array(normals ? GL_RGBA8 : GL_SRGB8_ALPHA8, side, side,
-                                                   static_cast<int>(t.layers), levels);
-      a.sample_linear_clamped(levels);
-      (normals ? t.normal : t.albedo) = std::move(a);
-    }
-  }
-  TexturePage& t = *texture_pages_[slot];
-  g.texture_page = slot;
-  g.layer = t.free_layers.back();
-  t.free_layers.pop_back();
-  for (int level = 0; level < levels; ++level) {
-    const streaming::TextureLod& images = lod.textures[std::size_t(level)];
-    for (const bool normals : {false, true}) {
-      const Image8& image = normals ? images.normal : images.albedo;
-      glTextureSubImage3D((normals ? t.normal : t.albedo).id(), level, 0, 0, static_cast<GLint>(g.layer), image.width,
-                          image.height, 1, GL_RGBA, GL_UNSIGNED_BYTE, image.pixels.data());
-    }
-  }
 }
 
 std::uint32_t GlStreamer::GpuLod::draw_id(int lod) const {
-  return static_cast<std::uint32_t>(PB_DRAW_ID(lod, texture_page == kNoTexture ? 0 : layer));
-}
-
-void GlStreamer::release(const GpuLod& g) {
-  Page& page = *pages_[g.page];
-  page.vertices.release(g.first_vertex, extent(g.vertex_count));
-  page.index_space.release(g.first_index, extent(g.index_count));
-  if (page.vertices.empty()) pages_[g.page].reset();  // its GL buffers go with it
-  if (g.texture_page == kNoTexture) return;
-  TexturePage& t = *texture_pages_[g.texture_page];
-  t.free_layers.push_back(g.layer);
-  if (t.free_layers.size() == t.layers) texture_pages_[g.texture_page].reset();
+  return static_cast<std::uint32_t>(PB_DRAW_ID(lod, texture.page == kNoTexture ? 0 : texture.layer));
 }
 
 void GlStreamer::bind_textures(std::uint32_t texture_page) const {
-  if (texture_page == kNoTexture) return;
-  const TexturePage& t = *texture_pages_[texture_page];
-  glBindTextureUnit(PBT_SAMPLER_ALBEDO, t.albedo.id());
-  glBindTextureUnit(PBT_SAMPLER_NORMAL, t.normal.id());
+  if (texture_page != kNoTexture) texture_pages_.bind(texture_page, kPlaneUnits);
 }
 
 StreamerFrameStats GlStreamer::draw(const Camera& camera, const LodBands& bands, std::span<const vec3> offsets,
@@ -385,13 +299,14 @@ void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
   }
   bind_program();
   const GpuLod& g = *video_[residency_.index(c, lod)];
-  bind_textures(g.texture_page);  // the drawn buffer's own, also when it stands in for a finer one
-  glBindVertexArray(pages_[g.page]->vao.id());
+  const streaming::BufferRange& b = g.buffer;
+  bind_textures(g.texture.page);  // the drawn buffer's own, also when it stands in for a finer one
+  glBindVertexArray(buffer_pages_.vertex_array(b.page));
   glDrawElementsInstancedBaseVertexBaseInstance(
-      GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT,
-      reinterpret_cast<const void*>(std::uintptr_t{g.first_index} * sizeof(std::uint32_t)), 1,
-      static_cast<GLint>(g.first_vertex), g.draw_id(lod));
-  stats.triangles += g.index_count / 3;
+      GL_TRIANGLES, static_cast<GLsizei>(b.index_count), GL_UNSIGNED_INT,
+      reinterpret_cast<const void*>(std::uintptr_t{b.first_index} * sizeof(std::uint32_t)), 1,
+      static_cast<GLint>(b.first_vertex), g.draw_id(lod));
+  stats.triangles += b.index_count / 3;
   ++stats.draw_calls;
   ++stats.clusters_streamed;
 }
@@ -404,12 +319,13 @@ void GlStreamer::queue_cluster(std::uint32_t c, StreamerFrameStats& stats) {
     return;
   }
   const GpuLod& g = *video_[residency_.index(c, lod)];
+  const streaming::BufferRange& b = g.buffer;
   const float nearest = nearest_point_distance(package_.info().clusters[c].bounds, instance_.eye);
-  queue_.push_back({{g.index_count, 1, g.first_index, static_cast<std::int32_t>(g.first_vertex), g.draw_id(lod)},
+  queue_.push_back({{b.index_count, 1, b.first_index, static_cast<std::int32_t>(b.first_vertex), g.draw_id(lod)},
                     draw_order_bucket(nearest, instance_.bands.k),
-                    g.page,
-                    g.texture_page});
-  stats.triangles += g.index_count / 3;
+                    b.page,
+                    g.texture.page});
+  stats.triangles += b.index_count / 3;
   ++stats.clusters_streamed;
 }
 
@@ -434,7 +350,7 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
       for (end = first + 1; end < queue_.size() && queue_[end].depth == run.depth && queue_[end].page == run.page &&
                             queue_[end].texture_page == run.texture_page;)
         ++end;
-      glBindVertexArray(pages_[run.page]->vao.id());
+      glBindVertexArray(buffer_pages_.vertex_array(run.page));
       bind_textures(run.texture_page);
       glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT,
                                   reinterpret_cast<const void*>(first * sizeof(IndirectCommand)),
@@ -485,15 +401,7 @@ bool GlStreamer::prefill(const Camera& camera, const LodBands& bands, std::span<
   }
 }
 
-std::uint64_t GlStreamer::page_bytes() const {
-  std::uint64_t bytes = 0;
-  for (const std::optional<Page>& p : pages_)
-    if (p)
-      bytes += p->fine.size() + p->coarse.size() + p->ambient.size() + p->ambient_coarse.size() + p->indices.size();
-  for (const std::optional<TexturePage>& t : texture_pages_)
-    if (t) bytes += t->layers * layer_bytes(t->side, t->levels);
-  return bytes;
-}
+std::uint64_t GlStreamer::page_bytes() const { return buffer_pages_.bytes() + texture_pages_.bytes(); }
 
 streaming::LodDemand GlStreamer::demand() const {
   streaming::LodDemand d;

@@ -1,11 +1,13 @@
 // pipeline: the out-of-core package build (out_of_core.hpp), in its four stages:
-// scan (streaming PLY reader), partition (kd split of a centroid grid), build
+// scan (streaming, through core's PLY parser), partition (kd split of a centroid grid), build
 // (pb_geometry per block, cut vertices locked) and finish (CBH, meta, TOC).
 #include <ictinus/core/memory.hpp>
 #include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh_ops.hpp>
+#include <ictinus/core/ply.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pipeline/out_of_core.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 
 #include <ictinus/cbh/build.hpp>
 
@@ -56,244 +58,6 @@ constexpr std::uint64_t kWeldBytesPerVertex = 8 + 4;
 constexpr int kGridResolution = 128;
 // Triangles per run of the block spill file.
 constexpr std::size_t kRunTriangles = 4096;
-
-// ---- buffered binary / text input ------------------------------------------------
-
-class InputFile {
- public:
-  bool open(const std::filesystem::path& path) {
-    file_ = std::fopen(path.c_str(), "rb");
-    return file_ != nullptr;
-  }
-  ~InputFile() {
-    if (file_) std::fclose(file_);
-  }
-  InputFile() = default;
-  InputFile(const InputFile&) = delete;
-  InputFile& operator=(const InputFile&) = delete;
-
-  bool read(void* out, std::size_t n) {
-    auto* dst = static_cast<char*>(out);
-    while (n > 0) {
-      if (at_ == size_ && !fill()) return false;
-      const std::size_t k = std::min(n, size_ - at_);
-      std::memcpy(dst, buffer_.data() + at_, k);
-      at_ += k, dst += k, n -= k;
-    }
-    return true;
-  }
-  // One line without its end (\n or \r\n); false at the end of the file, also
-  // after a last line with no end (a file cut inside its header).
-  bool line(std::string& out) {
-    out.clear();
-    for (;;) {
-      if (at_ == size_ && !fill()) return false;
-      const char c = buffer_[at_++];
-      if (c == '\n') break;
-      out.push_back(c);
-    }
-    if (!out.empty() && out.back() == '\r') out.pop_back();
-    return true;
-  }
-  // The next whitespace-separated token; false at the end of the file.
-  bool token(std::string& out) {
-    out.clear();
-    for (;;) {
-      if (at_ == size_ && !fill()) return !out.empty();
-      const char c = buffer_[at_];
-      if (c == ' ' || c == '\n' || c == '\r' || c == '\t') {
-        ++at_;
-        if (!out.empty()) return true;
-        continue;
-      }
-      out.push_back(c);
-      ++at_;
-    }
-  }
-
- private:
-  bool fill() {
-    if (!file_) return false;
-    size_ = std::fread(buffer_.data(), 1, buffer_.size(), file_);
-    at_ = 0;
-    return size_ > 0;
-  }
-  std::FILE* file_ = nullptr;
-  std::vector<char> buffer_ = std::vector<char>(1 << 20);
-  std::size_t at_ = 0, size_ = 0;
-};
-
-// ---- PLY (Turk, "The PLY Polygon File Format", 1994) -----------------------------
-
-enum class PlyType { kInt8, kUInt8, kInt16, kUInt16, kInt32, kUInt32, kFloat32, kFloat64, kInvalid };
-
-PlyType ply_type(std::string_view name) {
-  if (name == "char" || name == "int8") return PlyType::kInt8;
-  if (name == "uchar" || name == "uint8") return PlyType::kUInt8;
-  if (name == "short" || name == "int16") return PlyType::kInt16;
-  if (name == "ushort" || name == "uint16") return PlyType::kUInt16;
-  if (name == "int" || name == "int32") return PlyType::kInt32;
-  if (name == "uint" || name == "uint32") return PlyType::kUInt32;
-  if (name == "float" || name == "float32") return PlyType::kFloat32;
-  if (name == "double" || name == "float64") return PlyType::kFloat64;
-  return PlyType::kInvalid;
-}
-
-std::size_t ply_size(PlyType type) {
-  switch (type) {
-    case PlyType::kInt8:
-    case PlyType::kUInt8:
-      return 1;
-    case PlyType::kInt16:
-    case PlyType::kUInt16:
-      return 2;
-    case PlyType::kInt32:
-    case PlyType::kUInt32:
-    case PlyType::kFloat32:
-      return 4;
-    case PlyType::kFloat64:
-      return 8;
-    case PlyType::kInvalid:
-      break;
-  }
-  return 0;
-}
-
-struct PlyProperty {
-  std::string name;
-  PlyType type = PlyType::kInvalid;
-  bool list = false;
-  PlyType count_type = PlyType::kInvalid;
-};
-
-struct PlyElement {
-  std::string name;
-  std::uint64_t count = 0;
-  std::vector<PlyProperty> properties;
-};
-
-enum class PlyFormat { kAscii, kLittleEndian, kBigEndian };
-
-// Reads values of a PLY body in its format. Each call reads one value.
-class PlyReader {
- public:
-  PlyReader(InputFile& in, PlyFormat format) : in_(in), format_(format) {}
-
-  bool value(PlyType type, double& out) {
-    if (format_ == PlyFormat::kAscii) {
-      if (!in_.token(token_)) return false;
-      char* end = nullptr;
-      out = std::strtod(token_.c_str(), &end);
-      return end && *end == '\0';
-    }
-    unsigned char bytes[8];
-    const std::size_t n = ply_size(type);
-    if (!in_.read(bytes, n)) return false;
-    if ((format_ == PlyFormat::kBigEndian) == (std::endian::native == std::endian::little))
-      std::reverse(bytes, bytes + n);
-    switch (type) {
-      case PlyType::kInt8:
-        out = double(std::int8_t(bytes[0]));
-        break;
-      case PlyType::kUInt8:
-        out = double(bytes[0]);
-        break;
-      case PlyType::kInt16:
-        out = double(load<std::int16_t>(bytes));
-        break;
-      case PlyType::kUInt16:
-        out = double(load<std::uint16_t>(bytes));
-        break;
-      case PlyType::kInt32:
-        out = double(load<std::int32_t>(bytes));
-        break;
-      case PlyType::kUInt32:
-        out = double(load<std::uint32_t>(bytes));
-        break;
-      case PlyType::kFloat32:
-        out = double(load<float>(bytes));
-        break;
-      case PlyType::kFloat64:
-        out = load<double>(bytes);
-        break;
-      case PlyType::kInvalid:
-        return false;
-    }
-    return true;
-  }
-
- private:
-  template <class T>
-  static T load(const unsigned char* bytes) {
-    T v;
-    std::memcpy(&v, bytes, sizeof v);
-    return v;
-  }
-  InputFile& in_;
-  PlyFormat format_;
-  std::string token_;
-};
-
-struct PlyHeader {
-  PlyFormat format = PlyFormat::kAscii;
-  std::vector<PlyElement> elements;
-};
-
-Result<PlyHeader> read_ply_header(InputFile& in, const std::string& name) {
-  std::string line;
-  if (!in.line(line) || line != "ply") return make_error(name, "not a PLY file (no 'ply' magic line)");
-  PlyHeader header;
-  bool format = false;
-  for (int number = 2;; ++number) {
-    if (!in.line(line)) return make_error(name, "truncated or not a PLY file: no end_header line");
-    std::vector<std::string> words;
-    for (std::size_t at = 0; at < line.size();) {
-      const std::size_t begin = line.find_first_not_of(" \t", at);
-      if (begin == std::string::npos) break;
-      const std::size_t end = std::min(line.find_first_of(" \t", begin), line.size());
-      words.push_back(line.substr(begin, end - begin));
-      at = end;
-    }
-    const std::string where = "header line " + std::to_string(number);
-    if (words.empty() || words[0] == "comment" || words[0] == "obj_info") continue;
-    if (words[0] == "end_header") break;
-    if (words[0] == "format" && words.size() >= 2) {
-      if (words[1] == "ascii")
-        header.format = PlyFormat::kAscii;
-      else if (words[1] == "binary_little_endian")
-        header.format = PlyFormat::kLittleEndian;
-      else if (words[1] == "binary_big_endian")
-        header.format = PlyFormat::kBigEndian;
-      else
-        return make_error(name, where + ": unknown format '" + words[1] + "'");
-      format = true;
-    } else if (words[0] == "element" && words.size() == 3) {
-      char* end = nullptr;
-      const unsigned long long count = std::strtoull(words[2].c_str(), &end, 10);
-      if (!end || *end != '\0' || words[2][0] == '-') return make_error(name, where + ": bad element count");
-      header.elements.push_back({words[1], count, {}});
-    } else if (words[0] == "property" && !header.elements.empty()) {
-      PlyProperty p;
-      if (words.size() == 5 && words[1] == "list") {
-        p.list = true;
-        p.count_type = ply_type(words[2]);
-        p.type = ply_type(words[3]);
-        p.name = words[4];
-        if (p.count_type == PlyType::kInvalid || p.count_type == PlyType::kFloat32 || p.count_type == PlyType::kFloat64)
-          return make_error(name, where + ": bad list count type '" + words[2] + "'");
-      } else if (words.size() == 3) {
-        p.type = ply_type(words[1]);
-        p.name = words[2];
-      }
-      if (p.type == PlyType::kInvalid) return make_error(name, where + ": bad property '" + line + "'");
-      header.elements.back().properties.push_back(std::move(p));
-    } else {
-      return make_error(name, where + ": unexpected '" + line + "'");
-    }
-  }
-  if (!format) return make_error(name, "PLY header without a format line");
-  return header;
-}
 
 // ---- scan: vertices, welding, faces ---------------------------------------------
 
@@ -397,13 +161,9 @@ struct ScanResult {
 Result<ScanResult> scan(const std::filesystem::path& input, SpillFile& spill, const OutOfCoreOptions& options,
                         std::uint64_t baseline, const Reporter& reporter, std::unique_ptr<CentroidGrid>& grid) {
   const std::string name = input.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(input, ec)) return make_error(name, "no such file");
-  InputFile in;
-  if (!in.open(input)) return make_error(name, std::string("cannot be opened: ") + std::strerror(errno));
-  auto header = read_ply_header(in, name);
-  if (!header) return header.error();
-  PlyReader reader(in, header->format);
+  auto opened = ply::Reader::open(input);
+  if (!opened) return opened.error();
+  ply::Reader& reader = *opened;
   ScanResult result;
   VertexTable& table = result.vertices;
   bool have_vertices = false, have_faces = false;
@@ -412,7 +172,8 @@ Result<ScanResult> scan(const std::filesystem::path& input, SpillFile& spill, co
   std::vector<double> values;
   std::uint64_t face_index = 0;
 
-  for (const PlyElement& element : header->elements) {
+  while (const ply::Element* next = reader.next_element()) {
+    const ply::Element& element = *next;
     if (element.name == "vertex") {
       if (have_vertices) return make_error(name, "two vertex elements");
       if (element.count >= kCut) return make_error(name, std::to_string(element.count) + " vertices: too many");
@@ -423,7 +184,7 @@ Result<ScanResult> scan(const std::filesystem::path& input, SpillFile& spill, co
                                     std::to_string(options.max_memory_bytes >> 20) + " MB");
       int xyz[3] = {-1, -1, -1}, uv[2] = {-1, -1};
       for (std::size_t p = 0; p < element.properties.size(); ++p) {
-        const PlyProperty& prop = element.properties[p];
+        const ply::Property& prop = element.properties[p];
         if (prop.list) continue;
         const std::string& n = prop.name;
         if (n == "x") xyz[0] = int(p);
@@ -437,23 +198,20 @@ Result<ScanResult> scan(const std::filesystem::path& input, SpillFile& spill, co
       table.positions.resize(element.count);
       if (has_uvs) table.uvs.resize(element.count);
       std::vector<std::uint64_t> attribute_hash(element.count);
-      for (std::uint64_t v = 0; v < element.count; ++v) {
+      for (std::uint64_t v = 0; reader.next_record(); ++v) {
         values.clear();
-        for (const PlyProperty& prop : element.properties) {
+        // Every value goes into the weld hash; of a list, its count.
+        for (const ply::Property& prop : element.properties) {
           double value = 0.0;
           if (prop.list) {
-            double count = 0.0;
-            if (!reader.value(prop.count_type, count) || count < 0)
-              return make_error(name,
-                                "truncated in vertex " + std::to_string(v) + " of " + std::to_string(element.count));
-            for (int i = 0; i < int(count); ++i)
-              if (!reader.value(prop.type, value)) return make_error(name, "truncated in vertex " + std::to_string(v));
-            values.push_back(count);
+            std::uint32_t count = 0;
+            if (!reader.count(prop, count)) return reader.error();
+            for (std::uint32_t i = 0; i < count; ++i)
+              if (!reader.value(prop.type, value)) return reader.error();
+            values.push_back(double(count));
             continue;
           }
-          if (!reader.value(prop.type, value))
-            return make_error(name,
-                              "truncated in vertex " + std::to_string(v) + " of " + std::to_string(element.count));
+          if (!reader.value(prop.type, value)) return reader.error();
           values.push_back(value);
         }
         vec3 position{float(values[std::size_t(xyz[0])]), float(values[std::size_t(xyz[1])]),
@@ -508,23 +266,22 @@ Result<ScanResult> scan(const std::filesystem::path& input, SpillFile& spill, co
       const auto vertex_count = table.positions.size();
       std::vector<std::uint32_t> buffer;
       buffer.reserve(3 * kRunTriangles);
-      for (face_index = 0; face_index < element.count; ++face_index) {
-        const std::string where = "face " + std::to_string(face_index) + " of " + std::to_string(element.count);
+      for (face_index = 0; reader.next_record(); ++face_index) {
         for (std::size_t p = 0; p < element.properties.size(); ++p) {
-          const PlyProperty& prop = element.properties[p];
-          double value = 0.0;
-          if (!prop.list) {
-            if (!reader.value(prop.type, value)) return make_error(name, "truncated in " + where);
+          const ply::Property& prop = element.properties[p];
+          if (int(p) != indices) {
+            if (!reader.skip(prop)) return reader.error();
             continue;
           }
-          double count = 0.0;
-          if (!reader.value(prop.count_type, count) || count < 0) return make_error(name, "truncated in " + where);
-          if (int(p) == indices) polygon.clear();
-          for (int i = 0; i < int(count); ++i) {
-            if (!reader.value(prop.type, value)) return make_error(name, "truncated in " + where);
-            if (int(p) != indices) continue;
+          std::uint32_t count = 0;
+          if (!reader.count(prop, count)) return reader.error();
+          polygon.clear();
+          for (std::uint32_t i = 0; i < count; ++i) {
+            double value = 0.0;
+            if (!reader.value(prop.type, value)) return reader.error();
             if (!(value >= 0.0) || value >= double(vertex_count))
-              return make_error(name, where + " has vertex index " + std::to_string(std::llround(value)) + " of " +
+              return make_error(name, "face " + std::to_string(face_index) + " of " + std::to_string(element.count) +
+                                          " has vertex index " + std::to_string(std::llround(value)) + " of " +
                                           std::to_string(vertex_count));
             polygon.push_back(weld[std::size_t(value)]);
           }
@@ -555,22 +312,12 @@ Result<ScanResult> scan(const std::filesystem::path& input, SpillFile& spill, co
       break;  // elements after the faces are not needed
     } else {
       // Another element (edges, materials): read past it.
-      for (std::uint64_t i = 0; i < element.count; ++i)
-        for (const PlyProperty& prop : element.properties) {
-          double value = 0.0;
-          if (prop.list) {
-            double count = 0.0;
-            if (!reader.value(prop.count_type, count) || count < 0)
-              return make_error(name, "truncated in " + element.name + " " + std::to_string(i));
-            for (int k = 0; k < int(count); ++k)
-              if (!reader.value(prop.type, value))
-                return make_error(name, "truncated in " + element.name + " " + std::to_string(i));
-          } else if (!reader.value(prop.type, value)) {
-            return make_error(name, "truncated in " + element.name + " " + std::to_string(i));
-          }
-        }
+      while (reader.next_record())
+        for (const ply::Property& prop : element.properties)
+          if (!reader.skip(prop)) return reader.error();
     }
   }
+  if (reader.failed()) return reader.error();
   if (!have_vertices) return make_error(name, "no vertex element");
   if (!have_faces) return make_error(name, "no face element");
   if (result.triangles == 0) return make_error(name, "no triangles");
@@ -753,7 +500,6 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
   const pb_geometry::BuildOptions& build = options.build;
   if (build.chart_uvs || !build.vertex_ambient.empty() || !build.locked_vertices.empty())
     return make_error("options", "the out-of-core build takes no chart UVs, vertex ambient or locked vertices");
-  if (options.write.textures) return make_error("options", "the out-of-core build writes no textures");
   if (build.lod_count < 1 || build.lod_count > 16)
     return make_error("options", "lod_count " + std::to_string(build.lod_count) + " is outside [1, 16]");
   if (build.cluster_triangles < 16)
@@ -884,7 +630,7 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
   layout.bounds = table.bounds;
   layout.lod_count = build.lod_count;
   layout.has_uvs = !table.uvs.empty();
-  auto writer = streaming::PackageWriter::create(output, layout, options.write);
+  auto writer = MeshPackageWriter::create(output, layout, options.write);
   if (!writer) return writer.error();
   pb_geometry::ProgressiveMesh coarsest;  // every cluster's coarsest LOD, for the CBH
   coarsest.lod_count = build.lod_count;

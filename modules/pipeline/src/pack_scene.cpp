@@ -1,5 +1,6 @@
 // The whole preprocess in one order: see include/ictinus/pipeline/pack_scene.hpp.
 #include <ictinus/pipeline/pack_scene.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/core/mesh_io.hpp>
@@ -207,17 +208,17 @@ Result<PackReport> pack_mesh(Mesh mesh, const std::filesystem::path& output, con
   streaming::WriteOptions write_options;
   write_options.quantize = options.quantize;
   pb_texture::CoarseAtlas atlas;
+  PackageTextures textures;
   if (options.textures) {
     auto built_atlas = pb_texture::build_coarse_atlas(*built, baked);
     if (!built_atlas) return make_error(subject, built_atlas.error().message);
     atlas = std::move(*built_atlas);
     if (auto r = pb_texture::rewrite_coarse_uvs(atlas, *coarse); !r) return make_error(subject, r.error().message);
-    write_options.textures = &baked;
-    write_options.cbh_atlas = &atlas;
+    textures = {.set = &baked, .atlas_albedo = &atlas.albedo, .atlas_normal = &atlas.normal};
   }
   // 7. write, each file complete before it takes its name
   PartialFiles partial{{partial_path(output)}};
-  auto written = streaming::write_package(partial.paths[0], *built, *coarse, write_options, reporter);
+  auto written = write_package(partial.paths[0], *built, *coarse, write_options, textures, reporter);
   if (!written) return about(written.error(), partial.paths[0], output);
   if (options.textures && options.texture_package) {
     report.texture_package = std::filesystem::path(output).replace_extension(".ipt");

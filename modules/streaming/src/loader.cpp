@@ -69,17 +69,17 @@ void Loader::run() {
           for (ChunkKind kind : {ChunkKind::kTexture, ChunkKind::kTextureOcclusion})
             if (const ChunkEntry* e = package_.find(request.cluster, lod, kind)) stored += e->stored_bytes;
       if (options_.inject_failure && options_.inject_failure(request.buffer, attempt)) {
-        result.buffers =
+        result.chunks =
             make_error(package_.path().string(), "cluster " + std::to_string(request.cluster) + " LOD " +
                                                      std::to_string(request.lod) + ": read error (injected)");
       } else {
-        result.buffers = package_.read_lod(request.cluster, request.lod, textures);
+        result.chunks = package_.read_lod(request.cluster, request.lod, textures);
       }
       // A slow disk: latency per request plus the stored bytes at the throttled rate.
       double seconds = options_.latency_ms * 1e-3;
       if (options_.throttle_bytes_per_second > 0.0) seconds += double(stored) / options_.throttle_bytes_per_second;
       std::this_thread::sleep_until(start + std::chrono::duration<double>(seconds));
-      if (result.buffers) {
+      if (result.chunks) {
         bytes_read_ += stored;
         break;
       }

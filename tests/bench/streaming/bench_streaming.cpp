@@ -10,6 +10,7 @@
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/mesh_io.hpp>
 #include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 #include <ictinus/streaming/residency.hpp>
 
@@ -98,7 +99,7 @@ void package_figures(const std::filesystem::path& mesh_path) {
   auto pm = pb_geometry::build_progressive_mesh(*mesh);
   auto coarse = cbh::build_coarse_buffer(*pm);
   const auto path = std::filesystem::temp_directory_path() / "ictinus_bench_streaming.ipb";
-  auto report = streaming::write_package(path, *pm, *coarse);
+  auto report = pipeline::write_package(path, *pm, *coarse);
   std::filesystem::remove(path);
   if (!pm || !coarse || !report) return;
   const double triangles = double(mesh->indices.size() / 3);

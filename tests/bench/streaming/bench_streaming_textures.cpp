@@ -13,6 +13,7 @@
 #include <ictinus/pb_texture/bake.hpp>
 #include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/pb_texture/pack.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <benchmark/benchmark.h>
@@ -106,11 +107,10 @@ int main(int argc, char** argv) {
   for (const Variant v : {Variant{"zstd 9 on raw RGBA8", false, 9}, Variant{"prediction + zstd 9 (default)", true, 9},
                           Variant{"zstd 19 on raw RGBA8", false, 19}, Variant{"prediction + zstd 19", true, 19}}) {
     streaming::WriteOptions options;
-    options.textures = &scene->textures;
-    options.cbh_atlas = &scene->atlas;
     options.texel_prediction = v.predict;
     options.zstd_level = v.level;
-    auto report = streaming::write_package(kPackage, scene->pm, scene->coarse, options);
+    auto report = pipeline::write_package(kPackage, scene->pm, scene->coarse, options,
+                                          {&scene->textures, &scene->atlas.albedo, &scene->atlas.normal});
     if (!report) {
       std::fprintf(stderr, "%s\n", report.error().message.c_str());
       return 1;
@@ -122,9 +122,7 @@ int main(int argc, char** argv) {
                 double(texture) / double(texels), double(atlas), double(geometry) / double(scene->triangles));
   }
   // The default package again, for the read benchmark.
-  streaming::WriteOptions options;
-  options.textures = &scene->textures;
-  if (!streaming::write_package(kPackage, scene->pm, scene->coarse, options)) return 1;
+  if (!pipeline::write_package(kPackage, scene->pm, scene->coarse, {}, {&scene->textures})) return 1;
   benchmark::RegisterBenchmark("BM_ReadTextures", BM_ReadTextures)->Unit(benchmark::kMillisecond);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
