@@ -72,6 +72,16 @@ Result<CameraPath> CameraPath::parse(std::string_view text, std::string_view sub
     if (key.eye == key.target) return Error{where + ": eye and target are the same point"};
     if (!path.keyframes.empty() && !(key.time > path.keyframes.back().time))
       return Error{where + ".time: times must increase strictly"};
+    // Eye and target move linearly between keys: their difference passes through
+    // zero (the eye meets the target, a frame with no view) where the two keys'
+    // differences point opposite ways on one line.
+    if (!path.keyframes.empty()) {
+      const vec3 d0 = path.keyframes.back().eye - path.keyframes.back().target, d1 = key.eye - key.target;
+      const vec3 c = glm::cross(d0, d1);
+      if (glm::dot(c, c) <= 1e-12f * glm::dot(d0, d0) * glm::dot(d1, d1) && glm::dot(d0, d1) < 0.0f)
+        return Error{name + ": keyframes[" + std::to_string(i - 1) + "] to [" + std::to_string(i) +
+                     "]: the eye passes through the target"};
+    }
     path.keyframes.push_back(key);
   }
   return path;

@@ -239,7 +239,8 @@ int main(int argc, char** argv) {
   const Hud shown{hour,           fixed_hour, o,      !statues.offsets.empty(), view,  node_renderer.has_value(),
                   streamer.get(), streamed,   culled, occlusion_hidden,         bands, textured};
 
-  return app.run(
+  parthenon::LoadFailures failures;
+  const int rc = app.run(
       [&](const samples::Frame& frame, samples::FrameStats& stats) {
         GLint target = 0;  // the app's render target, bound on entry
         glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
@@ -342,6 +343,7 @@ int main(int argc, char** argv) {
         }
 
         statues.draw(camera, to_sun, lod_colors, triangles, draw_calls);
+        failures.report(streamer.get(), statues.streamer.get());
 
         // 4. Shadows, resolved for the camera's pixels.
         if (shadowed) shadows->resolve({gbuffer->depth.id(), gbuffer->normal.id(), camera.view_projection()}, *fit);
@@ -439,9 +441,9 @@ int main(int argc, char** argv) {
         }
         const double seconds = frame.index == 0 ? 120.0 : 10.0;
         const bool fits = streamer->prefill(frame.camera, bands, offsets, seconds);
-        if (!statues.prefill(frame.camera, seconds) || !fits) {
-          if (frame.index == 0)
-            std::fprintf(stderr, "parthenon_demo: warning: the first view's buffers do not all fit the budgets\n");
-        }
+        if ((!statues.prefill(frame.camera, seconds) || !fits) && frame.index == 0 &&
+            failures.report(streamer.get(), statues.streamer.get()) == 0)
+          std::fprintf(stderr, "parthenon_demo: warning: the first view's buffers do not all fit the budgets\n");
       });
+  return samples::streamed_exit_code("parthenon_demo", rc, failures.report(streamer.get(), statues.streamer.get()));
 }

@@ -6,6 +6,7 @@
 
 #include <cache.hpp>
 #include <camera_path.hpp>
+#include <checks.hpp>
 
 #include <ictinus/core/result.hpp>
 #include <ictinus/scene/parthenon.hpp>
@@ -63,22 +64,33 @@ inline void add_demo_options(CLI::App& cli, DemoOptions& o) {
   cli.add_option("--statue-fade", o.statue_fade,
                  "the statues' lighting: 0 as in the museum, 1 as on the pediment (default: fading to and fro)")
       ->check(CLI::Range(0.0f, 1.0f));
-  cli.add_option("--system-budget", o.system_mb, "system memory for streamed buffers, MB")->default_val(o.system_mb);
-  cli.add_option("--video-budget", o.video_mb, "video memory for streamed buffers, MB")->default_val(o.video_mb);
-  cli.add_option("--upload-budget", o.upload_mb, "uploads per frame, MB")->default_val(o.upload_mb);
-  cli.add_option("--target-ms", o.target_ms, "automatic LOD control: a frame-time bound too (0: memory only)");
+  using samples::finite_range;
+  cli.add_option("--system-budget", o.system_mb, "system memory for streamed buffers, MB")
+      ->check(finite_range(1.0, 1e6))
+      ->default_val(o.system_mb);
+  cli.add_option("--video-budget", o.video_mb, "video memory for streamed buffers, MB")
+      ->check(finite_range(1.0, 1e6))
+      ->default_val(o.video_mb);
+  cli.add_option("--upload-budget", o.upload_mb, "uploads per frame, MB")
+      ->check(finite_range(0.001, 1e6))
+      ->default_val(o.upload_mb);
+  cli.add_option("--target-ms", o.target_ms, "automatic LOD control: a frame-time bound too (0: memory only)")
+      ->check(finite_range(0.0, 1e4))
+      ->default_val(o.target_ms);
   cli.add_option("--pixel-error", o.pixel_error,
                  "automatic LOD control: the bands grow no further than where LOD 0's edges (the package's mean) "
                  "span this many pixels; each coarser LOD's are twice as long, twice as far (0: memory and "
                  "frame time only)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_range(0.0, 1e4));
   cli.add_flag("--no-auto-lod", o.no_auto_lod, "fixed LOD bands (the smallest safe k)");
   cli.add_flag("--settle", o.settle,
                "headless: before each frame, wait (up to 10 s, not counted in the frame time) until every buffer "
                "the view wants is resident, as if the path were flown at an interactive frame rate");
   cli.add_option("--shadow-map", o.shadow_map, "shadow map texels per side")->default_val(o.shadow_map);
-  cli.add_option("--exposure", o.exposure, "scale before tone mapping")->default_val(o.exposure);
+  cli.add_option("--exposure", o.exposure, "scale before tone mapping")
+      ->check(finite_range(1e-6, 1e6))
+      ->default_val(o.exposure);
   cli.add_flag("--no-shadows", o.no_shadows, "sun without shadows");
   cli.add_flag("--no-occlusion", o.no_occlusion, "no occlusion queries");
   cli.add_option("--occlusion-min-triangles", o.occlusion_min_triangles,

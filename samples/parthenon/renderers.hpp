@@ -15,6 +15,7 @@
 #include <ictinus/pb_geometry/pb_interface.h>
 
 #include "../../shaders/parthenon/parthenon_interface.h"
+#include <checks.hpp>
 
 #include <cmath>
 #include <memory>
@@ -186,5 +187,20 @@ inline float lod0_edge_length(const streaming::PackageInfo& info, const cbh::Coa
   for (const streaming::ClusterInfo& c : info.clusters) triangles += double(c.lods.front().indices) / 3.0;
   return triangles > 0.0 ? float(std::sqrt(4.0 * area / (std::sqrt(3.0) * triangles))) : 0.0f;
 }
+
+// The demo's failed loads (the scene's streamer and the statues'), each printed
+// once as it happens; report() returns how many there were so far.
+struct LoadFailures {
+  std::size_t printed[2] = {};
+  std::size_t report(const pipeline::GlStreamer* scene, const pipeline::GlStreamer* statues) {
+    std::size_t all = 0;
+    for (int i = 0; i < 2; ++i)
+      if (const pipeline::GlStreamer* s = i == 0 ? scene : statues) {
+        samples::report_load_failures("parthenon_demo", s->load_failures(), printed[i]);
+        all += s->load_failures().size();
+      }
+    return all;
+  }
+};
 
 }  // namespace ictinus::parthenon

@@ -8,6 +8,7 @@
 // package's per-cluster textures with the geometry and blends each buffer's
 // texture towards the next coarser LOD's by the geomorph weight (pb_texture).
 #include <app.hpp>
+#include <checks.hpp>
 #include <packages.hpp>
 
 #include <ictinus/pipeline/gl_streamer.hpp>
@@ -36,23 +37,42 @@ int main(int argc, char** argv) {
   int instances = 1, cluster_triangles = 2048;
   double pace_ms = 0.0;
   CLI::App& cli = app.cli();
-  cli.add_option("--system-budget", system_mb, "system memory for decoded buffers, MB")->default_val(system_mb);
-  cli.add_option("--video-budget", video_mb, "video memory for progressive buffers, MB")->default_val(video_mb);
-  cli.add_option("--upload-budget", upload_mb, "uploads per frame, MB")->default_val(upload_mb);
+  using samples::finite_range;
+  cli.add_option("--system-budget", system_mb, "system memory for decoded buffers, MB")
+      ->check(finite_range(0.001, 1e6))
+      ->default_val(system_mb);
+  cli.add_option("--video-budget", video_mb, "video memory for progressive buffers, MB")
+      ->check(finite_range(0.001, 1e6))
+      ->default_val(video_mb);
+  cli.add_option("--upload-budget", upload_mb, "uploads per frame, MB")
+      ->check(finite_range(0.001, 1e6))
+      ->default_val(upload_mb);
   cli.add_flag("--no-prefetch", no_prefetch, "load a buffer only once it is the active one (the talk's comparison)");
   cli.add_flag(
       "--prefetch", [&](std::int64_t) { no_prefetch = false; }, "load buffers within e_system ahead (default)");
-  cli.add_option("--io-throttle", throttle_mb, "a slow disk: MB/s the loader may read (0: unthrottled)");
-  cli.add_option("--io-latency", latency_ms, "a slow disk: ms per request");
+  cli.add_option("--io-throttle", throttle_mb, "a slow disk: MB/s the loader may read (0: unthrottled)")
+      ->check(finite_range(0.0, 1e6))
+      ->default_val(throttle_mb);
+  cli.add_option("--io-latency", latency_ms, "a slow disk: ms per request")
+      ->check(finite_range(0.0, 1e4))
+      ->default_val(latency_ms);
   cli.add_option("--instances", instances, "copies of the package on a square grid, residency shared")
       ->check(CLI::Range(1, 10000));
   cli.add_flag("--auto-lod", auto_lod, "adjust k and s every frame to stay within the budgets");
-  cli.add_option("--target-ms", target_ms, "with --auto-lod: a frame-time bound too");
-  cli.add_option("--lod-k", k, "LOD distance scale k (default: the smallest safe k)");
+  cli.add_option("--target-ms", target_ms, "with --auto-lod: a frame-time bound too (0: none)")
+      ->check(finite_range(0.0, 1e4))
+      ->default_val(target_ms);
+  cli.add_option("--lod-k", k, "LOD distance scale k (0: the smallest safe k; a smaller k is raised to it)")
+      ->check(finite_range(0.0, 1e9))
+      ->default_val(k);
   cli.add_option("--pace-ms", pace_ms,
                  "headless: take at least this long per frame, so the disk is measured against a real frame rate "
-                 "(16.7: 60 Hz)");
-  cli.add_option("--cluster-triangles", cluster_triangles, "when packing a mesh")->default_val(cluster_triangles);
+                 "(16.7: 60 Hz)")
+      ->check(finite_range(0.0, 1e4))
+      ->default_val(pace_ms);
+  cli.add_option("--cluster-triangles", cluster_triangles, "when packing a mesh")
+      ->check(CLI::Range(16, 1 << 20))
+      ->default_val(cluster_triangles);
   cli.add_flag("--textured", textured,
                "stream the package's per-cluster textures too (ictinus-pack --textures), blended by the geomorph "
                "weight; a mesh is packed with baked textures");
@@ -111,8 +131,9 @@ int main(int argc, char** argv) {
   auto& s = **streamer;
 
   pipeline::StreamerFrameStats last;
+  std::size_t reported = 0;  // load failures printed so far
   auto previous = std::chrono::steady_clock::now();
-  return app.run(
+  const int rc = app.run(
       [&](const samples::Frame& frame, samples::FrameStats& stats) {
         if (pace_ms > 0.0) std::this_thread::sleep_until(previous + std::chrono::duration<double, std::milli>(pace_ms));
         const auto now = std::chrono::steady_clock::now();
@@ -123,13 +144,14 @@ int main(int argc, char** argv) {
           bands = control.update(
               {.system_bytes = s.demand().system_bytes, .video_bytes = s.demand().video_bytes, .frame_ms = frame_ms});
         // A warm start: the first view's buffers are loaded before it is drawn.
-        if (frame.index == 0 && !s.prefill(camera, bands, offsets, 60.0))
+        if (frame.index == 0 && !s.prefill(camera, bands, offsets, 60.0) && s.load_failures().empty())
           std::fprintf(stderr,
                        "streaming_sample: warning: the first view's buffers do not all fit the budgets (or took "
                        "over 60 s)\n");
         s.update(camera, bands, offsets);
         samples::clear_frame();
         last = s.draw(camera, bands, offsets, samples::shoulder_light(camera), frame.debug_view == "lod");
+        samples::report_load_failures("streaming_sample", s.load_failures(), reported);
         stats.triangles = last.triangles;
         stats.draw_calls = last.draw_calls;
         const streaming::ResidencyStats& r = last.residency;
@@ -160,4 +182,5 @@ int main(int argc, char** argv) {
         ImGui::Text("k %.3f  s %.2f", double(bands.k), double(bands.s));
         ImGui::Checkbox("automatic LOD control", &auto_lod);
       });
+  return samples::streamed_exit_code("streaming_sample", rc, s.load_failures().size());
 }

@@ -8,6 +8,7 @@
 //   videosky_sample [SKY.isky] [--speed F] [--time T] [--exposure E] [--no-flow]
 //                   [--debug-view flow|reduced] [common options]
 #include <app.hpp>
+#include <checks.hpp>
 #include <cache.hpp>
 
 #include <ictinus/gl/gl.hpp>
@@ -109,9 +110,19 @@ int main(int argc, char** argv) {
   float speed = 4.0f, exposure = 4.0f;
   double start_time = 2.0;
   bool no_flow = false;
-  app.cli().add_option("--speed", speed, "input frames per second of playback")->default_val(speed);
-  app.cli().add_option("--time", start_time, "sky time (in frames) of the first frame")->default_val(start_time);
-  app.cli().add_option("--exposure", exposure, "scale before tone mapping")->default_val(exposure);
+  using samples::finite_range;
+  app.cli()
+      .add_option("--speed", speed, "input frames per second of playback")
+      ->check(finite_range(-1e6, 1e6))
+      ->default_val(speed);
+  app.cli()
+      .add_option("--time", start_time, "sky time (in frames) of the first frame")
+      ->check(finite_range(-1e9, 1e9))
+      ->default_val(start_time);
+  app.cli()
+      .add_option("--exposure", exposure, "scale before tone mapping")
+      ->check(finite_range(1e-6, 1e6))
+      ->default_val(exposure);
   app.cli().add_flag("--no-flow", no_flow, "plain lerp between frames, no optic-flow warp");
   if (auto exit = app.parse(argc, argv)) return *exit;
 

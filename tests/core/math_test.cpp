@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <random>
 #include <vector>
@@ -45,6 +46,28 @@ Camera test_camera() {
   c.z_near = 0.1f;
   c.z_far = 50.0f;
   return c;
+}
+
+TEST(Camera, LookingStraightAlongUpStillSeesTheTarget) {
+  // Straight down onto the target and straight up at it: the up vector is parallel
+  // to the view, where a plain look-at gives NaN (a blank frame).
+  for (const vec3 eye : {vec3(0, 3, 0), vec3(0, -3, 0)}) {
+    Camera c;
+    c.eye = eye;
+    c.target = {0.0f, 0.0f, 0.0f};
+    const mat4 view = c.view();
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) ASSERT_TRUE(std::isfinite(view[i][j])) << "eye y " << eye.y;
+    // The target lies on the view axis, in front of the eye, inside the frustum.
+    const vec4 t = view * vec4(c.target, 1.0f);
+    EXPECT_NEAR(t.x, 0.0f, 1e-5f);
+    EXPECT_NEAR(t.y, 0.0f, 1e-5f);
+    EXPECT_NEAR(t.z, -3.0f, 1e-5f);
+    for (const Plane& p : c.frustum().planes) EXPECT_GT(p.signed_distance(c.target), 0.0f);
+  }
+  // A view across up keeps up exactly: every other camera's image is unchanged.
+  const Camera c = test_camera();
+  EXPECT_EQ(c.view_up(), c.up);
 }
 
 TEST(Frustum, PlanesAreUnitAndInwardFacing) {

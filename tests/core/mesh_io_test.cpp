@@ -20,6 +20,9 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <map>
+#include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -340,7 +343,7 @@ TEST(MeshLoad, DegenerateTrianglesAreRemovedWithAWarning) {
   EXPECT_EQ(report.topology.degenerate_triangles, 2u);
 }
 
-TEST(MeshLoad, NonManifoldEdgesAreKeptAndReported) {
+TEST(MeshLoad, NonManifoldEdgesAreRepairedOrKeptAndReported) {
   const fs::path path = temp_path("fin.off");
   // Three triangles hinge on the edge 0-1.
   write_file(path, "OFF\n5 3 0\n0 0 0\n1 0 0\n0.5 1 0\n0.5 -1 0\n0.5 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n");
@@ -348,12 +351,126 @@ TEST(MeshLoad, NonManifoldEdgesAreKeptAndReported) {
   MeshLoadReport report;
   const Result<Mesh> mesh = load_mesh(path, {}, log.reporter(), &report);
   ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+  // Repaired: the first two (one each way) keep their shared edge, the third tears off it.
   EXPECT_EQ(mesh->triangle_count(), 3u);
+  EXPECT_EQ(report.topology.non_manifold_edges, 0u);
+  EXPECT_EQ(report.topology.inconsistent_edges, 0u);
+  EXPECT_EQ(report.topology.boundary_edges, 7u);
+  EXPECT_EQ(report.repaired.split_vertices, 2u);
+  EXPECT_EQ(mesh->vertex_count(), 7u);
+  EXPECT_TRUE(log.has(LogLevel::kWarning, "repaired to a manifold"));
+
+  MeshLoadOptions keep;
+  keep.repair = false;
+  const Result<Mesh> kept = load_mesh(path, keep, log.reporter(), &report);
+  ASSERT_TRUE(kept.ok()) << kept.error().message;
   EXPECT_EQ(report.topology.non_manifold_edges, 1u);
   EXPECT_EQ(report.topology.boundary_edges, 6u);
   EXPECT_FALSE(report.topology.closed());
   EXPECT_EQ(report.topology.first_non_manifold_edge, (std::array<std::uint32_t, 2>{0, 1}));
   EXPECT_TRUE(log.has(LogLevel::kWarning, "non-manifold"));
+}
+
+// Whether the triangles around every vertex form one fan: each triangle (v, a, b)
+// links a -> b, and with every directed edge used once the links make one chain or
+// one cycle (what pb_geometry's simplifier needs).
+bool every_vertex_one_fan(const Mesh& m) {
+  std::vector<std::map<std::uint32_t, std::uint32_t>> links(m.vertex_count());
+  for (std::size_t t = 0; t < m.triangle_count(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (!links[m.indices[3 * t + k]].emplace(m.indices[3 * t + (k + 1) % 3], m.indices[3 * t + (k + 2) % 3]).second)
+        return false;
+  for (const auto& fan : links) {
+    if (fan.empty()) continue;
+    std::set<std::uint32_t> targets;
+    for (const auto& [a, b] : fan) targets.insert(b);
+    std::vector<std::uint32_t> starts;
+    for (const auto& [a, b] : fan)
+      if (!targets.count(a)) starts.push_back(a);
+    if (starts.size() > 1) return false;
+    // Walk the chain from its start (or the cycle from anywhere, back to where it began).
+    const std::uint32_t start = starts.empty() ? fan.begin()->first : starts.front();
+    std::size_t walked = 0;
+    for (auto it = fan.find(start); it != fan.end() && walked <= fan.size(); it = fan.find(it->second)) {
+      ++walked;
+      if (it->second == start) break;
+    }
+    if (walked != fan.size()) return false;
+  }
+  return true;
+}
+
+TEST(MeshOps, RepairLeavesAManifoldAlone) {
+  Mesh m;  // a 3 x 3 grid of quads, open border, consistently oriented
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x) m.positions.push_back({float(x), float(y), 0.0f});
+  for (std::uint32_t y = 0; y < 3; ++y)
+    for (std::uint32_t x = 0; x < 3; ++x) {
+      const std::uint32_t i = 4 * y + x;
+      m.indices.insert(m.indices.end(), {i, i + 1, i + 5, i, i + 5, i + 4});
+    }
+  const Mesh before = m;
+  const ManifoldRepair r = repair_manifold(m);
+  EXPECT_EQ(r.total(), 0u);
+  EXPECT_EQ(m.indices, before.indices);
+  EXPECT_EQ(m.positions, before.positions);
+}
+
+TEST(MeshOps, RepairMakesAnyTriangleSoupAManifoldWithoutMovingATriangle) {
+  {  // The check itself: a bow tie (two triangles meeting at vertex 0 only) fails it until repaired.
+    Mesh bow_tie;
+    bow_tie.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}};
+    bow_tie.indices = {0, 1, 2, 0, 3, 4};
+    EXPECT_FALSE(every_vertex_one_fan(bow_tie));
+    EXPECT_EQ(repair_manifold(bow_tie).split_vertices, 1u);
+    EXPECT_TRUE(every_vertex_one_fan(bow_tie));
+  }
+  // Random triangles over few vertices: non-manifold edges, bow ties, flips and
+  // duplicates everywhere. Afterwards: no bad edge, one fan per vertex, and every
+  // kept triangle where it was (its corners' positions), attributes copied along.
+  std::mt19937 rng(7);
+  for (int round = 0; round < 50; ++round) {
+    Mesh m;
+    const std::uint32_t n = 6 + round % 10;
+    for (std::uint32_t v = 0; v < n; ++v) {
+      m.positions.push_back({float(v), float(v * v % 7), float(v % 3)});
+      m.colors.push_back({float(v) / float(n), 0.5f, 0.25f, 1.0f});
+    }
+    std::uniform_int_distribution<std::uint32_t> pick(0, n - 1);
+    for (int t = 0; t < 40; ++t) {
+      std::uint32_t a = pick(rng), b = pick(rng), c = pick(rng);
+      if (a == b || b == c || a == c) continue;
+      m.indices.insert(m.indices.end(), {a, b, c});
+    }
+    std::set<std::array<std::uint32_t, 3>> distinct;
+    for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+      std::array<std::uint32_t, 3> k{m.indices[3 * t], m.indices[3 * t + 1], m.indices[3 * t + 2]};
+      std::sort(k.begin(), k.end());
+      distinct.insert(k);
+    }
+    const Mesh before = m;
+    const ManifoldRepair r = repair_manifold(m);
+    ASSERT_EQ(m.triangle_count(), distinct.size()) << "round " << round;
+    EXPECT_EQ(r.duplicate_triangles, before.triangle_count() - distinct.size());
+    const MeshTopology topology = analyze_topology(m);
+    EXPECT_EQ(topology.non_manifold_edges, 0u) << "round " << round;
+    EXPECT_EQ(topology.inconsistent_edges, 0u) << "round " << round;
+    EXPECT_TRUE(every_vertex_one_fan(m)) << "round " << round;
+    ASSERT_EQ(m.colors.size(), m.positions.size());
+    // The kept triangles are the first of each duplicate set, in order, at their places.
+    std::set<std::array<std::uint32_t, 3>> seen;
+    std::size_t kept = 0;
+    for (std::size_t t = 0; t < before.triangle_count(); ++t) {
+      std::array<std::uint32_t, 3> k{before.indices[3 * t], before.indices[3 * t + 1], before.indices[3 * t + 2]};
+      std::sort(k.begin(), k.end());
+      if (!seen.insert(k).second) continue;
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(m.positions[m.indices[3 * kept + c]], before.positions[before.indices[3 * t + c]]);
+        EXPECT_EQ(m.colors[m.indices[3 * kept + c]], before.colors[before.indices[3 * t + c]]);
+      }
+      ++kept;
+    }
+  }
 }
 
 TEST(MeshOps, TopologyFindsInconsistentlyOrientedNeighbours) {

@@ -33,8 +33,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto& info = package->info();
   for (std::uint32_t c = 0; c < info.clusters.size(); ++c)
     for (int lod = 0; lod < info.lod_count; ++lod) (void)package->read_lod(c, lod, /*textures=*/true);
-  (void)pipeline::read_cbh(*package);
-  if (info.has_textures) (void)pipeline::read_textures(*package);
+  (void)ictinus::pipeline::read_cbh(*package);
+  if (info.has_textures) (void)ictinus::pipeline::read_textures(*package);
   if (info.cbh_atlas_size > 0) (void)package->read_cbh_atlas();
   return 0;
 }

@@ -80,7 +80,7 @@ TEST_F(ParthenonDemo, PreparedPackagesAreByteIdenticalToTheReleaseBefore) {
   fs::remove_all(cache);
   const std::string scene =
       "--triangles 120000 --cluster-triangles 1024 --cache " + cache.string() + " --frames 1 --size 64x36";
-  for (const std::string& extra : {"", " --no-textures"}) {
+  for (const std::string extra : {"", " --no-textures"}) {
     const auto r = run(SAMPLE_EXE, scene + extra);
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
@@ -91,7 +91,9 @@ TEST_F(ParthenonDemo, PreparedPackagesAreByteIdenticalToTheReleaseBefore) {
   EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_t100_v3/scene.ipb"), 0x27182c19f84c6f3cull);
   EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_v1/scene.ipb"), 0xf07dffea7f42da7bull);
   const fs::path statue = cache / "statue_ChineseDragon-10kv_465x199x120_v1/statue.ipb";
-  if (fs::exists(statue)) EXPECT_EQ(xxh64(statue), 0x231eae423ac0964full);
+  if (fs::exists(statue)) {
+    EXPECT_EQ(xxh64(statue), 0x231eae423ac0964full);
+  }
   fs::remove_all(cache);
 }
 
@@ -290,6 +292,11 @@ TEST_F(ParthenonDemo, BadOptionsGiveOneClearError) {
   sample_test::expect_one_line_error(run(SAMPLE_EXE, kScene + " --time-of-day 25:00"), "--time-of-day 25:00");
   sample_test::expect_one_line_error(run(SAMPLE_EXE, kScene + " --time-of-day 05:00"), "--time-of-day 05:00");
   sample_test::expect_one_line_error(run(SAMPLE_EXE, kScene + " " + (dir_ / "missing.ipb").string()), "missing.ipb");
+  // Numbers out of range, NaN and infinity: refused before anything is prepared.
+  for (const std::string option : {"--video-budget -5", "--system-budget nan", "--upload-budget 0", "--target-ms inf",
+                                   "--pixel-error -1", "--exposure nan"})
+    sample_test::expect_one_line_error(run(SAMPLE_EXE, kScene + " " + option),
+                                       option.substr(0, option.find(' ')));
 }
 
 }  // namespace

@@ -21,6 +21,7 @@
 
 #include <fstream>
 #include <iterator>
+#include <set>
 
 namespace fs = std::filesystem;
 using namespace ictinus;
@@ -44,12 +45,20 @@ class StreamingSample : public sample_test::SampleTest {
     ASSERT_TRUE(pipeline::write_package(package_, *pm, *coarse));
   }
 
-  nlohmann::json sample(const std::string& args, const fs::path& package, const std::string& capture = "") {
+  // The run's frames (--stats); `err`, when given, gets its stderr and a non-zero
+  // exit is expected (a damaged package), else exit 0.
+  nlohmann::json sample(const std::string& args, const fs::path& package, const std::string& capture = "",
+                        std::string* err = nullptr) {
     const fs::path stats = dir_ / "stats.json";
     const auto r = run(SAMPLE_EXE, "--size 192x108 --instances 4 --stats " + stats.string() +
                                        (capture.empty() ? "" : " --capture " + (dir_ / capture).string() + "/") + " " +
                                        args + " " + package.string());
-    EXPECT_EQ(r.exit_code, 0) << r.err;
+    if (err) {
+      EXPECT_NE(r.exit_code, 0) << r.err;
+      *err = r.err;
+    } else {
+      EXPECT_EQ(r.exit_code, 0) << r.err;
+    }
     return nlohmann::json::parse(sample_test::slurp(stats))["frames"];
   }
 
@@ -94,10 +103,26 @@ TEST_F(StreamingSample, DamagedChunksCostDetailNotHoles) {
   std::ofstream(damaged, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
 
   const auto good = sample("--frames 8", package_, "good");
-  const auto bad = sample("--frames 8", damaged, "bad");
+  std::string err;
+  const auto bad = sample("--frames 8", damaged, "bad", &err);
   std::uint64_t errors = 0;
   for (const auto& f : bad) errors += f["load_errors"].get<std::uint64_t>();
   EXPECT_GT(errors, 0u) << "the damaged chunks should fail to load";
+  // Each failed chunk named once (file, chunk, problem), though the residency retries
+  // it; then one line on what the run cost. Nothing blames the budgets.
+  std::set<std::string> named;
+  std::size_t lines = 0;
+  for (std::size_t at = 0; (at = err.find("streaming_sample: error: ", at)) != std::string::npos; ++at) {
+    const std::string line = err.substr(at, err.find('\n', at) - at);
+    EXPECT_NE(line.find("damaged.ipb: chunk "), std::string::npos) << line;
+    EXPECT_NE(line.find("LOD 0, fine vertices): checksum mismatch"), std::string::npos) << line;
+    named.insert(line);
+    ++lines;
+  }
+  EXPECT_GT(lines, 0u) << err;
+  EXPECT_EQ(named.size(), lines) << "a chunk reported twice:\n" << err;
+  EXPECT_NE(err.find("buffers failed to load and were drawn coarser"), std::string::npos) << err;
+  EXPECT_EQ(err.find("budgets"), std::string::npos) << err;
   for (int i = 0; i < 8; ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.png", i);
@@ -207,6 +232,18 @@ TEST_F(StreamingSample, CorruptPackageIsOneClearError) {
   std::ofstream(dir_ / "junk.ipb") << "IPBS this is not a package";
   const auto r = run(SAMPLE_EXE, (dir_ / "junk.ipb").string());
   sample_test::expect_one_line_error(r, "junk.ipb");
+}
+
+TEST_F(StreamingSample, NumericOptionsOutOfRangeAreOneClearError) {
+  // Each would once wrap (a negative budget as 18446744073704551616), fall back in
+  // silence, or hang (an endless simulated latency); NaN and infinity included.
+  for (const std::string option : {"--video-budget -5", "--system-budget nan", "--upload-budget 0", "--io-latency 1e9",
+                                   "--io-throttle -1", "--pace-ms inf", "--target-ms -2", "--lod-k nan",
+                                   "--cluster-triangles 3"}) {
+    const auto r = run(SAMPLE_EXE, "--frames 1 " + option + " " + package_.string());
+    EXPECT_NE(r.exit_code, 0) << option;
+    EXPECT_NE(r.err.find(option.substr(0, option.find(' '))), std::string::npos) << option << ": " << r.err;
+  }
 }
 
 }  // namespace

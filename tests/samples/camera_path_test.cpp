@@ -76,6 +76,14 @@ TEST(CameraPath, MalformedFilesNameTheFileAndTheElement) {
   expect_error(R"({"keyframes": [{"time": 1, "eye": [0,0,1], "target": [0,0,0]},
                                  {"time": 1, "eye": [0,0,2], "target": [0,0,0]}]})",
                "keyframes[1].time");
+  // The eye flies through the target between two keys: a frame with no view.
+  expect_error(R"({"keyframes": [{"time": 0, "eye": [0,0,2], "target": [0,0,0]},
+                                 {"time": 1, "eye": [0,0,-2], "target": [0,0,0]}]})",
+               "keyframes[0] to [1]: the eye passes through the target");
+  // Past it on a line beside it is fine.
+  EXPECT_TRUE(CameraPath::parse(R"({"keyframes": [{"time": 0, "eye": [0.5,0,2], "target": [0,0,0]},
+                                                  {"time": 1, "eye": [0.5,0,-2], "target": [0,0,0]}]})",
+                                "p.json"));
 }
 
 TEST(CameraPath, MissingFileIsAnErrorNamingIt) {

@@ -73,6 +73,11 @@ TEST_F(IctinusSh, BadInputIsOneLineNamingIt) {
   const auto r = sh("project " + (dir_ / "nan.exr").string());
   sample_test::expect_one_line_error(r, "nan.exr");
   EXPECT_NE(r.err.find("NaN"), std::string::npos) << r.err;
+  // All-negative radiance (once projected to L00 = -3.54): refused as ictinus-sky encode refuses it.
+  ASSERT_TRUE(save_exr(dir_ / "negative.exr", ImageF(64, 32, 3, -1.0f)).ok());
+  const auto negative = sh("project " + (dir_ / "negative.exr").string());
+  sample_test::expect_one_line_error(negative, "negative.exr");
+  EXPECT_NE(negative.err.find("is negative"), std::string::npos) << negative.err;
 }
 
 }  // namespace

@@ -11,7 +11,9 @@
 
 #include <chrono>
 #include <cstring>
+#include <memory>
 #include <set>
+#include <thread>
 
 namespace fs = std::filesystem;
 using namespace ictinus;
@@ -127,6 +129,18 @@ TEST_F(LoaderTest, StopsWithWorkPending) {
   for (int i = 0; i < 20; ++i) loader->submit({.buffer = std::uint32_t(i), .cluster = 0, .lod = 0});
   loader.reset();  // must not hang or crash
   SUCCEED();
+}
+
+TEST_F(LoaderTest, StopsAtOnceDuringASimulatedDelay) {
+  // A disk that takes an hour a request: the loader is stopped in the middle of the
+  // first one's delay. Destruction must not sit out the hour (it waits on the same
+  // condition as new work); a hang here times the test out.
+  auto loader = std::make_unique<Loader>(*package_, LoaderOptions{.latency_ms = 3.6e6});
+  loader->submit({.buffer = 0, .cluster = 0, .lod = 0});
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the read is done, the delay begun
+  const auto start = std::chrono::steady_clock::now();
+  loader.reset();
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0);
 }
 
 }  // namespace

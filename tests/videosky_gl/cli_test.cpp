@@ -87,5 +87,13 @@ TEST_F(IctinusSky, BadInputIsOneLineNamingIt) {
            "--codec");
   std::ofstream(dir_ / "junk.isky") << "junk";
   one_line(sky("decode " + (dir_ / "junk.isky").string() + " --time 0 -o " + (dir_ / "o.exr").string()), "junk.isky");
+  // Sizes are bounded before anything is allocated (these once aborted with bad_alloc).
+  one_line(sky("generate -o " + (dir_ / "big").string() + " --size 100000"), "--size");
+  one_line(sky("encode " + (dir_ / "nan.exr").string() + " -o " + (dir_ / "s.isky").string() + " --size 100000"),
+           "--size");
+  one_line(sky("decode " + (dir_ / "junk.isky").string() + " --time 0 -o " + (dir_ / "o.exr").string() +
+               " --height 100000"),
+           "--height");
+  EXPECT_FALSE(fs::exists(dir_ / "big")) << "nothing is written for a refused option";
   EXPECT_EQ(sky("--help").exit_code, 0);
 }

@@ -106,4 +106,7 @@ TEST_F(VideoskySample, BadInputIsOneLineNamingTheFile) {
   sample_test::expect_one_line_error(sample("--frames 1 " + (dir_ / "nothing.isky").string()), "nothing.isky");
   std::ofstream(dir_ / "junk.isky") << "this is not a sidecar";
   sample_test::expect_one_line_error(sample("--frames 1 " + (dir_ / "junk.isky").string()), "junk.isky");
+  // NaN once stalled every frame for 10 s and exited 0.
+  for (const std::string option : {"--time nan", "--speed nan", "--speed inf", "--exposure 0"})
+    sample_test::expect_one_line_error(sample("--frames 1 " + option), option.substr(0, option.find(' ')));
 }

@@ -96,6 +96,8 @@ int main(int argc, char** argv) {
   }
   auto image = load_image_float(image_path);
   if (!image) return fail(image.error().message);
+  // The check ictinus-sky encode makes: radiance cannot be negative (or NaN).
+  if (auto valid = validate_radiance(*image, image_path, Reporter::stderr_reporter()); !valid) return fail(valid.error().message);
   auto sh = project_environment(*image, *layout, image_path);
   if (!sh) return fail(sh.error().message);
   sh_apply_window(*sh, window_name == "hanning"   ? ShWindow::kHanning

@@ -55,8 +55,13 @@ int main(int argc, char** argv) {
   std::string out_dir;
   CLI::App* generate = app.add_subcommand("generate", "write a synthetic HDR day as EXR frames");
   generate->add_option("-o,--output", out_dir, "output folder (created)")->required();
-  generate->add_option("--frames", day.frames, "number of frames")->default_val(day.frames);
-  generate->add_option("--size", day.width, "latlong frame width (height = width / 2)")->default_val(day.width);
+  // Sizes are bounded before anything is allocated (a 100000-wide frame is 60 GB).
+  generate->add_option("--frames", day.frames, "number of frames")
+      ->check(CLI::Range(1, 100000))
+      ->default_val(day.frames);
+  generate->add_option("--size", day.width, "latlong frame width (height = width / 2)")
+      ->check(CLI::Range(16, 16384))
+      ->default_val(day.width);
   generate->add_option("--latitude", day.latitude_deg, "degrees, north positive (default Athens)")
       ->default_val(day.latitude_deg);
   generate->add_option("--date", day.date, "YYYY-MM-DD")->default_val(day.date);
@@ -75,8 +80,11 @@ int main(int argc, char** argv) {
   encode->add_option("-o,--output", sky_out, "the sidecar SKY.isky (the video is SKY.mp4)")->required();
   encode->add_option("--codec", codec, "h264 or mpeg4")->default_val(codec);
   encode->add_option("--layout", layout, "input layout: latlong or angular")->default_val(layout);
-  encode->add_option("--size", encode_options.size, "paraboloid frame size (even)")->default_val(encode_options.size);
+  encode->add_option("--size", encode_options.size, "paraboloid frame size (even)")
+      ->check(CLI::Range(16, 8192))
+      ->default_val(encode_options.size);
   encode->add_option("--flow-grid", encode_options.flow_grid, "flow grid per axis")
+      ->check(CLI::Range(1, 8192))
       ->default_val(encode_options.flow_grid);
   encode->add_option("--report", report_path, "write sizes, ratios and errors as JSON");
 
@@ -90,7 +98,9 @@ int main(int argc, char** argv) {
   decode->add_option("-o,--output", decode_out, "output .exr")->required();
   decode->add_flag("--no-flow", no_flow, "plain lerp between the two frames, no warp");
   decode->add_option("--layout", decode_layout, "latlong or paraboloid")->default_val(decode_layout);
-  decode->add_option("--height", height, "latlong height (default: the sky's size / 2)");
+  decode->add_option("--height", height, "latlong height (0: the sky's size / 2)")
+      ->check(CLI::Range(0, 8192))
+      ->default_val(height);
 
   try {
     app.parse(argc, argv);

@@ -22,7 +22,16 @@ struct Camera {
   float z_far = 100.0f;
 
   vec3 forward() const { return glm::normalize(target - eye); }
-  mat4 view() const { return glm::lookAtRH(eye, target, up); }
+  // `up`, or where the view looks along it (straight down onto a target, or up)
+  // the world axis most across the view, so the view never degenerates.
+  vec3 view_up() const {
+    const vec3 f = target - eye, side = glm::cross(f, up);
+    if (glm::dot(side, side) > 1e-12f * glm::dot(f, f) * glm::dot(up, up)) return up;
+    const vec3 a = glm::abs(f);
+    // Looking down +y's line, -z is the image's up (+x to the right, a map's north up).
+    return a.z <= a.x && a.z <= a.y ? vec3(0, 0, -1) : a.x <= a.y ? vec3(1, 0, 0) : vec3(0, 1, 0);
+  }
+  mat4 view() const { return glm::lookAtRH(eye, target, view_up()); }
   mat4 projection() const { return glm::perspectiveRH_NO(fov_y, aspect, z_near, z_far); }
   mat4 view_projection() const { return projection() * view(); }
   Frustum frustum() const { return Frustum::from_view_projection(view_projection()); }

@@ -46,4 +46,12 @@ struct MeshTopology {
   bool closed() const { return boundary_edges == 0 && non_manifold_edges == 0; }
 };
 
+// What repair_manifold() changed.
+struct ManifoldRepair {
+  std::size_t duplicate_triangles = 0;  // dropped: the same three vertices as an earlier triangle
+  std::size_t split_vertices = 0;       // copies made so that each vertex's triangles form one fan
+  std::size_t detached_triangles = 0;   // given vertices of their own (a leftover shared edge)
+  std::size_t total() const { return duplicate_triangles + split_vertices + detached_triangles; }
+};
+
 }  // namespace ictinus

@@ -21,25 +21,30 @@ struct MeshLoadOptions {
   bool compute_missing_normals = true;  // area-weighted vertex normals when the file has none
   bool weld = true;                     // merge vertices with bit-identical attributes
   bool remove_degenerate = true;        // drop triangles with a repeated index or zero area
+  // Make it an oriented 2-manifold with border (repair_manifold: duplicate triangles
+  // dropped, non-manifold vertices and edges split): what real scans need.
+  bool repair = true;
 };
 
 // What loading changed or noticed. Changes to the geometry (removed triangles,
-// dropped faces) and non-manifold edges are logged as warnings; bookkeeping that
+// dropped faces, the manifold repair) are logged as warnings; bookkeeping that
 // keeps the surface (welding, triangulation, open boundaries) at info level.
 struct MeshLoadReport {
   std::size_t welded_vertices = 0;        // vertices removed by welding
   std::size_t removed_degenerate = 0;     // triangles dropped
   std::size_t triangulated_polygons = 0;  // faces with more than three corners, fanned
   bool computed_normals = false;
-  MeshTopology topology;  // of the mesh as returned
+  ManifoldRepair repaired;  // with MeshLoadOptions::repair
+  MeshTopology topology;    // of the mesh as returned
 };
 
 // Reads a mesh, chosen by extension (.ply .obj .off .gltf .glb, case-insensitive).
 // Polygons are fan-triangulated. glTF: every primitive of every mesh of the
 // default scene, node transforms applied, base-colour textures decoded.
 // Errors: missing file, unknown extension, unreadable or truncated data, an index
-// out of range, a non-finite position, no triangles. Non-manifold edges are not an
-// error: they are reported (a later stage that needs a manifold rejects them).
+// out of range, a non-finite position, no triangles. Non-manifold edges and
+// vertices and duplicate faces are not an error: they are repaired
+// (MeshLoadOptions::repair) with one warning that counts what changed.
 Result<Mesh> load_mesh(const std::filesystem::path& path, const MeshLoadOptions& options = {},
                        const Reporter& reporter = {}, MeshLoadReport* report = nullptr);
 

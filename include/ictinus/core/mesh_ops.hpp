@@ -100,6 +100,150 @@ inline MeshTopology analyze_topology(const Mesh& mesh) {
   return topology;
 }
 
+// Makes the mesh an oriented 2-manifold with border, as real scans almost are:
+//   1. drops duplicate triangles (the same three vertices, in any order);
+//   2. splits every vertex whose triangles do not form one fan (a non-manifold
+//      vertex, or the ends of a non-manifold or inconsistently oriented edge): its
+//      triangles are grouped across the edges around it, each edge joining one
+//      triangle that uses it one way to one that uses it the other (the first of
+//      each), and each group after the first gets a copy;
+//   3. where two triangles still share an edge badly (both ends of one fan at both
+//      of its vertices), the later ones get vertices of their own, and step 2
+//      runs again for the fans that left in pieces.
+// Only vertices are copied (all their attributes) and duplicates removed: no
+// triangle moves, so the surface looks the same, now with borders where it was
+// torn. A manifold mesh is left unchanged. Triangles with a repeated index must be
+// gone first (remove_degenerate_triangles). O(T log T).
+inline ManifoldRepair repair_manifold(Mesh& mesh) {
+  ManifoldRepair repair;
+  std::size_t triangles = mesh.triangle_count();
+  // 1. Duplicate triangles.
+  {
+    std::vector<std::pair<std::array<std::uint32_t, 3>, std::uint32_t>> keys(triangles);
+    for (std::size_t t = 0; t < triangles; ++t) {
+      std::array<std::uint32_t, 3> k{mesh.indices[3 * t], mesh.indices[3 * t + 1], mesh.indices[3 * t + 2]};
+      std::sort(k.begin(), k.end());
+      keys[t] = {k, std::uint32_t(t)};
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<std::uint8_t> drop(triangles, 0);
+    for (std::size_t i = 1; i < keys.size(); ++i)
+      if (keys[i].first == keys[i - 1].first) drop[keys[i].second] = 1;  // the later one: sorted by index within a key
+    std::size_t kept = 0;
+    for (std::size_t t = 0; t < triangles; ++t) {
+      if (drop[t]) continue;
+      for (int k = 0; k < 3; ++k) mesh.indices[3 * kept + k] = mesh.indices[3 * t + k];
+      if (!mesh.triangle_materials.empty()) mesh.triangle_materials[kept] = mesh.triangle_materials[t];
+      ++kept;
+    }
+    repair.duplicate_triangles = triangles - kept;
+    triangles = kept;
+    mesh.indices.resize(3 * kept);
+    if (!mesh.triangle_materials.empty()) mesh.triangle_materials.resize(kept);
+  }
+  // Every use of an undirected edge, grouped: (lo, hi, forward, corner of lo in its triangle).
+  struct Use {
+    std::uint32_t lo, hi;
+    bool forward;
+    std::uint32_t triangle;
+    bool operator<(const Use& o) const {
+      return lo != o.lo ? lo < o.lo : hi != o.hi ? hi < o.hi : forward != o.forward ? forward < o.forward : triangle < o.triangle;
+    }
+  };
+  auto edge_uses = [&] {
+    std::vector<Use> uses;
+    uses.reserve(mesh.indices.size());
+    for (std::uint32_t t = 0; t < triangles; ++t)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = mesh.indices[3 * t + k], b = mesh.indices[3 * t + (k + 1) % 3];
+        uses.push_back({std::min(a, b), std::max(a, b), a < b, t});
+      }
+    std::sort(uses.begin(), uses.end());
+    return uses;
+  };
+  auto corner_of = [&](std::uint32_t t, std::uint32_t v) {
+    const std::uint32_t* i = &mesh.indices[3 * t];
+    return 3 * t + (i[0] == v ? 0u : i[1] == v ? 1u : 2u);
+  };
+  auto copy_vertex = [&](std::uint32_t v) {
+    const auto n = static_cast<std::uint32_t>(mesh.positions.size());
+    mesh.positions.push_back(mesh.positions[v]);
+    if (!mesh.normals.empty()) mesh.normals.push_back(mesh.normals[v]);
+    if (!mesh.uvs.empty()) mesh.uvs.push_back(mesh.uvs[v]);
+    if (!mesh.colors.empty()) mesh.colors.push_back(mesh.colors[v]);
+    return n;
+  };
+  // 2. Fans: corners joined across edges (union-find), a copy per extra group.
+  // Returns whether some edge joined no pair or more than one (step 3's work).
+  auto split_fans = [&] {
+    bool bad_edges = false;
+    const std::vector<Use> uses = edge_uses();
+    std::vector<std::uint32_t> parent(mesh.indices.size());
+    std::iota(parent.begin(), parent.end(), 0u);
+    auto find = [&](std::uint32_t c) {
+      while (parent[c] != c) c = parent[c] = parent[parent[c]];
+      return c;
+    };
+    auto join = [&](std::uint32_t a, std::uint32_t b) { parent[find(a)] = find(b); };
+    for (std::size_t i = 0; i < uses.size();) {
+      std::size_t j = i;
+      while (j < uses.size() && uses[j].lo == uses[i].lo && uses[j].hi == uses[i].hi) ++j;
+      // Sorted backward uses first: one backward and one forward use stay joined
+      // (the edge's two sides); any further use is torn off at this edge.
+      std::size_t forward = i;
+      while (forward < j && !uses[forward].forward) ++forward;
+      if (forward > i && forward < j)
+        for (const std::uint32_t v : {uses[i].lo, uses[i].hi})
+          join(corner_of(uses[i].triangle, v), corner_of(uses[forward].triangle, v));
+      if (j - i > 2 || (j - i == 2 && forward != i + 1)) bad_edges = true;
+      i = j;
+    }
+    std::vector<std::uint32_t> first_group(mesh.positions.size(), ~0u), copy_of_group(mesh.indices.size(), ~0u);
+    for (std::uint32_t c = 0; c < mesh.indices.size(); ++c) {
+      const std::uint32_t v = mesh.indices[c], group = find(c);
+      if (first_group[v] == ~0u) first_group[v] = group;
+      if (group == first_group[v]) continue;
+      if (copy_of_group[group] == ~0u) {
+        copy_of_group[group] = copy_vertex(v);
+        ++repair.split_vertices;
+      }
+      mesh.indices[c] = copy_of_group[group];
+    }
+    return bad_edges;
+  };
+  // 3. What is still shared badly: the later triangles on such an edge detach.
+  // Returns how many did.
+  auto detach_bad = [&] {
+    const std::vector<Use> uses = edge_uses();
+    std::vector<std::uint8_t> detach(triangles, 0);
+    for (std::size_t i = 0; i < uses.size();) {
+      std::size_t j = i;
+      while (j < uses.size() && uses[j].lo == uses[i].lo && uses[j].hi == uses[i].hi) ++j;
+      const bool good = j - i == 1 || (j - i == 2 && uses[i].forward != uses[i + 1].forward);
+      if (!good) {
+        std::uint32_t first = uses[i].triangle;  // the earliest triangle keeps the edge
+        for (std::size_t k = i; k < j; ++k) first = std::min(first, uses[k].triangle);
+        for (std::size_t k = i; k < j; ++k)
+          if (uses[k].triangle != first) detach[uses[k].triangle] = 1;
+      }
+      i = j;
+    }
+    std::size_t detached = 0;
+    for (std::uint32_t t = 0; t < triangles; ++t)
+      if (detach[t]) {
+        for (int k = 0; k < 3; ++k) mesh.indices[3 * t + k] = copy_vertex(mesh.indices[3 * t + k]);
+        ++detached;
+      }
+    repair.detached_triangles += detached;
+    return detached;
+  };
+  // A detached triangle can leave a fan of its old neighbours in two pieces: split
+  // again until no edge is shared badly (each round only takes triangles apart).
+  while (split_fans() && detach_bad() > 0) {
+  }
+  return repair;
+}
+
 // Drops triangles with a repeated index or zero area (the same test as
 // MeshTopology::degenerate_triangles), keeping triangle_materials in step.
 // Returns the number removed. O(T).

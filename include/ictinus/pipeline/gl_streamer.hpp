@@ -91,7 +91,7 @@ struct StreamerFrameStats {
   std::uint64_t draw_calls = 0;
   std::uint32_t clusters_via_cbh = 0;   // drawn from the coarse buffer by the cut
   std::uint32_t clusters_streamed = 0;  // drawn from a resident progressive buffer
-  std::uint32_t load_errors = 0;        // loads that failed after the loader's retries, this frame
+  std::uint32_t load_errors = 0;        // loads that failed after the loader's retries, this frame (load_failures())
 };
 
 class GlStreamer {
@@ -159,6 +159,12 @@ class GlStreamer {
   // What the current bands want, for automatic LOD control.
   streaming::LodDemand demand() const;
   const streaming::PackageInfo& info() const { return package_.info(); }
+  // Every buffer whose load failed after the loader's retries (a read, decode or
+  // checksum failure, never a budget refusal), once each, in the order they failed;
+  // each error names the file and the chunk ("a.ipb: chunk 17 (cluster 3, LOD 1,
+  // fine vertices): checksum mismatch"). The cluster meanwhile draws coarser: a
+  // damaged package costs detail, never a hole, and an application says so.
+  std::span<const Error> load_failures() const { return load_failures_; }
   // Whether the progressive buffers draw textured (StreamerOptions::textured and a package with textures).
   bool textured() const { return textured_; }
   // Whether the coarse buffer draws textured from the package's CBH atlas.
@@ -224,6 +230,8 @@ class GlStreamer {
   std::vector<streaming::LoadResult> results_;
   std::uint64_t frame_ = 0;
   std::uint32_t load_errors_ = 0;
+  std::vector<Error> load_failures_;
+  std::vector<bool> failed_;  // per buffer: in load_failures_ already
 };
 
 }  // namespace ictinus::pipeline

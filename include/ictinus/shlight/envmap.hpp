@@ -32,17 +32,72 @@
 #pragma once
 
 #include <ictinus/core/image.hpp>
+#include <ictinus/core/log.hpp>
 #include <ictinus/core/math.hpp>
 #include <ictinus/core/result.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <optional>
 #include <string>
 #include <string_view>
 
 namespace ictinus::shlight {
+
+// HDR radiance as it is read (an environment map, a video sky's frame): negative
+// values down to -max(kNegativeTolerance, kNegativeRelativeTolerance x the image's
+// mean value) are clamped to 0 with a warning: lossy EXR compression undershoots
+// near dark texels (the real Blender EXRs, DWAB, go down to -0.004 at means of 0.1
+// to 1). More negative values are an error.
+inline constexpr float kNegativeTolerance = 5e-3f;
+inline constexpr float kNegativeRelativeTolerance = 1e-2f;
+
+// The one check of HDR input, in place: 3 or 4 channels, finite values, none below
+// the tolerance above; clamps tiny negatives to 0 and counts them (one warning
+// through `reporter`). Errors name `subject` and the first bad texel.
+inline Result<void> validate_radiance(ImageF& frame, std::string_view subject, const Reporter& reporter) {
+  if (frame.empty()) return make_error(subject, "the frame is empty");
+  if (frame.channels != 3 && frame.channels != 4)
+    return make_error(subject, "radiance must be RGB or RGBA, got " + std::to_string(frame.channels) + " channels");
+  double mean = 0.0;
+  for (int y = 0; y < frame.height; ++y)
+    for (int x = 0; x < frame.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        if (std::isfinite(frame.at(x, y, c))) mean += frame.at(x, y, c);
+  mean /= double(frame.width) * frame.height * 3;
+  const float tolerance = std::max(kNegativeTolerance, kNegativeRelativeTolerance * float(mean));
+  std::size_t clamped = 0;
+  float most_negative = 0.0f;
+  for (int y = 0; y < frame.height; ++y)
+    for (int x = 0; x < frame.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        float& v = frame.at(x, y, c);
+        if (std::isfinite(v) && v >= 0.0f) continue;
+        char buf[160];
+        if (!std::isfinite(v)) {
+          std::snprintf(buf, sizeof buf, "texel (%d, %d) channel %d is %s", x, y, c, std::isnan(v) ? "NaN" : "Inf");
+          return make_error(subject, buf);
+        }
+        if (v < -tolerance) {
+          std::snprintf(buf, sizeof buf, "texel (%d, %d) channel %d is negative (%g, below -%g): radiance cannot be", x,
+                        y, c, double(v), double(tolerance));
+          return make_error(subject, buf);
+        }
+        most_negative = std::min(most_negative, v);
+        v = 0.0f;
+        ++clamped;
+      }
+  if (clamped) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%zu slightly negative values (down to %g) clamped to 0", clamped,
+                  double(most_negative));
+    reporter.warn(std::string(subject) + ": " + buf);
+  }
+  return {};
+}
+
 
 enum class EnvLayout { kLatlong, kAngular, kParaboloid, kCube };
 

@@ -30,16 +30,8 @@
 
 namespace ictinus::videosky {
 
-// Negative values down to -max(kNegativeTolerance, kNegativeRelativeTolerance x
-// the frame's mean value) are clamped to 0 with a warning: lossy EXR compression
-// undershoots near dark texels (the real Blender EXRs, DWAB, go down to -0.004 at
-// means of 0.1 to 1). More negative values are an error.
-inline constexpr float kNegativeTolerance = 5e-3f;
-inline constexpr float kNegativeRelativeTolerance = 1e-2f;
-
-// Checks a loaded frame in place: 3 or 4 channels, finite values, none below the
-// tolerance above; clamps tiny negatives to 0 and counts them (one warning through
-// `reporter`). Errors name `subject` and the first bad texel.
+// Checks a loaded frame in place: shlight::validate_radiance, the one check of HDR
+// input (3 or 4 channels, finite, tiny negatives clamped, clearly negative refused).
 Result<void> validate_frame(ImageF& frame, std::string_view subject, const Reporter& reporter = {});
 
 // Loads (EXR or .hdr) and validates one frame; `expected` non-zero: the frame must

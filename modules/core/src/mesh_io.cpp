@@ -64,6 +64,15 @@ Result<Mesh> load_mesh(const std::filesystem::path& path, const MeshLoadOptions&
     if (local.removed_degenerate > 0)
       reporter.warn(subject + ": removed " + std::to_string(local.removed_degenerate) + " degenerate triangles");
   }
+  if (options.repair && options.remove_degenerate) {  // repair_manifold needs the repeated indices gone
+    local.repaired = repair_manifold(mesh);
+    const ManifoldRepair& r = local.repaired;
+    if (r.total() > 0)
+      reporter.warn(subject + ": repaired to a manifold: " + std::to_string(r.duplicate_triangles) +
+                    " duplicate triangles dropped, " + std::to_string(r.split_vertices) +
+                    " vertices split where their triangles did not form one fan (non-manifold edges and vertices), " +
+                    std::to_string(r.detached_triangles) + " triangles detached");
+  }
   if (mesh.indices.empty())
     return make_error(subject, local.removed_degenerate > 0
                                    ? "no triangles left after removing " + std::to_string(local.removed_degenerate) +

@@ -89,6 +89,7 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const streaming::Package&
                       options.residency);
   s->system_.resize(buffers);
   s->video_.resize(buffers);
+  s->failed_.resize(buffers);
   std::vector<float> ids(std::size_t(PB_DRAW_ID(0, s->texture_pages_.max_layers())));
   std::iota(ids.begin(), ids.end(), 0.0f);
   s->draw_ids_ = gl::Buffer::of<float>(ids);
@@ -144,8 +145,12 @@ void GlStreamer::receive() {
       residency_.on_loaded(r.buffer);
       system_[r.buffer] = std::move(*r.chunks);
     } else {
-      residency_.on_load_failed(r.buffer);
+      residency_.on_load_failed(r.buffer);  // retried later; reported once
       ++load_errors_;
+      if (!failed_[r.buffer]) {
+        failed_[r.buffer] = true;
+        load_failures_.push_back(r.chunks.error());
+      }
     }
   }
 }

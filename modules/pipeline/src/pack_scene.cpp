@@ -45,6 +45,13 @@ Error about(Error error, const std::filesystem::path& partial, const std::filesy
   return error;
 }
 
+// Whether `a` and `b` are one existing file, whatever the spelling of their paths
+// (relative, "./", "..", links).
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::error_code error;
+  return std::filesystem::equivalent(a, b, error) && !error;
+}
+
 // Removes the partial files on every way out but success.
 struct PartialFiles {
   std::vector<std::filesystem::path> paths;
@@ -130,6 +137,10 @@ Result<PackReport> pack_scene(const std::filesystem::path& input, const std::fil
   const auto start = std::chrono::steady_clock::now();
   if (auto valid = check_options(options); !valid) return valid.error();
   const std::string subject = input.string();
+  // The package (or the .ipt beside it) renamed over the input would destroy it.
+  const auto texture_package = std::filesystem::path(output).replace_extension(".ipt");
+  if (same_file(input, output) || (options.textures && options.texture_package && same_file(input, texture_package)))
+    return make_error(output.string(), "would overwrite the input " + subject + ": write the package elsewhere");
   if (options.max_memory_bytes > 0) {
     if (can_pack_out_of_core(input)) {
       auto report = pack_out_of_core_scene(input, output, options, reporter);

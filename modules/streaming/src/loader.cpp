@@ -6,6 +6,11 @@
 
 namespace ictinus::streaming {
 
+namespace {
+// The longest simulated delay of one request (LoaderOptions::latency_ms and throttle): a day.
+constexpr double kMaxDelaySeconds = 86400.0;
+}  // namespace
+
 Loader::Loader(const Package& package, LoaderOptions options)
     : package_(package), options_(std::move(options)), thread_([this] { run(); }) {}
 
@@ -76,9 +81,16 @@ void Loader::run() {
         result.chunks = package_.read_lod(request.cluster, request.lod, textures);
       }
       // A slow disk: latency per request plus the stored bytes at the throttled rate.
-      double seconds = options_.latency_ms * 1e-3;
+      // Waited on the wake condition, so a stopping loader never sits out a long delay.
+      double seconds = std::max(options_.latency_ms, 0.0) * 1e-3;
       if (options_.throttle_bytes_per_second > 0.0) seconds += double(stored) / options_.throttle_bytes_per_second;
-      std::this_thread::sleep_until(start + std::chrono::duration<double>(seconds));
+      seconds = std::min(seconds, kMaxDelaySeconds);
+      {
+        std::unique_lock lock(mutex_);
+        const auto until =
+            start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
+        if (wake_.wait_until(lock, until, [this] { return stop_; })) return;
+      }
       if (result.chunks) {
         bytes_read_ += stored;
         break;

@@ -11,44 +11,7 @@ namespace ictinus::videosky {
 using shlight::EnvLayout;
 
 Result<void> validate_frame(ImageF& frame, std::string_view subject, const Reporter& reporter) {
-  if (frame.empty()) return make_error(subject, "the frame is empty");
-  if (frame.channels != 3 && frame.channels != 4)
-    return make_error(subject, "a sky frame must be RGB or RGBA, got " + std::to_string(frame.channels) + " channels");
-  double mean = 0.0;
-  for (int y = 0; y < frame.height; ++y)
-    for (int x = 0; x < frame.width; ++x)
-      for (int c = 0; c < 3; ++c)
-        if (std::isfinite(frame.at(x, y, c))) mean += frame.at(x, y, c);
-  mean /= double(frame.width) * frame.height * 3;
-  const float tolerance = std::max(kNegativeTolerance, kNegativeRelativeTolerance * float(mean));
-  std::size_t clamped = 0;
-  float most_negative = 0.0f;
-  for (int y = 0; y < frame.height; ++y)
-    for (int x = 0; x < frame.width; ++x)
-      for (int c = 0; c < 3; ++c) {
-        float& v = frame.at(x, y, c);
-        if (std::isfinite(v) && v >= 0.0f) continue;
-        char buf[160];
-        if (!std::isfinite(v)) {
-          std::snprintf(buf, sizeof buf, "texel (%d, %d) channel %d is %s", x, y, c, std::isnan(v) ? "NaN" : "Inf");
-          return make_error(subject, buf);
-        }
-        if (v < -tolerance) {
-          std::snprintf(buf, sizeof buf, "texel (%d, %d) channel %d is negative (%g, below -%g): radiance cannot be", x,
-                        y, c, double(v), double(tolerance));
-          return make_error(subject, buf);
-        }
-        most_negative = std::min(most_negative, v);
-        v = 0.0f;
-        ++clamped;
-      }
-  if (clamped) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%zu slightly negative values (down to %g) clamped to 0", clamped,
-                  double(most_negative));
-    reporter.warn(std::string(subject) + ": " + buf);
-  }
-  return {};
+  return shlight::validate_radiance(frame, subject, reporter);
 }
 
 Result<ImageF> load_frame(const std::filesystem::path& path, ivec2 expected, const Reporter& reporter) {

@@ -1,0 +1,95 @@
+// pipeline::pack_scene: what a user's mistakes and a real scan's flaws cost. A
+// package aimed at its own input, however the path is spelled, is refused before
+// anything is written; a scan with non-manifold edges, a bow-tie vertex and a
+// duplicate face is repaired, said so once, and packed.
+#include <ictinus/core/mesh_io.hpp>
+#include <ictinus/pipeline/pack_scene.hpp>
+#include <ictinus/streaming/package.hpp>
+
+#include "../pb_geometry/test_meshes.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace ictinus;
+
+namespace {
+
+const fs::path kBunny = fs::path(ICTINUS_DATA_DIR) / "meshes/bunny00.off";
+
+std::vector<char> bytes_of(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+TEST(PackScene, AnOutputThatIsTheInputIsRefusedAndTheInputKept) {
+  if (!fs::exists(kBunny)) GTEST_SKIP() << kBunny << " missing: run scripts/setup.sh";
+  const fs::path dir = fs::temp_directory_path() / ("ictinus_pack_scene_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "sub");
+  const fs::path input = dir / "scan.off";
+  fs::copy_file(kBunny, input, fs::copy_options::overwrite_existing);
+  fs::create_symlink(input, dir / "link.off");
+  const std::vector<char> before = bytes_of(input);
+  // The same file by its own name, a detour through a folder, and a symbolic link.
+  for (const fs::path& output : {input, dir / "sub" / ".." / "scan.off", dir / "link.off"}) {
+    auto r = pipeline::pack_scene(input, output);
+    ASSERT_FALSE(r) << output;
+    EXPECT_NE(r.error().message.find("would overwrite the input"), std::string::npos) << r.error().message;
+    EXPECT_NE(r.error().message.find(output.string()), std::string::npos) << r.error().message;
+  }
+  // With textures, the .ipt written beside the package counts too.
+  const fs::path ipt_named = dir / "scan.ipt";
+  fs::copy_file(input, ipt_named);
+  pipeline::PackOptions textured;
+  textured.textures = true;
+  auto r = pipeline::pack_scene(ipt_named, dir / "scan.ipb", textured);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("would overwrite the input"), std::string::npos) << r.error().message;
+  EXPECT_EQ(bytes_of(input), before) << "the input is untouched";
+  EXPECT_EQ(bytes_of(ipt_named), before);
+  for (const auto& entry : fs::directory_iterator(dir))
+    EXPECT_EQ(entry.path().string().find(".partial-"), std::string::npos) << "left behind: " << entry.path();
+  fs::remove_all(dir);
+}
+
+TEST(PackScene, AMessyScanIsRepairedWithOneWarningAndPacked) {
+  const fs::path dir = fs::temp_directory_path() / ("ictinus_messy_scan_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Mesh scan = pb_geometry::testing_meshes::icosphere(3);
+  const auto n = static_cast<std::uint32_t>(scan.positions.size());
+  const std::uint32_t a = scan.indices[0], b = scan.indices[1], c = scan.indices[3 * 40];
+  // Two fins on an existing edge (non-manifold edges), a duplicate face, and a
+  // triangle hanging off one vertex only (a bow tie).
+  scan.positions.insert(scan.positions.end(), {vec3(2, 2, 2), vec3(-2, 2, 2), vec3(3, 0, 0), vec3(3, 1, 0)});
+  scan.indices.insert(scan.indices.end(), {a, b, n, b, a, n + 1});
+  scan.indices.insert(scan.indices.end(), {scan.indices[6], scan.indices[7], scan.indices[8]});
+  scan.indices.insert(scan.indices.end(), {c, n + 2, n + 3});
+  scan.normals.clear();
+  const fs::path input = dir / "scan.off";
+  ASSERT_TRUE(save_mesh(input, scan));
+
+  std::vector<std::string> warnings;
+  Reporter reporter;
+  reporter.log = [&](LogLevel level, std::string_view text) {
+    if (level >= LogLevel::kWarning) warnings.emplace_back(text);
+  };
+  auto packed = pipeline::pack_scene(input, dir / "scan.ipb", {}, reporter);
+  ASSERT_TRUE(packed) << packed.error().message;
+  std::vector<std::string> repairs;
+  for (const std::string& w : warnings)
+    if (w.find("repaired to a manifold") != std::string::npos) repairs.push_back(w);
+  ASSERT_EQ(repairs.size(), 1u) << "one warning says what was repaired";
+  EXPECT_NE(repairs[0].find("scan.off"), std::string::npos) << repairs[0];
+  EXPECT_NE(repairs[0].find("1 duplicate triangles dropped"), std::string::npos) << repairs[0];
+  auto package = streaming::Package::open(dir / "scan.ipb");
+  ASSERT_TRUE(package) << package.error().message;
+  EXPECT_EQ(packed->input_triangles, scan.triangle_count() - 1) << "only the duplicate is gone";
+  fs::remove_all(dir);
+}
+
+}  // namespace
