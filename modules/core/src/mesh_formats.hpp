@@ -24,14 +24,17 @@ inline vec4 display_to_linear(const vec4& c) {
   return {srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z), c.w};
 }
 
-// Readers: the file's triangles, as read (polygons fanned, corner UVs split),
-// before load_mesh validates, welds and repairs. Errors name `subject`.
-Result<Mesh> read_ply(const std::filesystem::path& path, std::string_view subject, const Reporter& reporter,
-                      MeshLoadReport& report);  // read_ply.cpp, through ictinus/core/ply.hpp
-Result<Mesh> read_obj(const std::filesystem::path& path, std::string_view subject, const Reporter& reporter,
-                      MeshLoadReport& report);  // read_obj.cpp, through OpenMesh
-Result<Mesh> read_off(const std::filesystem::path& path, std::string_view subject, const Reporter& reporter,
-                      MeshLoadReport& report);  // read_off.cpp
+class RawMeshImporter;  // mesh_import.hpp
+
+// Polygon readers: the file's vertices and polygons into `raw`, as read; load_mesh
+// then triangulates (mesh_import.hpp), validates, welds and repairs. Errors name `subject`.
+Result<void> read_ply_polygons(const std::filesystem::path& path, std::string_view subject,
+                               RawMeshImporter& raw);  // read_ply.cpp, through ictinus/core/ply.hpp
+Result<void> read_obj_polygons(const std::filesystem::path& path, std::string_view subject,
+                               RawMeshImporter& raw);  // read_obj.cpp, through OpenMesh
+Result<void> read_off_polygons(const std::filesystem::path& path, std::string_view subject,
+                               RawMeshImporter& raw);  // read_off.cpp
+// glTF: its triangles, already split by corner attributes.
 Result<Mesh> read_gltf(const std::filesystem::path& path, bool binary, std::string_view subject,
                        const Reporter& reporter);  // read_gltf.cpp, through tinygltf
 

@@ -11,6 +11,7 @@
 #include <ictinus/core/mesh_ops.hpp>
 
 #include "mesh_formats.hpp"
+#include "mesh_import.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -46,9 +47,16 @@ Result<Mesh> load_mesh(const std::filesystem::path& path, const MeshLoadOptions&
   MeshLoadReport local;
   Result<Mesh> read =
       make_error(subject, "unknown mesh extension '" + ext + "' (supported: " + kReadableExtensions + ")");
-  if (ext == ".ply") read = detail::read_ply(path, subject, reporter, local);
-  if (ext == ".obj") read = detail::read_obj(path, subject, reporter, local);
-  if (ext == ".off") read = detail::read_off(path, subject, reporter, local);
+  using PolygonReader = Result<void> (*)(const std::filesystem::path&, std::string_view, detail::RawMeshImporter&);
+  const PolygonReader polygons = ext == ".ply"   ? detail::read_ply_polygons
+                                 : ext == ".obj" ? detail::read_obj_polygons
+                                 : ext == ".off" ? detail::read_off_polygons
+                                                 : nullptr;
+  if (polygons) {
+    detail::RawMeshImporter raw;
+    if (auto r = polygons(path, subject, raw); !r) return r.error();
+    read = detail::triangulate(raw, subject, reporter, local);
+  }
   if (ext == ".gltf" || ext == ".glb") read = detail::read_gltf(path, ext == ".glb", subject, reporter);
   if (!read) return read;
   Mesh mesh = std::move(read).value();

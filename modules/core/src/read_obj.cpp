@@ -39,8 +39,10 @@ class MutedOpenMeshStreams {
   bool err_, log_, out_;
 };
 
+}  // namespace
+
 // Runs OBJReader over the file into `raw`; the error says why it failed.
-Result<void> run_obj_reader(const std::filesystem::path& path, std::string_view subject, RawMeshImporter& raw) {
+Result<void> read_obj_polygons(const std::filesystem::path& path, std::string_view subject, RawMeshImporter& raw) {
   om::IO::BaseReader& reader = om::IO::OBJReader();
   om::IO::Options wanted;
   wanted += om::IO::Options::VertexNormal;
@@ -64,15 +66,6 @@ Result<void> run_obj_reader(const std::filesystem::path& path, std::string_view 
       (raw.declared_faces && raw.face_count() < *raw.declared_faces))
     return make_error(subject, describe_truncation(raw));
   return {};
-}
-
-}  // namespace
-
-Result<Mesh> read_obj(const std::filesystem::path& path, std::string_view subject, const Reporter& reporter,
-                      MeshLoadReport& report) {
-  RawMeshImporter raw;
-  if (auto read = run_obj_reader(path, subject, raw); !read) return read.error();
-  return triangulate(raw, subject, reporter, report);
 }
 
 }  // namespace ictinus::detail

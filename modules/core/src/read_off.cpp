@@ -67,6 +67,8 @@ std::size_t parse_numbers(std::string_view line, std::span<T> out) {
   return n;
 }
 
+}  // namespace
+
 Result<void> read_off_polygons(const std::filesystem::path& path, std::string_view subject, RawMeshImporter& raw) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return make_error(subject, std::string("cannot open: ") + std::strerror(errno));
@@ -145,15 +147,6 @@ Result<void> read_off_polygons(const std::filesystem::path& path, std::string_vi
     raw.add_face(handles);
   }
   return {};
-}
-
-}  // namespace
-
-Result<Mesh> read_off(const std::filesystem::path& path, std::string_view subject, const Reporter& reporter,
-                      MeshLoadReport& report) {
-  RawMeshImporter raw;
-  if (auto read = read_off_polygons(path, subject, raw); !read) return read.error();
-  return triangulate(raw, subject, reporter, report);
 }
 
 }  // namespace ictinus::detail

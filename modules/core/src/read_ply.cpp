@@ -121,6 +121,8 @@ void skip_records(ply::Reader& in, const ply::Element& element) {
       if (!in.skip(prop)) return;
 }
 
+}  // namespace
+
 Result<void> read_ply_polygons(const std::filesystem::path& path, std::string_view subject, RawMeshImporter& raw) {
   auto opened = ply::Reader::open(path);
   if (!opened) return opened.error();
@@ -147,15 +149,6 @@ Result<void> read_ply_polygons(const std::filesystem::path& path, std::string_vi
     if (element->name == "face") break;  // what follows the faces is not needed
   }
   return {};
-}
-
-}  // namespace
-
-Result<Mesh> read_ply(const std::filesystem::path& path, std::string_view subject, const Reporter& reporter,
-                      MeshLoadReport& report) {
-  RawMeshImporter raw;
-  if (auto read = read_ply_polygons(path, subject, raw); !read) return read.error();
-  return triangulate(raw, subject, reporter, report);
 }
 
 }  // namespace ictinus::detail
