@@ -193,12 +193,13 @@ inline float lod0_edge_length(const streaming::PackageInfo& info, const cbh::Coa
 struct LoadFailures {
   std::size_t printed[2] = {};
   std::size_t report(const pipeline::GlStreamer* scene, const pipeline::GlStreamer* statues) {
+    const pipeline::GlStreamer* streamers[] = {scene, statues};
     std::size_t all = 0;
-    for (int i = 0; i < 2; ++i)
-      if (const pipeline::GlStreamer* s = i == 0 ? scene : statues) {
-        samples::report_load_failures("parthenon_demo", s->load_failures(), printed[i]);
-        all += s->load_failures().size();
-      }
+    for (int i = 0; i < 2; ++i) {
+      if (!streamers[i]) continue;
+      samples::report_load_failures("parthenon_demo", streamers[i]->load_failures(), printed[i]);
+      all += streamers[i]->load_failures().size();
+    }
     return all;
   }
 };

@@ -69,7 +69,7 @@ TEST_F(LoaderTest, LoadsEveryBufferAsStored) {
     ASSERT_TRUE(want);
     const pipeline::LodBuffers loaded = pipeline::to_buffers(*r.chunks);
     ASSERT_EQ(loaded.fine.size(), mesh_.clusters[cluster].lods[std::size_t(lod)].fine.size());
-    EXPECT_EQ(r.chunks->vertex_count, loaded.fine.size());
+    EXPECT_EQ(r.chunks->vertex_count(), loaded.fine.size());
     EXPECT_EQ(r.chunks->fine, want->fine);
     EXPECT_EQ(r.chunks->indices, want->indices);
     EXPECT_EQ(r.attempts, 1);

@@ -625,7 +625,7 @@ TEST(PackageContainer, ChunksComeBackAsTheBytesWritten) {
       EXPECT_TRUE(same(got->fine, want.fine)) << c << " " << l;
       EXPECT_TRUE(same(got->coarse, want.coarse)) << c << " " << l;
       EXPECT_TRUE(same(got->parents, want.parents)) << c << " " << l;
-      EXPECT_EQ(got->vertex_count, want.fine.size() / kVertexBytes);
+      EXPECT_EQ(got->vertex_count(), want.fine.size() / kVertexBytes);
     }
   auto stored_cbh = package->read_raw(package->cbh_chunk());
   ASSERT_TRUE(stored_cbh);

@@ -3,7 +3,7 @@
 //
 // The container knows chunks, codecs and checksums; its payloads are bytes. What
 // the bytes mean (a pb_geometry cluster, a cbh hierarchy, a pb_texture set) is the
-// typed layer's, in ictinus::pipeline (<ictinus/pipeline/package_io.hpp>). Each
+// typed layer's, ictinus::pipeline_io (<ictinus/pipeline/package_io.hpp>). Each
 // codec is its own file under modules/streaming/src/codecs/.
 //
 // A package is a header, the chunks, and a table of contents at the end. Each
@@ -175,7 +175,7 @@ struct ClusterChunks {
   struct Lod {
     std::span<const std::byte> indices, fine, coarse, parents;
     std::span<const std::byte> ambient, ambient_coarse;  // both or neither
-    std::span<const std::byte> texture, occlusion;       // with ClusterInfo::texture_size > 0
+    std::span<const std::byte> texture, occlusion;       // with texture_size > 0
     float acmr = 0.0f, atvr = 0.0f;
   };
   Sphere bounds;
@@ -251,16 +251,16 @@ struct TextureLod {
 // One cluster LOD's chunks as read from a package: decoded bytes, checked against
 // the meta chunk (sizes; indices in range of the LOD's vertices, parents of LOD + 1's).
 struct LodChunks {
-  std::uint32_t vertex_count = 0, index_count = 0;
-  std::vector<std::byte> indices;         // index_count x u32
-  std::vector<std::byte> fine, coarse;    // vertex_count x kVertexBytes
-  std::vector<std::byte> parents;         // vertex_count x u32
-  std::vector<std::byte> ambient, ambient_coarse;  // vertex_count x kAmbientBytes; empty without PackageInfo::has_ambient
+  std::vector<std::byte> indices;         // index_count() x u32
+  std::vector<std::byte> fine, coarse;    // vertex_count() x kVertexBytes
+  std::vector<std::byte> parents;         // vertex_count() x u32
+  std::vector<std::byte> ambient, ambient_coarse;  // vertex_count() x kAmbientBytes; empty without PackageInfo::has_ambient
   // With read_lod(..., textures = true) on a package with textures: this LOD's
   // texture, then the next coarser LOD's (the geomorph blends towards it), so a
   // buffer draws on its own; just one at the coarsest LOD. Empty otherwise.
   std::vector<TextureLod> textures;
-  std::size_t bytes() const;  // all of it, decoded
+  std::uint32_t vertex_count() const { return static_cast<std::uint32_t>(fine.size() / kVertexBytes); }
+  std::uint32_t index_count() const { return static_cast<std::uint32_t>(indices.size() / 4); }
 };
 
 // An open package. Reads are thread-safe (positioned reads on one descriptor).

@@ -181,7 +181,7 @@ void GlStreamer::update(const Camera& camera, const LodBands& bands, std::span<c
 }
 
 GlStreamer::GpuLod GlStreamer::upload(const streaming::LodChunks& lod) {
-  GpuLod g{.buffer = buffer_pages_.place(lod.vertex_count, lod.index_count)};
+  GpuLod g{.buffer = buffer_pages_.place(lod.vertex_count(), lod.index_count())};
   buffer_pages_.upload(g.buffer, kFine, lod.fine);
   buffer_pages_.upload(g.buffer, kCoarse, lod.coarse);
   if (!lod.ambient.empty()) {  // the package has ambient streams, so the pages do

@@ -12,6 +12,14 @@ namespace ictinus::pipeline {
 
 namespace {
 
+// A texture chunk's (and the CBH atlas chunk's) bytes: the albedo, then the normal map.
+std::vector<std::byte> albedo_then_normal(const Image8& albedo, const Image8& normal) {
+  std::vector<std::byte> bytes(albedo.pixels.size() + normal.pixels.size());
+  std::memcpy(bytes.data(), albedo.pixels.data(), albedo.pixels.size());
+  std::memcpy(bytes.data() + albedo.pixels.size(), normal.pixels.data(), normal.pixels.size());
+  return bytes;
+}
+
 template <class T>
 std::vector<T> typed(const std::vector<std::byte>& bytes) {
   std::vector<T> out(bytes.size() / sizeof(T));
@@ -111,11 +119,7 @@ Result<std::uint32_t> MeshPackageWriter::add_cluster(const pb_geometry::Cluster&
     c.acmr = l.acmr;
     c.atvr = l.atvr;
     if (texture && lod < texture->albedo.size()) {
-      const Image8 &albedo = texture->albedo[lod], &normal = texture->normal[lod];
-      std::vector<std::byte>& t = texels.emplace_back(albedo.pixels.size() + normal.pixels.size());
-      std::memcpy(t.data(), albedo.pixels.data(), albedo.pixels.size());
-      std::memcpy(t.data() + albedo.pixels.size(), normal.pixels.data(), normal.pixels.size());
-      c.texture = t;
+      c.texture = texels.emplace_back(albedo_then_normal(texture->albedo[lod], texture->normal[lod]));
       if (chunks.occlusion_channels > 0) c.occlusion = std::as_bytes(std::span(texture->occlusion[lod].pixels));
     }
   }
@@ -144,10 +148,7 @@ Result<streaming::WriteReport> MeshPackageWriter::finish(const cbh::CoarseBuffer
   if (albedo.width != albedo.height || normal.width != albedo.width || normal.height != albedo.height ||
       albedo.channels != 4 || normal.channels != 4)
     return make_error(path_.string(), "CBH atlas: not two " + std::to_string(albedo.width) + "^2 RGBA images");
-  std::vector<std::byte> atlas(albedo.pixels.size() + normal.pixels.size());
-  std::memcpy(atlas.data(), albedo.pixels.data(), albedo.pixels.size());
-  std::memcpy(atlas.data() + albedo.pixels.size(), normal.pixels.data(), normal.pixels.size());
-  return writer_.finish(cbh, atlas, albedo.width);
+  return writer_.finish(cbh, albedo_then_normal(albedo, normal), albedo.width);
 }
 
 Result<streaming::WriteReport> write_package(const std::filesystem::path& path,

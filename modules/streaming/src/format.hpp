@@ -20,6 +20,11 @@ inline constexpr std::size_t kHeaderBytes = 48;
 inline constexpr std::uint32_t kMaxRawBytes = 1u << 30;
 // The largest cluster texture side a package holds (8192^2 x 8 B = 512 MiB a chunk).
 inline constexpr int kMaxTextureSize = 8192;
+// A cluster texture's LOD 0 side: a power of two, at least one texel at the
+// coarsest of `lod_count` LODs, at most kMaxTextureSize.
+inline bool valid_texture_side(std::int64_t side, int lod_count) {
+  return side >= (std::int64_t{1} << (lod_count - 1)) && side <= kMaxTextureSize && (side & (side - 1)) == 0;
+}
 inline constexpr std::uint32_t kMetaHasUvs = 1, kMetaHasTextures = 2, kMetaHasOcclusion = 4;
 inline constexpr unsigned kKnownCodecs =
     kCodecZstd | kCodecMeshoptVertex | kCodecMeshoptIndex | kCodecQuantized | kCodecTexelPredict;

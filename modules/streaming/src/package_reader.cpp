@@ -59,6 +59,15 @@ bool hash_mismatch(const void* data, std::size_t size, std::uint64_t expected) {
   return kVerifyChecksums && XXH64(data, size, 0) != expected;
 }
 
+// A texture (or CBH atlas) chunk's bytes, the albedo then the normal map, as two side^2 RGBA8 images.
+void split_albedo_normal(const std::vector<std::byte>& raw, int side, Image8& albedo, Image8& normal) {
+  albedo = Image8(side, side, 4);
+  normal = Image8(side, side, 4);
+  const std::size_t half = raw.size() / 2;
+  std::memcpy(albedo.pixels.data(), raw.data(), half);
+  std::memcpy(normal.pixels.data(), raw.data() + half, half);
+}
+
 }  // namespace
 
 // ---- reader -------------------------------------------------------------------
@@ -232,8 +241,7 @@ Result<Package> Package::open(const std::filesystem::path& path) {
       std::uint32_t side = 0;
       if (!m.get(side) || !m.get(ci.chart_texels) || !m.get(ci.stretch))
         return make_error(name, p.describe(meta_entry) + ": too short");
-      // A power of two, at least 1 texel at the coarsest LOD, at most kMaxTextureSize.
-      if (side < (1u << (lod_count - 1)) || side > std::uint32_t(kMaxTextureSize) || (side & (side - 1)) != 0)
+      if (!valid_texture_side(side, int(lod_count)))
         return make_error(name, p.describe(meta_entry) + ": cluster " + std::to_string(c) + " has a bad texture side " +
                                     std::to_string(side));
       // Infinite where a chart has a flipped or degenerate UV triangle (pb_texture::Chart::stretch).
@@ -330,11 +338,7 @@ Result<TextureLod> Package::read_texture(std::uint32_t cluster, int lod) const {
   auto raw = read_raw(*find(cluster, lod, ChunkKind::kTexture));  // open() checked it is there, of this size
   if (!raw) return raw.error();
   TextureLod out;
-  out.albedo = Image8(side, side, 4);
-  out.normal = Image8(side, side, 4);
-  const std::size_t half = raw->size() / 2;
-  std::memcpy(out.albedo.pixels.data(), raw->data(), half);
-  std::memcpy(out.normal.pixels.data(), raw->data() + half, half);
+  split_albedo_normal(*raw, side, out.albedo, out.normal);
   if (info_.occlusion_channels > 0) {
     const int o = occlusion_side(info_.clusters[cluster].texture_size, lod);
     auto occlusion = read_raw(*find(cluster, lod, ChunkKind::kTextureOcclusion));
@@ -349,18 +353,9 @@ Result<Package::CbhAtlas> Package::read_cbh_atlas() const {
   if (atlas_entry_ < 0) return make_error(path_.string(), "the package has no CBH atlas");
   auto raw = read_raw(entries_[static_cast<std::size_t>(atlas_entry_)]);  // open() checked its size
   if (!raw) return raw.error();
-  const int side = info_.cbh_atlas_size;
-  CbhAtlas out{Image8(side, side, 4), Image8(side, side, 4)};
-  const std::size_t half = raw->size() / 2;
-  std::memcpy(out.albedo.pixels.data(), raw->data(), half);
-  std::memcpy(out.normal.pixels.data(), raw->data() + half, half);
+  CbhAtlas out;
+  split_albedo_normal(*raw, info_.cbh_atlas_size, out.albedo, out.normal);
   return out;
-}
-
-std::size_t LodChunks::bytes() const {
-  std::size_t n = indices.size() + fine.size() + coarse.size() + parents.size() + ambient.size() + ambient_coarse.size();
-  for (const TextureLod& t : textures) n += t.bytes();
-  return n;
 }
 
 Result<LodChunks> Package::read_lod(std::uint32_t cluster, int lod, bool textures) const {
@@ -381,8 +376,6 @@ Result<LodChunks> Package::read_lod(std::uint32_t cluster, int lod, bool texture
     if (auto r = read_into(ChunkKind::kAmbient, out.ambient); !r) return r.error();
     if (auto r = read_into(ChunkKind::kAmbientCoarse, out.ambient_coarse); !r) return r.error();
   }
-  out.vertex_count = static_cast<std::uint32_t>(out.fine.size() / kVertexBytes);
-  out.index_count = static_cast<std::uint32_t>(out.indices.size() / 4);
   // Every index a vertex of this LOD, every parent one of the next coarser LOD's.
   auto in_range = [](const std::vector<std::byte>& u32s, std::uint32_t limit) {
     for (std::size_t at = 0; at + 4 <= u32s.size(); at += 4) {
@@ -392,7 +385,7 @@ Result<LodChunks> Package::read_lod(std::uint32_t cluster, int lod, bool texture
     }
     return true;
   };
-  if (!in_range(out.indices, out.vertex_count))
+  if (!in_range(out.indices, out.vertex_count()))
     return make_error(path_.string(), describe(*find(cluster, lod, ChunkKind::kIndices)) + ": index out of range");
   const std::uint32_t parent_vertices = info_.clusters[cluster].lods[std::min(lod + 1, info_.lod_count - 1)].vertices;
   if (!in_range(out.parents, parent_vertices))

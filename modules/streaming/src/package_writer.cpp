@@ -83,16 +83,15 @@ struct PackageWriter::State {
     auto bad = [&](const std::string& what) { return make_error(path.string(), name + what); };
     if (c.lods.size() != std::size_t(layout.lod_count))
       return bad(" has " + std::to_string(c.lods.size()) + " LODs, the package " + std::to_string(layout.lod_count));
-    const bool ambient = !c.lods.front().ambient.empty();
-    if (this->ambient >= 0 && int(ambient) != this->ambient)
-      return bad(std::string(ambient ? " has" : " has no") + " ambient stream, unlike cluster 0");
+    const bool has_ambient = !c.lods.front().ambient.empty();
+    if (ambient >= 0 && int(has_ambient) != ambient)
+      return bad(std::string(has_ambient ? " has" : " has no") + " ambient stream, unlike cluster 0");
     const bool textured = c.texture_size > 0;
     if (textures >= 0 && int(textured) != textures)
       return bad(std::string(textured ? " has" : " has no") + " texture, unlike cluster 0");
     const int lods = layout.lod_count;
     if (textured) {
-      if (c.texture_size < (1 << (lods - 1)) || c.texture_size > kMaxTextureSize ||
-          (c.texture_size & (c.texture_size - 1)) != 0)
+      if (!valid_texture_side(c.texture_size, lods))
         return bad(" texture: side " + std::to_string(c.texture_size) + " is not a power of two in [2^" +
                    std::to_string(lods - 1) + ", " + std::to_string(kMaxTextureSize) + "]");
       if (c.occlusion_channels < 0 || c.occlusion_channels > 4)
@@ -107,7 +106,7 @@ struct PackageWriter::State {
       const std::size_t vertices = l.fine.size() / kVertexBytes;
       if (l.fine.size() % kVertexBytes != 0 || l.coarse.size() != l.fine.size() || l.parents.size() != vertices * 4 ||
           l.indices.size() % 4 != 0 || l.ambient.size() != l.ambient_coarse.size() ||
-          (ambient && l.ambient.size() != vertices * kAmbientBytes) || (!ambient && !l.ambient.empty()))
+          (has_ambient && l.ambient.size() != vertices * kAmbientBytes) || (!has_ambient && !l.ambient.empty()))
         return bad(at + ": buffers of different sizes");
       if (textured &&
           (l.texture.size() != texture_layout(c.texture_size, lod).bytes() ||
