@@ -57,6 +57,9 @@ class Reader {
   // one that were not read; nullptr after the last one, or when skipping failed
   // (then failed() says so).
   const Element* next_element();
+  // Reads past the current element's records not read yet (an element the caller
+  // does not need); false when that failed (failed() says why).
+  bool skip_records();
   // Starts the current element's next record; false after its last one.
   bool next_record();
   std::uint64_t record() const;  // index of the current record in its element

@@ -280,16 +280,20 @@ const Header& Reader::header() const { return state_->header; }
 const Element* Reader::next_element() {
   State& s = *state_;
   if (s.error) return nullptr;
-  if (s.element > 0) {
-    const Element& element = s.current();
-    while (next_record())
-      for (const Property& p : element.properties)
-        if (!skip(p)) return nullptr;
-  }
+  if (s.element > 0 && !skip_records()) return nullptr;
   if (s.element == s.header.elements.size()) return nullptr;
   ++s.element;
   s.records = 0;
   return &s.current();
+}
+
+bool Reader::skip_records() {
+  if (state_->element == 0) return !state_->error;
+  const Element& element = state_->current();
+  while (next_record())
+    for (const Property& p : element.properties)
+      if (!skip(p)) return false;
+  return !state_->error;
 }
 
 bool Reader::next_record() {

@@ -115,12 +115,6 @@ void read_faces(ply::Reader& in, const ply::Element& element, RawMeshImporter& r
   }
 }
 
-void skip_records(ply::Reader& in, const ply::Element& element) {
-  while (in.next_record())
-    for (const ply::Property& prop : element.properties)
-      if (!in.skip(prop)) return;
-}
-
 }  // namespace
 
 Result<void> read_ply_polygons(const std::filesystem::path& path, std::string_view subject, RawMeshImporter& raw) {
@@ -139,7 +133,7 @@ Result<void> read_ply_polygons(const std::filesystem::path& path, std::string_vi
     } else if (element->name == "face") {
       read_faces(in, *element, raw);
     } else {
-      skip_records(in, *element);
+      in.skip_records();  // failures are named below
     }
     if (in.failed()) {
       if (!in.truncated()) return in.error();

@@ -312,9 +312,7 @@ Result<ScanResult> scan(const std::filesystem::path& input, SpillFile& spill, co
       break;  // elements after the faces are not needed
     } else {
       // Another element (edges, materials): read past it.
-      while (reader.next_record())
-        for (const ply::Property& prop : element.properties)
-          if (!reader.skip(prop)) return reader.error();
+      if (!reader.skip_records()) return reader.error();
     }
   }
   if (reader.failed()) return reader.error();
