@@ -24,3 +24,19 @@ add_test(NAME install.each_tier_comes_alone
     -DINSPECT=$<TARGET_FILE:ictinus-inspect>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
 set_tests_properties(install.each_tier_comes_alone PROPERTIES LABELS install TIMEOUT 900)
+
+# The docs as a reader uses them, against the same kind of scratch install: every
+# ```cpp block of README.md, docs/*.md, modules/*/README.md and samples/*/README.md
+# compiles as it stands, against every tier; README.md's CMakeLists.txt builds.
+get_property(all_tiers GLOBAL PROPERTY ICTINUS_TIERS)
+string(REPLACE ";" "," all_tiers "${all_tiers}")
+add_test(NAME install.doc_examples_compile
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/doc_examples
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DPROJECT_DIR=${CMAKE_CURRENT_SOURCE_DIR}/doc_examples
+    -DGENERATOR=${CMAKE_GENERATOR}
+    "-DTIERS=${all_tiers}"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_doc_examples.cmake)
+set_tests_properties(install.doc_examples_compile PROPERTIES LABELS install TIMEOUT 600)
