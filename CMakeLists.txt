@@ -53,6 +53,7 @@ ictinus_check_headers()
 if(ICTINUS_BUILD_SAMPLES OR ICTINUS_BUILD_TOOLS OR ICTINUS_BUILD_TESTS)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json REQUIRED)
+  add_subdirectory(tools/common)
 endif()
 
 if(ICTINUS_BUILD_SAMPLES)

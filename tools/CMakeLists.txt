@@ -2,7 +2,7 @@
 
 # ictinus-pack: mesh -> progressive-buffer package (pb_geometry).
 add_executable(ictinus-pack ictinus-pack/main.cpp)
-target_link_libraries(ictinus-pack PRIVATE ictinus::pipeline ictinus::pb_texture_bake ictinus::shlight_bake CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(ictinus-pack PRIVATE ictinus::pipeline ictinus::pb_texture_bake ictinus::shlight_bake ictinus_cli nlohmann_json::nlohmann_json)
 target_compile_options(ictinus-pack PRIVATE ${ICTINUS_WARNINGS})
 set_target_properties(ictinus-pack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS ictinus-pack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -3,15 +3,15 @@
 # types with their small operations), and core_io, the readers and writers of
 # meshes and images behind the heavy libraries.
 ictinus_add_module(NAME core
-  HEADERS bounds.hpp camera.hpp hash.hpp image.hpp lod.hpp log.hpp math.hpp memory.hpp mesh.hpp mesh_ops.hpp parallel.hpp
+  HEADERS bounds.hpp camera.hpp hash.hpp image.hpp lod.hpp log.hpp math.hpp memory.hpp mesh.hpp mesh_ops.hpp output_file.hpp parallel.hpp
           bytes.hpp result.hpp strided_view.hpp
   PUBLIC glm::glm
   FIND glm)
 
 ictinus_add_module(NAME core_io
-  HEADERS mesh_io.hpp image_io.hpp ply.hpp
+  HEADERS mesh_io.hpp image_io.hpp obj.hpp ply.hpp
   SOURCES src/mesh_io.cpp src/mesh_import.cpp src/read_ply.cpp src/read_obj.cpp src/read_off.cpp src/read_gltf.cpp
-          src/write_mesh.cpp src/ply.cpp src/image_io.cpp
+          src/write_mesh.cpp src/obj.cpp src/ply.cpp src/image_io.cpp
   PUBLIC ictinus::core
   PRIVATE OpenMeshCore TinyGLTF::TinyGLTF OpenEXR::OpenEXR opencv_core opencv_imgproc opencv_imgcodecs
   FIND OpenMesh TinyGLTF OpenEXR OpenCV)

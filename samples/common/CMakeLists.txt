@@ -6,6 +6,6 @@ add_library(ictinus_sample_common STATIC app.cpp camera_path.cpp)
 target_include_directories(ictinus_sample_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(ictinus_sample_common PRIVATE ${ICTINUS_WARNINGS})
 target_link_libraries(ictinus_sample_common
-  PUBLIC ictinus::core ictinus::core_io ictinus::gl ictinus::gl_capture CLI11::CLI11 nlohmann_json::nlohmann_json
+  PUBLIC ictinus::core ictinus::core_io ictinus::gl ictinus::gl_capture ictinus_cli nlohmann_json::nlohmann_json
   PUBLIC PkgConfig::imgui
   PRIVATE glfw)

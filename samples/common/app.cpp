@@ -1,7 +1,10 @@
 #include "app.hpp"
 
+#include <cli.hpp>
+
 #include <ictinus/core/image.hpp>
 #include <ictinus/core/image_io.hpp>
+#include <ictinus/core/output_file.hpp>
 #include <ictinus/gl/capture.hpp>
 #include <ictinus/gl/gl.hpp>
 
@@ -16,7 +19,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <numeric>
 
 namespace ictinus::samples {
@@ -57,7 +59,9 @@ nlohmann::json to_json(const Summary& s) { return {{"mean", s.mean}, {"p50", s.p
 }  // namespace
 
 App::App(std::string name, std::string description)
-    : name_(std::move(name)), cli_(std::make_unique<CLI::App>(description, name_)) {}
+    : name_(std::move(name)), cli_(std::make_unique<CLI::App>(description, name_)) {
+  cli::show_defaults(*cli_);
+}
 
 App::~App() = default;
 
@@ -70,7 +74,7 @@ std::optional<int> App::parse(int argc, char** argv) {
   cli.add_option("--frames", options_.frames,
                  "frames to render; headless default: the camera path at 30 fps, 120 for a video, else 1; "
                  "windowed default: until the window closes")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 10000000));
   cli.add_option("--camera-path", options_.camera_path,
                  "JSON camera path (docs/file_formats.md), sampled evenly over --frames");
   cli.add_option("--capture", options_.capture, "out.png (last frame) | out_dir/ (every frame) | out.mp4 (video)");
@@ -329,8 +333,10 @@ int App::run(const RenderFunction& render, const HudFunction& hud, const Prepare
     ImGui_ImplGlfw_Shutdown();
     ImGui::DestroyContext();
   }
-  if (video)
+  if (video) {
+    if (auto finished = video->finish(); !finished) return fail(finished.error());
     std::printf("%s: wrote %d frames to %s\n", name_.c_str(), video->frames_written(), options_.capture.c_str());
+  }
   if (auto written = write_stats(); !written) return fail(written.error());
   return 0;
 }
@@ -357,10 +363,7 @@ Result<void> App::write_stats() const {
                                 {"gpu_frames_measured", gpu.size()},
                                 {"triangles_mean", summarize(triangles).mean},
                                 {"draw_calls_mean", summarize(draws).mean}}}};
-  std::ofstream out(options_.stats);
-  out << doc.dump(2) << '\n';
-  if (!out) return make_error(options_.stats, "cannot write stats");
-  return {};
+  return write_file(options_.stats, doc.dump(2) + "\n");
 }
 
 }  // namespace ictinus::samples

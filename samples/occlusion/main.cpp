@@ -7,6 +7,7 @@
 //
 //   occlusion_sample [MESH] [--no-occlusion] [--debug-view probes] [common options]
 #include <app.hpp>
+#include <cli.hpp>
 #include <shapes.hpp>
 
 #include <ictinus/core/mesh.hpp>
@@ -106,11 +107,11 @@ int main(int argc, char** argv) {
   float motion_margin = 4.0f, probe_margin = 0.25f;
   app.cli()
       .add_option("--motion-margin", motion_margin, "probe boxes grow by this times the eye's movement per frame")
-      ->check(CLI::NonNegativeNumber)
+      ->check(cli::finite_range(0.0, 1e3))
       ->capture_default_str();
   app.cli()
       .add_option("--probe-margin", probe_margin, "probe boxes grow by this much (world units) on every side")
-      ->check(CLI::NonNegativeNumber)
+      ->check(cli::finite_range(0.0, 1e6))
       ->capture_default_str();
   if (auto exit = app.parse(argc, argv)) return *exit;
 

@@ -7,6 +7,7 @@
 #include <cache.hpp>
 #include <camera_path.hpp>
 #include <checks.hpp>
+#include <cli.hpp>
 
 #include <ictinus/core/result.hpp>
 #include <ictinus/scene/parthenon.hpp>
@@ -32,6 +33,7 @@ struct DemoOptions {
 
 // The demo's options on `cli`, with their defaults from `o`.
 inline void add_demo_options(CLI::App& cli, DemoOptions& o) {
+  using cli::finite_range;
   cli.add_option("--triangles", o.scene_settings.triangles, "triangles of the generated Parthenon (50000 .. 200000000)")
       ->default_val(o.scene_settings.triangles);
   cli.add_option("--seed", o.scene_settings.seed, "seed of the generated scene's weathering")
@@ -43,14 +45,15 @@ inline void add_demo_options(CLI::App& cli, DemoOptions& o) {
   cli.add_option("--cluster-radius", o.scene_settings.cluster_radius,
                  "largest cluster radius of the generated scene (m): bounds the smallest safe LOD band")
       ->default_val(o.scene_settings.cluster_radius)
-      ->check(CLI::Range(0.25f, 1000.0f));
+      ->check(finite_range(0.25, 1000.0));
   cli.add_flag("--no-textures", o.no_textures,
                "the generated scene without baked textures: the marble procedural in the shader, no texture LOD");
   cli.add_option("--cache", o.cache_option,
                  "folder for the generated scene and sky (default: " + samples::cache_root().string() + ")");
   cli.add_option("--time-of-day", o.time_of_day,
                  "solar time HH:MM, 06:00 .. 19:00 (default: the day passes from 07:00 to 18:30 along the path)");
-  cli.add_option("--day-speed", o.day_speed, "windowed: sky minutes per second (0: the slider only)");
+  cli.add_option("--day-speed", o.day_speed, "windowed: sky minutes per second (0: the slider only)")
+      ->check(finite_range(0.0, 1e4));
   cli.add_flag("--brute-force", o.brute_force,
                "the baseline: every cluster at full detail, one draw each, no culling, no streaming");
   cli.add_option("--instances", o.instances,
@@ -63,8 +66,7 @@ inline void add_demo_options(CLI::App& cli, DemoOptions& o) {
   cli.add_flag("--no-statues", o.no_statues, "no statues");
   cli.add_option("--statue-fade", o.statue_fade,
                  "the statues' lighting: 0 as in the museum, 1 as on the pediment (default: fading to and fro)")
-      ->check(CLI::Range(0.0f, 1.0f));
-  using samples::finite_range;
+      ->check(finite_range(0.0, 1.0));
   cli.add_option("--system-budget", o.system_mb, "system memory for streamed buffers, MB")
       ->check(finite_range(1.0, 1e6))
       ->default_val(o.system_mb);
@@ -87,7 +89,9 @@ inline void add_demo_options(CLI::App& cli, DemoOptions& o) {
   cli.add_flag("--settle", o.settle,
                "headless: before each frame, wait (up to 10 s, not counted in the frame time) until every buffer "
                "the view wants is resident, as if the path were flown at an interactive frame rate");
-  cli.add_option("--shadow-map", o.shadow_map, "shadow map texels per side")->default_val(o.shadow_map);
+  cli.add_option("--shadow-map", o.shadow_map, "shadow map texels per side")
+      ->default_val(o.shadow_map)
+      ->check(CLI::Range(16, 16384));
   cli.add_option("--exposure", o.exposure, "scale before tone mapping")
       ->check(finite_range(1e-6, 1e6))
       ->default_val(o.exposure);

@@ -1,5 +1,7 @@
 #include "prepare.hpp"
 
+#include <cache.hpp>
+
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/mesh_io.hpp>
 #include <ictinus/pipeline/pack_scene.hpp>
@@ -9,7 +11,6 @@
 #include <ictinus/videosky/sidecar.hpp>
 #include <ictinus/videosky/sky_model.hpp>
 
-#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,30 +24,6 @@ namespace ictinus::parthenon {
 namespace fs = std::filesystem;
 
 namespace {
-
-// Makes `folder` by calling make(scratch) on a scratch folder beside it, then
-// renaming the scratch into place: over an outdated or damaged folder, but not over
-// a sound one another run made meanwhile (`sound(folder)` says which).
-template <class Sound, class Make>
-Result<void> build_once(const fs::path& folder, Sound&& sound, Make&& make) {
-  std::error_code ec;
-  const fs::path scratch = folder.parent_path() / (folder.filename().string() + ".tmp" + std::to_string(::getpid()));
-  fs::remove_all(scratch, ec);
-  fs::create_directories(scratch, ec);
-  if (ec) return make_error(scratch.string(), "cannot create the cache folder: " + ec.message());
-  if (auto made = make(scratch); !made) {
-    fs::remove_all(scratch, ec);
-    return made.error();
-  }
-  if (sound(folder)) {  // another run got there first
-    fs::remove_all(scratch, ec);
-    return {};
-  }
-  fs::remove_all(folder, ec);
-  fs::rename(scratch, folder, ec);
-  if (ec) fs::remove_all(scratch, ec);
-  return {};
-}
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -73,7 +50,7 @@ Result<fs::path> prepare_scene(const fs::path& cache, const SceneSettings& setti
   if (sound(folder)) return package;
   reporter.info("parthenon_demo: preparing the scene (" + std::to_string(settings.triangles) + " triangles) into " +
                 folder.string() + "; this happens once");
-  auto made = build_once(folder, sound, [&](const fs::path& scratch) -> Result<void> {
+  auto made = samples::build_once(folder, sound, [&](const fs::path& scratch) -> Result<void> {
     const auto start = std::chrono::steady_clock::now();
     scene::ParthenonOptions options;
     options.triangles = settings.triangles;
@@ -117,7 +94,7 @@ Result<fs::path> prepare_statue(const fs::path& cache, const fs::path& mesh_path
   };
   if (sound(folder)) return package;
   reporter.info("parthenon_demo: preparing the statue " + mesh_path.string() + " into " + folder.string());
-  auto made = build_once(folder, sound, [&](const fs::path& scratch) -> Result<void> {
+  auto made = samples::build_once(folder, sound, [&](const fs::path& scratch) -> Result<void> {
     auto mesh = load_mesh(mesh_path, {}, reporter);
     if (!mesh) return mesh.error();
     // Longer side along x (a quarter turn about y), then scaled and set on the origin.
@@ -182,7 +159,7 @@ Result<fs::path> prepare_sky(const fs::path& cache, const Reporter& reporter) {
   };
   if (sound(folder)) return sidecar;
   reporter.info("parthenon_demo: generating the day's sky into " + folder.string() + "; this happens once");
-  auto made = build_once(folder, sound, [&](const fs::path& scratch) -> Result<void> {
+  auto made = samples::build_once(folder, sound, [&](const fs::path& scratch) -> Result<void> {
     videosky::DayOptions day;
     day.frames = DayClock::kFrames;
     day.start_solar_h = DayClock::kFirstHour;

@@ -4,6 +4,7 @@
 // LODs red (finest) to green (coarsest) blended by the geomorph weight, as in
 // the talk's picture; `--no-geomorph` shows the popping the morph removes.
 #include <app.hpp>
+#include <cli.hpp>
 
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/mesh_io.hpp>
@@ -47,15 +48,15 @@ int main(int argc, char** argv) {
   cli.add_option("--force-lod", draw.force_lod, "draw every cluster at this LOD, unmorphed")
       ->check(CLI::Range(0, kMaxLods - 1));
   cli.add_option("--lod-k", k, "LOD distance scale k: where LOD 0 ends (default: the smallest safe k, 2r/(1-s))")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::finite_range(1e-6, 1e9));
   cli.add_option("--lod-s", draw.bands.s, "morph zone: last fraction s of each band")
-      ->check(CLI::Range(0.01f, 0.99f))
+      ->check(cli::finite_range(0.01, 0.99))
       ->default_val(0.5f);
   cli.add_option("--lods", build.lod_count, "LODs to build from a mesh")
       ->check(CLI::Range(1, kMaxLods))
       ->default_val(build.lod_count);
   cli.add_option("--cluster-triangles", build.cluster_triangles, "target triangles per cluster when building")
-      ->check(CLI::PositiveNumber)
+      ->check(CLI::Range(16, 1 << 30))
       ->default_val(build.cluster_triangles);
   cli.add_flag("--parent-index", parent_index, "fetch parents through an index instead of a duplicated coarse buffer");
   if (auto exit = app.parse(argc, argv)) return *exit;

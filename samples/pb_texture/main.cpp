@@ -9,6 +9,7 @@
 // Embree caster) that scale the ambient term, `--debug-view occlusion` shows them.
 #include <app.hpp>
 #include <cache.hpp>
+#include <cli.hpp>
 #include <packages.hpp>
 
 #include <ictinus/pb_texture/gl_renderer.hpp>
@@ -87,9 +88,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"two-fetch", "one-fetch"}));
   cli.add_flag("--no-normal-map", no_normal_map, "shade with vertex normals instead of the baked normal map");
   cli.add_option("--lod-k", k, "LOD distance scale k (default: the smallest safe k, 2r/(1-s))")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::finite_range(1e-6, 1e9));
   cli.add_option("--lod-s", draw.bands.s, "morph zone: last fraction s of each band")
-      ->check(CLI::Range(0.01f, 0.99f))
+      ->check(cli::finite_range(0.01, 0.99))
       ->default_val(0.5f);
   cli.add_option("--lods", build.lod_count, "LODs to build from a mesh")
       ->check(CLI::Range(1, pb_geometry::kMaxLods))

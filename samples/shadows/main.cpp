@@ -8,6 +8,7 @@
 //   shadows_sample [MESH] [--pcf 1|4|16] [--amortized] [--no-edge-blur]
 //                  [--sun-elevation DEG] [--sun-azimuth DEG] [--debug-view shadow] [common options]
 #include <app.hpp>
+#include <cli.hpp>
 
 #include "scene.hpp"
 
@@ -46,18 +47,19 @@ int main(int argc, char** argv) {
   app.cli().add_flag("--no-edge-blur", no_edge_blur, "skip the selective blur of shadow edges");
   app.cli()
       .add_option("--sun-elevation", elevation, "sun above the horizon, degrees")
-      ->check(CLI::Range(0.5f, 90.0f))
+      ->check(cli::finite_range(0.5, 90.0))
       ->capture_default_str();
   app.cli()
       .add_option("--sun-azimuth", azimuth, "sun's compass angle from -z towards +x, degrees")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli::finite_range(-360.0, 360.0));
   app.cli()
       .add_option("--shadow-map-size", map_size, "shadow map texels per side")
       ->check(CLI::Range(16, 16384))
       ->capture_default_str();
   app.cli()
       .add_option("--filter-radius", radius, "Poisson disk radius, shadow-map texels")
-      ->check(CLI::PositiveNumber)
+      ->check(cli::finite_range(0.01, 1000.0))
       ->capture_default_str();
   app.cli()
       .add_option("--fit", fit_mode, "fit the map to the view frustum (snapped) or to the whole scene")

@@ -11,6 +11,7 @@
 // (ICTINUS_DATA_DIR, default .cache/data) in order, fading from one to the next.
 #include <app.hpp>
 #include <cache.hpp>
+#include <cli.hpp>
 
 #include <ictinus/core/image_io.hpp>
 #include <ictinus/core/mesh.hpp>
@@ -141,18 +142,18 @@ int main(int argc, char** argv) {
       ->needs("--sky");
   cli.add_option("--fade", fixed_fade,
                  "hold the fade between the first two skies at this weight (0: --sky, 1: --sky-b)")
-      ->check(CLI::Range(0.0f, 1.0f));
+      ->check(cli::finite_range(0.0, 1.0));
   cli.add_option("--rays", bake_options.rays_per_vertex, "AO rays per vertex")
       ->check(CLI::Range(1, 65536))
       ->capture_default_str();
   cli.add_option("--exposure", shading.exposure, "multiplies the HDR radiance before the tone map")
-      ->check(CLI::PositiveNumber)
+      ->check(cli::finite_range(1e-6, 1e6))
       ->capture_default_str();
   cli.add_option("--haze", shading.haze_density, "haze density per unit of mesh height")
-      ->check(CLI::NonNegativeNumber)
+      ->check(cli::finite_range(0.0, 1e6))
       ->capture_default_str();
   cli.add_option("--seconds-per-sky", seconds_per_sky, "windowed: time on each sky, the fade included")
-      ->check(CLI::PositiveNumber)
+      ->check(cli::finite_range(0.001, 1e6))
       ->capture_default_str();
   if (auto exit = app.parse(argc, argv)) return *exit;
 

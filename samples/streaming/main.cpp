@@ -9,6 +9,7 @@
 // texture towards the next coarser LOD's by the geomorph weight (pb_texture).
 #include <app.hpp>
 #include <checks.hpp>
+#include <cli.hpp>
 #include <packages.hpp>
 
 #include <ictinus/pipeline/gl_streamer.hpp>
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
   int instances = 1, cluster_triangles = 2048;
   double pace_ms = 0.0;
   CLI::App& cli = app.cli();
-  using samples::finite_range;
+  using cli::finite_range;
   cli.add_option("--system-budget", system_mb, "system memory for decoded buffers, MB")
       ->check(finite_range(0.001, 1e6))
       ->default_val(system_mb);

@@ -8,8 +8,9 @@
 //   videosky_sample [SKY.isky] [--speed F] [--time T] [--exposure E] [--no-flow]
 //                   [--debug-view flow|reduced] [common options]
 #include <app.hpp>
-#include <checks.hpp>
 #include <cache.hpp>
+#include <checks.hpp>
+#include <cli.hpp>
 
 #include <ictinus/gl/gl.hpp>
 #include <ictinus/gl/objects.hpp>
@@ -23,7 +24,6 @@
 
 #include <imgui.h>
 
-#include <unistd.h>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -79,24 +79,23 @@ void add_sphere(std::vector<Vertex>& v, vec3 centre, float radius, vec3 albedo) 
 Result<fs::path> default_sky() {
   const fs::path cache = samples::cache_root();
   const fs::path dir = cache / "videosky_default_day_v2";
-  if (fs::exists(dir / "sky.isky") && read_sidecar(dir / "sky.isky").ok()) return dir / "sky.isky";
-  std::error_code ec;
-  const fs::path scratch = cache / ("videosky_default_day_tmp_" + std::to_string(::getpid()));
-  fs::create_directories(scratch, ec);
-  if (ec) return make_error(scratch.string(), "cannot create the cache folder: " + ec.message());
+  const auto sound = [](const fs::path& f) { return fs::exists(f / "sky.isky") && read_sidecar(f / "sky.isky").ok(); };
+  if (sound(dir)) return dir / "sky.isky";
   std::fprintf(stderr, "videosky_sample: generating the default day into %s\n", dir.string().c_str());
-  DayOptions day;
-  day.frames = 24;
-  day.width = 256;
-  day.supersample = 2;
-  std::vector<ImageF> frames;
-  for (int i = 0; i < day.frames; ++i) frames.push_back(render_sky_frame(day, 60.0f * float(i) * day.interval_min));
-  EncodeOptions options;
-  options.size = 256;
-  auto report = encode_sky(frames, scratch / "sky.isky", options, {}, Reporter::stderr_reporter());
-  if (!report) return report.error();
-  fs::rename(scratch, dir, ec);  // fails harmlessly if another run got there first
-  if (ec) fs::remove_all(scratch, ec);
+  auto made = samples::build_once(dir, sound, [](const fs::path& scratch) -> Result<void> {
+    DayOptions day;
+    day.frames = 24;
+    day.width = 256;
+    day.supersample = 2;
+    std::vector<ImageF> frames;
+    for (int i = 0; i < day.frames; ++i) frames.push_back(render_sky_frame(day, 60.0f * float(i) * day.interval_min));
+    EncodeOptions options;
+    options.size = 256;
+    auto report = encode_sky(frames, scratch / "sky.isky", options, {}, Reporter::stderr_reporter());
+    if (!report) return report.error();
+    return {};
+  });
+  if (!made) return made.error();
   return dir / "sky.isky";
 }
 
@@ -110,7 +109,7 @@ int main(int argc, char** argv) {
   float speed = 4.0f, exposure = 4.0f;
   double start_time = 2.0;
   bool no_flow = false;
-  using samples::finite_range;
+  using cli::finite_range;
   app.cli()
       .add_option("--speed", speed, "input frames per second of playback")
       ->check(finite_range(-1e6, 1e6))

@@ -3,6 +3,7 @@ ictinus_add_test(NAME core
     math_test.cpp
     mesh_io_test.cpp
     image_io_test.cpp
+    output_file_test.cpp
   LIBS ictinus::core ictinus::core_io OpenEXR::OpenEXR opencv_core opencv_imgcodecs
 )
 

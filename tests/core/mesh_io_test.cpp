@@ -5,6 +5,7 @@
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh_ops.hpp>
+#include <ictinus/core/obj.hpp>
 #include <ictinus/core/ply.hpp>
 
 #include <gtest/gtest.h>
@@ -809,7 +810,7 @@ TEST(MeshErrors, IndexOutOfRangeIsNamed) {
   expect_error(load_mesh(off), off, "refers to vertex 7");
   const fs::path obj = temp_path("bad_index.obj");
   write_file(obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
-  expect_error(load_mesh(obj), obj, "refers to vertex 8");  // OBJ counts from 1
+  expect_error(load_mesh(obj), obj, "line 4: f 1 2 9: corner 3 '9': refers to vertex 9, and 3 are defined so far");
 }
 
 TEST(MeshErrors, NoTrianglesIsAnError) {
@@ -829,6 +830,100 @@ TEST(MeshErrors, GarbageIsAnErrorNotACrash) {
     ASSERT_FALSE(mesh.ok()) << name;
     EXPECT_NE(mesh.error().message.find(name), std::string::npos) << mesh.error().message;
   }
+}
+
+TEST(MeshErrors, AnUnreadableFileSaysSoNotThatItIsCorrupt) {
+  const fs::path path = temp_path("locked.ply");
+  write_file(path, "ply\nformat ascii 1.0\nend_header\n");
+  fs::permissions(path, fs::perms::none);
+  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {  // root reads it anyway
+    std::fclose(f);
+    GTEST_SKIP() << "this user reads files without permission (root)";
+  }
+  expect_error(load_mesh(path), path, "cannot open: Permission denied");
+}
+
+TEST(MeshErrors, AFolderIsNotAMesh) {
+  const fs::path path = temp_path("folder.obj");
+  fs::create_directories(path);
+  expect_error(load_mesh(path), path, "not a regular file");
+}
+
+// --- the OBJ parser (ictinus/core/obj.hpp): strict, every error names its line -------
+
+TEST(ObjReader, WhatCannotBeParsedIsNamedByItsLineNotDroppedAndRenumbered) {
+  const std::string good = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n";
+  const struct {
+    const char* name;
+    std::string text, expected;
+  } cases[] = {
+      {"nan.obj", "v 0 0 0\nv nan 1 0\nv 0 1 0\nf 1 2 3\n", "line 2: v nan 1 0: value 1 'nan' is not a finite number"},
+      {"word.obj", "v 0 0 0\nv abc 1 0\nv 0 1 0\nf 1 2 3\n", "line 2: v abc 1 0: value 1 'abc' is not a number"},
+      {"huge.obj", "v 1e999 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "line 1: v 1e999 0 0: value 1 '1e999' is out of range"},
+      {"suffix.obj", good + "f 1 3 4x\n", "line 5: f 1 3 4x: corner 3 '4x': '4x' is not an index"},
+      {"zero.obj", good + "f 0 1 2\n", "line 5: f 0 1 2: corner 1 '0': index 0 (OBJ counts from 1)"},
+      {"back.obj", good + "f -1 -2 -5\n", "corner 3 '-5': refers to vertex -5, and 4 are defined so far"},
+      {"uv.obj", good + "vt 0 0\nf 1/1 2/2 3/1\n",
+       "line 6: f 1/1 2/2 3/1: corner 2 '2/2': refers to texture coordinate 2"},
+      {"short.obj", good + "v 1 2\nf 1 2 3\n", "line 5: v 1 2: 2 numbers, expected 3 to 7"},
+      {"two.obj", good + "f 1 2\n", "line 5: f 1 2: a face needs 3 or more corners, it has 2"},
+      {"slashes.obj", good + "vt 0 0\nvn 0 0 1\nf 1/1/1/1 2 3\n",
+       "line 7: f 1/1/1/1 2 3: corner 1 '1/1/1/1': more than v/vt/vn"},
+  };
+  for (const auto& c : cases) {
+    const fs::path path = temp_path(c.name);
+    write_file(path, c.text);
+    expect_error(load_mesh(path), path, c.expected);
+  }
+}
+
+TEST(ObjReader, RelativeIndicesColoursContinuationsAndWhatIsNotAMeshAreRead) {
+  const fs::path path = temp_path("rich.obj");
+  write_file(path,
+             "# a comment\nmtllib scene.mtl\no quad\ng side\ns 1\nusemtl stone\n"
+             "v 0 0 0 1 0 0\nv 1 0 0 0 255 0\nv 1 1 0 0 0 1 \\\n\n"  // colours 0-1 and 0-255; a continued line
+             "v 0 1 0 1 1 1 1\nvt 0 0\nvt 1 0 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n"
+             "f -4/-4/-1 -3/-3/-1 -2/-2/-1 -1/-1/-1 # a quad by relative indices\n"
+             "l 1 2\np 3\nvp 0.5\n");
+  MeshLoadReport report;
+  const Result<Mesh> mesh = load_mesh(path, {}, {}, &report);
+  ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+  EXPECT_EQ(mesh->triangle_count(), 2u);
+  EXPECT_EQ(mesh->vertex_count(), 4u);
+  ASSERT_EQ(mesh->colors.size(), 4u);
+  std::set<std::array<int, 3>> colours;  // linear, so only 0 and 1 survive exactly
+  for (const vec4& c : mesh->colors)
+    colours.insert({int(std::lround(c.x)), int(std::lround(c.y)), int(std::lround(c.z))});
+  EXPECT_EQ(colours, (std::set<std::array<int, 3>>{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}}));
+  ASSERT_EQ(mesh->uvs.size(), 4u);
+  for (std::size_t v = 0; v < 4; ++v) {  // u, v flipped to v = 0 at the top, from the vertex's own corner
+    const vec3 p = mesh->positions[v];
+    EXPECT_EQ(mesh->uvs[v], vec2(p.x, 1.0f - p.y)) << v;
+  }
+  for (const vec3& n : mesh->normals) EXPECT_EQ(n, vec3(0, 0, 1));
+}
+
+TEST(ObjReader, StreamsRecordsWithTheirLinesAndCounts) {
+  const fs::path path = temp_path("stream.obj");
+  write_file(path, "v 0 0 0\n\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n");
+  auto reader = obj::Reader::open(path);
+  ASSERT_TRUE(reader.ok()) << reader.error().message;
+  std::vector<std::pair<obj::Kind, std::uint64_t>> seen;
+  obj::Record r;
+  while (reader->next(r)) seen.emplace_back(r.kind, reader->line());
+  EXPECT_FALSE(reader->failed());
+  const std::vector<std::pair<obj::Kind, std::uint64_t>> expected{{obj::Kind::kVertex, 1},
+                                                                  {obj::Kind::kVertex, 3},
+                                                                  {obj::Kind::kVertex, 4},
+                                                                  {obj::Kind::kNormal, 5},
+                                                                  {obj::Kind::kFace, 6}};
+  EXPECT_EQ(seen, expected);
+  ASSERT_EQ(r.corners.size(), 3u);
+  EXPECT_EQ(r.corners[2].vertex, 2);
+  EXPECT_EQ(r.corners[2].texcoord, obj::Corner::kNone);
+  EXPECT_EQ(r.corners[2].normal, 0);
+  EXPECT_EQ(reader->vertices(), 3u);
+  EXPECT_EQ(reader->faces(), 1u);
 }
 
 // --- the PLY parser (ictinus/core/ply.hpp), shared with the out-of-core scan ---------

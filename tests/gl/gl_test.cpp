@@ -177,12 +177,30 @@ TEST_F(GlTest, VideoWriterWritesEveryFrame) {
       ASSERT_TRUE((*writer)->write(frame).ok());
     }
     EXPECT_FALSE((*writer)->write(Image8(32, 32, 4)).ok());  // wrong size is refused
+    EXPECT_FALSE(fs::exists(video)) << "the video appears only when finished";
+    ASSERT_TRUE((*writer)->finish().ok());
   }
   cv::VideoCapture reader(video.string());
   ASSERT_TRUE(reader.isOpened());
   int frames = 0;
   for (cv::Mat m; reader.read(m);) ++frames;
   EXPECT_EQ(frames, 7);
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << "left behind: " << entry.path();
+}
+
+TEST_F(GlTest, AVideoNeverFinishedLeavesThePreviousOne) {
+  const fs::path video = dir_ / "clip.mp4";
+  std::ofstream(video) << "the previous video";
+  {
+    auto writer = gl::VideoWriter::open(video, 64, 48);
+    ASSERT_TRUE(writer.ok()) << writer.error().message;
+    ASSERT_TRUE((*writer)->write(Image8(64, 48, 4, 9)).ok());
+  }  // an error path: destroyed unfinished
+  std::ifstream in(video);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "the previous video");
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << "left behind: " << entry.path();
 }
 
 }  // namespace

@@ -175,6 +175,43 @@ TEST_F(OutOfCoreTest, SeveralBlocksMatchInCoreAtLodZeroAndStayWatertight) {
   }
 }
 
+// A scan's usual flaws, across block cuts: fins on existing edges (non-manifold
+// edges), a duplicate face and a bow-tie vertex are repaired in the blocks that
+// hold them, said once, and packed; the faces the repair keeps are all there.
+TEST_F(OutOfCoreTest, AMessyScanIsRepairedInItsBlocksWithOneWarning) {
+  Mesh scan = pb_geometry::testing_meshes::icosphere(5);
+  const auto n = static_cast<std::uint32_t>(scan.positions.size());
+  scan.positions.insert(scan.positions.end(), {vec3(2, 2, 2), vec3(-2, 2, 2), vec3(3, 0, 0), vec3(3, 1, 0)});
+  for (std::size_t t : {0u, 5000u, 12000u, 19000u}) {  // fins spread over the blocks
+    const std::uint32_t a = scan.indices[3 * t], b = scan.indices[3 * t + 1];
+    scan.indices.insert(scan.indices.end(), {a, b, t % 2 ? n : n + 1});
+  }
+  scan.indices.insert(scan.indices.end(), {scan.indices[30], scan.indices[31], scan.indices[32]});  // duplicate
+  scan.indices.insert(scan.indices.end(), {scan.indices[3 * 9000], n + 2, n + 3});                  // bow tie
+  scan.normals.clear();
+  ASSERT_TRUE(save_mesh(dir_ / "scan.ply", scan));
+
+  std::vector<std::string> warnings;
+  Reporter reporter;
+  reporter.log = [&](LogLevel level, std::string_view text) {
+    if (level >= LogLevel::kWarning && text.find("repaired to a manifold") != std::string_view::npos)
+      warnings.emplace_back(text);
+  };
+  const OutOfCoreOptions options = options_for(scan.triangle_count(), 6);
+  auto report = pack_out_of_core(dir_ / "scan.ply", dir_ / "scan.ipb", options, reporter);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_GE(report->blocks, 4u);
+  ASSERT_EQ(warnings.size(), 1u) << "one warning for all blocks";
+  EXPECT_NE(warnings[0].find("scan.ply"), std::string::npos) << warnings[0];
+  EXPECT_EQ(report->repaired.duplicate_triangles, 1u);
+  EXPECT_GE(report->repaired.split_vertices, 4u) << "each fin's edge, and the bow tie";
+  auto package = Package::open(dir_ / "scan.ipb");
+  ASSERT_TRUE(package) << package.error().message;
+  auto all = pipeline::read_mesh(*package);
+  ASSERT_TRUE(all) << all.error().message;
+  EXPECT_EQ(triangles_at(*all, 0), scan.triangle_count() - 1) << "only the duplicate is gone";
+}
+
 std::vector<char> bytes_of(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};

@@ -53,7 +53,7 @@ TEST(PackScene, AnOutputThatIsTheInputIsRefusedAndTheInputKept) {
   EXPECT_EQ(bytes_of(input), before) << "the input is untouched";
   EXPECT_EQ(bytes_of(ipt_named), before);
   for (const auto& entry : fs::directory_iterator(dir))
-    EXPECT_EQ(entry.path().string().find(".partial-"), std::string::npos) << "left behind: " << entry.path();
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << "left behind: " << entry.path();
   fs::remove_all(dir);
 }
 

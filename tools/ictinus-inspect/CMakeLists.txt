@@ -1,5 +1,5 @@
 add_executable(ictinus-inspect main.cpp)
-target_link_libraries(ictinus-inspect PRIVATE ictinus::pipeline_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(ictinus-inspect PRIVATE ictinus::pipeline_io ictinus_cli nlohmann_json::nlohmann_json)
 target_compile_options(ictinus-inspect PRIVATE ${ICTINUS_WARNINGS})
 set_target_properties(ictinus-inspect PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS ictinus-inspect RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

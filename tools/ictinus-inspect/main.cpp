@@ -10,6 +10,7 @@
 #include <ictinus/streaming/package.hpp>
 
 #include <CLI/CLI.hpp>
+#include <cli.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
       "Prints the table of contents of a progressive-buffer package (.ipb) and checks it.\n"
       "Exit status 0: sound; 1: truncated, corrupt or of another version (the message names the chunk).",
       "ictinus-inspect");
+  cli::show_defaults(cli);
   std::string input;
   bool verify = false, json = false, chunks = false;
   cli.add_option("PACKAGE", input, "package written by ictinus-pack")->required();

@@ -28,15 +28,16 @@
 // one line naming the file and the problem and exits 1.
 #include <ictinus/core/lod.hpp>
 #include <ictinus/core/memory.hpp>
+#include <ictinus/core/output_file.hpp>
 #include <ictinus/pipeline/pack_scene.hpp>
 
 #include <CLI/CLI.hpp>
+#include <cli.hpp>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <optional>
 #include <string>
 
@@ -119,6 +120,12 @@ nlohmann::json package_json(const streaming::WriteReport& written, std::size_t i
           {"bytes_per_kind", kinds}};
 }
 
+nlohmann::json repaired_json(const ManifoldRepair& r) {
+  return {{"duplicate_triangles", r.duplicate_triangles},
+          {"split_vertices", r.split_vertices},
+          {"detached_triangles", r.detached_triangles}};
+}
+
 // The out-of-core build's report: what to_json gives for the in-core one, in totals
 // (per-cluster figures would be the one thing that grows with the input), plus the blocks.
 nlohmann::json out_of_core_json(const pipeline::OutOfCoreReport& r, int lod_count, std::uint64_t max_memory,
@@ -129,6 +136,7 @@ nlohmann::json out_of_core_json(const pipeline::OutOfCoreReport& r, int lod_coun
             {"triangles", r.input_triangles},
             {"welded_vertices", r.welded_vertices},
             {"removed_degenerate", r.removed_degenerate}}},
+          {"repaired", repaired_json(r.repaired)},
           {"lod_count", lod_count},
           {"cluster_count", r.clusters},
           {"lod_triangles", r.lod_triangles},
@@ -155,6 +163,7 @@ nlohmann::json out_of_core_json(const pipeline::OutOfCoreReport& r, int lod_coun
 
 int main(int argc, char** argv) {
   CLI::App app{"Builds the progressive buffers of a mesh (Sander & Mitchell 2005) into a .ipb package."};
+  cli::show_defaults(app);
   std::string input, output, report_path;
   BuildOptions options;
   app.add_option("mesh", input, "input mesh (.ply .obj .off .gltf .glb)")->required();
@@ -203,6 +212,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 1;  // --help is not an error; anything else exits 1
   }
+  if (auto bad = cli::check_output("-o", output, {input})) return fail(*bad);
+  if (!report_path.empty())
+    if (auto bad = cli::check_output("--report", report_path, {input, output})) return fail(*bad);
   pipeline::PackOptions pack;
   pack.build = options;
   pack.bent_normals.rays_per_vertex = ambient_rays;
@@ -224,9 +236,8 @@ int main(int argc, char** argv) {
   if (packed->out_of_core) {
     const pipeline::OutOfCoreReport& ooc = packed->out_of_core_report;
     if (!report_path.empty()) {
-      std::ofstream out(report_path);
-      out << out_of_core_json(ooc, options.lod_count, pack.max_memory_bytes, !lossless).dump(2) << '\n';
-      if (!out) return fail(report_path + ": cannot write the report");
+      const auto json = out_of_core_json(ooc, options.lod_count, pack.max_memory_bytes, !lossless);
+      if (auto written = write_file(report_path, json.dump(2) + "\n"); !written) return fail(written.error().message);
     }
     std::fprintf(stderr,
                  "%s: %zu triangles -> %zu blocks, %zu clusters x %d LODs, max cluster radius %g, %.2f s, peak %.0f "
@@ -238,16 +249,15 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (!report_path.empty()) {
-    std::ofstream out(report_path);
     nlohmann::json json = to_json(packed->build, *packed, 0.5f);
     if (textures) json["textures"] = texture_json(*packed);
     if (textures) json["textures"]["ao_texture_rays"] = ao_texture_rays;
     json["mode"] = "in-core";
+    json["repaired"] = repaired_json(packed->repaired);
     json["package"] = package_json(packed->package, packed->input_triangles, !lossless);
     json["peak_memory_bytes"] = peak_resident_bytes();  // the whole run, not only the build
     json["seconds"]["wall"] = packed->seconds;
-    out << json.dump(2) << '\n';
-    if (!out) return fail(report_path + ": cannot write the report");
+    if (auto written = write_file(report_path, json.dump(2) + "\n"); !written) return fail(written.error().message);
   }
   std::fprintf(stderr, "%s: %zu triangles -> %zu clusters x %d LODs, max cluster radius %g, %.2f s, peak %.0f MB\n",
                output.c_str(), packed->input_triangles, packed->clusters, packed->lod_count, packed->max_cluster_radius,

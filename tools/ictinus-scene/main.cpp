@@ -10,15 +10,16 @@
 // prints one line naming the option and the problem and exits 1.
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/mesh_io.hpp>
+#include <ictinus/core/output_file.hpp>
 #include <ictinus/scene/parthenon.hpp>
 
 #include <CLI/CLI.hpp>
+#include <cli.hpp>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 namespace {
@@ -60,6 +61,7 @@ json camera_path() {
 
 int main(int argc, char** argv) {
   CLI::App app{kDescription, "ictinus-scene"};
+  cli::show_defaults(app);
   app.require_subcommand(1);
   std::string out_dir, format = "ply";
   std::size_t triangles = ParthenonOptions{}.triangles;
@@ -128,10 +130,7 @@ int main(int argc, char** argv) {
                       {"parts", parts},
                       {"camera_path", camera_path()}};
   const std::filesystem::path json_path = dir / "scene.json";
-  std::ofstream out(json_path);
-  out << scene.dump(1) << "\n";
-  out.close();
-  if (!out) return fail(json_path.string() + ": write failed");
+  if (auto written = write_file(json_path, scene.dump(1) + "\n"); !written) return fail(written.error().message);
   std::printf("%s: %zu triangles, %zu vertices, %zu parts\n%s\n", mesh_path.string().c_str(), mesh->triangle_count(),
               mesh->vertex_count(), report.parts.size(), json_path.string().c_str());
   return 0;

@@ -12,6 +12,7 @@
 #include <ictinus/shlight/sh.hpp>
 
 #include <CLI/CLI.hpp>
+#include <cli.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -64,6 +65,7 @@ nlohmann::json rgb(const vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}
 
 int main(int argc, char** argv) {
   CLI::App app{kDescription, "ictinus-sh"};
+  cli::show_defaults(app);
   app.require_subcommand(1);
   std::string image_path, layout_name = "latlong", normal_text, window_name = "none";
   bool json = false;
@@ -97,7 +99,8 @@ int main(int argc, char** argv) {
   auto image = load_image_float(image_path);
   if (!image) return fail(image.error().message);
   // The check ictinus-sky encode makes: radiance cannot be negative (or NaN).
-  if (auto valid = validate_radiance(*image, image_path, Reporter::stderr_reporter()); !valid) return fail(valid.error().message);
+  if (auto valid = validate_radiance(*image, image_path, Reporter::stderr_reporter()); !valid)
+    return fail(valid.error().message);
   auto sh = project_environment(*image, *layout, image_path);
   if (!sh) return fail(sh.error().message);
   sh_apply_window(*sh, window_name == "hanning"   ? ShWindow::kHanning

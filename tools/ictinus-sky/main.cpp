@@ -8,14 +8,16 @@
 //
 // On bad input it prints one line naming the input and the problem and exits 1.
 #include <ictinus/core/image_io.hpp>
+#include <ictinus/core/output_file.hpp>
 #include <ictinus/videosky/preprocess.hpp>
 #include <ictinus/videosky/sky_model.hpp>
 
 #include <CLI/CLI.hpp>
+#include <cli.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
-#include <fstream>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,7 @@ const char* kDescription =
 
 int main(int argc, char** argv) {
   CLI::App app(kDescription, "ictinus-sky");
+  cli::show_defaults(app);
   app.require_subcommand(1);
 
   DayOptions day;
@@ -63,13 +66,21 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(16, 16384))
       ->default_val(day.width);
   generate->add_option("--latitude", day.latitude_deg, "degrees, north positive (default Athens)")
-      ->default_val(day.latitude_deg);
+      ->default_val(day.latitude_deg)
+      ->check(cli::finite_range(-90.0, 90.0));
   generate->add_option("--date", day.date, "YYYY-MM-DD")->default_val(day.date);
   generate->add_option("--start", day.start_solar_h, "solar time of the first frame, hours")
-      ->default_val(day.start_solar_h);
-  generate->add_option("--interval", day.interval_min, "minutes between frames")->default_val(day.interval_min);
-  generate->add_option("--turbidity", day.turbidity, "Preetham turbidity, 1.7..10")->default_val(day.turbidity);
-  generate->add_option("--coverage", day.clouds.coverage, "cloud cover, 0..1")->default_val(day.clouds.coverage);
+      ->default_val(day.start_solar_h)
+      ->check(cli::finite_range(0.0, 24.0));
+  generate->add_option("--interval", day.interval_min, "minutes between frames")
+      ->default_val(day.interval_min)
+      ->check(cli::finite_range(0.001, 1440.0));
+  generate->add_option("--turbidity", day.turbidity, "Preetham turbidity, 1.7..10")
+      ->default_val(day.turbidity)
+      ->check(cli::finite_range(1.7, 10.0));
+  generate->add_option("--coverage", day.clouds.coverage, "cloud cover, 0..1")
+      ->default_val(day.clouds.coverage)
+      ->check(cli::finite_range(0.0, 1.0));
   generate->add_option("--seed", day.clouds.seed, "cloud noise seed")->default_val(day.clouds.seed);
 
   std::vector<std::string> frames;
@@ -94,7 +105,9 @@ int main(int argc, char** argv) {
   int height = 0;
   CLI::App* decode = app.add_subcommand("decode", "decode the HDR sky at a time (CPU reference of playback)");
   decode->add_option("sky", sky_in, "the sidecar SKY.isky")->required();
-  decode->add_option("--time", time, "time in input frames (fractional: interpolated)")->required();
+  decode->add_option("--time", time, "time in input frames (fractional: interpolated)")
+      ->required()
+      ->check(cli::finite_range(0.0, 1e9));
   decode->add_option("-o,--output", decode_out, "output .exr")->required();
   decode->add_flag("--no-flow", no_flow, "plain lerp between the two frames, no warp");
   decode->add_option("--layout", decode_layout, "latlong or paraboloid")->default_val(decode_layout);
@@ -130,6 +143,8 @@ int main(int argc, char** argv) {
     if (!parsed || (*parsed != shlight::EnvLayout::kLatlong && *parsed != shlight::EnvLayout::kAngular))
       return fail("--layout: expected latlong or angular, got '" + layout + "'");
     encode_options.input_layout = *parsed;
+    if (!report_path.empty())
+      if (auto bad = cli::check_output("--report", report_path, {sky_out})) return fail(*bad);
     std::vector<std::filesystem::path> paths(frames.begin(), frames.end());
     auto report = encode_sky_files(paths, sky_out, encode_options, reporter);
     if (!report) return fail(report.error().message);
@@ -157,13 +172,14 @@ int main(int argc, char** argv) {
                           {"quantization_relative_error", r.quantization_relative_error},
                           {"log_psnr_db", r.log_psnr_db},
                           {"seconds", r.seconds}};
-      std::ofstream out(report_path);
-      if (!out) return fail(report_path + ": cannot open for writing");
-      out << j.dump(2) << "\n";
+      if (auto written = write_file(report_path, j.dump(2) + "\n"); !written) return fail(written.error().message);
     }
     return 0;
   }
   // decode
+  if (auto bad = cli::check_output("-o", decode_out, {sky_in})) return fail(*bad);
+  if (std::filesystem::path(decode_out).extension() != ".exr")
+    return fail("-o " + decode_out + ": decode writes OpenEXR; name the output .exr");
   const auto parsed = shlight::parse_layout(decode_layout);
   if (!parsed || (*parsed != shlight::EnvLayout::kLatlong && *parsed != shlight::EnvLayout::kParaboloid))
     return fail("--layout: expected latlong or paraboloid, got '" + decode_layout + "'");

@@ -21,8 +21,9 @@ Result<ImageF> load_image_float(const std::filesystem::path& path);
 // Reads a PNG or JPEG as 8-bit.
 Result<Image8> load_image_8bit(const std::filesystem::path& path);
 
-// Writes PNG (8-bit) and EXR (half-float RGB/RGBA, ZIP compression). Creates no
-// folders: the parent must exist.
+// Writes PNG (8-bit) and EXR (half-float RGB/RGBA, ZIP compression), each under a
+// temporary name until complete (core/output_file.hpp). The name must end in .png
+// or .exr respectively; creates no folders: the parent must exist.
 Result<void> save_png(const std::filesystem::path& path, const Image8& image);
 Result<void> save_exr(const std::filesystem::path& path, const ImageF& image);
 

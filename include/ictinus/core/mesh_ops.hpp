@@ -114,8 +114,11 @@ inline MeshTopology analyze_topology(const Mesh& mesh) {
 // triangle moves, so the surface looks the same, now with borders where it was
 // torn. A manifold mesh is left unchanged. Triangles with a repeated index must be
 // gone first (remove_degenerate_triangles). O(T log T).
-inline ManifoldRepair repair_manifold(Mesh& mesh) {
+// `copied_from` (optional) receives, per copy in the order they are appended, the
+// vertex it copies: vertex V + i, V the vertex count before, copies (*copied_from)[i].
+inline ManifoldRepair repair_manifold(Mesh& mesh, std::vector<std::uint32_t>* copied_from = nullptr) {
   ManifoldRepair repair;
+  if (copied_from) copied_from->clear();
   std::size_t triangles = mesh.triangle_count();
   // 1. Duplicate triangles.
   {
@@ -147,7 +150,10 @@ inline ManifoldRepair repair_manifold(Mesh& mesh) {
     bool forward;
     std::uint32_t triangle;
     bool operator<(const Use& o) const {
-      return lo != o.lo ? lo < o.lo : hi != o.hi ? hi < o.hi : forward != o.forward ? forward < o.forward : triangle < o.triangle;
+      return lo != o.lo             ? lo < o.lo
+             : hi != o.hi           ? hi < o.hi
+             : forward != o.forward ? forward < o.forward
+                                    : triangle < o.triangle;
     }
   };
   auto edge_uses = [&] {
@@ -167,6 +173,7 @@ inline ManifoldRepair repair_manifold(Mesh& mesh) {
   };
   auto copy_vertex = [&](std::uint32_t v) {
     const auto n = static_cast<std::uint32_t>(mesh.positions.size());
+    if (copied_from) copied_from->push_back(v);
     mesh.positions.push_back(mesh.positions[v]);
     if (!mesh.normals.empty()) mesh.normals.push_back(mesh.normals[v]);
     if (!mesh.uvs.empty()) mesh.uvs.push_back(mesh.uvs[v]);
@@ -242,6 +249,15 @@ inline ManifoldRepair repair_manifold(Mesh& mesh) {
   while (split_fans() && detach_bad() > 0) {
   }
   return repair;
+}
+
+// The warning load_mesh and the out-of-core pack give for a repair:
+// "repaired to a manifold: 1 duplicate triangles dropped, 4 vertices split ...".
+inline std::string describe(const ManifoldRepair& r) {
+  return "repaired to a manifold: " + std::to_string(r.duplicate_triangles) + " duplicate triangles dropped, " +
+         std::to_string(r.split_vertices) +
+         " vertices split where their triangles did not form one fan (non-manifold edges and vertices), " +
+         std::to_string(r.detached_triangles) + " triangles detached";
 }
 
 // Drops triangles with a repeated index or zero area (the same test as

@@ -35,6 +35,7 @@
 #pragma once
 
 #include <ictinus/core/log.hpp>
+#include <ictinus/core/mesh.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/streaming/package.hpp>
@@ -58,8 +59,9 @@ struct OutOfCoreOptions {
   // and locked_vertices must be empty (textures and bent normals need the whole mesh).
   pb_geometry::BuildOptions build;
   streaming::WriteOptions write;
-  // Where the spill file goes; empty: std::filesystem::temp_directory_path(). It is
-  // removed when the call returns, on success or error.
+  // Where the work folder of spill files goes ("ictinus-pack-work.tmp-<pid>-<n>");
+  // empty: std::filesystem::temp_directory_path(). It is removed when the call
+  // returns, on success or error; one a killed run left is removed by the next.
   std::filesystem::path temp_directory;
 };
 
@@ -68,6 +70,7 @@ struct OutOfCoreReport {
   std::size_t input_triangles = 0;     // after fan triangulation, without degenerate ones
   std::size_t welded_vertices = 0;     // vertices merged (bit-identical position and attributes)
   std::size_t removed_degenerate = 0;  // triangles dropped (a repeated index or zero area)
+  ManifoldRepair repaired;             // over all blocks (one warning says it)
   std::size_t blocks = 0;              // non-empty blocks built
   std::size_t block_triangles = 0;     // the target per block
   std::size_t largest_block = 0;       // triangles in the largest block

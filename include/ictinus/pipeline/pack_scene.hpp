@@ -59,6 +59,7 @@ struct PackOptions {
 struct PackReport {
   bool out_of_core = false;
   std::size_t input_vertices = 0, input_triangles = 0;
+  ManifoldRepair repaired;  // what loading the input repaired (pack_mesh: nothing; its mesh is the caller's)
   std::size_t clusters = 0;
   int lod_count = 0;
   float max_cluster_radius = 0.0f;

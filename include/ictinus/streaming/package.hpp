@@ -193,10 +193,12 @@ struct ClusterChunks {
 // writes that cluster's chunks at once and keeps only its meta record (a few dozen
 // bytes); finish() writes the meta chunk, the CBH chunk, the table of contents
 // (meta chunk listed first, wherever it lies in the file) and the header. Until
-// finish() the file has no valid header: a reader rejects it. Not thread-safe.
+// finish() the package is written under a temporary name beside `path`
+// (core/output_file.hpp), and the file that was at `path` stays; finish() renames
+// it into place, and a writer destroyed unfinished removes it. Not thread-safe.
 class PackageWriter {
  public:
-  // Creates (truncates) `path`. Errors: it cannot be written; lod_count outside
+  // Starts the package that finish() puts at `path`. Errors: it cannot be written; lod_count outside
   // [1, 16]; bounds not finite.
   static Result<PackageWriter> create(const std::filesystem::path& path, const PackageLayout& layout,
                                       const WriteOptions& options = {});
@@ -219,8 +221,7 @@ class PackageWriter {
   // added clusters by id (its bytes are the typed layer's). `atlas` (optional, with
   // textures): the CBH atlas chunk, albedo then normal texels of atlas_size^2 RGBA8
   // each. Errors: an atlas without textures or of bad sides, a write failure, a second call.
-  Result<WriteReport> finish(std::span<const std::byte> cbh, std::span<const std::byte> atlas = {},
-                             int atlas_size = 0);
+  Result<WriteReport> finish(std::span<const std::byte> cbh, std::span<const std::byte> atlas = {}, int atlas_size = 0);
 
   const PackageLayout& layout() const;
   const WriteOptions& options() const;
@@ -251,10 +252,11 @@ struct TextureLod {
 // One cluster LOD's chunks as read from a package: decoded bytes, checked against
 // the meta chunk (sizes; indices in range of the LOD's vertices, parents of LOD + 1's).
 struct LodChunks {
-  std::vector<std::byte> indices;         // index_count() x u32
-  std::vector<std::byte> fine, coarse;    // vertex_count() x kVertexBytes
-  std::vector<std::byte> parents;         // vertex_count() x u32
-  std::vector<std::byte> ambient, ambient_coarse;  // vertex_count() x kAmbientBytes; empty without PackageInfo::has_ambient
+  std::vector<std::byte> indices;       // index_count() x u32
+  std::vector<std::byte> fine, coarse;  // vertex_count() x kVertexBytes
+  std::vector<std::byte> parents;       // vertex_count() x u32
+  std::vector<std::byte> ambient,
+      ambient_coarse;  // vertex_count() x kAmbientBytes; empty without PackageInfo::has_ambient
   // With read_lod(..., textures = true) on a package with textures: this LOD's
   // texture, then the next coarser LOD's (the geomorph blends towards it), so a
   // buffer draws on its own; just one at the coarsest LOD. Empty otherwise.

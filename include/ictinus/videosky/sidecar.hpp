@@ -5,6 +5,7 @@
 #pragma once
 
 #include <ictinus/core/math.hpp>
+#include <ictinus/core/output_file.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/videosky/playback.hpp>
 
@@ -135,11 +136,7 @@ inline Result<void> write_sidecar(const std::filesystem::path& path, const Sidec
     for (const vec2& f : field) w.put(pack_flow(f));
   }
   w.put(crc32(w.bytes));
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return make_error(path.string(), "cannot open for writing");
-  out.write(reinterpret_cast<const char*>(w.bytes.data()), std::streamsize(w.bytes.size()));
-  if (!out) return make_error(path.string(), "write failed");
-  return {};
+  return write_file(path, std::string_view(reinterpret_cast<const char*>(w.bytes.data()), w.bytes.size()));
 }
 
 // Errors name the file and what is wrong: not a sidecar, version, truncated, sizes

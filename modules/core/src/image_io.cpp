@@ -3,6 +3,7 @@
 // OpenCV orders channels BGR(A); everything here converts at the boundary, so
 // the SDK's images are RGB(A) only.
 #include <ictinus/core/image_io.hpp>
+#include <ictinus/core/output_file.hpp>
 
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
@@ -157,6 +158,8 @@ Result<Image8> load_image_8bit(const std::filesystem::path& path) {
 
 Result<void> save_png(const std::filesystem::path& path, const Image8& image) {
   const std::string subject = path.string();
+  if (lower_extension(path) != ".png")
+    return make_error(subject, "a PNG image must be named .png (got '" + path.extension().string() + "')");
   if (auto valid = check_image(subject, image.width, image.height, image.channels, image.pixels.size()); !valid)
     return valid;
   try {
@@ -170,21 +173,26 @@ Result<void> save_png(const std::filesystem::path& path, const Image8& image) {
       cv::cvtColor(rgb, bgr, cv::COLOR_RGBA2BGRA);
     else
       bgr = rgb;
-    if (!cv::imwrite(path.string(), bgr)) return make_error(subject, "cannot write PNG (does the folder exist?)");
+    OutputFile out(path);
+    if (!cv::imwrite(out.temporary().string(), bgr))
+      return make_error(subject, "cannot write PNG (does the folder exist?)");
+    return out.commit();
   } catch (const std::exception& e) {
     return make_error(subject, "OpenCV: " + first_line(e.what()));
   }
-  return {};
 }
 
 Result<void> save_exr(const std::filesystem::path& path, const ImageF& image) {
   const std::string subject = path.string();
+  if (lower_extension(path) != ".exr")
+    return make_error(subject, "an OpenEXR image must be named .exr (got '" + path.extension().string() + "')");
   if (auto valid = check_image(subject, image.width, image.height, image.channels, image.pixels.size()); !valid)
     return valid;
   static constexpr const char* kGray[] = {"Y"};
   static constexpr const char* kColor[] = {"R", "G", "B", "A"};
   const char* const* names = image.channels == 1 ? kGray : kColor;
   std::vector<half> halves(image.pixels.begin(), image.pixels.end());
+  OutputFile out(path);
   try {
     Imf::Header header(image.width, image.height);
     header.compression() = Imf::ZIP_COMPRESSION;
@@ -195,13 +203,13 @@ Result<void> save_exr(const std::filesystem::path& path, const ImageF& image) {
       frame.insert(names[c],
                    Imf::Slice(Imf::HALF, reinterpret_cast<char*>(halves.data() + c), x_stride, x_stride * image.width));
     }
-    Imf::OutputFile file(path.c_str(), header);
+    Imf::OutputFile file(out.temporary().c_str(), header);
     file.setFrameBuffer(frame);
     file.writePixels(image.height);
   } catch (const std::exception& e) {
-    return make_error(subject, "cannot write OpenEXR: " + first_line(e.what()));
+    return out.about_path(make_error(subject, "cannot write OpenEXR: " + first_line(e.what())));
   }
-  return {};
+  return out.commit();
 }
 
 }  // namespace ictinus

@@ -31,7 +31,7 @@ class RawMeshImporter;  // mesh_import.hpp
 Result<void> read_ply_polygons(const std::filesystem::path& path, std::string_view subject,
                                RawMeshImporter& raw);  // read_ply.cpp, through ictinus/core/ply.hpp
 Result<void> read_obj_polygons(const std::filesystem::path& path, std::string_view subject,
-                               RawMeshImporter& raw);  // read_obj.cpp, through OpenMesh
+                               RawMeshImporter& raw);  // read_obj.cpp, through ictinus/core/obj.hpp
 Result<void> read_off_polygons(const std::filesystem::path& path, std::string_view subject,
                                RawMeshImporter& raw);  // read_off.cpp
 // glTF: its triangles, already split by corner attributes.

@@ -1,14 +1,15 @@
 // Mesh reading and writing: the dispatch by extension and the stages every
 // format shares. Stages of load_mesh:
 //   1. read the file into raw vertices and polygons (mesh_import.hpp's importer):
-//      PLY by core's parser (ply.hpp, read_ply.cpp), OBJ through OpenMesh's reader
-//      (read_obj.cpp), OFF by our own (read_off.cpp); glTF through tinygltf (read_gltf.cpp);
+//      PLY by core's parser (ply.hpp, read_ply.cpp), OBJ by core's parser (obj.hpp,
+//      read_obj.cpp), OFF by our own (read_off.cpp); glTF through tinygltf (read_gltf.cpp);
 //   2. fan-triangulate polygons, split vertices whose corners carry different UVs (mesh_import.cpp);
 //   3. validate, weld, drop degenerate triangles, compute missing normals;
 //   4. measure the topology and say what was found.
 // Writers are our own (write_mesh.cpp): OFF, OBJ and binary PLY are a few lines each.
 #include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh_ops.hpp>
+#include <ictinus/core/output_file.hpp>
 
 #include "mesh_formats.hpp"
 #include "mesh_import.hpp"
@@ -18,8 +19,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <string>
 #include <utility>
 
@@ -42,6 +43,10 @@ Result<Mesh> load_mesh(const std::filesystem::path& path, const MeshLoadOptions&
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return make_error(subject, "no such file");
   if (!std::filesystem::is_regular_file(path, ec)) return make_error(subject, "not a regular file");
+  if (std::FILE* readable = std::fopen(path.c_str(), "rb"))
+    std::fclose(readable);
+  else
+    return make_error(subject, std::string("cannot open: ") + std::strerror(errno));  // "Permission denied"
   const std::string ext = lower_extension(path);
 
   MeshLoadReport local;
@@ -74,12 +79,7 @@ Result<Mesh> load_mesh(const std::filesystem::path& path, const MeshLoadOptions&
   }
   if (options.repair && options.remove_degenerate) {  // repair_manifold needs the repeated indices gone
     local.repaired = repair_manifold(mesh);
-    const ManifoldRepair& r = local.repaired;
-    if (r.total() > 0)
-      reporter.warn(subject + ": repaired to a manifold: " + std::to_string(r.duplicate_triangles) +
-                    " duplicate triangles dropped, " + std::to_string(r.split_vertices) +
-                    " vertices split where their triangles did not form one fan (non-manifold edges and vertices), " +
-                    std::to_string(r.detached_triangles) + " triangles detached");
+    if (local.repaired.total() > 0) reporter.warn(subject + ": " + describe(local.repaired));
   }
   if (mesh.indices.empty())
     return make_error(subject, local.removed_degenerate > 0
@@ -124,12 +124,7 @@ Result<void> save_mesh(const std::filesystem::path& path, const Mesh& mesh) {
   } else {
     return make_error(subject, "unknown mesh extension '" + ext + "' for writing (supported: .ply .obj .off)");
   }
-  std::ofstream out(path, std::ios::binary);
-  if (!out) return make_error(subject, std::string("cannot open for writing: ") + std::strerror(errno));
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) return make_error(subject, "write failed");
-  return {};
+  return write_file(path, bytes);
 }
 
 }  // namespace ictinus

@@ -1,70 +1,67 @@
-// OBJ through OpenMesh's OBJReader, into mesh_import.hpp's importer (not an
-// OpenMesh mesh, whose add_face drops non-manifold faces), then triangulated.
+// OBJ by core's parser (ictinus/core/obj.hpp), into mesh_import.hpp's importer,
+// then triangulated. What the corners name is set on their vertices, as OBJ
+// readers commonly do: a corner's normal (the last one wins where corners of one
+// vertex differ; the importer marks it so that the loss is reported) and texture
+// coordinate, and a face whose corners all have texture coordinates keeps them per
+// corner (load_mesh splits vertices along UV seams). Vertex colours (v x y z r g b
+// [a]) are display values in [0, 1], or 0-255 where a channel is above 1.
 #include "mesh_import.hpp"
 
-#include <OpenMesh/Core/IO/Options.hh>
-#include <OpenMesh/Core/IO/reader/OBJReader.hh>
-#include <OpenMesh/Core/System/omstream.hh>
+#include <ictinus/core/obj.hpp>
 
-#include <exception>
-#include <mutex>
+#include <algorithm>
+#include <vector>
 
 namespace ictinus::detail {
-namespace {
 
-// OpenMesh's readers are process-wide singletons that may keep per-file state,
-// and its omerr/omlog/omout streams are process-wide too: reads take turns, and
-// the streams are muted while one runs (the SDK speaks through the Reporter).
-std::mutex& openmesh_mutex() {
-  static std::mutex mutex;
-  return mutex;
-}
-
-class MutedOpenMeshStreams {
- public:
-  MutedOpenMeshStreams() : err_(omerr().is_enabled()), log_(omlog().is_enabled()), out_(omout().is_enabled()) {
-    omerr().disable();
-    omlog().disable();
-    omout().disable();
+// The parser's errors name `path`, which load_mesh passes as the subject too.
+Result<void> read_obj_polygons(const std::filesystem::path& path, std::string_view, RawMeshImporter& raw) {
+  auto opened = obj::Reader::open(path);
+  if (!opened) return opened.error();
+  obj::Reader& in = *opened;
+  std::vector<om::Vec2f> texcoords;
+  std::vector<om::Vec3f> normals;
+  std::vector<om::VertexHandle> handles;
+  std::vector<om::Vec2f> corner_uvs;
+  for (obj::Record r; in.next(r);) {
+    const auto& v = r.value;
+    switch (r.kind) {
+      case obj::Kind::kVertex: {
+        const om::VertexHandle vh = raw.add_vertex(om::Vec3f(float(v[0]), float(v[1]), float(v[2])));
+        if (r.values >= 6) {
+          const double scale = std::max({v[3], v[4], v[5]}) > 1.0 ? 1.0 / 255.0 : 1.0;
+          const double alpha = r.values == 7 ? v[6] * scale : 1.0;
+          raw.set_color(vh,
+                        om::Vec4f(float(std::clamp(v[3] * scale, 0.0, 1.0)), float(std::clamp(v[4] * scale, 0.0, 1.0)),
+                                  float(std::clamp(v[5] * scale, 0.0, 1.0)), float(std::clamp(alpha, 0.0, 1.0))));
+        }
+        break;
+      }
+      case obj::Kind::kTexcoord:
+        texcoords.emplace_back(float(v[0]), float(v[1]));
+        break;
+      case obj::Kind::kNormal:
+        normals.emplace_back(float(v[0]), float(v[1]), float(v[2]));
+        break;
+      case obj::Kind::kFace: {
+        handles.clear();
+        corner_uvs.clear();
+        for (const obj::Corner& c : r.corners) {
+          const om::VertexHandle vh(int(c.vertex));
+          handles.push_back(vh);
+          if (c.normal != obj::Corner::kNone) raw.set_normal(vh, normals[std::size_t(c.normal)]);
+          if (c.texcoord != obj::Corner::kNone) {
+            raw.set_texcoord(vh, texcoords[std::size_t(c.texcoord)]);
+            corner_uvs.push_back(texcoords[std::size_t(c.texcoord)]);
+          }
+        }
+        const om::FaceHandle fh = raw.add_face(handles);
+        if (corner_uvs.size() == handles.size()) raw.add_face_texcoords(fh, handles[0], corner_uvs);
+        break;
+      }
+    }
   }
-  ~MutedOpenMeshStreams() {
-    if (err_) omerr().enable();
-    if (log_) omlog().enable();
-    if (out_) omout().enable();
-  }
-  MutedOpenMeshStreams(const MutedOpenMeshStreams&) = delete;
-  MutedOpenMeshStreams& operator=(const MutedOpenMeshStreams&) = delete;
-
- private:
-  bool err_, log_, out_;
-};
-
-}  // namespace
-
-// Runs OBJReader over the file into `raw`; the error says why it failed.
-Result<void> read_obj_polygons(const std::filesystem::path& path, std::string_view subject, RawMeshImporter& raw) {
-  om::IO::BaseReader& reader = om::IO::OBJReader();
-  om::IO::Options wanted;
-  wanted += om::IO::Options::VertexNormal;
-  wanted += om::IO::Options::VertexTexCoord;
-  wanted += om::IO::Options::VertexColor;
-  wanted += om::IO::Options::FaceTexCoord;
-  const std::string file = path.string();
-
-  std::lock_guard lock(openmesh_mutex());
-  MutedOpenMeshStreams muted;
-  bool ok = false;
-  try {
-    if (!reader.can_u_read(file)) return make_error(subject, "not a valid obj file (unreadable header)");
-    // Read by name, so that the reader finds .mtl files next to it.
-    ok = reader.read(file, raw, wanted);
-  } catch (const std::exception& e) {
-    return make_error(subject, std::string("OpenMesh: ") + e.what());
-  }
-  if (!ok) return make_error(subject, "OpenMesh could not read it as obj");
-  if ((raw.declared_vertices && raw.positions.size() < *raw.declared_vertices) ||
-      (raw.declared_faces && raw.face_count() < *raw.declared_faces))
-    return make_error(subject, describe_truncation(raw));
+  if (in.failed()) return in.error();
   return {};
 }
 

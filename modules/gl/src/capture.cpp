@@ -28,12 +28,12 @@ Result<std::unique_ptr<VideoWriter>> VideoWriter::open(const std::filesystem::pa
                                                        double fps) {
   std::unique_ptr<VideoWriter> v(new VideoWriter());
   v->impl_ = std::make_unique<Impl>();
-  v->path_ = path;
+  v->output_ = std::make_unique<OutputFile>(path);
   v->width_ = width;
   v->height_ = height;
   try {
-    v->impl_->writer.open(path.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps,
-                          cv::Size(width, height));
+    v->impl_->writer.open(v->output_->temporary().string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
+                          fps, cv::Size(width, height));
   } catch (const cv::Exception& e) {
     return Error{path.string() + ": cannot open video for writing: " + e.what()};
   }
@@ -47,11 +47,17 @@ VideoWriter::~VideoWriter() {
   if (impl_) impl_->writer.release();
 }
 
+Result<void> VideoWriter::finish() {
+  impl_->writer.release();
+  return output_->commit();
+}
+
 Result<void> VideoWriter::write(const Image8& frame) {
   if (frame.width != width_ || frame.height != height_ || (frame.channels != 3 && frame.channels != 4))
-    return Error{path_.string() + ": frame " + std::to_string(frames_) + " is " + std::to_string(frame.width) + "x" +
-                 std::to_string(frame.height) + "x" + std::to_string(frame.channels) + ", video is " +
-                 std::to_string(width_) + "x" + std::to_string(height_) + " RGB(A)"};
+    return Error{output_->path().string() + ": frame " + std::to_string(frames_) + " is " +
+                 std::to_string(frame.width) + "x" + std::to_string(frame.height) + "x" +
+                 std::to_string(frame.channels) + ", video is " + std::to_string(width_) + "x" +
+                 std::to_string(height_) + " RGB(A)"};
   const cv::Mat rgba(frame.height, frame.width, frame.channels == 4 ? CV_8UC4 : CV_8UC3,
                      const_cast<std::uint8_t*>(frame.pixels.data()));
   cv::Mat bgr;

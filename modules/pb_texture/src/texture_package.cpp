@@ -1,6 +1,8 @@
 // Texture package IO (.ipt, layout in texture_package.hpp).
 #include <ictinus/pb_texture/texture_package.hpp>
 
+#include <ictinus/core/output_file.hpp>
+
 #define XXH_INLINE_ALL  // header-only: no library to link
 #include <xxhash.h>
 
@@ -193,11 +195,15 @@ Result<void> write_texture_package(const std::filesystem::path& path, const Text
       put(head, checksum(kTexturePackageVersion, data.data() + (offset - data_start), bytes));
     }
   }
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(head.data()), std::streamsize(head.size()));
-  out.write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size()));
-  if (!out) return make_error(subject, "cannot write the file");
-  return {};
+  OutputFile out(path);
+  {
+    std::ofstream stream(out.temporary(), std::ios::binary | std::ios::trunc);
+    stream.write(reinterpret_cast<const char*>(head.data()), std::streamsize(head.size()));
+    stream.write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size()));
+    stream.flush();
+    if (!stream) return make_error(subject, "cannot write the file (does the folder exist? is the disk full?)");
+  }
+  return out.commit();
 }
 
 Result<TextureSet> read_texture_package(const std::filesystem::path& path) {

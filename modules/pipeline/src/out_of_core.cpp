@@ -4,6 +4,7 @@
 #include <ictinus/core/memory.hpp>
 #include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh_ops.hpp>
+#include <ictinus/core/output_file.hpp>
 #include <ictinus/core/ply.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pipeline/out_of_core.hpp>
@@ -19,7 +20,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <bit>
 #include <cctype>
 #include <cerrno>
@@ -72,19 +72,6 @@ struct WeldKey {
   std::array<std::uint32_t, 5> bits;
   std::uint64_t attributes;
   auto operator<=>(const WeldKey&) const = default;
-};
-
-class TempDirectory {
- public:
-  explicit TempDirectory(std::filesystem::path path) : path_(std::move(path)) {}
-  ~TempDirectory() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
 };
 
 // A file of u32 triangles, written and read back in big buffered pieces.
@@ -387,14 +374,16 @@ struct Partitioner {
 
 // ---- build: one block --------------------------------------------------------------
 
-// A block's triangles as a local mesh: its vertices (global ids in `globals`), a
-// cut vertex whose triangles in this block form several fans split into one copy per
-// fan (the block's mesh must be a manifold; the copies share the position, so they
-// stay welded in the package).
+// A block's triangles as a local mesh: its vertices (global ids in `globals`),
+// repaired to the manifold the build needs (repair_manifold: a vertex whose
+// triangles in this block form several fans, a cut vertex among them, gets one copy
+// per fan; duplicate triangles go). Copies share the position, so they stay welded
+// in the package, and a copy of a cut vertex is locked like it.
 struct BlockMesh {
   Mesh mesh;
   std::vector<std::uint32_t> globals;  // per local vertex
   std::vector<std::uint32_t> locked;   // local ids of cut vertices
+  ManifoldRepair repaired;
 };
 
 BlockMesh block_mesh(const std::vector<std::uint32_t>& triangles, const VertexTable& table,
@@ -408,51 +397,15 @@ BlockMesh block_mesh(const std::vector<std::uint32_t>& triangles, const VertexTa
   for (std::size_t i = 0; i < triangles.size(); ++i)
     m.indices[i] =
         std::uint32_t(std::lower_bound(b.globals.begin(), b.globals.end(), triangles[i]) - b.globals.begin());
-  const std::size_t vertices = b.globals.size();
-
-  // Fans of the cut vertices: union-find over each one's corners, joined where two
-  // of its triangles share an edge through it.
-  std::vector<std::uint32_t> start(vertices + 1, 0);
-  for (std::uint32_t i : m.indices) ++start[i + 1];
-  std::partial_sum(start.begin(), start.end(), start.begin());
-  std::vector<std::uint32_t> corners(m.indices.size()), fill(start.begin(), start.end() - 1);
-  for (std::size_t c = 0; c < m.indices.size(); ++c) corners[fill[m.indices[c]]++] = std::uint32_t(c);
-  std::vector<std::uint32_t> parent;
-  const std::size_t original = vertices;
-  for (std::uint32_t v = 0; v < original; ++v) {
-    if (tag[b.globals[v]] != kCut) continue;
-    const std::uint32_t first = start[v], n = start[v + 1] - first;
-    parent.resize(n);
-    std::iota(parent.begin(), parent.end(), 0u);
-    auto find = [&](std::uint32_t x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    auto next_of = [&](std::uint32_t c) { return m.indices[c - c % 3 + (c % 3 + 1) % 3]; };
-    auto prev_of = [&](std::uint32_t c) { return m.indices[c - c % 3 + (c % 3 + 2) % 3]; };
-    for (std::uint32_t i = 0; i < n; ++i)
-      for (std::uint32_t j = 0; j < n; ++j)
-        if (i != j && next_of(corners[first + i]) == prev_of(corners[first + j])) parent[find(i)] = find(j);
-    // Fan roots in corner order: the first keeps v, each other gets a copy.
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> copies;  // (root, local id)
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const std::uint32_t root = find(i);
-      auto it = std::find_if(copies.begin(), copies.end(), [&](auto& c) { return c.first == root; });
-      if (it == copies.end()) {
-        const std::uint32_t id = copies.empty() ? v : std::uint32_t(b.globals.size());
-        if (!copies.empty()) b.globals.push_back(b.globals[v]);
-        copies.emplace_back(root, id);
-        it = copies.end() - 1;
-      }
-      m.indices[corners[first + i]] = it->second;
-    }
-  }
   m.positions.resize(b.globals.size());
   for (std::size_t v = 0; v < b.globals.size(); ++v) m.positions[v] = table.positions[b.globals[v]];
   if (!table.uvs.empty()) {
     m.uvs.resize(b.globals.size());
     for (std::size_t v = 0; v < b.globals.size(); ++v) m.uvs[v] = table.uvs[b.globals[v]];
   }
+  std::vector<std::uint32_t> copied_from;
+  b.repaired = repair_manifold(m, &copied_from);
+  for (std::uint32_t source : copied_from) b.globals.push_back(b.globals[source]);
   for (std::uint32_t v = 0; v < b.globals.size(); ++v)
     if (tag[b.globals[v]] == kCut) b.locked.push_back(v);
   return b;
@@ -506,16 +459,14 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
   std::error_code ec;
   const std::filesystem::path temp_root =
       options.temp_directory.empty() ? std::filesystem::temp_directory_path(ec) : options.temp_directory;
-  static std::atomic<int> serial{0};
-  TempDirectory temp(temp_root / ("ictinus-pack-" + std::to_string(::getpid()) + "-" + std::to_string(serial++)));
-  std::filesystem::create_directories(temp.path(), ec);
-  if (ec) return make_error(temp.path().string(), "cannot create the temporary directory: " + ec.message());
+  auto temp = ScratchDirectory::create(temp_root, "ictinus-pack-work");
+  if (!temp) return temp.error();
 
   OutOfCoreReport report;
   const std::uint64_t baseline = current_resident_bytes();
 
   // 1. Scan.
-  const std::filesystem::path triangles_path = temp.path() / "triangles.bin";
+  const std::filesystem::path triangles_path = temp->path() / "triangles.bin";
   SpillFile spill;
   if (!spill.open(triangles_path, "wb")) return make_error(triangles_path.string(), "cannot be written");
   std::unique_ptr<CentroidGrid> grid;
@@ -565,7 +516,7 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
   };
   std::vector<std::vector<Run>> runs(partition.blocks);
   std::vector<std::size_t> block_sizes(partition.blocks, 0);
-  const std::filesystem::path blocks_path = temp.path() / "blocks.bin";
+  const std::filesystem::path blocks_path = temp->path() / "blocks.bin";
   {
     SpillFile in, out;
     if (!in.open(triangles_path, "rb")) return make_error(triangles_path.string(), "cannot be read back");
@@ -650,6 +601,9 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
     }
     BlockMesh block = block_mesh(triangles, table, tag);
     std::vector<std::uint32_t>().swap(triangles);
+    report.repaired.duplicate_triangles += block.repaired.duplicate_triangles;
+    report.repaired.split_vertices += block.repaired.split_vertices;
+    report.repaired.detached_triangles += block.repaired.detached_triangles;
     pb_geometry::BuildOptions block_options = build;
     block_options.locked_vertices = block.locked;
     Reporter block_reporter;
@@ -692,6 +646,7 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
   }
   blocks.close();
   report.build_seconds = seconds_since(stage);
+  if (report.repaired.total() > 0) reporter.warn(name + ": " + describe(report.repaired));
 
   // 4. Finish: the CBH over the coarsest LODs, then the meta chunk and the TOC.
   stage = Clock::now();

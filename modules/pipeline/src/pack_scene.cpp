@@ -8,7 +8,6 @@
 #include <ictinus/pb_texture/texture_package.hpp>
 #include <ictinus/shlight/bake.hpp>
 
-#include <unistd.h>
 #include <chrono>
 #include <optional>
 #include <string>
@@ -19,47 +18,12 @@ namespace {
 
 using namespace pb_geometry;
 
-// Where a file is written before it is complete: beside it, so the rename stays
-// on one filesystem, named by the process so two packs never share it.
-std::filesystem::path partial_path(const std::filesystem::path& path) {
-  std::filesystem::path partial = path;
-  partial += ".partial-" + std::to_string(::getpid());
-  return partial;
-}
-
-// Renames the complete `partial` over `path`.
-Result<void> publish(const std::filesystem::path& partial, const std::filesystem::path& path) {
-  std::error_code error;
-  std::filesystem::rename(partial, path, error);
-  if (error) {
-    std::filesystem::remove(partial, error);
-    return make_error(path.string(), "cannot write: " + error.message());
-  }
-  return {};
-}
-
-// An error about `partial` as one about `path`: the user named `path`.
-Error about(Error error, const std::filesystem::path& partial, const std::filesystem::path& path) {
-  for (std::size_t at; (at = error.message.find(partial.string())) != std::string::npos;)
-    error.message.replace(at, partial.string().size(), path.string());
-  return error;
-}
-
 // Whether `a` and `b` are one existing file, whatever the spelling of their paths
 // (relative, "./", "..", links).
 bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
   std::error_code error;
   return std::filesystem::equivalent(a, b, error) && !error;
 }
-
-// Removes the partial files on every way out but success.
-struct PartialFiles {
-  std::vector<std::filesystem::path> paths;
-  ~PartialFiles() {
-    std::error_code ignored;
-    for (const auto& p : paths) std::filesystem::remove(p, ignored);
-  }
-};
 
 std::vector<std::size_t> flipped_uv_triangles(const ProgressiveMesh& mesh) {
   std::vector<std::size_t> flipped;
@@ -114,14 +78,13 @@ Result<PackReport> pack_out_of_core_scene(const std::filesystem::path& input, co
   ooc.build = options.build;
   ooc.write.quantize = options.quantize;
   ooc.temp_directory = output.parent_path().empty() ? std::filesystem::path(".") : output.parent_path();
-  PartialFiles partial{{partial_path(output)}};
-  auto packed = pack_out_of_core(input, partial.paths[0], ooc, reporter);
-  if (!packed) return about(packed.error(), partial.paths[0], output);
-  if (auto r = publish(partial.paths[0], output); !r) return r.error();
+  auto packed = pack_out_of_core(input, output, ooc, reporter);
+  if (!packed) return packed.error();
   PackReport report;
   report.out_of_core = true;
   report.input_vertices = packed->input_vertices;
   report.input_triangles = packed->input_triangles;
+  report.repaired = packed->repaired;
   report.clusters = packed->clusters;
   report.lod_count = options.build.lod_count;
   report.max_cluster_radius = packed->max_cluster_radius;
@@ -151,9 +114,11 @@ Result<PackReport> pack_scene(const std::filesystem::path& input, const std::fil
   }
 
   // 1. load
-  auto mesh = load_mesh(input, {}, reporter);
+  MeshLoadReport loaded;
+  auto mesh = load_mesh(input, {}, reporter, &loaded);
   if (!mesh) return mesh.error();
   auto report = pack_mesh(std::move(*mesh), output, options, reporter, subject);
+  if (report) report->repaired = loaded.repaired;
   if (report) report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }
@@ -227,18 +192,13 @@ Result<PackReport> pack_mesh(Mesh mesh, const std::filesystem::path& output, con
     if (auto r = pb_texture::rewrite_coarse_uvs(atlas, *coarse); !r) return make_error(subject, r.error().message);
     textures = {.set = &baked, .atlas_albedo = &atlas.albedo, .atlas_normal = &atlas.normal};
   }
-  // 7. write, each file complete before it takes its name
-  PartialFiles partial{{partial_path(output)}};
-  auto written = write_package(partial.paths[0], *built, *coarse, write_options, textures, reporter);
-  if (!written) return about(written.error(), partial.paths[0], output);
+  // 7. write: each file under a temporary name until complete (core/output_file.hpp)
+  auto written = write_package(output, *built, *coarse, write_options, textures, reporter);
+  if (!written) return written.error();
   if (options.textures && options.texture_package) {
     report.texture_package = std::filesystem::path(output).replace_extension(".ipt");
-    partial.paths.push_back(partial_path(report.texture_package));
-    if (auto r = pb_texture::write_texture_package(partial.paths[1], baked); !r)
-      return about(r.error(), partial.paths[1], report.texture_package);
-    if (auto r = publish(partial.paths[1], report.texture_package); !r) return r.error();
+    if (auto r = pb_texture::write_texture_package(report.texture_package, baked); !r) return r.error();
   }
-  if (auto r = publish(partial.paths[0], output); !r) return r.error();
 
   report.input_vertices = report.build.input_vertices;
   report.input_triangles = report.build.input_triangles;

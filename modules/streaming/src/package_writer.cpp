@@ -2,6 +2,8 @@
 #include "codecs/codecs.hpp"
 #include "format.hpp"
 
+#include <ictinus/core/output_file.hpp>
+
 #define XXH_INLINE_ALL  // header-only: no library to link
 #include <xxhash.h>
 
@@ -40,6 +42,7 @@ std::pair<vec2, vec2> uv_range(const ClusterChunks& c) {
 // What the meta chunk records about a cluster, kept after its chunks are written.
 struct PackageWriter::State {
   std::filesystem::path path;
+  std::unique_ptr<OutputFile> file;  // the package appears under `path` when finished
   std::ofstream out;
   PackageLayout layout;
   WriteOptions options;
@@ -69,7 +72,8 @@ struct PackageWriter::State {
     e.raw_bytes = static_cast<std::uint32_t>(raw.size());
     e.count = count;
     e.hash = XXH64(encoded.stored.data(), encoded.stored.size(), 0);
-    out.write(reinterpret_cast<const char*>(encoded.stored.data()), static_cast<std::streamsize>(encoded.stored.size()));
+    out.write(reinterpret_cast<const char*>(encoded.stored.data()),
+              static_cast<std::streamsize>(encoded.stored.size()));
     if (!out) return make_error(path.string(), "write failed (disk full?)");
     offset += encoded.stored.size();
     report.raw_bytes += raw.size();
@@ -110,9 +114,8 @@ struct PackageWriter::State {
         return bad(at + ": buffers of different sizes");
       if (textured &&
           (l.texture.size() != texture_layout(c.texture_size, lod).bytes() ||
-           l.occlusion.size() != (c.occlusion_channels > 0
-                                      ? occlusion_layout(c.texture_size, lod, c.occlusion_channels).bytes()
-                                      : 0)))
+           l.occlusion.size() !=
+               (c.occlusion_channels > 0 ? occlusion_layout(c.texture_size, lod, c.occlusion_channels).bytes() : 0)))
         return bad(" texture" + at + ": not two " + std::to_string(c.texture_size >> lod) + "^2 RGBA images" +
                    (c.occlusion_channels > 0 ? " and their occlusion" : ""));
     }
@@ -140,8 +143,9 @@ Result<PackageWriter> PackageWriter::create(const std::filesystem::path& path, c
   s.path = path;
   s.layout = layout;
   s.options = options;
-  s.out.open(path, std::ios::binary | std::ios::trunc);
-  if (!s.out) return make_error(path.string(), "cannot be written");
+  s.file = std::make_unique<OutputFile>(path);
+  s.out.open(s.file->temporary(), std::ios::binary | std::ios::trunc);
+  if (!s.out) return make_error(path.string(), "cannot be written (does the folder exist?)");
   s.out.write(std::string(kHeaderBytes, '\0').data(), kHeaderBytes);  // patched by finish()
   return writer;
 }
@@ -175,7 +179,8 @@ Result<std::uint32_t> PackageWriter::add_cluster(const ClusterChunks& cluster) {
       buffers.push_back({l.ambient_coarse, ChunkKind::kAmbientCoarse});
     }
     for (const auto& [raw, kind] : buffers) {
-      auto entry = s.add(raw, id, lod, kind, kind == ChunkKind::kIndices ? indices : vertices, {.quantizer = &quantizer});
+      auto entry =
+          s.add(raw, id, lod, kind, kind == ChunkKind::kIndices ? indices : vertices, {.quantizer = &quantizer});
       if (!entry) return entry.error();
       s.toc.push_back(*entry);
     }
@@ -187,8 +192,8 @@ Result<std::uint32_t> PackageWriter::add_cluster(const ClusterChunks& cluster) {
       s.toc.push_back(*entry);
       if (cluster.occlusion_channels > 0) {
         const TexelLayout layout = occlusion_layout(cluster.texture_size, lod, cluster.occlusion_channels);
-        auto o = s.add(l.occlusion, id, lod, ChunkKind::kTextureOcclusion,
-                       std::uint32_t(layout.width * layout.height), {.texels = &layout});
+        auto o = s.add(l.occlusion, id, lod, ChunkKind::kTextureOcclusion, std::uint32_t(layout.width * layout.height),
+                       {.texels = &layout});
         if (!o) return o.error();
         s.toc.push_back(*o);
       }
@@ -254,8 +259,8 @@ Result<WriteReport> PackageWriter::finish(std::span<const std::byte> cbh, std::s
   std::optional<ChunkEntry> atlas_entry;
   if (has_atlas) {
     const TexelLayout layout = texture_layout(atlas_size, 0);
-    auto added =
-        s.add(atlas, kNoCluster, 0, ChunkKind::kCbhAtlas, std::uint32_t(layout.width * layout.height), {.texels = &layout});
+    auto added = s.add(atlas, kNoCluster, 0, ChunkKind::kCbhAtlas, std::uint32_t(layout.width * layout.height),
+                       {.texels = &layout});
     if (!added) return added.error();
     atlas_entry = *added;
   }
@@ -284,6 +289,7 @@ Result<WriteReport> PackageWriter::finish(std::span<const std::byte> cbh, std::s
   s.out.write(reinterpret_cast<const char*>(h.bytes.data()), static_cast<std::streamsize>(h.bytes.size()));
   s.out.close();
   if (!s.out) return make_error(s.path.string(), "write failed (disk full?)");
+  if (auto committed = s.file->commit(); !committed) return committed.error();
   s.report.file_bytes = file_bytes;
   s.report.chunks = toc.size();
   return s.report;

@@ -261,13 +261,17 @@ Result<EncodeReport> encode_sky(std::span<const ImageF> frames, const std::files
   reporter.report("reducing frames", 1.0f);
 
   // Video.
+  // Both files are written under temporary names (core/output_file.hpp) and take
+  // theirs when the round trip below has read them back: the video first, so an
+  // old sidecar is never paired with a missing video.
   std::filesystem::path video_path = sidecar_path;
   video_path.replace_extension(".mp4");
+  OutputFile video_file(video_path), sidecar_file(sidecar_path);
   Codec codec = options.codec;
   cv::VideoWriter writer;
   const cv::Size frame_size(options.size, options.size);
   auto open_writer = [&](Codec c) {
-    writer.open(video_path.string(), cv::CAP_FFMPEG, fourcc_of(c), options.fps, frame_size, true);
+    writer.open(video_file.temporary().string(), cv::CAP_FFMPEG, fourcc_of(c), options.fps, frame_size, true);
   };
   open_writer(codec);
   if (!writer.isOpened() && codec == Codec::kH264) {
@@ -293,22 +297,28 @@ Result<EncodeReport> encode_sky(std::span<const ImageF> frames, const std::files
   s.codec = codec;
   s.fps = options.fps;
   s.attenuation = options.attenuation;
-  s.video_name = video_path.filename().string();
+  s.video_name = video_file.temporary().filename().string();  // until the round trip is done
   for (const ReducedFrame& r : reduced) s.frames.push_back(r.params);
   for (std::size_t i = 0; i + 1 < reduced.size(); ++i) {
     reporter.report("optic flow", float(i) / float(reduced.size()));
     s.flow.push_back(compute_flow(reduced[i], reduced[i + 1], options.flow_grid));
   }
   reporter.report("optic flow", 1.0f);
-  auto video_bytes = read_bytes(video_path);
-  if (!video_bytes) return video_bytes.error();
+  auto video_bytes = read_bytes(video_file.temporary());
+  if (!video_bytes) return video_file.about_path(video_bytes.error());
   s.video_bytes = video_bytes->size();
   s.video_crc = crc32(*video_bytes);
-  if (auto written = write_sidecar(sidecar_path, s); !written) return written.error();
+  if (auto written = write_sidecar(sidecar_file.temporary(), s); !written)
+    return sidecar_file.about_path(written.error());
 
   // Round trip: decode the video back and compare with the resampled HDR frames.
-  auto sky = open_sky(sidecar_path);
-  if (!sky) return sky.error();
+  auto sky = open_sky(sidecar_file.temporary());
+  if (!sky) return video_file.about_path(sidecar_file.about_path(sky.error()));
+  s.video_name = video_path.filename().string();
+  if (auto written = write_sidecar(sidecar_file.temporary(), s); !written)
+    return sidecar_file.about_path(written.error());
+  if (auto r = video_file.commit(); !r) return r.error();
+  if (auto r = sidecar_file.commit(); !r) return r.error();
   EncodeReport report;
   report.frames = s.frame_count;
   report.size = s.size;

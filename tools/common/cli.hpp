@@ -1,0 +1,55 @@
+// tools/common/cli.hpp: what every tool's and sample's command line shares (not
+// part of the SDK's installed API):
+//   - show_defaults: --help shows each option's default;
+//   - finite_range: a numeric option's range, NaN and infinity refused (CLI11's
+//     Range lets them through);
+//   - check_output: an output path is refused before any work when its folder is
+//     missing or it names an input, whatever the spelling of the two paths.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <initializer_list>
+#include <optional>
+#include <sstream>
+#include <string>
+
+namespace ictinus::cli {
+
+// Every option added to `app` (and its subcommands made after this) from here on
+// shows its default in --help.
+inline void show_defaults(CLI::App& app) { app.option_defaults()->always_capture_default(); }
+
+// A finite number in [lo, hi]: "--io-latency: nan is not a number in [0, 1e+07]".
+inline CLI::Validator finite_range(double lo, double hi) {
+  std::ostringstream range;
+  range << "[" << lo << ", " << hi << "]";
+  return CLI::Validator(
+      [lo, hi, bounds = range.str()](std::string& input) -> std::string {
+        double value = 0.0;
+        if (!CLI::detail::lexical_cast(input, value) || !std::isfinite(value) || value < lo || value > hi)
+          return input + " is not a number in " + bounds;
+        return {};
+      },
+      "NUMBER in " + range.str());
+}
+
+// Why `output` (given as `option`) cannot be written, or nothing: its folder does
+// not exist, it is a folder, or it is one of `inputs` (links and "..", too).
+inline std::optional<std::string> check_output(const std::string& option, const std::filesystem::path& output,
+                                               std::initializer_list<std::filesystem::path> inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path folder = output.parent_path().empty() ? fs::path(".") : output.parent_path();
+  if (!fs::is_directory(folder, ec))
+    return option + " " + output.string() + ": the folder " + folder.string() + " does not exist";
+  if (fs::is_directory(output, ec)) return option + " " + output.string() + ": is a folder";
+  for (const fs::path& input : inputs)
+    if (fs::equivalent(input, output, ec) && !ec)
+      return option + " " + output.string() + ": is the input " + input.string() + "; it would be overwritten";
+  return std::nullopt;
+}
+
+}  // namespace ictinus::cli
