@@ -8,8 +8,11 @@ ictinus_add_module(NAME gl
   PUBLIC ictinus::core PkgConfig::epoxy
   PRIVATE glfw
   FIND epoxy glfw3)
-# Lets default_shader_dirs() find the source tree's shaders/ and the installed copy.
+# Lets default_shader_dirs() find an installed program's shaders relative to it
+# (a relocated install), the source tree's shaders/, and the configured install's.
+file(RELATIVE_PATH shaders_from_bindir "/${CMAKE_INSTALL_BINDIR}" "/${CMAKE_INSTALL_DATADIR}/ictinus/shaders")
 target_compile_definitions(ictinus_gl PRIVATE
+  ICTINUS_SHADER_DIR_FROM_BINDIR="${shaders_from_bindir}"
   ICTINUS_SOURCE_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders"
   ICTINUS_INSTALL_SHADER_DIR="${CMAKE_INSTALL_FULL_DATADIR}/ictinus/shaders")
 

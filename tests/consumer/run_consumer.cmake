@@ -88,3 +88,32 @@ step(${INSPECT} --verify ${WORK_DIR}/consumer.ipb)
 link_line(${build} line)
 message(STATUS "pipeline: ${line}")
 message(STATUS "every tier's consumer built and ran against ${prefix}")
+
+# A relocated install: the prefix moved after installing still finds its shaders,
+# from the package config (ictinus_SHADER_DIR) and from a program in its bin/
+# (gl::default_shader_dirs() looks beside the running program first), with no
+# ICTINUS_SHADER_DIR set.
+set(moved ${WORK_DIR}/moved)
+file(RENAME ${prefix} ${moved})
+set(build ${WORK_DIR}/relocated)
+step(${CMAKE_COMMAND} -S ${SOURCE_DIR}/relocated -B ${build} -G ${GENERATOR} -DCMAKE_PREFIX_PATH=${moved})
+step(${CMAKE_COMMAND} --build ${build})
+file(COPY ${build}/consumer DESTINATION ${moved}/bin)
+execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=ICTINUS_SHADER_DIR ${moved}/bin/consumer
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(REGEX REPLACE "\n$" "" out "${out}")
+string(REPLACE "\n" ";" lines "${out}")
+list(GET lines 0 exported)
+list(GET lines 1 first)
+file(REAL_PATH ${moved}/share/ictinus/shaders expected)
+foreach(what IN ITEMS exported first)
+  file(REAL_PATH "${${what}}" found)
+  if(NOT rc EQUAL 0 OR NOT found STREQUAL expected)
+    message(FATAL_ERROR "relocated install: ${what} shader folder is '${${what}}', expected ${expected} (rc ${rc})\n${out}\n${err}")
+  endif()
+endforeach()
+if(EXISTS ${moved}/bin/occlusion_sample)  # an installed sample runs from the moved prefix
+  step(${CMAKE_COMMAND} -E env --unset=ICTINUS_SHADER_DIR ${moved}/bin/occlusion_sample --headless --frames 1
+    --size 64x36 --capture ${WORK_DIR}/relocated.png)
+endif()
+message(STATUS "the install moved to ${moved} finds its shaders")

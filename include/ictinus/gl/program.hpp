@@ -18,8 +18,10 @@
 namespace ictinus::gl {
 
 // The folders `#include` and program files are looked up in, in order: the
-// ICTINUS_SHADER_DIR environment variable, the source tree's shaders/, the
-// installed share/ictinus/shaders.
+// ICTINUS_SHADER_DIR environment variable; share/ictinus/shaders of the install
+// prefix the running program lies in (<prefix>/bin), wherever that prefix was
+// moved; the source tree's shaders/; the configured install's. A program outside
+// the prefix passes its own folders, e.g. find_package's ${ictinus_SHADER_DIR}.
 std::vector<std::filesystem::path> default_shader_dirs();
 
 // A shader after include expansion. Each file gets a GLSL source-string number

@@ -18,10 +18,14 @@ namespace fs = std::filesystem;
 std::vector<fs::path> default_shader_dirs() {
   std::vector<fs::path> dirs;
   if (const char* env = std::getenv("ICTINUS_SHADER_DIR"); env && *env) dirs.emplace_back(env);
-  for (const char* dir : {ICTINUS_SOURCE_SHADER_DIR, ICTINUS_INSTALL_SHADER_DIR}) {
-    std::error_code ec;
-    if (fs::is_directory(dir, ec)) dirs.emplace_back(dir);
-  }
+  std::error_code ec;
+  // An installed program's own copy, wherever the install prefix was moved:
+  // <prefix>/bin/program finds <prefix>/share/ictinus/shaders.
+  const fs::path program = fs::read_symlink("/proc/self/exe", ec);
+  const fs::path beside = ec ? fs::path() : (program.parent_path() / ICTINUS_SHADER_DIR_FROM_BINDIR).lexically_normal();
+  for (const fs::path& dir : {beside, fs::path(ICTINUS_SOURCE_SHADER_DIR), fs::path(ICTINUS_INSTALL_SHADER_DIR)})
+    if (!dir.empty() && fs::is_directory(dir, ec) && std::find(dirs.begin(), dirs.end(), dir) == dirs.end())
+      dirs.push_back(dir);
   return dirs;
 }
 
