@@ -6,6 +6,7 @@
 // count stays. `--no-cbh` draws every cluster separately; `--debug-view cbh`
 // colours each coarse draw.
 #include <app.hpp>
+#include <cli.hpp>
 
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/cbh/gl_renderer.hpp>
@@ -79,6 +80,7 @@ int main(int argc, char** argv) {
   build.cluster_triangles = 1024;
   int instances = 16;
   bool no_cbh = false, multi_draw = false;
+  float k = 0.0f, pixel_error = 2.0f;
   CLI::App& cli = app.cli();
   cli.add_option("--instances", instances, "copies of the input on a square grid")
       ->check(CLI::Range(1, 4096))
@@ -89,6 +91,17 @@ int main(int argc, char** argv) {
   cli.add_flag("--no-cbh", no_cbh,
                "draw every cluster from its own buffers, the coarsest ones included (the baseline)");
   cli.add_flag("--multi-draw", multi_draw, "submit the coarse draws with one glMultiDrawElementsIndirect");
+  cli.add_option("--lod-k", k,
+                 "LOD distance scale k: where LOD 0 ends (s is 0.5). Larger: finer LODs kept farther (more triangles "
+                 "and draw calls, fewer clusters in the CBH). 0: --pixel-error's k, or the smallest safe k 2r/(1-s) "
+                 "if larger; a smaller k is raised to the safe one")
+      ->check(cli::finite_range(0.0, 1e9))
+      ->default_val(k);
+  cli.add_option("--pixel-error", pixel_error,
+                 "the default k: where LOD 0 ends, its edges (the mesh's mean) span this many pixels; each coarser "
+                 "LOD's are twice as long, twice as far. Smaller: finer, more triangles")
+      ->check(cli::finite_range(0.01, 1e4))
+      ->default_val(pixel_error);
   if (auto exit = app.parse(argc, argv)) return *exit;
 
   auto loaded = load_or_build(app.options().input, build);
@@ -100,8 +113,33 @@ int main(int argc, char** argv) {
                coarse->tree.nodes.size(), coarse->indices.size() / 3);
 
   pb_geometry::DrawOptions pb_draw;
-  pb_draw.bands.k = LodBands::min_k(scene.max_cluster_radius, pb_draw.bands.s);
+  const float safe_k = LodBands::min_k(scene.max_cluster_radius, pb_draw.bands.s);
+  pb_draw.bands.k = safe_k;  // until the first frame chooses k from its camera
   pb_draw.bands.lod_count = scene.lod_count;
+  const float edge = pb_geometry::lod0_edge_length(*loaded);  // the instances' too
+  // k: --lod-k raised to the safe k, else the screen's bound for the first frame's
+  // camera (LOD 0's edges span --pixel-error pixels where LOD 0 ends), raised likewise.
+  const auto choose_k = [&](const Camera& camera, int height) {
+    if (k > 0.0f) {
+      if (k >= safe_k)
+        std::fprintf(stderr, "cbh_sample: k %g (--lod-k; the safe k is %g)\n", k, safe_k);
+      else
+        std::fprintf(stderr, "cbh_sample: k %g: --lod-k %g raised to the smallest safe k\n", safe_k, k);
+      return std::max(k, safe_k);
+    }
+    const float screen_k = LodBands::screen_k(edge, camera.fov_y, height, pixel_error);
+    if (screen_k >= safe_k)
+      std::fprintf(stderr,
+                   "cbh_sample: k %g: LOD 0's edges (mean %g) span %g pixels where LOD 0 ends (%d pixels high, %g "
+                   "degrees); the safe k is %g\n",
+                   screen_k, edge, pixel_error, height, glm::degrees(camera.fov_y), safe_k);
+    else
+      std::fprintf(stderr,
+                   "cbh_sample: k %g: the smallest safe k, for clusters of radius %g at s %g (LOD 0's edges, mean %g, "
+                   "would span %g pixels at k %g)\n",
+                   safe_k, scene.max_cluster_radius, pb_draw.bands.s, edge, pixel_error, screen_k);
+    return std::max(screen_k, safe_k);
+  };
   const std::string& view = app.options().debug_view;
   pb_draw.view = view == "lod" ? pb_geometry::ViewMode::kLod : pb_geometry::ViewMode::kLit;
   cbh::DrawOptions cbh_draw{.node_colors = view == "cbh", .multi_draw_indirect = multi_draw};
@@ -120,6 +158,7 @@ int main(int argc, char** argv) {
   bool use_cbh = !no_cbh;
   return app.run(
       [&](const samples::Frame& frame, samples::FrameStats& stats) {
+        if (frame.index == 0) pb_draw.bands.k = choose_k(frame.camera, frame.size.y);
         samples::clear_frame();
         const Camera& camera = frame.camera;
         pb_draw.to_light = cbh_draw.to_light = samples::shoulder_light(camera);
@@ -143,6 +182,8 @@ int main(int argc, char** argv) {
         stats.fields["clusters"] = scene.clusters.size();
         stats.fields["clusters_via_cbh"] = through_cbh;
         stats.fields["clusters_individual"] = individually;
+        stats.fields["lod_k"] = pb_draw.bands.k;
+        stats.fields["lod_s"] = pb_draw.bands.s;
       },
       [&] {
         ImGui::Checkbox("coarse buffer hierarchy", &use_cbh);

@@ -186,9 +186,9 @@ int main(int argc, char** argv) {
                                     .max_cluster_radius = info.max_cluster_radius},
                                    bands);
   // The screen's bound on the bands (--pixel-error) needs LOD 0's edge length.
-  const float edge_length = streamer ? lod0_edge_length(info, streamer->coarse_buffer()) : 0.0f;
+  const float edge_length = streamer ? pipeline::lod0_edge_length(info, streamer->coarse_buffer()) : 0.0f;
   const auto screen_k = [&](const Camera& c) {
-    return o.pixel_error > 0.0f ? streaming::screen_max_k(edge_length, c.fov_y, size.y, o.pixel_error)
+    return o.pixel_error > 0.0f ? LodBands::screen_k(edge_length, c.fov_y, size.y, o.pixel_error)
                                 : streaming::LodControlOptions{}.max_k;
   };
   if (streamer && o.pixel_error > 0.0f)

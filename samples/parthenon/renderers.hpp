@@ -14,8 +14,8 @@
 
 #include <ictinus/pb_geometry/pb_interface.h>
 
-#include "../../shaders/parthenon/parthenon_interface.h"
 #include <checks.hpp>
+#include "../../shaders/parthenon/parthenon_interface.h"
 
 #include <cmath>
 #include <memory>
@@ -173,20 +173,6 @@ struct GBuffer {
     glDepthFunc(GL_LESS);
   }
 };
-
-// LOD 0's mean edge length, estimated: the coarse buffer's surface area (simplification
-// keeps the surface) over LOD 0's triangle count, as equilateral triangles.
-inline float lod0_edge_length(const streaming::PackageInfo& info, const cbh::CoarseBuffer& coarse) {
-  double area = 0.0;
-  for (std::size_t i = 0; i + 2 < coarse.indices.size(); i += 3) {
-    const vec3 a = coarse.vertices[coarse.indices[i]].position, b = coarse.vertices[coarse.indices[i + 1]].position,
-               c = coarse.vertices[coarse.indices[i + 2]].position;
-    area += 0.5 * double(glm::length(glm::cross(b - a, c - a)));
-  }
-  double triangles = 0.0;
-  for (const streaming::ClusterInfo& c : info.clusters) triangles += double(c.lods.front().indices) / 3.0;
-  return triangles > 0.0 ? float(std::sqrt(4.0 * area / (std::sqrt(3.0) * triangles))) : 0.0f;
-}
 
 // The demo's failed loads (the scene's streamer and the statues'), each printed
 // once as it happens; report() returns how many there were so far.

@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   ChartOptions chart_options;
   TexturedDrawOptions draw;
   bool no_geomorph = false, no_normal_map = false;
-  float k = 0.0f;
+  float k = 0.0f, pixel_error = 2.0f;
   int ao_rays = 0;
   std::string blend = "two-fetch", material = "auto";
   CLI::App& cli = app.cli();
@@ -87,11 +87,21 @@ int main(int argc, char** argv) {
   cli.add_option("--blend", blend, "texture LOD blend: two-fetch (the talk) or one-fetch (mip LOD + t)")
       ->check(CLI::IsMember({"two-fetch", "one-fetch"}));
   cli.add_flag("--no-normal-map", no_normal_map, "shade with vertex normals instead of the baked normal map");
-  cli.add_option("--lod-k", k, "LOD distance scale k (default: the smallest safe k, 2r/(1-s))")
+  cli.add_option("--lod-k", k,
+                 "LOD distance scale k: where LOD 0 ends. Larger: finer LODs kept farther (more triangles and "
+                 "texels, fewer visible transitions). Default: --pixel-error's k, or the smallest safe k 2r/(1-s) if "
+                 "larger")
       ->check(cli::finite_range(1e-6, 1e9));
-  cli.add_option("--lod-s", draw.bands.s, "morph zone: last fraction s of each band")
+  cli.add_option("--lod-s", draw.bands.s,
+                 "morph zone: the fraction s of each band spent morphing. Larger: smoother, slower transitions, but a "
+                 "larger safe k")
       ->check(cli::finite_range(0.01, 0.99))
       ->default_val(0.5f);
+  cli.add_option("--pixel-error", pixel_error,
+                 "the default k: where LOD 0 ends, its edges (the mesh's mean) span this many pixels; each coarser "
+                 "LOD's are twice as long, twice as far. Smaller: finer, more triangles")
+      ->check(cli::finite_range(0.01, 1e4))
+      ->default_val(pixel_error);
   cli.add_option("--lods", build.lod_count, "LODs to build from a mesh")
       ->check(CLI::Range(1, pb_geometry::kMaxLods))
       ->default_val(build.lod_count);
@@ -131,7 +141,28 @@ int main(int argc, char** argv) {
   if (!loaded) return app.fail(loaded.error());
   const pb_geometry::ProgressiveMesh& mesh = loaded->mesh;
   const float safe_k = LodBands::min_k(mesh.max_cluster_radius, draw.bands.s);
-  draw.bands.k = k > 0.0f ? k : safe_k;
+  const float edge = pb_geometry::lod0_edge_length(mesh);
+  // k: --lod-k, else the screen's bound for the first frame's camera (LOD 0's edges
+  // span --pixel-error pixels where LOD 0 ends), raised to the safe k.
+  const auto choose_k = [&](const Camera& camera, int height) {
+    if (k > 0.0f) {
+      std::fprintf(stderr, "pb_texture_sample: k %g (--lod-k; the safe k is %g)\n", k, safe_k);
+      return k;
+    }
+    const float screen_k = LodBands::screen_k(edge, camera.fov_y, height, pixel_error);
+    if (screen_k >= safe_k)
+      std::fprintf(stderr,
+                   "pb_texture_sample: k %g: LOD 0's edges (mean %g) span %g pixels where LOD 0 ends (%d pixels "
+                   "high, %g degrees); the safe k is %g\n",
+                   screen_k, edge, pixel_error, height, glm::degrees(camera.fov_y), safe_k);
+    else
+      std::fprintf(
+          stderr,
+          "pb_texture_sample: k %g: the smallest safe k, for clusters of radius %g at s %g (LOD 0's edges, mean %g, "
+          "would span %g pixels at k %g)\n",
+          safe_k, mesh.max_cluster_radius, draw.bands.s, edge, pixel_error, screen_k);
+    return std::max(screen_k, safe_k);
+  };
   draw.geomorph = !no_geomorph;
   draw.normal_map = !no_normal_map;
   draw.blend = blend == "one-fetch" ? TextureBlend::kOneFetch : TextureBlend::kTwoFetch;
@@ -148,8 +179,10 @@ int main(int argc, char** argv) {
 
   pb_geometry::DrawStats last;
   const double efficiency = loaded->textures.efficiency();
+  float chosen_k = safe_k;  // at the first frame, from its camera
   return app.run(
       [&](const samples::Frame& frame, samples::FrameStats& stats) {
+        if (frame.index == 0) draw.bands.k = chosen_k = choose_k(frame.camera, frame.size.y);
         samples::clear_frame();
         draw.to_light = samples::shoulder_light(frame.camera);
         last = renderer->draw(frame.camera, draw);
@@ -167,7 +200,8 @@ int main(int argc, char** argv) {
         stats.fields["lod_s"] = draw.bands.s;
       },
       [&] {
-        ImGui::SliderFloat("k", &draw.bands.k, 0.25f * safe_k, 8.0f * safe_k, "%.3f", ImGuiSliderFlags_Logarithmic);
+        ImGui::SliderFloat("k", &draw.bands.k, 0.25f * safe_k, 8.0f * std::max(safe_k, chosen_k), "%.3f",
+                           ImGuiSliderFlags_Logarithmic);
         ImGui::Checkbox("geomorph", &draw.geomorph);
         ImGui::Checkbox("normal map", &draw.normal_map);
         ImGui::Checkbox("ambient occlusion", &draw.occlusion);

@@ -14,6 +14,7 @@
 
 #include <ictinus/pipeline/gl_streamer.hpp>
 #include <ictinus/pipeline/pack_scene.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/lod_control.hpp>
 #include <ictinus/streaming/package.hpp>
 
@@ -34,7 +35,7 @@ int main(int argc, char** argv) {
   app.set_default_camera_path(STREAMING_APPROACH_PATH);
   double system_mb = 256, video_mb = 128, upload_mb = 16, throttle_mb = 0, latency_ms = 0;
   bool no_prefetch = false, auto_lod = false, textured = false;
-  float target_ms = 0.0f, k = 0.0f;
+  float target_ms = 0.0f, k = 0.0f, pixel_error = 2.0f;
   int instances = 1, cluster_triangles = 2048;
   double pace_ms = 0.0;
   CLI::App& cli = app.cli();
@@ -63,9 +64,17 @@ int main(int argc, char** argv) {
   cli.add_option("--target-ms", target_ms, "with --auto-lod: a frame-time bound too (0: none)")
       ->check(finite_range(0.0, 1e4))
       ->default_val(target_ms);
-  cli.add_option("--lod-k", k, "LOD distance scale k (0: the smallest safe k; a smaller k is raised to it)")
+  cli.add_option("--lod-k", k,
+                 "LOD distance scale k: where LOD 0 ends. Larger: finer LODs kept farther (more triangles and memory, "
+                 "fewer visible transitions). 0: --pixel-error's k, or the smallest safe k 2r/(1-s) if larger; a "
+                 "smaller k is raised to the safe one")
       ->check(finite_range(0.0, 1e9))
       ->default_val(k);
+  cli.add_option("--pixel-error", pixel_error,
+                 "the default k: where LOD 0 ends, its edges (the package's mean) span this many pixels; each "
+                 "coarser LOD's are twice as long, twice as far. Smaller: finer, more triangles")
+      ->check(finite_range(0.01, 1e4))
+      ->default_val(pixel_error);
   cli.add_option("--pace-ms", pace_ms,
                  "headless: take at least this long per frame, so the disk is measured against a real frame rate "
                  "(16.7: 60 Hz)")
@@ -119,17 +128,42 @@ int main(int argc, char** argv) {
   options.loader.latency_ms = latency_ms;
   LodBands bands{.s = 0.5f, .lod_count = info.lod_count};
   const float safe_k = LodBands::min_k(info.max_cluster_radius, bands.s);
-  bands.k = k > 0.0f ? std::max(k, safe_k) : safe_k;
-  streaming::LodController control({.system_budget = options.residency.system_budget,
-                                    .video_budget = options.residency.video_budget,
-                                    .target_ms = target_ms,
-                                    .max_cluster_radius = info.max_cluster_radius},
-                                   bands);
+  bands.k = safe_k;  // until the first frame chooses k from its camera
+  const streaming::LodControlOptions control_options{.system_budget = options.residency.system_budget,
+                                                     .video_budget = options.residency.video_budget,
+                                                     .target_ms = target_ms,
+                                                     .max_cluster_radius = info.max_cluster_radius};
+  streaming::LodController control(control_options, bands);
 
   if (auto started = app.start(Sphere::around(scene)); !started) return app.fail(started.error());
   auto streamer = pipeline::GlStreamer::create(*package, options);
   if (!streamer) return app.fail(streamer.error());
   auto& s = **streamer;
+  const float edge = pipeline::lod0_edge_length(info, s.coarse_buffer());
+  // k: --lod-k raised to the safe k, else the screen's bound for the first frame's
+  // camera (LOD 0's edges span --pixel-error pixels where LOD 0 ends), raised likewise.
+  const auto choose_k = [&](const Camera& camera, int height) {
+    if (k > 0.0f) {
+      if (k >= safe_k)
+        std::fprintf(stderr, "streaming_sample: k %g (--lod-k; the safe k is %g)\n", k, safe_k);
+      else
+        std::fprintf(stderr, "streaming_sample: k %g: --lod-k %g raised to the smallest safe k\n", safe_k, k);
+      return std::max(k, safe_k);
+    }
+    const float screen_k = LodBands::screen_k(edge, camera.fov_y, height, pixel_error);
+    if (screen_k >= safe_k)
+      std::fprintf(stderr,
+                   "streaming_sample: k %g: LOD 0's edges (mean %g) span %g pixels where LOD 0 ends (%d pixels "
+                   "high, %g degrees); the safe k is %g\n",
+                   screen_k, edge, pixel_error, height, glm::degrees(camera.fov_y), safe_k);
+    else
+      std::fprintf(
+          stderr,
+          "streaming_sample: k %g: the smallest safe k, for clusters of radius %g at s %g (LOD 0's edges, mean %g, "
+          "would span %g pixels at k %g)\n",
+          safe_k, info.max_cluster_radius, bands.s, edge, pixel_error, screen_k);
+    return std::max(screen_k, safe_k);
+  };
 
   pipeline::StreamerFrameStats last;
   std::size_t reported = 0;  // load failures printed so far
@@ -141,6 +175,10 @@ int main(int argc, char** argv) {
         const float frame_ms = std::chrono::duration<float, std::milli>(now - previous).count();
         previous = now;
         const Camera& camera = frame.camera;
+        if (frame.index == 0) {
+          bands.k = choose_k(camera, frame.size.y);
+          control = streaming::LodController(control_options, bands);
+        }
         if (auto_lod && frame.index > 0)
           bands = control.update(
               {.system_bytes = s.demand().system_bytes, .video_bytes = s.demand().video_bytes, .frame_ms = frame_ms});

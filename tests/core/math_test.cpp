@@ -1,13 +1,16 @@
 // Properties of the header-only core: frustum culling against projected samples,
 // camera framing against the projected sphere, controllers against the camera
-// they were built from, strided views against the structs they view.
+// they were built from, strided views against the structs they view, the LOD
+// bands' screen bound against projected edges.
 #include <ictinus/core/bounds.hpp>
 #include <ictinus/core/camera.hpp>
+#include <ictinus/core/lod.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/core/strided_view.hpp>
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -320,6 +323,68 @@ TEST(Result, CarriesAValueOrAnError) {
   const Result<void> failed = make_error("sky.exr", "no channel B");
   ASSERT_FALSE(failed.ok());
   EXPECT_EQ(failed.error().message, "sky.exr: no channel B");
+}
+
+// How many pixels a segment of length `edge` across the view (upright, centred on the
+// view axis at `distance`) spans, by projecting its ends with the camera.
+float projected_pixels(const Camera& camera, int height, float edge, float distance) {
+  const vec3 forward = camera.forward();
+  const vec3 up = glm::normalize(glm::cross(glm::cross(forward, camera.up), forward));
+  const vec3 ahead = camera.eye + distance * forward;
+  const vec4 a = camera.view_projection() * vec4(ahead - 0.5f * edge * up, 1.0f);
+  const vec4 b = camera.view_projection() * vec4(ahead + 0.5f * edge * up, 1.0f);
+  return std::abs(b.y / b.w - a.y / a.w) * 0.5f * float(height);
+}
+
+TEST(LodBands, ScreenKIsWhereLod0EdgesSpanThePixels) {
+  // 90 degrees over 200 pixels: a focal length of 100 pixels; a 5 cm edge spans one
+  // pixel at 5 m, two at 2.5 m.
+  const float fov = 2.0f * std::atan(1.0f);
+  EXPECT_NEAR(LodBands::screen_k(0.05f, fov, 200, 1.0f), 5.0f, 1e-5f);
+  EXPECT_NEAR(LodBands::screen_k(0.05f, fov, 200, 2.0f), 2.5f, 1e-5f);
+  EXPECT_NEAR(LodBands::screen_k(0.05f, fov, 400, 1.0f), 10.0f, 1e-5f);
+  // The samples' camera: 45 degrees, 720 pixels; tan(22.5 degrees) = sqrt(2) - 1, so a
+  // 1 cm edge spans 2 pixels at 0.01 * 360 / (sqrt(2) - 1) / 2 = 4.3456 m.
+  EXPECT_NEAR(LodBands::screen_k(0.01f, glm::radians(45.0f), 720, 2.0f), 4.34558f, 1e-4f);
+
+  // Against the projection: at every band's end, that LOD's edges (twice as long per
+  // LOD) span the pixels asked for.
+  Camera camera;
+  camera.eye = {0.5f, 1.0f, 8.0f};
+  camera.target = {0.0f, 0.0f, 0.0f};
+  camera.fov_y = glm::radians(60.0f);
+  camera.aspect = 16.0f / 9.0f;
+  camera.z_near = 0.01f;
+  camera.z_far = 1000.0f;
+  const float edge = 0.02f, pixels = 3.0f;
+  const LodBands bands{.k = LodBands::screen_k(edge, camera.fov_y, 1080, pixels), .s = 0.5f, .lod_count = 5};
+  for (int lod = 0; lod + 1 < bands.lod_count; ++lod)
+    EXPECT_NEAR(projected_pixels(camera, 1080, edge * std::exp2(float(lod)), bands.band_start(lod + 1)), pixels, 1e-3f)
+        << "LOD " << lod;
+}
+
+TEST(LodBands, MeanEdgeLengthOfAnEquilateralMeshIsItsEdge) {
+  // A 7 x 5 parallelogram of equilateral triangles of edge 0.3 (two per lattice cell),
+  // its area summed as the callers do.
+  const float e = 0.3f;
+  const vec3 u{e, 0.0f, 0.0f}, v{0.5f * e, 0.0f, 0.5f * std::sqrt(3.0f) * e};
+  double area = 0.0, triangles = 0.0;
+  for (int i = 0; i < 7; ++i)
+    for (int j = 0; j < 5; ++j) {
+      const vec3 p = float(i) * u + float(j) * v;
+      for (const auto& [a, b, c] :
+           {std::array<vec3, 3>{p, p + u, p + v}, std::array<vec3, 3>{p + u, p + u + v, p + v}}) {
+        area += 0.5 * double(glm::length(glm::cross(b - a, c - a)));
+        triangles += 1.0;
+      }
+    }
+  EXPECT_NEAR(LodBands::mean_edge_length(area, triangles), e, 1e-6f);
+  // One right isosceles triangle of legs 1: area 1/2, e = sqrt(2 / sqrt(3)) = 1.074570.
+  EXPECT_NEAR(LodBands::mean_edge_length(0.5, 1.0), 1.074570f, 1e-6f);
+  // Four times the triangles on the same area (a LOD finer): half the edge.
+  EXPECT_NEAR(LodBands::mean_edge_length(area, 4.0 * triangles), 0.5f * e, 1e-6f);
+  EXPECT_EQ(LodBands::mean_edge_length(area, 0.0), 0.0f);
+  EXPECT_EQ(LodBands::mean_edge_length(0.0, 3.0), 0.0f);
 }
 
 }  // namespace

@@ -431,6 +431,38 @@ TEST(PbBuild, SingleLodIsItsOwnCoarse) {
   }
 }
 
+// lod0_edge_length: LOD 0's area over its triangle count, as equilateral triangles;
+// the coarser LODs do not count.
+TEST(PbBuild, Lod0EdgeLengthIsLod0sEquilateralEdge) {
+  // By hand: LOD 0 two equilateral triangles of edge 0.2 (a rhombus), LOD 1 a sliver.
+  const float e = 0.2f, h = 0.5f * std::sqrt(3.0f) * e;
+  ClusterLod fine, coarse;
+  for (const vec3& p : {vec3(0, 0, 0), vec3(e, 0, 0), vec3(0.5f * e, h, 0), vec3(1.5f * e, h, 0)})
+    fine.fine.push_back({p, 0.0f, {0, 0, 1}, 0.0f});
+  fine.indices = {0, 1, 2, 1, 3, 2};
+  for (const vec3& p : {vec3(0, 0, 0), vec3(10, 0, 0), vec3(0, 0.01f, 0)})
+    coarse.fine.push_back({p, 0.0f, {0, 0, 1}, 0.0f});
+  coarse.indices = {0, 1, 2};
+  ProgressiveMesh pm;
+  pm.lod_count = 2;
+  pm.clusters.push_back({Sphere{}, {fine, coarse}});
+  EXPECT_NEAR(lod0_edge_length(pm), e, 1e-6f);
+  pm.clusters.push_back(pm.clusters.front());  // twice the area, twice the triangles
+  EXPECT_NEAR(lod0_edge_length(pm), e, 1e-6f);
+  EXPECT_EQ(lod0_edge_length(ProgressiveMesh{}), 0.0f);
+
+  // Built: LOD 0 keeps the input's triangles, so its mean edge is the input's.
+  const Mesh mesh = icosphere(5);
+  double area = 0.0;
+  for (std::size_t i = 0; i < mesh.indices.size(); i += 3) {
+    const vec3 a = mesh.positions[mesh.indices[i]], b = mesh.positions[mesh.indices[i + 1]],
+               c = mesh.positions[mesh.indices[i + 2]];
+    area += 0.5 * double(glm::length(glm::cross(b - a, c - a)));
+  }
+  const double expected = std::sqrt(4.0 * area / (std::sqrt(3.0) * double(mesh.triangle_count())));
+  EXPECT_NEAR(lod0_edge_length(built("icosphere", 2048).pm), expected, 1e-5 * expected);
+}
+
 // Report: sizes match the buffers, clusters are near-equal in size, stages timed.
 TEST(PbBuild, ReportDescribesTheBuild) {
   const Built& b = built("bunny00.off", 4096);

@@ -296,15 +296,6 @@ TEST(LodControl, AFirstViewJumpsToTheScreenBound) {
   EXPECT_NEAR(control.bands().k, LodBands::min_k(o.max_cluster_radius, o.min_s), 1e-3f);
 }
 
-TEST(LodControl, ScreenMaxKIsWhereLod0EdgesSpanThePixels) {
-  // 90 degrees over 200 pixels: a focal length of 100 pixels; a 5 cm edge spans one
-  // pixel at 5 m, two at 2.5 m.
-  const float fov = 2.0f * std::atan(1.0f);
-  EXPECT_NEAR(screen_max_k(0.05f, fov, 200, 1.0f), 5.0f, 1e-5f);
-  EXPECT_NEAR(screen_max_k(0.05f, fov, 200, 2.0f), 2.5f, 1e-5f);
-  EXPECT_NEAR(screen_max_k(0.05f, fov, 400, 1.0f), 10.0f, 1e-5f);
-}
-
 TEST(LodControl, FrameTimeIsABoundToo) {
   LodControlOptions o;
   o.target_ms = 10.0f;

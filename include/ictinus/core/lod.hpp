@@ -18,6 +18,12 @@
 //   Constraint: 2 r <= (1 - s) k for every cluster. Then at a switch every vertex has
 //   t = 1 in the finer buffer and t = 0 in the coarser (no pop), and neighbours that
 //   differ by one LOD draw their shared boundary vertices at the same place (no crack).
+//
+// What k and s trade: a larger k keeps the finer LODs out to a larger distance (more
+// triangles drawn, transitions farther away, so fewer of them visible); s is the
+// fraction of each band spent morphing (a larger s: smoother, slower transitions, but
+// a larger safe k, min_k = 2 r / (1 - s)). The samples default k to the larger of
+// min_k and screen_k (LOD 0's edges span a few pixels where LOD 0 ends).
 #pragma once
 
 #include <ictinus/core/bounds.hpp>
@@ -85,6 +91,24 @@ struct LodBands {
 
   // The smallest k that keeps clusters of radius `radius` safe for this s.
   static float min_k(float radius, float s) { return 2.0f * radius * kLodRadiusPadding / (1.0f - s); }
+
+  // The band size at which LOD 0's edges (mean length `edge`) span `pixels` pixels where
+  // LOD 0 ends, for a camera of vertical field of view `fov_y` (radians) over
+  // `viewport_height` pixels: an edge e at distance d spans e H / (2 d tan(fov_y / 2))
+  // pixels. Each coarser LOD's edges are twice as long and its band starts twice as
+  // far, so with this k every band ends where its edges have shrunk to `pixels` on
+  // the screen: the screen's bound on k (finer than this, the detail is not visible).
+  // Use max(min_k(r, s), screen_k(...)), since the safe k comes first.
+  static float screen_k(float edge, float fov_y, int viewport_height, float pixels) {
+    return edge * 0.5f * float(viewport_height) / std::tan(0.5f * fov_y) / pixels;
+  }
+
+  // The mean edge length of `triangles` equilateral triangles covering `area`: an
+  // equilateral triangle of edge e has area sqrt(3) e^2 / 4, so e = sqrt(4 A / (sqrt(3) T)).
+  // 0 without triangles. The estimate of LOD 0's edge length screen_k() takes.
+  static float mean_edge_length(double area, double triangles) {
+    return triangles > 0.0 && area > 0.0 ? float(std::sqrt(4.0 * area / (std::sqrt(3.0) * triangles))) : 0.0f;
+  }
 };
 
 }  // namespace ictinus

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <ictinus/core/bounds.hpp>
+#include <ictinus/core/lod.hpp>
 #include <ictinus/core/math.hpp>
 
 #include <cstddef>
@@ -55,5 +56,23 @@ struct ProgressiveMesh {
   Aabb bounds;
   bool has_uvs = false;
 };
+
+// LOD 0's mean edge length, as equilateral triangles of LOD 0's total area
+// (LodBands::mean_edge_length): the edge LodBands::screen_k() takes. O(LOD 0's
+// triangles); 0 for an empty mesh.
+inline float lod0_edge_length(const ProgressiveMesh& mesh) {
+  double area = 0.0, triangles = 0.0;
+  for (const Cluster& cluster : mesh.clusters) {
+    if (cluster.lods.empty()) continue;
+    const ClusterLod& lod = cluster.lods.front();
+    for (std::size_t i = 0; i + 2 < lod.indices.size(); i += 3) {
+      const vec3 a = lod.fine[lod.indices[i]].position, b = lod.fine[lod.indices[i + 1]].position,
+                 c = lod.fine[lod.indices[i + 2]].position;
+      area += 0.5 * double(glm::length(glm::cross(b - a, c - a)));
+    }
+    triangles += double(lod.indices.size() / 3);
+  }
+  return LodBands::mean_edge_length(area, triangles);
+}
 
 }  // namespace ictinus::pb_geometry

@@ -90,7 +90,7 @@ struct LodBuffers {
   std::vector<pb_geometry::PbVertex> coarse;
   std::vector<std::uint32_t> indices;
   std::vector<std::uint32_t> parent;
-  std::vector<vec4> ambient, ambient_coarse;      // empty without PackageInfo::has_ambient
+  std::vector<vec4> ambient, ambient_coarse;    // empty without PackageInfo::has_ambient
   std::vector<streaming::TextureLod> textures;  // as streaming::LodChunks::textures
 };
 LodBuffers to_buffers(streaming::LodChunks chunks);
@@ -104,5 +104,12 @@ Result<cbh::CoarseBuffer> read_cbh(const streaming::Package& package);
 Result<pb_texture::TextureSet> read_textures(const streaming::Package& package);
 // Everything, as one in-memory progressive mesh.
 Result<pb_geometry::ProgressiveMesh> read_mesh(const streaming::Package& package);
+
+// LOD 0's mean edge length, estimated without reading LOD 0: the coarse buffer's
+// surface area (simplification keeps the surface) over LOD 0's triangle count (the
+// package's index counts), as equilateral triangles (LodBands::mean_edge_length). The
+// edge LodBands::screen_k() takes; pb_geometry::lod0_edge_length is the same for an
+// in-memory mesh, exactly. 0 without triangles.
+float lod0_edge_length(const streaming::PackageInfo& info, const cbh::CoarseBuffer& coarse);
 
 }  // namespace ictinus::pipeline

@@ -13,7 +13,7 @@
 //
 // The maximum band size is a bound of the same kind (pressure k / max_k), so that
 // detail the screen cannot show is not drawn however much memory there is:
-// screen_max_k() derives it from LOD 0's edge length and the camera.
+// LodBands::screen_k() (core/lod.hpp) derives it from LOD 0's edge length and the camera.
 #pragma once
 
 #include <ictinus/core/lod.hpp>
@@ -33,15 +33,6 @@ struct LodControlOptions {
   float relax = 0.9f;               // below this pressure the bands grow
   float min_s = 0.1f, max_s = 0.5f;
 };
-
-// The band size at which LOD 0's edges (mean length `edge`) span `pixels` pixels where
-// LOD 0 ends, for a camera of vertical field of view `fov_y` (radians) over
-// `viewport_height` pixels. Each coarser LOD's edges are twice as long and its band
-// starts twice as far, so with this k every band ends where its edges have shrunk to
-// `pixels` on the screen.
-inline float screen_max_k(float edge, float fov_y, int viewport_height, float pixels) {
-  return edge * 0.5f * float(viewport_height) / std::tan(0.5f * fov_y) / pixels;
-}
 
 struct LodDemand {
   std::uint64_t system_bytes = 0;  // what the current bands want in system memory (priorities 1-3)

@@ -131,8 +131,8 @@ Result<streaming::WriteReport> MeshPackageWriter::finish(const cbh::CoarseBuffer
   const std::size_t n = writer_.cluster_count();
   if (coarse.tree.nodes.size() != (n == 0 ? 0 : 2 * n - 1) || coarse.tree.cluster_order.size() != n)
     return make_error(path_.string(), "the coarse buffer hierarchy has " +
-                                          std::to_string(coarse.tree.cluster_order.size()) +
-                                          " clusters, the package " + std::to_string(n));
+                                          std::to_string(coarse.tree.cluster_order.size()) + " clusters, the package " +
+                                          std::to_string(n));
   std::vector<std::byte> cbh;
   if (writer_.options().quantize) {
     cbh::CoarseBuffer snapped = coarse;
@@ -288,6 +288,19 @@ Result<pb_geometry::ProgressiveMesh> read_mesh(const streaming::Package& package
     }
   }
   return mesh;
+}
+
+float lod0_edge_length(const streaming::PackageInfo& info, const cbh::CoarseBuffer& coarse) {
+  double area = 0.0;
+  for (std::size_t i = 0; i + 2 < coarse.indices.size(); i += 3) {
+    const vec3 a = coarse.vertices[coarse.indices[i]].position, b = coarse.vertices[coarse.indices[i + 1]].position,
+               c = coarse.vertices[coarse.indices[i + 2]].position;
+    area += 0.5 * double(glm::length(glm::cross(b - a, c - a)));
+  }
+  double triangles = 0.0;
+  for (const streaming::ClusterInfo& c : info.clusters)
+    if (!c.lods.empty()) triangles += double(c.lods.front().indices / 3);
+  return LodBands::mean_edge_length(area, triangles);
 }
 
 }  // namespace ictinus::pipeline
