@@ -9,7 +9,7 @@ endif()
 
 # ictinus_add_module(NAME <tier> [HEADERS ...] [SOURCES ...] [PUBLIC ...] [PRIVATE ...] [FIND ...])
 #
-# One tier of a module (DESIGN: "Modules, in three tiers each"): `<m>` (runtime,
+# One tier of a module (docs/architecture.md, "Modules, in three tiers each"): `<m>` (runtime,
 # header-only), `<m>_bake` (preprocessing) or `<m>_gl` (OpenGL); `core_io` and
 # `gl_capture` are tiers of core and gl. Defines target ictinus_<tier>, alias and
 # export name ictinus::<tier>.

@@ -3,7 +3,7 @@
 # types with their small operations), and core_io, the readers and writers of
 # meshes and images behind the heavy libraries.
 ictinus_add_module(NAME core
-  HEADERS bounds.hpp camera.hpp hash.hpp image.hpp lod.hpp log.hpp math.hpp memory.hpp mesh.hpp mesh_ops.hpp output_file.hpp parallel.hpp
+  HEADERS bounds.hpp camera.hpp frame.hpp hash.hpp image.hpp lod.hpp log.hpp math.hpp memory.hpp mesh.hpp mesh_ops.hpp output_file.hpp parallel.hpp
           bytes.hpp result.hpp strided_view.hpp
   PUBLIC glm::glm
   FIND glm)

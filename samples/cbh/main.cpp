@@ -27,13 +27,14 @@ using namespace ictinus;
 
 namespace {
 
-Result<pb_geometry::ProgressiveMesh> load_or_build(const std::string& input, const pb_geometry::BuildOptions& options) {
+Result<pb_geometry::ProgressiveMesh> load_or_build(const std::string& input, const pb_geometry::BuildOptions& options,
+                                                   const MeshLoadOptions& load) {
   if (std::filesystem::path(input).extension() == ".ipb") {
     auto package = streaming::Package::open(input);
     if (!package) return package.error();
     return pipeline::read_mesh(*package);
   }
-  auto mesh = load_mesh(input, {}, Reporter::stderr_reporter());
+  auto mesh = load_mesh(input, load, Reporter::stderr_reporter());
   if (!mesh) return mesh.error();
   return pb_geometry::build_progressive_mesh(*mesh, options,
                                              Reporter::stderr_reporter(LogLevel::kWarning, /*progress=*/true));
@@ -104,7 +105,7 @@ int main(int argc, char** argv) {
       ->default_val(pixel_error);
   if (auto exit = app.parse(argc, argv)) return *exit;
 
-  auto loaded = load_or_build(app.options().input, build);
+  auto loaded = load_or_build(app.options().input, build, app.mesh_load_options());
   if (!loaded) return app.fail(loaded.error());
   const pb_geometry::ProgressiveMesh scene = grid_of_instances(*loaded, instances);
   auto coarse = cbh::build_coarse_buffer(scene);

@@ -79,6 +79,12 @@ std::optional<int> App::parse(int argc, char** argv) {
                  "JSON camera path (docs/file_formats.md), sampled evenly over --frames");
   cli.add_option("--capture", options_.capture, "out.png (last frame) | out_dir/ (every frame) | out.mp4 (video)");
   cli.add_option("--stats", options_.stats, "write per-frame statistics (JSON) to this file");
+  std::string up = "y", units = "m";
+  cli.add_option("--up", up, "a mesh input's up axis: x, y, z, -x, -y or -z (glTF is +y by its specification)")
+      ->check(CLI::IsMember({"x", "y", "z", "-x", "-y", "-z", "+x", "+y", "+z"}));
+  cli.add_option("--units", units, "a mesh input's unit: m, dm, cm, mm, in, ft, or metres per unit")
+      ->check(
+          CLI::Validator([](std::string& u) { return parse_units(u) ? std::string() : u + " is not a unit"; }, "UNIT"));
   auto* debug = cli.add_option("--debug-view", options_.debug_view, "debug visualisation");
   if (!debug_views_.empty())
     debug->check(CLI::IsMember(debug_views_));
@@ -96,10 +102,12 @@ std::optional<int> App::parse(int argc, char** argv) {
     return 1;
   }
 
+  options_.frame = {*parse_axis(up), *parse_units(units)};
   int w = 0, h = 0;
   char extra = 0;
-  if (std::sscanf(size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w <= 0 || h <= 0 || w > 16384 || h > 16384)
+  if (std::sscanf(size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w <= 0 || h <= 0)
     return fail(make_error("--size " + size, "expected WxH, e.g. 1280x720"));
+  if (w > 16384 || h > 16384) return fail(make_error("--size " + size, "is larger than 16384 pixels a side"));
   options_.size = {w, h};
   if (!options_.capture.empty() && capture_kind(options_.capture) == CaptureKind::kNone)
     return fail(make_error("--capture " + options_.capture, "expected out.png, out_dir/ or out.mp4"));

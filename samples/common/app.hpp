@@ -20,6 +20,8 @@
 #include "camera_path.hpp"
 
 #include <ictinus/core/camera.hpp>
+#include <ictinus/core/frame.hpp>
+#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/gl/context.hpp>
 #include <ictinus/gl/objects.hpp>
@@ -46,6 +48,7 @@ struct Options {
   std::string capture;  // out.png | out_dir/ | out.mp4
   std::string stats;
   std::string debug_view;  // one of the sample's debug views, or empty
+  SourceFrame frame;       // --up, --units: a mesh input's frame (a package is in the SDK's already)
 };
 
 struct Frame {
@@ -82,6 +85,12 @@ class App {
   ~App();
 
   CLI::App& cli() { return *cli_; }
+  // How to load the input mesh: into the SDK's frame from --up and --units.
+  MeshLoadOptions mesh_load_options() const {
+    MeshLoadOptions o;
+    o.frame = options_.frame;
+    return o;
+  }
   void set_debug_views(std::vector<std::string> views) { debug_views_ = std::move(views); }
   // `required = false`: the sample has a built-in scene; options().input is then empty.
   void set_input_help(std::string help, bool required = true) {

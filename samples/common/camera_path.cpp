@@ -2,7 +2,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -28,8 +31,10 @@ Result<vec3> read_vec3(const json& object, const char* key, const std::string& w
 }  // namespace
 
 Result<CameraPath> CameraPath::load(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) return make_error(file.string(), "is a folder, not a camera path file");
   std::ifstream in(file, std::ios::binary);
-  if (!in) return make_error(file.string(), "cannot read camera path");
+  if (!in) return make_error(file.string(), std::string("cannot read camera path: ") + std::strerror(errno));
   std::stringstream text;
   text << in.rdbuf();
   return parse(text.str(), file.string());

@@ -33,8 +33,9 @@ inline Result<std::filesystem::path> package_of(const std::filesystem::path& inp
   const auto size = std::filesystem::file_size(input, ec);
   const auto time = std::filesystem::last_write_time(input, ec).time_since_epoch().count();
   if (ec) return make_error(input.string(), "cannot read: " + ec.message());
-  const std::size_t key = std::hash<std::string>{}(absolute.string() + "|" + std::to_string(size) + "|" +
-                                                   std::to_string(time) + "|" + variant);
+  const std::size_t key = std::hash<std::string>{}(
+      absolute.string() + "|" + std::to_string(size) + "|" + std::to_string(time) + "|" + variant + "|" +
+      std::string(to_string(options.frame.up)) + "|" + std::to_string(options.frame.meters_per_unit));
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016zx", key);
   const std::filesystem::path folder = cache_root() / "packages";

@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
   if (procedural) {
     filler = builder.add_sphere(64, 32);
   } else {
-    auto loaded = load_mesh(app.options().input, {}, Reporter::stderr_reporter());
+    auto loaded = load_mesh(app.options().input, app.mesh_load_options(), Reporter::stderr_reporter());
     if (!loaded) return app.fail(loaded.error());
     filler = builder.add_mesh(*loaded);
   }

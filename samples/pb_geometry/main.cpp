@@ -21,13 +21,14 @@ namespace streaming = ictinus::streaming;
 
 namespace {
 
-Result<ProgressiveMesh> load_or_build(const std::string& input, const BuildOptions& options) {
+Result<ProgressiveMesh> load_or_build(const std::string& input, const BuildOptions& options,
+                                      const MeshLoadOptions& load) {
   if (std::filesystem::path(input).extension() == ".ipb") {
     auto package = streaming::Package::open(input);
     if (!package) return package.error();
     return pipeline::read_mesh(*package);
   }
-  auto mesh = load_mesh(input, {}, Reporter::stderr_reporter());
+  auto mesh = load_mesh(input, load, Reporter::stderr_reporter());
   if (!mesh) return mesh.error();
   return build_progressive_mesh(*mesh, options, Reporter::stderr_reporter(LogLevel::kWarning, /*progress=*/true));
 }
@@ -70,7 +71,7 @@ int main(int argc, char** argv) {
   cli.add_flag("--parent-index", parent_index, "fetch parents through an index instead of a duplicated coarse buffer");
   if (auto exit = app.parse(argc, argv)) return *exit;
 
-  auto mesh = load_or_build(app.options().input, build);
+  auto mesh = load_or_build(app.options().input, build, app.mesh_load_options());
   if (!mesh) return app.fail(mesh.error());
   const float safe_k = LodBands::min_k(mesh->max_cluster_radius, draw.bands.s);
   if (k > 0.0f && k < safe_k)

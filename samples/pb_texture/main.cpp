@@ -121,6 +121,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1 << 16));
   if (auto exit = app.parse(argc, argv)) return *exit;
   pipeline::PackOptions pack;
+  pack.frame = app.options().frame;
   pack.build = build;
   pack.textures = true;
   pack.charts = chart_options;

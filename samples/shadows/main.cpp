@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
   Shape statue;
   const bool has_mesh = !app.options().input.empty();
   if (has_mesh) {
-    auto mesh = load_mesh(app.options().input, {}, Reporter::stderr_reporter());
+    auto mesh = load_mesh(app.options().input, app.mesh_load_options(), Reporter::stderr_reporter());
     if (!mesh) return app.fail(mesh.error());
     statue = geometry.add_mesh(*mesh);
   }

@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
   if (mesh_path.empty()) {
     mesh = snowman();
   } else {
-    auto loaded = load_mesh(mesh_path, {}, Reporter::stderr_reporter());
+    auto loaded = load_mesh(mesh_path, app.mesh_load_options(), Reporter::stderr_reporter());
     if (!loaded) return app.fail(loaded.error());
     mesh = std::move(*loaded);
   }

@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
   // A mesh is packed once into the cache (with charts and baked textures when
   // `textured`, as ictinus-pack --textures does); a package is used as is.
   pipeline::PackOptions pack;
+  pack.frame = app.options().frame;
   pack.build.cluster_triangles = cluster_triangles;
   pack.textures = textured;
   pack.texture_package = false;

@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
   app.set_debug_views({"normals", "wireframe", "backfaces"});
   if (auto exit = app.parse(argc, argv)) return *exit;
 
-  auto loaded = load_mesh(app.options().input, {}, Reporter::stderr_reporter());
+  auto loaded = load_mesh(app.options().input, app.mesh_load_options(), Reporter::stderr_reporter());
   if (!loaded) return app.fail(loaded.error());
   Mesh& mesh = *loaded;
   const Sphere bounds = Sphere::around(mesh.bounds());  // as every sample frames its scene

@@ -270,6 +270,15 @@ TEST(ImageErrors, TextWithAnImageExtensionIsAnError) {
   }
 }
 
+TEST(ImageErrors, APngNamedHdrIsNotReadAsRadiance) {
+  const fs::path png = temp_path("really.png"), hdr = temp_path("renamed.hdr");
+  ASSERT_TRUE(save_png(png, Image8(4, 4, 3, 200)).ok());
+  fs::copy_file(png, hdr, fs::copy_options::overwrite_existing);
+  const Result<ImageF> image = load_image_float(hdr);
+  ASSERT_FALSE(image.ok());
+  expect_error_naming(image.error().message, hdr, "not a Radiance HDR file");
+}
+
 TEST(ImageErrors, UnknownExtensionAndBadWritesAreErrors) {
   const fs::path tiff = temp_path("image.tiff");
   std::ofstream(tiff) << "x";

@@ -4,6 +4,7 @@
 // bands' screen bound against projected edges.
 #include <ictinus/core/bounds.hpp>
 #include <ictinus/core/camera.hpp>
+#include <ictinus/core/frame.hpp>
 #include <ictinus/core/lod.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/core/strided_view.hpp>
@@ -385,6 +386,34 @@ TEST(LodBands, MeanEdgeLengthOfAnEquilateralMeshIsItsEdge) {
   EXPECT_NEAR(LodBands::mean_edge_length(area, 4.0 * triangles), 0.5f * e, 1e-6f);
   EXPECT_EQ(LodBands::mean_edge_length(area, 0.0), 0.0f);
   EXPECT_EQ(LodBands::mean_edge_length(0.0, 3.0), 0.0f);
+}
+
+}  // namespace
+}  // namespace ictinus
+
+namespace ictinus {
+namespace {
+
+// core/frame.hpp: each up axis is taken to +Y by a proper rotation (x cross y is
+// still z: no mirroring, so windings keep their side), units scale points only.
+TEST(SourceFrame, EveryUpAxisGoesToYByARotationAndUnitsScalePoints) {
+  const vec3 file_up[] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {-1, 0, 0}, {0, -1, 0}, {0, 0, -1}};
+  for (int a = 0; a < 6; ++a) {
+    const SourceFrame f{Axis(a), 1.0};
+    SCOPED_TRACE(std::string(to_string(f.up)));
+    EXPECT_EQ(f.direction(file_up[a]), vec3(0, 1, 0));
+    EXPECT_EQ(glm::cross(f.direction({1, 0, 0}), f.direction({0, 1, 0})), f.direction({0, 0, 1}));
+    EXPECT_EQ(parse_axis(to_string(f.up)), f.up);
+  }
+  EXPECT_EQ(parse_axis("+Z"), Axis::kPosZ);
+  EXPECT_FALSE(parse_axis("w"));
+  const SourceFrame mm{Axis::kPosZ, 0.001};
+  EXPECT_EQ(mm.point({1000, 2000, 3000}), vec3(1, 3, -2));
+  EXPECT_EQ(mm.direction({0, 0, 1}), vec3(0, 1, 0)) << "directions are not scaled";
+  EXPECT_EQ(parse_units("mm"), 0.001);
+  EXPECT_EQ(parse_units("ft"), 0.3048);
+  EXPECT_EQ(parse_units("2.5"), 2.5);
+  for (const char* bad : {"-1", "0", "nan", "inf", "furlong", ""}) EXPECT_FALSE(parse_units(bad)) << bad;
 }
 
 }  // namespace

@@ -843,6 +843,12 @@ TEST(MeshErrors, AnUnreadableFileSaysSoNotThatItIsCorrupt) {
   expect_error(load_mesh(path), path, "cannot open: Permission denied");
 }
 
+TEST(MeshErrors, ANegativePlyCountIsNamedAsSuch) {
+  const fs::path path = temp_path("negative.ply");
+  write_file(path, "ply\nformat ascii 1.0\nelement vertex -5\nproperty float x\nend_header\n");
+  expect_error(load_mesh(path), path, "element 'vertex' has count '-5'");
+}
+
 TEST(MeshErrors, AFolderIsNotAMesh) {
   const fs::path path = temp_path("folder.obj");
   fs::create_directories(path);

@@ -188,6 +188,42 @@ TEST_F(ViewerTest, BadInputFailsWithOneLineNamingIt) {
   sample_test::expect_one_line_error(viewer("--size 12by5 " + kBunny.string()), "--size");
   sample_test::expect_one_line_error(viewer("--debug-view sideways " + kBunny.string()), "sideways");
   sample_test::expect_one_line_error(viewer("--capture out.gif " + kBunny.string()), "out.gif");
+  // The right reason, not a nearby one.
+  sample_test::expect_one_line_error(viewer("--size 100000x100000 " + kBunny.string()),
+                                     "--size 100000x100000: is larger than 16384 pixels a side");
+  sample_test::expect_one_line_error(viewer("--camera-path " + dir_.string() + " " + kBunny.string()),
+                                     "is a folder, not a camera path file");
+  const sample_test::SampleRun negative = viewer("--frames -1 " + kBunny.string());
+  sample_test::expect_one_line_error(negative, "--frames");
+  EXPECT_EQ(negative.err.find("e+308"), std::string::npos) << negative.err;
+  EXPECT_EQ(negative.err.find("1797693"), std::string::npos) << negative.err;
+  for (const char* up : {"--up w", "--units furlong", "--units -1"})
+    sample_test::expect_one_line_error(viewer(std::string(up) + " " + kBunny.string()), std::string(up).substr(0, 4));
+}
+
+// --up z: a Z-up mesh is turned into the SDK's +Y up and framed as the same mesh
+// Y-up is: the two captures are the same image.
+TEST_F(ViewerTest, AZUpMeshWithUpZLooksLikeTheYUpOne) {
+  auto bunny = load_mesh(kBunny);
+  ASSERT_TRUE(bunny.ok());
+  Mesh z_up = *bunny;
+  for (vec3& p : z_up.positions) p = vec3(p.x, -p.z, p.y);
+  for (vec3& n : z_up.normals) n = vec3(n.x, -n.z, n.y);
+  const fs::path z_path = dir_ / "z_up.ply";
+  ASSERT_TRUE(save_mesh(z_path, z_up).ok());
+  const fs::path y_png = dir_ / "y.png", z_png = dir_ / "z.png", z_wrong = dir_ / "z_wrong.png";
+  ASSERT_EQ(viewer("--size 96x64 --capture " + y_png.string() + " " + kBunny.string()).exit_code, 0);
+  ASSERT_EQ(viewer("--size 96x64 --up z --capture " + z_png.string() + " " + z_path.string()).exit_code, 0);
+  ASSERT_EQ(viewer("--size 96x64 --capture " + z_wrong.string() + " " + z_path.string()).exit_code, 0);
+  auto y = load_image_8bit(y_png), z = load_image_8bit(z_png), wrong = load_image_8bit(z_wrong);
+  ASSERT_TRUE(y.ok() && z.ok() && wrong.ok());
+  std::size_t differ = 0, differ_wrong = 0;
+  for (std::size_t i = 0; i < y->pixels.size(); ++i) {
+    differ += std::abs(int(y->pixels[i]) - int(z->pixels[i])) > 2;
+    differ_wrong += std::abs(int(y->pixels[i]) - int(wrong->pixels[i])) > 2;
+  }
+  EXPECT_LT(differ, y->pixels.size() / 1000) << "the turned mesh frames like the upright one";
+  EXPECT_GT(differ_wrong, y->pixels.size() / 20) << "without --up z it is seen another way";
 }
 
 }  // namespace

@@ -74,7 +74,9 @@ double mean_luma(const Image8& a) {
 // The demo's packages must not change when the code that prepares them is
 // reorganized: XXH64 of the scene (textured and not) and the statue package,
 // prepared into a fresh cache by this build, against those of the release before
-// the SDK was split into tiers (commit 872733e, same Debian 12 toolchain).
+// the SDK was split into tiers (commit 872733e, same Debian 12 toolchain),
+// re-baselined once for package version 3, whose files for these +Y-up inputs
+// differ only in the header's version field and checksum (golden_package_test.cpp).
 TEST_F(ParthenonDemo, PreparedPackagesAreByteIdenticalToTheReleaseBefore) {
   const fs::path cache = dir_ / "fresh_cache";
   fs::remove_all(cache);
@@ -88,11 +90,11 @@ TEST_F(ParthenonDemo, PreparedPackagesAreByteIdenticalToTheReleaseBefore) {
     const std::string bytes = sample_test::slurp(p);
     return XXH64(bytes.data(), bytes.size(), 0);
   };
-  EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_t100_v3/scene.ipb"), 0x27182c19f84c6f3cull);
-  EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_v1/scene.ipb"), 0xf07dffea7f42da7bull);
+  EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_t100_v3/scene.ipb"), 0xe1b4a30cb4238fe3ull);
+  EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_v1/scene.ipb"), 0xfe1c479f0acc0c4bull);
   const fs::path statue = cache / "statue_ChineseDragon-10kv_465x199x120_v1/statue.ipb";
   if (fs::exists(statue)) {
-    EXPECT_EQ(xxh64(statue), 0x231eae423ac0964full);
+    EXPECT_EQ(xxh64(statue), 0x62640cbaf773c03full);
   }
   fs::remove_all(cache);
 }

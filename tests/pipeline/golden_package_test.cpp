@@ -2,8 +2,11 @@
 // XXH64 of ictinus-pack's output for bunny00 (plain, and textured with bent
 // normals) and for the 120k-triangle generated Parthenon (textured, and out of
 // core), as written by the release before the SDK was split into tiers (commit
-// 872733e, same Debian 12 toolchain and libraries). A change that means to
-// change the format bumps kPackageVersion and these values together.
+// 872733e, same Debian 12 toolchain and libraries), re-baselined once since: for
+// package version 3 (the source frame), whose files for these +Y-up, metre inputs
+// differ from version 2's only in the header's version field and checksum (with
+// kPackageVersion set back to 2 they hash to the values before). A change that
+// means to change the format bumps kPackageVersion and these values together.
 #define XXH_INLINE_ALL
 #include <xxhash.h>
 
@@ -61,8 +64,8 @@ void expect_pack(const fs::path& dir, const std::string& input, const std::strin
 TEST(GoldenPackage, Bunny00IsByteIdentical) {
   if (!fs::exists(kBunny)) GTEST_SKIP() << kBunny << " missing: run scripts/setup.sh";
   const fs::path dir = fresh_dir("ictinus_golden_bunny");
-  expect_pack(dir, kBunny.string(), "bunny", "", "8da76a9be1443ef6");
-  expect_pack(dir, kBunny.string(), "bunny_textured", "--textures --bent-normals 16", "f516ae52b1c576a9");
+  expect_pack(dir, kBunny.string(), "bunny", "", "013f62e06845ae39");
+  expect_pack(dir, kBunny.string(), "bunny_textured", "--textures --bent-normals 16", "e8565f8d7ae61411");
 }
 
 TEST(GoldenPackage, GeneratedParthenonIsByteIdentical) {
@@ -72,6 +75,6 @@ TEST(GoldenPackage, GeneratedParthenonIsByteIdentical) {
             0)
       << slurp(dir / "scene.log");
   const std::string ply = (dir / "scene/parthenon.ply").string();
-  expect_pack(dir, ply, "parthenon", "--textures --cluster-triangles 1024", "949524689c67933c");
-  expect_pack(dir, ply, "parthenon_out_of_core", "--max-memory 64 --cluster-triangles 1024", "309d562f0581fbb1");
+  expect_pack(dir, ply, "parthenon", "--textures --cluster-triangles 1024", "e1ac759ccb217eec");
+  expect_pack(dir, ply, "parthenon_out_of_core", "--max-memory 64 --cluster-triangles 1024", "31b64981e0d8ab3d");
 }

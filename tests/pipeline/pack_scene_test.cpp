@@ -4,6 +4,7 @@
 // duplicate face is repaired, said so once, and packed.
 #include <ictinus/core/mesh_io.hpp>
 #include <ictinus/pipeline/pack_scene.hpp>
+#include <ictinus/pipeline/package_io.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include "../pb_geometry/test_meshes.hpp"
@@ -89,6 +90,57 @@ TEST(PackScene, AMessyScanIsRepairedWithOneWarningAndPacked) {
   auto package = streaming::Package::open(dir / "scan.ipb");
   ASSERT_TRUE(package) << package.error().message;
   EXPECT_EQ(packed->input_triangles, scan.triangle_count() - 1) << "only the duplicate is gone";
+  fs::remove_all(dir);
+}
+
+}  // namespace
+
+namespace {
+
+// A Z-up scan in millimetres (the bunny turned so its up is +z, in mm) packs into
+// the SDK's frame, +Y up in metres, as the bunny itself does, and the package says
+// what the input was.
+TEST(PackScene, AZUpScanInMillimetresIsPackedYUpInMetresAndSaysSo) {
+  if (!fs::exists(kBunny)) GTEST_SKIP() << kBunny << " missing: run scripts/setup.sh";
+  const fs::path dir = fs::temp_directory_path() / ("ictinus_z_up_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto bunny = load_mesh(kBunny);
+  ASSERT_TRUE(bunny) << bunny.error().message;
+  Mesh z_up = *bunny;
+  for (vec3& p : z_up.positions) p = vec3(p.x, -p.z, p.y) * 1000.0f;  // y up -> z up, metres -> mm
+  for (vec3& n : z_up.normals) n = vec3(n.x, -n.z, n.y);
+  ASSERT_TRUE(save_mesh(dir / "z_up.ply", z_up));
+
+  pipeline::PackOptions options;
+  options.frame = {Axis::kPosZ, 0.001};
+  auto packed = pipeline::pack_scene(dir / "z_up.ply", dir / "z_up.ipb", options);
+  ASSERT_TRUE(packed) << packed.error().message;
+  auto package = streaming::Package::open(dir / "z_up.ipb");
+  ASSERT_TRUE(package) << package.error().message;
+  EXPECT_EQ(package->info().source_frame, options.frame);
+  const Aabb expected = bunny->bounds(), got = package->info().bounds;
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(got.min[a], expected.min[a], 1e-5f) << "axis " << a;
+    EXPECT_NEAR(got.max[a], expected.max[a], 1e-5f) << "axis " << a;
+  }
+  // Turned, not mirrored: the triangles keep facing outward (their winding's normal
+  // agrees with the file's normals), as in the bunny's own package.
+  auto mesh = pipeline::read_mesh(*package);
+  ASSERT_TRUE(mesh) << mesh.error().message;
+  std::size_t agree = 0, triangles = 0;
+  for (const auto& c : mesh->clusters) {
+    const auto& l = c.lods[0];
+    for (std::size_t i = 0; i < l.indices.size(); i += 3, ++triangles) {
+      const auto &a = l.fine[l.indices[i]], &b = l.fine[l.indices[i + 1]], &d = l.fine[l.indices[i + 2]];
+      agree +=
+          glm::dot(glm::cross(b.position - a.position, d.position - a.position), a.normal + b.normal + d.normal) > 0;
+    }
+  }
+  EXPECT_GT(double(agree), 0.99 * double(triangles));
+  // An input already in the SDK's frame records nothing.
+  auto plain = pipeline::pack_scene(kBunny, dir / "bunny.ipb");
+  ASSERT_TRUE(plain) << plain.error().message;
+  EXPECT_TRUE(streaming::Package::open(dir / "bunny.ipb")->info().source_frame.identity());
   fs::remove_all(dir);
 }
 

@@ -86,6 +86,13 @@ TEST(CameraPath, MalformedFilesNameTheFileAndTheElement) {
                                 "p.json"));
 }
 
+TEST(CameraPath, AFolderIsNotAPathFile) {
+  auto path = CameraPath::load(std::filesystem::temp_directory_path());
+  ASSERT_FALSE(path.ok());
+  EXPECT_NE(path.error().message.find("is a folder, not a camera path file"), std::string::npos)
+      << path.error().message;
+}
+
 TEST(CameraPath, MissingFileIsAnErrorNamingIt) {
   auto path = CameraPath::load("/no/such/path.json");
   ASSERT_FALSE(path.ok());

@@ -97,6 +97,9 @@ int main(int argc, char** argv) {
         {"chunks", package->chunks().size()},
         {"clusters", info.clusters.size()},
         {"lod_count", info.lod_count},
+        {"source_frame",
+         {{"up", std::string(to_string(info.source_frame.up))},
+          {"meters_per_unit", info.source_frame.meters_per_unit}}},
         {"triangles_lod0", triangles},
         {"bytes_per_triangle", triangles ? double(package->file_bytes()) / double(triangles) : 0.0},
         {"kinds", kinds},
@@ -130,6 +133,10 @@ int main(int argc, char** argv) {
   std::printf("  %zu clusters x %d LODs, %llu triangles at LOD 0, %.2f bytes per triangle (all LODs)\n",
               info.clusters.size(), info.lod_count, static_cast<unsigned long long>(triangles),
               triangles ? double(package->file_bytes()) / double(triangles) : 0.0);
+  if (!info.source_frame.identity())
+    std::printf("  packed from a %.*s-up input in units of %g m (stored +y up, in metres)\n",
+                int(to_string(info.source_frame.up).size()), to_string(info.source_frame.up).data(),
+                info.source_frame.meters_per_unit);
   std::printf("  %-24s %14s %14s %7s\n", "kind", "stored bytes", "raw bytes", "ratio");
   for (int k = 0; k < kChunkKinds; ++k)
     if (raw[k])

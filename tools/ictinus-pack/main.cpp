@@ -120,6 +120,10 @@ nlohmann::json package_json(const streaming::WriteReport& written, std::size_t i
           {"bytes_per_kind", kinds}};
 }
 
+nlohmann::json frame_json(const SourceFrame& f) {
+  return {{"up", std::string(to_string(f.up))}, {"meters_per_unit", f.meters_per_unit}};
+}
+
 nlohmann::json repaired_json(const ManifoldRepair& r) {
   return {{"duplicate_triangles", r.duplicate_triangles},
           {"split_vertices", r.split_vertices},
@@ -207,6 +211,16 @@ int main(int argc, char** argv) {
                  "pack out of core within about this many MB (PLY input): the mesh is streamed and built block by "
                  "block, blocks sized from MB; always used when given")
       ->check(CLI::Range(std::uint64_t(64), std::uint64_t(1) << 24));
+  std::string up = "y", units = "m";
+  app.add_option("--up", up,
+                 "the input's up axis: x, y, z, -x, -y or -z (glTF is +y by its specification); "
+                 "the package is +y up, and records it")
+      ->check(CLI::IsMember({"x", "y", "z", "-x", "-y", "-z", "+x", "+y", "+z"}));
+  app.add_option("--units", units,
+                 "the input's unit: m, dm, cm, mm, in, ft, or metres per unit as a number; the package is in metres, "
+                 "and records it")
+      ->check(
+          CLI::Validator([](std::string& u) { return parse_units(u) ? std::string() : u + " is not a unit"; }, "UNIT"));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -216,6 +230,7 @@ int main(int argc, char** argv) {
   if (!report_path.empty())
     if (auto bad = cli::check_output("--report", report_path, {input, output})) return fail(*bad);
   pipeline::PackOptions pack;
+  pack.frame = {*parse_axis(up), *parse_units(units)};
   pack.build = options;
   pack.bent_normals.rays_per_vertex = ambient_rays;
   pack.textures = textures;
@@ -236,7 +251,8 @@ int main(int argc, char** argv) {
   if (packed->out_of_core) {
     const pipeline::OutOfCoreReport& ooc = packed->out_of_core_report;
     if (!report_path.empty()) {
-      const auto json = out_of_core_json(ooc, options.lod_count, pack.max_memory_bytes, !lossless);
+      auto json = out_of_core_json(ooc, options.lod_count, pack.max_memory_bytes, !lossless);
+      json["source_frame"] = frame_json(pack.frame);
       if (auto written = write_file(report_path, json.dump(2) + "\n"); !written) return fail(written.error().message);
     }
     std::fprintf(stderr,
@@ -253,6 +269,7 @@ int main(int argc, char** argv) {
     if (textures) json["textures"] = texture_json(*packed);
     if (textures) json["textures"]["ao_texture_rays"] = ao_texture_rays;
     json["mode"] = "in-core";
+    json["source_frame"] = frame_json(pack.frame);
     json["repaired"] = repaired_json(packed->repaired);
     json["package"] = package_json(packed->package, packed->input_triangles, !lossless);
     json["peak_memory_bytes"] = peak_resident_bytes();  // the whole run, not only the build

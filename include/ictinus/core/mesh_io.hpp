@@ -9,6 +9,7 @@
 #pragma once
 
 #include <ictinus/core/log.hpp>
+#include <ictinus/core/frame.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/result.hpp>
 
@@ -24,6 +25,9 @@ struct MeshLoadOptions {
   // Make it an oriented 2-manifold with border (repair_manifold: duplicate triangles
   // dropped, non-manifold vertices and edges split): what real scans need.
   bool repair = true;
+  // The file's up axis and unit: its points and normals are mapped into the SDK's
+  // frame (+Y up, metres; core/frame.hpp) as they are read.
+  SourceFrame frame;
 };
 
 // What loading changed or noticed. Changes to the geometry (removed triangles,

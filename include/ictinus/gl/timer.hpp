@@ -1,6 +1,6 @@
 // ictinus/gl/timer.hpp: GPU time of a span of commands, through pairs of
 // GL_TIMESTAMP queries in a ring, read only once the GPU has them: measuring never
-// stalls the frame (DESIGN: "nothing blocks"). Results arrive a few frames late,
+// stalls the frame (nothing in the frame loop blocks). Results arrive a few frames late,
 // tagged with the frame they measured. (Timestamps rather than GL_TIME_ELAPSED:
 // llvmpipe starts its first elapsed-time query at zero, reporting the uptime.)
 #pragma once

@@ -63,6 +63,9 @@ struct OutOfCoreOptions {
   // empty: std::filesystem::temp_directory_path(). It is removed when the call
   // returns, on success or error; one a killed run left is removed by the next.
   std::filesystem::path temp_directory;
+  // The input's up axis and unit: its points are read into the SDK's frame, and the
+  // package records it (core/frame.hpp).
+  SourceFrame frame;
 };
 
 struct OutOfCoreReport {

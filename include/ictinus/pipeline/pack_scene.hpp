@@ -49,6 +49,10 @@ struct PackOptions {
   pb_texture::MaterialSource material = pb_texture::MaterialSource::kAuto;
   int ao_texture_rays = 0;      // with textures: half-resolution AO textures, rays per texel (0: none)
   bool quantize = true;         // vertices stored as 16 bytes (false: 32-byte floats, lossless)
+  // The input's up axis and unit (core/frame.hpp): pack_scene loads it into the
+  // SDK's frame (+Y up, metres) and the package records it; pack_mesh, given a mesh
+  // already loaded, records it.
+  SourceFrame frame;
   bool texture_package = true;  // with textures: also OUT.ipt beside the package (pb_texture's own format)
   // Out of core within about this many bytes (a PLY; other formats are loaded in
   // core with a warning); 0: in core. Not with textures or bent normals.

@@ -74,13 +74,15 @@ class MeshPackageWriter {
 };
 
 // Writes `mesh`, its coarse buffer hierarchy `coarse` and optionally `textures` to
-// `path` (overwrites): a MeshPackageWriter fed the mesh's clusters in order.
+// `path` (replacing it once complete): a MeshPackageWriter fed the mesh's clusters
+// in order. `source_frame`: the frame the mesh was loaded from, recorded.
 // Errors: the file cannot be written; textures of another cluster or LOD count; a
 // buffer over 1 GiB.
 Result<streaming::WriteReport> write_package(const std::filesystem::path& path,
                                              const pb_geometry::ProgressiveMesh& mesh, const cbh::CoarseBuffer& coarse,
                                              const streaming::WriteOptions& options = {},
-                                             const PackageTextures& textures = {}, const Reporter& reporter = {});
+                                             const PackageTextures& textures = {}, const Reporter& reporter = {},
+                                             const SourceFrame& source_frame = {});
 
 // ---- reading ----------------------------------------------------------------------
 

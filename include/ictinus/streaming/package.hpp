@@ -11,7 +11,7 @@
 // reads exactly what it wants: meshoptimizer's vertex or index codec first where
 // it pays, then zstd; each checksummed with XXH64. Layout (little-endian):
 //
-//   header (48 B)  "IPBS", u32 version (2), u32 chunk_count, u32 reserved,
+//   header (48 B)  "IPBS", u32 version (3), u32 chunk_count, u32 reserved,
 //                  u64 toc_offset, u64 file_bytes, u64 XXH64(toc), u64 XXH64(header's first 40 bytes)
 //   chunks         stored bytes, back to back
 //   toc            chunk_count x ChunkEntry (40 B each)
@@ -23,7 +23,8 @@
 // mip level i ((size >> i)^2 texels, exactly 1/4 of LOD i - 1's); the meta chunk's
 // flags (bit 0 UVs, bit 1 textures, bit 2 occlusion) announce them, and its texture
 // section after the cluster table holds u32 occlusion channels, u32 CBH atlas side,
-// then per cluster u32 texture side, u32 chart texels, f32 stretch. The
+// then per cluster u32 texture side, u32 chart texels, f32 stretch. Flag bit 3
+// announces the source frame section after it (u32 up axis, f64 metres per unit). The
 // reader trusts nothing it reads: sizes against the file, offsets against the
 // chunk area, counts against the meta chunk, every checksum, every decoded size;
 // errors name the file and the chunk ("a.ipb: chunk 17 (cluster 3, LOD 1,
@@ -31,6 +32,7 @@
 #pragma once
 
 #include <ictinus/core/bounds.hpp>
+#include <ictinus/core/frame.hpp>
 #include <ictinus/core/image.hpp>
 #include <ictinus/core/math.hpp>
 #include <ictinus/core/result.hpp>
@@ -46,8 +48,10 @@
 namespace ictinus::streaming {
 
 // Version 2 added the texture chunks (kinds 8 and 9) and the meta chunk's texture
-// section; the reader still reads version 1 files (a strict subset).
-inline constexpr std::uint32_t kPackageVersion = 2;
+// section; version 3 the source frame (meta flag bit 3: u32 up axis, f64 metres
+// per unit, after the texture section). The reader still reads versions 1 and 2
+// (strict subsets).
+inline constexpr std::uint32_t kPackageVersion = 3;
 inline constexpr std::uint32_t kOldestPackageVersion = 1;
 
 enum class ChunkKind : std::uint8_t {
@@ -131,6 +135,7 @@ struct PackageInfo {
   int cbh_atlas_size = 0;
   float max_cluster_radius = 0.0f;
   Aabb bounds;
+  SourceFrame source_frame;  // PackageLayout::source_frame; the identity before version 3
   std::vector<ClusterInfo> clusters;
 };
 
@@ -165,6 +170,9 @@ struct PackageLayout {
   bool has_uvs = false;
   // Recorded in the meta chunk; negative: the largest radius of the added clusters.
   float max_cluster_radius = -1.0f;
+  // The frame the input was in (core/frame.hpp); the geometry is already in the
+  // SDK's (+Y up, metres). Recorded when not the identity.
+  SourceFrame source_frame;
 };
 
 // One cluster's chunks, as bytes: per LOD the decoded buffers (kIndices u32,

@@ -11,6 +11,7 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -18,7 +19,9 @@
 #include <cctype>
 #include <cstring>
 #include <exception>
+#include <fstream>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -114,8 +117,26 @@ Image<T> from_opencv(const cv::Mat& bgr) {
   return image;
 }
 
+// OpenCV prints its own warnings to stderr ("imread_('x.png'): can't open/read file")
+// before our one line: silenced, since every failure comes back as our error.
+void quiet_opencv() {
+  static const bool once = [] {
+    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+    return true;
+  }();
+  (void)once;
+}
+
 // PNG, JPEG and .hdr through OpenCV; `formats` names what the caller accepts, for the error.
 Result<cv::Mat> read_opencv(const std::filesystem::path& path, const std::string& subject, const char* formats) {
+  quiet_opencv();
+  // OpenCV reads by content, whatever the name: a PNG named .hdr is not a Radiance file.
+  if (lower_extension(path) == ".hdr") {
+    char magic[10] = {};
+    std::ifstream(path, std::ios::binary).read(magic, sizeof magic);
+    if (std::string_view(magic, 2) != "#?")
+      return make_error(subject, "not a Radiance HDR file (it does not start with \"#?RADIANCE\" or \"#?RGBE\")");
+  }
   try {
     cv::Mat mat = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
     if (mat.empty()) return make_error(subject, std::string("not a readable ") + formats + " image");
@@ -173,6 +194,7 @@ Result<void> save_png(const std::filesystem::path& path, const Image8& image) {
       cv::cvtColor(rgb, bgr, cv::COLOR_RGBA2BGRA);
     else
       bgr = rgb;
+    quiet_opencv();
     OutputFile out(path);
     if (!cv::imwrite(out.temporary().string(), bgr))
       return make_error(subject, "cannot write PNG (does the folder exist?)");

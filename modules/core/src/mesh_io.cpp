@@ -65,6 +65,10 @@ Result<Mesh> load_mesh(const std::filesystem::path& path, const MeshLoadOptions&
   if (ext == ".gltf" || ext == ".glb") read = detail::read_gltf(path, ext == ".glb", subject, reporter);
   if (!read) return read;
   Mesh mesh = std::move(read).value();
+  if (!options.frame.identity()) {  // before validation: a scale that overflows is named there
+    for (vec3& p : mesh.positions) p = options.frame.point(p);
+    for (vec3& n : mesh.normals) n = options.frame.direction(n);
+  }
 
   if (auto valid = validate_mesh(mesh, subject); !valid) return valid.error();
   if (options.weld) {

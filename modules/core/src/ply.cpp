@@ -242,7 +242,9 @@ Result<Reader> Reader::open(const std::filesystem::path& path) {
     } else if (words[0] == "element" && words.size() == 3) {
       char* end = nullptr;
       const unsigned long long count = std::strtoull(words[2].c_str(), &end, 10);
-      if (!end || *end != '\0' || words[2][0] == '-') return make_error(name, where + ": bad element count");
+      if (!end || *end != '\0' || words[2][0] == '-')
+        return make_error(name, where + ": element '" + words[1] + "' has count '" + words[2] +
+                                    "', expected a whole number of records, 0 or more");
       header.elements.push_back({words[1], count, {}});
     } else if (words[0] == "property" && !header.elements.empty()) {
       std::optional<Type> type, count_type = Type::kUInt8;

@@ -1,7 +1,7 @@
 // Context creation: a GLFW window, or headless EGL without any display.
 //
-// Headless order (DESIGN "Rendering backend"): EGL_EXT_platform_device, hardware
-// devices before Mesa's software one, then EGL_MESA_platform_surfaceless. Each
+// Headless order (docs/architecture.md, "Headless rendering"): EGL_EXT_platform_device,
+// hardware devices before Mesa's software one, then EGL_MESA_platform_surfaceless. Each
 // attempt that fails says why, so "no context" is never a mystery.
 #include <ictinus/gl/context.hpp>
 #include <ictinus/gl/gl.hpp>

@@ -201,8 +201,9 @@ Result<ScanResult> scan(const std::filesystem::path& input, SpillFile& spill, co
           if (!reader.value(prop.type, value)) return reader.error();
           values.push_back(value);
         }
-        vec3 position{float(values[std::size_t(xyz[0])]), float(values[std::size_t(xyz[1])]),
-                      float(values[std::size_t(xyz[2])])};
+        const vec3 position =
+            options.frame.point(vec3(float(values[std::size_t(xyz[0])]), float(values[std::size_t(xyz[1])]),
+                                     float(values[std::size_t(xyz[2])])));
         if (!std::isfinite(position.x) || !std::isfinite(position.y) || !std::isfinite(position.z))
           return make_error(name, "vertex " + std::to_string(v) + " has a non-finite coordinate");
         table.positions[v] = position;
@@ -579,6 +580,7 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
   layout.bounds = table.bounds;
   layout.lod_count = build.lod_count;
   layout.has_uvs = !table.uvs.empty();
+  layout.source_frame = options.frame;
   auto writer = MeshPackageWriter::create(output, layout, options.write);
   if (!writer) return writer.error();
   pb_geometry::ProgressiveMesh coarsest;  // every cluster's coarsest LOD, for the CBH

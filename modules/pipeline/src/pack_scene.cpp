@@ -77,6 +77,7 @@ Result<PackReport> pack_out_of_core_scene(const std::filesystem::path& input, co
   ooc.max_memory_bytes = options.max_memory_bytes;
   ooc.build = options.build;
   ooc.write.quantize = options.quantize;
+  ooc.frame = options.frame;
   ooc.temp_directory = output.parent_path().empty() ? std::filesystem::path(".") : output.parent_path();
   auto packed = pack_out_of_core(input, output, ooc, reporter);
   if (!packed) return packed.error();
@@ -115,7 +116,9 @@ Result<PackReport> pack_scene(const std::filesystem::path& input, const std::fil
 
   // 1. load
   MeshLoadReport loaded;
-  auto mesh = load_mesh(input, {}, reporter, &loaded);
+  MeshLoadOptions load;
+  load.frame = options.frame;
+  auto mesh = load_mesh(input, load, reporter, &loaded);
   if (!mesh) return mesh.error();
   auto report = pack_mesh(std::move(*mesh), output, options, reporter, subject);
   if (report) report->repaired = loaded.repaired;
@@ -193,7 +196,7 @@ Result<PackReport> pack_mesh(Mesh mesh, const std::filesystem::path& output, con
     textures = {.set = &baked, .atlas_albedo = &atlas.albedo, .atlas_normal = &atlas.normal};
   }
   // 7. write: each file under a temporary name until complete (core/output_file.hpp)
-  auto written = write_package(output, *built, *coarse, write_options, textures, reporter);
+  auto written = write_package(output, *built, *coarse, write_options, textures, reporter, options.frame);
   if (!written) return written.error();
   if (options.textures && options.texture_package) {
     report.texture_package = std::filesystem::path(output).replace_extension(".ipt");

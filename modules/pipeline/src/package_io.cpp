@@ -154,15 +154,15 @@ Result<streaming::WriteReport> MeshPackageWriter::finish(const cbh::CoarseBuffer
 Result<streaming::WriteReport> write_package(const std::filesystem::path& path,
                                              const pb_geometry::ProgressiveMesh& mesh, const cbh::CoarseBuffer& coarse,
                                              const streaming::WriteOptions& options, const PackageTextures& textures,
-                                             const Reporter& reporter) {
+                                             const Reporter& reporter, const SourceFrame& source_frame) {
   const pb_texture::TextureSet* set = textures.set;
   if (set && (set->clusters.size() != mesh.clusters.size() || set->lod_count != mesh.lod_count))
     return make_error(path.string(), "textures: " + std::to_string(set->clusters.size()) + " clusters of " +
                                          std::to_string(set->lod_count) + " LODs for a mesh of " +
                                          std::to_string(mesh.clusters.size()) + " clusters of " +
                                          std::to_string(mesh.lod_count));
-  auto writer =
-      MeshPackageWriter::create(path, {mesh.bounds, mesh.lod_count, mesh.has_uvs, mesh.max_cluster_radius}, options);
+  auto writer = MeshPackageWriter::create(
+      path, {mesh.bounds, mesh.lod_count, mesh.has_uvs, mesh.max_cluster_radius, source_frame}, options);
   if (!writer) return writer.error();
   for (std::size_t c = 0; c < mesh.clusters.size(); ++c) {
     if (auto added = writer->add_cluster(mesh.clusters[c], set ? &set->clusters[c] : nullptr); !added)

@@ -25,7 +25,7 @@ inline constexpr int kMaxTextureSize = 8192;
 inline bool valid_texture_side(std::int64_t side, int lod_count) {
   return side >= (std::int64_t{1} << (lod_count - 1)) && side <= kMaxTextureSize && (side & (side - 1)) == 0;
 }
-inline constexpr std::uint32_t kMetaHasUvs = 1, kMetaHasTextures = 2, kMetaHasOcclusion = 4;
+inline constexpr std::uint32_t kMetaHasUvs = 1, kMetaHasTextures = 2, kMetaHasOcclusion = 4, kMetaHasFrame = 8;
 inline constexpr unsigned kKnownCodecs =
     kCodecZstd | kCodecMeshoptVertex | kCodecMeshoptIndex | kCodecQuantized | kCodecTexelPredict;
 

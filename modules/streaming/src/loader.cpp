@@ -87,8 +87,8 @@ void Loader::run() {
       seconds = std::min(seconds, kMaxDelaySeconds);
       {
         std::unique_lock lock(mutex_);
-        const auto until =
-            start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
+        const auto until = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                       std::chrono::duration<double>(seconds));
         if (wake_.wait_until(lock, until, [this] { return stop_; })) return;
       }
       if (result.chunks) {

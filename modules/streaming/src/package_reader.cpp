@@ -131,10 +131,11 @@ Result<std::vector<std::byte>> Package::read_raw(const ChunkEntry& e) const {
   std::optional<TexelLayout> texels;
   // open() admits texel prediction on texture chunks of a textured package only.
   const bool atlas = e.kind == ChunkKind::kCbhAtlas;
-  if ((e.codec & kCodecTexelPredict) && info_.has_textures && (atlas ? info_.cbh_atlas_size > 0 : e.cluster < info_.clusters.size())) {
+  if ((e.codec & kCodecTexelPredict) && info_.has_textures &&
+      (atlas ? info_.cbh_atlas_size > 0 : e.cluster < info_.clusters.size())) {
     const int size = atlas ? info_.cbh_atlas_size : info_.clusters[e.cluster].texture_size;
     texels = e.kind == ChunkKind::kTextureOcclusion ? occlusion_layout(size, e.lod, info_.occlusion_channels)
-                                                     : texture_layout(size, atlas ? 0 : e.lod);
+                                                    : texture_layout(size, atlas ? 0 : e.lod);
   }
   auto raw = decode_chunk(std::move(stored), e,
                           {.quantizer = quantizer ? &*quantizer : nullptr, .texels = texels ? &*texels : nullptr});
@@ -214,8 +215,8 @@ Result<Package> Package::open(const std::filesystem::path& path) {
   info.lod_count = static_cast<int>(lod_count);
   info.has_uvs = flags & kMetaHasUvs;
   info.has_textures = textured;
-  if ((flags & ~(kMetaHasUvs | kMetaHasTextures | kMetaHasOcclusion)) != 0 ||
-      (!textured && (flags & kMetaHasOcclusion)))
+  const std::uint32_t known = kMetaHasUvs | kMetaHasTextures | kMetaHasOcclusion | (version >= 3 ? kMetaHasFrame : 0);
+  if ((flags & ~known) != 0 || (!textured && (flags & kMetaHasOcclusion)))
     return make_error(name, p.describe(meta_entry) + ": unknown flags");
   info.clusters.resize(cluster_count);
   for (std::uint32_t c = 0; c < cluster_count; ++c) {
@@ -250,6 +251,13 @@ Result<Package> Package::open(const std::filesystem::path& path) {
                                     std::to_string(ci.stretch));
       ci.texture_size = static_cast<int>(side);
     }
+  }
+  if (flags & kMetaHasFrame) {
+    std::uint32_t up = 0;
+    double metres = 0.0;
+    if (!m.get(up) || !m.get(metres) || up > std::uint32_t(Axis::kNegZ) || !std::isfinite(metres) || metres <= 0.0)
+      return make_error(name, p.describe(meta_entry) + ": bad source frame");
+    info.source_frame = {Axis(up), metres};
   }
   if (!m.done()) return make_error(name, p.describe(meta_entry) + ": trailing bytes");
 

@@ -226,8 +226,9 @@ Result<WriteReport> PackageWriter::finish(std::span<const std::byte> cbh, std::s
   w.put(std::uint32_t(s.layout.lod_count));
   w.put(std::uint32_t(s.clusters.size()));
   const bool textures = s.textures > 0, occlusion = textures && s.occlusion_channels > 0;
+  const bool frame = !s.layout.source_frame.identity();
   w.put(std::uint32_t((s.layout.has_uvs ? kMetaHasUvs : 0) | (textures ? kMetaHasTextures : 0) |
-                      (occlusion ? kMetaHasOcclusion : 0)));
+                      (occlusion ? kMetaHasOcclusion : 0) | (frame ? kMetaHasFrame : 0)));
   w.put(s.layout.max_cluster_radius >= 0.0f ? s.layout.max_cluster_radius : s.max_radius);
   w.put(s.layout.bounds.min);
   w.put(s.layout.bounds.max);
@@ -251,6 +252,10 @@ Result<WriteReport> PackageWriter::finish(std::span<const std::byte> cbh, std::s
       w.put(c.chart_texels);
       w.put(c.stretch);
     }
+  }
+  if (frame) {  // the source frame section
+    w.put(std::uint32_t(s.layout.source_frame.up));
+    w.put(s.layout.source_frame.meters_per_unit);
   }
   auto meta = s.add(w.bytes, kNoCluster, 0, ChunkKind::kMeta, 0);
   if (!meta) return meta.error();
