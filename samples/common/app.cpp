@@ -92,15 +92,7 @@ std::optional<int> App::parse(int argc, char** argv) {
     debug->check(CLI::IsMember(std::vector<std::string>{}));
   cli.footer("Exit status: 0 on success, 1 with one line on stderr naming the input and the problem.");
 
-  try {
-    cli.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    std::printf("%s", cli.help().c_str());
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "%s: %s (try --help)\n", name_.c_str(), e.what());
-    return 1;
-  }
+  if (auto exit = cli::parse(cli, argc, argv)) return *exit;
 
   options_.frame = {*parse_axis(up), *parse_units(units)};
   int w = 0, h = 0;

@@ -108,7 +108,9 @@ TEST(SceneTool, BadOptionsGiveOneLineAndExitOne) {
     EXPECT_EQ(r.output.rfind("ictinus-scene: ", 0), 0u) << r.output;
     EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
   }
-  EXPECT_NE(run("parthenon -q -o " + dir.string() + " --triangles 10").output.find("triangles: 10"), std::string::npos);
+  EXPECT_NE(
+      run("parthenon -q -o " + dir.string() + " --triangles 10").output.find("--triangles: Value 10 not in range"),
+      std::string::npos);
   EXPECT_EQ(run("parthenon --triangles 100000").status, 1);  // -o is required
   EXPECT_EQ(run("").status, 1);                              // a subcommand is required
   EXPECT_FALSE(std::filesystem::exists(dir / "parthenon.ply"));

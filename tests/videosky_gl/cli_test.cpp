@@ -52,6 +52,23 @@ TEST_F(IctinusSky, GenerateEncodeDecode) {
               double(4 * 32 * 32 * 6) / double(fs::file_size(dir_ / "sky.mp4") + fs::file_size(isky)), 1e-6);
   EXPECT_LT(j["mean_relative_error"].get<double>(), 0.2);
 
+  // A failed encode over it (a frame that is not an image) leaves both files as
+  // they were, and neither it nor the good one leaves a temporary behind.
+  const std::string sidecar_before = sample_test::slurp(isky), video_before = sample_test::slurp(dir_ / "sky.mp4");
+  std::ofstream(dir_ / "broken.exr") << "not an image";
+  r = sky("encode " + (day / "frame_0000.exr").string() + " " + (dir_ / "broken.exr").string() + " -o " +
+          isky.string() + " --size 32");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(sample_test::slurp(isky), sidecar_before);
+  EXPECT_EQ(sample_test::slurp(dir_ / "sky.mp4"), video_before);
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << "left behind: " << entry.path();
+  // decode writes OpenEXR, so only under an .exr name.
+  r = sky("decode " + isky.string() + " --time 1 -o " + (dir_ / "x.png").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(errors(r.err).find("x.png"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+
   r = sky("decode " + isky.string() + " --time 1.5 -o " + (dir_ / "out.exr").string() + " --height 16");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto out = load_image_float(dir_ / "out.exr");
@@ -91,9 +108,9 @@ TEST_F(IctinusSky, BadInputIsOneLineNamingIt) {
   one_line(sky("generate -o " + (dir_ / "big").string() + " --size 100000"), "--size");
   one_line(sky("encode " + (dir_ / "nan.exr").string() + " -o " + (dir_ / "s.isky").string() + " --size 100000"),
            "--size");
-  one_line(sky("decode " + (dir_ / "junk.isky").string() + " --time 0 -o " + (dir_ / "o.exr").string() +
-               " --height 100000"),
-           "--height");
+  one_line(
+      sky("decode " + (dir_ / "junk.isky").string() + " --time 0 -o " + (dir_ / "o.exr").string() + " --height 100000"),
+      "--height");
   EXPECT_FALSE(fs::exists(dir_ / "big")) << "nothing is written for a refused option";
   EXPECT_EQ(sky("--help").exit_code, 0);
 }

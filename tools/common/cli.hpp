@@ -1,5 +1,6 @@
 // tools/common/cli.hpp: what every tool's and sample's command line shares (not
 // part of the SDK's installed API):
+//   - parse: --help, or one line naming the option and the problem, and the exit code;
 //   - show_defaults: --help shows each option's default;
 //   - finite_range: a numeric option's range, NaN and infinity refused (CLI11's
 //     Range lets them through);
@@ -10,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <initializer_list>
 #include <optional>
@@ -17,6 +19,20 @@
 #include <string>
 
 namespace ictinus::cli {
+
+// Parses the command line. Nothing when the run goes on; else the exit code: 0
+// after --help, or 1 after one line on stderr naming the option and the problem
+// ("ictinus-pack: --lods: Value 0 not in range 1 to 16 (try --help)").
+inline std::optional<int> parse(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, of the app or a subcommand
+    std::fprintf(stderr, "%s: %s (try --help)\n", app.get_name().c_str(), e.what());
+    return 1;
+  }
+  return std::nullopt;
+}
 
 // Every option added to `app` (and its subcommands made after this) from here on
 // shows its default in --help.

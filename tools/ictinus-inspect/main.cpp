@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   cli.add_flag("--verify", verify, "read, checksum and decode every chunk (and check indices and parents)");
   cli.add_flag("--json", json, "print the summary as JSON on stdout");
   cli.add_flag("--chunks", chunks, "list every chunk (kind, cluster, LOD, codec, bytes)");
-  CLI11_PARSE(cli, argc, argv);
+  if (auto exit = cli::parse(cli, argc, argv)) return *exit;
 
   auto package = Package::open(input);
   if (!package) {

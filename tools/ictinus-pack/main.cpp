@@ -166,7 +166,8 @@ nlohmann::json out_of_core_json(const pipeline::OutOfCoreReport& r, int lod_coun
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Builds the progressive buffers of a mesh (Sander & Mitchell 2005) into a .ipb package."};
+  CLI::App app{"Builds the progressive buffers of a mesh (Sander & Mitchell 2005) into a .ipb package.",
+               "ictinus-pack"};
   cli::show_defaults(app);
   std::string input, output, report_path;
   BuildOptions options;
@@ -221,11 +222,7 @@ int main(int argc, char** argv) {
                  "and records it")
       ->check(
           CLI::Validator([](std::string& u) { return parse_units(u) ? std::string() : u + " is not a unit"; }, "UNIT"));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 1;  // --help is not an error; anything else exits 1
-  }
+  if (auto exit = cli::parse(app, argc, argv)) return *exit;
   if (auto bad = cli::check_output("-o", output, {input})) return fail(*bad);
   if (!report_path.empty())
     if (auto bad = cli::check_output("--report", report_path, {input, output})) return fail(*bad);

@@ -69,16 +69,13 @@ int main(int argc, char** argv) {
   bool quiet = false;
   CLI::App* parthenon = app.add_subcommand("parthenon", "generate the procedural Parthenon");
   parthenon->add_option("-o,--output", out_dir, "output directory (created if missing)")->required();
-  parthenon->add_option("--triangles", triangles, "triangle budget, met within 10% (50000 .. 200000000)")
-      ->default_val(triangles);
+  parthenon->add_option("--triangles", triangles, "triangle budget, met within 10%")
+      ->default_val(triangles)
+      ->check(CLI::Range(std::size_t(50000), std::size_t(200000000)));
   parthenon->add_option("--seed", seed, "seed of the weathering, chipping, rock and ruin jitter")->default_val(seed);
   parthenon->add_option("--format", format, "mesh file format: ply (binary) or obj")->default_val(format);
   parthenon->add_flag("-q,--quiet", quiet, "no progress bar");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 1;
-  }
+  if (auto exit = cli::parse(app, argc, argv)) return *exit;
   if (format != "ply" && format != "obj") return fail("--format: expected ply or obj, got '" + format + "'");
 
   ParthenonOptions options;

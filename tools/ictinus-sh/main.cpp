@@ -82,11 +82,7 @@ int main(int argc, char** argv) {
   CLI::App* irradiance = app.add_subcommand("irradiance", "print the SH irradiance at a normal");
   add_common(irradiance);
   irradiance->add_option("--normal", normal_text, "surface normal x,y,z (normalized here)")->required();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 1;
-  }
+  if (auto exit = cli::parse(app, argc, argv)) return *exit;
 
   const auto layout = parse_layout(layout_name);
   if (!layout) return fail("--layout: unknown layout '" + layout_name + "' (latlong, angular, paraboloid, cube)");

@@ -115,15 +115,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 8192))
       ->default_val(height);
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    std::printf("%s", app.help().c_str());
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    return fail(e.what());
-  }
+  if (auto exit = cli::parse(app, argc, argv)) return *exit;
 
   const Reporter reporter = Reporter::stderr_reporter(LogLevel::kWarning, /*progress=*/true);
   if (*generate) {
