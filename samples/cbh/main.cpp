@@ -7,6 +7,7 @@
 // colours each coarse draw.
 #include <app.hpp>
 #include <cli.hpp>
+#include <screen_k.hpp>
 
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/cbh/gl_renderer.hpp>
@@ -128,18 +129,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "cbh_sample: k %g: --lod-k %g raised to the smallest safe k\n", safe_k, k);
       return std::max(k, safe_k);
     }
-    const float screen_k = LodBands::screen_k(edge, camera.fov_y, height, pixel_error);
-    if (screen_k >= safe_k)
-      std::fprintf(stderr,
-                   "cbh_sample: k %g: LOD 0's edges (mean %g) span %g pixels where LOD 0 ends (%d pixels high, %g "
-                   "degrees); the safe k is %g\n",
-                   screen_k, edge, pixel_error, height, glm::degrees(camera.fov_y), safe_k);
-    else
-      std::fprintf(stderr,
-                   "cbh_sample: k %g: the smallest safe k, for clusters of radius %g at s %g (LOD 0's edges, mean %g, "
-                   "would span %g pixels at k %g)\n",
-                   safe_k, scene.max_cluster_radius, pb_draw.bands.s, edge, pixel_error, screen_k);
-    return std::max(screen_k, safe_k);
+    return samples::screen_default_k("cbh_sample", edge, camera, height, pixel_error, scene.max_cluster_radius,
+                                     pb_draw.bands.s);
   };
   const std::string& view = app.options().debug_view;
   pb_draw.view = view == "lod" ? pb_geometry::ViewMode::kLod : pb_geometry::ViewMode::kLit;

@@ -5,6 +5,7 @@
 // the talk's picture; `--no-geomorph` shows the popping the morph removes.
 #include <app.hpp>
 #include <cli.hpp>
+#include <screen_k.hpp>
 
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/mesh_io.hpp>
@@ -87,19 +88,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "pb_geometry_sample: k %g (--lod-k; the safe k is %g)\n", k, safe_k);
       return k;
     }
-    const float screen_k = LodBands::screen_k(edge, camera.fov_y, height, pixel_error);
-    if (screen_k >= safe_k)
-      std::fprintf(stderr,
-                   "pb_geometry_sample: k %g: LOD 0's edges (mean %g) span %g pixels where LOD 0 ends (%d pixels "
-                   "high, %g degrees); the safe k is %g\n",
-                   screen_k, edge, pixel_error, height, glm::degrees(camera.fov_y), safe_k);
-    else
-      std::fprintf(
-          stderr,
-          "pb_geometry_sample: k %g: the smallest safe k, for clusters of radius %g at s %g (LOD 0's edges, mean %g, "
-          "would span %g pixels at k %g)\n",
-          safe_k, mesh->max_cluster_radius, draw.bands.s, edge, pixel_error, screen_k);
-    return std::max(screen_k, safe_k);
+    return samples::screen_default_k("pb_geometry_sample", edge, camera, height, pixel_error, mesh->max_cluster_radius,
+                                     draw.bands.s);
   };
   draw.geomorph = !no_geomorph;
   const std::string& view = app.options().debug_view;

@@ -11,6 +11,7 @@
 #include <cache.hpp>
 #include <cli.hpp>
 #include <packages.hpp>
+#include <screen_k.hpp>
 
 #include <ictinus/pb_texture/gl_renderer.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
@@ -150,19 +151,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "pb_texture_sample: k %g (--lod-k; the safe k is %g)\n", k, safe_k);
       return k;
     }
-    const float screen_k = LodBands::screen_k(edge, camera.fov_y, height, pixel_error);
-    if (screen_k >= safe_k)
-      std::fprintf(stderr,
-                   "pb_texture_sample: k %g: LOD 0's edges (mean %g) span %g pixels where LOD 0 ends (%d pixels "
-                   "high, %g degrees); the safe k is %g\n",
-                   screen_k, edge, pixel_error, height, glm::degrees(camera.fov_y), safe_k);
-    else
-      std::fprintf(
-          stderr,
-          "pb_texture_sample: k %g: the smallest safe k, for clusters of radius %g at s %g (LOD 0's edges, mean %g, "
-          "would span %g pixels at k %g)\n",
-          safe_k, mesh.max_cluster_radius, draw.bands.s, edge, pixel_error, screen_k);
-    return std::max(screen_k, safe_k);
+    return samples::screen_default_k("pb_texture_sample", edge, camera, height, pixel_error, mesh.max_cluster_radius,
+                                     draw.bands.s);
   };
   draw.geomorph = !no_geomorph;
   draw.normal_map = !no_normal_map;
