@@ -63,6 +63,18 @@ TEST_F(IctinusSky, GenerateEncodeDecode) {
   EXPECT_EQ(sample_test::slurp(dir_ / "sky.mp4"), video_before);
   for (const auto& entry : fs::directory_iterator(dir_))
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << "left behind: " << entry.path();
+  // An output that is an input (the sidecar, or the video beside it) is refused
+  // before anything is written.
+  const std::string frame1 = sample_test::slurp(day / "frame_0001.exr");
+  for (const fs::path& out : {day / "frame_0001.exr", day / "sub" / ".." / "frame_0001.isky"}) {
+    fs::create_directories(day / "sub");
+    if (out.extension() == ".isky") fs::copy_file(day / "frame_0001.exr", day / "frame_0001.mp4");
+    r = sky("encode " + (day / "frame_0000.exr").string() + " " + (day / "frame_0001.exr").string() + " " +
+            (day / "frame_0001.mp4").string() + " -o " + out.string());
+    EXPECT_EQ(r.exit_code, 1) << out;
+    EXPECT_NE(errors(r.err).find("it would be overwritten"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(sample_test::slurp(day / "frame_0001.exr"), frame1);
   // decode writes OpenEXR, so only under an .exr name.
   r = sky("decode " + isky.string() + " --time 1 -o " + (dir_ / "x.png").string());
   EXPECT_EQ(r.exit_code, 1);

@@ -13,8 +13,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
+#include <system_error>
 
 namespace ictinus::videosky {
 
@@ -347,6 +349,15 @@ Result<EncodeReport> encode_sky(std::span<const ImageF> frames, const std::files
 Result<EncodeReport> encode_sky_files(std::span<const std::filesystem::path> frames,
                                       const std::filesystem::path& sidecar, const EncodeOptions& options,
                                       const Reporter& reporter) {
+  // Neither output may be an input, whatever the spelling of the paths.
+  std::filesystem::path video = sidecar;
+  video.replace_extension(".mp4");
+  for (const std::filesystem::path& frame : frames)
+    for (const std::filesystem::path& output : {sidecar, video}) {
+      std::error_code ec;
+      if (std::filesystem::equivalent(frame, output, ec) && !ec)
+        return make_error(output.string(), "is the input frame " + frame.string() + "; it would be overwritten");
+    }
   std::vector<ImageF> images;
   std::vector<std::string> names;
   ivec2 expected(0);
