@@ -92,8 +92,8 @@ class PackageTest : public ::testing::Test {
     fs::create_directories(dir_);
     path_ = dir_ / "sphere.ipb";
     // The damage tests run on a textured package: texture chunks get the same checks.
-    auto written = pipeline::write_package(path_, *mesh_, *atlas_coarse_, {},
-                                           {textures_, &atlas_->albedo, &atlas_->normal});
+    auto written =
+        pipeline::write_package(path_, *mesh_, *atlas_coarse_, {}, {textures_, &atlas_->albedo, &atlas_->normal});
     ASSERT_TRUE(written) << written.error().message;
     report_ = *written;
     std::ifstream in(path_, std::ios::binary);
@@ -152,6 +152,27 @@ bool same_triangles(const std::vector<std::uint32_t>& a, const std::vector<std::
 template <class T>
 bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+// The source frame is recorded as given and read back, and the info's version is
+// the file's (the u32 after the magic), not the reader's.
+TEST_F(PackageTest, TheSourceFrameAndTheFilesVersionAreReadBack) {
+  const SourceFrame inches_x_down{Axis::kNegX, 0.0254};
+  auto written = pipeline::write_package(dir_ / "framed.ipb", *mesh_, *coarse_, {}, {}, {}, inches_x_down);
+  ASSERT_TRUE(written) << written.error().message;
+  auto package = Package::open(dir_ / "framed.ipb");
+  ASSERT_TRUE(package) << package.error().message;
+  EXPECT_EQ(package->info().source_frame, inches_x_down);
+  std::ifstream in(dir_ / "framed.ipb", std::ios::binary);
+  char header[8] = {};
+  in.read(header, 8);
+  std::uint32_t version = 0;
+  std::memcpy(&version, header + 4, 4);
+  EXPECT_EQ(package->info().version, version);
+  EXPECT_EQ(version, 3u);
+  auto plain = Package::open(path_);  // written without a frame
+  ASSERT_TRUE(plain) << plain.error().message;
+  EXPECT_TRUE(plain->info().source_frame.identity());
 }
 
 TEST_F(PackageTest, RoundTripIsExactWithoutQuantization) {
@@ -463,7 +484,8 @@ TEST_F(PackageTest, OcclusionTexturesRoundTrip) {
     for (int lod = 0; lod < with.lod_count; ++lod) {
       const int side = (t.size >> lod) / 2;
       Image8 o(side, side, 1);
-      for (std::size_t i = 0; i < o.pixels.size(); ++i) o.pixels[i] = std::uint8_t(200 - (i * 7 + std::size_t(lod)) % 61);
+      for (std::size_t i = 0; i < o.pixels.size(); ++i)
+        o.pixels[i] = std::uint8_t(200 - (i * 7 + std::size_t(lod)) % 61);
       t.occlusion.push_back(std::move(o));
     }
   ASSERT_TRUE(pipeline::write_package(dir_ / "occlusion.ipb", *mesh_, *coarse_, {}, {&with}));
@@ -590,8 +612,8 @@ TEST(PackageContainer, ChunksComeBackAsTheBytesWritten) {
           fine[i].f[k] = 0.1f * float(k) - 0.01f * float(i) + float(c);
           coarse[i].f[k] = fine[i].f[k] * 0.5f;
         }
-      std::vector<std::uint32_t> indices = n == 4 ? std::vector<std::uint32_t>{0, 1, 2, 2, 1, 3}
-                                                  : std::vector<std::uint32_t>{0, 1, 2};
+      std::vector<std::uint32_t> indices =
+          n == 4 ? std::vector<std::uint32_t>{0, 1, 2, 2, 1, 3} : std::vector<std::uint32_t>{0, 1, 2};
       std::vector<std::uint32_t> parents(n, 0);  // every vertex's parent: vertex 0 of the next LOD
       ClusterChunks::Lod& lod = cluster.lods.emplace_back();
       lod.indices = buffer(bytes_of(indices));

@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
       kinds[to_string(ChunkKind(k))] = {{"stored_bytes", stored[k]}, {"raw_bytes", raw[k]}};
     nlohmann::json doc = {
         {"file", input},
-        {"version", kPackageVersion},
+        {"version", info.version},
         {"file_bytes", package->file_bytes()},
         {"chunks", package->chunks().size()},
         {"clusters", info.clusters.size()},
@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  std::printf("%s: package version %u, %llu bytes, %zu chunks\n", input.c_str(), kPackageVersion,
+  std::printf("%s: package version %u, %llu bytes, %zu chunks\n", input.c_str(), info.version,
               static_cast<unsigned long long>(package->file_bytes()), package->chunks().size());
   std::printf("  %zu clusters x %d LODs, %llu triangles at LOD 0, %.2f bytes per triangle (all LODs)\n",
               info.clusters.size(), info.lod_count, static_cast<unsigned long long>(triangles),

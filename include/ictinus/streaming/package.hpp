@@ -125,6 +125,7 @@ struct ClusterInfo {
 };
 
 struct PackageInfo {
+  std::uint32_t version = 0;  // of the file's format, kOldestPackageVersion..kPackageVersion
   int lod_count = 0;
   bool has_uvs = false;
   bool has_ambient = false;    // kAmbient / kAmbientCoarse chunks for every cluster LOD

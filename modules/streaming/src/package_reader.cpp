@@ -202,6 +202,7 @@ Result<Package> Package::open(const std::filesystem::path& path) {
   ByteReader m{*meta};
   std::uint32_t lod_count = 0, cluster_count = 0, flags = 0;
   PackageInfo& info = p.info_;
+  info.version = version;
   if (!m.get(lod_count) || !m.get(cluster_count) || !m.get(flags) || !m.get(info.max_cluster_radius) ||
       !m.get(info.bounds.min) || !m.get(info.bounds.max))
     return make_error(name, p.describe(meta_entry) + ": too short");
