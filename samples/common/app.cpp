@@ -79,12 +79,7 @@ std::optional<int> App::parse(int argc, char** argv) {
                  "JSON camera path (docs/file_formats.md), sampled evenly over --frames");
   cli.add_option("--capture", options_.capture, "out.png (last frame) | out_dir/ (every frame) | out.mp4 (video)");
   cli.add_option("--stats", options_.stats, "write per-frame statistics (JSON) to this file");
-  std::string up = "y", units = "m";
-  cli.add_option("--up", up, "a mesh input's up axis: x, y, z, -x, -y or -z (glTF is +y by its specification)")
-      ->check(CLI::IsMember({"x", "y", "z", "-x", "-y", "-z", "+x", "+y", "+z"}));
-  cli.add_option("--units", units, "a mesh input's unit: m, dm, cm, mm, in, ft, or metres per unit")
-      ->check(
-          CLI::Validator([](std::string& u) { return parse_units(u) ? std::string() : u + " is not a unit"; }, "UNIT"));
+  cli::add_source_frame(cli, options_.frame, "a mesh input's");
   auto* debug = cli.add_option("--debug-view", options_.debug_view, "debug visualisation");
   if (!debug_views_.empty())
     debug->check(CLI::IsMember(debug_views_));
@@ -94,7 +89,6 @@ std::optional<int> App::parse(int argc, char** argv) {
 
   if (auto exit = cli::parse(cli, argc, argv)) return *exit;
 
-  options_.frame = {*parse_axis(up), *parse_units(units)};
   int w = 0, h = 0;
   char extra = 0;
   if (std::sscanf(size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w <= 0 || h <= 0)

@@ -4,9 +4,13 @@
 //   - show_defaults: --help shows each option's default;
 //   - finite_range: a numeric option's range, NaN and infinity refused (CLI11's
 //     Range lets them through);
+//   - add_source_frame: --up and --units of a mesh input;
 //   - check_output: an output path is refused before any work when its folder is
 //     missing or it names an input, whatever the spelling of the two paths.
 #pragma once
+
+#include <ictinus/core/frame.hpp>
+#include <ictinus/core/output_file.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -52,6 +56,22 @@ inline CLI::Validator finite_range(double lo, double hi) {
       "NUMBER in " + range.str());
 }
 
+// --up and --units, into `frame` (core/frame.hpp); `whose` starts their help
+// ("the input's", "a mesh input's"). Unset, `frame` stays as it is.
+inline void add_source_frame(CLI::App& app, SourceFrame& frame, const std::string& whose) {
+  app.add_option_function<std::string>(
+         "--up", [&frame](const std::string& up) { frame.up = *parse_axis(up); },
+         whose + " up axis: x, y, z, -x, -y or -z (glTF is +y by its specification); loaded +y up")
+      ->check(CLI::IsMember({"x", "y", "z", "-x", "-y", "-z", "+x", "+y", "+z"}))
+      ->default_str(std::string(to_string(frame.up)));
+  app.add_option_function<std::string>(
+         "--units", [&frame](const std::string& units) { frame.meters_per_unit = *parse_units(units); },
+         whose + " unit: m, dm, cm, mm, in, ft, or metres per unit as a number; loaded in metres")
+      ->check(
+          CLI::Validator([](std::string& u) { return parse_units(u) ? std::string() : u + " is not a unit"; }, "UNIT"))
+      ->default_str(frame.meters_per_unit == 1.0 ? "m" : std::to_string(frame.meters_per_unit));
+}
+
 // Why `output` (given as `option`) cannot be written, or nothing: its folder does
 // not exist, it is a folder, or it is one of `inputs` (links and "..", too).
 inline std::optional<std::string> check_output(const std::string& option, const std::filesystem::path& output,
@@ -63,7 +83,7 @@ inline std::optional<std::string> check_output(const std::string& option, const 
     return option + " " + output.string() + ": the folder " + folder.string() + " does not exist";
   if (fs::is_directory(output, ec)) return option + " " + output.string() + ": is a folder";
   for (const fs::path& input : inputs)
-    if (fs::equivalent(input, output, ec) && !ec)
+    if (same_file(input, output))
       return option + " " + output.string() + ": is the input " + input.string() + "; it would be overwritten";
   return std::nullopt;
 }

@@ -212,22 +212,12 @@ int main(int argc, char** argv) {
                  "pack out of core within about this many MB (PLY input): the mesh is streamed and built block by "
                  "block, blocks sized from MB; always used when given")
       ->check(CLI::Range(std::uint64_t(64), std::uint64_t(1) << 24));
-  std::string up = "y", units = "m";
-  app.add_option("--up", up,
-                 "the input's up axis: x, y, z, -x, -y or -z (glTF is +y by its specification); "
-                 "the package is +y up, and records it")
-      ->check(CLI::IsMember({"x", "y", "z", "-x", "-y", "-z", "+x", "+y", "+z"}));
-  app.add_option("--units", units,
-                 "the input's unit: m, dm, cm, mm, in, ft, or metres per unit as a number; the package is in metres, "
-                 "and records it")
-      ->check(
-          CLI::Validator([](std::string& u) { return parse_units(u) ? std::string() : u + " is not a unit"; }, "UNIT"));
+  pipeline::PackOptions pack;
+  cli::add_source_frame(app, pack.frame, "the input's");  // the package records it
   if (auto exit = cli::parse(app, argc, argv)) return *exit;
   if (auto bad = cli::check_output("-o", output, {input})) return fail(*bad);
   if (!report_path.empty())
     if (auto bad = cli::check_output("--report", report_path, {input, output})) return fail(*bad);
-  pipeline::PackOptions pack;
-  pack.frame = {*parse_axis(up), *parse_units(units)};
   pack.build = options;
   pack.bent_normals.rays_per_vertex = ambient_rays;
   pack.textures = textures;

@@ -52,6 +52,13 @@ inline long pid_of(std::string_view middle) {
 
 }  // namespace output_detail
 
+// Whether `a` and `b` are one existing file, whatever the spelling of their paths
+// (relative, "./", "..", links): an output that is an input is refused with it.
+inline bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::error_code ec;
+  return std::filesystem::equivalent(a, b, ec) && !ec;
+}
+
 // `path` with ".tmp-<tag>" before its extension: "dir/scan.tmp-4242.ipb".
 inline std::filesystem::path temporary_path(const std::filesystem::path& path, const std::string& tag) {
   return path.parent_path() / (path.stem().string() + ".tmp-" + tag + path.extension().string());

@@ -4,6 +4,7 @@
 
 #include <ictinus/cbh/build.hpp>
 #include <ictinus/core/mesh_io.hpp>
+#include <ictinus/core/output_file.hpp>
 #include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/pb_texture/texture_package.hpp>
 #include <ictinus/shlight/bake.hpp>
@@ -17,13 +18,6 @@ namespace ictinus::pipeline {
 namespace {
 
 using namespace pb_geometry;
-
-// Whether `a` and `b` are one existing file, whatever the spelling of their paths
-// (relative, "./", "..", links).
-bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
-  std::error_code error;
-  return std::filesystem::equivalent(a, b, error) && !error;
-}
 
 std::vector<std::size_t> flipped_uv_triangles(const ProgressiveMesh& mesh) {
   std::vector<std::size_t> flipped;

@@ -353,11 +353,9 @@ Result<EncodeReport> encode_sky_files(std::span<const std::filesystem::path> fra
   std::filesystem::path video = sidecar;
   video.replace_extension(".mp4");
   for (const std::filesystem::path& frame : frames)
-    for (const std::filesystem::path& output : {sidecar, video}) {
-      std::error_code ec;
-      if (std::filesystem::equivalent(frame, output, ec) && !ec)
+    for (const std::filesystem::path& output : {sidecar, video})
+      if (same_file(frame, output))
         return make_error(output.string(), "is the input frame " + frame.string() + "; it would be overwritten");
-    }
   std::vector<ImageF> images;
   std::vector<std::string> names;
   ivec2 expected(0);
