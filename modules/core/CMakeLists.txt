@@ -9,9 +9,9 @@ ictinus_add_module(NAME core
   FIND glm)
 
 ictinus_add_module(NAME core_io
-  HEADERS mesh_io.hpp image_io.hpp obj.hpp ply.hpp
-  SOURCES src/mesh_io.cpp src/mesh_import.cpp src/read_ply.cpp src/read_obj.cpp src/read_off.cpp src/read_gltf.cpp
-          src/write_mesh.cpp src/obj.cpp src/ply.cpp src/image_io.cpp
+  HEADERS mesh_io.hpp image_io.hpp obj.hpp ply.hpp polygon_stream.hpp
+  SOURCES src/mesh_io.cpp src/mesh_import.cpp src/polygon_stream.cpp src/read_ply.cpp src/read_obj.cpp
+          src/read_off.cpp src/read_gltf.cpp src/write_mesh.cpp src/obj.cpp src/ply.cpp src/image_io.cpp
   PUBLIC ictinus::core
-  PRIVATE OpenMeshCore TinyGLTF::TinyGLTF OpenEXR::OpenEXR opencv_core opencv_imgproc opencv_imgcodecs
-  FIND OpenMesh TinyGLTF OpenEXR OpenCV)
+  PRIVATE TinyGLTF::TinyGLTF OpenEXR::OpenEXR opencv_core opencv_imgproc opencv_imgcodecs
+  FIND TinyGLTF OpenEXR OpenCV)

@@ -4,6 +4,7 @@ ictinus_add_test(NAME core
     mesh_io_test.cpp
     image_io_test.cpp
     output_file_test.cpp
+    polygon_stream_test.cpp
   LIBS ictinus::core ictinus::core_io OpenEXR::OpenEXR opencv_core opencv_imgcodecs
 )
 

@@ -5,9 +5,11 @@
 #include <ictinus/core/log.hpp>
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/mesh_io.hpp>
+#include <ictinus/core/polygon_stream.hpp>
 #include <ictinus/core/result.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -24,19 +26,36 @@ inline vec4 display_to_linear(const vec4& c) {
   return {srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z), c.w};
 }
 
-class RawMeshImporter;  // mesh_import.hpp
+// The one parser of each polygon format (polygon_stream.hpp): the file's vertices
+// and polygons into `sink`, as read, each checked as it comes (an index out of
+// range, a truncated file); load_mesh streams into a PolygonSoup and then
+// triangulates (mesh_import.hpp), validates, welds and repairs. Errors name
+// `subject`; warnings (faces skipped) go to `reporter`.
+Result<void> stream_ply(const std::filesystem::path& path, std::string_view subject, PolygonSink& sink,
+                        const Reporter& reporter);  // read_ply.cpp, through ictinus/core/ply.hpp
+Result<void> stream_obj(const std::filesystem::path& path, std::string_view subject, PolygonSink& sink,
+                        const Reporter& reporter);  // read_obj.cpp, through ictinus/core/obj.hpp
+Result<void> stream_off(const std::filesystem::path& path, std::string_view subject, PolygonSink& sink,
+                        const Reporter& reporter);  // read_off.cpp
 
-// Polygon readers: the file's vertices and polygons into `raw`, as read; load_mesh
-// then triangulates (mesh_import.hpp), validates, welds and repairs. Errors name `subject`.
-Result<void> read_ply_polygons(const std::filesystem::path& path, std::string_view subject,
-                               RawMeshImporter& raw);  // read_ply.cpp, through ictinus/core/ply.hpp
-Result<void> read_obj_polygons(const std::filesystem::path& path, std::string_view subject,
-                               RawMeshImporter& raw);  // read_obj.cpp, through ictinus/core/obj.hpp
-Result<void> read_off_polygons(const std::filesystem::path& path, std::string_view subject,
-                               RawMeshImporter& raw);  // read_off.cpp
-// glTF: its triangles, already split by corner attributes.
+// By lower-case extension (".ply"): the stream of that format, or nullptr.
+using PolygonParser = Result<void> (*)(const std::filesystem::path&, std::string_view, PolygonSink&, const Reporter&);
+PolygonParser polygon_parser(std::string_view extension);  // polygon_stream.cpp
+
+// The checks every read starts with: "no such file", "not a regular file", "cannot open: ...".
+Result<void> check_readable(const std::filesystem::path& path, std::string_view subject);  // polygon_stream.cpp
+std::string lower_extension(const std::filesystem::path& path);
+inline constexpr const char* kReadableExtensions = ".ply .obj .off .gltf .glb";
+
+// glTF: its triangles, already split by corner attributes. `geometry_only`: no
+// images decoded and no materials (what a stream of polygons carries).
 Result<Mesh> read_gltf(const std::filesystem::path& path, bool binary, std::string_view subject,
-                       const Reporter& reporter);  // read_gltf.cpp, through tinygltf
+                       const Reporter& reporter, bool geometry_only = false);  // read_gltf.cpp, through tinygltf
+// What reading it through tinygltf takes in memory, roughly (polygon_stream.hpp,
+// PolygonStreamOptions::max_memory_bytes); a .gltf's text is not scanned for its
+// external buffers when the file alone is over `limit`.
+std::uint64_t estimate_gltf_memory(const std::filesystem::path& path, bool binary,
+                                   std::uint64_t limit);  // read_gltf.cpp
 
 // Writers (write_mesh.cpp): the bytes of a validated mesh.
 std::string off_text(const Mesh& mesh);

@@ -11,8 +11,8 @@ namespace {
 
 // An attribute is kept when every vertex a face uses has it; unused vertices
 // keep the importer's defaults. Partial attributes are dropped, not invented.
-bool keep_attribute(const RawMeshImporter& raw, const std::vector<std::uint8_t>& used, AttributeBit bit,
-                    const char* name, std::string_view subject, const Reporter& reporter) {
+bool keep_attribute(const PolygonSoup& raw, const std::vector<std::uint8_t>& used, AttributeBit bit, const char* name,
+                    std::string_view subject, const Reporter& reporter) {
   std::size_t with = 0, used_without = 0;
   for (std::size_t v = 0; v < raw.attributes.size(); ++v) {
     if (raw.attributes[v] & bit)
@@ -28,23 +28,13 @@ bool keep_attribute(const RawMeshImporter& raw, const std::vector<std::uint8_t>&
 
 }  // namespace
 
-std::string describe_truncation(const RawMeshImporter& raw) {
-  std::string text = "truncated: the header declares ";
-  if (raw.declared_vertices) text += std::to_string(*raw.declared_vertices) + " vertices and ";
-  if (raw.declared_faces) text += std::to_string(*raw.declared_faces) + " faces";
-  if (raw.stopped_at) return text + ", but the data ends at " + *raw.stopped_at;
-  return text + ", but the file holds " + std::to_string(raw.positions.size()) + " vertices and " +
-         std::to_string(raw.face_count()) + " faces";
-}
-
-Result<Mesh> triangulate(RawMeshImporter& raw, std::string_view subject, const Reporter& reporter,
-                         MeshLoadReport& report) {
+Result<Mesh> triangulate(PolygonSoup& raw, std::string_view subject, const Reporter& reporter, MeshLoadReport& report) {
   const std::size_t file_vertices = raw.positions.size();
   std::vector<std::uint8_t> used(file_vertices, 0);
   for (std::size_t f = 0; f < raw.face_count(); ++f) {
     for (std::size_t c = raw.face_start[f]; c < raw.face_start[f + 1]; ++c) {
-      const int v = raw.corners[c];
-      if (v < 0 || static_cast<std::size_t>(v) >= file_vertices)
+      const std::uint32_t v = raw.corners[c];
+      if (v >= file_vertices)
         return make_error(subject, "face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
                                        ", but there are " + std::to_string(file_vertices) + " vertices");
       used[v] = 1;
@@ -69,11 +59,11 @@ Result<Mesh> triangulate(RawMeshImporter& raw, std::string_view subject, const R
   // UV gets a copy of the vertex (one per distinct UV), as a seam needs.
   if (corner_uvs) {
     std::vector<std::uint8_t> claimed(file_vertices, 0);
-    std::map<std::pair<int, std::uint64_t>, int> copies;
+    std::map<std::pair<std::uint32_t, std::uint64_t>, std::uint32_t> copies;
     for (std::size_t f = 0; f < raw.face_count(); ++f) {
       if (!raw.face_has_corner_uvs[f]) continue;
       for (std::size_t c = raw.face_start[f]; c < raw.face_start[f + 1]; ++c) {
-        const int v = raw.corners[c];
+        const std::uint32_t v = raw.corners[c];
         const vec2 uv = raw.corner_uvs[c];
         if (!claimed[v]) {
           claimed[v] = 1;
@@ -81,8 +71,8 @@ Result<Mesh> triangulate(RawMeshImporter& raw, std::string_view subject, const R
           continue;
         }
         if (std::bit_cast<std::uint64_t>(mesh.uvs[v]) == std::bit_cast<std::uint64_t>(uv)) continue;
-        const auto [it, inserted] =
-            copies.try_emplace({v, std::bit_cast<std::uint64_t>(uv)}, static_cast<int>(mesh.positions.size()));
+        const auto [it, inserted] = copies.try_emplace({v, std::bit_cast<std::uint64_t>(uv)},
+                                                       static_cast<std::uint32_t>(mesh.positions.size()));
         if (inserted) {
           const vec3 position = mesh.positions[v];
           mesh.positions.push_back(position);
@@ -95,24 +85,16 @@ Result<Mesh> triangulate(RawMeshImporter& raw, std::string_view subject, const R
     }
   }
 
-  std::size_t short_faces = 0;
+  // The parsers deliver 3 or more corners (and say what they skipped).
   for (std::size_t f = 0; f < raw.face_count(); ++f) {
     const std::size_t start = raw.face_start[f], size = raw.face_start[f + 1] - start;
-    if (size < 3) {
-      ++short_faces;
-      continue;
-    }
     if (size > 3) ++report.triangulated_polygons;
     for (std::size_t i = 1; i + 1 < size; ++i)
-      for (std::size_t c : {start, start + i, start + i + 1})
-        mesh.indices.push_back(static_cast<std::uint32_t>(raw.corners[c]));
+      for (std::size_t c : {start, start + i, start + i + 1}) mesh.indices.push_back(raw.corners[c]);
   }
   if (report.triangulated_polygons > 0)
     reporter.info(std::string(subject) + ": fan-triangulated " + std::to_string(report.triangulated_polygons) +
                   " polygons");
-  if (short_faces > 0)
-    reporter.warn(std::string(subject) + ": skipped " + std::to_string(short_faces) +
-                  " faces with fewer than 3 corners");
   return mesh;
 }
 

@@ -1,7 +1,8 @@
 // Mesh reading and writing: the dispatch by extension and the stages every
 // format shares. Stages of load_mesh:
-//   1. read the file into raw vertices and polygons (mesh_import.hpp's importer):
-//      PLY by core's parser (ply.hpp, read_ply.cpp), OBJ by core's parser (obj.hpp,
+//   1. read the file into raw vertices and polygons (mesh_import.hpp's soup) through
+//      the format's one streaming parser (polygon_stream.hpp), the out-of-core scan's
+//      too: PLY by core's parser (ply.hpp, read_ply.cpp), OBJ by core's parser (obj.hpp,
 //      read_obj.cpp), OFF by our own (read_off.cpp); glTF through tinygltf (read_gltf.cpp);
 //   2. fan-triangulate polygons, split vertices whose corners carry different UVs (mesh_import.cpp);
 //   3. validate, weld, drop degenerate triangles, compute missing normals;
@@ -14,52 +15,25 @@
 #include "mesh_formats.hpp"
 #include "mesh_import.hpp"
 
-#include <algorithm>
-#include <cctype>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstring>
 #include <string>
 #include <utility>
 
 namespace ictinus {
-namespace {
 
-std::string lower_extension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
-
-constexpr const char* kReadableExtensions = ".ply .obj .off .gltf .glb";
-
-}  // namespace
 Result<Mesh> load_mesh(const std::filesystem::path& path, const MeshLoadOptions& options, const Reporter& reporter,
                        MeshLoadReport* report) {
   const std::string subject = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return make_error(subject, "no such file");
-  if (!std::filesystem::is_regular_file(path, ec)) return make_error(subject, "not a regular file");
-  if (std::FILE* readable = std::fopen(path.c_str(), "rb"))
-    std::fclose(readable);
-  else
-    return make_error(subject, std::string("cannot open: ") + std::strerror(errno));  // "Permission denied"
-  const std::string ext = lower_extension(path);
+  if (auto readable = detail::check_readable(path, subject); !readable) return readable.error();
+  const std::string ext = detail::lower_extension(path);
 
   MeshLoadReport local;
   Result<Mesh> read =
-      make_error(subject, "unknown mesh extension '" + ext + "' (supported: " + kReadableExtensions + ")");
-  using PolygonReader = Result<void> (*)(const std::filesystem::path&, std::string_view, detail::RawMeshImporter&);
-  const PolygonReader polygons = ext == ".ply"   ? detail::read_ply_polygons
-                                 : ext == ".obj" ? detail::read_obj_polygons
-                                 : ext == ".off" ? detail::read_off_polygons
-                                                 : nullptr;
-  if (polygons) {
-    detail::RawMeshImporter raw;
-    if (auto r = polygons(path, subject, raw); !r) return r.error();
+      make_error(subject, "unknown mesh extension '" + ext + "' (supported: " + detail::kReadableExtensions + ")");
+  if (const detail::PolygonParser parser = detail::polygon_parser(ext)) {
+    detail::PolygonSoup raw;
+    if (auto r = parser(path, subject, raw, reporter); !r) return r.error();
     read = detail::triangulate(raw, subject, reporter, local);
   }
   if (ext == ".gltf" || ext == ".glb") read = detail::read_gltf(path, ext == ".glb", subject, reporter);
@@ -115,7 +89,7 @@ Result<Mesh> load_mesh(const std::filesystem::path& path, const MeshLoadOptions&
 Result<void> save_mesh(const std::filesystem::path& path, const Mesh& mesh) {
   const std::string subject = path.string();
   if (auto valid = validate_mesh(mesh, subject); !valid) return valid;
-  const std::string ext = lower_extension(path);
+  const std::string ext = detail::lower_extension(path);
   std::string bytes;
   if (ext == ".ply") {
     if (mesh.vertex_count() > std::size_t{INT32_MAX})

@@ -10,6 +10,8 @@
 #include <cctype>
 #include <cstring>
 #include <exception>
+#include <fstream>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <utility>
@@ -174,8 +176,8 @@ Image8 to_rgba8(const tinygltf::Image& image) {
 
 class GltfMeshBuilder {
  public:
-  GltfMeshBuilder(const tinygltf::Model& model, std::string_view subject, const Reporter& reporter)
-      : model_(model), subject_(subject), reporter_(reporter) {}
+  GltfMeshBuilder(const tinygltf::Model& model, std::string_view subject, const Reporter& reporter, bool geometry_only)
+      : model_(model), subject_(subject), reporter_(reporter), geometry_only_(geometry_only) {}
 
   Result<Mesh> build() {
     const int scene = model_.defaultScene >= 0 ? model_.defaultScene : (model_.scenes.empty() ? -1 : 0);
@@ -199,7 +201,7 @@ class GltfMeshBuilder {
     if (skipped_primitives_ > 0)
       reporter_.warn(std::string(subject_) + ": skipped " + std::to_string(skipped_primitives_) +
                      " point or line primitives");
-    if (uses_materials_)
+    if (uses_materials_ && !geometry_only_)
       add_materials();
     else
       mesh_.triangle_materials.clear();
@@ -354,6 +356,7 @@ class GltfMeshBuilder {
   const tinygltf::Model& model_;
   std::string_view subject_;
   const Reporter& reporter_;
+  const bool geometry_only_;
   Mesh mesh_;
   std::size_t primitives_ = 0, primitives_without_normals_ = 0, skipped_primitives_ = 0;
   bool any_uvs_ = false, any_colors_ = false, uses_materials_ = false;
@@ -362,9 +365,14 @@ class GltfMeshBuilder {
 }  // namespace
 
 Result<Mesh> read_gltf(const std::filesystem::path& path, bool binary, std::string_view subject,
-                       const Reporter& reporter) {
+                       const Reporter& reporter, bool geometry_only) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
+  // Geometry only: images are read past, not decoded (an 8k texture is 256 MB).
+  if (geometry_only)
+    loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
+                             int, void*) { return true; },
+                          nullptr);
   std::string error, warning;
   bool ok = false;
   try {
@@ -377,7 +385,50 @@ Result<Mesh> read_gltf(const std::filesystem::path& path, bool binary, std::stri
     return make_error(subject, "cannot read as glTF: " +
                                    (error.empty() ? std::string("tinygltf gave no reason") : first_line(error)));
   if (!warning.empty()) reporter.warn(std::string(subject) + ": " + first_line(warning));
-  return GltfMeshBuilder(model, subject, reporter).build();
+  return GltfMeshBuilder(model, subject, reporter, geometry_only).build();
+}
+
+// From sizes alone, before anything is parsed (polygon_stream.hpp says why 5 times):
+// the file's bytes, and for a .gltf those of the external files its "uri"s name
+// (found by a plain scan of the text; images included, which overestimates a little).
+std::uint64_t estimate_gltf_memory(const std::filesystem::path& path, bool binary, std::uint64_t limit) {
+  constexpr std::uint64_t kTimesTheBytes = 5;
+  std::error_code ec;
+  std::uint64_t bytes = std::filesystem::file_size(path, ec);
+  if (ec) return 0;  // the read names the problem
+  if (binary || kTimesTheBytes * bytes > limit) return kTimesTheBytes * bytes;
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (std::size_t at = text.find("\"uri\""); at != std::string::npos; at = text.find("\"uri\"", at + 1)) {
+    std::size_t p = at + 5;
+    while (p < text.size() && (std::isspace(static_cast<unsigned char>(text[p])) || text[p] == ':')) ++p;
+    if (p >= text.size() || text[p] != '"') continue;
+    std::string uri;
+    for (++p; p < text.size() && text[p] != '"'; ++p) {
+      if (text[p] == '\\' && p + 1 < text.size()) ++p;  // "\/" is "/"
+      uri += text[p];
+    }
+    if (uri.rfind("data:", 0) == 0) continue;  // embedded: in the file's own bytes
+    std::uint64_t size = std::filesystem::file_size(path.parent_path() / uri, ec);
+    if (!ec) {
+      bytes += size;
+      continue;
+    }
+    // Percent-encoded, as URIs are ("my%20mesh.bin"; newer tinygltf decodes them).
+    std::string decoded;
+    for (std::size_t i = 0; i < uri.size(); ++i) {
+      if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[i + 1])) &&
+          std::isxdigit(static_cast<unsigned char>(uri[i + 2]))) {
+        decoded += static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
+        i += 2;
+      } else {
+        decoded += uri[i];
+      }
+    }
+    size = std::filesystem::file_size(path.parent_path() / decoded, ec);
+    if (!ec) bytes += size;
+  }
+  return kTimesTheBytes * bytes;
 }
 
 }  // namespace ictinus::detail

@@ -1,4 +1,5 @@
-// OFF, read here (into mesh_import.hpp's importer, then triangulated).
+// OFF, read here into a PolygonSink: the one OFF reader, for load_mesh (into
+// mesh_import.hpp's soup, then triangulated) and for the out-of-core scan.
 //
 // OpenMesh's OFFReader reads a face's corner count without checking the stream,
 // so a truncated file makes it loop on an uninitialised count (a hang, or garbage
@@ -6,20 +7,23 @@
 // keyword ([ST][C][N]OFF), "V F E", V vertex lines (x y z [nx ny nz] [r g b [a]]
 // [u v], in the order of the keyword's letters), F face lines (n i0 .. in-1 and
 // an optional colour, ignored); '#' starts a comment.
-#include "mesh_import.hpp"
+#include "mesh_formats.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <istream>
 #include <limits>
 #include <span>
+#include <string>
 #include <type_traits>
+#include <vector>
 
 namespace ictinus::detail {
 namespace {
@@ -69,7 +73,8 @@ std::size_t parse_numbers(std::string_view line, std::span<T> out) {
 
 }  // namespace
 
-Result<void> read_off_polygons(const std::filesystem::path& path, std::string_view subject, RawMeshImporter& raw) {
+Result<void> stream_off(const std::filesystem::path& path, std::string_view subject, PolygonSink& sink,
+                        const Reporter& reporter) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return make_error(subject, std::string("cannot open: ") + std::strerror(errno));
   OffLines lines(in);
@@ -99,53 +104,84 @@ Result<void> read_off_polygons(const std::filesystem::path& path, std::string_vi
   if (parse_numbers<long long>(counts_line, counts) < 2 || counts[0] < 0 || counts[1] < 0)
     return make_error(subject,
                       "expected 'vertices faces edges' counts after " + keyword + ", got '" + counts_line + "'");
-  raw.declared_vertices = static_cast<std::size_t>(counts[0]);
-  raw.declared_faces = static_cast<std::size_t>(counts[1]);
+  const auto declared_vertices = static_cast<std::uint64_t>(counts[0]);
+  const auto declared_faces = static_cast<std::uint64_t>(counts[1]);
+  if (declared_vertices > std::uint64_t{UINT32_MAX} + 1)  // vertex ids are 32-bit
+    return make_error(subject, "the header declares " + std::to_string(declared_vertices) +
+                                   " vertices, more than 32-bit indices reach");
+  if (auto begun = sink.begin(declared_vertices, declared_faces); !begun) return begun;
+  std::uint64_t vertices = 0, faces = 0;  // read so far
+  // "truncated: the header declares 8 vertices and 4 faces, but the file holds 8 vertices and 2 faces"
+  auto truncated = [&] {
+    return make_error(subject, "truncated: the header declares " + std::to_string(declared_vertices) +
+                                   " vertices and " + std::to_string(declared_faces) + " faces, but the file holds " +
+                                   std::to_string(vertices) + " vertices and " + std::to_string(faces) + " faces");
+  };
 
   const std::size_t floats_per_vertex = 3 + (has_normal ? 3 : 0) + (has_color ? 3 : 0) + (has_uv ? 2 : 0);
   std::array<float, 12> values{};
-  for (std::size_t v = 0; v < *raw.declared_vertices; ++v) {
-    if (!lines.next(line)) return make_error(subject, describe_truncation(raw));
+  for (; vertices < declared_vertices; ++vertices) {
+    if (!lines.next(line)) return truncated();
     // A colour may have a fourth (alpha) value: read one more than needed.
     const std::size_t n = parse_numbers<float>(line, std::span(values.data(), floats_per_vertex + (has_color ? 1 : 0)));
-    if (n < floats_per_vertex && in.eof()) return make_error(subject, describe_truncation(raw));  // cut mid-line
+    if (n < floats_per_vertex && in.eof()) return truncated();  // cut mid-line
     if (n < floats_per_vertex)
-      return make_error(subject, "vertex " + std::to_string(v) + ": expected " + std::to_string(floats_per_vertex) +
-                                     " numbers, got '" + line + "'");
-    raw.add_vertex(om::Vec3f(values[0], values[1], values[2]));
+      return make_error(subject, "vertex " + std::to_string(vertices) + ": expected " +
+                                     std::to_string(floats_per_vertex) + " numbers, got '" + line + "'");
+    StreamVertex v;
+    v.position = {values[0], values[1], values[2]};
     std::size_t at = 3;
     if (has_normal) {
-      raw.set_normal(om::VertexHandle(int(v)), om::Vec3f(values[at], values[at + 1], values[at + 2]));
+      v.normal = {values[at], values[at + 1], values[at + 2]};
+      v.attributes |= StreamVertex::kHasNormal;
       at += 3;
     }
     if (has_color) {
       const bool alpha = n > floats_per_vertex;
       // Colours are 0-255 integers or 0-1 floats; OFF says nothing, so the range tells.
       const float scale = std::max({values[at], values[at + 1], values[at + 2]}) > 1.0f ? 1.0f / 255.0f : 1.0f;
-      raw.set_color(om::VertexHandle(int(v)), om::Vec4f(values[at] * scale, values[at + 1] * scale,
-                                                        values[at + 2] * scale, alpha ? values[at + 3] * scale : 1.0f));
+      v.color = display_to_linear(vec4(values[at] * scale, values[at + 1] * scale, values[at + 2] * scale,
+                                       alpha ? values[at + 3] * scale : 1.0f));
+      v.attributes |= StreamVertex::kHasColor;
       at += alpha ? 4 : 3;
     }
-    if (has_uv) raw.set_texcoord(om::VertexHandle(int(v)), om::Vec2f(values[at], values[at + 1]));
+    if (has_uv) {
+      v.uv = {values[at], 1.0f - values[at + 1]};
+      v.attributes |= StreamVertex::kHasUv;
+    }
+    if (auto delivered = sink.vertex(v); !delivered) return delivered;
   }
 
   std::vector<long long> face;
-  for (std::size_t f = 0; f < *raw.declared_faces; ++f) {
-    if (!lines.next(line)) return make_error(subject, describe_truncation(raw));
-    long long corners = 0;
-    if (parse_numbers<long long>(line, std::span(&corners, 1)) != 1 || corners < 1 || corners > (1 << 16))
-      return make_error(subject, "face " + std::to_string(f) + ": expected a corner count, got '" + line + "'");
-    face.assign(static_cast<std::size_t>(corners) + 1, 0);
+  std::vector<std::uint32_t> corners;
+  std::uint64_t short_faces = 0;
+  for (; faces < declared_faces; ++faces) {
+    if (!lines.next(line)) return truncated();
+    long long count = 0;
+    if (parse_numbers<long long>(line, std::span(&count, 1)) != 1 || count < 1 || count > (1 << 16))
+      return make_error(subject, "face " + std::to_string(faces) + ": expected a corner count, got '" + line + "'");
+    face.assign(static_cast<std::size_t>(count) + 1, 0);
     if (parse_numbers<long long>(line, std::span(face)) != face.size()) {
-      if (in.eof()) return make_error(subject, describe_truncation(raw));  // cut mid-line
-      return make_error(subject, "face " + std::to_string(f) + ": expected " + std::to_string(corners) +
+      if (in.eof()) return truncated();  // cut mid-line
+      return make_error(subject, "face " + std::to_string(faces) + ": expected " + std::to_string(count) +
                                      " vertex indices, got '" + line + "'");
     }
-    RawMeshImporter::VHandles handles;
-    for (std::size_t c = 1; c < face.size(); ++c)
-      handles.emplace_back(static_cast<int>(std::clamp<long long>(face[c], -1, std::numeric_limits<int>::max())));
-    raw.add_face(handles);
+    corners.clear();
+    for (std::size_t c = 1; c < face.size(); ++c) {
+      if (face[c] < 0 || static_cast<std::uint64_t>(face[c]) >= declared_vertices)
+        return make_error(subject, "face " + std::to_string(faces) + " refers to vertex " + std::to_string(face[c]) +
+                                       ", but there are " + std::to_string(declared_vertices) + " vertices");
+      corners.push_back(static_cast<std::uint32_t>(face[c]));
+    }
+    if (corners.size() < 3) {
+      ++short_faces;
+      continue;
+    }
+    if (auto delivered = sink.polygon(corners, {}, {}); !delivered) return delivered;
   }
+  if (short_faces > 0)
+    reporter.warn(std::string(subject) + ": skipped " + std::to_string(short_faces) +
+                  " faces with fewer than 3 corners");
   return {};
 }
 
