@@ -38,6 +38,7 @@ packages=(
   libimgui-dev libcli11-dev                                  # HUD, command-line options
   libgtest-dev libbenchmark-dev                              # tests, benchmarks
   ffmpeg                                                     # OpenCV VideoWriter back end for .mp4
+  slurm-wlm munge                                            # one-node Slurm cluster of the --slurm tests
 )
 
 sudo_cmd=()

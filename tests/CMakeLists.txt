@@ -6,7 +6,7 @@ set(ICTINUS_DATA_DIR "${PROJECT_SOURCE_DIR}/.cache/data" CACHE PATH "Test data f
 
 if(ICTINUS_BUILD_TESTS)
   # CPU tests (label unit): also built and run under the sanitizers.
-  foreach(dir IN ITEMS core pb_geometry occlusion pb_texture cbh streaming scene shlight videosky shadows pipeline)
+  foreach(dir IN ITEMS core pb_geometry occlusion pb_texture cbh streaming scene shlight videosky shadows pipeline slurm)
     add_subdirectory(${dir})
   endforeach()
   # Tests that need a GL context, glslang or an installed SDK (labels gl, install).
