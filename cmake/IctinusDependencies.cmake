@@ -44,6 +44,8 @@ macro(ictinus_find_dependency key)
       _ictinus_find(zstd)
     elseif("${key}" STREQUAL "embree")  # shlight_bake: ray casts for AO and bent normals
       _ictinus_find(embree 3)
+    elseif("${key}" STREQUAL "nlohmann_json")  # pipeline: the out-of-core job list and cell reports
+      _ictinus_find(nlohmann_json)
     elseif("${key}" STREQUAL "epoxy")  # gl: GL and EGL entry points
       _ictinus_find_pkg_config(epoxy epoxy)
     elseif("${key}" STREQUAL "glfw3")  # gl: windows
@@ -57,7 +59,7 @@ endmacro()
 # The build finds every package once, at the top level, so every folder sees the
 # same imported targets.
 if(NOT CMAKE_FIND_PACKAGE_NAME)
-  foreach(_ictinus_key IN ITEMS glm OpenMesh TinyGLTF OpenEXR OpenCV meshoptimizer Eigen3 zstd embree epoxy glfw3)
+  foreach(_ictinus_key IN ITEMS glm OpenMesh TinyGLTF OpenEXR OpenCV meshoptimizer Eigen3 zstd embree nlohmann_json epoxy glfw3)
     ictinus_find_dependency(${_ictinus_key})
   endforeach()
 endif()

@@ -14,7 +14,8 @@ ictinus_add_module(NAME pipeline
   HEADERS pack_scene.hpp out_of_core.hpp
   SOURCES src/pack_scene.cpp src/out_of_core.cpp
   PUBLIC ictinus::pipeline_io ictinus::pb_geometry_bake ictinus::pb_texture_bake ictinus::shlight_bake
-  PRIVATE ictinus::cbh_bake ictinus::core_io)
+  PRIVATE ictinus::cbh_bake ictinus::core_io nlohmann_json::nlohmann_json
+  FIND nlohmann_json)
 
 ictinus_add_module(NAME pipeline_gl
   HEADERS gl_streamer.hpp

@@ -2,11 +2,14 @@
 // XXH64 of ictinus-pack's output for bunny00 (plain, and textured with bent
 // normals) and for the 120k-triangle generated Parthenon (textured, and out of
 // core), as written by the release before the SDK was split into tiers (commit
-// 872733e, same Debian 12 toolchain and libraries), re-baselined once since: for
+// 872733e, same Debian 12 toolchain and libraries), re-baselined since: for
 // package version 3 (the source frame), whose files for these +Y-up, metre inputs
 // differ from version 2's only in the header's version field and checksum (with
-// kPackageVersion set back to 2 they hash to the values before). A change that
-// means to change the format bumps kPackageVersion and these values together.
+// kPackageVersion set back to 2 they hash to the values before); and the out-of-core
+// one for cells sized from the budget alone (no vertex table held while they build,
+// so 64 MB gives cells of 89k triangles, where blocks were smaller), the format
+// unchanged. A change that means to change the format bumps kPackageVersion and
+// these values together.
 #define XXH_INLINE_ALL
 #include <xxhash.h>
 
@@ -76,5 +79,5 @@ TEST(GoldenPackage, GeneratedParthenonIsByteIdentical) {
       << slurp(dir / "scene.log");
   const std::string ply = (dir / "scene/parthenon.ply").string();
   expect_pack(dir, ply, "parthenon", "--textures --cluster-triangles 1024", "e1ac759ccb217eec");
-  expect_pack(dir, ply, "parthenon_out_of_core", "--max-memory 64 --cluster-triangles 1024", "31b64981e0d8ab3d");
+  expect_pack(dir, ply, "parthenon_out_of_core", "--max-memory 64 --cluster-triangles 1024", "4db41a1104c2fba0");
 }

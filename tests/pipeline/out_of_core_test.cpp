@@ -37,7 +37,7 @@ class OutOfCoreTest : public ::testing::Test {
   // A block size that cuts the mesh into about `blocks` blocks.
   static OutOfCoreOptions options_for(std::size_t triangles, std::size_t blocks) {
     OutOfCoreOptions o;
-    o.block_triangles = triangles / blocks + 1;
+    o.cell_triangles = triangles / blocks + 1;
     o.build.lod_count = 4;
     o.build.cluster_triangles = 256;
     o.temp_directory = fs::temp_directory_path();
@@ -122,11 +122,11 @@ TEST_F(OutOfCoreTest, SeveralBlocksMatchInCoreAtLodZeroAndStayWatertight) {
   const OutOfCoreOptions options = options_for(mesh.triangle_count(), 6);
   auto report = pack_out_of_core(dir_ / "sphere.ply", dir_ / "ooc.ipb", options);
   ASSERT_TRUE(report) << report.error().message;
-  EXPECT_GE(report->blocks, 4u);
-  EXPECT_LE(report->largest_block, options.block_triangles);
-  EXPECT_GT(report->cut_vertices, 0u);
-  EXPECT_EQ(report->input_triangles, 20480u);
-  EXPECT_EQ(report->input_vertices, 10242u);  // 10 * 4^5 + 2
+  EXPECT_GE(report->plan.cells, 4u);
+  EXPECT_LE(report->plan.largest_cell, options.cell_triangles);
+  EXPECT_GT(report->plan.cut_vertices, 0u);
+  EXPECT_EQ(report->plan.input_triangles, 20480u);
+  EXPECT_EQ(report->plan.input_vertices, 10242u);  // 10 * 4^5 + 2
   EXPECT_GT(report->peak_memory_bytes, 0u);
 
   // In core, same options.
@@ -200,7 +200,7 @@ TEST_F(OutOfCoreTest, AMessyScanIsRepairedInItsBlocksWithOneWarning) {
   const OutOfCoreOptions options = options_for(scan.triangle_count(), 6);
   auto report = pack_out_of_core(dir_ / "scan.ply", dir_ / "scan.ipb", options, reporter);
   ASSERT_TRUE(report) << report.error().message;
-  EXPECT_GE(report->blocks, 4u);
+  EXPECT_GE(report->plan.cells, 4u);
   ASSERT_EQ(warnings.size(), 1u) << "one warning for all blocks";
   EXPECT_NE(warnings[0].find("scan.ply"), std::string::npos) << warnings[0];
   EXPECT_EQ(report->repaired.duplicate_triangles, 1u);
@@ -225,8 +225,8 @@ TEST_F(OutOfCoreTest, OneBlockIsByteIdenticalToTheInCoreBuild) {
   OutOfCoreOptions options = options_for(mesh.triangle_count(), 1);
   auto report = pack_out_of_core(dir_ / "grid.ply", dir_ / "ooc.ipb", options);
   ASSERT_TRUE(report) << report.error().message;
-  EXPECT_EQ(report->blocks, 1u);
-  EXPECT_EQ(report->cut_vertices, 0u);
+  EXPECT_EQ(report->plan.cells, 1u);
+  EXPECT_EQ(report->plan.cut_vertices, 0u);
 
   PackOptions in_core_options;
   in_core_options.build = options.build;
@@ -244,7 +244,7 @@ TEST_F(OutOfCoreTest, OpenMeshWithUvsKeepsItsBorderOnlyAtTheBorder) {
   ASSERT_TRUE(save_mesh(dir_ / "grid.ply", mesh));
   auto report = pack_out_of_core(dir_ / "grid.ply", dir_ / "grid.ipb", options_for(mesh.triangle_count(), 4));
   ASSERT_TRUE(report) << report.error().message;
-  EXPECT_GE(report->blocks, 3u);
+  EXPECT_GE(report->plan.cells, 3u);
   auto package = Package::open(dir_ / "grid.ipb");
   ASSERT_TRUE(package) << package.error().message;
   EXPECT_TRUE(package->info().has_uvs);
@@ -356,7 +356,7 @@ TEST_F(OutOfCoreTest, BadFilesGiveOneClearError) {
            "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n";
   }
   const std::string index = error_of(dir_ / "index.ply", dir_ / "a.ipb");
-  EXPECT_NE(index.find("index.ply: face 0 of 1 has vertex index 7 of 3"), std::string::npos) << index;
+  EXPECT_NE(index.find("index.ply: face 0 refers to vertex 7, but there are 3 vertices"), std::string::npos) << index;
 
   std::ofstream(dir_ / "text.ply") << "solid not a ply\n";
   const std::string text = error_of(dir_ / "text.ply", dir_ / "a.ipb");

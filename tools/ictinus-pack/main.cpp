@@ -16,13 +16,19 @@
 // (pb_texture's ClusterTexture::occlusion) with shlight's Embree ray caster,
 // RAYS cosine-weighted rays per AO texel.
 //
-// --max-memory MB packs out of core (pipeline::pack_out_of_core): the PLY is
-// streamed, cut into blocks sized from MB, each block built on its own with its cut
-// vertices locked and appended to the package; whenever the option is given (for
-// a PLY; other formats are loaded in core with a warning). Its temporary files
-// (24 bytes per triangle at most) go beside OUT and are removed. Not with --textures or
+// --max-memory MB packs out of core (pipeline/out_of_core.hpp): the mesh is
+// streamed, cut into cells sized from MB, each cell built on its own (--jobs N at
+// once, in processes of their own, as many as MB holds) with its cut vertices locked, and
+// the cells merged into the package; whenever the option is given (for .ply .obj
+// .off, and glTF that fits; other files are loaded in core with a warning). Its
+// work folder goes beside OUT and is removed. Not with --textures or
 // --bent-normals, which need the whole mesh. Both paths print and report (JSON
-// "peak_memory_bytes", "seconds") the peak resident memory (VmHWM) and the time.
+// "peak_memory_bytes", "seconds") the peak resident memory and the time.
+//
+// The out-of-core pack as three commands, for a farm (docs/scale_out.md):
+//   ictinus-pack plan MESH -o WORK [--max-memory MB] [--cell-triangles N]
+//   ictinus-pack cell WORK I          (I = 0 .. cells - 1; idempotent)
+//   ictinus-pack merge WORK -o OUT.ipb
 //
 // Progress goes to stderr as one rewritten line per stage; on bad input it prints
 // one line naming the file and the problem and exits 1.
@@ -30,6 +36,7 @@
 #include <ictinus/core/memory.hpp>
 #include <ictinus/core/output_file.hpp>
 #include <ictinus/pipeline/pack_scene.hpp>
+#include <ictinus/streaming/package.hpp>
 
 #include <CLI/CLI.hpp>
 #include <cli.hpp>
@@ -40,13 +47,14 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace {
 
 using namespace ictinus;
 using namespace ictinus::pb_geometry;
 
-nlohmann::json to_json(const BuildReport& report, const pipeline::PackReport& packed, float s) {
+nlohmann::json to_json(const BuildReport& report, int lod_count, float max_cluster_radius, float s) {
   nlohmann::json clusters = nlohmann::json::array();
   for (const BuildReport::Cluster& c : report.clusters) {
     nlohmann::json lods = nlohmann::json::array();
@@ -56,7 +64,7 @@ nlohmann::json to_json(const BuildReport& report, const pipeline::PackReport& pa
   }
   return {
       {"input", {{"vertices", report.input_vertices}, {"triangles", report.input_triangles}}},
-      {"lod_count", packed.lod_count},
+      {"lod_count", lod_count},
       {"clusters", clusters},
       {"seconds",
        {{"clustering", report.clustering_seconds},
@@ -65,8 +73,8 @@ nlohmann::json to_json(const BuildReport& report, const pipeline::PackReport& pa
         {"buffers", report.buffer_seconds},
         {"total", report.total_seconds}}},
       {"peak_memory_bytes", report.peak_memory_bytes},
-      {"max_cluster_radius", packed.max_cluster_radius},
-      {"lod_bands", {{"s", s}, {"min_k", LodBands::min_k(packed.max_cluster_radius, s)}}},
+      {"max_cluster_radius", max_cluster_radius},
+      {"lod_bands", {{"s", s}, {"min_k", LodBands::min_k(max_cluster_radius, s)}}},
   };
 }
 
@@ -130,44 +138,166 @@ nlohmann::json repaired_json(const ManifoldRepair& r) {
           {"detached_triangles", r.detached_triangles}};
 }
 
-// The out-of-core build's report: what to_json gives for the in-core one, in totals
-// (per-cluster figures would be the one thing that grows with the input), plus the blocks.
-nlohmann::json out_of_core_json(const pipeline::OutOfCoreReport& r, int lod_count, std::uint64_t max_memory,
-                                bool quantized) {
-  return {{"mode", "out-of-core"},
-          {"input",
+nlohmann::json plan_json(const pipeline::PlanReport& r) {
+  return {{"input",
            {{"vertices", r.input_vertices},
             {"triangles", r.input_triangles},
             {"welded_vertices", r.welded_vertices},
             {"removed_degenerate", r.removed_degenerate}}},
-          {"repaired", repaired_json(r.repaired)},
-          {"lod_count", lod_count},
-          {"cluster_count", r.clusters},
-          {"lod_triangles", r.lod_triangles},
-          {"blocks",
-           {{"count", r.blocks},
-            {"target_triangles", r.block_triangles},
-            {"largest", r.largest_block},
+          {"cells",
+           {{"count", r.cells},
+            {"target_triangles", r.cell_triangles},
+            {"largest", r.largest_cell},
             {"cut_vertices", r.cut_vertices}}},
-          {"seconds",
-           {{"scan", r.scan_seconds},
-            {"partition", r.partition_seconds},
-            {"build", r.build_seconds},
-            {"finish", r.finish_seconds},
-            {"total", r.total_seconds}}},
-          {"peak_memory_bytes", r.peak_memory_bytes},
-          {"max_memory_bytes", max_memory},
+          {"seconds", {{"scan", r.scan_seconds}, {"partition", r.partition_seconds}, {"total", r.total_seconds}}},
           {"spill_bytes", r.spill_bytes},
-          {"max_cluster_radius", r.max_cluster_radius},
-          {"lod_bands", {{"s", 0.5f}, {"min_k", LodBands::min_k(r.max_cluster_radius, 0.5f)}}},
-          {"package", package_json(r.package, r.input_triangles, quantized)}};
+          {"cell_file_bytes", r.cell_file_bytes},
+          {"peak_memory_bytes", r.peak_memory_bytes}};
+}
+
+nlohmann::json cell_json(const pipeline::CellReport& r) {
+  return {{"cell", r.cell},
+          {"triangles", r.triangles},
+          {"vertices", r.vertices},
+          {"locked_vertices", r.locked_vertices},
+          {"repaired", repaired_json(r.repaired)},
+          {"clusters", r.clusters},
+          {"lod_triangles", r.lod_triangles},
+          {"package_bytes", r.package_bytes},
+          {"seconds", r.seconds},
+          {"peak_memory_bytes", r.peak_memory_bytes}};
+}
+
+// The out-of-core pack's report: the in-core report's keys (per cluster and LOD,
+// from the merged package), plus the plan and every cell.
+nlohmann::json out_of_core_json(const pipeline::OutOfCoreReport& r) {
+  nlohmann::json json = to_json(r.build, r.lod_count, r.max_cluster_radius, 0.5f);
+  nlohmann::json cells = nlohmann::json::array();
+  for (const pipeline::CellReport& c : r.cells) cells.push_back(cell_json(c));
+  json["mode"] = "out-of-core";
+  json["input"]["welded_vertices"] = r.plan.welded_vertices;
+  json["input"]["removed_degenerate"] = r.plan.removed_degenerate;
+  json["repaired"] = repaired_json(r.repaired);
+  json["cluster_count"] = r.clusters;
+  json["lod_triangles"] = r.lod_triangles;
+  json["seconds"] = {{"plan", r.plan.total_seconds},
+                     {"cells", r.cells_seconds},
+                     {"merge", r.merge_seconds},
+                     {"total", r.total_seconds}};
+  json["peak_memory_bytes"] = r.peak_memory_bytes;
+  json["max_memory_bytes"] = r.max_memory_bytes;
+  json["jobs"] = r.jobs;
+  json["plan"] = plan_json(r.plan);
+  json["cells"] = cells;
+  json["package"] = package_json(r.package, r.plan.input_triangles, r.quantized);
+  return json;
+}
+
+Result<void> write_report(const std::string& path, const nlohmann::json& json) {
+  if (path.empty()) return {};
+  return write_file(path, json.dump(2) + "\n");
+}
+
+// ---- the three steps ------------------------------------------------------------
+
+int plan_main(int argc, char** argv) {
+  CLI::App app{
+      "Step 1 of the out-of-core pack: scans MESH once and writes its cells and a job list (plan.json) "
+      "into WORK. Then `ictinus-pack cell WORK I` for each cell, then `ictinus-pack merge WORK -o OUT`.",
+      "ictinus-pack plan"};
+  cli::show_defaults(app);
+  std::string input, work, report_path;
+  pipeline::OutOfCoreOptions options;
+  std::uint64_t max_memory_mb = 1500;
+  bool lossless = false;
+  app.add_option("mesh", input, "input mesh (.ply .obj .off .gltf .glb)")->required();
+  app.add_option("-o,--output", work, "the work folder (created; a plan there is replaced)")->required();
+  app.add_option("--max-memory", max_memory_mb,
+                 "MB for the plan's vertex table, and for one cell's build: cells are sized from it (at most 1M "
+                 "triangles)")
+      ->check(CLI::Range(std::uint64_t(64), std::uint64_t(1) << 24));
+  app.add_option("--cell-triangles", options.cell_triangles, "triangles per cell (0: from --max-memory)")
+      ->check(CLI::Range(std::size_t(0), std::size_t(1) << 31));
+  app.add_option("--lods", options.build.lod_count, "static buffers per cluster")->check(CLI::Range(1, 16));
+  app.add_option("--cluster-triangles", options.build.cluster_triangles, "at most this many triangles per cluster")
+      ->check(CLI::Range(16, 1 << 30));
+  app.add_flag("--lossless", lossless, "store vertices as 32-byte floats instead of quantized");
+  app.add_option("--report", report_path, "write the plan's figures as JSON");
+  cli::add_source_frame(app, options.frame, "the input's");
+  if (auto exit = cli::parse(app, argc, argv)) return *exit;
+  if (auto bad = cli::check_output("-o", work, {input})) return fail(*bad);
+  if (!report_path.empty())
+    if (auto bad = cli::check_output("--report", report_path, {input})) return fail(*bad);
+  options.max_memory_bytes = max_memory_mb << 20;
+  options.write.quantize = !lossless;
+  auto planned = pipeline::plan_cells(input, work, options, Reporter::stderr_reporter(LogLevel::kWarning, true));
+  if (!planned) return fail(planned.error().message);
+  if (auto written = write_report(report_path, plan_json(*planned)); !written) return fail(written.error().message);
+  std::fprintf(stderr, "%s: %zu triangles -> %zu cells (largest %zu triangles), %.2f s, peak %.0f MB\n", work.c_str(),
+               planned->input_triangles, planned->cells, planned->largest_cell, planned->total_seconds,
+               double(planned->peak_memory_bytes) / 1048576.0);
+  std::printf("%zu\n", planned->cells);  // for scripts: the cell count
+  return 0;
+}
+
+int cell_main(int argc, char** argv) {
+  CLI::App app{
+      "Step 2 of the out-of-core pack: builds cell I of the plan in WORK (0-based). A cell already built "
+      "is not built again; a cell killed half-way leaves nothing and is simply run again.",
+      "ictinus-pack cell"};
+  cli::show_defaults(app);
+  std::string work, report_path;
+  std::uint32_t cell = 0;
+  int threads = 0;
+  app.add_option("work", work, "the work folder of ictinus-pack plan")->required();
+  app.add_option("cell", cell, "the cell, 0 to cells - 1")->required();
+  app.add_option("--threads", threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  app.add_option("--report", report_path, "write the cell's figures as JSON");
+  if (auto exit = cli::parse(app, argc, argv)) return *exit;
+  auto built = pipeline::build_cell(work, cell, threads, Reporter::stderr_reporter(LogLevel::kWarning, true));
+  if (!built) return fail(built.error().message);
+  if (auto written = write_report(report_path, cell_json(*built)); !written) return fail(written.error().message);
+  std::fprintf(stderr, "%s: cell %u: %zu triangles -> %zu clusters, %.2f s, peak %.0f MB\n", work.c_str(), cell,
+               built->triangles, built->clusters, built->seconds, double(built->peak_memory_bytes) / 1048576.0);
+  return 0;
+}
+
+int merge_main(int argc, char** argv) {
+  CLI::App app{"Step 3 of the out-of-core pack: merges every cell of the plan in WORK into the package OUT.",
+               "ictinus-pack merge"};
+  cli::show_defaults(app);
+  std::string work, output, report_path;
+  app.add_option("work", work, "the work folder of ictinus-pack plan")->required();
+  app.add_option("-o,--output", output, "output package (.ipb)")->required();
+  app.add_option("--report", report_path, "write a JSON report (the in-core report's keys, plus the plan and cells)");
+  if (auto exit = cli::parse(app, argc, argv)) return *exit;
+  auto plan = pipeline::read_plan(work);
+  if (!plan) return fail(plan.error().message);
+  if (auto bad = cli::check_output("-o", output, {plan->input.string()})) return fail(*bad);
+  if (!report_path.empty())
+    if (auto bad = cli::check_output("--report", report_path, {plan->input.string(), output})) return fail(*bad);
+  auto merged = pipeline::merge_cells(work, output, Reporter::stderr_reporter(LogLevel::kWarning, true));
+  if (!merged) return fail(merged.error().message);
+  if (auto written = write_report(report_path, out_of_core_json(*merged)); !written)
+    return fail(written.error().message);
+  std::fprintf(stderr, "%s: %zu cells -> %zu clusters, %.2f s, peak %.0f MB\n", output.c_str(), merged->cells.size(),
+               merged->clusters, merged->merge_seconds, double(merged->peak_memory_bytes) / 1048576.0);
+  return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Builds the progressive buffers of a mesh (Sander & Mitchell 2005) into a .ipb package.",
-               "ictinus-pack"};
+  if (argc > 1) {
+    const std::string_view step = argv[1];
+    if (step == "plan") return plan_main(argc - 1, argv + 1);
+    if (step == "cell") return cell_main(argc - 1, argv + 1);
+    if (step == "merge") return merge_main(argc - 1, argv + 1);
+  }
+  CLI::App app{
+      "Builds the progressive buffers of a mesh (Sander & Mitchell 2005) into a .ipb package.\n"
+      "Out of core, as three steps for a farm: ictinus-pack plan|cell|merge --help.",
+      "ictinus-pack"};
   cli::show_defaults(app);
   std::string input, output, report_path;
   BuildOptions options;
@@ -209,9 +339,14 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1 << 16));
   std::uint64_t max_memory_mb = 0;
   app.add_option("--max-memory", max_memory_mb,
-                 "pack out of core within about this many MB (PLY input): the mesh is streamed and built block by "
-                 "block, blocks sized from MB; always used when given")
+                 "pack out of core within about this many MB, all jobs together: the mesh is streamed, cut into "
+                 "cells sized from MB, built cell by cell and merged; always used when given")
       ->check(CLI::Range(std::uint64_t(64), std::uint64_t(1) << 24));
+  int jobs = 1;
+  app.add_option("--jobs", jobs,
+                 "with --max-memory: cells built at once, each in a process of its own (as many as MB holds; the "
+                 "package is the same whatever the number)")
+      ->check(CLI::Range(1, 1024));
   pipeline::PackOptions pack;
   cli::add_source_frame(app, pack.frame, "the input's");  // the package records it
   if (auto exit = cli::parse(app, argc, argv)) return *exit;
@@ -229,6 +364,8 @@ int main(int argc, char** argv) {
   pack.ao_texture_rays = ao_texture_rays;
   pack.quantize = !lossless;
   pack.max_memory_bytes = max_memory_mb << 20;
+  pack.jobs = jobs;
+  if (jobs > 1 && max_memory_mb == 0) return fail("--jobs: needs --max-memory (cells are an out-of-core build's)");
   if (ao_texture_rays > 0 && !textures) return fail("--ao-texture: needs --textures (it bakes into their atlas)");
   if (max_memory_mb > 0 && (textures || ambient_rays > 0))
     return fail("--max-memory: --textures and --bent-normals need the whole mesh in memory; pack without them");
@@ -238,21 +375,22 @@ int main(int argc, char** argv) {
   if (packed->out_of_core) {
     const pipeline::OutOfCoreReport& ooc = packed->out_of_core_report;
     if (!report_path.empty()) {
-      auto json = out_of_core_json(ooc, options.lod_count, pack.max_memory_bytes, !lossless);
+      auto json = out_of_core_json(ooc);
       json["source_frame"] = frame_json(pack.frame);
-      if (auto written = write_file(report_path, json.dump(2) + "\n"); !written) return fail(written.error().message);
+      json["seconds"]["wall"] = packed->seconds;
+      if (auto written = write_report(report_path, json); !written) return fail(written.error().message);
     }
     std::fprintf(stderr,
-                 "%s: %zu triangles -> %zu blocks, %zu clusters x %d LODs, max cluster radius %g, %.2f s, peak %.0f "
-                 "MB (budget %llu MB; in core about %.0f MB)\n",
-                 output.c_str(), ooc.input_triangles, ooc.blocks, ooc.clusters, options.lod_count,
+                 "%s: %zu triangles -> %zu cells, %zu clusters x %d LODs, max cluster radius %g, %.2f s, peak %.0f "
+                 "MB (budget %llu MB, %d jobs; in core about %.0f MB)\n",
+                 output.c_str(), ooc.plan.input_triangles, ooc.plan.cells, ooc.clusters, options.lod_count,
                  ooc.max_cluster_radius, ooc.total_seconds, double(ooc.peak_memory_bytes) / 1048576.0,
-                 static_cast<unsigned long long>(max_memory_mb),
-                 double(pipeline::estimate_in_core_bytes(ooc.input_triangles)) / 1048576.0);
+                 static_cast<unsigned long long>(max_memory_mb), jobs,
+                 double(pipeline::estimate_in_core_bytes(ooc.plan.input_triangles)) / 1048576.0);
     return 0;
   }
   if (!report_path.empty()) {
-    nlohmann::json json = to_json(packed->build, *packed, 0.5f);
+    nlohmann::json json = to_json(packed->build, packed->lod_count, packed->max_cluster_radius, 0.5f);
     if (textures) json["textures"] = texture_json(*packed);
     if (textures) json["textures"]["ao_texture_rays"] = ao_texture_rays;
     json["mode"] = "in-core";

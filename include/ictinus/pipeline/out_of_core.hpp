@@ -1,33 +1,38 @@
 // ictinus/pipeline/out_of_core.hpp: packing a mesh file whose triangles do not
-// fit in memory, block by block (tier pipeline).
+// fit in memory, in cells that build independently (tier pipeline).
 //
 // The in-core path (load_mesh, pb_geometry::build_progressive_mesh, package_io.hpp's write_package)
 // holds the whole mesh, every LOD and the decimation state at once: about 240 bytes
-// per input triangle (3.6 GB for the 15M-triangle Parthenon). pack_out_of_core()
-// holds, for V vertices and a block of B triangles, about 24 bytes per vertex (the
-// position, a normal accumulator and two tags) plus one block's build; the triangles
-// live in a temporary file:
+// per input triangle (3.6 GB for the 15M-triangle Parthenon). Out of core, the pack
+// is three steps over a work folder, each a plain function (and an ictinus-pack
+// command), so that any farm can run them:
 //
-//   1. scan      one streaming pass over the PLY vertices (bounds, finite check) and
-//                faces (fan-triangulated, welded, degenerate ones dropped), the
-//                triangles spilled to a temporary file, their centroids counted on
-//                a grid over the bounds;
-//   2. partition a kd split of that grid, balanced by triangle count, into blocks
-//                of at most `block_triangles` (derived from the memory budget), the
-//                triangles sorted into per-block runs of the spill file; a vertex
-//                used by two blocks is a CUT vertex;
-//   3. build     each block in memory with pb_geometry (clusters, LODs, parents,
-//                cache order), its cut vertices locked (BuildOptions::
-//                locked_vertices): both blocks keep the cut's vertices and edges at
-//                every LOD, so they meet without cracks (the block-boundary analogue
-//                of the shared cluster boundaries of Sander & Mitchell 2005 §3). A
-//                cut vertex gets the normal of the whole input at every LOD, so
-//                both sides shade alike. The clusters go to a MeshPackageWriter at once;
-//                only their coarsest LODs stay;
-//   4. finish    the CBH over the coarsest LODs (cbh::build_coarse_buffer), the meta
-//                chunk and the table of contents.
-// Positions are quantized on the grid of the global bounds of pass 1 (PackageLayout
-// ::bounds), so a cut vertex written by both blocks decodes to the same floats.
+//   plan   plan_cells(): one streaming pass over the file (core/polygon_stream.hpp:
+//          PLY face lists or tristrips, OBJ, OFF; glTF through tinygltf where it
+//          fits), vertices welded and faces fan-triangulated, degenerate ones
+//          dropped, the triangles spilled to a temporary file and their centroids
+//          counted on a grid; a kd split of that grid, balanced by triangle count,
+//          into cells of at most `cell_triangles`; each cell written as a file of
+//          its own (its vertices, triangles and cut vertices with their normals over
+//          the whole input), then the job list WORK/plan.json last;
+//   cell   build_cell(): one cell alone, from its file: repaired to a manifold,
+//          built with pb_geometry (clusters, LODs, parents, cache order) with its cut
+//          vertices locked (BuildOptions::locked_vertices), so both cells keep the
+//          cut's vertices and edges at every LOD and meet without cracks (the cell-
+//          boundary analogue of the shared cluster boundaries of Sander & Mitchell
+//          2005, section 3); a cut vertex gets the whole input's normal at every
+//          LOD, so both sides shade alike. Written as a partial package (a package of
+//          its clusters), its clusters' coarsest LODs and a report, each under a
+//          temporary name, the report last: a cell killed half-way leaves no result,
+//          and a cell run twice writes the same bytes;
+//   merge  merge_cells(): the partial packages' chunks copied as they are stored,
+//          in cell order, the CBH built over every cluster's coarsest LOD, the meta
+//          chunk and the table of contents.
+//
+// pack_out_of_core() is the three with OutOfCoreOptions::jobs local processes; the
+// package is the same bytes whatever the number of jobs. Positions are quantized on
+// the grid of the global bounds of the plan (PackageLayout::bounds), so a cut vertex
+// written by two cells decodes to the same floats.
 //
 // Costs: locked cut vertices cannot simplify, so clusters on a cut keep more
 // triangles at coarse LODs than in the in-core build (reported per LOD); the
@@ -43,64 +48,135 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace ictinus::pipeline {
 
 struct OutOfCoreOptions {
-  // The memory budget of the whole build, in bytes: it sets the block size after
-  // the vertex table is paid for. Too small for the vertex table plus one block of
-  // 2 * build.cluster_triangles triangles: an error.
+  // The memory budget of the whole build, in bytes, all processes together: the
+  // plan's vertex table must fit in it; cells are sized from it (at most 1M
+  // triangles, about 320 MB to build), and as many of `jobs` build at once as it
+  // holds. Too small for the vertex table, or for a cell of 2 *
+  // build.cluster_triangles triangles: an error.
   std::uint64_t max_memory_bytes = std::uint64_t{1500} << 20;
-  // Triangles per block; 0: derived from max_memory_bytes (what tools use; tests set
-  // it to force a given number of blocks).
-  std::size_t block_triangles = 0;
+  // Triangles per cell; 0: derived from max_memory_bytes (what tools use; tests set
+  // it to force a given number of cells). Never from `jobs`: the package is the same
+  // bytes whatever the number of jobs.
+  std::size_t cell_triangles = 0;
+  // pack_out_of_core: cells built at once, each in a process of its own (1: one
+  // after another, in this process), as many as max_memory_bytes holds.
+  int jobs = 1;
   // lod_count, cluster_triangles and threads are used; chart_uvs, vertex_ambient
   // and locked_vertices must be empty (textures and bent normals need the whole mesh).
   pb_geometry::BuildOptions build;
   streaming::WriteOptions write;
-  // Where the work folder of spill files goes ("ictinus-pack-work.tmp-<pid>-<n>");
+  // pack_out_of_core: where its work folder goes ("ictinus-pack-work.tmp-<pid>-<n>");
   // empty: std::filesystem::temp_directory_path(). It is removed when the call
   // returns, on success or error; one a killed run left is removed by the next.
+  // plan_cells: where its spill files go; empty: the work folder.
   std::filesystem::path temp_directory;
   // The input's up axis and unit: its points are read into the SDK's frame, and the
   // package records it (core/frame.hpp).
   SourceFrame frame;
 };
 
-struct OutOfCoreReport {
+// What plan_cells() measured (also in WORK/plan.json).
+struct PlanReport {
   std::size_t input_vertices = 0;      // after welding
   std::size_t input_triangles = 0;     // after fan triangulation, without degenerate ones
   std::size_t welded_vertices = 0;     // vertices merged (bit-identical position and attributes)
   std::size_t removed_degenerate = 0;  // triangles dropped (a repeated index or zero area)
-  ManifoldRepair repaired;             // over all blocks (one warning says it)
-  std::size_t blocks = 0;              // non-empty blocks built
-  std::size_t block_triangles = 0;     // the target per block
-  std::size_t largest_block = 0;       // triangles in the largest block
-  std::size_t cut_vertices = 0;        // vertices used by more than one block
+  std::size_t cells = 0;               // non-empty cells, numbered 0..cells-1
+  std::size_t cell_triangles = 0;      // the target per cell
+  std::size_t largest_cell = 0;        // triangles in the largest cell
+  std::size_t cut_vertices = 0;        // vertices used by more than one cell
+  double scan_seconds = 0.0, partition_seconds = 0.0, total_seconds = 0.0;
+  std::uint64_t spill_bytes = 0;        // temporary files, at their largest
+  std::uint64_t cell_file_bytes = 0;    // the cells' files in the work folder
+  std::uint64_t peak_memory_bytes = 0;  // peak_resident_bytes() at the end
+};
+
+// What build_cell() measured (also in WORK/cell-NNNNN.json).
+struct CellReport {
+  std::uint32_t cell = 0;
+  std::size_t triangles = 0, vertices = 0;
+  std::size_t locked_vertices = 0;  // the cut, after the repair's copies
+  ManifoldRepair repaired;
+  std::size_t clusters = 0;
+  std::vector<std::size_t> lod_triangles;  // per LOD, over the cell's clusters
+  std::uint64_t package_bytes = 0;         // the partial package
+  double seconds = 0.0;
+  std::uint64_t peak_memory_bytes = 0;  // of the process that built it
+};
+
+struct OutOfCoreReport {
+  PlanReport plan;
+  // The plan's options: LOD count, quantized vertices, the memory budget.
+  int lod_count = 0;
+  bool quantized = true;
+  std::uint64_t max_memory_bytes = 0;
+  std::vector<CellReport> cells;  // in cell order
+  ManifoldRepair repaired;        // over all cells (one warning says it)
+  // The merged build, as the in-core pack reports it: per cluster its radius and per
+  // LOD its vertices, triangles, ACMR and ATVR (from the partial packages' meta).
+  pb_geometry::BuildReport build;
   std::size_t clusters = 0;
   std::vector<std::size_t> lod_triangles;  // per LOD, over all clusters
   float max_cluster_radius = 0.0f;
-  double scan_seconds = 0.0, partition_seconds = 0.0, build_seconds = 0.0, finish_seconds = 0.0;
-  double total_seconds = 0.0;
-  std::uint64_t spill_bytes = 0;        // temporary file, at its largest
-  std::uint64_t peak_memory_bytes = 0;  // peak_resident_bytes() at the end
+  int jobs = 1;
+  double cells_seconds = 0.0;  // wall time of all the cells (pack_out_of_core)
+  double merge_seconds = 0.0, total_seconds = 0.0;
+  // The largest sum of resident memory over the processes running at one time:
+  // the plan's and the merge's peak, and while cells build, this process's memory
+  // plus the peaks of the `jobs` largest cells (an upper bound).
+  std::uint64_t peak_memory_bytes = 0;
   streaming::WriteReport package;
 };
 
-// Can pack_out_of_core read this file (a .ply, ASCII or binary, either endianness)?
-// Other formats go through load_mesh and the in-core build.
+// Can the out-of-core path read this file (.ply .obj .off; .gltf .glb within the
+// budget)? Anything else goes through load_mesh and the in-core build.
 bool can_pack_out_of_core(const std::filesystem::path& input);
 
-// Packs the PLY mesh `input` into the package `output` without ever holding all
-// its triangles (see the top of this file). Progress under the stages "scanning",
-// "partitioning", "building blocks" and "finishing"; one info line per block.
-// Errors name the file: missing or unreadable, not a PLY, a header without vertex
-// positions or faces, truncated data ("a.ply: truncated in face 1200 of 5000"), a
-// non-finite coordinate ("a.ply: vertex 17 has a non-finite coordinate"), an index
-// out of range, no triangles, options out of range, a budget too small; a block
-// that pb_geometry rejects ("a.ply: block 3: mesh: 2 non-manifold edges ...").
-// Cost: O(T log T) time; memory as described above; disk 12 bytes per triangle.
+// The job list of a work folder, as plan_cells() wrote it.
+struct Plan {
+  std::filesystem::path input;  // as given to plan_cells
+  std::uint32_t cells = 0;
+  std::string id;  // hex digest of the plan: the cells' results carry it
+  PlanReport report;
+};
+// Reads WORK/plan.json. Errors: no plan there ("WORK: no plan.json: run ictinus-pack
+// plan first"), a plan of another format version, a damaged one.
+Result<Plan> read_plan(const std::filesystem::path& work);
+
+// Step 1: scans `input` and writes its cells and the job list into the folder `work`
+// (created if absent; a previous plan there is replaced). Progress under "scanning",
+// "partitioning" and "writing cells". Errors name the file: missing or unreadable,
+// malformed (the parser's message: "a.ply: truncated in face 1200 of 5000", "a.ply:
+// vertex 17 has a non-finite coordinate"), no triangles, options out of range, a
+// budget too small for the vertex table or for one cell.
+// Cost: O(T log T) time; memory about 44 bytes per vertex; disk 12 bytes per triangle
+// of spill, and the cells' files (about 20 bytes per triangle).
+Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::filesystem::path& work,
+                              const OutOfCoreOptions& options = {}, const Reporter& reporter = {});
+
+// Step 2: builds cell `cell` of the plan in `work` (options from the plan; `threads`:
+// worker threads, 0: all cores). A cell whose result is already complete is not
+// built again (its report is returned). Errors: no such cell ("WORK: cell 12: the
+// plan has 8 cells, 0 to 7"), a damaged or foreign cell file, a cell pb_geometry
+// rejects ("WORK: cell 3: mesh: 2 non-manifold edges ...").
+Result<CellReport> build_cell(const std::filesystem::path& work, std::uint32_t cell, int threads = 0,
+                              const Reporter& reporter = {});
+
+// Step 3: merges every cell of the plan in `work` into the package `output`.
+// Errors name the cell: not built ("cell 3 is not built: run ictinus-pack cell WORK
+// 3"), built for another plan, a partial package damaged (its chunk named).
+// Nothing is written at `output` on error.
+Result<OutOfCoreReport> merge_cells(const std::filesystem::path& work, const std::filesystem::path& output,
+                                    const Reporter& reporter = {});
+
+// The three steps in a temporary work folder, the cells in `options.jobs` processes.
+// Progress under the plan's stages, "building cells" and "merging"; errors as above.
 Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, const std::filesystem::path& output,
                                          const OutOfCoreOptions& options = {}, const Reporter& reporter = {});
 

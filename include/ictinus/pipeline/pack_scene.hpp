@@ -14,8 +14,8 @@
 //                    clusters' coarsest textures, the coarse UVs moved into it
 //   7. write         streaming's package (and, with textures, the .ipt beside it)
 //
-// Out of core (PackOptions::max_memory_bytes, a PLY): pack_out_of_core streams
-// the mesh in blocks instead of steps 1-6 (no textures or bent normals there).
+// Out of core (PackOptions::max_memory_bytes): pack_out_of_core streams the mesh
+// and builds it in cells instead of steps 1-6 (no textures or bent normals there).
 // The package is written under a temporary name and renamed when complete.
 #pragma once
 
@@ -47,8 +47,8 @@ struct PackOptions {
   bool textures = false;
   pb_texture::ChartOptions charts;  // with textures; lod_count, threads and occlusion are set from the rest
   pb_texture::MaterialSource material = pb_texture::MaterialSource::kAuto;
-  int ao_texture_rays = 0;      // with textures: half-resolution AO textures, rays per texel (0: none)
-  bool quantize = true;         // vertices stored as 16 bytes (false: 32-byte floats, lossless)
+  int ao_texture_rays = 0;  // with textures: half-resolution AO textures, rays per texel (0: none)
+  bool quantize = true;     // vertices stored as 16 bytes (false: 32-byte floats, lossless)
   // The input's up axis and unit (core/frame.hpp): pack_scene loads it into the
   // SDK's frame (+Y up, metres) and the package records it; pack_mesh, given a mesh
   // already loaded, records it.
@@ -57,6 +57,7 @@ struct PackOptions {
   // Out of core within about this many bytes (a PLY; other formats are loaded in
   // core with a warning); 0: in core. Not with textures or bent normals.
   std::uint64_t max_memory_bytes = 0;
+  int jobs = 1;  // out of core: cells built at once, each in a process of its own
 };
 
 // What a pack measured: the figures of ictinus-pack's --report.

@@ -55,6 +55,11 @@ class MeshPackageWriter {
   // buffer over 1 GiB, a write failure.
   Result<std::uint32_t> add_cluster(const pb_geometry::Cluster& cluster,
                                     const pb_texture::ClusterTexture* texture = nullptr);
+  // A cluster of another package as it is stored there (streaming::PackageWriter::
+  // add_stored_cluster): the out-of-core merge of the cells' partial packages.
+  Result<std::uint32_t> add_stored_cluster(const streaming::Package& source, std::uint32_t cluster) {
+    return writer_.add_stored_cluster(source, cluster);
+  }
   std::uint32_t cluster_count() const { return writer_.cluster_count(); }
 
   // Completes the file. `coarse` must be built over the added clusters, by id; with

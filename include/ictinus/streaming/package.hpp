@@ -205,6 +205,8 @@ struct ClusterChunks {
 // finish() the package is written under a temporary name beside `path`
 // (core/output_file.hpp), and the file that was at `path` stays; finish() renames
 // it into place, and a writer destroyed unfinished removes it. Not thread-safe.
+class Package;
+
 class PackageWriter {
  public:
   // Starts the package that finish() puts at `path`. Errors: it cannot be written; lod_count outside
@@ -224,6 +226,12 @@ class PackageWriter {
   // Errors: wrong LOD count, buffers of mismatched sizes, texture chunks of the
   // wrong size, a buffer over 1 GiB, a write failure.
   Result<std::uint32_t> add_cluster(const ClusterChunks& cluster);
+  // Appends cluster `cluster` of `source` as it is stored there, its chunks copied
+  // without decoding (each verified by its checksum) and its meta record taken over:
+  // how the out-of-core merge gathers the cells' partial packages. `source` must
+  // have this layout's LOD count, bounds (the quantization grid) and UVs. Errors: a
+  // layout that differs, a damaged chunk (named by `source`), a write failure.
+  Result<std::uint32_t> add_stored_cluster(const Package& source, std::uint32_t cluster);
   std::uint32_t cluster_count() const;
 
   // Completes the file. `cbh`: the coarse buffer hierarchy chunk, built over the
@@ -298,6 +306,9 @@ class Package {
 
   // Reads, verifies and decodes one chunk into raw bytes.
   Result<std::vector<std::byte>> read_raw(const ChunkEntry& entry) const;
+  // Reads and verifies one chunk's bytes as stored (still encoded): what
+  // PackageWriter::add_stored_cluster copies.
+  Result<void> read_stored(const ChunkEntry& entry, std::vector<std::byte>& out) const;
   // The chunks of one cluster LOD, checked against the meta chunk (indices in
   // range, parents in range of LOD + 1); with `textures` (and a package that has
   // them) also LodChunks::textures.
@@ -325,7 +336,6 @@ class Package {
 
  private:
   Package() = default;
-  Result<void> read_stored(const ChunkEntry& entry, std::vector<std::byte>& out) const;
 
   std::filesystem::path path_;
   int fd_ = -1;

@@ -1,21 +1,32 @@
-// pipeline: the out-of-core package build (out_of_core.hpp), in its four stages:
-// scan (streaming, through core's PLY parser), partition (kd split of a centroid grid), build
-// (pb_geometry per block, cut vertices locked) and finish (CBH, meta, TOC).
+// pipeline: the out-of-core pack (out_of_core.hpp) in its three steps over a work
+// folder: plan (scan through core's polygon stream, partition by a kd split of a
+// centroid grid, one file per cell), cell (pb_geometry on one cell, its cut vertices
+// locked, into a partial package) and merge (the partial packages' chunks copied,
+// the CBH, meta and TOC); and pack_out_of_core, the three with local processes.
+//
+// The work folder:
+//   plan.json          the job list: options, layout, per cell its size and digest
+//   cell-NNNNN.mesh    a cell's input: its vertices, triangles, cut vertices and their normals
+//   cell-NNNNN.ipb     its partial package (a package of its clusters, with its own CBH)
+//   cell-NNNNN.coarse  its clusters' coarsest LODs, as built (the merge's CBH input)
+//   cell-NNNNN.json    its report, written last: the cell is done when it is there
+#include <ictinus/cbh/build.hpp>
+#include <ictinus/core/bytes.hpp>
 #include <ictinus/core/memory.hpp>
-#include <ictinus/core/mesh_io.hpp>
 #include <ictinus/core/mesh_ops.hpp>
 #include <ictinus/core/output_file.hpp>
-#include <ictinus/core/ply.hpp>
+#include <ictinus/core/polygon_stream.hpp>
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pipeline/out_of_core.hpp>
 #include <ictinus/pipeline/package_io.hpp>
 
-#include <ictinus/cbh/build.hpp>
+#include <nlohmann/json.hpp>
 
 #define XXH_INLINE_ALL  // header-only: no library to link
 #include <xxhash.h>
 
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,47 +43,92 @@
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <string>
+#include <thread>
 #include <unordered_map>
 
 namespace ictinus::pipeline {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using json = nlohmann::json;
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-constexpr std::uint32_t kNoBlock = 0xffffffffu;
-constexpr std::uint32_t kCut = 0xfffffffeu;  // a vertex used by two or more blocks
+constexpr std::uint32_t kNoCell = 0xffffffffu;
+constexpr std::uint32_t kCut = 0xfffffffeu;  // a vertex used by two or more cells
 
-// Bytes of memory one block triangle costs while pb_geometry builds it (the block
+// Bytes of memory one cell triangle costs while pb_geometry builds it (the cell
 // mesh, the decimation state, every LOD's buffers): 200 to 230 measured on the
-// procedural Parthenon (blocks of 0.6M to 5M triangles); the margin is for meshes
+// procedural Parthenon (cells of 0.6M to 5M triangles); the margin is for meshes
 // that simplify less evenly.
-constexpr std::uint64_t kBlockBytesPerTriangle = 280;
-// Bytes per vertex of the tables kept over the whole build: position, normal
-// accumulator, block tag, weld map (and 8 for UVs where the file has them).
+constexpr std::uint64_t kCellBytesPerTriangle = 280;
+// What a process holds before its cell: code, libraries, buffers.
+constexpr std::uint64_t kProcessBytes = std::uint64_t{40} << 20;
+// Cells are at most this big whatever the budget (a larger budget runs more of them
+// at once): small enough to spread over many jobs, large enough that their cuts
+// stay a small part of them.
+constexpr std::size_t kDefaultCellTriangles = 1'000'000;
+std::uint64_t cell_bytes(std::uint64_t triangles) { return kProcessBytes + triangles * kCellBytesPerTriangle; }
+// Bytes per vertex of the plan's tables: position, normal accumulator, cell tag,
+// weld map (and 8 for UVs where the file has them) ...
 constexpr std::uint64_t kVertexBytes = 12 + 12 + 4 + 4;
 // ... and held only while the vertices are welded (attribute hash, sort order).
 constexpr std::uint64_t kWeldBytesPerVertex = 8 + 4;
 // Centroid grid: cells along the longest axis of the bounds.
 constexpr int kGridResolution = 128;
-// Triangles per run of the block spill file.
+// Triangles per run of the cell spill file.
 constexpr std::size_t kRunTriangles = 4096;
 
-// ---- scan: vertices, welding, faces ---------------------------------------------
+// The work folder's formats. A plan or cell file of another version is refused.
+constexpr int kPlanVersion = 1;
+constexpr std::uint64_t kCellMeshMagic = 0x31485345'4D4C4C43ull;  // "CLLMESH1", little-endian
+constexpr std::uint64_t kCoarseMagic = 0x31455352'414F4343ull;    // "CCOARSE1"
 
-struct VertexTable {
-  std::vector<vec3> positions;
-  std::vector<vec2> uvs;  // empty without UVs in the file
-  Aabb bounds;
-};
+std::string hex(std::uint64_t v) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(v));
+  return text;
+}
 
-// Position bits, UV bits and the hash of every other attribute: welding key.
-struct WeldKey {
-  std::array<std::uint32_t, 5> bits;
-  std::uint64_t attributes;
-  auto operator<=>(const WeldKey&) const = default;
-};
+std::filesystem::path cell_file(const std::filesystem::path& work, std::uint32_t cell, const char* extension) {
+  char stem[32];
+  std::snprintf(stem, sizeof stem, "cell-%05u", cell);
+  return work / (std::string(stem) + extension);
+}
+
+// The file's bytes and, after them, their XXH64: read back whole, checked.
+Result<void> write_checked(const std::filesystem::path& path, ByteWriter& w) {
+  w.put(std::uint64_t(XXH64(w.bytes.data(), w.bytes.size(), 0)));
+  return write_file(path, std::string_view(reinterpret_cast<const char*>(w.bytes.data()), w.bytes.size()));
+}
+Result<std::vector<std::byte>> read_checked(const std::filesystem::path& path, std::uint64_t magic) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return make_error(path.string(), "cannot be read");
+  const auto size = std::size_t(in.tellg());
+  std::vector<std::byte> bytes(size);
+  in.seekg(0);
+  in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size));
+  if (!in) return make_error(path.string(), "cannot be read");
+  std::uint64_t head = 0, tail = 0;
+  if (size < 16) return make_error(path.string(), "truncated");
+  std::memcpy(&head, bytes.data(), 8);
+  std::memcpy(&tail, bytes.data() + size - 8, 8);
+  if (head != magic) return make_error(path.string(), "not a cell file of this version");
+  if (tail != XXH64(bytes.data(), size - 8, 0)) return make_error(path.string(), "checksum mismatch (damaged)");
+  bytes.resize(size - 8);
+  return bytes;
+}
+
+Result<json> read_json(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) return make_error(path.string(), "cannot be read");
+  json j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return make_error(path.string(), "is not valid JSON (damaged?)");
+  return j;
+}
+
+// ---- plan: scan ----------------------------------------------------------------
 
 // A file of u32 triangles, written and read back in big buffered pieces.
 class SpillFile {
@@ -124,210 +180,184 @@ struct CentroidGrid {
   }
 };
 
-vec3 centroid(const VertexTable& v, const std::uint32_t* t) {
-  return (v.positions[t[0]] + v.positions[t[1]] + v.positions[t[2]]) / 3.0f;
-}
-
 // The same test as core's remove_degenerate_triangles: a repeated index or zero area (in double).
-bool degenerate(const VertexTable& v, std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+bool degenerate(const std::vector<vec3>& p, std::uint32_t a, std::uint32_t b, std::uint32_t c) {
   if (a == b || b == c || c == a) return true;
-  const glm::dvec3 u = glm::dvec3(v.positions[b]) - glm::dvec3(v.positions[a]);
-  const glm::dvec3 w = glm::dvec3(v.positions[c]) - glm::dvec3(v.positions[a]);
+  const glm::dvec3 u = glm::dvec3(p[b]) - glm::dvec3(p[a]);
+  const glm::dvec3 w = glm::dvec3(p[c]) - glm::dvec3(p[a]);
   return glm::length(glm::cross(u, w)) == 0.0;
 }
 
-struct ScanResult {
-  VertexTable vertices;
-  std::vector<std::uint32_t> grid_counts;
-  std::uint64_t triangles = 0;
-  std::size_t welded = 0, degenerate = 0, unique_vertices = 0;
+vec3 centroid(const std::vector<vec3>& p, const std::uint32_t* t) { return (p[t[0]] + p[t[1]] + p[t[2]]) / 3.0f; }
+
+// Position bits, UV bits and the hash of every other attribute: welding key.
+struct WeldKey {
+  std::array<std::uint32_t, 5> bits;
+  std::uint64_t attributes;
+  auto operator<=>(const WeldKey&) const = default;
 };
 
-// Pass 1: vertices into memory (welded), faces to `spill` (3 x u32 per triangle)
-// and counted on the centroid grid.
-Result<ScanResult> scan(const std::filesystem::path& input, SpillFile& spill, const OutOfCoreOptions& options,
-                        std::uint64_t baseline, const Reporter& reporter, std::unique_ptr<CentroidGrid>& grid) {
-  const std::string name = input.string();
-  auto opened = ply::Reader::open(input);
-  if (!opened) return opened.error();
-  ply::Reader& reader = *opened;
-  ScanResult result;
-  VertexTable& table = result.vertices;
-  bool have_vertices = false, have_faces = false;
-  std::vector<std::uint32_t> weld;  // vertex -> its representative
-  std::vector<std::uint32_t> polygon;
-  std::vector<double> values;
-  std::uint64_t face_index = 0;
-
-  while (const ply::Element* next = reader.next_element()) {
-    const ply::Element& element = *next;
-    if (element.name == "vertex") {
-      if (have_vertices) return make_error(name, "two vertex elements");
-      if (element.count >= kCut) return make_error(name, std::to_string(element.count) + " vertices: too many");
-      const std::uint64_t needed = baseline + element.count * (kVertexBytes + kWeldBytesPerVertex);
-      if (needed > options.max_memory_bytes)
-        return make_error(name, std::to_string(element.count) + " vertices: the vertex table alone needs " +
-                                    std::to_string(needed >> 20) + " MB, over the budget of " +
-                                    std::to_string(options.max_memory_bytes >> 20) + " MB");
-      int xyz[3] = {-1, -1, -1}, uv[2] = {-1, -1};
-      for (std::size_t p = 0; p < element.properties.size(); ++p) {
-        const ply::Property& prop = element.properties[p];
-        if (prop.list) continue;
-        const std::string& n = prop.name;
-        if (n == "x") xyz[0] = int(p);
-        if (n == "y") xyz[1] = int(p);
-        if (n == "z") xyz[2] = int(p);
-        if (n == "s" || n == "u" || n == "texture_u" || n == "texture_s") uv[0] = int(p);
-        if (n == "t" || n == "v" || n == "texture_v" || n == "texture_t") uv[1] = int(p);
-      }
-      if (xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0) return make_error(name, "the vertex element has no x, y, z");
-      const bool has_uvs = uv[0] >= 0 && uv[1] >= 0;
-      table.positions.resize(element.count);
-      if (has_uvs) table.uvs.resize(element.count);
-      std::vector<std::uint64_t> attribute_hash(element.count);
-      for (std::uint64_t v = 0; reader.next_record(); ++v) {
-        values.clear();
-        // Every value goes into the weld hash; of a list, its count.
-        for (const ply::Property& prop : element.properties) {
-          double value = 0.0;
-          if (prop.list) {
-            std::uint32_t count = 0;
-            if (!reader.count(prop, count)) return reader.error();
-            for (std::uint32_t i = 0; i < count; ++i)
-              if (!reader.value(prop.type, value)) return reader.error();
-            values.push_back(double(count));
-            continue;
-          }
-          if (!reader.value(prop.type, value)) return reader.error();
-          values.push_back(value);
-        }
-        const vec3 position =
-            options.frame.point(vec3(float(values[std::size_t(xyz[0])]), float(values[std::size_t(xyz[1])]),
-                                     float(values[std::size_t(xyz[2])])));
-        if (!std::isfinite(position.x) || !std::isfinite(position.y) || !std::isfinite(position.z))
-          return make_error(name, "vertex " + std::to_string(v) + " has a non-finite coordinate");
-        table.positions[v] = position;
-        table.bounds.expand(position);
-        if (has_uvs)  // PLY's t runs up the image; Mesh's v = 0 is the top row (as core's reader and writer)
-          table.uvs[v] = vec2(float(values[std::size_t(uv[0])]), 1.0f - float(values[std::size_t(uv[1])]));
-        for (int a : xyz) values[std::size_t(a)] = 0.0;
-        if (has_uvs)
-          for (int a : uv) values[std::size_t(a)] = 0.0;
-        attribute_hash[v] = XXH64(values.data(), values.size() * sizeof(double), 0);
-        if ((v & 0xffff) == 0) reporter.report("scanning", 0.5f * float(v) / float(element.count));
-      }
-      // Weld bit-identical vertices (position, UV and every other attribute), as load_mesh does.
-      std::vector<std::uint32_t> order(element.count);
-      std::iota(order.begin(), order.end(), 0u);
-      auto key = [&](std::uint32_t v) {
-        WeldKey k{};
-        for (int a = 0; a < 3; ++a) k.bits[std::size_t(a)] = std::bit_cast<std::uint32_t>(table.positions[v][a]);
-        if (has_uvs) k.bits[3] = std::bit_cast<std::uint32_t>(table.uvs[v].x);
-        if (has_uvs) k.bits[4] = std::bit_cast<std::uint32_t>(table.uvs[v].y);
-        k.attributes = attribute_hash[v];
-        return k;
-      };
-      std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-        const WeldKey ka = key(a), kb = key(b);
-        return ka < kb || (ka == kb && a < b);
-      });
-      weld.resize(element.count);
-      for (std::size_t i = 0; i < order.size();) {
-        std::size_t j = i;
-        const WeldKey k = key(order[i]);
-        while (j < order.size() && key(order[j]) == k) weld[order[j++]] = order[i];
-        ++result.unique_vertices;
-        i = j;
-      }
-      result.welded = element.count - result.unique_vertices;
-      have_vertices = true;
-      grid = std::make_unique<CentroidGrid>(table.bounds);
-      result.grid_counts.assign(grid->size(), 0);
-    } else if (element.name == "face") {
-      if (!have_vertices) return make_error(name, "faces before vertices: not supported by the streaming reader");
-      int indices = -1;
-      for (std::size_t p = 0; p < element.properties.size(); ++p)
-        if (element.properties[p].list &&
-            (element.properties[p].name == "vertex_indices" || element.properties[p].name == "vertex_index"))
-          indices = int(p);
-      if (indices < 0) return make_error(name, "the face element has no vertex_indices list");
-      const auto vertex_count = table.positions.size();
-      std::vector<std::uint32_t> buffer;
-      buffer.reserve(3 * kRunTriangles);
-      for (face_index = 0; reader.next_record(); ++face_index) {
-        for (std::size_t p = 0; p < element.properties.size(); ++p) {
-          const ply::Property& prop = element.properties[p];
-          if (int(p) != indices) {
-            if (!reader.skip(prop)) return reader.error();
-            continue;
-          }
-          std::uint32_t count = 0;
-          if (!reader.count(prop, count)) return reader.error();
-          polygon.clear();
-          for (std::uint32_t i = 0; i < count; ++i) {
-            double value = 0.0;
-            if (!reader.value(prop.type, value)) return reader.error();
-            if (!(value >= 0.0) || value >= double(vertex_count))
-              return make_error(name, "face " + std::to_string(face_index) + " of " + std::to_string(element.count) +
-                                          " has vertex index " + std::to_string(std::llround(value)) + " of " +
-                                          std::to_string(vertex_count));
-            polygon.push_back(weld[std::size_t(value)]);
-          }
-        }
-        for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
-          const std::uint32_t a = polygon[0], b = polygon[k], c = polygon[k + 1];
-          if (degenerate(table, a, b, c)) {
-            ++result.degenerate;
-            continue;
-          }
-          const std::uint32_t tri[3] = {a, b, c};
-          ++result.grid_counts[grid->cell_of(centroid(table, tri))];
-          buffer.insert(buffer.end(), tri, tri + 3);
-          ++result.triangles;
-        }
-        if (polygon.size() < 3) ++result.degenerate;
-        if (buffer.size() >= 3 * kRunTriangles) {
-          if (!spill.write(buffer.data(), buffer.size()))
-            return make_error(name, "cannot write the spill file (disk full?)");
-          buffer.clear();
-        }
-        if ((face_index & 0xffff) == 0)
-          reporter.report("scanning", 0.5f + 0.5f * float(face_index) / float(element.count));
-      }
-      if (!spill.write(buffer.data(), buffer.size()) || !spill.flush())
-        return make_error(name, "cannot write the spill file (disk full?)");
-      have_faces = true;
-      break;  // elements after the faces are not needed
-    } else {
-      // Another element (edges, materials): read past it.
-      if (!reader.skip_records()) return reader.error();
-    }
+// The scan: the stream's vertices into memory (in the SDK's frame), its polygons
+// fan-triangulated into the spill file as they come, with the file's vertex ids
+// (welding needs every vertex first: OBJ may define vertices after faces). A corner
+// with a UV of its own (OBJ "f v/vt") is a vertex of its own, (v, vt).
+class ScanSink final : public PolygonSink {
+ public:
+  ScanSink(std::string name, const OutOfCoreOptions& options, std::uint64_t baseline, SpillFile& spill,
+           const Reporter& reporter)
+      : name_(std::move(name)), options_(options), baseline_(baseline), spill_(spill), reporter_(reporter) {
+    buffer_.reserve(3 * kRunTriangles);
   }
-  if (reader.failed()) return reader.error();
-  if (!have_vertices) return make_error(name, "no vertex element");
-  if (!have_faces) return make_error(name, "no face element");
-  if (result.triangles == 0) return make_error(name, "no triangles");
-  reporter.report("scanning", 1.0f);
-  return result;
+
+  std::vector<vec3> positions;
+  std::vector<vec2> uvs;  // empty until a vertex or corner has one
+  std::vector<std::uint64_t> attribute_hash;
+  Aabb bounds;
+  std::uint64_t triangles = 0, degenerate_triangles = 0;
+
+  Result<void> begin(std::uint64_t vertices, std::uint64_t polygons) override {
+    declared_polygons_ = polygons;
+    if (vertices >= kCut) return make_error(name_, std::to_string(vertices) + " vertices: too many");
+    if (auto fits = check_table(vertices); !fits) return fits;
+    positions.reserve(vertices);
+    attribute_hash.reserve(vertices);
+    return {};
+  }
+
+  Result<void> vertex(const StreamVertex& v) override {
+    const std::size_t id = positions.size();
+    if (id + 1 >= kCut) return make_error(name_, "more than " + std::to_string(kCut - 1) + " vertices: too many");
+    if ((id & 0xfffff) == 0xfffff)  // a format without counts (OBJ): the budget checked as the table grows
+      if (auto fits = check_table(id + 1); !fits) return fits;
+    const vec3 p = options_.frame.point(v.position);
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      return make_error(name_, "vertex " + std::to_string(id) + " has a non-finite coordinate");
+    positions.push_back(p);
+    bounds.expand(p);
+    if (v.attributes & StreamVertex::kHasUv) {
+      if (uvs.empty()) uvs.resize(id);
+      uvs.push_back(v.uv);
+    } else if (!uvs.empty()) {
+      uvs.emplace_back(0.0f);
+    }
+    // Welded only with a vertex whose other attributes are the same bits, as load_mesh welds.
+    std::array<float, 8> rest{};
+    if (v.attributes & StreamVertex::kHasNormal) std::memcpy(rest.data(), &v.normal, sizeof(vec3));
+    if (v.attributes & StreamVertex::kHasColor) std::memcpy(rest.data() + 3, &v.color, sizeof(vec4));
+    rest[7] = float(v.attributes & (StreamVertex::kHasNormal | StreamVertex::kHasColor));
+    attribute_hash.push_back(XXH64(rest.data(), sizeof rest, 0));
+    return {};
+  }
+
+  // Corner normals are not kept: every LOD's normals are computed from its geometry.
+  Result<void> polygon(std::span<const std::uint32_t> corners, std::span<const vec2> corner_uvs,
+                       std::span<const vec3>) override {
+    ids_.assign(corners.begin(), corners.end());
+    if (!corner_uvs.empty())
+      for (std::size_t i = 0; i < ids_.size(); ++i) ids_[i] = corner_vertex(ids_[i], corner_uvs[i]);
+    for (std::size_t k = 1; k + 1 < ids_.size(); ++k) {
+      const std::uint32_t tri[3] = {ids_[0], ids_[k], ids_[k + 1]};
+      if (degenerate(positions, tri[0], tri[1], tri[2])) {
+        ++degenerate_triangles;
+        continue;
+      }
+      buffer_.insert(buffer_.end(), tri, tri + 3);
+      ++triangles;
+    }
+    if (buffer_.size() >= 3 * kRunTriangles)
+      if (auto flushed = flush(); !flushed) return flushed;
+    if ((++polygons_ & 0xffff) == 0 && declared_polygons_ > 0)
+      reporter_.report("scanning", std::min(1.0f, float(polygons_) / float(declared_polygons_)));
+    return {};
+  }
+
+  Result<void> flush() {
+    if (!spill_.write(buffer_.data(), buffer_.size()) || !spill_.flush())
+      return make_error(name_, "cannot write the spill file (disk full?)");
+    buffer_.clear();
+    return {};
+  }
+
+ private:
+  Result<void> check_table(std::uint64_t vertices) const {
+    const std::uint64_t needed = baseline_ + vertices * (kVertexBytes + kWeldBytesPerVertex);
+    if (needed <= options_.max_memory_bytes) return {};
+    return make_error(name_, std::to_string(vertices) + " vertices: the vertex table alone needs " +
+                                 std::to_string(needed >> 20) + " MB, over the budget of " +
+                                 std::to_string(options_.max_memory_bytes >> 20) + " MB");
+  }
+
+  std::uint32_t corner_vertex(std::uint32_t v, vec2 uv) {
+    const std::uint64_t key = XXH64(&uv, sizeof uv, v);
+    auto [it, added] = corner_vertices_.try_emplace(key, std::uint32_t(positions.size()));
+    if (!added) return it->second;  // (a 64-bit collision of two (v, uv) pairs would weld them: 2^-64)
+    if (uvs.empty()) uvs.resize(positions.size());
+    positions.push_back(positions[v]);
+    uvs.push_back(uv);
+    attribute_hash.push_back(attribute_hash[v]);
+    return it->second;
+  }
+
+  std::string name_;
+  const OutOfCoreOptions& options_;
+  std::uint64_t baseline_;
+  SpillFile& spill_;
+  const Reporter& reporter_;
+  std::vector<std::uint32_t> buffer_, ids_;
+  std::unordered_map<std::uint64_t, std::uint32_t> corner_vertices_;
+  std::uint64_t declared_polygons_ = 0, polygons_ = 0;
+};
+
+// Welds bit-identical vertices (position, UV and every other attribute), as
+// load_mesh does: per vertex its representative, the lowest id of its class.
+std::vector<std::uint32_t> weld(const ScanSink& scan, std::size_t& unique) {
+  const std::size_t n = scan.positions.size();
+  auto key = [&](std::uint32_t v) {
+    WeldKey k{};
+    for (int a = 0; a < 3; ++a) k.bits[std::size_t(a)] = std::bit_cast<std::uint32_t>(scan.positions[v][a]);
+    if (!scan.uvs.empty()) {
+      k.bits[3] = std::bit_cast<std::uint32_t>(scan.uvs[v].x);
+      k.bits[4] = std::bit_cast<std::uint32_t>(scan.uvs[v].y);
+    }
+    k.attributes = scan.attribute_hash[v];
+    return k;
+  };
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const WeldKey ka = key(a), kb = key(b);
+    return ka < kb || (ka == kb && a < b);
+  });
+  std::vector<std::uint32_t> representative(n);
+  unique = 0;
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i;
+    const WeldKey k = key(order[i]);
+    while (j < n && key(order[j]) == k) representative[order[j++]] = order[i];
+    ++unique;
+    i = j;
+  }
+  return representative;
 }
 
 // ---- partition: kd split of the centroid grid -------------------------------------
 
 struct Partition {
-  std::vector<std::uint32_t> cell_block;  // per grid cell
-  std::uint32_t blocks = 0;
+  std::vector<std::uint32_t> cell_of_grid;  // per grid cell
+  std::uint32_t cells = 0;
 };
 
 struct Partitioner {
   const CentroidGrid& grid;
   const std::vector<std::uint32_t>& counts;
   Partition& out;
-  std::uint64_t max_triangles;  // per block, unless one cell holds more
+  std::uint64_t max_triangles;  // per cell, unless one grid cell holds more
 
-  // Splits the cell box [lo, hi) holding `count` triangles into `leaves` blocks,
-  // along its longest (world) axis that has more than one cell, at the slice that
-  // best balances the triangles in proportion to the leaves on either side. Cells
-  // are not split, so a side may come out over `max_triangles`: it is split again.
+  // Splits the grid box [lo, hi) holding `count` triangles into `leaves` cells,
+  // along its longest (world) axis that has more than one grid cell, at the slice
+  // that best balances the triangles in proportion to the leaves on either side.
+  // Grid cells are not split, so a side may come out over `max_triangles`: it is
+  // split again.
   void split(std::array<int, 3> lo, std::array<int, 3> hi, std::uint64_t count, std::uint64_t leaves) {
     if (leaves <= 1 && count > max_triangles) leaves = 2;
     std::array<int, 3> axes{0, 1, 2};
@@ -343,8 +373,8 @@ struct Partitioner {
     if (leaves <= 1 || count == 0 || axis < 0) {
       for (int z = lo[2]; z < hi[2]; ++z)
         for (int y = lo[1]; y < hi[1]; ++y)
-          for (int x = lo[0]; x < hi[0]; ++x) out.cell_block[grid.index(x, y, z)] = out.blocks;
-      ++out.blocks;
+          for (int x = lo[0]; x < hi[0]; ++x) out.cell_of_grid[grid.index(x, y, z)] = out.cells;
+      ++out.cells;
       return;
     }
     std::vector<std::uint64_t> slices(std::size_t(hi[axis] - lo[axis]), 0);
@@ -373,69 +403,134 @@ struct Partitioner {
   }
 };
 
-// ---- build: one block --------------------------------------------------------------
+// ---- the job list -------------------------------------------------------------------
 
-// A block's triangles as a local mesh: its vertices (global ids in `globals`),
-// repaired to the manifold the build needs (repair_manifold: a vertex whose
-// triangles in this block form several fans, a cut vertex among them, gets one copy
-// per fan; duplicate triangles go). Copies share the position, so they stay welded
-// in the package, and a copy of a cut vertex is locked like it.
-struct BlockMesh {
-  Mesh mesh;
-  std::vector<std::uint32_t> globals;  // per local vertex
-  std::vector<std::uint32_t> locked;   // local ids of cut vertices
-  ManifoldRepair repaired;
+json report_json(const PlanReport& r) {
+  return {{"input_vertices", r.input_vertices},
+          {"input_triangles", r.input_triangles},
+          {"welded_vertices", r.welded_vertices},
+          {"removed_degenerate", r.removed_degenerate},
+          {"cells", r.cells},
+          {"cell_triangles", r.cell_triangles},
+          {"largest_cell", r.largest_cell},
+          {"cut_vertices", r.cut_vertices},
+          {"scan_seconds", r.scan_seconds},
+          {"partition_seconds", r.partition_seconds},
+          {"total_seconds", r.total_seconds},
+          {"spill_bytes", r.spill_bytes},
+          {"cell_file_bytes", r.cell_file_bytes},
+          {"peak_memory_bytes", r.peak_memory_bytes}};
+}
+
+PlanReport plan_report(const json& j) {
+  PlanReport r;
+  r.input_vertices = j.at("input_vertices");
+  r.input_triangles = j.at("input_triangles");
+  r.welded_vertices = j.at("welded_vertices");
+  r.removed_degenerate = j.at("removed_degenerate");
+  r.cells = j.at("cells");
+  r.cell_triangles = j.at("cell_triangles");
+  r.largest_cell = j.at("largest_cell");
+  r.cut_vertices = j.at("cut_vertices");
+  r.scan_seconds = j.at("scan_seconds");
+  r.partition_seconds = j.at("partition_seconds");
+  r.total_seconds = j.at("total_seconds");
+  r.spill_bytes = j.at("spill_bytes");
+  r.cell_file_bytes = j.at("cell_file_bytes");
+  r.peak_memory_bytes = j.at("peak_memory_bytes");
+  return r;
+}
+
+json repaired_json(const ManifoldRepair& r) {
+  return {{"duplicate_triangles", r.duplicate_triangles},
+          {"split_vertices", r.split_vertices},
+          {"detached_triangles", r.detached_triangles}};
+}
+
+// What a cell needs of the plan, read once.
+struct PlanFile {
+  Plan plan;
+  json document;
+  streaming::PackageLayout layout;
+  streaming::WriteOptions write;
+  pb_geometry::BuildOptions build;  // without threads or locked vertices
+  std::vector<std::uint64_t> cell_hashes;
 };
 
-BlockMesh block_mesh(const std::vector<std::uint32_t>& triangles, const VertexTable& table,
-                     const std::vector<std::uint32_t>& tag) {
-  BlockMesh b;
-  b.globals = triangles;
-  std::sort(b.globals.begin(), b.globals.end());
-  b.globals.erase(std::unique(b.globals.begin(), b.globals.end()), b.globals.end());
-  Mesh& m = b.mesh;
-  m.indices.resize(triangles.size());
-  for (std::size_t i = 0; i < triangles.size(); ++i)
-    m.indices[i] =
-        std::uint32_t(std::lower_bound(b.globals.begin(), b.globals.end(), triangles[i]) - b.globals.begin());
-  m.positions.resize(b.globals.size());
-  for (std::size_t v = 0; v < b.globals.size(); ++v) m.positions[v] = table.positions[b.globals[v]];
-  if (!table.uvs.empty()) {
-    m.uvs.resize(b.globals.size());
-    for (std::size_t v = 0; v < b.globals.size(); ++v) m.uvs[v] = table.uvs[b.globals[v]];
+// The plan's digest: of everything in it but the digest.
+std::string plan_digest(json document) {
+  document.erase("id");
+  const std::string text = document.dump();
+  return hex(XXH64(text.data(), text.size(), 0));
+}
+
+Result<PlanFile> read_plan_file(const std::filesystem::path& work) {
+  const std::filesystem::path path = work / "plan.json";
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    return make_error(work.string(),
+                      "no plan.json: not a work folder of ictinus-pack plan (or its plan did not finish)");
+  auto document = read_json(path);
+  if (!document) return document.error();
+  json& j = *document;
+  if (j.value("format", "") != "ictinus-pack plan") return make_error(path.string(), "is not a plan of ictinus-pack");
+  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"] != kPlanVersion)
+    return make_error(path.string(),
+                      "is a plan of format version " + (j.contains("version") ? j["version"].dump() : "?") +
+                          "; this ictinus-pack reads version " + std::to_string(kPlanVersion) + ": plan again");
+  PlanFile f;
+  try {
+    if (j.at("id") != plan_digest(j))
+      return make_error(path.string(), "digest mismatch (edited or damaged): plan again");
+    f.plan.input = j.at("input").get<std::string>();
+    f.plan.id = j.at("id");
+    f.plan.report = plan_report(j.at("report"));
+    const json& cells = j.at("cells");
+    f.plan.cells = std::uint32_t(cells.size());
+    for (const json& c : cells) f.cell_hashes.push_back(std::stoull(c.at("hash").get<std::string>(), nullptr, 16));
+    const json& layout = j.at("layout");
+    const std::vector<float> b = layout.at("bounds");
+    if (b.size() != 6) return make_error(path.string(), "bounds: not 6 numbers (damaged)");
+    f.layout.bounds.min = vec3(b[0], b[1], b[2]);
+    f.layout.bounds.max = vec3(b[3], b[4], b[5]);
+    f.layout.lod_count = layout.at("lod_count");
+    f.layout.has_uvs = layout.at("has_uvs");
+    const int up = layout.at("up");
+    if (up < 0 || up > 5) return make_error(path.string(), "up axis " + std::to_string(up) + " (damaged)");
+    f.layout.source_frame.up = Axis(up);
+    f.layout.source_frame.meters_per_unit = layout.at("meters_per_unit");
+    const json& write = j.at("write");
+    f.write.zstd_level = write.at("zstd_level");
+    f.write.meshopt_codecs = write.at("meshopt_codecs");
+    f.write.quantize = write.at("quantize");
+    f.write.texel_prediction = write.at("texel_prediction");
+    const json& build = j.at("build");
+    f.build.lod_count = f.layout.lod_count;
+    f.build.cluster_triangles = build.at("cluster_triangles");
+    f.build.max_cluster_radius = build.at("max_cluster_radius");
+  } catch (const json::exception& e) {
+    return make_error(path.string(), std::string("damaged: ") + e.what());
   }
-  std::vector<std::uint32_t> copied_from;
-  b.repaired = repair_manifold(m, &copied_from);
-  for (std::uint32_t source : copied_from) b.globals.push_back(b.globals[source]);
-  for (std::uint32_t v = 0; v < b.globals.size(); ++v)
-    if (tag[b.globals[v]] == kCut) b.locked.push_back(v);
-  return b;
+  f.document = std::move(j);
+  return f;
 }
 
-struct PositionKey {
-  std::array<std::uint32_t, 3> bits;
-  bool operator==(const PositionKey&) const = default;
-};
-struct PositionHash {
-  std::size_t operator()(const PositionKey& k) const { return XXH64(k.bits.data(), sizeof k.bits, 0); }
-};
-PositionKey position_key(const vec3& p) {
-  return {{std::bit_cast<std::uint32_t>(p.x), std::bit_cast<std::uint32_t>(p.y), std::bit_cast<std::uint32_t>(p.z)}};
+// Reads the triangles of the spill file in chunks, each through `body(tri)`.
+template <class Body>
+Result<void> for_each_spilled(const std::filesystem::path& path, std::uint64_t triangles, Body&& body) {
+  SpillFile in;
+  if (!in.open(path, "rb")) return make_error(path.string(), "cannot be read back");
+  std::vector<std::uint32_t> chunk(3 * kRunTriangles);
+  for (std::uint64_t done = 0; done < triangles;) {
+    const std::size_t n = std::size_t(std::min<std::uint64_t>(kRunTriangles, triangles - done));
+    if (!in.read(chunk.data(), 3 * n)) return make_error(path.string(), "cannot be read back");
+    for (std::size_t t = 0; t < n; ++t)
+      if (auto r = body(&chunk[3 * t]); !r) return r;
+    done += n;
+  }
+  return {};
 }
 
-}  // namespace
-
-bool can_pack_out_of_core(const std::filesystem::path& input) {
-  std::string ext = input.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext == ".ply";
-}
-
-std::uint64_t estimate_in_core_bytes(std::size_t triangles) {
-  return std::uint64_t{235} * triangles + (std::uint64_t{16} << 20);
-}
-
-namespace {
 std::uint64_t current_resident_bytes() {
   std::ifstream status("/proc/self/status");
   std::string line;
@@ -443,228 +538,672 @@ std::uint64_t current_resident_bytes() {
     if (line.rfind("VmRSS:", 0) == 0) return std::strtoull(line.c_str() + 6, nullptr, 10) * 1024;
   return 0;
 }
-}  // namespace
 
-Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, const std::filesystem::path& output,
-                                         const OutOfCoreOptions& options, const Reporter& reporter) {
-  const Clock::time_point start = Clock::now();
-  const std::string name = input.string();
-  const pb_geometry::BuildOptions& build = options.build;
+Result<void> check_build_options(const pb_geometry::BuildOptions& build) {
   if (build.chart_uvs || !build.vertex_ambient.empty() || !build.locked_vertices.empty())
     return make_error("options", "the out-of-core build takes no chart UVs, vertex ambient or locked vertices");
   if (build.lod_count < 1 || build.lod_count > 16)
     return make_error("options", "lod_count " + std::to_string(build.lod_count) + " is outside [1, 16]");
   if (build.cluster_triangles < 16)
     return make_error("options", "cluster_triangles " + std::to_string(build.cluster_triangles) + " is below 16");
+  return {};
+}
 
+}  // namespace
+
+bool can_pack_out_of_core(const std::filesystem::path& input) {
+  std::string ext = input.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext == ".ply" || ext == ".obj" || ext == ".off" || ext == ".gltf" || ext == ".glb";
+}
+
+std::uint64_t estimate_in_core_bytes(std::size_t triangles) {
+  return std::uint64_t{235} * triangles + (std::uint64_t{16} << 20);
+}
+
+Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::filesystem::path& work,
+                              const OutOfCoreOptions& options, const Reporter& reporter) {
+  const Clock::time_point start = Clock::now();
+  const std::string name = input.string();
+  if (auto ok = check_build_options(options.build); !ok) return ok.error();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(input, ec)) return make_error(name, "no such file");
+  std::filesystem::create_directories(work, ec);
+  if (ec) return make_error(work.string(), "cannot create the work folder: " + ec.message());
+  // A previous plan's job list goes first: its cells no longer match.
+  std::filesystem::remove(work / "plan.json", ec);
+  auto temp = ScratchDirectory::create(options.temp_directory.empty() ? work : options.temp_directory, "spill");
+  if (!temp) return temp.error();
+  PlanReport report;
+  const std::uint64_t baseline = current_resident_bytes();
+
+  // 1. Scan: vertices into memory, triangles to the spill file.
+  const std::filesystem::path triangles_path = temp->path() / "triangles.bin";
+  SpillFile spill;
+  if (!spill.open(triangles_path, "wb")) return make_error(triangles_path.string(), "cannot be written");
+  ScanSink scan(name, options, baseline, spill, reporter);
+  PolygonStreamOptions stream;
+  stream.max_memory_bytes = options.max_memory_bytes;
+  if (auto streamed = stream_polygons(input, scan, stream, reporter); !streamed) return streamed.error();
+  if (auto flushed = scan.flush(); !flushed) return flushed.error();
+  spill.close();
+  if (scan.triangles == 0) return make_error(name, "no triangles");
+  if (scan.triangles >= kCut) return make_error(name, std::to_string(scan.triangles) + " triangles: too many");
+  report.input_triangles = scan.triangles;
+  report.removed_degenerate = scan.degenerate_triangles;
+  report.spill_bytes = scan.triangles * 12;
+  std::size_t unique = 0;
+  const std::vector<std::uint32_t> representative = weld(scan, unique);
+  std::vector<std::uint64_t>().swap(scan.attribute_hash);
+  const std::vector<vec3>& positions = scan.positions;
+  reporter.report("scanning", 1.0f);
+  report.scan_seconds = seconds_since(start);
+
+  // 2. Partition. The vertex tables stay; each cell gets its share of the budget.
+  Clock::time_point stage = Clock::now();
+  const CentroidGrid grid(scan.bounds);
+  std::vector<std::uint32_t> counts(grid.size(), 0);
+  if (auto r = for_each_spilled(triangles_path, scan.triangles,
+                                [&](const std::uint32_t* t) -> Result<void> {
+                                  ++counts[grid.cell_of(centroid(positions, t))];
+                                  return {};
+                                });
+      !r)
+    return r.error();
+  std::size_t cell_triangles = options.cell_triangles;
+  const std::size_t smallest = 2 * std::size_t(options.build.cluster_triangles);
+  if (cell_triangles == 0) {
+    const std::uint64_t budget = options.max_memory_bytes;
+    cell_triangles = std::min<std::size_t>(
+        kDefaultCellTriangles,
+        budget > kProcessBytes ? std::size_t((budget - kProcessBytes) / kCellBytesPerTriangle) : 0);
+    if (cell_triangles < smallest)
+      return make_error(name, "a memory budget of " + std::to_string(budget >> 20) + " MB is too small: a cell of " +
+                                  std::to_string(smallest) + " triangles needs " +
+                                  std::to_string(cell_bytes(smallest) >> 20) + " MB");
+  }
+  report.cell_triangles = cell_triangles;
+  Partition partition;
+  partition.cell_of_grid.assign(grid.size(), 0);
+  {
+    const std::uint64_t leaves = std::max<std::uint64_t>(1, (scan.triangles + cell_triangles - 1) / cell_triangles);
+    Partitioner p{grid, counts, partition, cell_triangles};
+    p.split({0, 0, 0}, grid.cells, scan.triangles, leaves);
+  }
+  std::vector<std::uint32_t>().swap(counts);
+
+  // Sort the welded triangles into per-cell runs; tag the vertices; accumulate the
+  // whole input's area-weighted normals (the cut vertices' normals at every LOD).
+  std::vector<std::uint32_t> tag(positions.size(), kNoCell);
+  std::vector<vec3> normals(positions.size(), vec3(0.0f));
+  struct Run {
+    std::uint64_t offset;
+    std::uint32_t triangles;
+  };
+  std::vector<std::vector<Run>> runs(partition.cells);
+  std::vector<std::size_t> sizes(partition.cells, 0);
+  const std::filesystem::path cells_path = temp->path() / "cells.bin";
+  {
+    SpillFile out;
+    if (!out.open(cells_path, "wb")) return make_error(cells_path.string(), "cannot be written");
+    std::vector<std::vector<std::uint32_t>> pending(partition.cells);
+    std::uint64_t offset = 0, done = 0;
+    auto flush = [&](std::uint32_t c) -> Result<void> {
+      if (pending[c].empty()) return {};
+      runs[c].push_back({offset, std::uint32_t(pending[c].size() / 3)});
+      offset += pending[c].size() * sizeof(std::uint32_t);
+      const bool ok = out.write(pending[c].data(), pending[c].size());
+      pending[c].clear();
+      if (!ok) return make_error(cells_path.string(), "cannot be written (disk full?)");
+      return {};
+    };
+    auto routed = for_each_spilled(triangles_path, scan.triangles, [&](const std::uint32_t* raw) -> Result<void> {
+      const std::uint32_t tri[3] = {representative[raw[0]], representative[raw[1]], representative[raw[2]]};
+      const std::uint32_t c = partition.cell_of_grid[grid.cell_of(centroid(positions, tri))];
+      const vec3& p0 = positions[tri[0]];
+      const vec3 face = glm::cross(positions[tri[1]] - p0, positions[tri[2]] - p0);
+      for (int k = 0; k < 3; ++k) {
+        std::uint32_t& vt = tag[tri[k]];
+        vt = vt == kNoCell || vt == c ? c : kCut;
+        normals[tri[k]] += face;
+      }
+      pending[c].insert(pending[c].end(), tri, tri + 3);
+      ++sizes[c];
+      if (pending[c].size() >= 3 * kRunTriangles)
+        if (auto r = flush(c); !r) return r;
+      if ((++done & 0xffff) == 0) reporter.report("partitioning", float(done) / float(scan.triangles));
+      return {};
+    });
+    if (!routed) return routed.error();
+    for (std::uint32_t c = 0; c < partition.cells; ++c)
+      if (auto r = flush(c); !r) return r.error();
+    if (!out.flush()) return make_error(cells_path.string(), "cannot be written (disk full?)");
+    report.spill_bytes += offset;
+  }
+  std::filesystem::remove(triangles_path, ec);
+  for (std::size_t v = 0; v < tag.size(); ++v) {
+    report.input_vertices += tag[v] != kNoCell;
+    report.cut_vertices += tag[v] == kCut;
+    const float length = glm::length(normals[v]);
+    normals[v] = length > 0.0f ? normals[v] / length : vec3(0.0f, 0.0f, 1.0f);
+  }
+  report.welded_vertices = positions.size() - unique;
+  report.partition_seconds = seconds_since(stage);
+
+  // 3. One file per non-empty cell: its vertices (sorted by global id), triangles in
+  // local ids, and its cut vertices with their normals. Cells are numbered 0, 1, ...
+  json cells = json::array();
+  {
+    SpillFile in;
+    if (!in.open(cells_path, "rb")) return make_error(cells_path.string(), "cannot be read back");
+    std::vector<std::uint32_t> triangles, globals;
+    for (std::uint32_t c = 0; c < partition.cells; ++c) {
+      if (sizes[c] == 0) continue;
+      const auto id = std::uint32_t(cells.size());
+      triangles.resize(3 * sizes[c]);
+      std::size_t at = 0;
+      for (const Run& run : runs[c]) {
+        if (!in.seek(run.offset) || !in.read(triangles.data() + at, 3 * std::size_t(run.triangles)))
+          return make_error(cells_path.string(), "cannot be read back");
+        at += 3 * std::size_t(run.triangles);
+      }
+      globals = triangles;
+      std::sort(globals.begin(), globals.end());
+      globals.erase(std::unique(globals.begin(), globals.end()), globals.end());
+      ByteWriter w;
+      w.put(kCellMeshMagic);
+      w.put(id);
+      w.put(std::uint32_t(globals.size()));
+      w.put(std::uint32_t(sizes[c]));
+      w.put(std::uint32_t(scan.uvs.empty() ? 0 : 1));
+      for (std::uint32_t g : globals) w.put(positions[g]);
+      if (!scan.uvs.empty())
+        for (std::uint32_t g : globals) w.put(scan.uvs[g]);
+      for (std::uint32_t& v : triangles)
+        v = std::uint32_t(std::lower_bound(globals.begin(), globals.end(), v) - globals.begin());
+      w.put_all(std::span<const std::uint32_t>(triangles));
+      std::uint32_t locked = 0;
+      for (std::uint32_t g : globals) locked += tag[g] == kCut;
+      w.put(locked);
+      for (std::uint32_t l = 0; l < globals.size(); ++l)
+        if (tag[globals[l]] == kCut) w.put(l);
+      for (std::uint32_t g : globals)
+        if (tag[g] == kCut) w.put(normals[g]);
+      const std::uint64_t digest = XXH64(w.bytes.data(), w.bytes.size(), 0);
+      report.cell_file_bytes += w.bytes.size() + 8;
+      if (auto written = write_checked(cell_file(work, id, ".mesh"), w); !written) return written.error();
+      cells.push_back(
+          {{"triangles", sizes[c]}, {"vertices", globals.size()}, {"locked", locked}, {"hash", hex(digest)}});
+      report.largest_cell = std::max(report.largest_cell, sizes[c]);
+      reporter.report("writing cells", float(c + 1) / float(partition.cells));
+    }
+  }
+  report.cells = cells.size();
+  report.total_seconds = seconds_since(start);
+  report.peak_memory_bytes = peak_resident_bytes();
+  reporter.info(name + ": " + std::to_string(report.input_triangles) + " triangles in " + std::to_string(report.cells) +
+                " cells of at most " + std::to_string(cell_triangles) + " (largest " +
+                std::to_string(report.largest_cell) + "), " + std::to_string(report.cut_vertices) + " cut vertices");
+
+  // 4. The job list, last: a work folder with a plan.json has all its cells.
+  const Aabb& b = scan.bounds;
+  json plan = {{"format", "ictinus-pack plan"},
+               {"version", kPlanVersion},
+               {"input", std::filesystem::absolute(input, ec).string()},
+               {"layout",
+                {{"bounds", {b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z}},
+                 {"lod_count", options.build.lod_count},
+                 {"has_uvs", !scan.uvs.empty()},
+                 {"up", int(options.frame.up)},
+                 {"meters_per_unit", options.frame.meters_per_unit}}},
+               {"build",
+                {{"cluster_triangles", options.build.cluster_triangles},
+                 {"max_cluster_radius", options.build.max_cluster_radius}}},
+               {"write",
+                {{"zstd_level", options.write.zstd_level},
+                 {"meshopt_codecs", options.write.meshopt_codecs},
+                 {"quantize", options.write.quantize},
+                 {"texel_prediction", options.write.texel_prediction}}},
+               {"max_memory_bytes", options.max_memory_bytes},
+               {"report", report_json(report)},
+               {"cells", std::move(cells)}};
+  plan["id"] = plan_digest(plan);
+  if (auto written = write_file(work / "plan.json", plan.dump(1) + "\n"); !written) return written.error();
+  return report;
+}
+
+Result<Plan> read_plan(const std::filesystem::path& work) {
+  auto file = read_plan_file(work);
+  if (!file) return file.error();
+  return std::move(file->plan);
+}
+
+namespace {
+
+// A cell's input, read back from its file.
+struct CellMesh {
+  Mesh mesh;
+  std::vector<std::uint32_t> locked;  // local ids of cut vertices
+  std::vector<vec3> locked_normals;   // beside `locked`: the whole input's normal
+};
+
+Result<CellMesh> read_cell_mesh(const std::filesystem::path& path, std::uint32_t cell, std::uint64_t digest) {
+  auto bytes = read_checked(path, kCellMeshMagic);
+  if (!bytes) return bytes.error();
+  if (XXH64(bytes->data(), bytes->size(), 0) != digest)
+    return make_error(path.string(), "belongs to another plan: plan again");
+  ByteReader r{*bytes};
+  std::uint64_t magic = 0;
+  std::uint32_t id = 0, vertices = 0, triangles = 0, has_uvs = 0, locked = 0;
+  CellMesh c;
+  Mesh& m = c.mesh;
+  const bool ok = r.get(magic) && r.get(id) && r.get(vertices) && r.get(triangles) && r.get(has_uvs) && id == cell &&
+                  r.get_all(m.positions, vertices) && (!has_uvs || r.get_all(m.uvs, vertices)) &&
+                  r.get_all(m.indices, 3 * std::size_t(triangles)) && r.get(locked) && r.get_all(c.locked, locked) &&
+                  r.get_all(c.locked_normals, locked) && r.done();
+  if (!ok) return make_error(path.string(), "damaged: plan again");
+  for (std::uint32_t v : m.indices)
+    if (v >= vertices) return make_error(path.string(), "damaged (an index out of range): plan again");
+  for (std::uint32_t v : c.locked)
+    if (v >= vertices) return make_error(path.string(), "damaged (a locked vertex out of range): plan again");
+  return c;
+}
+
+// The clusters' coarsest LODs as built (the CBH is built from these, exactly as
+// the in-core pack builds it from its own).
+void put_coarsest(ByteWriter& w, const pb_geometry::Cluster& cluster) {
+  const pb_geometry::ClusterLod& l = cluster.lods.back();
+  w.put(cluster.bounds);
+  w.put(std::uint32_t(l.fine.size()));
+  w.put_all(std::span<const pb_geometry::PbVertex>(l.fine));
+  w.put_all(std::span<const pb_geometry::PbVertex>(l.coarse));
+  w.put_all(std::span<const std::uint32_t>(l.parent));
+  w.put(std::uint32_t(l.ambient.size()));
+  w.put_all(std::span<const vec4>(l.ambient));
+  w.put_all(std::span<const vec4>(l.ambient_coarse));
+  w.put(std::uint32_t(l.indices.size()));
+  w.put_all(std::span<const std::uint32_t>(l.indices));
+  w.put(l.acmr);
+  w.put(l.atvr);
+}
+
+bool get_coarsest(ByteReader& r, pb_geometry::Cluster& cluster, int lod_count) {
+  cluster.lods.resize(std::size_t(lod_count));
+  pb_geometry::ClusterLod& l = cluster.lods.back();
+  std::uint32_t vertices = 0, ambient = 0, indices = 0;
+  return r.get(cluster.bounds) && r.get(vertices) && r.get_all(l.fine, vertices) && r.get_all(l.coarse, vertices) &&
+         r.get_all(l.parent, vertices) && r.get(ambient) && r.get_all(l.ambient, ambient) &&
+         r.get_all(l.ambient_coarse, ambient) && r.get(indices) && r.get_all(l.indices, indices) && r.get(l.acmr) &&
+         r.get(l.atvr);
+}
+
+json cell_json(const CellReport& r, const std::string& plan_id) {
+  return {{"format", "ictinus-pack cell"},
+          {"version", kPlanVersion},
+          {"plan", plan_id},
+          {"cell", r.cell},
+          {"triangles", r.triangles},
+          {"vertices", r.vertices},
+          {"locked_vertices", r.locked_vertices},
+          {"repaired", repaired_json(r.repaired)},
+          {"clusters", r.clusters},
+          {"lod_triangles", r.lod_triangles},
+          {"package_bytes", r.package_bytes},
+          {"seconds", r.seconds},
+          {"peak_memory_bytes", r.peak_memory_bytes}};
+}
+
+// The cell's report if its result is complete and of this plan; else why not.
+Result<CellReport> finished_cell(const std::filesystem::path& work, const PlanFile& plan, std::uint32_t cell) {
+  const std::filesystem::path path = cell_file(work, cell, ".json");
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    return make_error(work.string(), "cell " + std::to_string(cell) + " is not built");
+  auto document = read_json(path);
+  if (!document) return document.error();
+  const json& j = *document;
+  CellReport r;
+  try {
+    if (j.at("format") != "ictinus-pack cell" || j.at("version") != kPlanVersion || j.at("plan") != plan.plan.id ||
+        j.at("cell") != cell)
+      return make_error(path.string(), "belongs to another plan");
+    r.cell = cell;
+    r.triangles = j.at("triangles");
+    r.vertices = j.at("vertices");
+    r.locked_vertices = j.at("locked_vertices");
+    const json& repaired = j.at("repaired");
+    r.repaired.duplicate_triangles = repaired.at("duplicate_triangles");
+    r.repaired.split_vertices = repaired.at("split_vertices");
+    r.repaired.detached_triangles = repaired.at("detached_triangles");
+    r.clusters = j.at("clusters");
+    r.lod_triangles = j.at("lod_triangles").get<std::vector<std::size_t>>();
+    r.package_bytes = j.at("package_bytes");
+    r.seconds = j.at("seconds");
+    r.peak_memory_bytes = j.at("peak_memory_bytes");
+  } catch (const json::exception& e) {
+    return make_error(path.string(), std::string("damaged: ") + e.what());
+  }
+  const std::filesystem::path package = cell_file(work, cell, ".ipb");
+  const std::uintmax_t bytes = std::filesystem::file_size(package, ec);
+  if (ec || bytes != r.package_bytes)
+    return make_error(package.string(), ec ? "is missing" : "is not the size its report says (damaged)");
+  if (!std::filesystem::exists(cell_file(work, cell, ".coarse"), ec))
+    return make_error(cell_file(work, cell, ".coarse").string(), "is missing");
+  return r;
+}
+
+std::string rebuild_hint(const std::filesystem::path& work, std::uint32_t cell) {
+  return " (run: ictinus-pack cell " + work.string() + " " + std::to_string(cell) + ")";
+}
+
+Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile& plan, std::uint32_t cell, int threads,
+                              const Reporter& reporter) {
+  const Clock::time_point start = Clock::now();
+  const std::string name = work.string() + ": cell " + std::to_string(cell);
+  if (cell >= plan.plan.cells)
+    return make_error(name, "the plan has " + std::to_string(plan.plan.cells) + " cells, 0 to " +
+                                std::to_string(plan.plan.cells - 1));
+  if (auto done = finished_cell(work, plan, cell)) {
+    reporter.info(name + ": already built");
+    return done;
+  }
+  auto read = read_cell_mesh(cell_file(work, cell, ".mesh"), cell, plan.cell_hashes[cell]);
+  if (!read) return read.error();
+  CellMesh& input = *read;
+  CellReport report;
+  report.cell = cell;
+  report.triangles = input.mesh.triangle_count();
+  report.vertices = input.mesh.vertex_count();
+
+  // Repaired to the manifold the build needs (a vertex whose triangles in this cell
+  // form several fans, a cut vertex among them, gets one copy per fan; duplicate
+  // triangles go). Copies share the position, so they stay welded in the package,
+  // and a copy of a cut vertex is locked like it.
+  std::vector<std::uint32_t> copied_from;
+  report.repaired = repair_manifold(input.mesh, &copied_from);
+  std::vector<std::uint8_t> is_locked(input.mesh.vertex_count(), 0);
+  for (std::uint32_t v : input.locked) is_locked[v] = 1;
+  const std::size_t original = input.mesh.vertex_count() - copied_from.size();
+  for (std::size_t k = 0; k < copied_from.size(); ++k) is_locked[original + k] = is_locked[copied_from[k]];
+  std::vector<std::uint32_t> locked;
+  for (std::uint32_t v = 0; v < is_locked.size(); ++v)
+    if (is_locked[v]) locked.push_back(v);
+  report.locked_vertices = locked.size();
+
+  pb_geometry::BuildOptions options = plan.build;
+  options.threads = threads;
+  options.locked_vertices = locked;
+  Reporter quiet;
+  quiet.log = reporter.log;
+  auto pm = pb_geometry::build_progressive_mesh(input.mesh, options, quiet);
+  if (!pm) return make_error(name, pm.error().message);
+  // One normal for a cut vertex on both sides of the cut, at every LOD: the whole
+  // input's. Survivors keep their positions, so the cut vertices are found by them.
+  auto key = [](const vec3& p) {
+    return std::array<std::uint32_t, 3>{std::bit_cast<std::uint32_t>(p.x), std::bit_cast<std::uint32_t>(p.y),
+                                        std::bit_cast<std::uint32_t>(p.z)};
+  };
+  struct KeyHash {
+    std::size_t operator()(const std::array<std::uint32_t, 3>& k) const { return XXH64(k.data(), sizeof k, 0); }
+  };
+  std::unordered_map<std::array<std::uint32_t, 3>, vec3, KeyHash> cut_normals;
+  for (std::size_t i = 0; i < input.locked.size(); ++i)
+    cut_normals.emplace(key(input.mesh.positions[input.locked[i]]), input.locked_normals[i]);
+  input.mesh = Mesh{};
+  for (pb_geometry::Cluster& cluster : pm->clusters)
+    for (pb_geometry::ClusterLod& lod : cluster.lods)
+      for (auto* buffer : {&lod.fine, &lod.coarse})
+        for (pb_geometry::PbVertex& vertex : *buffer)
+          if (auto it = cut_normals.find(key(vertex.position)); it != cut_normals.end()) vertex.normal = it->second;
+
+  // The partial package (with a CBH of its own, so it opens as any package), then
+  // the coarsest LODs, then the report: written last, it says the cell is done.
+  const std::filesystem::path package_path = cell_file(work, cell, ".ipb");
+  auto writer = MeshPackageWriter::create(package_path, plan.layout, plan.write);
+  if (!writer) return writer.error();
+  report.lod_triangles.assign(std::size_t(plan.layout.lod_count), 0);
+  ByteWriter coarse_file;
+  coarse_file.put(kCoarseMagic);
+  coarse_file.put(std::uint32_t(pm->clusters.size()));
+  for (pb_geometry::Cluster& cluster : pm->clusters) {
+    if (auto added = writer->add_cluster(cluster); !added) return added.error();
+    for (std::size_t l = 0; l < cluster.lods.size(); ++l) report.lod_triangles[l] += cluster.lods[l].indices.size() / 3;
+    put_coarsest(coarse_file, cluster);
+    for (std::size_t l = 0; l + 1 < cluster.lods.size(); ++l) cluster.lods[l] = pb_geometry::ClusterLod{};
+  }
+  report.clusters = pm->clusters.size();
+  auto coarse = cbh::build_coarse_buffer(*pm);
+  if (!coarse) return make_error(name, coarse.error().message);
+  auto written = writer->finish(*coarse);
+  if (!written) return written.error();
+  report.package_bytes = written->file_bytes;
+  if (auto saved = write_checked(cell_file(work, cell, ".coarse"), coarse_file); !saved) return saved.error();
+  report.seconds = seconds_since(start);
+  report.peak_memory_bytes = peak_resident_bytes();
+  if (auto saved = write_file(cell_file(work, cell, ".json"), cell_json(report, plan.plan.id).dump(1) + "\n"); !saved)
+    return saved.error();
+  reporter.info(name + ": " + std::to_string(report.triangles) + " triangles, " +
+                std::to_string(report.locked_vertices) + " locked, " + std::to_string(report.clusters) + " clusters");
+  return report;
+}
+
+}  // namespace
+
+Result<CellReport> build_cell(const std::filesystem::path& work, std::uint32_t cell, int threads,
+                              const Reporter& reporter) {
+  auto plan = read_plan_file(work);
+  if (!plan) return plan.error();
+  return build_cell(work, *plan, cell, threads, reporter);
+}
+
+Result<OutOfCoreReport> merge_cells(const std::filesystem::path& work, const std::filesystem::path& output,
+                                    const Reporter& reporter) {
+  const Clock::time_point start = Clock::now();
+  auto read = read_plan_file(work);
+  if (!read) return read.error();
+  const PlanFile& plan = *read;
+  OutOfCoreReport report;
+  report.plan = plan.plan.report;
+  const int lods = plan.layout.lod_count;
+  report.lod_count = lods;
+  report.quantized = plan.write.quantize;
+  report.max_memory_bytes = plan.document.value("max_memory_bytes", std::uint64_t{0});
+  // Every cell is checked before anything is written.
+  for (std::uint32_t c = 0; c < plan.plan.cells; ++c) {
+    auto done = finished_cell(work, plan, c);
+    if (!done) return Error{done.error().message + rebuild_hint(work, c)};
+    report.cells.push_back(std::move(*done));
+  }
+  auto writer = MeshPackageWriter::create(output, plan.layout, plan.write);
+  if (!writer) return writer.error();
+  pb_geometry::ProgressiveMesh coarsest;  // every cluster's coarsest LOD, for the CBH
+  coarsest.lod_count = lods;
+  coarsest.bounds = plan.layout.bounds;
+  coarsest.has_uvs = plan.layout.has_uvs;
+  report.lod_triangles.assign(std::size_t(lods), 0);
+  for (std::uint32_t c = 0; c < plan.plan.cells; ++c) {
+    const std::string hint = rebuild_hint(work, c);
+    auto package = streaming::Package::open(cell_file(work, c, ".ipb"));
+    if (!package) return Error{package.error().message + hint};
+    auto coarse = read_checked(cell_file(work, c, ".coarse"), kCoarseMagic);
+    if (!coarse) return Error{coarse.error().message + hint};
+    ByteReader r{*coarse};
+    std::uint64_t magic = 0;
+    std::uint32_t clusters = 0;
+    if (!r.get(magic) || !r.get(clusters) || clusters != package->info().clusters.size())
+      return make_error(cell_file(work, c, ".coarse").string(), "does not match its partial package" + hint);
+    for (std::uint32_t k = 0; k < clusters; ++k) {
+      auto added = writer->add_stored_cluster(*package, k);
+      if (!added) return Error{added.error().message + hint};
+      pb_geometry::Cluster& cluster = coarsest.clusters.emplace_back();
+      if (!get_coarsest(r, cluster, lods)) return make_error(cell_file(work, c, ".coarse").string(), "damaged" + hint);
+      coarsest.max_cluster_radius = std::max(coarsest.max_cluster_radius, cluster.bounds.radius);
+      const streaming::ClusterInfo& info = package->info().clusters[k];
+      pb_geometry::BuildReport::Cluster& rc = report.build.clusters.emplace_back();
+      rc.id = *added;
+      rc.radius = info.bounds.radius;
+      for (int l = 0; l < lods; ++l) {
+        const streaming::LodInfo& lod = info.lods[std::size_t(l)];
+        rc.lods.push_back({lod.vertices, lod.indices / 3, lod.acmr, lod.atvr});
+        report.lod_triangles[std::size_t(l)] += lod.indices / 3;
+      }
+    }
+    if (!r.done()) return make_error(cell_file(work, c, ".coarse").string(), "damaged" + hint);
+    const CellReport& cell = report.cells[c];
+    report.repaired.duplicate_triangles += cell.repaired.duplicate_triangles;
+    report.repaired.split_vertices += cell.repaired.split_vertices;
+    report.repaired.detached_triangles += cell.repaired.detached_triangles;
+    reporter.report("merging", float(c + 1) / float(plan.plan.cells));
+  }
+  if (report.repaired.total() > 0) reporter.warn(plan.plan.input.string() + ": " + describe(report.repaired));
+
+  // The CBH over the coarsest LODs, then the meta chunk and the TOC.
+  auto coarse = cbh::build_coarse_buffer(coarsest);
+  if (!coarse) return make_error(plan.plan.input.string(), coarse.error().message);
+  auto written = writer->finish(*coarse);
+  if (!written) return written.error();
+  report.clusters = coarsest.clusters.size();
+  report.max_cluster_radius = coarsest.max_cluster_radius;
+  report.build.input_vertices = report.plan.input_vertices;
+  report.build.input_triangles = report.plan.input_triangles;
+  report.package = *written;
+  report.merge_seconds = seconds_since(start);
+  report.total_seconds = report.merge_seconds;
+  report.peak_memory_bytes = peak_resident_bytes();
+  return report;
+}
+
+namespace {
+
+// Builds every cell of the plan: in this process with one job, else in up to `jobs`
+// forked processes at once, each building one cell and passing its error back
+// through a pipe. Returns the reports in cell order and the largest sum of
+// resident memory while they ran (this process plus the peaks of the `jobs`
+// largest cells: an upper bound, since the peaks need not coincide).
+Result<std::vector<CellReport>> run_cells(const std::filesystem::path& work, const PlanFile& plan, int jobs,
+                                          int threads, const Reporter& reporter, std::uint64_t& peak) {
+  const std::uint32_t cells = plan.plan.cells;
+  std::vector<CellReport> reports(cells);
+  std::uint32_t done = 0;
+  reporter.report("building cells", 0.0f);
+  if (jobs <= 1 || cells <= 1) {
+    for (std::uint32_t c = 0; c < cells; ++c) {
+      auto built = build_cell(work, plan, c, threads, reporter);
+      if (!built) return built.error();
+      reports[c] = std::move(*built);
+      reporter.report("building cells", float(++done) / float(cells));
+    }
+    peak = peak_resident_bytes();
+    return reports;
+  }
+  struct Child {
+    pid_t pid;
+    std::uint32_t cell;
+    int message;  // the read end of its pipe
+  };
+  std::vector<Child> running;
+  std::vector<std::uint64_t> peaks;
+  std::optional<Error> failure;
+  const std::uint64_t here = current_resident_bytes();
+  std::uint32_t next = 0;
+  while ((next < cells && !failure) || !running.empty()) {
+    while (running.size() < std::size_t(jobs) && next < cells && !failure) {
+      int fds[2];
+      if (::pipe(fds) != 0)
+        return make_error(work.string(), std::string("cannot start a job: ") + std::strerror(errno));
+      std::fflush(nullptr);  // nothing buffered is written twice
+      const pid_t pid = ::fork();
+      if (pid < 0) return make_error(work.string(), std::string("cannot start a job: ") + std::strerror(errno));
+      if (pid == 0) {
+        ::close(fds[0]);
+        Reporter child;
+        child.log = reporter.log;
+        auto built = build_cell(work, plan, next, threads, child);
+        if (!built) {
+          const std::string& m = built.error().message;
+          [[maybe_unused]] ssize_t n = ::write(fds[1], m.data(), m.size());
+        }
+        std::fflush(nullptr);
+        ::_exit(built ? 0 : 1);
+      }
+      ::close(fds[1]);
+      running.push_back({pid, next++, fds[0]});
+    }
+    int status = 0;
+    rusage usage{};
+    const pid_t pid = ::wait4(-1, &status, 0, &usage);
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      return make_error(work.string(), std::string("waiting for the jobs: ") + std::strerror(errno));
+    }
+    auto it = std::find_if(running.begin(), running.end(), [&](const Child& c) { return c.pid == pid; });
+    if (it == running.end()) continue;  // not one of ours
+    std::string message;
+    char buffer[512];
+    for (ssize_t n; (n = ::read(it->message, buffer, sizeof buffer)) > 0;) message.append(buffer, std::size_t(n));
+    ::close(it->message);
+    const std::uint32_t cell = it->cell;
+    running.erase(it);
+    peaks.push_back(std::uint64_t(usage.ru_maxrss) * 1024);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+      auto finished = finished_cell(work, plan, cell);
+      if (!finished && !failure) failure = finished.error();
+      if (finished) reports[cell] = std::move(*finished);
+      reporter.report("building cells", float(++done) / float(cells));
+    } else if (!failure) {
+      failure = !message.empty()      ? Error{message}
+                : WIFSIGNALED(status) ? Error{work.string() + ": cell " + std::to_string(cell) + ": killed by signal " +
+                                              std::to_string(WTERMSIG(status))}
+                                      : Error{work.string() + ": cell " + std::to_string(cell) + ": failed"};
+    }
+  }
+  if (failure) return *failure;
+  std::sort(peaks.rbegin(), peaks.rend());
+  std::uint64_t sum = here;
+  for (std::size_t k = 0; k < peaks.size() && k < std::size_t(jobs); ++k) sum += peaks[k];
+  peak = std::max(peak_resident_bytes(), sum);
+  return reports;
+}
+
+}  // namespace
+
+Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, const std::filesystem::path& output,
+                                         const OutOfCoreOptions& options, const Reporter& reporter) {
+  const Clock::time_point start = Clock::now();
+  if (options.jobs < 1 || options.jobs > 1024)
+    return make_error("options", "jobs " + std::to_string(options.jobs) + " is outside [1, 1024]");
   std::error_code ec;
   const std::filesystem::path temp_root =
       options.temp_directory.empty() ? std::filesystem::temp_directory_path(ec) : options.temp_directory;
   auto temp = ScratchDirectory::create(temp_root, "ictinus-pack-work");
   if (!temp) return temp.error();
-
-  OutOfCoreReport report;
-  const std::uint64_t baseline = current_resident_bytes();
-
-  // 1. Scan.
-  const std::filesystem::path triangles_path = temp->path() / "triangles.bin";
-  SpillFile spill;
-  if (!spill.open(triangles_path, "wb")) return make_error(triangles_path.string(), "cannot be written");
-  std::unique_ptr<CentroidGrid> grid;
-  auto scanned = scan(input, spill, options, baseline, reporter, grid);
-  if (!scanned) return scanned.error();
-  spill.close();
-  VertexTable& table = scanned->vertices;
-  report.input_vertices = scanned->unique_vertices;
-  report.input_triangles = scanned->triangles;
-  report.welded_vertices = scanned->welded;
-  report.removed_degenerate = scanned->degenerate;
-  report.scan_seconds = seconds_since(start);
-
-  // 2. Partition. The vertex tables stay; what is left of the budget is for one block.
-  Clock::time_point stage = Clock::now();
-  const std::uint64_t kept = baseline + table.positions.size() * (kVertexBytes + (table.uvs.empty() ? 0 : 8)) +
-                             grid->size() * 8 + (std::uint64_t{16} << 20);
-  std::size_t block_triangles = options.block_triangles;
-  const std::size_t smallest = 2 * std::size_t(build.cluster_triangles);
-  if (block_triangles == 0) {
-    const std::uint64_t left = options.max_memory_bytes > kept ? options.max_memory_bytes - kept : 0;
-    block_triangles = std::size_t(left / kBlockBytesPerTriangle);
-    if (block_triangles < smallest)
-      return make_error(name, "a memory budget of " + std::to_string(options.max_memory_bytes >> 20) +
-                                  " MB is too small: the vertex tables take " + std::to_string(kept >> 20) +
-                                  " MB and a block of " + std::to_string(smallest) + " triangles needs " +
-                                  std::to_string((smallest * kBlockBytesPerTriangle) >> 20) + " MB more");
-  }
-  report.block_triangles = block_triangles;
-  Partition partition;
-  partition.cell_block.assign(grid->size(), 0);
-  {
-    const std::uint64_t leaves =
-        std::max<std::uint64_t>(1, (report.input_triangles + block_triangles - 1) / block_triangles);
-    Partitioner p{*grid, scanned->grid_counts, partition, block_triangles};
-    p.split({0, 0, 0}, grid->cells, report.input_triangles, leaves);
-  }
-  std::vector<std::uint32_t>().swap(scanned->grid_counts);
-
-  // Sort the triangles into per-block runs; tag the vertices; accumulate the whole
-  // input's area-weighted normals (the cut vertices' normals at every LOD).
-  std::vector<std::uint32_t> tag(table.positions.size(), kNoBlock);
-  std::vector<vec3> normals(table.positions.size(), vec3(0.0f));
-  struct Run {
-    std::uint64_t offset;
-    std::uint32_t triangles;
-  };
-  std::vector<std::vector<Run>> runs(partition.blocks);
-  std::vector<std::size_t> block_sizes(partition.blocks, 0);
-  const std::filesystem::path blocks_path = temp->path() / "blocks.bin";
-  {
-    SpillFile in, out;
-    if (!in.open(triangles_path, "rb")) return make_error(triangles_path.string(), "cannot be read back");
-    if (!out.open(blocks_path, "wb")) return make_error(blocks_path.string(), "cannot be written");
-    std::vector<std::vector<std::uint32_t>> pending(partition.blocks);
-    std::uint64_t offset = 0;
-    auto flush = [&](std::uint32_t b) {
-      if (pending[b].empty()) return true;
-      runs[b].push_back({offset, std::uint32_t(pending[b].size() / 3)});
-      offset += pending[b].size() * sizeof(std::uint32_t);
-      const bool ok = out.write(pending[b].data(), pending[b].size());
-      pending[b].clear();
-      return ok;
-    };
-    std::vector<std::uint32_t> chunk(3 * kRunTriangles);
-    for (std::uint64_t done = 0; done < report.input_triangles;) {
-      const std::size_t n = std::size_t(std::min<std::uint64_t>(kRunTriangles, report.input_triangles - done));
-      if (!in.read(chunk.data(), 3 * n)) return make_error(triangles_path.string(), "cannot be read back");
-      for (std::size_t t = 0; t < n; ++t) {
-        const std::uint32_t* tri = &chunk[3 * t];
-        const std::uint32_t b = partition.cell_block[grid->cell_of(centroid(table, tri))];
-        const vec3& p0 = table.positions[tri[0]];
-        const vec3 face = glm::cross(table.positions[tri[1]] - p0, table.positions[tri[2]] - p0);
-        for (int k = 0; k < 3; ++k) {
-          std::uint32_t& vt = tag[tri[k]];
-          vt = vt == kNoBlock || vt == b ? b : kCut;
-          normals[tri[k]] += face;
-        }
-        pending[b].insert(pending[b].end(), tri, tri + 3);
-        ++block_sizes[b];
-        if (pending[b].size() >= 3 * kRunTriangles && !flush(b))
-          return make_error(blocks_path.string(), "cannot be written (disk full?)");
-      }
-      done += n;
-      reporter.report("partitioning", float(done) / float(report.input_triangles));
-    }
-    for (std::uint32_t b = 0; b < partition.blocks; ++b)
-      if (!flush(b)) return make_error(blocks_path.string(), "cannot be written (disk full?)");
-    if (!out.flush()) return make_error(blocks_path.string(), "cannot be written (disk full?)");
-    report.spill_bytes = 2 * offset;
-  }
-  std::filesystem::remove(triangles_path, ec);
-  for (std::size_t v = 0; v < tag.size(); ++v) {
-    report.cut_vertices += tag[v] == kCut;
-    const float length = glm::length(normals[v]);
-    normals[v] = length > 0.0f ? normals[v] / length : vec3(0.0f, 0.0f, 1.0f);
-  }
-  for (std::size_t s : block_sizes) {
-    report.blocks += s > 0;
-    report.largest_block = std::max(report.largest_block, s);
-  }
-  report.partition_seconds = seconds_since(stage);
-  reporter.info(name + ": " + std::to_string(report.input_triangles) + " triangles in " +
-                std::to_string(report.blocks) + " blocks of at most " + std::to_string(block_triangles) + " (largest " +
-                std::to_string(report.largest_block) + "), " + std::to_string(report.cut_vertices) + " cut vertices");
-
-  // 3. Build block by block, appending clusters to the package.
-  stage = Clock::now();
-  streaming::PackageLayout layout;
-  layout.bounds = table.bounds;
-  layout.lod_count = build.lod_count;
-  layout.has_uvs = !table.uvs.empty();
-  layout.source_frame = options.frame;
-  auto writer = MeshPackageWriter::create(output, layout, options.write);
-  if (!writer) return writer.error();
-  pb_geometry::ProgressiveMesh coarsest;  // every cluster's coarsest LOD, for the CBH
-  coarsest.lod_count = build.lod_count;
-  coarsest.bounds = table.bounds;
-  coarsest.has_uvs = layout.has_uvs;
-  report.lod_triangles.assign(std::size_t(build.lod_count), 0);
-  SpillFile blocks;
-  if (!blocks.open(blocks_path, "rb")) return make_error(blocks_path.string(), "cannot be read back");
-  std::size_t built_blocks = 0;
-  for (std::uint32_t b = 0; b < partition.blocks; ++b) {
-    if (block_sizes[b] == 0) continue;
-    const std::string block_name = name + ": block " + std::to_string(b);
-    std::vector<std::uint32_t> triangles(3 * block_sizes[b]);
-    std::size_t at = 0;
-    for (const Run& run : runs[b]) {
-      if (!blocks.seek(run.offset) || !blocks.read(triangles.data() + at, 3 * std::size_t(run.triangles)))
-        return make_error(blocks_path.string(), "cannot be read back");
-      at += 3 * std::size_t(run.triangles);
-    }
-    BlockMesh block = block_mesh(triangles, table, tag);
-    std::vector<std::uint32_t>().swap(triangles);
-    report.repaired.duplicate_triangles += block.repaired.duplicate_triangles;
-    report.repaired.split_vertices += block.repaired.split_vertices;
-    report.repaired.detached_triangles += block.repaired.detached_triangles;
-    pb_geometry::BuildOptions block_options = build;
-    block_options.locked_vertices = block.locked;
-    Reporter block_reporter;
-    block_reporter.log = reporter.log;
-    const float done = float(built_blocks), total = float(report.blocks);
-    if (reporter.progress)
-      block_reporter.progress = [&reporter, done, total](std::string_view stage_name, float fraction) {
-        if (stage_name == "simplifying") reporter.report("building blocks", (done + fraction) / total);
-      };
-    auto pm = pb_geometry::build_progressive_mesh(block.mesh, block_options, block_reporter);
-    if (!pm) return make_error(block_name, pm.error().message);
-    const std::size_t block_triangle_count = block.mesh.triangle_count();
-    block.mesh = Mesh{};
-    // One normal for a cut vertex on both sides of the cut, at every LOD: the whole
-    // input's. Survivors keep their positions, so the cut vertices are found by them.
-    std::unordered_map<PositionKey, vec3, PositionHash> cut_normals;
-    for (std::uint32_t v : block.locked)
-      cut_normals.emplace(position_key(table.positions[block.globals[v]]), normals[block.globals[v]]);
-    for (pb_geometry::Cluster& cluster : pm->clusters)
-      for (pb_geometry::ClusterLod& lod : cluster.lods)
-        for (auto* buffer : {&lod.fine, &lod.coarse})
-          for (pb_geometry::PbVertex& vertex : *buffer)
-            if (auto it = cut_normals.find(position_key(vertex.position)); it != cut_normals.end())
-              vertex.normal = it->second;
-    for (pb_geometry::Cluster& cluster : pm->clusters) {
-      if (auto added = writer->add_cluster(cluster); !added) return added.error();
-      for (std::size_t l = 0; l < cluster.lods.size(); ++l)
-        report.lod_triangles[l] += cluster.lods[l].indices.size() / 3;
-      pb_geometry::Cluster& kept_cluster = coarsest.clusters.emplace_back();
-      kept_cluster.bounds = cluster.bounds;
-      kept_cluster.lods.resize(cluster.lods.size());
-      kept_cluster.lods.back() = std::move(cluster.lods.back());
-      coarsest.max_cluster_radius = std::max(coarsest.max_cluster_radius, cluster.bounds.radius);
-    }
-    ++built_blocks;
-    reporter.info(block_name + ": " + std::to_string(block_triangle_count) + " triangles, " +
-                  std::to_string(block.locked.size()) + " locked, " + std::to_string(pm->clusters.size()) +
-                  " clusters");
-    reporter.report("building blocks", float(built_blocks) / total);
-  }
-  blocks.close();
-  report.build_seconds = seconds_since(stage);
-  if (report.repaired.total() > 0) reporter.warn(name + ": " + describe(report.repaired));
-
-  // 4. Finish: the CBH over the coarsest LODs, then the meta chunk and the TOC.
-  stage = Clock::now();
-  reporter.report("finishing", 0.0f);
-  auto coarse = cbh::build_coarse_buffer(coarsest);
-  if (!coarse) return make_error(name, coarse.error().message);
-  auto written = writer->finish(*coarse);
-  if (!written) return written.error();
-  reporter.report("finishing", 1.0f);
-  report.clusters = coarsest.clusters.size();
-  report.max_cluster_radius = coarsest.max_cluster_radius;
-  report.package = *written;
-  report.finish_seconds = seconds_since(stage);
-  report.total_seconds = seconds_since(start);
-  report.peak_memory_bytes = peak_resident_bytes();
-  return report;
+  OutOfCoreOptions plan_options = options;
+  plan_options.temp_directory.clear();
+  auto planned = plan_cells(input, temp->path(), plan_options, reporter);
+  if (!planned) return planned.error();
+  auto plan = read_plan_file(temp->path());
+  if (!plan) return plan.error();
+  // As many jobs at once as the budget holds cells of the largest size.
+  const Clock::time_point cells_start = Clock::now();
+  const auto fit = std::uint64_t(options.max_memory_bytes / cell_bytes(planned->largest_cell));
+  const int jobs = int(std::clamp<std::uint64_t>(fit, 1, std::uint64_t(options.jobs)));
+  if (jobs < options.jobs && planned->cells > 1)
+    reporter.warn(input.string() + ": " + std::to_string(options.jobs) + " jobs: a budget of " +
+                  std::to_string(options.max_memory_bytes >> 20) + " MB holds " + std::to_string(jobs) + " cells of " +
+                  std::to_string(planned->largest_cell) + " triangles at once; " + std::to_string(jobs) + " jobs");
+  const int threads =
+      options.build.threads > 0 ? options.build.threads : std::max(1, int(std::thread::hardware_concurrency()) / jobs);
+  std::uint64_t cells_peak = 0;
+  auto cells = run_cells(temp->path(), *plan, jobs, threads, reporter, cells_peak);
+  if (!cells) return cells.error();
+  const double cells_seconds = seconds_since(cells_start);
+  auto merged = merge_cells(temp->path(), output, reporter);
+  if (!merged) return merged.error();
+  merged->jobs = jobs;
+  merged->cells_seconds = cells_seconds;
+  merged->total_seconds = seconds_since(start);
+  merged->peak_memory_bytes = std::max({planned->peak_memory_bytes, cells_peak, merged->peak_memory_bytes});
+  return merged;
 }
 
 }  // namespace ictinus::pipeline

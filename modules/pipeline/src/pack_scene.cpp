@@ -69,6 +69,7 @@ Result<PackReport> pack_out_of_core_scene(const std::filesystem::path& input, co
                                           const PackOptions& options, const Reporter& reporter) {
   OutOfCoreOptions ooc;
   ooc.max_memory_bytes = options.max_memory_bytes;
+  ooc.jobs = options.jobs;
   ooc.build = options.build;
   ooc.write.quantize = options.quantize;
   ooc.frame = options.frame;
@@ -77,8 +78,8 @@ Result<PackReport> pack_out_of_core_scene(const std::filesystem::path& input, co
   if (!packed) return packed.error();
   PackReport report;
   report.out_of_core = true;
-  report.input_vertices = packed->input_vertices;
-  report.input_triangles = packed->input_triangles;
+  report.input_vertices = packed->plan.input_vertices;
+  report.input_triangles = packed->plan.input_triangles;
   report.repaired = packed->repaired;
   report.clusters = packed->clusters;
   report.lod_count = options.build.lod_count;
@@ -105,7 +106,7 @@ Result<PackReport> pack_scene(const std::filesystem::path& input, const std::fil
       if (report) report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       return report;
     }
-    reporter.warn(subject + ": out of core streams PLY only; loaded in core");
+    reporter.warn(subject + ": not a format the out-of-core pack streams (.ply .obj .off .gltf .glb); loaded in core");
   }
 
   // 1. load

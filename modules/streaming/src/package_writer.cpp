@@ -210,6 +210,60 @@ Result<std::uint32_t> PackageWriter::add_cluster(const ClusterChunks& cluster) {
   return id;
 }
 
+Result<std::uint32_t> PackageWriter::add_stored_cluster(const Package& source, std::uint32_t cluster) {
+  State& s = *state_;
+  const auto id = static_cast<std::uint32_t>(s.clusters.size());
+  const PackageInfo& from = source.info();
+  const std::string name = source.path().string();
+  if (s.finished) return make_error(s.path.string(), "add_stored_cluster after finish");
+  if (id == kNoCluster) return make_error(s.path.string(), "too many clusters");
+  if (cluster >= from.clusters.size())
+    return make_error(
+        name, "has no cluster " + std::to_string(cluster) + " (" + std::to_string(from.clusters.size()) + " clusters)");
+  if (from.lod_count != s.layout.lod_count || from.has_uvs != s.layout.has_uvs ||
+      from.bounds.min != s.layout.bounds.min || from.bounds.max != s.layout.bounds.max)
+    return make_error(name, "was packed with another layout (LOD count, bounds or UVs) than " + s.path.string());
+  const ClusterInfo& info = from.clusters[cluster];
+  const bool textured = info.texture_size > 0;
+  if (s.ambient >= 0 && int(from.has_ambient) != s.ambient)
+    return make_error(name, std::string(from.has_ambient ? "has" : "has no") + " ambient stream, unlike cluster 0");
+  if (s.textures >= 0 && int(textured) != s.textures)
+    return make_error(name, std::string(textured ? "has" : "has no") + " textures, unlike cluster 0");
+  if (textured && s.occlusion_channels >= 0 && from.occlusion_channels != s.occlusion_channels)
+    return make_error(name, "has " + std::to_string(from.occlusion_channels) + " occlusion channels, cluster 0 " +
+                                std::to_string(s.occlusion_channels));
+  s.ambient = from.has_ambient ? 1 : 0;
+  s.textures = textured ? 1 : 0;
+  if (textured) s.occlusion_channels = from.occlusion_channels;
+  // In add_cluster's order, so a package gathered from parts is laid out as one written whole.
+  std::vector<ChunkKind> kinds = {ChunkKind::kIndices, ChunkKind::kFineVertices, ChunkKind::kCoarseVertices,
+                                  ChunkKind::kParents};
+  if (from.has_ambient) kinds.insert(kinds.end(), {ChunkKind::kAmbient, ChunkKind::kAmbientCoarse});
+  if (textured) kinds.push_back(ChunkKind::kTexture);
+  if (textured && from.occlusion_channels > 0) kinds.push_back(ChunkKind::kTextureOcclusion);
+  std::vector<std::byte> stored;
+  for (int lod = 0; lod < s.layout.lod_count; ++lod)
+    for (ChunkKind kind : kinds) {
+      const ChunkEntry* entry = source.find(cluster, lod, kind);
+      if (!entry)
+        return make_error(name, "cluster " + std::to_string(cluster) + " LOD " + std::to_string(lod) + " has no " +
+                                    to_string(kind) + " chunk");
+      if (auto read = source.read_stored(*entry, stored); !read) return read.error();
+      ChunkEntry e = *entry;
+      e.cluster = id;
+      e.offset = s.offset;
+      s.out.write(reinterpret_cast<const char*>(stored.data()), static_cast<std::streamsize>(stored.size()));
+      if (!s.out) return make_error(s.path.string(), "write failed (disk full?)");
+      s.offset += stored.size();
+      s.report.raw_bytes += e.raw_bytes;
+      s.report.bytes_per_kind[static_cast<int>(kind)] += stored.size();
+      s.toc.push_back(e);
+    }
+  s.max_radius = std::max(s.max_radius, info.bounds.radius);
+  s.clusters.push_back(info);
+  return id;
+}
+
 Result<WriteReport> PackageWriter::finish(std::span<const std::byte> cbh, std::span<const std::byte> atlas,
                                           int atlas_size) {
   State& s = *state_;
