@@ -26,12 +26,11 @@ gtest_discover_tests(test_slurm TEST_PREFIX slurm. DISCOVERY_TIMEOUT 60 PROPERTI
   FIXTURES_REQUIRED slurm_cluster ENVIRONMENT "${slurm_environment}" TIMEOUT 300)
 
 # The real thing: a generated Parthenon packed locally (--jobs 2) and through the
-# cluster (--slurm) must give byte-identical packages. DISABLED until ictinus-pack
-# has its plan / cell / merge subcommands and --slurm (tools/ictinus-pack/main.cpp).
+# cluster (--slurm) must give byte-identical packages.
 if(TARGET ictinus-pack AND TARGET ictinus-scene)
   add_test(NAME slurm.pack_matches_local
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_pack_test.sh $<TARGET_FILE:ictinus-pack>
             $<TARGET_FILE:ictinus-scene> ${CMAKE_CURRENT_BINARY_DIR}/pack)
   set_tests_properties(slurm.pack_matches_local PROPERTIES LABELS slurm FIXTURES_REQUIRED slurm_cluster
-    ENVIRONMENT "${slurm_environment}" TIMEOUT 600 DISABLED TRUE)
+    ENVIRONMENT "${slurm_environment}" TIMEOUT 600)
 endif()

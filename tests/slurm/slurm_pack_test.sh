@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # ictinus-pack --slurm gives the package the local out-of-core pack gives, byte for
-# byte: a generated Parthenon (200k triangles) packed with --jobs 2 and through a
-# one-node Slurm cluster.
+# byte: a generated Parthenon (200k triangles, in cells of 50k) packed with --jobs 2
+# and through a one-node Slurm cluster.
 #
 #   tests/slurm/slurm_pack_test.sh ICTINUS-PACK ICTINUS-SCENE DIR
 #
@@ -29,11 +29,11 @@ fi
 mesh="$dir/mesh/parthenon.ply"
 
 start=$SECONDS
-"$pack" "$mesh" -o "$dir/A.ipb" --max-memory 300 --jobs 2
+"$pack" "$mesh" -o "$dir/A.ipb" --max-memory 300 --cell-triangles 50000 --jobs 2
 echo "local (--jobs 2): $((SECONDS - start)) s"
 
 start=$SECONDS
-"$pack" "$mesh" -o "$dir/B.ipb" --max-memory 300 --slurm --work "$dir/work"
+"$pack" "$mesh" -o "$dir/B.ipb" --max-memory 300 --cell-triangles 50000 --slurm --work "$dir/work"
 echo "slurm: $((SECONDS - start)) s"
 
 cmp "$dir/A.ipb" "$dir/B.ipb"

@@ -38,6 +38,8 @@
 #include <ictinus/pipeline/pack_scene.hpp>
 #include <ictinus/streaming/package.hpp>
 
+#include "slurm.hpp"
+
 #include <CLI/CLI.hpp>
 #include <cli.hpp>
 #include <nlohmann/json.hpp>
@@ -46,6 +48,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 
@@ -285,6 +288,37 @@ int merge_main(int argc, char** argv) {
   return 0;
 }
 
+// --slurm: the plan here, the cells and the merge as Slurm jobs (slurm.hpp).
+int slurm_main(const std::string& input, const std::string& output, std::string work, const std::string& sbatch,
+               const std::string& report_path, const pipeline::PackOptions& pack) {
+  std::error_code ec;
+  const std::filesystem::path out = std::filesystem::absolute(output, ec);
+  if (work.empty()) work = (out.parent_path() / (out.stem().string() + ".work")).string();
+  if (auto bad = cli::check_output("--work", work, {input, output})) return fail(*bad);
+  pipeline::OutOfCoreOptions options;
+  options.max_memory_bytes = pack.max_memory_bytes;
+  options.cell_triangles = pack.cell_triangles;
+  options.build = pack.build;
+  options.write.quantize = pack.quantize;
+  options.frame = pack.frame;
+  const Reporter reporter = Reporter::stderr_reporter(LogLevel::kInfo, true);
+  auto planned = pipeline::plan_cells(input, work, options, reporter);
+  if (!planned) return fail(planned.error().message);
+  pack_tool::SlurmPack job;
+  job.executable = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return fail(std::string("--slurm: cannot find this executable's path: ") + ec.message());
+  job.work = std::filesystem::absolute(work, ec);
+  job.output = out;
+  job.cells = std::uint32_t(planned->cells);
+  std::istringstream words(sbatch);
+  for (std::string word; words >> word;) job.sbatch_options.push_back(word);
+  if (!report_path.empty()) job.merge_arguments = {"--report", std::filesystem::absolute(report_path, ec).string()};
+  if (auto ran = pack_tool::run_slurm_pack(job, reporter); !ran) return fail(ran.error().message);
+  std::fprintf(stderr, "%s: %zu triangles in %zu cells, built on Slurm; work folder %s (remove it when done)\n",
+               output.c_str(), planned->input_triangles, planned->cells, work.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -342,6 +376,16 @@ int main(int argc, char** argv) {
                  "pack out of core within about this many MB, all jobs together: the mesh is streamed, cut into "
                  "cells sized from MB, built cell by cell and merged; always used when given")
       ->check(CLI::Range(std::uint64_t(64), std::uint64_t(1) << 24));
+  std::size_t cell_triangles = 0;
+  app.add_option("--cell-triangles", cell_triangles, "with --max-memory: triangles per cell (0: from MB)")
+      ->check(CLI::Range(std::size_t(0), std::size_t(1) << 31));
+  bool slurm = false;
+  std::string sbatch, work;
+  app.add_flag("--slurm", slurm,
+               "with --max-memory: plan here, then build the cells as one Slurm array job and merge in a job that "
+               "depends on it (sbatch), WORK and OUT on a filesystem the nodes share (docs/scale_out.md)");
+  app.add_option("--sbatch", sbatch, "with --slurm: options given to every sbatch, e.g. \"--partition=big --mem=8G\"");
+  app.add_option("--work", work, "with --slurm: the work folder (default: OUT's folder/OUT-stem.work)");
   int jobs = 1;
   app.add_option("--jobs", jobs,
                  "with --max-memory: cells built at once, each in a process of its own (as many as MB holds; the "
@@ -365,10 +409,21 @@ int main(int argc, char** argv) {
   pack.quantize = !lossless;
   pack.max_memory_bytes = max_memory_mb << 20;
   pack.jobs = jobs;
+  pack.cell_triangles = cell_triangles;
   if (jobs > 1 && max_memory_mb == 0) return fail("--jobs: needs --max-memory (cells are an out-of-core build's)");
+  if (cell_triangles > 0 && max_memory_mb == 0) return fail("--cell-triangles: needs --max-memory");
+  if (slurm && max_memory_mb == 0) return fail("--slurm: needs --max-memory (each job's memory)");
+  if (!slurm && (!sbatch.empty() || !work.empty()))
+    return fail(!work.empty() ? "--work: needs --slurm" : "--sbatch: needs --slurm");
   if (ao_texture_rays > 0 && !textures) return fail("--ao-texture: needs --textures (it bakes into their atlas)");
   if (max_memory_mb > 0 && (textures || ambient_rays > 0))
     return fail("--max-memory: --textures and --bent-normals need the whole mesh in memory; pack without them");
+
+  if (slurm) {
+    if (textures || ambient_rays > 0)
+      return fail("--slurm: --textures and --bent-normals need the whole mesh in memory");
+    return slurm_main(input, output, work, sbatch, report_path, pack);
+  }
 
   auto packed = pipeline::pack_scene(input, output, pack, Reporter::stderr_reporter(LogLevel::kWarning, true));
   if (!packed) return fail(packed.error().message);

@@ -54,10 +54,11 @@ struct PackOptions {
   // already loaded, records it.
   SourceFrame frame;
   bool texture_package = true;  // with textures: also OUT.ipt beside the package (pb_texture's own format)
-  // Out of core within about this many bytes (a PLY; other formats are loaded in
-  // core with a warning); 0: in core. Not with textures or bent normals.
+  // Out of core within about this many bytes (out_of_core.hpp; a file it cannot
+  // stream is loaded in core with a warning); 0: in core. Not with textures or bent normals.
   std::uint64_t max_memory_bytes = 0;
-  int jobs = 1;  // out of core: cells built at once, each in a process of its own
+  int jobs = 1;                    // out of core: cells built at once, each in a process of its own
+  std::size_t cell_triangles = 0;  // out of core: triangles per cell (0: from max_memory_bytes)
 };
 
 // What a pack measured: the figures of ictinus-pack's --report.

@@ -70,6 +70,7 @@ Result<PackReport> pack_out_of_core_scene(const std::filesystem::path& input, co
   OutOfCoreOptions ooc;
   ooc.max_memory_bytes = options.max_memory_bytes;
   ooc.jobs = options.jobs;
+  ooc.cell_triangles = options.cell_triangles;
   ooc.build = options.build;
   ooc.write.quantize = options.quantize;
   ooc.frame = options.frame;
