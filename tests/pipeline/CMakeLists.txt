@@ -1,4 +1,4 @@
-ictinus_add_test(NAME pipeline SOURCES out_of_core_test.cpp pack_scene_test.cpp package_io_test.cpp
+ictinus_add_test(NAME pipeline SOURCES out_of_core_test.cpp cells_test.cpp pack_scene_test.cpp package_io_test.cpp
   LIBS ictinus::pipeline ictinus::cbh_bake ictinus::core_io)
 if(TARGET ictinus-pack AND TARGET ictinus-scene)
   target_sources(test_pipeline PRIVATE golden_package_test.cpp atomic_output_test.cpp)
