@@ -31,6 +31,8 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <compare>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -607,9 +609,17 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
   return collapses;
 }
 
-// Bitwise position order, for grouping vertices that sit at the same place.
-bool position_less(const vec3& a, const vec3& b) { return std::memcmp(&a, &b, sizeof(vec3)) < 0; }
-bool position_equal(const vec3& a, const vec3& b) { return std::memcmp(&a, &b, sizeof(vec3)) == 0; }
+// The bits of a position, for grouping vertices that sit at the same place
+// (bitwise equal) by sorting flat integer keys.
+struct PositionKey {
+  std::uint32_t x, y, z, vertex;
+  auto operator<=>(const PositionKey&) const = default;
+  bool same_place(const PositionKey& o) const { return x == o.x && y == o.y && z == o.z; }
+};
+PositionKey position_key(const vec3& p, std::uint32_t vertex) {
+  return {std::bit_cast<std::uint32_t>(p.x), std::bit_cast<std::uint32_t>(p.y), std::bit_cast<std::uint32_t>(p.z),
+          vertex};
+}
 
 // The simplifier's fans and link condition assume an oriented 2-manifold (with
 // border): every edge in at most two triangles, used once each way, the triangles
@@ -623,21 +633,13 @@ Result<void> check_manifold(const Mesh& mesh) {
       return make_error("mesh", "triangle " + std::to_string(t) + " repeats vertex " +
                                     std::to_string(i[0] == i[1] || i[0] == i[2] ? i[0] : i[1]));
   }
-  const MeshTopology topology = analyze_topology(mesh);
-  auto edge_name = [](const std::array<std::uint32_t, 2>& e) {
-    return std::to_string(e[0]) + "-" + std::to_string(e[1]);
-  };
-  if (topology.non_manifold_edges)
-    return make_error("mesh", std::to_string(topology.non_manifold_edges) + " non-manifold edges (first at vertices " +
-                                  edge_name(topology.first_non_manifold_edge) + ")");
-  if (topology.inconsistent_edges)
-    return make_error("mesh", std::to_string(topology.inconsistent_edges) +
-                                  " edges with inconsistently oriented triangles (first at vertices " +
-                                  edge_name(topology.first_inconsistent_edge) + ")");
-
-  // Non-manifold vertices: the triangles around a vertex must form one fan. Each
-  // triangle (v, a, b) links a -> b; with unique directed edges a fan is one chain
-  // or one cycle of these links.
+  // Each triangle (v, a, b) links a -> b at v: it uses the edges v -> a and b -> v.
+  // An edge is in at most two triangles, once each way, exactly when at every
+  // vertex no two links start at the same vertex and no two end at the same one
+  // (three uses of an edge put two the same way). That per-vertex test, on the
+  // links the fan walk below sorts anyway, replaces a global sort of all edge
+  // uses; only a mesh that fails it pays for analyze_topology, whose counts and
+  // first edges make the message.
   const std::size_t vertices = mesh.vertex_count();
   std::vector<std::uint32_t> start(vertices + 1, 0);
   for (std::uint32_t i : mesh.indices) ++start[i + 1];
@@ -647,33 +649,52 @@ Result<void> check_manifold(const Mesh& mesh) {
   for (std::size_t t = 0; t < triangles; ++t)
     for (int k = 0; k < 3; ++k)
       links[fill[mesh.indices[3 * t + k]]++] = {mesh.indices[3 * t + (k + 1) % 3], mesh.indices[3 * t + (k + 2) % 3]};
+  fill = {};
+  bool bad_edges = false;
   std::size_t bad = 0;
   std::uint32_t first_bad = 0;
-  for (std::size_t v = 0; v < vertices; ++v) {
+  std::vector<std::uint32_t> ends;
+  for (std::size_t v = 0; v < vertices && !bad_edges; ++v) {
     auto begin = links.begin() + start[v], end = links.begin() + start[v + 1];
     const std::size_t fan = std::size_t(end - begin);
     if (fan == 0) continue;
     std::sort(begin, end);
+    ends.clear();
+    for (auto it = begin; it != end; ++it) ends.push_back(it->second);
+    std::sort(ends.begin(), ends.end());
+    for (auto it = begin + 1; it != end; ++it) bad_edges |= it->first == (it - 1)->first;
+    bad_edges |= std::adjacent_find(ends.begin(), ends.end()) != ends.end();
+    if (bad_edges) break;
     auto next_of = [&](std::uint32_t a) -> const std::pair<std::uint32_t, std::uint32_t>* {
       auto it = std::lower_bound(begin, end, std::make_pair(a, 0u));
       return it != end && it->first == a ? &*it : nullptr;
     };
     // Start where no link ends (a chain's head), else anywhere (a cycle).
     std::uint32_t head = begin->first;
-    for (auto it = begin; it != end; ++it) {
-      bool has_predecessor = false;
-      for (auto jt = begin; jt != end && !has_predecessor; ++jt) has_predecessor = jt->second == it->first;
-      if (!has_predecessor) {
+    for (auto it = begin; it != end; ++it)
+      if (!std::binary_search(ends.begin(), ends.end(), it->first)) {
         head = it->first;
         break;
       }
-    }
     std::size_t walked = 0;
     for (const auto* link = next_of(head); link && walked <= fan; link = next_of(link->second)) {
       ++walked;
       if (link->second == head) break;
     }
     if (walked != fan && bad++ == 0) first_bad = static_cast<std::uint32_t>(v);
+  }
+  if (bad_edges) {
+    const MeshTopology topology = analyze_topology(mesh);
+    auto edge_name = [](const std::array<std::uint32_t, 2>& e) {
+      return std::to_string(e[0]) + "-" + std::to_string(e[1]);
+    };
+    if (topology.non_manifold_edges)
+      return make_error("mesh", std::to_string(topology.non_manifold_edges) +
+                                    " non-manifold edges (first at vertices " +
+                                    edge_name(topology.first_non_manifold_edge) + ")");
+    return make_error("mesh", std::to_string(topology.inconsistent_edges) +
+                                  " edges with inconsistently oriented triangles (first at vertices " +
+                                  edge_name(topology.first_inconsistent_edge) + ")");
   }
   if (bad)
     return make_error("mesh", std::to_string(bad) + " non-manifold vertices (first: vertex " +
@@ -724,32 +745,49 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
   // Vertices at one position (UV seams): one normal for all, and none may collapse,
   // because the two sides of a seam are separate borders that would otherwise be
   // simplified differently and open a crack.
-  std::vector<std::uint32_t> order(vertices);
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return position_less(mesh.positions[a], mesh.positions[b]) ||
-           (position_equal(mesh.positions[a], mesh.positions[b]) && a < b);
-  });
+  std::vector<PositionKey> order(vertices);
+  for (std::uint32_t v = 0; v < vertices; ++v) order[v] = position_key(mesh.positions[v], v);
+  std::sort(order.begin(), order.end());
   s.pinned.assign(vertices, 0);
   s.position_group.assign(vertices, 0);
   for (std::size_t i = 0; i < vertices;) {
     std::size_t j = i;
-    while (j < vertices && position_equal(mesh.positions[order[j]], mesh.positions[order[i]])) ++j;
+    while (j < vertices && order[j].same_place(order[i])) ++j;
+    // The group's smallest vertex id stands for it (the sort breaks ties by id).
     for (std::size_t k = i; k < j; ++k) {
-      s.position_group[order[k]] = order[i];
-      s.pinned[order[k]] = j - i > 1;
+      s.position_group[order[k].vertex] = order[i].vertex;
+      s.pinned[order[k].vertex] = j - i > 1;
     }
     i = j;
   }
+
+  // Border edges: a -> b of triangle (a, b, c) where no triangle holds b -> a, as
+  // triangle * 3 + corner of a, in triangle order (the border planes below are
+  // summed in this order). On a manifold fan a vertex has at most one border edge
+  // out (border_next) and one in (border_prev).
+  std::vector<std::uint32_t> border_edges;
+  std::vector<std::uint32_t> border_next(vertices, kNone), border_prev(vertices, kNone);
+  for (std::size_t t = 0; t < triangles; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = mesh.indices[3 * t + k], b = mesh.indices[3 * t + (k + 1) % 3];
+      bool across = false;
+      for (std::uint32_t g : s.faces.of(b)) {
+        const std::uint32_t* i = &mesh.indices[3 * g];
+        across = across || (i[0] == b && i[1] == a) || (i[1] == b && i[2] == a) || (i[2] == b && i[0] == a);
+      }
+      if (across) continue;
+      border_edges.push_back(static_cast<std::uint32_t>(3 * t + k));
+      border_next[a] = b;
+      border_prev[b] = a;
+    }
 
   // Border corners: where the outline turns sharply, the border vertex stays. The
   // outline runs against the faces' orientation: prev -> b -> next.
   std::vector<std::uint8_t> sharp(vertices, 0);
   for (std::uint32_t b = 0; b < vertices; ++b) {
-    analyse_vertex(s, b, s.ring);
-    if (s.ring.border_next == kNone || s.ring.border_prev == kNone) continue;
-    const vec3 in = mesh.positions[b] - mesh.positions[s.ring.border_next];
-    const vec3 out = mesh.positions[s.ring.border_prev] - mesh.positions[b];
+    if (border_next[b] == kNone || border_prev[b] == kNone) continue;
+    const vec3 in = mesh.positions[b] - mesh.positions[border_next[b]];
+    const vec3 out = mesh.positions[border_prev[b]] - mesh.positions[b];
     const float lengths = glm::length(in) * glm::length(out);
     if (!(lengths > 0.0f) || glm::dot(in, out) < kBorderCornerCos * lengths) sharp[b] = 1;
   }
@@ -789,28 +827,21 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
     const Quadric q = Quadric::plane(n, -glm::dot(n, a), 0.5 * length);
     for (int k = 0; k < 3; ++k) s.quadrics[i[k]] += q;
   }
-  // A border edge a -> b of triangle (a, b, c): no triangle holds b -> a.
-  for (std::size_t t = 0; t < triangles; ++t)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = mesh.indices[3 * t + k], b = mesh.indices[3 * t + (k + 1) % 3];
-      const std::uint32_t c = mesh.indices[3 * t + (k + 2) % 3];
-      bool across = false;
-      for (std::uint32_t g : s.faces.of(b)) {
-        const std::uint32_t* i = &mesh.indices[3 * g];
-        across = across || (i[0] == b && i[1] == a) || (i[1] == b && i[2] == a) || (i[2] == b && i[0] == a);
-      }
-      if (across) continue;
-      const glm::dvec3 pa(mesh.positions[a]), pb(mesh.positions[b]), pc(mesh.positions[c]);
-      const glm::dvec3 edge = pb - pa;
-      const glm::dvec3 face_normal = glm::cross(edge, pc - pa);
-      const glm::dvec3 n = glm::cross(edge, face_normal);
-      const double length = glm::length(n);
-      if (!(length > 0.0)) continue;
-      const Quadric q =
-          Quadric::plane(n / length, -glm::dot(n / length, pa), kBorderPlaneWeight * glm::dot(edge, edge));
-      s.quadrics[a] += q;
-      s.quadrics[b] += q;
-    }
+  for (const std::uint32_t corner : border_edges) {
+    const std::size_t t = corner / 3;
+    const int k = int(corner % 3);
+    const std::uint32_t a = mesh.indices[3 * t + k], b = mesh.indices[3 * t + (k + 1) % 3];
+    const std::uint32_t c = mesh.indices[3 * t + (k + 2) % 3];
+    const glm::dvec3 pa(mesh.positions[a]), pb(mesh.positions[b]), pc(mesh.positions[c]);
+    const glm::dvec3 edge = pb - pa;
+    const glm::dvec3 face_normal = glm::cross(edge, pc - pa);
+    const glm::dvec3 n = glm::cross(edge, face_normal);
+    const double length = glm::length(n);
+    if (!(length > 0.0)) continue;
+    const Quadric q = Quadric::plane(n / length, -glm::dot(n / length, pa), kBorderPlaneWeight * glm::dot(edge, edge));
+    s.quadrics[a] += q;
+    s.quadrics[b] += q;
+  }
   s.self_error.resize(vertices);
   for (std::size_t v = 0; v < vertices; ++v) s.self_error[v] = s.quadrics[v].error(mesh.positions[v]);
   return std::unique_ptr<Simplifier>(new Simplifier(std::move(impl)));
