@@ -104,48 +104,56 @@ struct ClusterSet {
 class FaceLists {
  public:
   void build(std::size_t vertices, const std::vector<std::uint32_t>& indices) {
-    begin_.assign(vertices, 0);
-    size_.assign(vertices, 0);
-    capacity_.assign(vertices, 0);
-    for (std::uint32_t i : indices) ++capacity_[i];
+    lists_.assign(vertices, List{});
+    for (std::uint32_t i : indices) ++lists_[i].capacity;
     std::uint32_t offset = 0;
-    for (std::size_t v = 0; v < vertices; ++v) {
-      begin_[v] = offset;
-      offset += capacity_[v];
+    for (List& l : lists_) {
+      l.begin = offset;
+      offset += l.capacity;
     }
     pool_.assign(offset, 0);
     for (std::size_t i = 0; i < indices.size(); ++i) {
-      const std::uint32_t v = indices[i];
-      pool_[begin_[v] + size_[v]++] = static_cast<std::uint32_t>(i / 3);
+      List& l = lists_[indices[i]];
+      pool_[l.begin + l.size++] = static_cast<std::uint32_t>(i / 3);
     }
   }
-  std::span<const std::uint32_t> of(std::uint32_t v) const { return {pool_.data() + begin_[v], size_[v]}; }
-  std::uint32_t count(std::uint32_t v) const { return size_[v]; }
+  std::span<const std::uint32_t> of(std::uint32_t v) const {
+    const List& l = lists_[v];
+    return {pool_.data() + l.begin, l.size};
+  }
+  std::uint32_t count(std::uint32_t v) const { return lists_[v].size; }
   // Keeps the order of the others (results must not depend on anything but the input).
   void remove(std::uint32_t v, std::uint32_t t) {
-    std::uint32_t* list = pool_.data() + begin_[v];
-    std::uint32_t* end = list + size_[v];
+    List& l = lists_[v];
+    std::uint32_t* list = pool_.data() + l.begin;
+    std::uint32_t* end = list + l.size;
     std::uint32_t* it = std::find(list, end, t);
     if (it == end) return;
     std::copy(it + 1, end, it);
-    --size_[v];
+    --l.size;
   }
   void append(std::uint32_t v, std::span<const std::uint32_t> triangles) {
-    const std::uint32_t needed = size_[v] + static_cast<std::uint32_t>(triangles.size());
-    if (needed > capacity_[v]) {
+    List& l = lists_[v];
+    const std::uint32_t needed = l.size + static_cast<std::uint32_t>(triangles.size());
+    if (needed > l.capacity) {
       const std::uint32_t moved_to = static_cast<std::uint32_t>(pool_.size());
-      capacity_[v] = 2 * needed;
-      pool_.resize(pool_.size() + capacity_[v]);
-      std::copy_n(pool_.begin() + begin_[v], size_[v], pool_.begin() + moved_to);
-      begin_[v] = moved_to;
+      l.capacity = 2 * needed;
+      pool_.resize(pool_.size() + l.capacity);
+      std::copy_n(pool_.begin() + l.begin, l.size, pool_.begin() + moved_to);
+      l.begin = moved_to;
     }
-    std::copy(triangles.begin(), triangles.end(), pool_.begin() + begin_[v] + size_[v]);
-    size_[v] = needed;
+    std::copy(triangles.begin(), triangles.end(), pool_.begin() + l.begin + l.size);
+    l.size = needed;
   }
-  void clear(std::uint32_t v) { size_[v] = 0; }
+  void clear(std::uint32_t v) { lists_[v].size = 0; }
 
  private:
-  std::vector<std::uint32_t> begin_, size_, capacity_, pool_;
+  // A list's place, length and room side by side: one cache line read per lookup.
+  struct List {
+    std::uint32_t begin = 0, size = 0, capacity = 0;
+  };
+  std::vector<List> lists_;
+  std::vector<std::uint32_t> pool_;
 };
 
 // One triangle of a vertex u's fan, seen from u: (u, next, prev) counter-clockwise.
@@ -172,6 +180,7 @@ struct Ring {
 // naming). Either face is kNone on the mesh border.
 struct Edge {
   std::uint32_t v = kNone, fl = kNone, fr = kNone, vl = kNone, vr = kNone;
+  std::uint32_t cl = kNone, cr = kNone;  // the clusters of fl and fr
 };
 
 // A heap entry: a lower bound of the cost of u's cheapest collapse. Only the entry
@@ -231,7 +240,7 @@ vec2 corner_uv(const DecimationState& s, std::uint32_t t, std::uint32_t w) {
 // corner in fl or fr, whichever is in f's cluster (u's clusters are those of fl and
 // fr: collapse_allowed moves a boundary vertex only along its boundary).
 vec2 target_uv(const DecimationState& s, const Edge& e, std::uint32_t cluster) {
-  if (e.fl != kNone && cluster_of(s, e.fl) == cluster) return corner_uv(s, e.fl, e.v);
+  if (e.fl != kNone && e.cl == cluster) return corner_uv(s, e.fl, e.v);
   return corner_uv(s, e.fr != kNone ? e.fr : e.fl, e.v);
 }
 
@@ -329,8 +338,8 @@ Edge edge_to(const Ring& r, std::uint32_t v) {
   Edge e;
   e.v = v;
   for (const FanTriangle& f : r.fan) {
-    if (f.next == v) e.fl = f.triangle, e.vl = f.prev;
-    if (f.prev == v) e.fr = f.triangle, e.vr = f.next;
+    if (f.next == v) e.fl = f.triangle, e.vl = f.prev, e.cl = f.cluster;
+    if (f.prev == v) e.fr = f.triangle, e.vr = f.next, e.cr = f.cluster;
   }
   return e;
 }
@@ -341,6 +350,22 @@ bool has_face_in(const DecimationState& s, std::uint32_t w, std::uint32_t cluste
   for (std::uint32_t t : s.faces.of(w))
     if (t != skip_a && t != skip_b && cluster_of(s, t) == cluster) return true;
   return false;
+}
+
+// Does a triangle of u's fan other than `skip` hold w and lie in `cluster`? Such a
+// triangle is one of w's faces, so this answers has_face_in from the fan at hand
+// in the usual case, without reading w's faces.
+bool fan_has_face_in(const Ring& r, std::uint32_t w, std::uint32_t cluster, std::uint32_t skip) {
+  for (const FanTriangle& f : r.fan)
+    if (f.triangle != skip && (f.next == w || f.prev == w) && f.cluster == cluster) return true;
+  return false;
+}
+
+// How many triangles of u's fan hold w: faces_on_edge(w, u), from the fan.
+int fan_faces_on_edge(const Ring& r, std::uint32_t w) {
+  int n = 0;
+  for (const FanTriangle& f : r.fan) n += f.next == w || f.prev == w;
+  return n;
 }
 
 // How many live triangles hold both a and b (1: a border edge).
@@ -363,8 +388,9 @@ int faces_on_edge(const DecimationState& s, std::uint32_t a, std::uint32_t b) {
 bool topology_ok(const DecimationState& s, std::uint32_t u, const Ring& r, const Edge& e) {
   if (r.fan.size() < 2) return false;
   if (e.vl != kNone && e.vl == e.vr) return false;
-  if (e.fl != kNone && faces_on_edge(s, e.vl, e.v) == 1 && faces_on_edge(s, e.vl, u) == 1) return false;
-  if (e.fr != kNone && faces_on_edge(s, e.vr, e.v) == 1 && faces_on_edge(s, e.vr, u) == 1) return false;
+  // u's side from the fan first: inside the mesh it is 2 and v's side is not read.
+  if (e.fl != kNone && fan_faces_on_edge(r, e.vl) == 1 && faces_on_edge(s, e.vl, e.v) == 1) return false;
+  if (e.fr != kNone && fan_faces_on_edge(r, e.vr) == 1 && faces_on_edge(s, e.vr, e.v) == 1) return false;
   for (const std::uint32_t t : s.faces.of(e.v)) {
     const std::uint32_t* i = &s.indices[4 * t];
     for (int k = 0; k < 3; ++k) {
@@ -398,7 +424,7 @@ bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, 
       if (s.boundary_phase) return false;  // free, but not while boundaries go first
       break;
     case VertexKind::ClusterBoundary:
-      if (edge_on_border || cluster_of(s, e.fl) == cluster_of(s, e.fr)) return false;
+      if (edge_on_border || e.cl == e.cr) return false;
       break;
     case VertexKind::MeshBorder:
       if (!edge_on_border) return false;
@@ -415,8 +441,8 @@ bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, 
   for (int i = 0; i < r.clusters.size; ++i)
     if (surviving[i] == 0 && !has_face_in(s, e.v, r.clusters.ids[i], e.fl, e.fr)) return false;
   // vl and vr lose fl and fr: each must keep a face of that face's cluster.
-  if (e.fl != kNone && !has_face_in(s, e.vl, cluster_of(s, e.fl), e.fl, e.fl)) return false;
-  if (e.fr != kNone && !has_face_in(s, e.vr, cluster_of(s, e.fr), e.fr, e.fr)) return false;
+  if (e.fl != kNone && !fan_has_face_in(r, e.vl, e.cl, e.fl) && !has_face_in(s, e.vl, e.cl, e.fl, e.fl)) return false;
+  if (e.fr != kNone && !fan_has_face_in(r, e.vr, e.cr, e.fr) && !has_face_in(s, e.vr, e.cr, e.fr, e.fr)) return false;
   if (!topology_ok(s, u, r, e)) return false;
 
   const std::vector<vec3>& p = *s.positions;
@@ -462,12 +488,16 @@ bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, 
   return true;
 }
 
-// The edges u may collapse along by its kind, each with its cost, cheapest first
+// The edges u may collapse along by its kind, each with its cost, the cheapest first
 // (in s.options; u analysed in s.ring). The cost of u -> v is the error of v's
 // position under the sum of both quadrics (Garland & Heckbert 1997 §4, subset
 // placement). Only the direction rules are applied here: the rest of
 // collapse_allowed is left to the moment the heap offers the collapse, since most
 // entries are superseded before that.
+//
+// The options are left unsorted but for the cheapest, which is moved to the front:
+// most callers need only that one, and the heap's pop usually takes it; it sorts
+// the rest (sort_options) only when the cheapest is not allowed.
 bool collapse_options(DecimationState& s, std::uint32_t u, bool check_targets = true) {
   Ring& r = s.ring;
   analyse_vertex(s, u, r);
@@ -475,8 +505,9 @@ bool collapse_options(DecimationState& s, std::uint32_t u, bool check_targets = 
   if (r.kind == VertexKind::Fixed || (s.boundary_phase && r.kind == VertexKind::Interior)) return false;
   if (check_targets && !above_targets(s, r)) return false;
   const std::vector<vec3>& p = *s.positions;
+  const Quadric q = s.quadrics[u];  // a local copy: the options' stores cannot alias it
   auto add = [&](std::uint32_t v) {
-    const double error = s.quadrics[u].error(p[v]) + s.self_error[v];
+    const double error = q.error(p[v]) + s.self_error[v];
     s.options.emplace_back(static_cast<float>(std::max(error, 0.0)), v);
   };
   if (r.kind == VertexKind::MeshBorder) {
@@ -488,9 +519,14 @@ bool collapse_options(DecimationState& s, std::uint32_t u, bool check_targets = 
   } else {
     for (std::uint32_t v : r.neighbours) add(v);
   }
-  std::sort(s.options.begin(), s.options.end());
-  return !s.options.empty();
+  if (s.options.empty()) return false;
+  std::iter_swap(s.options.begin(), std::min_element(s.options.begin(), s.options.end()));
+  return true;
 }
+
+// The options after the cheapest in cost order (cost, then vertex id: a total order,
+// since the neighbours are unique).
+void sort_options(DecimationState& s) { std::sort(s.options.begin() + 1, s.options.end()); }
 
 // After u's ring changed: a new entry if u may now collapse more cheaply than its
 // entry says (a costlier or impossible collapse is found out when it pops).
@@ -569,7 +605,9 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
     bool found = false;
     Edge e;
     float error = 0.0f;
-    for (const auto& [option_error, v] : s.options) {
+    for (std::size_t i = 0; i < s.options.size(); ++i) {
+      if (i == 1) sort_options(s);
+      const auto [option_error, v] = s.options[i];
       e = edge_to(r, v);
       if (collapse_allowed(s, c.u, r, e)) {
         found = true;
