@@ -28,8 +28,6 @@ macro(ictinus_find_dependency key)
     set(_ictinus_found_${key} TRUE)
     if("${key}" STREQUAL "glm")  # core: vector math
       _ictinus_find(glm)
-    elseif("${key}" STREQUAL "OpenMesh")  # core_io: PLY, OBJ, OFF readers
-      _ictinus_find(OpenMesh)
     elseif("${key}" STREQUAL "TinyGLTF")  # core_io: glTF 2.0
       _ictinus_find(TinyGLTF)
     elseif("${key}" STREQUAL "OpenEXR")  # core_io: EXR images
@@ -59,7 +57,7 @@ endmacro()
 # The build finds every package once, at the top level, so every folder sees the
 # same imported targets.
 if(NOT CMAKE_FIND_PACKAGE_NAME)
-  foreach(_ictinus_key IN ITEMS glm OpenMesh TinyGLTF OpenEXR OpenCV meshoptimizer Eigen3 zstd embree nlohmann_json epoxy glfw3)
+  foreach(_ictinus_key IN ITEMS glm TinyGLTF OpenEXR OpenCV meshoptimizer Eigen3 zstd embree nlohmann_json epoxy glfw3)
     ictinus_find_dependency(${_ictinus_key})
   endforeach()
 endif()

@@ -24,7 +24,7 @@ done
 packages=(
   build-essential cmake ninja-build pkg-config git          # toolchain
   libglm-dev                                                 # math
-  libopenmesh-dev libtinygltf-dev nlohmann-json3-dev         # mesh IO, JSON
+  libtinygltf-dev nlohmann-json3-dev                         # glTF IO, JSON (reports, job lists)
   libmeshoptimizer-dev                                       # vertex-cache order (pb_geometry)
   libeigen3-dev                                              # sparse solvers (pb_texture charts)
   libembree-dev                                              # ray casts (shlight AO, bent normals)

@@ -13,6 +13,8 @@ set(bad_options
   "viewer|--units|furlong|"
   "ictinus-pack|--cluster-triangles|0|x.ply,-o,x.ipb" "ictinus-pack|--max-memory|10|x.ply,-o,x.ipb"
   "ictinus-pack|--up|w|x.ply,-o,x.ipb" "ictinus-pack|--units|-1|x.ply,-o,x.ipb"
+  "ictinus-pack|--jobs|0|x.ply,-o,x.ipb,--max-memory,100" "ictinus-pack|--max-memory|20|plan,x.ply,-o,w"
+  "ictinus-pack|--cell-triangles|-5|plan,x.ply,-o,w" "ictinus-pack|--threads|-1|cell,w,0"
   "ictinus-sky|--latitude|nan|generate,-o,sky" "ictinus-sky|--turbidity|20|generate,-o,sky"
   "ictinus-sky|--time|nan|decode,x.isky,-o,x.exr" "ictinus-sky|--size|100000|encode,f.exr,-o,x.isky"
   "ictinus-scene|--triangles|10|parthenon,-q,-o,scene")

@@ -1,7 +1,7 @@
-// ictinus/core/mesh_io.hpp: the readers and writers of Mesh: PLY through core's
-// parser (ply.hpp), OBJ through OpenMesh's reader, OFF by our own, glTF 2.0
-// (.gltf / .glb) through tinygltf.
-// Tier core_io (compiled; OpenMesh and tinygltf stay private to it).
+// ictinus/core/mesh_io.hpp: the readers and writers of Mesh: PLY, OBJ and OFF by
+// core's own streaming parsers (polygon_stream.hpp, the same the out-of-core pack
+// reads through), glTF 2.0 (.gltf / .glb) through tinygltf.
+// Tier core_io (compiled; tinygltf stays private to it).
 //
 // Loading never silently changes geometry: what it repairs it says through the
 // Reporter and counts in MeshLoadReport; what it cannot repair is an error that
