@@ -206,9 +206,9 @@ TEST_F(Cells, APlanOfAnotherVersionACellPastTheLastAndNoPlanAreNamed) {
   const fs::path plan = work / "plan.json";
   const auto text = bytes_of(plan);
   std::string edited(text.begin(), text.end());
-  const std::size_t at = edited.find("\"version\": 1");
+  const std::size_t at = edited.find("\"version\": ");
   ASSERT_NE(at, std::string::npos) << edited.substr(0, 200);
-  edited.replace(at, 12, "\"version\": 9");
+  edited.replace(at, edited.find_first_not_of("0123456789", at + 11) - at, "\"version\": 9");
   write_bytes(plan, {edited.begin(), edited.end()});
   auto version = build_cell(work, 0, 1);
   ASSERT_FALSE(version);

@@ -7,8 +7,8 @@
 // differ from version 2's only in the header's version field and checksum (with
 // kPackageVersion set back to 2 they hash to the values before); and the out-of-core
 // one for cells sized from the budget alone (no vertex table held while they build,
-// so 64 MB gives cells of 89k triangles, where blocks were smaller), the format
-// unchanged. A change that means to change the format bumps kPackageVersion and
+// so 64 MB gives cells of 89k triangles, where blocks were smaller) and again for
+// seams that simplify (scheduled seam collapses), the format unchanged. A change that means to change the format bumps kPackageVersion and
 // these values together.
 #define XXH_INLINE_ALL
 #include <xxhash.h>
@@ -79,5 +79,5 @@ TEST(GoldenPackage, GeneratedParthenonIsByteIdentical) {
       << slurp(dir / "scene.log");
   const std::string ply = (dir / "scene/parthenon.ply").string();
   expect_pack(dir, ply, "parthenon", "--textures --cluster-triangles 1024", "e1ac759ccb217eec");
-  expect_pack(dir, ply, "parthenon_out_of_core", "--max-memory 64 --cluster-triangles 1024", "4db41a1104c2fba0");
+  expect_pack(dir, ply, "parthenon_out_of_core", "--max-memory 64 --cluster-triangles 1024", "f3feb01faff96d58");
 }

@@ -172,7 +172,35 @@ TEST_F(OutOfCoreTest, SeveralBlocksMatchInCoreAtLodZeroAndStayWatertight) {
         mismatched += !inserted && it->second != bits(v.normal);
       }
     EXPECT_EQ(mismatched, 0u) << "a vertex with two normals";
+    // One coarse position (the parent it morphs to) per position: the two sides of a
+    // seam morph alike, so no crack opens during a transition either.
+    std::map<PositionBits, PositionBits> coarse_of;
+    std::size_t morphs_apart = 0;
+    for (const auto& c : all->clusters) {
+      const auto& l = c.lods[std::size_t(lod)];
+      for (std::size_t i = 0; i < l.fine.size(); ++i) {
+        const auto [it, inserted] = coarse_of.emplace(bits(l.fine[i].position), bits(l.coarse[i].position));
+        morphs_apart += !inserted && it->second != bits(l.coarse[i].position);
+      }
+    }
+    EXPECT_EQ(morphs_apart, 0u) << "a vertex that morphs to two places";
   }
+
+  // The seams simplify: the coarsest LOD is near the in-core build's, and far under
+  // what the same cells give with their seams kept at full detail. (Cells of 3.4k
+  // triangles are mostly seam: 1.3x here; the 5 % goal is for cells of 0.5M and
+  // more, measured in docs/scale_out.md.)
+  EXPECT_GT(report->plan.seam_collapses, report->plan.cut_vertices / 2);
+  const std::size_t coarsest = triangles_at(*all, 3), in_core_coarsest = triangles_at(*in_core, 3);
+  OutOfCoreOptions kept = options;
+  kept.seams_simplify = false;
+  auto full = pack_out_of_core(dir_ / "sphere.ply", dir_ / "kept.ipb", kept);
+  ASSERT_TRUE(full) << full.error().message;
+  const std::size_t kept_coarsest = full->lod_triangles.back();
+  std::printf("coarsest LOD: in core %zu, seams simplified %zu, seams kept %zu\n", in_core_coarsest, coarsest,
+              kept_coarsest);
+  EXPECT_LE(double(coarsest), 1.35 * double(in_core_coarsest));
+  EXPECT_GT(double(kept_coarsest), 3.0 * double(coarsest));
 }
 
 // A scan's usual flaws, across block cuts: fins on existing edges (non-manifold

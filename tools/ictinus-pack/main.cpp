@@ -151,7 +151,8 @@ nlohmann::json plan_json(const pipeline::PlanReport& r) {
            {{"count", r.cells},
             {"target_triangles", r.cell_triangles},
             {"largest", r.largest_cell},
-            {"cut_vertices", r.cut_vertices}}},
+            {"cut_vertices", r.cut_vertices},
+            {"seam_collapses", r.seam_collapses}}},
           {"seconds", {{"scan", r.scan_seconds}, {"partition", r.partition_seconds}, {"total", r.total_seconds}}},
           {"spill_bytes", r.spill_bytes},
           {"cell_file_bytes", r.cell_file_bytes},
@@ -163,6 +164,8 @@ nlohmann::json cell_json(const pipeline::CellReport& r) {
           {"triangles", r.triangles},
           {"vertices", r.vertices},
           {"locked_vertices", r.locked_vertices},
+          {"seam_collapses", r.seam_collapses},
+          {"refused_collapses", r.refused.size()},
           {"repaired", repaired_json(r.repaired)},
           {"clusters", r.clusters},
           {"lod_triangles", r.lod_triangles},
@@ -181,6 +184,9 @@ nlohmann::json out_of_core_json(const pipeline::OutOfCoreReport& r) {
   json["input"]["welded_vertices"] = r.plan.welded_vertices;
   json["input"]["removed_degenerate"] = r.plan.removed_degenerate;
   json["repaired"] = repaired_json(r.repaired);
+  json["seams"] = {{"scheduled_collapses", r.plan.seam_collapses},
+                   {"cancelled_collapses", r.seam_exceptions},
+                   {"settling_rounds", r.seam_rounds}};
   json["cluster_count"] = r.clusters;
   json["lod_triangles"] = r.lod_triangles;
   json["seconds"] = {{"plan", r.plan.total_seconds},

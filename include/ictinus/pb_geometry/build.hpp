@@ -34,6 +34,14 @@
 
 namespace ictinus::pb_geometry {
 
+// A locked vertex that collapses after all, into `into` (a neighbour it shares an
+// edge with), at the start of simplification step `level` (LOD level -> level + 1):
+// how an out-of-core build lets two cells simplify the seam between them alike.
+struct ScheduledCollapse {
+  std::uint32_t vertex = 0, into = 0;
+  int level = 0;
+};
+
 struct BuildOptions {
   int lod_count = 5;  // static buffers per cluster, 1..16
   int cluster_triangles =
@@ -57,6 +65,13 @@ struct BuildOptions {
   // a block cut so the two blocks' borders stay identical (no crack).
   // Ids must be < the mesh's vertex count.
   std::span<const std::uint32_t> locked_vertices;
+  // Optional, of locked vertices: each collapses into its neighbour at its level,
+  // before any other collapse of that step, wherever the topology allows (a
+  // collapse that would break the mesh or leave a cluster without the vertex's
+  // parent is refused and listed, BuildReport::refused_collapses); the normal and
+  // error tests are not applied, since the other side of the seam makes the same
+  // collapse without seeing this one.
+  std::span<const ScheduledCollapse> scheduled_collapses;
 };
 
 // What a build measured, for tools' reports and benchmarks.
@@ -80,7 +95,8 @@ struct BuildReport {
   double simplification_seconds = 0.0;
   double buffer_seconds = 0.0;  // per-cluster buffers and vertex-cache order
   double total_seconds = 0.0;
-  std::size_t peak_memory_bytes = 0;  // VmHWM of the process after the build (0 where /proc is absent)
+  std::size_t peak_memory_bytes = 0;             // VmHWM of the process after the build (0 where /proc is absent)
+  std::vector<std::uint32_t> refused_collapses;  // the vertices of BuildOptions::scheduled_collapses not made
 };
 
 // Builds the progressive buffers of `mesh`. Input normals are not used: every

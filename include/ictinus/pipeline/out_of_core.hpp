@@ -79,6 +79,9 @@ struct OutOfCoreOptions {
   // The input's up axis and unit: its points are read into the SDK's frame, and the
   // package records it (core/frame.hpp).
   SourceFrame frame;
+  // Cut vertices collapse along their seams, step by step, alike in both cells
+  // (plan_cells's seam schedule); false: they stay at full detail at every LOD.
+  bool seams_simplify = true;
 };
 
 // What plan_cells() measured (also in WORK/plan.json).
@@ -91,6 +94,7 @@ struct PlanReport {
   std::size_t cell_triangles = 0;      // the target per cell
   std::size_t largest_cell = 0;        // triangles in the largest cell
   std::size_t cut_vertices = 0;        // vertices used by more than one cell
+  std::size_t seam_collapses = 0;      // cut vertices the schedule lets collapse along their seam
   double scan_seconds = 0.0, partition_seconds = 0.0, total_seconds = 0.0;
   std::uint64_t spill_bytes = 0;        // temporary files, at their largest
   std::uint64_t cell_file_bytes = 0;    // the cells' files in the work folder
@@ -102,6 +106,11 @@ struct CellReport {
   std::uint32_t cell = 0;
   std::size_t triangles = 0, vertices = 0;
   std::size_t locked_vertices = 0;  // the cut, after the repair's copies
+  std::size_t seam_collapses = 0;   // of them, collapsed along their seam as scheduled
+  // Scheduled, but the topology in this cell did not allow it: the plan's vertex ids.
+  // A collapse one side of a seam refused and the other made is cancelled on both
+  // (merge_cells settles the seams) and the two cells built again.
+  std::vector<std::uint32_t> refused;
   ManifoldRepair repaired;
   std::size_t clusters = 0;
   std::vector<std::size_t> lod_triangles;  // per LOD, over the cell's clusters
@@ -118,6 +127,10 @@ struct OutOfCoreReport {
   std::uint64_t max_memory_bytes = 0;
   std::vector<CellReport> cells;  // in cell order
   ManifoldRepair repaired;        // over all cells (one warning says it)
+  // Seam collapses cancelled on both sides because one side could not make them,
+  // and the rounds of rebuilt cells that took (merge_cells).
+  std::size_t seam_exceptions = 0;
+  int seam_rounds = 0;
   // The merged build, as the in-core pack reports it: per cluster its radius and per
   // LOD its vertices, triangles, ACMR and ATVR (from the partial packages' meta).
   pb_geometry::BuildReport build;

@@ -145,6 +145,12 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
     if (v >= mesh.vertex_count())
       return make_error("locked vertices",
                         "vertex " + std::to_string(v) + " of " + std::to_string(mesh.vertex_count()));
+  for (const ScheduledCollapse& c : options.scheduled_collapses)
+    if (c.vertex >= mesh.vertex_count() || c.into >= mesh.vertex_count() || c.level < 0)
+      return make_error("scheduled collapses", "vertex " + std::to_string(c.vertex) + " into " +
+                                                   std::to_string(c.into) + " at level " + std::to_string(c.level) +
+                                                   ": out of range (" + std::to_string(mesh.vertex_count()) +
+                                                   " vertices)");
   const int threads = worker_threads(options.threads);
   const int lod_count = options.lod_count;
 
@@ -174,8 +180,8 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
     stage = Clock::now();
   }
   const bool has_uvs = !corner_uvs.empty() || !mesh.uvs.empty();
-  auto simplifier =
-      detail::Simplifier::create(mesh, clustering, std::move(corner_uvs), pinned, options.locked_vertices);
+  auto simplifier = detail::Simplifier::create(mesh, clustering, std::move(corner_uvs), pinned, options.locked_vertices,
+                                               options.scheduled_collapses);
   if (!simplifier) return simplifier.error();
   detail::Level level = (*simplifier)->current_level();
   double simplification_seconds = seconds_since(stage), buffer_seconds = 0.0;
@@ -275,6 +281,10 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
     report->buffer_seconds = buffer_seconds;
     report->total_seconds = seconds_since(start);
     report->peak_memory_bytes = std::size_t(peak_resident_bytes());
+    report->refused_collapses = (*simplifier)->refused_collapses();
+    // A collapse scheduled past the last step is not made either.
+    for (const ScheduledCollapse& c : options.scheduled_collapses)
+      if (c.level >= lod_count - 1) report->refused_collapses.push_back(c.vertex);
   }
   return result;
 }

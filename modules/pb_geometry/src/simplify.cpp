@@ -215,13 +215,15 @@ struct DecimationState {
   std::vector<vec3> group_normal;             // sum of the live faces' cross products, per position group
   std::vector<std::uint32_t> position_group;  // vertices with bit-identical positions share a group
   std::uint32_t cluster_count = 0;
-  std::vector<std::uint32_t> cluster_vertices;  // current vertex count per cluster
-  std::vector<std::uint32_t> cluster_target;    // stop collapsing at this count
-  std::vector<std::uint8_t> cluster_floored;    // could not reach a target: keeps its last LOD
-  std::vector<std::uint32_t> collapsed_into;    // this level: u -> v of each collapse
-  std::vector<float> key;                       // per vertex: its current heap entry's error, or infinity
-  std::vector<std::uint8_t> changed;            // per vertex: popped, or its ring changed, this level
-  bool boundary_phase = false;                  // only boundary and border vertices may collapse
+  std::vector<std::uint32_t> cluster_vertices;   // current vertex count per cluster
+  std::vector<std::uint32_t> cluster_target;     // stop collapsing at this count
+  std::vector<std::uint8_t> cluster_floored;     // could not reach a target: keeps its last LOD
+  std::vector<std::uint32_t> collapsed_into;     // this level: u -> v of each collapse
+  std::vector<float> key;                        // per vertex: its current heap entry's error, or infinity
+  std::vector<std::uint8_t> changed;             // per vertex: popped, or its ring changed, this level
+  bool boundary_phase = false;                   // only boundary and border vertices may collapse
+  std::vector<ScheduledCollapse> scheduled;      // by level (BuildOptions::scheduled_collapses)
+  std::vector<std::uint32_t> scheduled_refused;  // the vertices of those not made
   // Scratch, reused so a collapse allocates nothing.
   Ring ring;
   std::vector<std::uint32_t> moved;
@@ -580,6 +582,37 @@ void collapse(DecimationState& s, std::uint32_t u, const Ring& r, const Edge& e)
   s.collapsed_into[u] = e.v;
 }
 
+// A scheduled collapse u -> v (BuildOptions::scheduled_collapses): u is locked, so
+// no rule of its kind applies, and the other side of a seam makes the same collapse
+// blind to this side's geometry, so neither the cost nor the normal and UV tests
+// may stop it. What may: an edge u-v that is not there, a change of topology (the
+// link condition), or a cluster left without u's parent. A vertex with one face (an
+// ear on the cell border, whose other two edges are the seam) is let go with its
+// face when the face's third edge has a face across it.
+bool scheduled_collapse(DecimationState& s, std::uint32_t u, std::uint32_t v) {
+  if (u == v || s.faces.count(u) == 0 || s.faces.count(v) == 0) return false;
+  Ring& r = s.ring;
+  analyse_vertex(s, u, r);
+  const Edge e = edge_to(r, v);
+  if (e.fl == kNone && e.fr == kNone) return false;
+  std::array<int, 3> surviving{};
+  for (const FanTriangle& f : r.fan)
+    if (f.triangle != e.fl && f.triangle != e.fr)
+      for (int i = 0; i < r.clusters.size; ++i) surviving[i] += r.clusters.ids[i] == f.cluster;
+  for (int i = 0; i < r.clusters.size; ++i)
+    if (surviving[i] == 0 && !has_face_in(s, e.v, r.clusters.ids[i], e.fl, e.fr)) return false;
+  if (e.fl != kNone && !has_face_in(s, e.vl, e.cl, e.fl, e.fl)) return false;
+  if (e.fr != kNone && !has_face_in(s, e.vr, e.cr, e.fr, e.fr)) return false;
+  if (r.fan.size() == 1) {
+    const std::uint32_t third = e.fl != kNone ? e.vl : e.vr;
+    if (faces_on_edge(s, third, v) != 2) return false;
+  } else if (!topology_ok(s, u, r, e)) {
+    return false;
+  }
+  collapse(s, u, r, e);
+  return true;
+}
+
 // Greedy half-edge collapses, cheapest first, until no vertex may collapse.
 // Returns the number of collapses. `fresh` vertices are costed here; `ready`
 // entries were costed before (lower bounds). Heap entries are lazy (see the top of
@@ -753,7 +786,8 @@ Simplifier::~Simplifier() = default;
 Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const Clustering& clustering,
                                                        std::vector<vec2> corner_uvs,
                                                        std::span<const std::uint32_t> pinned,
-                                                       std::span<const std::uint32_t> locked) {
+                                                       std::span<const std::uint32_t> locked,
+                                                       std::span<const ScheduledCollapse> scheduled) {
   if (auto ok = check_manifold(mesh); !ok) return ok.error();
   auto impl = std::make_unique<Impl>();
   impl->input = &mesh;
@@ -835,6 +869,9 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
   s.locked.assign(vertices, 0);
   for (std::uint32_t v : locked)
     if (v < vertices) s.pinned[v] = s.locked[v] = 1;
+  s.scheduled.assign(scheduled.begin(), scheduled.end());
+  std::stable_sort(s.scheduled.begin(), s.scheduled.end(),
+                   [](const ScheduledCollapse& a, const ScheduledCollapse& b) { return a.level < b.level; });
 
   // Input normals, area-weighted over all vertices at one position: what no
   // simplified face may turn away from.
@@ -922,6 +959,14 @@ Level Simplifier::current_level() const {
 std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, int level, int level_count) {
   DecimationState& s = impl_->state;
   const std::size_t vertices = s.collapsed_into.size();
+
+  // This level's scheduled collapses first, in the order given: both sides of a
+  // seam start the level from the same seam.
+  for (const ScheduledCollapse& c : s.scheduled)
+    if (c.level == level) {
+      if (!(c.vertex < vertices && c.into < vertices && scheduled_collapse(s, c.vertex, c.into)))
+        s.scheduled_refused.push_back(c.vertex);
+    }
 
   // Per cluster: its vertices now, how many of them are on a boundary or the mesh
   // border, and its target. A boundary vertex counts in every cluster it belongs to.
@@ -1016,5 +1061,7 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
   std::iota(s.collapsed_into.begin(), s.collapsed_into.end(), 0u);
   return parent;
 }
+
+const std::vector<std::uint32_t>& Simplifier::refused_collapses() const { return impl_->state.scheduled_refused; }
 
 }  // namespace ictinus::pb_geometry::detail

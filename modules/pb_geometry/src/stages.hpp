@@ -5,6 +5,7 @@
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/parallel.hpp>
 #include <ictinus/core/result.hpp>
+#include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_geometry/progressive_mesh.hpp>
 
 #include <atomic>
@@ -46,10 +47,13 @@ class Simplifier {
   // `pinned`: vertices that never collapse (chart corners); `locked`: vertices that
   // never collapse and are left out of their clusters' quarter targets (an
   // out-of-core block's cut: the cluster still quarters its other vertices).
+  // `scheduled`: locked vertices that collapse after all, each at the start of its
+  // level's simplify_level (BuildOptions::scheduled_collapses).
   static Result<std::unique_ptr<Simplifier>> create(const Mesh& mesh, const Clustering& clustering,
                                                     std::vector<vec2> corner_uvs = {},
                                                     std::span<const std::uint32_t> pinned = {},
-                                                    std::span<const std::uint32_t> locked = {});
+                                                    std::span<const std::uint32_t> locked = {},
+                                                    std::span<const ScheduledCollapse> scheduled = {});
   ~Simplifier();
 
   Level current_level() const;
@@ -58,6 +62,9 @@ class Simplifier {
   // vertices, or not at all once it could not reach that. Returns, per global
   // vertex, the vertex it collapsed into (itself if it survived).
   std::vector<std::uint32_t> simplify_level(const Reporter& reporter, int level, int level_count);
+
+  // The vertices of the scheduled collapses so far that the topology refused.
+  const std::vector<std::uint32_t>& refused_collapses() const;
 
  private:
   struct Impl;

@@ -40,12 +40,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <numeric>
 #include <optional>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <unordered_map>
 
 namespace ictinus::pipeline {
@@ -81,9 +83,10 @@ constexpr int kGridResolution = 128;
 constexpr std::size_t kRunTriangles = 4096;
 
 // The work folder's formats. A plan or cell file of another version is refused.
-constexpr int kPlanVersion = 1;
-constexpr std::uint64_t kCellMeshMagic = 0x31485345'4D4C4C43ull;  // "CLLMESH1", little-endian
-constexpr std::uint64_t kCoarseMagic = 0x31455352'414F4343ull;    // "CCOARSE1"
+constexpr int kPlanVersion = 2;
+constexpr std::uint64_t kCellMeshMagic = 0x32485345'4D4C4C43ull;  // "CLLMESH2", little-endian
+constexpr std::uint64_t kCoarseMagic = 0x32455352'414F4343ull;    // "CCOARSE2"
+constexpr std::uint64_t kSeamsMagic = 0x31534D41'45534C43ull;     // "CLSEAMS1"
 
 std::string hex(std::uint64_t v) {
   char text[17];
@@ -403,6 +406,146 @@ struct Partitioner {
   }
 };
 
+// ---- plan: the seam schedule ----------------------------------------------------------
+
+// A cut vertex's corner in one triangle: the triangle's other two vertices in
+// winding order, and the cell that holds it.
+struct Wedge {
+  std::uint32_t vertex, next, prev, cell;
+  bool operator<(const Wedge& o) const {
+    return std::tie(vertex, next, prev, cell) < std::tie(o.vertex, o.next, o.prev, o.cell);
+  }
+};
+
+// When a cut vertex stops being locked: it collapses into `into`, a neighbour
+// along its seam, at the start of simplification step `step` (LOD step -> step + 1).
+struct SeamCollapse {
+  std::uint32_t vertex, into;
+  std::uint32_t step;
+  std::uint32_t cells[2];  // the two cells of its seam, both of which make it
+};
+static_assert(sizeof(SeamCollapse) == 20);
+
+// Seams that simplify. A cut vertex is locked in both cells, so both keep it; but
+// a vertex that both cells collapse at the same step into the same neighbour along
+// the seam leaves both sides with the same seam, step after step: no crack, and
+// the seam thins as the surface does. The plan decides, from the seam alone, so
+// both cells know: each seam is a chain of cut vertices between fixed ends (where
+// it meets another seam or the mesh border, or a vertex whose triangles are not
+// one fan); at each step every other inner vertex of what is left of the chain
+// collapses into its nearer neighbour (a curve: half its vertices per step, as
+// the surface keeps a quarter). A collapse the cells' simplifier cannot make is
+// listed (CellReport::refused) and cancelled on both sides (settle_seams).
+std::vector<SeamCollapse> seam_schedule(std::vector<Wedge>& wedges, const std::vector<vec3>& positions, int steps) {
+  std::sort(wedges.begin(), wedges.end());
+  struct Cut {
+    bool inner = false;   // on exactly one seam between two cells, inside the mesh: may collapse
+    bool stable = false;  // one closed fan, each cell's part of it in one piece: a collapse may end here
+    std::uint32_t seam[2] = {kNoCell, kNoCell};
+    std::uint32_t cells[2] = {kNoCell, kNoCell};
+  };
+  std::unordered_map<std::uint32_t, Cut> cuts;
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < wedges.size();) {
+    std::size_t j = i;
+    while (j < wedges.size() && wedges[j].vertex == wedges[i].vertex) ++j;
+    Cut& cut = cuts[wedges[i].vertex];
+    // The fan: each wedge's successor is the wedge whose `next` is its `prev`.
+    std::unordered_map<std::uint32_t, std::size_t> by_next;
+    bool manifold = true;
+    for (std::size_t k = i; k < j; ++k) manifold &= by_next.emplace(wedges[k].next, k).second;
+    std::size_t walked = 0, k = i, runs = 0, seams = 0;
+    std::vector<std::uint32_t> cells;
+    while (manifold && walked < j - i) {
+      auto it = by_next.find(wedges[k].prev);
+      if (it == by_next.end()) {
+        manifold = false;  // open: the mesh border
+        break;
+      }
+      const std::size_t after = it->second;
+      if (wedges[after].cell != wedges[k].cell) {
+        ++runs;
+        if (seams < 2) cut.seam[seams] = wedges[k].prev;
+        ++seams;
+      }
+      if (std::find(cells.begin(), cells.end(), wedges[k].cell) == cells.end()) cells.push_back(wedges[k].cell);
+      k = after;
+      ++walked;
+    }
+    manifold &= walked == j - i && k == i;  // one cycle through every wedge
+    cut.stable = manifold && runs == cells.size();
+    cut.inner = cut.stable && cells.size() == 2 && seams == 2;
+    if (cut.inner) cut.cells[0] = std::min(cells[0], cells[1]), cut.cells[1] = std::max(cells[0], cells[1]);
+    i = j;
+  }
+  // Chains of inner vertices between fixed ends (or closed loops, cut at their lowest id).
+  std::vector<SeamCollapse> schedule;
+  std::unordered_map<std::uint32_t, bool> visited;
+  std::vector<std::uint32_t> chain, left;
+  std::vector<std::uint32_t> inner;
+  for (const auto& [v, cut] : cuts)
+    if (cut.inner) inner.push_back(v);
+  std::sort(inner.begin(), inner.end());  // deterministic
+  auto walk = [&](std::uint32_t from, std::uint32_t to, std::vector<std::uint32_t>& out) {
+    // From inner vertex `from` towards its neighbour `to`, to the first vertex that is not inner (or back to the
+    // start).
+    std::uint32_t previous = from, current = to;
+    while (true) {
+      out.push_back(current);
+      const auto it = cuts.find(current);
+      if (it == cuts.end() || !it->second.inner || current == from) return;
+      visited[current] = true;
+      const std::uint32_t* n = it->second.seam;
+      const std::uint32_t next = n[0] == previous ? n[1] : n[0];
+      previous = current, current = next;
+    }
+  };
+  for (std::uint32_t start : inner) {
+    if (visited[start]) continue;
+    visited[start] = true;
+    const Cut& cut = cuts[start];
+    left.clear(), chain.clear();
+    walk(start, cut.seam[0], left);
+    if (left.back() == start) {  // a closed loop: cut it at its lowest vertex
+      left.pop_back();
+      std::vector<std::uint32_t> loop = {start};
+      loop.insert(loop.end(), left.begin(), left.end());
+      const auto lowest = std::min_element(loop.begin(), loop.end()) - loop.begin();
+      std::rotate(loop.begin(), loop.begin() + lowest, loop.end());
+      chain = loop;
+      chain.push_back(loop.front());
+    } else {
+      chain.assign(left.rbegin(), left.rend());
+      chain.push_back(start);
+      walk(start, cut.seam[1], chain);
+    }
+    // Every other inner vertex per step; the ends stay.
+    auto stable = [&](std::uint32_t v) {
+      const auto it = cuts.find(v);
+      return it != cuts.end() && it->second.stable;
+    };
+    for (int step = 0; step < steps && chain.size() > 2; ++step) {
+      std::vector<std::uint32_t> kept = {chain.front()};
+      for (std::size_t i = 1; i + 1 < chain.size(); ++i) {
+        const std::uint32_t v = chain[i], a = chain[i - 1], b = chain[i + 1];
+        if (i % 2 == 0 || (!stable(a) && !stable(b))) {
+          kept.push_back(v);
+          continue;
+        }
+        const float da = glm::distance(positions[v], positions[a]), db = glm::distance(positions[v], positions[b]);
+        const std::uint32_t into = !stable(b) || (stable(a) && da <= db) ? a : b;
+        const Cut& c = cuts[v];
+        schedule.push_back({v, into, std::uint32_t(step), {c.cells[0], c.cells[1]}});
+      }
+      kept.push_back(chain.back());
+      chain.swap(kept);
+    }
+  }
+  std::sort(schedule.begin(), schedule.end(),
+            [](const SeamCollapse& a, const SeamCollapse& b) { return a.vertex < b.vertex; });
+  return schedule;
+}
+
 // ---- the job list -------------------------------------------------------------------
 
 json report_json(const PlanReport& r) {
@@ -414,6 +557,7 @@ json report_json(const PlanReport& r) {
           {"cell_triangles", r.cell_triangles},
           {"largest_cell", r.largest_cell},
           {"cut_vertices", r.cut_vertices},
+          {"seam_collapses", r.seam_collapses},
           {"scan_seconds", r.scan_seconds},
           {"partition_seconds", r.partition_seconds},
           {"total_seconds", r.total_seconds},
@@ -432,6 +576,7 @@ PlanReport plan_report(const json& j) {
   r.cell_triangles = j.at("cell_triangles");
   r.largest_cell = j.at("largest_cell");
   r.cut_vertices = j.at("cut_vertices");
+  r.seam_collapses = j.at("seam_collapses");
   r.scan_seconds = j.at("scan_seconds");
   r.partition_seconds = j.at("partition_seconds");
   r.total_seconds = j.at("total_seconds");
@@ -455,7 +600,30 @@ struct PlanFile {
   streaming::WriteOptions write;
   pb_geometry::BuildOptions build;  // without threads or locked vertices
   std::vector<std::uint64_t> cell_hashes;
+  std::vector<SeamCollapse> seams;        // WORK/seams.bin, by vertex
+  std::vector<std::uint32_t> exceptions;  // WORK/exceptions.json: seam collapses cancelled, sorted
 };
+
+// The digest of a sorted list of vertex ids.
+std::string ids_digest(const std::vector<std::uint32_t>& ids) {
+  return hex(XXH64(ids.data(), ids.size() * sizeof(std::uint32_t), 0));
+}
+
+// The cancelled collapses of one cell's seams (sorted): what its result depends on.
+std::vector<std::uint32_t> cell_exceptions(const PlanFile& plan, std::uint32_t cell) {
+  std::vector<std::uint32_t> out;
+  for (std::uint32_t v : plan.exceptions) {
+    auto it = std::lower_bound(plan.seams.begin(), plan.seams.end(), v,
+                               [](const SeamCollapse& a, std::uint32_t x) { return a.vertex < x; });
+    if (it != plan.seams.end() && it->vertex == v && (it->cells[0] == cell || it->cells[1] == cell)) out.push_back(v);
+  }
+  return out;
+}
+
+Result<void> write_exceptions(const std::filesystem::path& work, const PlanFile& plan) {
+  const json j = {{"plan", plan.plan.id}, {"vertices", plan.exceptions}};
+  return write_file(work / "exceptions.json", j.dump() + "\n");
+}
 
 // The plan's digest: of everything in it but the digest.
 std::string plan_digest(json document) {
@@ -512,6 +680,27 @@ Result<PlanFile> read_plan_file(const std::filesystem::path& work) {
     return make_error(path.string(), std::string("damaged: ") + e.what());
   }
   f.document = std::move(j);
+  // The seam schedule, and the collapses cancelled since (none until a merge settles the seams).
+  auto seams = read_checked(work / "seams.bin", kSeamsMagic);
+  if (!seams) return seams.error();
+  if (hex(XXH64(seams->data(), seams->size(), 0)) != f.document.value("seams", ""))
+    return make_error((work / "seams.bin").string(), "belongs to another plan: plan again");
+  ByteReader r{*seams};
+  std::uint64_t magic = 0, count = 0;
+  if (!r.get(magic) || !r.get(count) || !r.get_all(f.seams, std::size_t(count)) || !r.done())
+    return make_error((work / "seams.bin").string(), "damaged: plan again");
+  const std::filesystem::path exceptions = work / "exceptions.json";
+  if (std::filesystem::exists(exceptions, ec)) {
+    auto e = read_json(exceptions);
+    if (!e) return e.error();
+    try {
+      if (e->at("plan") != f.plan.id) return make_error(exceptions.string(), "belongs to another plan: plan again");
+      f.exceptions = e->at("vertices").get<std::vector<std::uint32_t>>();
+      std::sort(f.exceptions.begin(), f.exceptions.end());
+    } catch (const json::exception& x) {
+      return make_error(exceptions.string(), std::string("damaged: ") + x.what());
+    }
+  }
   return f;
 }
 
@@ -690,54 +879,101 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   report.welded_vertices = positions.size() - unique;
   report.partition_seconds = seconds_since(stage);
 
-  // 3. One file per non-empty cell: its vertices (sorted by global id), triangles in
-  // local ids, and its cut vertices with their normals. Cells are numbered 0, 1, ...
-  json cells = json::array();
-  {
-    SpillFile in;
-    if (!in.open(cells_path, "rb")) return make_error(cells_path.string(), "cannot be read back");
-    std::vector<std::uint32_t> triangles, globals;
+  // 3. The seams' schedule, from every cut vertex's corners in every cell.
+  SpillFile in;
+  if (!in.open(cells_path, "rb")) return make_error(cells_path.string(), "cannot be read back");
+  std::vector<std::uint32_t> triangles, globals;
+  auto read_cell = [&](std::uint32_t c) -> Result<void> {
+    triangles.resize(3 * sizes[c]);
+    std::size_t at = 0;
+    for (const Run& run : runs[c]) {
+      if (!in.seek(run.offset) || !in.read(triangles.data() + at, 3 * std::size_t(run.triangles)))
+        return make_error(cells_path.string(), "cannot be read back");
+      at += 3 * std::size_t(run.triangles);
+    }
+    return {};
+  };
+  // Non-empty cells are numbered 0, 1, ... in the files.
+  std::vector<std::uint32_t> cell_id(partition.cells, kNoCell);
+  std::uint32_t cell_count = 0;
+  for (std::uint32_t c = 0; c < partition.cells; ++c)
+    if (sizes[c] > 0) cell_id[c] = cell_count++;
+  std::vector<SeamCollapse> schedule;
+  if (options.seams_simplify) {
+    std::vector<Wedge> wedges;
     for (std::uint32_t c = 0; c < partition.cells; ++c) {
       if (sizes[c] == 0) continue;
-      const auto id = std::uint32_t(cells.size());
-      triangles.resize(3 * sizes[c]);
-      std::size_t at = 0;
-      for (const Run& run : runs[c]) {
-        if (!in.seek(run.offset) || !in.read(triangles.data() + at, 3 * std::size_t(run.triangles)))
-          return make_error(cells_path.string(), "cannot be read back");
-        at += 3 * std::size_t(run.triangles);
-      }
-      globals = triangles;
-      std::sort(globals.begin(), globals.end());
-      globals.erase(std::unique(globals.begin(), globals.end()), globals.end());
-      ByteWriter w;
-      w.put(kCellMeshMagic);
-      w.put(id);
-      w.put(std::uint32_t(globals.size()));
-      w.put(std::uint32_t(sizes[c]));
-      w.put(std::uint32_t(scan.uvs.empty() ? 0 : 1));
-      for (std::uint32_t g : globals) w.put(positions[g]);
-      if (!scan.uvs.empty())
-        for (std::uint32_t g : globals) w.put(scan.uvs[g]);
-      for (std::uint32_t& v : triangles)
-        v = std::uint32_t(std::lower_bound(globals.begin(), globals.end(), v) - globals.begin());
-      w.put_all(std::span<const std::uint32_t>(triangles));
-      std::uint32_t locked = 0;
-      for (std::uint32_t g : globals) locked += tag[g] == kCut;
-      w.put(locked);
-      for (std::uint32_t l = 0; l < globals.size(); ++l)
-        if (tag[globals[l]] == kCut) w.put(l);
-      for (std::uint32_t g : globals)
-        if (tag[g] == kCut) w.put(normals[g]);
-      const std::uint64_t digest = XXH64(w.bytes.data(), w.bytes.size(), 0);
-      report.cell_file_bytes += w.bytes.size() + 8;
-      if (auto written = write_checked(cell_file(work, id, ".mesh"), w); !written) return written.error();
-      cells.push_back(
-          {{"triangles", sizes[c]}, {"vertices", globals.size()}, {"locked", locked}, {"hash", hex(digest)}});
-      report.largest_cell = std::max(report.largest_cell, sizes[c]);
-      reporter.report("writing cells", float(c + 1) / float(partition.cells));
+      if (auto r = read_cell(c); !r) return r.error();
+      for (std::size_t t = 0; t < triangles.size(); t += 3)
+        for (int k = 0; k < 3; ++k)
+          if (tag[triangles[t + std::size_t(k)]] == kCut)
+            wedges.push_back({triangles[t + std::size_t(k)], triangles[t + std::size_t(k + 1) % 3],
+                              triangles[t + std::size_t(k + 2) % 3], cell_id[c]});
     }
+    schedule = seam_schedule(wedges, positions, options.build.lod_count - 1);
   }
+  report.seam_collapses = schedule.size();
+  std::string seams_digest;
+  {
+    ByteWriter w;
+    w.put(kSeamsMagic);
+    w.put(std::uint64_t(schedule.size()));
+    w.put_all(std::span<const SeamCollapse>(schedule));
+    seams_digest = hex(XXH64(w.bytes.data(), w.bytes.size(), 0));
+    if (auto written = write_checked(work / "seams.bin", w); !written) return written.error();
+  }
+  std::filesystem::remove(work / "exceptions.json", ec);  // a previous plan's
+
+  // 4. One file per non-empty cell: its vertices (sorted by global id), triangles in
+  // local ids, its cut vertices with their normals and their collapses. Cells are
+  // numbered 0, 1, ...
+  json cells = json::array();
+  for (std::uint32_t c = 0; c < partition.cells; ++c) {
+    if (sizes[c] == 0) continue;
+    const auto id = std::uint32_t(cells.size());
+    if (auto r = read_cell(c); !r) return r.error();
+    globals = triangles;
+    std::sort(globals.begin(), globals.end());
+    globals.erase(std::unique(globals.begin(), globals.end()), globals.end());
+    auto local = [&](std::uint32_t g) {
+      return std::uint32_t(std::lower_bound(globals.begin(), globals.end(), g) - globals.begin());
+    };
+    ByteWriter w;
+    w.put(kCellMeshMagic);
+    w.put(id);
+    w.put(std::uint32_t(globals.size()));
+    w.put(std::uint32_t(sizes[c]));
+    w.put(std::uint32_t(scan.uvs.empty() ? 0 : 1));
+    for (std::uint32_t g : globals) w.put(positions[g]);
+    if (!scan.uvs.empty())
+      for (std::uint32_t g : globals) w.put(scan.uvs[g]);
+    for (std::uint32_t& v : triangles) v = local(v);
+    w.put_all(std::span<const std::uint32_t>(triangles));
+    std::vector<std::uint32_t> locked;
+    for (std::uint32_t l = 0; l < globals.size(); ++l)
+      if (tag[globals[l]] == kCut) locked.push_back(l);
+    w.put(std::uint32_t(locked.size()));
+    w.put_all(std::span<const std::uint32_t>(locked));
+    for (std::uint32_t l : locked) w.put(globals[l]);
+    for (std::uint32_t l : locked) w.put(normals[globals[l]]);
+    // Per locked vertex: the neighbour it collapses into and the step, or none.
+    for (std::uint32_t l : locked) {
+      const std::uint32_t g = globals[l];
+      auto it = std::lower_bound(schedule.begin(), schedule.end(), g,
+                                 [](const SeamCollapse& a, std::uint32_t v) { return a.vertex < v; });
+      const bool scheduled = it != schedule.end() && it->vertex == g;
+      w.put(scheduled ? local(it->into) : kNoCell);
+      w.put(std::uint32_t(scheduled ? it->step : 0));
+    }
+    const std::uint64_t digest = XXH64(w.bytes.data(), w.bytes.size(), 0);
+    report.cell_file_bytes += w.bytes.size() + 8;
+    if (auto written = write_checked(cell_file(work, id, ".mesh"), w); !written) return written.error();
+    cells.push_back(
+        {{"triangles", sizes[c]}, {"vertices", globals.size()}, {"locked", locked.size()}, {"hash", hex(digest)}});
+    report.largest_cell = std::max(report.largest_cell, sizes[c]);
+    reporter.report("writing cells", float(c + 1) / float(partition.cells));
+  }
+  in.close();
   report.cells = cells.size();
   report.total_seconds = seconds_since(start);
   report.peak_memory_bytes = peak_resident_bytes();
@@ -745,7 +981,7 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
                 " cells of at most " + std::to_string(cell_triangles) + " (largest " +
                 std::to_string(report.largest_cell) + "), " + std::to_string(report.cut_vertices) + " cut vertices");
 
-  // 4. The job list, last: a work folder with a plan.json has all its cells.
+  // 5. The job list, last: a work folder with a plan.json has all its cells.
   const Aabb& b = scan.bounds;
   json plan = {{"format", "ictinus-pack plan"},
                {"version", kPlanVersion},
@@ -766,6 +1002,7 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
                  {"texel_prediction", options.write.texel_prediction}}},
                {"max_memory_bytes", options.max_memory_bytes},
                {"report", report_json(report)},
+               {"seams", seams_digest},
                {"cells", std::move(cells)}};
   plan["id"] = plan_digest(plan);
   if (auto written = write_file(work / "plan.json", plan.dump(1) + "\n"); !written) return written.error();
@@ -783,8 +1020,10 @@ namespace {
 // A cell's input, read back from its file.
 struct CellMesh {
   Mesh mesh;
-  std::vector<std::uint32_t> locked;  // local ids of cut vertices
-  std::vector<vec3> locked_normals;   // beside `locked`: the whole input's normal
+  std::vector<std::uint32_t> locked;                      // local ids of cut vertices
+  std::vector<std::uint32_t> locked_globals;              // beside `locked`: their ids in the plan
+  std::vector<vec3> locked_normals;                       // beside `locked`: the whole input's normal
+  std::vector<pb_geometry::ScheduledCollapse> collapses;  // of locked vertices along their seams
 };
 
 Result<CellMesh> read_cell_mesh(const std::filesystem::path& path, std::uint32_t cell, std::uint64_t digest) {
@@ -800,12 +1039,20 @@ Result<CellMesh> read_cell_mesh(const std::filesystem::path& path, std::uint32_t
   const bool ok = r.get(magic) && r.get(id) && r.get(vertices) && r.get(triangles) && r.get(has_uvs) && id == cell &&
                   r.get_all(m.positions, vertices) && (!has_uvs || r.get_all(m.uvs, vertices)) &&
                   r.get_all(m.indices, 3 * std::size_t(triangles)) && r.get(locked) && r.get_all(c.locked, locked) &&
-                  r.get_all(c.locked_normals, locked) && r.done();
+                  r.get_all(c.locked_globals, locked) && r.get_all(c.locked_normals, locked);
   if (!ok) return make_error(path.string(), "damaged: plan again");
+  for (std::uint32_t l = 0; l < locked; ++l) {
+    std::uint32_t into = 0, step = 0;
+    if (!r.get(into) || !r.get(step)) return make_error(path.string(), "damaged: plan again");
+    if (into != kNoCell) c.collapses.push_back({c.locked[l], into, int(step)});
+  }
+  if (!r.done()) return make_error(path.string(), "damaged: plan again");
   for (std::uint32_t v : m.indices)
     if (v >= vertices) return make_error(path.string(), "damaged (an index out of range): plan again");
   for (std::uint32_t v : c.locked)
     if (v >= vertices) return make_error(path.string(), "damaged (a locked vertex out of range): plan again");
+  for (const auto& collapse : c.collapses)
+    if (collapse.into >= vertices) return make_error(path.string(), "damaged (a collapse out of range): plan again");
   return c;
 }
 
@@ -837,14 +1084,17 @@ bool get_coarsest(ByteReader& r, pb_geometry::Cluster& cluster, int lod_count) {
          r.get(l.atvr);
 }
 
-json cell_json(const CellReport& r, const std::string& plan_id) {
+json cell_json(const CellReport& r, const std::string& plan_id, const std::string& exceptions) {
   return {{"format", "ictinus-pack cell"},
           {"version", kPlanVersion},
           {"plan", plan_id},
+          {"exceptions", exceptions},
+          {"refused", r.refused},
           {"cell", r.cell},
           {"triangles", r.triangles},
           {"vertices", r.vertices},
           {"locked_vertices", r.locked_vertices},
+          {"seam_collapses", r.seam_collapses},
           {"repaired", repaired_json(r.repaired)},
           {"clusters", r.clusters},
           {"lod_triangles", r.lod_triangles},
@@ -867,10 +1117,15 @@ Result<CellReport> finished_cell(const std::filesystem::path& work, const PlanFi
     if (j.at("format") != "ictinus-pack cell" || j.at("version") != kPlanVersion || j.at("plan") != plan.plan.id ||
         j.at("cell") != cell)
       return make_error(path.string(), "belongs to another plan");
+    // Seam collapses cancelled since it was built (merge_cells settles the seams): built again.
+    if (j.at("exceptions") != ids_digest(cell_exceptions(plan, cell)))
+      return make_error(path.string(), "was built before some of its seam collapses were cancelled");
+    r.refused = j.at("refused").get<std::vector<std::uint32_t>>();
     r.cell = cell;
     r.triangles = j.at("triangles");
     r.vertices = j.at("vertices");
     r.locked_vertices = j.at("locked_vertices");
+    r.seam_collapses = j.at("seam_collapses");
     const json& repaired = j.at("repaired");
     r.repaired.duplicate_triangles = repaired.at("duplicate_triangles");
     r.repaired.split_vertices = repaired.at("split_vertices");
@@ -929,14 +1184,35 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
   for (std::uint32_t v = 0; v < is_locked.size(); ++v)
     if (is_locked[v]) locked.push_back(v);
   report.locked_vertices = locked.size();
+  // A vertex the repair copied keeps its lock: the schedule is for vertices whose
+  // triangles form one fan (the plan checks, over all cells), so this is only a
+  // duplicate triangle's doing.
+  std::vector<std::uint8_t> copied(input.mesh.vertex_count(), 0);
+  for (std::uint32_t v : copied_from) copied[v] = 1;
+  std::vector<std::uint32_t> global(input.mesh.vertex_count(), kNoCell);  // of the locked vertices
+  for (std::size_t i = 0; i < input.locked.size(); ++i) global[input.locked[i]] = input.locked_globals[i];
+  const std::vector<std::uint32_t> exceptions = cell_exceptions(plan, cell);
+  std::vector<pb_geometry::ScheduledCollapse> collapses;
+  for (const auto& c : input.collapses) {
+    if (std::binary_search(exceptions.begin(), exceptions.end(), global[c.vertex])) continue;
+    if (copied[c.vertex] || copied[c.into])
+      report.refused.push_back(global[c.vertex]);
+    else
+      collapses.push_back(c);
+  }
 
   pb_geometry::BuildOptions options = plan.build;
   options.threads = threads;
   options.locked_vertices = locked;
+  options.scheduled_collapses = collapses;
   Reporter quiet;
   quiet.log = reporter.log;
-  auto pm = pb_geometry::build_progressive_mesh(input.mesh, options, quiet);
+  pb_geometry::BuildReport build;
+  auto pm = pb_geometry::build_progressive_mesh(input.mesh, options, quiet, &build);
   if (!pm) return make_error(name, pm.error().message);
+  for (std::uint32_t v : build.refused_collapses) report.refused.push_back(global[v]);
+  std::sort(report.refused.begin(), report.refused.end());
+  report.seam_collapses = collapses.size() - build.refused_collapses.size();
   // One normal for a cut vertex on both sides of the cut, at every LOD: the whole
   // input's. Survivors keep their positions, so the cut vertices are found by them.
   auto key = [](const vec3& p) {
@@ -980,11 +1256,52 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
   if (auto saved = write_checked(cell_file(work, cell, ".coarse"), coarse_file); !saved) return saved.error();
   report.seconds = seconds_since(start);
   report.peak_memory_bytes = peak_resident_bytes();
-  if (auto saved = write_file(cell_file(work, cell, ".json"), cell_json(report, plan.plan.id).dump(1) + "\n"); !saved)
+  if (auto saved = write_file(cell_file(work, cell, ".json"),
+                              cell_json(report, plan.plan.id, ids_digest(exceptions)).dump(1) + "\n");
+      !saved)
     return saved.error();
   reporter.info(name + ": " + std::to_string(report.triangles) + " triangles, " +
                 std::to_string(report.locked_vertices) + " locked, " + std::to_string(report.clusters) + " clusters");
   return report;
+}
+
+// Settles the seams: a scheduled collapse that one cell of its seam made and the
+// other refused would open a crack, so it is cancelled for both (WORK/exceptions.json)
+// and both cells are built again with `rebuild`, until no such collapse is left
+// (each round only cancels more, so this ends). Returns the rounds taken.
+using Rebuild = std::function<Result<void>(const std::vector<std::uint32_t>& cells)>;
+Result<int> settle_seams(const std::filesystem::path& work, PlanFile& plan, const Rebuild& rebuild,
+                         const Reporter& reporter) {
+  for (int round = 0;; ++round) {
+    std::vector<std::vector<std::uint32_t>> refused(plan.plan.cells);
+    for (std::uint32_t c = 0; c < plan.plan.cells; ++c) {
+      auto done = finished_cell(work, plan, c);
+      if (!done) return Error{done.error().message + rebuild_hint(work, c)};
+      refused[c] = std::move(done->refused);
+    }
+    std::vector<std::uint32_t> cancel, cells;
+    for (const SeamCollapse& seam : plan.seams) {
+      if (std::binary_search(plan.exceptions.begin(), plan.exceptions.end(), seam.vertex)) continue;
+      const std::uint32_t a = seam.cells[0], b = seam.cells[1];
+      if (a >= plan.plan.cells || b >= plan.plan.cells) continue;
+      if (std::binary_search(refused[a].begin(), refused[a].end(), seam.vertex) ==
+          std::binary_search(refused[b].begin(), refused[b].end(), seam.vertex))
+        continue;  // made on both sides, or refused on both: the same seam either way
+      cancel.push_back(seam.vertex);
+      cells.push_back(a);
+      cells.push_back(b);
+    }
+    if (cancel.empty()) return round;
+    plan.exceptions.insert(plan.exceptions.end(), cancel.begin(), cancel.end());
+    std::sort(plan.exceptions.begin(), plan.exceptions.end());
+    if (auto written = write_exceptions(work, plan); !written) return written.error();
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    reporter.info(work.string() + ": " + std::to_string(cancel.size()) +
+                  " seam collapses made on one side only: cancelled, " + std::to_string(cells.size()) +
+                  " cells built again");
+    if (auto rebuilt = rebuild(cells); !rebuilt) return rebuilt.error();
+  }
 }
 
 }  // namespace
@@ -1001,14 +1318,26 @@ Result<OutOfCoreReport> merge_cells(const std::filesystem::path& work, const std
   const Clock::time_point start = Clock::now();
   auto read = read_plan_file(work);
   if (!read) return read.error();
-  const PlanFile& plan = *read;
+  PlanFile& plan = *read;
   OutOfCoreReport report;
   report.plan = plan.plan.report;
   const int lods = plan.layout.lod_count;
   report.lod_count = lods;
   report.quantized = plan.write.quantize;
   report.max_memory_bytes = plan.document.value("max_memory_bytes", std::uint64_t{0});
-  // Every cell is checked before anything is written.
+  // The seams first (cells a settling cancels collapses of are built again here,
+  // one after another), then every cell is checked before anything is written.
+  auto settled = settle_seams(
+      work, plan,
+      [&](const std::vector<std::uint32_t>& cells) -> Result<void> {
+        for (std::uint32_t c : cells)
+          if (auto built = build_cell(work, plan, c, 0, reporter); !built) return built.error();
+        return {};
+      },
+      reporter);
+  if (!settled) return settled.error();
+  report.seam_rounds = *settled;
+  report.seam_exceptions = plan.exceptions.size();
   for (std::uint32_t c = 0; c < plan.plan.cells; ++c) {
     auto done = finished_cell(work, plan, c);
     if (!done) return Error{done.error().message + rebuild_hint(work, c)};
@@ -1196,10 +1525,23 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
   std::uint64_t cells_peak = 0;
   auto cells = run_cells(temp->path(), *plan, jobs, threads, reporter, cells_peak);
   if (!cells) return cells.error();
+  // The seams settled here, the cells built again by the jobs (the merge finds them settled).
+  auto settled = settle_seams(
+      temp->path(), *plan,
+      [&](const std::vector<std::uint32_t>&) -> Result<void> {
+        std::uint64_t peak = 0;
+        auto rebuilt = run_cells(temp->path(), *plan, jobs, threads, reporter, peak);
+        cells_peak = std::max(cells_peak, peak);
+        if (!rebuilt) return rebuilt.error();
+        return {};
+      },
+      reporter);
+  if (!settled) return settled.error();
   const double cells_seconds = seconds_since(cells_start);
   auto merged = merge_cells(temp->path(), output, reporter);
   if (!merged) return merged.error();
   merged->jobs = jobs;
+  merged->seam_rounds = *settled;
   merged->cells_seconds = cells_seconds;
   merged->total_seconds = seconds_since(start);
   merged->peak_memory_bytes = std::max({planned->peak_memory_bytes, cells_peak, merged->peak_memory_bytes});
