@@ -1267,9 +1267,28 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
 
 // Settles the seams: a scheduled collapse that one cell of its seam made and the
 // other refused would open a crack, so it is cancelled for both (WORK/exceptions.json)
-// and both cells are built again with `rebuild`, until no such collapse is left
-// (each round only cancels more, so this ends). Returns the rounds taken.
+// and the cell that made it is built again with `rebuild`, until no such collapse
+// is left (each round only cancels more, so this ends). The cell that refused it
+// is not built again: a refused collapse changes nothing, so its result is the one
+// the cancelled collapse gives, and only its report is brought up to date. Returns
+// the rounds taken.
 using Rebuild = std::function<Result<void>(const std::vector<std::uint32_t>& cells)>;
+
+// A cell whose newly cancelled seam collapses it had all refused: its report
+// brought up to the exceptions (its other files stay, being what a rebuild gives).
+Result<void> update_cell_exceptions(const std::filesystem::path& work, const PlanFile& plan, std::uint32_t cell) {
+  const std::filesystem::path path = cell_file(work, cell, ".json");
+  auto document = read_json(path);
+  if (!document) return document.error();
+  json& j = *document;
+  const std::vector<std::uint32_t> exceptions = cell_exceptions(plan, cell);
+  std::vector<std::uint32_t> refused;
+  for (std::uint32_t v : j.value("refused", std::vector<std::uint32_t>{}))
+    if (!std::binary_search(exceptions.begin(), exceptions.end(), v)) refused.push_back(v);
+  j["refused"] = refused;
+  j["exceptions"] = ids_digest(exceptions);
+  return write_file(path, j.dump(1) + "\n");
+}
 Result<int> settle_seams(const std::filesystem::path& work, PlanFile& plan, const Rebuild& rebuild,
                          const Reporter& reporter) {
   for (int round = 0;; ++round) {
@@ -1279,28 +1298,33 @@ Result<int> settle_seams(const std::filesystem::path& work, PlanFile& plan, cons
       if (!done) return Error{done.error().message + rebuild_hint(work, c)};
       refused[c] = std::move(done->refused);
     }
-    std::vector<std::uint32_t> cancel, cells;
+    std::vector<std::uint32_t> cancel, makers, refusers;
     for (const SeamCollapse& seam : plan.seams) {
       if (std::binary_search(plan.exceptions.begin(), plan.exceptions.end(), seam.vertex)) continue;
       const std::uint32_t a = seam.cells[0], b = seam.cells[1];
       if (a >= plan.plan.cells || b >= plan.plan.cells) continue;
-      if (std::binary_search(refused[a].begin(), refused[a].end(), seam.vertex) ==
-          std::binary_search(refused[b].begin(), refused[b].end(), seam.vertex))
+      const bool refused_a = std::binary_search(refused[a].begin(), refused[a].end(), seam.vertex);
+      if (refused_a == std::binary_search(refused[b].begin(), refused[b].end(), seam.vertex))
         continue;  // made on both sides, or refused on both: the same seam either way
       cancel.push_back(seam.vertex);
-      cells.push_back(a);
-      cells.push_back(b);
+      makers.push_back(refused_a ? b : a);
+      refusers.push_back(refused_a ? a : b);
     }
     if (cancel.empty()) return round;
     plan.exceptions.insert(plan.exceptions.end(), cancel.begin(), cancel.end());
     std::sort(plan.exceptions.begin(), plan.exceptions.end());
     if (auto written = write_exceptions(work, plan); !written) return written.error();
-    std::sort(cells.begin(), cells.end());
-    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    std::sort(makers.begin(), makers.end());
+    makers.erase(std::unique(makers.begin(), makers.end()), makers.end());
+    std::sort(refusers.begin(), refusers.end());
+    refusers.erase(std::unique(refusers.begin(), refusers.end()), refusers.end());
+    for (std::uint32_t c : refusers)
+      if (!std::binary_search(makers.begin(), makers.end(), c))
+        if (auto updated = update_cell_exceptions(work, plan, c); !updated) return updated.error();
     reporter.info(work.string() + ": " + std::to_string(cancel.size()) +
-                  " seam collapses made on one side only: cancelled, " + std::to_string(cells.size()) +
+                  " seam collapses made on one side only: cancelled, " + std::to_string(makers.size()) +
                   " cells built again");
-    if (auto rebuilt = rebuild(cells); !rebuilt) return rebuilt.error();
+    if (auto rebuilt = rebuild(makers); !rebuilt) return rebuilt.error();
   }
 }
 
