@@ -141,38 +141,9 @@ nlohmann::json repaired_json(const ManifoldRepair& r) {
           {"detached_triangles", r.detached_triangles}};
 }
 
-nlohmann::json plan_json(const pipeline::PlanReport& r) {
-  return {{"input",
-           {{"vertices", r.input_vertices},
-            {"triangles", r.input_triangles},
-            {"welded_vertices", r.welded_vertices},
-            {"removed_degenerate", r.removed_degenerate}}},
-          {"cells",
-           {{"count", r.cells},
-            {"target_triangles", r.cell_triangles},
-            {"largest", r.largest_cell},
-            {"cut_vertices", r.cut_vertices},
-            {"seam_collapses", r.seam_collapses}}},
-          {"seconds", {{"scan", r.scan_seconds}, {"partition", r.partition_seconds}, {"total", r.total_seconds}}},
-          {"spill_bytes", r.spill_bytes},
-          {"cell_file_bytes", r.cell_file_bytes},
-          {"peak_memory_bytes", r.peak_memory_bytes}};
-}
-
-nlohmann::json cell_json(const pipeline::CellReport& r) {
-  return {{"cell", r.cell},
-          {"triangles", r.triangles},
-          {"vertices", r.vertices},
-          {"locked_vertices", r.locked_vertices},
-          {"seam_collapses", r.seam_collapses},
-          {"refused_collapses", r.refused.size()},
-          {"repaired", repaired_json(r.repaired)},
-          {"clusters", r.clusters},
-          {"lod_triangles", r.lod_triangles},
-          {"package_bytes", r.package_bytes},
-          {"seconds", r.seconds},
-          {"peak_memory_bytes", r.peak_memory_bytes}};
-}
+// The plan's and a cell's figures, as the work folder keeps them.
+nlohmann::json plan_json(const pipeline::PlanReport& r) { return nlohmann::json::parse(pipeline::to_json(r)); }
+nlohmann::json cell_json(const pipeline::CellReport& r) { return nlohmann::json::parse(pipeline::to_json(r)); }
 
 // The out-of-core pack's report: the in-core report's keys (per cluster and LOD,
 // from the merged package), plus the plan and every cell.

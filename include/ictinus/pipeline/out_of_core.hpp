@@ -147,6 +147,11 @@ struct OutOfCoreReport {
   streaming::WriteReport package;
 };
 
+// The reports as JSON objects (text, one line): as plan.json and the cells' report
+// files hold them, and as ictinus-pack's --report embeds them.
+std::string to_json(const PlanReport& report);
+std::string to_json(const CellReport& report);
+
 // Can the out-of-core path read this file (.ply .obj .off; .gltf .glb within the
 // budget)? Anything else goes through load_mesh and the in-core build.
 bool can_pack_out_of_core(const std::filesystem::path& input);

@@ -1084,13 +1084,8 @@ bool get_coarsest(ByteReader& r, pb_geometry::Cluster& cluster, int lod_count) {
          r.get(l.atvr);
 }
 
-json cell_json(const CellReport& r, const std::string& plan_id, const std::string& exceptions) {
-  return {{"format", "ictinus-pack cell"},
-          {"version", kPlanVersion},
-          {"plan", plan_id},
-          {"exceptions", exceptions},
-          {"refused", r.refused},
-          {"cell", r.cell},
+json report_json(const CellReport& r) {
+  return {{"cell", r.cell},
           {"triangles", r.triangles},
           {"vertices", r.vertices},
           {"locked_vertices", r.locked_vertices},
@@ -1100,7 +1095,19 @@ json cell_json(const CellReport& r, const std::string& plan_id, const std::strin
           {"lod_triangles", r.lod_triangles},
           {"package_bytes", r.package_bytes},
           {"seconds", r.seconds},
-          {"peak_memory_bytes", r.peak_memory_bytes}};
+          {"peak_memory_bytes", r.peak_memory_bytes},
+          {"refused", r.refused}};
+}
+
+// A cell's report file: the report, what it was built from, and how it stands to
+// the seam exceptions.
+json cell_json(const CellReport& r, const std::string& plan_id, const std::string& exceptions) {
+  json j = report_json(r);
+  j["format"] = "ictinus-pack cell";
+  j["version"] = kPlanVersion;
+  j["plan"] = plan_id;
+  j["exceptions"] = exceptions;
+  return j;
 }
 
 // The cell's report if its result is complete and of this plan; else why not.
@@ -1571,5 +1578,8 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
   merged->peak_memory_bytes = std::max({planned->peak_memory_bytes, cells_peak, merged->peak_memory_bytes});
   return merged;
 }
+
+std::string to_json(const PlanReport& report) { return report_json(report).dump(); }
+std::string to_json(const CellReport& report) { return report_json(report).dump(); }
 
 }  // namespace ictinus::pipeline
