@@ -203,6 +203,41 @@ TEST_F(OutOfCoreTest, SeveralBlocksMatchInCoreAtLodZeroAndStayWatertight) {
   EXPECT_GT(double(kept_coarsest), 3.0 * double(coarsest));
 }
 
+// Textured out of core: each cell charts and bakes its clusters (marble over the
+// whole scan's box), the merge builds the CBH atlas of the coarsest textures; the
+// package has a texture for every cluster and stays watertight at every LOD.
+TEST_F(OutOfCoreTest, TexturedCellsGiveATexturePerClusterTheAtlasAndNoCrack) {
+  const Mesh mesh = pb_geometry::testing_meshes::icosphere(5);
+  ASSERT_TRUE(save_mesh(dir_ / "sphere.ply", mesh));
+  OutOfCoreOptions options = options_for(mesh.triangle_count(), 4);
+  options.textures = true;
+  options.material = pb_texture::MaterialSource::kMarble;
+  options.charts.texture.texel_budget = 1 << 18;
+  auto report = pack_out_of_core(dir_ / "sphere.ply", dir_ / "tex.ipb", options);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_GE(report->plan.cells, 3u);
+  auto package = Package::open(dir_ / "tex.ipb");
+  ASSERT_TRUE(package) << package.error().message;
+  const PackageInfo& info = package->info();
+  EXPECT_TRUE(info.has_textures);
+  EXPECT_TRUE(info.has_uvs);
+  EXPECT_GT(info.cbh_atlas_size, 0) << "no CBH atlas";
+  for (const ClusterInfo& c : info.clusters) EXPECT_GT(c.texture_size, 0);
+  for (std::uint32_t c = 0; c < info.clusters.size(); ++c)
+    ASSERT_TRUE(package->read_texture(c, info.lod_count - 1)) << "cluster " << c;
+  ASSERT_TRUE(package->read_cbh_atlas());
+  auto all = pipeline::read_mesh(*package);
+  ASSERT_TRUE(all) << all.error().message;
+  EXPECT_EQ(triangles_at(*all, 0), mesh.triangle_count());
+  for (int lod = 0; lod < 4; ++lod) {
+    std::map<PositionBits, std::uint32_t> ids;
+    const auto edges = directed_edges(*all, lod, ids);
+    std::size_t open = 0;
+    for (const auto& [edge, uses] : edges) open += !edges.count({edge.second, edge.first});
+    EXPECT_EQ(open, 0u) << "cracks at LOD " << lod;
+  }
+}
+
 // A scan's usual flaws, across block cuts: fins on existing edges (non-manifold
 // edges), a duplicate face and a bow-tie vertex are repaired in the blocks that
 // hold them, said once, and packed; the faces the repair keeps are all there.

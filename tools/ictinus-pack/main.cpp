@@ -21,8 +21,9 @@
 // once, in processes of their own, as many as MB holds) with its cut vertices locked, and
 // the cells merged into the package; whenever the option is given (for .ply .obj
 // .off, and glTF that fits; other files are loaded in core with a warning). Its
-// work folder goes beside OUT and is removed. Not with --textures or
-// --bent-normals, which need the whole mesh. Both paths print and report (JSON
+// work folder goes beside OUT and is removed. --textures bakes each cell's charts
+// into the package (no .ipt beside it); not yet with --bent-normals or --ao-texture.
+// Both paths print and report (JSON
 // "peak_memory_bytes", "seconds") the peak resident memory and the time.
 //
 // The out-of-core pack as three commands, for a farm (docs/scale_out.md):
@@ -278,6 +279,9 @@ int slurm_main(const std::string& input, const std::string& output, std::string 
   options.build = pack.build;
   options.write.quantize = pack.quantize;
   options.frame = pack.frame;
+  options.textures = pack.textures;
+  options.charts = pack.charts;
+  options.material = pack.material;
   const Reporter reporter = Reporter::stderr_reporter(LogLevel::kInfo, true);
   auto planned = pipeline::plan_cells(input, work, options, reporter);
   if (!planned) return fail(planned.error().message);
@@ -393,12 +397,10 @@ int main(int argc, char** argv) {
   if (!slurm && (!sbatch.empty() || !work.empty()))
     return fail(!work.empty() ? "--work: needs --slurm" : "--sbatch: needs --slurm");
   if (ao_texture_rays > 0 && !textures) return fail("--ao-texture: needs --textures (it bakes into their atlas)");
-  if (max_memory_mb > 0 && (textures || ambient_rays > 0))
-    return fail("--max-memory: --textures and --bent-normals need the whole mesh in memory; pack without them");
+  if (max_memory_mb > 0 && (ao_texture_rays > 0 || ambient_rays > 0))
+    return fail("--max-memory: --bent-normals and --ao-texture are not baked in cells yet; pack without them");
 
   if (slurm) {
-    if (textures || ambient_rays > 0)
-      return fail("--slurm: --textures and --bent-normals need the whole mesh in memory");
     return slurm_main(input, output, work, sbatch, report_path, pack);
   }
 

@@ -31,6 +31,7 @@
 // Efficiency = chart texels (LOD 0 texel centres inside the chart) / all texels.
 #pragma once
 
+#include <ictinus/core/bounds.hpp>
 #include <ictinus/core/image.hpp>
 #include <ictinus/core/log.hpp>
 #include <ictinus/core/math.hpp>
@@ -68,7 +69,10 @@ struct BakeOptions {
   int lod_count = 5;
   MaterialSource material = MaterialSource::kAuto;
   float marble_frequency = 3.0f;  // marble bands per bounding-box diagonal
-  int threads = 0;                // clusters in parallel; 0: std::thread::hardware_concurrency
+  // The box the marble is laid over; empty: the mesh's bounds. A part of a larger
+  // scan (an out-of-core cell) gives the whole scan's, so the veins run on across parts.
+  Aabb marble_bounds;
+  int threads = 0;  // clusters in parallel; 0: std::thread::hardware_concurrency
   // Set: every cluster also gets a half-resolution AO texture per LOD
   // (ClusterTexture::occlusion); texture sides must then be at least 2^lod_count
   // so the coarsest AO level has a texel (TextureLayout::occlusion). Called from the calling thread, one

@@ -43,6 +43,8 @@
 #include <ictinus/core/mesh.hpp>
 #include <ictinus/core/result.hpp>
 #include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pb_texture/bake.hpp>
+#include <ictinus/pb_texture/charts.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <cstddef>
@@ -68,7 +70,7 @@ struct OutOfCoreOptions {
   // after another, in this process), as many as max_memory_bytes holds.
   int jobs = 1;
   // lod_count, cluster_triangles and threads are used; chart_uvs, vertex_ambient
-  // and locked_vertices must be empty (textures and bent normals need the whole mesh).
+  // and locked_vertices must be empty (the cells set their own).
   pb_geometry::BuildOptions build;
   streaming::WriteOptions write;
   // pack_out_of_core: where its work folder goes ("ictinus-pack-work.tmp-<pid>-<n>");
@@ -82,6 +84,14 @@ struct OutOfCoreOptions {
   // Cut vertices collapse along their seams, step by step, alike in both cells
   // (plan_cells's seam schedule); false: they stay at full detail at every LOD.
   bool seams_simplify = true;
+  // Straight-boundary charts and baked per-cluster textures, cell by cell, into
+  // the package (not the .ipt beside it): `charts` as pack_scene takes them, its
+  // texel budget for the whole scan (each cell gets its share by triangles);
+  // `material`: marble or vertex colours (kAuto: the colours where the file has
+  // them), not a base-colour texture.
+  bool textures = false;
+  pb_texture::ChartOptions charts;
+  pb_texture::MaterialSource material = pb_texture::MaterialSource::kAuto;
 };
 
 // What plan_cells() measured (also in WORK/plan.json).

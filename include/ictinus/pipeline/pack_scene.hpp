@@ -15,7 +15,8 @@
 //   7. write         streaming's package (and, with textures, the .ipt beside it)
 //
 // Out of core (PackOptions::max_memory_bytes): pack_out_of_core streams the mesh
-// and builds it in cells instead of steps 1-6 (no textures or bent normals there).
+// and builds it in cells instead of steps 1-6 (textures baked cell by cell, into the
+// package only; no bent normals or AO textures there yet).
 // The package is written under a temporary name and renamed when complete.
 #pragma once
 
@@ -55,7 +56,7 @@ struct PackOptions {
   SourceFrame frame;
   bool texture_package = true;  // with textures: also OUT.ipt beside the package (pb_texture's own format)
   // Out of core within about this many bytes (out_of_core.hpp; a file it cannot
-  // stream is loaded in core with a warning); 0: in core. Not with textures or bent normals.
+  // stream is loaded in core with a warning); 0: in core. Not with bent normals or AO textures.
   std::uint64_t max_memory_bytes = 0;
   int jobs = 1;                    // out of core: cells built at once, each in a process of its own
   std::size_t cell_triangles = 0;  // out of core: triangles per cell (0: from max_memory_bytes)

@@ -384,7 +384,7 @@ Result<TextureSet> bake_textures(const Mesh& mesh, const ChartSet& charts, const
     compute_vertex_normals(copy);
     sampler.normals = std::move(copy.normals);
   }
-  const Aabb box = mesh.bounds();
+  const Aabb box = options.marble_bounds.empty() ? mesh.bounds() : options.marble_bounds;
   sampler.center = box.center();
   const float diagonal = glm::length(box.max - box.min);
   sampler.inv_diagonal = diagonal > 0.0f ? 1.0f / diagonal : 1.0f;

@@ -17,6 +17,9 @@
 #include <ictinus/core/output_file.hpp>
 #include <ictinus/core/polygon_stream.hpp>
 #include <ictinus/pb_geometry/build.hpp>
+#include <ictinus/pb_texture/bake.hpp>
+#include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/pb_texture/pack.hpp>
 #include <ictinus/pipeline/out_of_core.hpp>
 #include <ictinus/pipeline/package_io.hpp>
 
@@ -213,7 +216,8 @@ class ScanSink final : public PolygonSink {
   }
 
   std::vector<vec3> positions;
-  std::vector<vec2> uvs;  // empty until a vertex or corner has one
+  std::vector<vec2> uvs;     // empty until a vertex or corner has one
+  std::vector<vec4> colors;  // with textures (the bake may take them), empty until a vertex has one
   std::vector<std::uint64_t> attribute_hash;
   Aabb bounds;
   std::uint64_t triangles = 0, degenerate_triangles = 0;
@@ -242,6 +246,12 @@ class ScanSink final : public PolygonSink {
       uvs.push_back(v.uv);
     } else if (!uvs.empty()) {
       uvs.emplace_back(0.0f);
+    }
+    if (options_.textures && (v.attributes & StreamVertex::kHasColor)) {
+      if (colors.empty()) colors.resize(id, vec4(1.0f));
+      colors.push_back(v.color);
+    } else if (!colors.empty()) {
+      colors.emplace_back(1.0f);
     }
     // Welded only with a vertex whose other attributes are the same bits, as load_mesh welds.
     std::array<float, 8> rest{};
@@ -297,6 +307,7 @@ class ScanSink final : public PolygonSink {
     if (uvs.empty()) uvs.resize(positions.size());
     positions.push_back(positions[v]);
     uvs.push_back(uv);
+    if (!colors.empty()) colors.push_back(colors[v]);
     attribute_hash.push_back(attribute_hash[v]);
     return it->second;
   }
@@ -600,6 +611,10 @@ struct PlanFile {
   streaming::WriteOptions write;
   pb_geometry::BuildOptions build;  // without threads or locked vertices
   std::vector<std::uint64_t> cell_hashes;
+  // With textures: the charts' and the bake's options (the texel budget the whole scan's).
+  bool textures = false;
+  pb_texture::ChartOptions charts;
+  pb_texture::MaterialSource material = pb_texture::MaterialSource::kMarble;
   std::vector<SeamCollapse> seams;        // WORK/seams.bin, by vertex
   std::vector<std::uint32_t> exceptions;  // WORK/exceptions.json: seam collapses cancelled, sorted
 };
@@ -672,6 +687,21 @@ Result<PlanFile> read_plan_file(const std::filesystem::path& work) {
     f.write.meshopt_codecs = write.at("meshopt_codecs");
     f.write.quantize = write.at("quantize");
     f.write.texel_prediction = write.at("texel_prediction");
+    if (const json& t = j.at("textures"); !t.is_null()) {
+      f.textures = true;
+      const int material = t.at("material");
+      if (material < 0 || material > int(pb_texture::MaterialSource::kBaseColorTexture))
+        return make_error(path.string(), "material " + std::to_string(material) + " (damaged)");
+      f.material = pb_texture::MaterialSource(material);
+      f.charts.texture.texel_budget = t.at("texel_budget");
+      f.charts.texture.max_size = t.at("max_size");
+      f.charts.several_charts_per_cluster = t.at("several_charts");
+      f.charts.stretch_passes = t.at("stretch_passes");
+      f.charts.hierarchical = t.at("hierarchical");
+      f.charts.max_stretch = t.at("max_stretch");
+      f.charts.max_split_rounds = t.at("max_split_rounds");
+      f.charts.seed = t.at("seed");
+    }
     const json& build = j.at("build");
     f.build.lod_count = f.layout.lod_count;
     f.build.cluster_triangles = build.at("cluster_triangles");
@@ -755,6 +785,8 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   const Clock::time_point start = Clock::now();
   const std::string name = input.string();
   if (auto ok = check_build_options(options.build); !ok) return ok.error();
+  if (options.textures && options.material == pb_texture::MaterialSource::kBaseColorTexture)
+    return make_error("options", "out of core, textures bake from vertex colours or marble, not a base-colour texture");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(input, ec)) return make_error(name, "no such file");
   std::filesystem::create_directories(work, ec);
@@ -777,6 +809,8 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   if (auto flushed = scan.flush(); !flushed) return flushed.error();
   spill.close();
   if (scan.triangles == 0) return make_error(name, "no triangles");
+  if (options.textures && options.material == pb_texture::MaterialSource::kVertexColors && scan.colors.empty())
+    return make_error(name, "has no vertex colours to bake textures from");
   if (scan.triangles >= kCut) return make_error(name, std::to_string(scan.triangles) + " triangles: too many");
   report.input_triangles = scan.triangles;
   report.removed_degenerate = scan.degenerate_triangles;
@@ -943,10 +977,12 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
     w.put(id);
     w.put(std::uint32_t(globals.size()));
     w.put(std::uint32_t(sizes[c]));
-    w.put(std::uint32_t(scan.uvs.empty() ? 0 : 1));
+    w.put(std::uint32_t((scan.uvs.empty() ? 0 : 1) | (scan.colors.empty() ? 0 : 2)));
     for (std::uint32_t g : globals) w.put(positions[g]);
     if (!scan.uvs.empty())
       for (std::uint32_t g : globals) w.put(scan.uvs[g]);
+    if (!scan.colors.empty())
+      for (std::uint32_t g : globals) w.put(scan.colors[g]);
     for (std::uint32_t& v : triangles) v = local(v);
     w.put_all(std::span<const std::uint32_t>(triangles));
     std::vector<std::uint32_t> locked;
@@ -981,6 +1017,24 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
                 " cells of at most " + std::to_string(cell_triangles) + " (largest " +
                 std::to_string(report.largest_cell) + "), " + std::to_string(report.cut_vertices) + " cut vertices");
 
+  // What the cells bake from, decided here for all of them.
+  json textures_json = nullptr;
+  if (options.textures) {
+    pb_texture::MaterialSource material = options.material;
+    if (material == pb_texture::MaterialSource::kAuto)
+      material = scan.colors.empty() ? pb_texture::MaterialSource::kMarble : pb_texture::MaterialSource::kVertexColors;
+    const pb_texture::ChartOptions& c = options.charts;
+    textures_json = {{"material", int(material)},
+                     {"texel_budget", c.texture.texel_budget},
+                     {"max_size", c.texture.max_size},
+                     {"several_charts", c.several_charts_per_cluster},
+                     {"stretch_passes", c.stretch_passes},
+                     {"hierarchical", c.hierarchical},
+                     {"max_stretch", c.max_stretch},
+                     {"max_split_rounds", c.max_split_rounds},
+                     {"seed", c.seed}};
+  }
+
   // 5. The job list, last: a work folder with a plan.json has all its cells.
   const Aabb& b = scan.bounds;
   json plan = {{"format", "ictinus-pack plan"},
@@ -989,12 +1043,13 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
                {"layout",
                 {{"bounds", {b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z}},
                  {"lod_count", options.build.lod_count},
-                 {"has_uvs", !scan.uvs.empty()},
+                 {"has_uvs", !scan.uvs.empty() || options.textures},
                  {"up", int(options.frame.up)},
                  {"meters_per_unit", options.frame.meters_per_unit}}},
                {"build",
                 {{"cluster_triangles", options.build.cluster_triangles},
                  {"max_cluster_radius", options.build.max_cluster_radius}}},
+               {"textures", textures_json},
                {"write",
                 {{"zstd_level", options.write.zstd_level},
                  {"meshopt_codecs", options.write.meshopt_codecs},
@@ -1033,13 +1088,14 @@ Result<CellMesh> read_cell_mesh(const std::filesystem::path& path, std::uint32_t
     return make_error(path.string(), "belongs to another plan: plan again");
   ByteReader r{*bytes};
   std::uint64_t magic = 0;
-  std::uint32_t id = 0, vertices = 0, triangles = 0, has_uvs = 0, locked = 0;
+  std::uint32_t id = 0, vertices = 0, triangles = 0, flags = 0, locked = 0;
   CellMesh c;
   Mesh& m = c.mesh;
-  const bool ok = r.get(magic) && r.get(id) && r.get(vertices) && r.get(triangles) && r.get(has_uvs) && id == cell &&
-                  r.get_all(m.positions, vertices) && (!has_uvs || r.get_all(m.uvs, vertices)) &&
-                  r.get_all(m.indices, 3 * std::size_t(triangles)) && r.get(locked) && r.get_all(c.locked, locked) &&
-                  r.get_all(c.locked_globals, locked) && r.get_all(c.locked_normals, locked);
+  const bool ok = r.get(magic) && r.get(id) && r.get(vertices) && r.get(triangles) && r.get(flags) && id == cell &&
+                  r.get_all(m.positions, vertices) && (!(flags & 1) || r.get_all(m.uvs, vertices)) &&
+                  (!(flags & 2) || r.get_all(m.colors, vertices)) && r.get_all(m.indices, 3 * std::size_t(triangles)) &&
+                  r.get(locked) && r.get_all(c.locked, locked) && r.get_all(c.locked_globals, locked) &&
+                  r.get_all(c.locked_normals, locked);
   if (!ok) return make_error(path.string(), "damaged: plan again");
   for (std::uint32_t l = 0; l < locked; ++l) {
     std::uint32_t into = 0, step = 0;
@@ -1214,9 +1270,32 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
   options.scheduled_collapses = collapses;
   Reporter quiet;
   quiet.log = reporter.log;
+  auto charts = std::make_shared<pb_texture::ChartSet>();
+  if (plan.textures) {
+    pb_texture::ChartOptions chart_options = plan.charts;
+    chart_options.threads = threads;
+    chart_options.texture.lod_count = plan.layout.lod_count;
+    // The cell's share of the whole scan's texels, by triangles.
+    chart_options.texture.texel_budget =
+        std::max<std::int64_t>(1024, std::llround(double(plan.charts.texture.texel_budget) * double(report.triangles) /
+                                                  double(std::max<std::size_t>(plan.plan.report.input_triangles, 1))));
+    options.chart_uvs = pb_texture::chart_uv_provider(charts, chart_options, quiet);
+  }
   pb_geometry::BuildReport build;
   auto pm = pb_geometry::build_progressive_mesh(input.mesh, options, quiet, &build);
   if (!pm) return make_error(name, pm.error().message);
+  pb_texture::TextureSet baked;
+  if (plan.textures) {
+    pb_texture::BakeOptions bake;
+    bake.lod_count = plan.layout.lod_count;
+    bake.threads = threads;
+    bake.material = plan.material;
+    bake.marble_bounds = plan.layout.bounds;  // the veins run on across cells
+    auto set = pb_texture::bake_textures(input.mesh, *charts, bake, quiet);
+    if (!set) return make_error(name, set.error().message);
+    baked = std::move(*set);
+    charts.reset();
+  }
   for (std::uint32_t v : build.refused_collapses) report.refused.push_back(global[v]);
   std::sort(report.refused.begin(), report.refused.end());
   report.seam_collapses = collapses.size() - build.refused_collapses.size();
@@ -1248,8 +1327,10 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
   ByteWriter coarse_file;
   coarse_file.put(kCoarseMagic);
   coarse_file.put(std::uint32_t(pm->clusters.size()));
-  for (pb_geometry::Cluster& cluster : pm->clusters) {
-    if (auto added = writer->add_cluster(cluster); !added) return added.error();
+  for (std::size_t k = 0; k < pm->clusters.size(); ++k) {
+    pb_geometry::Cluster& cluster = pm->clusters[k];
+    if (auto added = writer->add_cluster(cluster, plan.textures ? &baked.clusters[k] : nullptr); !added)
+      return added.error();
     for (std::size_t l = 0; l < cluster.lods.size(); ++l) report.lod_triangles[l] += cluster.lods[l].indices.size() / 3;
     put_coarsest(coarse_file, cluster);
     for (std::size_t l = 0; l + 1 < cluster.lods.size(); ++l) cluster.lods[l] = pb_geometry::ClusterLod{};
@@ -1376,7 +1457,9 @@ Result<OutOfCoreReport> merge_cells(const std::filesystem::path& work, const std
   }
   auto writer = MeshPackageWriter::create(output, plan.layout, plan.write);
   if (!writer) return writer.error();
-  pb_geometry::ProgressiveMesh coarsest;  // every cluster's coarsest LOD, for the CBH
+  pb_geometry::ProgressiveMesh coarsest;     // every cluster's coarsest LOD, for the CBH
+  pb_texture::TextureSet coarsest_textures;  // with textures: each cluster's coarsest, for its atlas
+  coarsest_textures.lod_count = lods;
   coarsest.lod_count = lods;
   coarsest.bounds = plan.layout.bounds;
   coarsest.has_uvs = plan.layout.has_uvs;
@@ -1399,6 +1482,16 @@ Result<OutOfCoreReport> merge_cells(const std::filesystem::path& work, const std
       if (!get_coarsest(r, cluster, lods)) return make_error(cell_file(work, c, ".coarse").string(), "damaged" + hint);
       coarsest.max_cluster_radius = std::max(coarsest.max_cluster_radius, cluster.bounds.radius);
       const streaming::ClusterInfo& info = package->info().clusters[k];
+      if (plan.textures) {  // the coarsest texture, for the CBH's atlas
+        auto texture = package->read_texture(k, lods - 1);
+        if (!texture) return Error{texture.error().message + hint};
+        pb_texture::ClusterTexture& t = coarsest_textures.clusters.emplace_back();
+        t.size = info.texture_size;
+        t.albedo.resize(std::size_t(lods));
+        t.normal.resize(std::size_t(lods));
+        t.albedo.back() = std::move(texture->albedo);
+        t.normal.back() = std::move(texture->normal);
+      }
       pb_geometry::BuildReport::Cluster& rc = report.build.clusters.emplace_back();
       rc.id = *added;
       rc.radius = info.bounds.radius;
@@ -1420,7 +1513,16 @@ Result<OutOfCoreReport> merge_cells(const std::filesystem::path& work, const std
   // The CBH over the coarsest LODs, then the meta chunk and the TOC.
   auto coarse = cbh::build_coarse_buffer(coarsest);
   if (!coarse) return make_error(plan.plan.input.string(), coarse.error().message);
-  auto written = writer->finish(*coarse);
+  // With textures, the coarse UVs moved into the atlas of the coarsest textures, as pack_mesh does.
+  pb_texture::CoarseAtlas atlas;
+  if (plan.textures) {
+    auto built = pb_texture::build_coarse_atlas(coarsest, coarsest_textures);
+    if (!built) return make_error(plan.plan.input.string(), built.error().message);
+    atlas = std::move(*built);
+    if (auto r = pb_texture::rewrite_coarse_uvs(atlas, *coarse); !r)
+      return make_error(plan.plan.input.string(), r.error().message);
+  }
+  auto written = plan.textures ? writer->finish(*coarse, &atlas.albedo, &atlas.normal) : writer->finish(*coarse);
   if (!written) return written.error();
   report.clusters = coarsest.clusters.size();
   report.max_cluster_radius = coarsest.max_cluster_radius;

@@ -57,9 +57,9 @@ void collect_chart_report(const pb_texture::ChartSet& charts, const pb_texture::
 Result<void> check_options(const PackOptions& options) {
   if (options.ao_texture_rays > 0 && !options.textures)
     return make_error("pack options", "ao_texture_rays needs textures (it bakes into their atlas)");
-  if (options.max_memory_bytes > 0 && (options.textures || options.bent_normals.rays_per_vertex > 0))
+  if (options.max_memory_bytes > 0 && (options.ao_texture_rays > 0 || options.bent_normals.rays_per_vertex > 0))
     return make_error("pack options",
-                      "out of core (max_memory_bytes): textures and bent normals need the whole mesh in memory");
+                      "out of core (max_memory_bytes): bent normals and AO textures are not baked in cells yet");
   if (options.bent_normals.rays_per_vertex < 0 || options.ao_texture_rays < 0)
     return make_error("pack options", "ray counts must be >= 0");
   return {};
@@ -71,10 +71,15 @@ Result<PackReport> pack_out_of_core_scene(const std::filesystem::path& input, co
   ooc.max_memory_bytes = options.max_memory_bytes;
   ooc.jobs = options.jobs;
   ooc.cell_triangles = options.cell_triangles;
+  ooc.textures = options.textures;
+  ooc.charts = options.charts;
+  ooc.material = options.material;
   ooc.build = options.build;
   ooc.write.quantize = options.quantize;
   ooc.frame = options.frame;
   ooc.temp_directory = output.parent_path().empty() ? std::filesystem::path(".") : output.parent_path();
+  if (options.textures && options.texture_package)
+    reporter.info(output.string() + ": out of core, the textures go into the package only (no .ipt beside it)");
   auto packed = pack_out_of_core(input, output, ooc, reporter);
   if (!packed) return packed.error();
   PackReport report;
