@@ -8,8 +8,11 @@
 // kPackageVersion set back to 2 they hash to the values before); and the out-of-core
 // one for cells sized from the budget alone (no vertex table held while they build,
 // so 64 MB gives cells of 89k triangles, where blocks were smaller) and again for
-// seams that simplify (scheduled seam collapses), the format unchanged. A change that means to change the format bumps kPackageVersion and
-// these values together.
+// seams that simplify (scheduled seam collapses), the format unchanged. All four again
+// when the simplifier re-costed each collapse's neighbourhood at once (exact heap keys
+// instead of stale lower bounds found out on pop), which takes a few different
+// collapses; the format unchanged. A change that means to change the format bumps
+// kPackageVersion and these values together.
 #define XXH_INLINE_ALL
 #include <xxhash.h>
 
@@ -67,8 +70,8 @@ void expect_pack(const fs::path& dir, const std::string& input, const std::strin
 TEST(GoldenPackage, Bunny00IsByteIdentical) {
   if (!fs::exists(kBunny)) GTEST_SKIP() << kBunny << " missing: run scripts/setup.sh";
   const fs::path dir = fresh_dir("ictinus_golden_bunny");
-  expect_pack(dir, kBunny.string(), "bunny", "", "013f62e06845ae39");
-  expect_pack(dir, kBunny.string(), "bunny_textured", "--textures --bent-normals 16", "e8565f8d7ae61411");
+  expect_pack(dir, kBunny.string(), "bunny", "", "0eac09ab14455a51");
+  expect_pack(dir, kBunny.string(), "bunny_textured", "--textures --bent-normals 16", "b780b2abf027993e");
 }
 
 TEST(GoldenPackage, GeneratedParthenonIsByteIdentical) {
@@ -78,6 +81,6 @@ TEST(GoldenPackage, GeneratedParthenonIsByteIdentical) {
             0)
       << slurp(dir / "scene.log");
   const std::string ply = (dir / "scene/parthenon.ply").string();
-  expect_pack(dir, ply, "parthenon", "--textures --cluster-triangles 1024", "e1ac759ccb217eec");
-  expect_pack(dir, ply, "parthenon_out_of_core", "--max-memory 64 --cluster-triangles 1024", "f3feb01faff96d58");
+  expect_pack(dir, ply, "parthenon", "--textures --cluster-triangles 1024", "9c657aca6ca4d524");
+  expect_pack(dir, ply, "parthenon_out_of_core", "--max-memory 64 --cluster-triangles 1024", "671f84bada75d184");
 }

@@ -19,12 +19,15 @@
 //   validity    the cluster rules (collapse_allowed), the link condition (Dey,
 //               Edelsbrunner, Guha, Nekhayev 1999, "Topology preserving edge
 //               contraction"; Hoppe et al. 1993) and the normal and UV flip tests;
-//   staleness   lazy: a vertex's heap key is a lower bound of the cost of its
-//               cheapest collapse, lowered (a new entry) whenever a change in its
-//               one ring makes a cheaper one possible; on pop the vertex is costed
-//               and validated afresh (the per-cluster quotas are global state no
-//               entry can see) and either collapses, goes back at its true cost,
-//               or leaves the heap until its ring changes.
+//   staleness   a vertex's heap key is the cost of its cheapest collapse, or a
+//               lower bound of it: after each collapse u -> v, v and the neighbours
+//               whose key was costed for u or v are re-costed at once (their
+//               neighbourhood is still in cache; found out on pop, each was a
+//               second look, cold, all over the mesh), the others' keys only lowered
+//               by their new edge to v; on pop the vertex is costed and validated
+//               afresh (the per-cluster quotas are global state no entry can see)
+//               and either collapses, goes back at its true cost, or leaves the
+//               heap until its ring changes.
 #include "stages.hpp"
 
 #include <ictinus/core/mesh_ops.hpp>
@@ -39,6 +42,7 @@
 #include <numeric>
 #include <queue>
 #include <string>
+#include <tuple>
 
 namespace ictinus::pb_geometry::detail {
 namespace {
@@ -220,6 +224,8 @@ struct DecimationState {
   std::vector<std::uint8_t> cluster_floored;     // could not reach a target: keeps its last LOD
   std::vector<std::uint32_t> collapsed_into;     // this level: u -> v of each collapse
   std::vector<float> key;                        // per vertex: its current heap entry's error, or infinity
+  std::vector<std::uint32_t> best;               // per vertex: the option its key was costed for
+  std::vector<VertexKind> kind;                  // per vertex: its kind when last analysed
   std::vector<std::uint8_t> changed;             // per vertex: popped, or its ring changed, this level
   bool boundary_phase = false;                   // only boundary and border vertices may collapse
   std::vector<ScheduledCollapse> scheduled;      // by level (BuildOptions::scheduled_collapses)
@@ -503,6 +509,7 @@ bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, 
 bool collapse_options(DecimationState& s, std::uint32_t u, bool check_targets = true) {
   Ring& r = s.ring;
   analyse_vertex(s, u, r);
+  s.kind[u] = r.kind;
   s.options.clear();
   if (r.kind == VertexKind::Fixed || (s.boundary_phase && r.kind == VertexKind::Interior)) return false;
   if (check_targets && !above_targets(s, r)) return false;
@@ -526,6 +533,28 @@ bool collapse_options(DecimationState& s, std::uint32_t u, bool check_targets = 
   return true;
 }
 
+// collapse_options' cheapest option of u, from u's faces alone, for a vertex last
+// analysed Interior: collapses around a vertex never give it a second cluster or a
+// border edge (the link condition keeps its fan closed), so it still is; its options
+// are its neighbours, the faces' next vertices. The same (cost, vertex) minimum.
+bool interior_cheapest(const DecimationState& s, std::uint32_t u, float& error, std::uint32_t& to) {
+  const std::span<const std::uint32_t> faces = s.faces.of(u);
+  if (s.boundary_phase || faces.empty()) return false;
+  const std::uint32_t cluster = cluster_of(s, faces.front());
+  if (s.cluster_vertices[cluster] <= s.cluster_target[cluster]) return false;
+  const std::vector<vec3>& p = *s.positions;
+  const Quadric q = s.quadrics[u];
+  error = std::numeric_limits<float>::infinity();
+  to = kNone;
+  for (const std::uint32_t t : faces) {
+    const std::uint32_t* i = &s.indices[4 * t];
+    const std::uint32_t next = i[0] == u ? i[1] : (i[1] == u ? i[2] : i[0]);
+    const float e = static_cast<float>(std::max(q.error(p[next]) + s.self_error[next], 0.0));
+    if (e < error || (e == error && next < to)) error = e, to = next;
+  }
+  return to != kNone;
+}
+
 // The options after the cheapest in cost order (cost, then vertex id: a total order,
 // since the neighbours are unique).
 void sort_options(DecimationState& s) { std::sort(s.options.begin() + 1, s.options.end()); }
@@ -538,6 +567,7 @@ void requeue(DecimationState& s, std::uint32_t u, Heap& heap) {
   const float error = s.options.front().first;
   if (error < s.key[u]) {
     s.key[u] = error;
+    s.best[u] = s.options.front().second;
     heap.push({error, u});
   }
 }
@@ -618,7 +648,8 @@ bool scheduled_collapse(DecimationState& s, std::uint32_t u, std::uint32_t v) {
 // entries were costed before (lower bounds). Heap entries are lazy (see the top of
 // the file): on pop, u's edges are costed again and checked in cost order, and the
 // first allowed one is applied if it is still the cheapest thing in the heap, else
-// queued at its true cost.
+// queued at its true cost (at the cheapest option's cost before any rule is
+// checked, when that is already costlier than the heap's top).
 std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, std::vector<Candidate> ready,
                      const std::function<void(std::size_t)>& progress) {
   for (const Candidate& c : ready) s.key[c.u] = c.error;
@@ -634,6 +665,15 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
     s.key[c.u] = std::numeric_limits<float>::infinity();
     s.changed[c.u] = 1;
     if (!collapse_options(s, c.u)) continue;  // u may no longer collapse at all (a quota)
+    // Costlier than its entry said already before any rule is checked: later, at
+    // the cheapest option's cost (still a lower bound of the allowed one's).
+    if (const float cheapest = s.options.front().first;
+        !heap.empty() && CheaperLast{}(Candidate{cheapest, c.u}, heap.top())) {
+      s.key[c.u] = cheapest;
+      s.best[c.u] = s.options.front().second;
+      heap.push({cheapest, c.u});
+      continue;
+    }
     const Ring& r = s.ring;
     bool found = false;
     Edge e;
@@ -651,30 +691,51 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
     if (!found) continue;  // until u's ring changes
     if (!heap.empty() && CheaperLast{}(Candidate{error, c.u}, heap.top())) {
       s.key[c.u] = error;  // costlier than its entry said: later
+      s.best[c.u] = e.v;
       heap.push({error, c.u});
       continue;
     }
     // Every vertex whose faces change: u's neighbours (v, vl, vr among them).
-    // Costs only grow (quadrics are sums of squares, and only v's grew), so a key
-    // can only be lowered by a new edge: w -> v for each neighbour w, and v -> w
-    // for v. A key that is now too low is found out when it pops.
     touched.assign(r.neighbours.begin(), r.neighbours.end());
     for (std::uint32_t w : touched) s.changed[w] = 1;
     collapse(s, c.u, r, e);
     if (++collapses % kProgressStep == 0) progress(collapses);
+    // Costs only grow (quadrics are sums of squares, and only v's grew). Re-costed
+    // exactly now, while the neighbourhood is in cache, rather than found out
+    // costlier when they pop: v and each neighbour whose key was costed for u
+    // (gone) or for v (its error grew). Any other neighbour's key stays what it
+    // was, or is lowered by the new edge w -> v. A key still too low (a vertex
+    // further out whose key was costed for v) is found out when it pops.
     const std::vector<vec3>& p = *s.positions;
-    auto lower_key = [&](std::uint32_t w, double w_error) {
-      const float key = static_cast<float>(std::max(w_error, 0.0));
-      if (key < s.key[w]) {
-        s.key[w] = key;
-        heap.push({key, w});
-      }
-    };
-    const bool v_pinned = s.pinned[e.v] != 0;
+    const std::uint32_t u = c.u, v = e.v;
     for (std::uint32_t w : touched) {
-      if (w == e.v) continue;
-      if (!s.pinned[w]) lower_key(w, s.quadrics[w].error(p[e.v]) + s.self_error[e.v]);
-      if (!v_pinned) lower_key(e.v, s.quadrics[e.v].error(p[w]) + s.self_error[w]);
+      if (w == v || s.best[w] == u || s.best[w] == v) {
+        float w_error = 0.0f;
+        std::uint32_t to = kNone;
+        bool can = false;
+        if (s.kind[w] == VertexKind::Interior) {
+          can = interior_cheapest(s, w, w_error, to);
+        } else if (collapse_options(s, w)) {
+          can = true;
+          std::tie(w_error, to) = s.options.front();
+        }
+        if (can) {
+          if (w_error != s.key[w] || to != s.best[w]) {
+            s.key[w] = w_error;
+            s.best[w] = to;
+            heap.push({w_error, w});
+          }
+        } else {
+          s.key[w] = std::numeric_limits<float>::infinity();
+        }
+      } else if (!s.pinned[w]) {
+        const float key = static_cast<float>(std::max(s.quadrics[w].error(p[v]) + s.self_error[v], 0.0));
+        if (key < s.key[w]) {
+          s.key[w] = key;
+          s.best[w] = v;
+          heap.push({key, w});
+        }
+      }
     }
   }
   return collapses;
@@ -813,6 +874,8 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
   s.collapsed_into.resize(vertices);
   std::iota(s.collapsed_into.begin(), s.collapsed_into.end(), 0u);
   s.key.assign(vertices, std::numeric_limits<float>::infinity());
+  s.best.assign(vertices, kNone);
+  s.kind.assign(vertices, VertexKind::Fixed);
 
   // Vertices at one position (UV seams): one normal for all, and none may collapse,
   // because the two sides of a seam are separate borders that would otherwise be
@@ -970,10 +1033,12 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
 
   // Per cluster: its vertices now, how many of them are on a boundary or the mesh
   // border, and its target. A boundary vertex counts in every cluster it belongs to.
-  // The same look at each vertex also costs its edges for the second pass (a lower
-  // bound there, for vertices the first pass leaves alone).
+  // The same look at each vertex also costs its edges: the first pass's keys for the
+  // boundary and border vertices, and the second pass's for the vertices the first
+  // leaves alone (lower bounds: no quota is checked here).
   std::vector<std::uint32_t> live, on_boundary;
   std::vector<float> later_key;
+  std::vector<std::uint32_t> later_best;
   std::vector<std::uint32_t> boundary(s.cluster_count, 0), locked(s.cluster_count, 0);
   std::fill(s.cluster_vertices.begin(), s.cluster_vertices.end(), 0u);
   s.boundary_phase = false;
@@ -981,11 +1046,12 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
   for (std::uint32_t v = 0; v < vertices; ++v) {
     if (s.faces.count(v) == 0) continue;
     live.push_back(v);
-    later_key.push_back(collapse_options(s, v, /*check_targets=*/false) ? s.options.front().first
-                                                                        : std::numeric_limits<float>::infinity());
+    const bool can = collapse_options(s, v, /*check_targets=*/false);
+    later_key.push_back(can ? s.options.front().first : std::numeric_limits<float>::infinity());
+    later_best.push_back(can ? s.options.front().second : kNone);
     const bool on_border = s.ring.border_edges > 0;
     const bool several = s.ring.clusters.size > 1;
-    if (on_border || several) on_boundary.push_back(v);
+    if (on_border || several) on_boundary.push_back(static_cast<std::uint32_t>(live.size() - 1));
     // A vertex of more than three clusters: count it in every one (the set holds three).
     std::array<std::uint32_t, 8> seen{};
     std::size_t kinds = 0;
@@ -1033,15 +1099,22 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
     std::vector<std::uint32_t> fresh;
     std::vector<Candidate> ready;
     if (boundary_phase) {
-      fresh = on_boundary;
+      // Their options are the same in both passes: the keys of the look above.
+      for (const std::uint32_t i : on_boundary)
+        if (later_key[i] < std::numeric_limits<float>::infinity()) {
+          ready.push_back({later_key[i], live[i]});
+          s.best[live[i]] = later_best[i];
+        }
     } else {
       for (std::size_t i = 0; i < live.size(); ++i) {
         const std::uint32_t v = live[i];
         if (s.faces.count(v) == 0) continue;
         if (s.changed[v])
           fresh.push_back(v);
-        else if (later_key[i] < std::numeric_limits<float>::infinity())
+        else if (later_key[i] < std::numeric_limits<float>::infinity()) {
           ready.push_back({later_key[i], v});
+          s.best[v] = later_best[i];
+        }
       }
     }
     done += decimate(s, fresh, std::move(ready), progress);
