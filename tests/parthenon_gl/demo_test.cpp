@@ -75,8 +75,10 @@ double mean_luma(const Image8& a) {
 // reorganized: XXH64 of the scene (textured and not) and the statue package,
 // prepared into a fresh cache by this build, against those of the release before
 // the SDK was split into tiers (commit 872733e, same Debian 12 toolchain),
-// re-baselined once for package version 3, whose files for these +Y-up inputs
-// differ only in the header's version field and checksum (golden_package_test.cpp).
+// re-baselined for package version 3, whose files for these +Y-up inputs differ
+// only in the header's version field and checksum, and for the simplifier that
+// re-costs each collapse's neighbourhood at once, which takes a few other
+// collapses (golden_package_test.cpp).
 TEST_F(ParthenonDemo, PreparedPackagesAreByteIdenticalToTheReleaseBefore) {
   const fs::path cache = dir_ / "fresh_cache";
   fs::remove_all(cache);
@@ -90,11 +92,11 @@ TEST_F(ParthenonDemo, PreparedPackagesAreByteIdenticalToTheReleaseBefore) {
     const std::string bytes = sample_test::slurp(p);
     return XXH64(bytes.data(), bytes.size(), 0);
   };
-  EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_t100_v3/scene.ipb"), 0xe1b4a30cb4238fe3ull);
-  EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_v1/scene.ipb"), 0xfe1c479f0acc0c4bull);
+  EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_t100_v3/scene.ipb"), 0xca8f7cdd6e129bedull);
+  EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_v1/scene.ipb"), 0x7d13b3abaf016522ull);
   const fs::path statue = cache / "statue_ChineseDragon-10kv_465x199x120_v1/statue.ipb";
   if (fs::exists(statue)) {
-    EXPECT_EQ(xxh64(statue), 0x62640cbaf773c03full);
+    EXPECT_EQ(xxh64(statue), 0x7d1aeef1f0133fb5ull);
   }
   fs::remove_all(cache);
 }
