@@ -415,6 +415,23 @@ bool topology_ok(const DecimationState& s, std::uint32_t u, const Ring& r, const
   return true;
 }
 
+// Does the collapse u -> v along e keep every vertex in its clusters? v inherits
+// u's surviving faces, and must end up with a face of each of u's clusters (so u's
+// parent is in each of u's clusters at the next level, where the coarse buffer
+// indexes it); vl and vr lose fl and fr, and must each keep a face of that face's
+// cluster.
+bool keeps_clusters(const DecimationState& s, const Ring& r, const Edge& e) {
+  std::array<int, 3> surviving{};
+  for (const FanTriangle& f : r.fan)
+    if (f.triangle != e.fl && f.triangle != e.fr)
+      for (int i = 0; i < r.clusters.size; ++i) surviving[i] += r.clusters.ids[i] == f.cluster;
+  for (int i = 0; i < r.clusters.size; ++i)
+    if (surviving[i] == 0 && !has_face_in(s, e.v, r.clusters.ids[i], e.fl, e.fr)) return false;
+  if (e.fl != kNone && !fan_has_face_in(r, e.vl, e.cl, e.fl) && !has_face_in(s, e.vl, e.cl, e.fl, e.fl)) return false;
+  if (e.fr != kNone && !fan_has_face_in(r, e.vr, e.cr, e.fr) && !has_face_in(s, e.vr, e.cr, e.fr, e.fr)) return false;
+  return true;
+}
+
 // May u (analysed in r) collapse into e.v now? By u's kind (analyse_vertex): a
 // cluster-boundary vertex only along its boundary (fl and fr in different
 // clusters), a mesh-border vertex only along the border. No vertex may leave a
@@ -441,17 +458,7 @@ bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, 
       return false;
   }
   if (!above_targets(s, r)) return false;
-  // v inherits u's surviving faces; it must end up with a face of each of u's clusters.
-  std::array<int, 3> surviving{};
-  for (const FanTriangle& f : r.fan)
-    if (f.triangle != e.fl && f.triangle != e.fr)
-      for (int i = 0; i < r.clusters.size; ++i) surviving[i] += r.clusters.ids[i] == f.cluster;
-  for (int i = 0; i < r.clusters.size; ++i)
-    if (surviving[i] == 0 && !has_face_in(s, e.v, r.clusters.ids[i], e.fl, e.fr)) return false;
-  // vl and vr lose fl and fr: each must keep a face of that face's cluster.
-  if (e.fl != kNone && !fan_has_face_in(r, e.vl, e.cl, e.fl) && !has_face_in(s, e.vl, e.cl, e.fl, e.fl)) return false;
-  if (e.fr != kNone && !fan_has_face_in(r, e.vr, e.cr, e.fr) && !has_face_in(s, e.vr, e.cr, e.fr, e.fr)) return false;
-  if (!topology_ok(s, u, r, e)) return false;
+  if (!keeps_clusters(s, r, e) || !topology_ok(s, u, r, e)) return false;
 
   const std::vector<vec3>& p = *s.positions;
   const vec3 p0 = p[u], p1 = p[e.v];
@@ -625,14 +632,12 @@ bool scheduled_collapse(DecimationState& s, std::uint32_t u, std::uint32_t v) {
   analyse_vertex(s, u, r);
   const Edge e = edge_to(r, v);
   if (e.fl == kNone && e.fr == kNone) return false;
-  std::array<int, 3> surviving{};
-  for (const FanTriangle& f : r.fan)
-    if (f.triangle != e.fl && f.triangle != e.fr)
-      for (int i = 0; i < r.clusters.size; ++i) surviving[i] += r.clusters.ids[i] == f.cluster;
-  for (int i = 0; i < r.clusters.size; ++i)
-    if (surviving[i] == 0 && !has_face_in(s, e.v, r.clusters.ids[i], e.fl, e.fr)) return false;
-  if (e.fl != kNone && !has_face_in(s, e.vl, e.cl, e.fl, e.fl)) return false;
-  if (e.fr != kNone && !has_face_in(s, e.vr, e.cr, e.fr, e.fr)) return false;
+  if (!keeps_clusters(s, r, e)) return false;
+  // With UVs, each of u's moved corners takes v's UV in its cluster: fl's or fr's
+  // (target_uv), so u's faces must be of those clusters.
+  if (!s.corner_uvs.empty())
+    for (const FanTriangle& f : r.fan)
+      if (f.cluster != e.cl && f.cluster != e.cr) return false;
   if (r.fan.size() == 1) {
     const std::uint32_t third = e.fl != kNone ? e.vl : e.vr;
     if (faces_on_edge(s, third, v) != 2) return false;
