@@ -3,6 +3,8 @@
 // under the output's name, and the next pack removes the temporary the killed
 // one left. A --report that cannot be written fails the run without a partial
 // report.
+#include "run_tool.hpp"
+
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -21,17 +23,10 @@ extern char** environ;
 
 namespace fs = std::filesystem;
 
+using ictinus::test_tools::run;
+using ictinus::test_tools::slurp;
+
 namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-int run(const std::string& command, const fs::path& log) {
-  const int status = std::system((command + " >" + log.string() + " 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 // The files in `dir` whose name holds ".tmp-".
 std::vector<fs::path> temporaries(const fs::path& dir) {

@@ -16,6 +16,8 @@
 #define XXH_INLINE_ALL
 #include <xxhash.h>
 
+#include "run_tool.hpp"
+
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -30,17 +32,10 @@
 
 namespace fs = std::filesystem;
 
+using ictinus::test_tools::run;
+using ictinus::test_tools::slurp;
+
 namespace {
-
-int run(const std::string& command, const fs::path& log) {
-  const int status = std::system((command + " >" + log.string() + " 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
 
 std::string xxh64_hex(const fs::path& p) {
   const std::string bytes = slurp(p);

@@ -3,6 +3,8 @@
 // count; the reports have the in-core report's per-cluster keys and the memory peak.
 #include <nlohmann/json.hpp>
 
+#include "run_tool.hpp"
+
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -15,18 +17,10 @@
 
 namespace fs = std::filesystem;
 
+using ictinus::test_tools::run;
+using ictinus::test_tools::slurp;
+
 namespace {
-
-// Runs `command`, its output in `log`; the exit status.
-int run(const std::string& command, const fs::path& log) {
-  const int status = std::system((command + " >" + log.string() + " 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 class PackSteps : public ::testing::Test {
  protected:
