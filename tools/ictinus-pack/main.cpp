@@ -27,7 +27,7 @@
 // "peak_memory_bytes", "seconds") the peak resident memory and the time.
 //
 // The out-of-core pack as three commands, for a farm (docs/scale_out.md):
-//   ictinus-pack plan MESH -o WORK [--max-memory MB] [--cell-triangles N]
+//   ictinus-pack plan MESH -o WORK [--max-memory MB] [--cell-triangles N] [--textures ...]
 //   ictinus-pack cell WORK I          (I = 0 .. cells - 1; idempotent)
 //   ictinus-pack merge WORK -o OUT.ipb
 //
@@ -179,6 +179,37 @@ Result<void> write_report(const std::string& path, const nlohmann::json& json) {
   return write_file(path, json.dump(2) + "\n");
 }
 
+// --textures and its options: one set for the one-command form and `plan`.
+struct TextureFlags {
+  bool textures = false;
+  pb_texture::ChartOptions charts;
+  std::string material = "auto";
+  pb_texture::MaterialSource source() const {
+    return material == "marble"          ? pb_texture::MaterialSource::kMarble
+           : material == "vertex-colors" ? pb_texture::MaterialSource::kVertexColors
+           : material == "texture"       ? pb_texture::MaterialSource::kBaseColorTexture
+                                         : pb_texture::MaterialSource::kAuto;
+  }
+};
+
+void add_texture_options(CLI::App& app, TextureFlags& flags) {
+  app.add_flag("--textures", flags.textures,
+               "straight-boundary charts + baked per-cluster textures, written into the package (and, in core, "
+               "as OUT.ipt)");
+  app.add_option("--texels", flags.charts.texture.texel_budget,
+                 "with --textures: about this many LOD 0 texels over all clusters")
+      ->check(CLI::Range(std::int64_t(1024), std::int64_t(1) << 30));
+  app.add_option("--max-texture-size", flags.charts.texture.max_size,
+                 "with --textures: largest cluster texture side (a power of two); a cluster of many charts may "
+                 "need more than the default")
+      ->check(CLI::IsMember({16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192}));
+  app.add_flag("--several-charts", flags.charts.several_charts_per_cluster,
+               "with --textures: a cluster that is not a disk keeps its triangles, its charts packed into its one "
+               "texture (instead of one cluster per chart): for scenes of many small closed parts");
+  app.add_option("--material", flags.material, "with --textures: auto, marble, vertex-colors or texture")
+      ->check(CLI::IsMember({"auto", "marble", "vertex-colors", "texture"}));
+}
+
 // ---- the three steps ------------------------------------------------------------
 
 int plan_main(int argc, char** argv) {
@@ -204,6 +235,8 @@ int plan_main(int argc, char** argv) {
       ->check(CLI::Range(16, 1 << 30));
   app.add_flag("--lossless", lossless, "store vertices as 32-byte floats instead of quantized");
   app.add_option("--report", report_path, "write the plan's figures as JSON");
+  TextureFlags texture_flags;
+  add_texture_options(app, texture_flags);
   cli::add_source_frame(app, options.frame, "the input's");
   if (auto exit = cli::parse(app, argc, argv)) return *exit;
   if (auto bad = cli::check_output("-o", work, {input})) return fail(*bad);
@@ -211,6 +244,9 @@ int plan_main(int argc, char** argv) {
     if (auto bad = cli::check_output("--report", report_path, {input})) return fail(*bad);
   options.max_memory_bytes = max_memory_mb << 20;
   options.write.quantize = !lossless;
+  options.textures = texture_flags.textures;
+  options.charts = texture_flags.charts;
+  options.material = texture_flags.source();
   auto planned = pipeline::plan_cells(input, work, options, Reporter::stderr_reporter(LogLevel::kWarning, true));
   if (!planned) return fail(planned.error().message);
   if (auto written = write_report(report_path, plan_json(*planned)); !written) return fail(written.error().message);
@@ -324,29 +360,15 @@ int main(int argc, char** argv) {
   app.add_option("--threads", options.threads, "worker threads for per-cluster work (0: all cores)")
       ->check(CLI::Range(0, 1024));
   app.add_option("--report", report_path, "write a JSON report (sizes, ACMR/ATVR, times, memory, min k)");
-  bool textures = false, lossless = false;
+  bool lossless = false;
   int ambient_rays = 0;
   app.add_option("--bent-normals", ambient_rays,
                  "bake per-vertex bent normals and ambient occlusion with this many rays (shlight, Embree) into "
                  "the progressive buffers' ambient stream (0: none)")
       ->check(CLI::Range(0, 1 << 16));
   app.add_flag("--lossless", lossless, "store vertices as 32-byte floats instead of quantized (about 1.6x larger)");
-  pb_texture::ChartOptions chart_options;
-  std::string material = "auto";
-  app.add_flag("--textures", textures,
-               "straight-boundary charts + baked per-cluster textures, written into the package and as OUT.ipt");
-  app.add_option("--texels", chart_options.texture.texel_budget,
-                 "with --textures: about this many LOD 0 texels over all clusters")
-      ->check(CLI::Range(std::int64_t(1024), std::int64_t(1) << 30));
-  app.add_option("--max-texture-size", chart_options.texture.max_size,
-                 "with --textures: largest cluster texture side (a power of two); a cluster of many charts may "
-                 "need more than the default")
-      ->check(CLI::IsMember({16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192}));
-  app.add_flag("--several-charts", chart_options.several_charts_per_cluster,
-               "with --textures: a cluster that is not a disk keeps its triangles, its charts packed into its one "
-               "texture (instead of one cluster per chart): for scenes of many small closed parts");
-  app.add_option("--material", material, "with --textures: auto, marble, vertex-colors or texture")
-      ->check(CLI::IsMember({"auto", "marble", "vertex-colors", "texture"}));
+  TextureFlags texture_flags;
+  add_texture_options(app, texture_flags);
   int ao_texture_rays = 0;
   app.add_option("--ao-texture", ao_texture_rays,
                  "with --textures: bake half-resolution ambient occlusion textures with this many rays per texel "
@@ -380,12 +402,10 @@ int main(int argc, char** argv) {
     if (auto bad = cli::check_output("--report", report_path, {input, output})) return fail(*bad);
   pack.build = options;
   pack.bent_normals.rays_per_vertex = ambient_rays;
+  const bool textures = texture_flags.textures;
   pack.textures = textures;
-  pack.charts = chart_options;
-  pack.material = material == "marble"          ? pb_texture::MaterialSource::kMarble
-                  : material == "vertex-colors" ? pb_texture::MaterialSource::kVertexColors
-                  : material == "texture"       ? pb_texture::MaterialSource::kBaseColorTexture
-                                                : pb_texture::MaterialSource::kAuto;
+  pack.charts = texture_flags.charts;
+  pack.material = texture_flags.source();
   pack.ao_texture_rays = ao_texture_rays;
   pack.quantize = !lossless;
   pack.max_memory_bytes = max_memory_mb << 20;
