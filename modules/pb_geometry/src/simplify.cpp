@@ -40,7 +40,6 @@
 #include <functional>
 #include <limits>
 #include <numeric>
-#include <queue>
 #include <string>
 #include <tuple>
 
@@ -187,16 +186,97 @@ struct Edge {
   std::uint32_t cl = kNone, cr = kNone;  // the clusters of fl and fr
 };
 
-// A heap entry: a lower bound of the cost of u's cheapest collapse. Only the entry
-// whose error is key[u] is u's current one.
+// A heap entry: a lower bound of the cost of u's cheapest collapse.
 struct Candidate {
   float error;
   std::uint32_t u;
 };
-struct CheaperLast {
-  bool operator()(const Candidate& a, const Candidate& b) const {
-    return a.error > b.error || (a.error == b.error && a.u > b.u);
+
+// The vertices that may collapse, cheapest first (cost, then vertex id: a total
+// order), each at most once: an indexed binary heap, so a key changes in place
+// (a heap that leaves the old entry behind was popped 3.8 times per collapse on
+// refined_elephant, 2.1 of them stale). It pops what that heap popped.
+class VertexHeap {
+ public:
+  void reset(std::size_t vertices) {
+    slot_.assign(vertices, kNone);
+    heap_.clear();
   }
+  bool empty() const { return heap_.empty(); }
+  // u's key: infinity when u is not in the heap.
+  float key(std::uint32_t u) const {
+    return slot_[u] == kNone ? std::numeric_limits<float>::infinity() : heap_[slot_[u]].error;
+  }
+  // Puts u in at `error`, or moves it there.
+  void set(std::uint32_t u, float error) {
+    std::uint32_t i = slot_[u];
+    if (i == kNone) {
+      i = static_cast<std::uint32_t>(heap_.size());
+      heap_.push_back({error, u});
+      up(i);
+    } else if (const Candidate was = heap_[i]; was.error != error) {
+      heap_[i].error = error;
+      if (before(heap_[i], was))
+        up(i);
+      else
+        down(i);
+    }
+  }
+  void erase(std::uint32_t u) {
+    const std::uint32_t i = slot_[u];
+    if (i == kNone) return;
+    slot_[u] = kNone;
+    const Candidate last = heap_.back();
+    heap_.pop_back();
+    if (i == heap_.size()) return;
+    const Candidate was = heap_[i];
+    place(i, last);
+    if (before(last, was))
+      up(i);
+    else
+      down(i);
+  }
+  Candidate pop() {
+    const Candidate c = heap_.front();
+    erase(c.u);
+    return c;
+  }
+  // Whether (error, u) would pop before the top (true on an empty heap).
+  bool before_top(float error, std::uint32_t u) const { return heap_.empty() || before({error, u}, heap_.front()); }
+
+ private:
+  static bool before(const Candidate& a, const Candidate& b) {
+    return a.error < b.error || (a.error == b.error && a.u < b.u);
+  }
+  void place(std::uint32_t i, const Candidate& c) {
+    heap_[i] = c;
+    slot_[c.u] = i;
+  }
+  void up(std::uint32_t i) {
+    const Candidate c = heap_[i];
+    while (i > 0) {
+      const std::uint32_t parent = (i - 1) / 2;
+      if (!before(c, heap_[parent])) break;
+      place(i, heap_[parent]);
+      i = parent;
+    }
+    place(i, c);
+  }
+  void down(std::uint32_t i) {
+    const Candidate c = heap_[i];
+    const std::uint32_t n = static_cast<std::uint32_t>(heap_.size());
+    for (;;) {
+      std::uint32_t child = 2 * i + 1;
+      if (child >= n) break;
+      if (child + 1 < n && before(heap_[child + 1], heap_[child])) ++child;
+      if (!before(heap_[child], c)) break;
+      place(i, heap_[child]);
+      i = child;
+    }
+    place(i, c);
+  }
+  std::vector<Candidate> heap_;
+  std::vector<std::uint32_t> slot_;  // per vertex: its index in heap_, or kNone
 };
 
 // Everything the simplifier keeps between levels.
@@ -223,7 +303,7 @@ struct DecimationState {
   std::vector<std::uint32_t> cluster_target;     // stop collapsing at this count
   std::vector<std::uint8_t> cluster_floored;     // could not reach a target: keeps its last LOD
   std::vector<std::uint32_t> collapsed_into;     // this level: u -> v of each collapse
-  std::vector<float> key;                        // per vertex: its current heap entry's error, or infinity
+  VertexHeap heap;                               // this pass's vertices that may collapse, by key
   std::vector<std::uint32_t> best;               // per vertex: the option its key was costed for
   std::vector<VertexKind> kind;                  // per vertex: its kind when last analysed
   std::vector<std::uint8_t> changed;             // per vertex: popped, or its ring changed, this level
@@ -238,10 +318,15 @@ struct DecimationState {
 
 std::uint32_t cluster_of(const DecimationState& s, std::uint32_t t) { return s.indices[4 * t + 3]; }
 
+// Which corner of triangle i (its three vertices) is w, and the corners after and
+// before corner k counter-clockwise.
+int corner_of(const std::uint32_t* i, std::uint32_t w) { return i[0] == w ? 0 : (i[1] == w ? 1 : 2); }
+constexpr std::array<int, 3> kNext{1, 2, 0}, kPrev{2, 0, 1};
+
 // The UV of triangle t's corner at vertex w (w must be one of t's vertices).
 vec2 corner_uv(const DecimationState& s, std::uint32_t t, std::uint32_t w) {
   const std::uint32_t* i = &s.indices[4 * t];
-  return s.corner_uvs[3 * t + (i[0] == w ? 0 : (i[1] == w ? 1 : 2))];
+  return s.corner_uvs[3 * t + corner_of(i, w)];
 }
 
 // v's UV in the cluster of u's face f after the collapse u -> v along e: v's
@@ -264,6 +349,9 @@ bool is_neighbour(const Ring& r, std::uint32_t w) {
 //   ClusterBoundary  on the boundary of exactly two clusters: only along it;
 //   MeshBorder       on the mesh border inside one cluster: only along the border;
 //   Fixed            anything else ("corners"), pinned vertices: never.
+// A vertex found Interior earlier in the level (s.kind) still is (see
+// interior_cheapest): its fan is closed and in one cluster, so its neighbours are
+// the faces' next vertices and the search for the faces across its edges is skipped.
 void analyse_vertex(const DecimationState& s, std::uint32_t u, Ring& r) {
   r.fan.clear();
   r.neighbours.clear();
@@ -274,10 +362,16 @@ void analyse_vertex(const DecimationState& s, std::uint32_t u, Ring& r) {
   bool too_many_clusters = false;
   for (std::uint32_t t : s.faces.of(u)) {
     const std::uint32_t* i = &s.indices[4 * t];
-    const int k = i[0] == u ? 0 : (i[1] == u ? 1 : 2);
-    const FanTriangle f{t, i[(k + 1) % 3], i[(k + 2) % 3], i[3]};
+    const int k = corner_of(i, u);
+    const FanTriangle f{t, i[kNext[k]], i[kPrev[k]], i[3]};
     r.fan.push_back(f);
     too_many_clusters |= r.clusters.add(f.cluster) < 0;
+  }
+  if (s.kind[u] == VertexKind::Interior) {
+    for (const FanTriangle& f : r.fan) r.neighbours.push_back(f.next);
+    if (r.fan.size() > kLargeFan) std::sort(r.neighbours.begin(), r.neighbours.end());
+    r.kind = VertexKind::Interior;
+    return;
   }
   // Typical fans have about six triangles: linear scans. Large ones (a cone's
   // apex) are sorted first so a vertex costs O(k log k), not O(k^2).
@@ -396,18 +490,22 @@ int faces_on_edge(const DecimationState& s, std::uint32_t a, std::uint32_t b) {
 bool topology_ok(const DecimationState& s, std::uint32_t u, const Ring& r, const Edge& e) {
   if (r.fan.size() < 2) return false;
   if (e.vl != kNone && e.vl == e.vr) return false;
-  // u's side from the fan first: inside the mesh it is 2 and v's side is not read.
-  if (e.fl != kNone && fan_faces_on_edge(r, e.vl) == 1 && faces_on_edge(s, e.vl, e.v) == 1) return false;
-  if (e.fr != kNone && fan_faces_on_edge(r, e.vr) == 1 && faces_on_edge(s, e.vr, e.v) == 1) return false;
+  // u's side from the fan first: inside the mesh it is 2 (always, around an
+  // Interior u) and v's side is not read.
+  if (r.kind != VertexKind::Interior) {
+    if (e.fl != kNone && fan_faces_on_edge(r, e.vl) == 1 && faces_on_edge(s, e.vl, e.v) == 1) return false;
+    if (e.fr != kNone && fan_faces_on_edge(r, e.vr) == 1 && faces_on_edge(s, e.vr, e.v) == 1) return false;
+  }
+  auto shared = [&](std::uint32_t w) {  // a neighbour of v that must not be one of u
+    return w != u && !(w == e.vl && e.fl != kNone) && !(w == e.vr && e.fr != kNone) && is_neighbour(r, w);
+  };
+  // Each of v's neighbours: an Interior v's fan is closed (see analyse_vertex), so
+  // the faces' next vertices are all of them.
+  const bool closed = s.kind[e.v] == VertexKind::Interior;
   for (const std::uint32_t t : s.faces.of(e.v)) {
     const std::uint32_t* i = &s.indices[4 * t];
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t w = i[k];
-      if (w == e.v || w == u || !is_neighbour(r, w)) continue;  // not a neighbour of u
-      if (w == e.vl && e.fl != kNone) continue;
-      if (w == e.vr && e.fr != kNone) continue;
-      return false;
-    }
+    const int k = corner_of(i, e.v);
+    if (shared(i[kNext[k]]) || (!closed && shared(i[kPrev[k]]))) return false;
   }
   if (e.fl != kNone && e.fr != kNone && s.faces.count(e.vl) == 3 && s.faces.count(e.vr) == 3 &&
       faces_on_edge(s, e.vl, e.vr) > 0)
@@ -568,14 +666,12 @@ void sort_options(DecimationState& s) { std::sort(s.options.begin() + 1, s.optio
 
 // After u's ring changed: a new entry if u may now collapse more cheaply than its
 // entry says (a costlier or impossible collapse is found out when it pops).
-template <class Heap>
-void requeue(DecimationState& s, std::uint32_t u, Heap& heap) {
+void requeue(DecimationState& s, std::uint32_t u) {
   if (!collapse_options(s, u)) return;
   const float error = s.options.front().first;
-  if (error < s.key[u]) {
-    s.key[u] = error;
+  if (error < s.heap.key(u)) {
+    s.heap.set(u, error);
     s.best[u] = s.options.front().second;
-    heap.push({error, u});
   }
 }
 
@@ -650,33 +746,31 @@ bool scheduled_collapse(DecimationState& s, std::uint32_t u, std::uint32_t v) {
 
 // Greedy half-edge collapses, cheapest first, until no vertex may collapse.
 // Returns the number of collapses. `fresh` vertices are costed here; `ready`
-// entries were costed before (lower bounds). Heap entries are lazy (see the top of
+// entries were costed before (lower bounds). Heap keys are lazy (see the top of
 // the file): on pop, u's edges are costed again and checked in cost order, and the
 // first allowed one is applied if it is still the cheapest thing in the heap, else
 // queued at its true cost (at the cheapest option's cost before any rule is
 // checked, when that is already costlier than the heap's top).
 std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, std::vector<Candidate> ready,
                      const std::function<void(std::size_t)>& progress) {
-  for (const Candidate& c : ready) s.key[c.u] = c.error;
-  std::priority_queue<Candidate, std::vector<Candidate>, CheaperLast> heap(CheaperLast{}, std::move(ready));
-  for (std::uint32_t u : fresh) s.key[u] = std::numeric_limits<float>::infinity();
-  for (std::uint32_t u : fresh) requeue(s, u, heap);
+  VertexHeap& heap = s.heap;
+  for (const Candidate& c : ready) heap.set(c.u, c.error);
+  for (std::uint32_t u : fresh) requeue(s, u);
   std::size_t collapses = 0;
   std::vector<std::uint32_t> touched;
   while (!heap.empty()) {
-    const Candidate c = heap.top();
-    heap.pop();
-    if (c.error != s.key[c.u]) continue;  // superseded by a cheaper entry
-    s.key[c.u] = std::numeric_limits<float>::infinity();
+    const Candidate c = heap.pop();
     s.changed[c.u] = 1;
-    if (!collapse_options(s, c.u)) continue;  // u may no longer collapse at all (a quota)
+    // u may no longer collapse at all: a cluster of its first face at its quota (a
+    // third of the pops, late in a pass) is seen before u's fan is read.
+    if (const std::uint32_t cluster = cluster_of(s, s.faces.of(c.u).front());
+        s.cluster_vertices[cluster] <= s.cluster_target[cluster] || !collapse_options(s, c.u))
+      continue;
     // Costlier than its entry said already before any rule is checked: later, at
     // the cheapest option's cost (still a lower bound of the allowed one's).
-    if (const float cheapest = s.options.front().first;
-        !heap.empty() && CheaperLast{}(Candidate{cheapest, c.u}, heap.top())) {
-      s.key[c.u] = cheapest;
+    if (const float cheapest = s.options.front().first; !heap.before_top(cheapest, c.u)) {
+      heap.set(c.u, cheapest);
       s.best[c.u] = s.options.front().second;
-      heap.push({cheapest, c.u});
       continue;
     }
     const Ring& r = s.ring;
@@ -694,10 +788,9 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
       }
     }
     if (!found) continue;  // until u's ring changes
-    if (!heap.empty() && CheaperLast{}(Candidate{error, c.u}, heap.top())) {
-      s.key[c.u] = error;  // costlier than its entry said: later
+    if (!heap.before_top(error, c.u)) {
+      heap.set(c.u, error);  // costlier than its entry said: later
       s.best[c.u] = e.v;
-      heap.push({error, c.u});
       continue;
     }
     // Every vertex whose faces change: u's neighbours (v, vl, vr among them).
@@ -725,20 +818,16 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
           std::tie(w_error, to) = s.options.front();
         }
         if (can) {
-          if (w_error != s.key[w] || to != s.best[w]) {
-            s.key[w] = w_error;
-            s.best[w] = to;
-            heap.push({w_error, w});
-          }
+          heap.set(w, w_error);
+          s.best[w] = to;
         } else {
-          s.key[w] = std::numeric_limits<float>::infinity();
+          heap.erase(w);
         }
       } else if (!s.pinned[w]) {
         const float key = static_cast<float>(std::max(s.quadrics[w].error(p[v]) + s.self_error[v], 0.0));
-        if (key < s.key[w]) {
-          s.key[w] = key;
+        if (key < heap.key(w)) {
+          heap.set(w, key);
           s.best[w] = v;
-          heap.push({key, w});
         }
       }
     }
@@ -746,16 +835,10 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
   return collapses;
 }
 
-// The bits of a position, for grouping vertices that sit at the same place
-// (bitwise equal) by sorting flat integer keys.
-struct PositionKey {
-  std::uint32_t x, y, z, vertex;
-  auto operator<=>(const PositionKey&) const = default;
-  bool same_place(const PositionKey& o) const { return x == o.x && y == o.y && z == o.z; }
-};
-PositionKey position_key(const vec3& p, std::uint32_t vertex) {
-  return {std::bit_cast<std::uint32_t>(p.x), std::bit_cast<std::uint32_t>(p.y), std::bit_cast<std::uint32_t>(p.z),
-          vertex};
+// The bits of a position: vertices at the same place are bitwise equal.
+using PositionBits = std::array<std::uint32_t, 3>;
+PositionBits position_bits(const vec3& p) {
+  return {std::bit_cast<std::uint32_t>(p.x), std::bit_cast<std::uint32_t>(p.y), std::bit_cast<std::uint32_t>(p.z)};
 }
 
 // The simplifier's fans and link condition assume an oriented 2-manifold (with
@@ -878,48 +961,66 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
   s.cluster_floored.assign(s.cluster_count, 0);
   s.collapsed_into.resize(vertices);
   std::iota(s.collapsed_into.begin(), s.collapsed_into.end(), 0u);
-  s.key.assign(vertices, std::numeric_limits<float>::infinity());
+  s.heap.reset(vertices);
   s.best.assign(vertices, kNone);
   s.kind.assign(vertices, VertexKind::Fixed);
 
   // Vertices at one position (UV seams): one normal for all, and none may collapse,
   // because the two sides of a seam are separate borders that would otherwise be
   // simplified differently and open a crack.
-  std::vector<PositionKey> order(vertices);
-  for (std::uint32_t v = 0; v < vertices; ++v) order[v] = position_key(mesh.positions[v], v);
-  std::sort(order.begin(), order.end());
+  // Grouped by the positions' bits in an open-addressing table filled in vertex
+  // order, so that a group's smallest vertex id stands for it.
   s.pinned.assign(vertices, 0);
-  s.position_group.assign(vertices, 0);
-  for (std::size_t i = 0; i < vertices;) {
-    std::size_t j = i;
-    while (j < vertices && order[j].same_place(order[i])) ++j;
-    // The group's smallest vertex id stands for it (the sort breaks ties by id).
-    for (std::size_t k = i; k < j; ++k) {
-      s.position_group[order[k].vertex] = order[i].vertex;
-      s.pinned[order[k].vertex] = j - i > 1;
+  s.position_group.resize(vertices);
+  {
+    const std::size_t mask = std::bit_ceil(2 * vertices + 1) - 1;
+    std::vector<std::uint32_t> first(mask + 1, kNone);
+    for (std::uint32_t v = 0; v < vertices; ++v) {
+      const PositionBits bits = position_bits(mesh.positions[v]);
+      std::size_t slot = (bits[0] * 0x9E3779B1u ^ bits[1] * 0x85EBCA77u ^ bits[2] * 0xC2B2AE3Du) & mask;
+      while (first[slot] != kNone && position_bits(mesh.positions[first[slot]]) != bits) slot = (slot + 1) & mask;
+      if (first[slot] == kNone) first[slot] = v;
+      const std::uint32_t group = first[slot];
+      s.position_group[v] = group;
+      if (group != v) s.pinned[v] = s.pinned[group] = 1;
     }
-    i = j;
   }
 
   // Border edges: a -> b of triangle (a, b, c) where no triangle holds b -> a, as
   // triangle * 3 + corner of a, in triangle order (the border planes below are
   // summed in this order). On a manifold fan a vertex has at most one border edge
   // out (border_next) and one in (border_prev).
+  // Found per vertex a: a -> b has a face across when b comes just before a in one
+  // of a's faces.
+  std::vector<std::uint8_t> border_corner(3 * triangles, 0);
+  std::vector<std::uint32_t> before_a;
+  for (std::uint32_t a = 0; a < vertices; ++a) {
+    before_a.clear();
+    for (std::uint32_t g : s.faces.of(a)) {
+      const std::uint32_t* i = &mesh.indices[3 * g];
+      before_a.push_back(i[kPrev[corner_of(i, a)]]);
+    }
+    const bool large = before_a.size() > kLargeFan;
+    if (large) std::sort(before_a.begin(), before_a.end());
+    for (std::uint32_t g : s.faces.of(a)) {
+      const std::uint32_t* i = &mesh.indices[3 * g];
+      const int k = corner_of(i, a);
+      const std::uint32_t b = i[kNext[k]];
+      const bool across = large ? std::binary_search(before_a.begin(), before_a.end(), b)
+                                : std::find(before_a.begin(), before_a.end(), b) != before_a.end();
+      border_corner[3 * g + k] = !across;
+    }
+  }
   std::vector<std::uint32_t> border_edges;
   std::vector<std::uint32_t> border_next(vertices, kNone), border_prev(vertices, kNone);
-  for (std::size_t t = 0; t < triangles; ++t)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = mesh.indices[3 * t + k], b = mesh.indices[3 * t + (k + 1) % 3];
-      bool across = false;
-      for (std::uint32_t g : s.faces.of(b)) {
-        const std::uint32_t* i = &mesh.indices[3 * g];
-        across = across || (i[0] == b && i[1] == a) || (i[1] == b && i[2] == a) || (i[2] == b && i[0] == a);
-      }
-      if (across) continue;
-      border_edges.push_back(static_cast<std::uint32_t>(3 * t + k));
-      border_next[a] = b;
-      border_prev[b] = a;
-    }
+  for (std::size_t corner = 0; corner < 3 * triangles; ++corner) {
+    if (!border_corner[corner]) continue;
+    const std::size_t t = corner / 3;
+    const std::uint32_t a = mesh.indices[corner], b = mesh.indices[3 * t + kNext[corner % 3]];
+    border_edges.push_back(static_cast<std::uint32_t>(corner));
+    border_next[a] = b;
+    border_prev[b] = a;
+  }
 
   // Border corners: where the outline turns sharply, the border vertex stays. The
   // outline runs against the faces' orientation: prev -> b -> next.
@@ -1027,6 +1128,9 @@ Level Simplifier::current_level() const {
 std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, int level, int level_count) {
   DecimationState& s = impl_->state;
   const std::size_t vertices = s.collapsed_into.size();
+  // Kinds are learnt afresh by this level's look at every vertex below (a scheduled
+  // collapse may give an Interior vertex another cluster or a border edge).
+  std::fill(s.kind.begin(), s.kind.end(), VertexKind::Fixed);
 
   // This level's scheduled collapses first, in the order given: both sides of a
   // seam start the level from the same seam.
