@@ -244,6 +244,43 @@ TEST_F(Cells, PlyObjAndOffPackToTheSameBytes) {
   }
 }
 
+// The plan holds no table over the whole scan: its passes work in vertex and
+// triangle ranges sized by the budget. A budget of 256 KB gives ranges of 1024
+// vertices (the sphere has 10242) and about 3300 corners: the cells must be the
+// same bytes as from one range. The OBJ names a UV per corner ("f v/vt"), each a
+// vertex of its own until welding finds them the same as their vertex's others.
+TEST_F(Cells, ThePlanIsTheSameBytesWhateverTheMemoryItsPassesHave) {
+  {
+    std::ofstream obj(dir_ / "sphere.obj");
+    for (const vec3& p : mesh_.positions) obj << "v " << p.x << ' ' << p.y << ' ' << p.z << '\n';
+    for (const vec3& p : mesh_.positions) obj << "vt " << 0.5f + 0.5f * p.x << ' ' << 0.5f + 0.5f * p.z << '\n';
+    for (std::size_t t = 0; t < mesh_.indices.size(); t += 3) {
+      obj << 'f';
+      for (int k = 0; k < 3; ++k) obj << ' ' << mesh_.indices[t + k] + 1 << '/' << mesh_.indices[t + k] + 1;
+      obj << '\n';
+    }
+  }
+  for (const char* input : {"sphere.ply", "sphere.obj"}) {
+    OutOfCoreOptions small = options(), large = options();
+    small.max_memory_bytes = 256 << 10;
+    large.max_memory_bytes = std::uint64_t{1} << 30;
+    auto a = plan_cells(dir_ / input, dir_ / "small", small);
+    auto b = plan_cells(dir_ / input, dir_ / "large", large);
+    ASSERT_TRUE(a) << a.error().message;
+    ASSERT_TRUE(b) << b.error().message;
+    EXPECT_EQ(a->input_vertices, mesh_.vertex_count()) << input;
+    EXPECT_EQ(a->input_triangles, mesh_.triangle_count()) << input;
+    EXPECT_EQ(a->cut_vertices, b->cut_vertices) << input;
+    EXPECT_GT(a->cut_vertices, 0u) << input;
+    ASSERT_EQ(a->cells, b->cells) << input;
+    for (std::uint32_t c = 0; c < a->cells; ++c)
+      EXPECT_TRUE(bytes_of(cell_path(dir_ / "small", int(c), ".mesh")) ==
+                  bytes_of(cell_path(dir_ / "large", int(c), ".mesh")))
+          << input << ": cell " << c << " differs";
+    EXPECT_TRUE(bytes_of(dir_ / "small" / "seams.bin") == bytes_of(dir_ / "large" / "seams.bin")) << input;
+  }
+}
+
 // A flat grid of n x n quads as PLY tristrips, one strip per row joined by -1, or
 // (`joined`) one strip for all rows stitched with repeated indices (the joining
 // triangles are degenerate, the way strippers emit them).

@@ -1,5 +1,6 @@
 // ictinus-pack's out-of-core commands: plan, cell and merge by hand give the
-// package the one-command form gives; a cell past the last exits 1 naming the
+// package the one-command form gives; a plan replaces the plan in its folder; a
+// cell past the last exits 1 naming the
 // count; the reports have the in-core report's per-cluster keys and the memory peak.
 #include <nlohmann/json.hpp>
 
@@ -53,6 +54,13 @@ TEST_F(PackSteps, ByHandTheyGiveTheOneCommandPackageAndItsReport) {
   const nlohmann::json plan = nlohmann::json::parse(slurp(dir_ / "work/plan.json"));
   const std::size_t count = plan.at("cells").size();
   ASSERT_GE(count, 3u);
+
+  // Planning again into the same folder replaces the plan, to the same cells; a file is no work folder.
+  ASSERT_EQ(run(pack("plan " + mesh_ + " -o " + work + " --max-memory 500 " + cells), dir_ / "plan.log"), 0)
+      << slurp(dir_ / "plan.log");
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "work/plan.json")).at("cells"), plan.at("cells"));
+  EXPECT_EQ(run(pack("plan " + mesh_ + " -o " + mesh_), dir_ / "file.log"), 1);
+  EXPECT_NE(slurp(dir_ / "file.log").find("is a file"), std::string::npos) << slurp(dir_ / "file.log");
 
   // A cell past the last: exit 1, one line that says how many there are.
   EXPECT_EQ(run(pack("cell " + work + " " + std::to_string(count)), dir_ / "past.log"), 1);

@@ -88,4 +88,21 @@ inline std::optional<std::string> check_output(const std::string& option, const 
   return std::nullopt;
 }
 
+// Why the folder `output` (given as `option`; created, or reused when there) cannot
+// be written, or nothing: its parent does not exist, it is a file, or it is one of
+// `inputs`.
+inline std::optional<std::string> check_output_folder(const std::string& option, const std::filesystem::path& output,
+                                                      std::initializer_list<std::filesystem::path> inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(output, ec).lexically_normal();
+  const fs::path parent = absolute.has_relative_path() ? absolute.parent_path() : absolute;
+  if (!fs::is_directory(parent, ec))
+    return option + " " + output.string() + ": the folder " + parent.string() + " does not exist";
+  if (fs::exists(output, ec) && !fs::is_directory(output, ec)) return option + " " + output.string() + ": is a file";
+  for (const fs::path& input : inputs)
+    if (same_file(input, output)) return option + " " + output.string() + ": is the input " + input.string();
+  return std::nullopt;
+}
+
 }  // namespace ictinus::cli

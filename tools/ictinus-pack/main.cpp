@@ -225,8 +225,8 @@ int plan_main(int argc, char** argv) {
   app.add_option("mesh", input, "input mesh (.ply .obj .off .gltf .glb)")->required();
   app.add_option("-o,--output", work, "the work folder (created; a plan there is replaced)")->required();
   app.add_option("--max-memory", max_memory_mb,
-                 "MB for the plan's vertex table, and for one cell's build: cells are sized from it (at most 1M "
-                 "triangles)")
+                 "MB for the plan's passes (a quarter of it) and for one cell's build: cells are sized from it (at "
+                 "most 1M triangles)")
       ->check(CLI::Range(std::uint64_t(64), std::uint64_t(1) << 24));
   app.add_option("--cell-triangles", options.cell_triangles, "triangles per cell (0: from --max-memory)")
       ->check(CLI::Range(std::size_t(0), std::size_t(1) << 31));
@@ -239,7 +239,7 @@ int plan_main(int argc, char** argv) {
   add_texture_options(app, texture_flags);
   cli::add_source_frame(app, options.frame, "the input's");
   if (auto exit = cli::parse(app, argc, argv)) return *exit;
-  if (auto bad = cli::check_output("-o", work, {input})) return fail(*bad);
+  if (auto bad = cli::check_output_folder("-o", work, {input})) return fail(*bad);
   if (!report_path.empty())
     if (auto bad = cli::check_output("--report", report_path, {input})) return fail(*bad);
   options.max_memory_bytes = max_memory_mb << 20;
@@ -308,7 +308,7 @@ int slurm_main(const std::string& input, const std::string& output, std::string 
   std::error_code ec;
   const std::filesystem::path out = std::filesystem::absolute(output, ec);
   if (work.empty()) work = (out.parent_path() / (out.stem().string() + ".work")).string();
-  if (auto bad = cli::check_output("--work", work, {input, output})) return fail(*bad);
+  if (auto bad = cli::check_output_folder("--work", work, {input, output})) return fail(*bad);
   pipeline::OutOfCoreOptions options;
   options.max_memory_bytes = pack.max_memory_bytes;
   options.cell_triangles = pack.cell_triangles;

@@ -57,9 +57,9 @@ namespace ictinus::pipeline {
 
 struct OutOfCoreOptions {
   // The memory budget of the whole build, in bytes, all processes together: the
-  // plan's vertex table must fit in it; cells are sized from it (at most 1M
-  // triangles, about 320 MB to build), and as many of `jobs` build at once as it
-  // holds. Too small for the vertex table, or for a cell of 2 *
+  // plan's passes take a quarter of it for their tables (whatever the scan's size);
+  // cells are sized from it (at most 1M triangles, about 320 MB to build), and as
+  // many of `jobs` build at once as it holds. Too small for a cell of 2 *
   // build.cluster_triangles triangles: an error.
   std::uint64_t max_memory_bytes = std::uint64_t{1500} << 20;
   // Triangles per cell; 0: derived from max_memory_bytes (what tools use; tests set
@@ -179,12 +179,14 @@ Result<Plan> read_plan(const std::filesystem::path& work);
 
 // Step 1: scans `input` and writes its cells and the job list into the folder `work`
 // (created if absent; a previous plan there is replaced). Progress under "scanning",
-// "partitioning" and "writing cells". Errors name the file: missing or unreadable,
+// "welding", "dereferencing", "partitioning" and "writing cells". Errors name the file: missing or unreadable,
 // malformed (the parser's message: "a.ply: truncated in face 1200 of 5000", "a.ply:
 // vertex 17 has a non-finite coordinate"), no triangles, options out of range, a
-// budget too small for the vertex table or for one cell.
-// Cost: O(T log T) time; memory about 44 bytes per vertex; disk 12 bytes per triangle
-// of spill, and the cells' files (about 20 bytes per triangle).
+// budget too small for one cell, a disk too full for the spill files.
+// Cost: O(T) passes over spill files (no table over the whole scan is held: memory
+// is a quarter of max_memory_bytes, at least 64 KB, at most 1 GB); disk at its
+// largest about 120 bytes per triangle of spill (PlanReport::spill_bytes), in
+// OutOfCoreOptions::temp_directory, and the cells' files (about 20 bytes per triangle).
 Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::filesystem::path& work,
                               const OutOfCoreOptions& options = {}, const Reporter& reporter = {});
 

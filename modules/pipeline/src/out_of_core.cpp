@@ -23,6 +23,8 @@
 #include <ictinus/pipeline/out_of_core.hpp>
 #include <ictinus/pipeline/package_io.hpp>
 
+#include "spill.hpp"
+
 #include <nlohmann/json.hpp>
 
 #define XXH_INLINE_ALL  // header-only: no library to link
@@ -75,14 +77,9 @@ constexpr std::uint64_t kProcessBytes = std::uint64_t{40} << 20;
 // stay a small part of them.
 constexpr std::size_t kDefaultCellTriangles = 1'000'000;
 std::uint64_t cell_bytes(std::uint64_t triangles) { return kProcessBytes + triangles * kCellBytesPerTriangle; }
-// Bytes per vertex of the plan's tables: position, normal accumulator, cell tag,
-// weld map (and 8 for UVs where the file has them) ...
-constexpr std::uint64_t kVertexBytes = 12 + 12 + 4 + 4;
-// ... and held only while the vertices are welded (attribute hash, sort order).
-constexpr std::uint64_t kWeldBytesPerVertex = 8 + 4;
 // Centroid grid: cells along the longest axis of the bounds.
 constexpr int kGridResolution = 128;
-// Triangles per run of the cell spill file.
+// Records per chunk of a spill file's bucket.
 constexpr std::size_t kRunTriangles = 4096;
 
 // The work folder's formats. A plan or cell file of another version is refused.
@@ -135,31 +132,95 @@ Result<json> read_json(const std::filesystem::path& path) {
 }
 
 // ---- plan: scan ----------------------------------------------------------------
+//
+// No table over the whole scan is held (spill.hpp): the scan spills its vertices
+// in id order and its corners bucketed by vertex-id range; welding sorts hashed
+// buckets of vertex keys; each triangle's welded ids and positions come from a
+// pass per id range that sends them on bucketed by triangle range, where the
+// triangles are put together again in file order. Memory: a range's table, set by
+// the budget.
 
-// A file of u32 triangles, written and read back in big buffered pieces.
-class SpillFile {
- public:
-  ~SpillFile() { close(); }
-  bool open(const std::filesystem::path& path, const char* mode) {
-    file_ = std::fopen(path.c_str(), mode);
-    if (file_) std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
-    return file_ != nullptr;
-  }
-  void close() {
-    if (file_) std::fclose(file_);
-    file_ = nullptr;
-  }
-  bool write(const std::uint32_t* data, std::size_t count) {
-    return std::fwrite(data, sizeof(std::uint32_t), count, file_) == count;
-  }
-  bool read(std::uint32_t* data, std::size_t count) {
-    return std::fread(data, sizeof(std::uint32_t), count, file_) == count;
-  }
-  bool seek(std::uint64_t byte) { return ::fseeko(file_, static_cast<off_t>(byte), SEEK_SET) == 0; }
-  bool flush() { return std::fflush(file_) == 0; }
+// A vertex as the scan spills it, at its id: the file's vertices, then the corners
+// with a UV of their own (OBJ "f v/vt"), each a vertex of its own.
+struct VertexRecord {
+  std::uint64_t hash = 0;  // of the attributes other than position and UV: part of the welding key
+  vec3 position{0.0f};
+  vec2 uv{0.0f};
+  vec4 color{1.0f};
+  float unused = 0.0f;
+};
+static_assert(sizeof(VertexRecord) == 48);
 
- private:
-  std::FILE* file_ = nullptr;
+// A corner vertex's id (the `index`th corner with a UV of its own) before the
+// file's vertex count is known; it becomes vertices + index.
+constexpr std::uint32_t kCornerBit = 0x80000000u;
+
+// A triangle corner: the vertex it names and its slot, 3 * triangle + corner.
+struct Corner {
+  std::uint32_t vertex, slot_low, slot_high;
+  std::uint64_t slot() const { return std::uint64_t(slot_high) << 32 | slot_low; }
+};
+// A corner with a UV of its own: a copy of `parent` with that UV.
+struct CornerVertex {
+  std::uint32_t parent, index;
+  vec2 uv;
+};
+struct ResolvedCorner {
+  std::uint32_t index, unused;
+  VertexRecord record;
+};
+// Welding: position and UV bits and the attributes' hash, then the id.
+struct WeldRecord {
+  std::array<std::uint32_t, 5> bits;
+  std::uint32_t id;
+  std::uint64_t hash;
+  auto key() const { return std::tie(bits, hash, id); }
+};
+struct IdPair {
+  std::uint32_t id, other;
+};
+// A corner with its welded vertex and position, at its offset in its triangle range.
+struct ResolvedSlot {
+  std::uint32_t offset, vertex;
+  vec3 position;
+};
+// A triangle of welded ids, its centroid's grid cell and its (area-weighted) normal.
+struct Triangle {
+  std::array<std::uint32_t, 3> v;
+  std::uint32_t grid;
+  vec3 face;
+};
+// A welded vertex's use by a cell, with the face normal of that use.
+struct Use {
+  std::uint32_t vertex, cell;
+  vec3 face;
+};
+// A welded vertex of a cell, as the cell's file needs it.
+struct CellVertex {
+  std::uint32_t id, cut;
+  vec3 position;
+  vec2 uv;
+  vec4 color;
+  vec3 normal;  // over the whole input, for a cut vertex
+};
+
+// The ranges the passes work in: vertex ids in ranges of 2^shift, triangle slots in
+// ranges of `slots` (a multiple of 3), each range's table within `table_bytes`.
+struct Ranges {
+  std::uint64_t table_bytes;
+  int shift;
+  std::uint64_t slots;
+  explicit Ranges(std::uint64_t max_memory)
+      : table_bytes(std::clamp<std::uint64_t>(max_memory / 4, std::uint64_t{64} << 10, std::uint64_t{1} << 30)),
+        shift(std::bit_width(table_bytes / (sizeof(VertexRecord) + 16)) - 1),
+        slots(3 * (table_bytes / sizeof(ResolvedSlot) / 3)) {}
+  std::uint64_t vertex_size() const { return std::uint64_t{1} << shift; }
+  std::size_t vertex_ranges(std::uint64_t vertices) const {
+    return std::size_t((vertices + vertex_size() - 1) >> shift);
+  }
+  std::size_t range_count(std::uint64_t vertices, std::size_t r) const {
+    return std::size_t(std::min(vertex_size(), vertices - (std::uint64_t(r) << shift)));
+  }
 };
 
 // The grid the triangle centroids are counted on.
@@ -186,172 +247,231 @@ struct CentroidGrid {
   }
 };
 
-// The same test as core's remove_degenerate_triangles: a repeated index or zero area (in double).
-bool degenerate(const std::vector<vec3>& p, std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-  if (a == b || b == c || c == a) return true;
-  const glm::dvec3 u = glm::dvec3(p[b]) - glm::dvec3(p[a]);
-  const glm::dvec3 w = glm::dvec3(p[c]) - glm::dvec3(p[a]);
-  return glm::length(glm::cross(u, w)) == 0.0;
+// The same test as core's remove_degenerate_triangles: zero area (in double), which
+// a repeated index (or a repeated position) gives too.
+bool degenerate(const vec3& a, const vec3& b, const vec3& c) {
+  return glm::length(glm::cross(glm::dvec3(b) - glm::dvec3(a), glm::dvec3(c) - glm::dvec3(a))) == 0.0;
 }
 
-vec3 centroid(const std::vector<vec3>& p, const std::uint32_t* t) { return (p[t[0]] + p[t[1]] + p[t[2]]) / 3.0f; }
-
-// Position bits, UV bits and the hash of every other attribute: welding key.
-struct WeldKey {
-  std::array<std::uint32_t, 5> bits;
-  std::uint64_t attributes;
-  auto operator<=>(const WeldKey&) const = default;
-};
-
-// The scan: the stream's vertices into memory (in the SDK's frame), its polygons
-// fan-triangulated into the spill file as they come, with the file's vertex ids
+// The scan: the stream's vertices (in the SDK's frame) spilled in id order, its
+// polygons fan-triangulated into corners bucketed by vertex range, as they come
 // (welding needs every vertex first: OBJ may define vertices after faces). A corner
-// with a UV of its own (OBJ "f v/vt") is a vertex of its own, (v, vt).
+// with a UV of its own (OBJ "f v/vt") is a vertex of its own, a copy of v with vt.
 class ScanSink final : public PolygonSink {
  public:
-  ScanSink(std::string name, const OutOfCoreOptions& options, std::uint64_t baseline, SpillFile& spill,
-           const Reporter& reporter)
-      : name_(std::move(name)), options_(options), baseline_(baseline), spill_(spill), reporter_(reporter) {
-    buffer_.reserve(3 * kRunTriangles);
+  ScanSink(std::string name, const OutOfCoreOptions& options, const Ranges& ranges, spill::File& vertices,
+           spill::Buckets<Corner>& corners, spill::Buckets<Corner>& corner_corners,
+           spill::Buckets<CornerVertex>& corner_vertices, const Reporter& reporter)
+      : name_(std::move(name)),
+        options_(options),
+        ranges_(ranges),
+        vertices_(vertices),
+        corners_(corners),
+        corner_corners_(corner_corners),
+        corner_vertices_(corner_vertices),
+        reporter_(reporter) {
+    pending_.reserve(kRunTriangles);
   }
 
-  std::vector<vec3> positions;
-  std::vector<vec2> uvs;     // empty until a vertex or corner has one
-  std::vector<vec4> colors;  // with textures (the bake may take them), empty until a vertex has one
-  std::vector<std::uint64_t> attribute_hash;
   Aabb bounds;
-  std::uint64_t triangles = 0, degenerate_triangles = 0;
+  std::uint64_t vertices = 0, corner_vertices = 0, triangles = 0;  // triangles: fanned, with degenerate ones
+  bool has_uvs = false, has_colors = false;
 
   Result<void> begin(std::uint64_t vertices, std::uint64_t polygons) override {
     declared_polygons_ = polygons;
-    if (vertices >= kCut) return make_error(name_, std::to_string(vertices) + " vertices: too many");
-    if (auto fits = check_table(vertices); !fits) return fits;
-    positions.reserve(vertices);
-    attribute_hash.reserve(vertices);
+    if (vertices >= kCornerBit) return make_error(name_, std::to_string(vertices) + " vertices: too many");
     return {};
   }
 
   Result<void> vertex(const StreamVertex& v) override {
-    const std::size_t id = positions.size();
-    if (id + 1 >= kCut) return make_error(name_, "more than " + std::to_string(kCut - 1) + " vertices: too many");
-    if ((id & 0xfffff) == 0xfffff)  // a format without counts (OBJ): the budget checked as the table grows
-      if (auto fits = check_table(id + 1); !fits) return fits;
-    const vec3 p = options_.frame.point(v.position);
+    const std::uint64_t id = vertices++;
+    if (id + 1 >= kCornerBit)
+      return make_error(name_, "more than " + std::to_string(kCornerBit - 1) + " vertices: too many");
+    VertexRecord r;
+    r.position = options_.frame.point(v.position);
+    const vec3& p = r.position;
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
       return make_error(name_, "vertex " + std::to_string(id) + " has a non-finite coordinate");
-    positions.push_back(p);
     bounds.expand(p);
-    if (v.attributes & StreamVertex::kHasUv) {
-      if (uvs.empty()) uvs.resize(id);
-      uvs.push_back(v.uv);
-    } else if (!uvs.empty()) {
-      uvs.emplace_back(0.0f);
-    }
-    if (options_.textures && (v.attributes & StreamVertex::kHasColor)) {
-      if (colors.empty()) colors.resize(id, vec4(1.0f));
-      colors.push_back(v.color);
-    } else if (!colors.empty()) {
-      colors.emplace_back(1.0f);
-    }
+    if (v.attributes & StreamVertex::kHasUv) r.uv = v.uv, has_uvs = true;
+    if (options_.textures && (v.attributes & StreamVertex::kHasColor)) r.color = v.color, has_colors = true;
     // Welded only with a vertex whose other attributes are the same bits, as load_mesh welds.
     std::array<float, 8> rest{};
     if (v.attributes & StreamVertex::kHasNormal) std::memcpy(rest.data(), &v.normal, sizeof(vec3));
     if (v.attributes & StreamVertex::kHasColor) std::memcpy(rest.data() + 3, &v.color, sizeof(vec4));
     rest[7] = float(v.attributes & (StreamVertex::kHasNormal | StreamVertex::kHasColor));
-    attribute_hash.push_back(XXH64(rest.data(), sizeof rest, 0));
-    return {};
+    r.hash = XXH64(rest.data(), sizeof rest, 0);
+    pending_.push_back(r);
+    return pending_.size() >= kRunTriangles ? flush() : Result<void>{};
   }
 
   // Corner normals are not kept: every LOD's normals are computed from its geometry.
   Result<void> polygon(std::span<const std::uint32_t> corners, std::span<const vec2> corner_uvs,
                        std::span<const vec3>) override {
     ids_.assign(corners.begin(), corners.end());
-    if (!corner_uvs.empty())
-      for (std::size_t i = 0; i < ids_.size(); ++i) ids_[i] = corner_vertex(ids_[i], corner_uvs[i]);
+    for (std::size_t i = 0; i < corner_uvs.size(); ++i) {
+      const auto index = std::uint32_t(corner_vertices++);
+      if (corner_vertices + vertices >= kCornerBit) return make_error(name_, "too many corners with a UV of their own");
+      if (auto r = corner_vertices_.push(ids_[i] >> ranges_.shift, {ids_[i], index, corner_uvs[i]}); !r) return r;
+      ids_[i] = kCornerBit | index;
+      has_uvs = true;
+    }
     for (std::size_t k = 1; k + 1 < ids_.size(); ++k) {
       const std::uint32_t tri[3] = {ids_[0], ids_[k], ids_[k + 1]};
-      if (degenerate(positions, tri[0], tri[1], tri[2])) {
-        ++degenerate_triangles;
-        continue;
+      for (int c = 0; c < 3; ++c) {
+        const std::uint64_t slot = 3 * triangles + std::uint64_t(c);
+        const Corner corner{tri[c] & ~kCornerBit, std::uint32_t(slot), std::uint32_t(slot >> 32)};
+        auto& to = tri[c] & kCornerBit ? corner_corners_ : corners_;
+        if (auto r = to.push(corner.vertex >> ranges_.shift, corner); !r) return r;
       }
-      buffer_.insert(buffer_.end(), tri, tri + 3);
       ++triangles;
     }
-    if (buffer_.size() >= 3 * kRunTriangles)
-      if (auto flushed = flush(); !flushed) return flushed;
     if ((++polygons_ & 0xffff) == 0 && declared_polygons_ > 0)
       reporter_.report("scanning", std::min(1.0f, float(polygons_) / float(declared_polygons_)));
     return {};
   }
 
   Result<void> flush() {
-    if (!spill_.write(buffer_.data(), buffer_.size()) || !spill_.flush())
-      return make_error(name_, "cannot write the spill file (disk full?)");
-    buffer_.clear();
-    return {};
+    auto written = vertices_.append(pending_.data(), pending_.size());
+    pending_.clear();
+    return written;
   }
 
  private:
-  Result<void> check_table(std::uint64_t vertices) const {
-    const std::uint64_t needed = baseline_ + vertices * (kVertexBytes + kWeldBytesPerVertex);
-    if (needed <= options_.max_memory_bytes) return {};
-    return make_error(name_, std::to_string(vertices) + " vertices: the vertex table alone needs " +
-                                 std::to_string(needed >> 20) + " MB, over the budget of " +
-                                 std::to_string(options_.max_memory_bytes >> 20) + " MB");
-  }
-
-  std::uint32_t corner_vertex(std::uint32_t v, vec2 uv) {
-    const std::uint64_t key = XXH64(&uv, sizeof uv, v);
-    auto [it, added] = corner_vertices_.try_emplace(key, std::uint32_t(positions.size()));
-    if (!added) return it->second;  // (a 64-bit collision of two (v, uv) pairs would weld them: 2^-64)
-    if (uvs.empty()) uvs.resize(positions.size());
-    positions.push_back(positions[v]);
-    uvs.push_back(uv);
-    if (!colors.empty()) colors.push_back(colors[v]);
-    attribute_hash.push_back(attribute_hash[v]);
-    return it->second;
-  }
-
   std::string name_;
   const OutOfCoreOptions& options_;
-  std::uint64_t baseline_;
-  SpillFile& spill_;
+  const Ranges& ranges_;
+  spill::File& vertices_;
+  spill::Buckets<Corner>&corners_, &corner_corners_;
+  spill::Buckets<CornerVertex>& corner_vertices_;
   const Reporter& reporter_;
-  std::vector<std::uint32_t> buffer_, ids_;
-  std::unordered_map<std::uint64_t, std::uint32_t> corner_vertices_;
+  std::vector<VertexRecord> pending_;
+  std::vector<std::uint32_t> ids_;
   std::uint64_t declared_polygons_ = 0, polygons_ = 0;
 };
 
-// Welds bit-identical vertices (position, UV and every other attribute), as
-// load_mesh does: per vertex its representative, the lowest id of its class.
-std::vector<std::uint32_t> weld(const ScanSink& scan, std::size_t& unique) {
-  const std::size_t n = scan.positions.size();
-  auto key = [&](std::uint32_t v) {
-    WeldKey k{};
-    for (int a = 0; a < 3; ++a) k.bits[std::size_t(a)] = std::bit_cast<std::uint32_t>(scan.positions[v][a]);
-    if (!scan.uvs.empty()) {
-      k.bits[3] = std::bit_cast<std::uint32_t>(scan.uvs[v].x);
-      k.bits[4] = std::bit_cast<std::uint32_t>(scan.uvs[v].y);
-    }
-    k.attributes = scan.attribute_hash[v];
-    return k;
-  };
-  std::vector<std::uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    const WeldKey ka = key(a), kb = key(b);
-    return ka < kb || (ka == kb && a < b);
-  });
-  std::vector<std::uint32_t> representative(n);
-  unique = 0;
-  for (std::size_t i = 0; i < n;) {
-    std::size_t j = i;
-    const WeldKey k = key(order[i]);
-    while (j < n && key(order[j]) == k) representative[order[j++]] = order[i];
-    ++unique;
-    i = j;
+Result<void> read_vertices(spill::File& file, std::uint64_t first, std::size_t count, std::vector<VertexRecord>& out) {
+  out.resize(count);
+  return file.read(first * sizeof(VertexRecord), out.data(), count);
+}
+
+// Corner vertices: each its parent's record with its own UV, appended after the
+// file's vertices in index order (a pass per parent range, one per index range).
+Result<void> resolve_corner_vertices(spill::File& vertices, std::uint64_t file_vertices, std::uint64_t count,
+                                     spill::Buckets<CornerVertex>& corner_vertices, const Ranges& ranges,
+                                     const std::filesystem::path& temp) {
+  spill::Buckets<ResolvedCorner> resolved;
+  if (auto r = resolved.open(temp / "corner-vertices.bin", kRunTriangles); !r) return r;
+  std::vector<VertexRecord> table;
+  for (std::size_t r = 0; r < ranges.vertex_ranges(file_vertices); ++r) {
+    if (corner_vertices.size(r) == 0) continue;
+    const std::uint64_t base = std::uint64_t(r) << ranges.shift;
+    if (auto read = read_vertices(vertices, base, ranges.range_count(file_vertices, r), table); !read) return read;
+    Result<void> pushed;
+    auto each = corner_vertices.for_each(r, [&](const CornerVertex& c) {
+      ResolvedCorner out{c.index, 0, table[c.parent - base]};
+      out.record.uv = c.uv;
+      if (pushed) pushed = resolved.push(c.index >> ranges.shift, out);
+    });
+    if (!each) return each;
+    if (!pushed) return pushed;
   }
-  return representative;
+  if (auto f = resolved.flush(); !f) return f;
+  for (std::size_t r = 0; r < ranges.vertex_ranges(count); ++r) {
+    const std::uint64_t base = std::uint64_t(r) << ranges.shift;
+    table.assign(ranges.range_count(count, r), VertexRecord{});
+    auto each = resolved.for_each(r, [&](const ResolvedCorner& c) { table[c.index - base] = c.record; });
+    if (!each) return each;
+    if (auto a = vertices.append(table.data(), table.size()); !a) return a;
+  }
+  return {};
+}
+
+// Welds bit-identical vertices (position, UV and every other attribute), as
+// load_mesh does: per vertex its representative, the lowest id of its class, into
+// `representatives` (one u32 per id, in id order). Counts the classes and the file
+// vertices merged into another.
+Result<void> weld(spill::File& vertices, std::uint64_t count, std::uint64_t file_vertices, const Ranges& ranges,
+                  const std::filesystem::path& temp, spill::File& representatives, std::size_t& unique,
+                  std::size_t& welded) {
+  const std::size_t hashed = std::size_t(
+      std::max<std::uint64_t>(1, (count * sizeof(WeldRecord) + ranges.table_bytes - 1) / ranges.table_bytes));
+  spill::Buckets<WeldRecord> keys;
+  if (auto r = keys.open(temp / "weld.bin", kRunTriangles); !r) return r;
+  std::vector<VertexRecord> table;
+  for (std::size_t r = 0; r < ranges.vertex_ranges(count); ++r) {
+    const std::uint64_t base = std::uint64_t(r) << ranges.shift;
+    if (auto read = read_vertices(vertices, base, ranges.range_count(count, r), table); !read) return read;
+    for (std::size_t i = 0; i < table.size(); ++i) {
+      WeldRecord k{};
+      for (int a = 0; a < 3; ++a) k.bits[std::size_t(a)] = std::bit_cast<std::uint32_t>(table[i].position[a]);
+      k.bits[3] = std::bit_cast<std::uint32_t>(table[i].uv.x);
+      k.bits[4] = std::bit_cast<std::uint32_t>(table[i].uv.y);
+      k.hash = table[i].hash;
+      k.id = std::uint32_t(base + i);
+      const std::uint64_t h = XXH64(&k, offsetof(WeldRecord, id), k.hash);
+      if (auto pushed = keys.push(std::size_t(h % hashed), k); !pushed) return pushed;
+    }
+  }
+  if (auto f = keys.flush(); !f) return f;
+  spill::Buckets<IdPair> pairs;
+  if (auto r = pairs.open(temp / "welded.bin", kRunTriangles); !r) return r;
+  std::vector<WeldRecord> bucket;
+  unique = welded = 0;
+  for (std::size_t b = 0; b < hashed; ++b) {
+    if (auto read = keys.read(b, bucket); !read) return read;
+    std::sort(bucket.begin(), bucket.end(), [](const WeldRecord& x, const WeldRecord& y) { return x.key() < y.key(); });
+    for (std::size_t i = 0; i < bucket.size();) {
+      std::size_t j = i;
+      bool file = false;
+      for (; j < bucket.size() && bucket[j].bits == bucket[i].bits && bucket[j].hash == bucket[i].hash; ++j) {
+        if (bucket[j].id < file_vertices) welded += file ? 1 : 0, file = true;
+        if (auto pushed = pairs.push(bucket[j].id >> ranges.shift, {bucket[j].id, bucket[i].id}); !pushed)
+          return pushed;
+      }
+      ++unique;
+      i = j;
+    }
+  }
+  keys.close();
+  if (auto f = pairs.flush(); !f) return f;
+  std::vector<std::uint32_t> reps;
+  for (std::size_t r = 0; r < ranges.vertex_ranges(count); ++r) {
+    const std::uint64_t base = std::uint64_t(r) << ranges.shift;
+    reps.assign(ranges.range_count(count, r), 0);
+    auto each = pairs.for_each(r, [&](const IdPair& p) { reps[p.id - base] = p.other; });
+    if (!each) return each;
+    if (auto a = representatives.append(reps.data(), reps.size()); !a) return a;
+  }
+  return {};
+}
+
+// Every corner's welded vertex and position, into buckets by triangle range: a pass
+// per vertex range of `corners` (whose ids start at `first`).
+Result<void> dereference(spill::Buckets<Corner>& corners, std::uint64_t first, std::uint64_t count,
+                         spill::File& vertices, spill::File& representatives, const Ranges& ranges,
+                         spill::Buckets<ResolvedSlot>& out) {
+  std::vector<VertexRecord> table;
+  std::vector<std::uint32_t> reps;
+  for (std::size_t r = 0; r < ranges.vertex_ranges(count); ++r) {
+    if (corners.size(r) == 0) continue;
+    const std::uint64_t base = std::uint64_t(r) << ranges.shift;
+    const std::size_t n = ranges.range_count(count, r);
+    if (auto read = read_vertices(vertices, first + base, n, table); !read) return read;
+    reps.resize(n);
+    if (auto read = representatives.read((first + base) * sizeof(std::uint32_t), reps.data(), n); !read) return read;
+    Result<void> pushed;
+    auto each = corners.for_each(r, [&](const Corner& c) {
+      const std::size_t i = c.vertex - base;
+      const std::uint64_t slot = c.slot();
+      if (pushed)
+        pushed = out.push(std::size_t(slot / ranges.slots),
+                          {std::uint32_t(slot % ranges.slots), reps[i], table[i].position});
+    });
+    if (!each) return each;
+    if (!pushed) return pushed;
+  }
+  return {};
 }
 
 // ---- partition: kd split of the centroid grid -------------------------------------
@@ -447,7 +567,16 @@ static_assert(sizeof(SeamCollapse) == 20);
 // collapses into its nearer neighbour (a curve: half its vertices per step, as
 // the surface keeps a quarter). A collapse the cells' simplifier cannot make is
 // listed (CellReport::refused) and cancelled on both sides (settle_seams).
-std::vector<SeamCollapse> seam_schedule(std::vector<Wedge>& wedges, const std::vector<vec3>& positions, int steps) {
+// The cut vertices' positions, by id: all the seam schedule needs of the geometry.
+struct CutPositions {
+  std::vector<std::uint32_t> ids;  // ascending
+  std::vector<vec3> positions;
+  const vec3& operator[](std::uint32_t v) const {
+    return positions[std::size_t(std::lower_bound(ids.begin(), ids.end(), v) - ids.begin())];
+  }
+};
+
+std::vector<SeamCollapse> seam_schedule(std::vector<Wedge>& wedges, const CutPositions& positions, int steps) {
   std::sort(wedges.begin(), wedges.end());
   struct Cut {
     bool inner = false;   // on exactly one seam between two cells, inside the mesh: may collapse
@@ -734,22 +863,6 @@ Result<PlanFile> read_plan_file(const std::filesystem::path& work) {
   return f;
 }
 
-// Reads the triangles of the spill file in chunks, each through `body(tri)`.
-template <class Body>
-Result<void> for_each_spilled(const std::filesystem::path& path, std::uint64_t triangles, Body&& body) {
-  SpillFile in;
-  if (!in.open(path, "rb")) return make_error(path.string(), "cannot be read back");
-  std::vector<std::uint32_t> chunk(3 * kRunTriangles);
-  for (std::uint64_t done = 0; done < triangles;) {
-    const std::size_t n = std::size_t(std::min<std::uint64_t>(kRunTriangles, triangles - done));
-    if (!in.read(chunk.data(), 3 * n)) return make_error(path.string(), "cannot be read back");
-    for (std::size_t t = 0; t < n; ++t)
-      if (auto r = body(&chunk[3 * t]); !r) return r;
-    done += n;
-  }
-  return {};
-}
-
 std::uint64_t current_resident_bytes() {
   std::ifstream status("/proc/self/status");
   std::string line;
@@ -796,43 +909,8 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   auto temp = ScratchDirectory::create(options.temp_directory.empty() ? work : options.temp_directory, "spill");
   if (!temp) return temp.error();
   PlanReport report;
-  const std::uint64_t baseline = current_resident_bytes();
 
-  // 1. Scan: vertices into memory, triangles to the spill file.
-  const std::filesystem::path triangles_path = temp->path() / "triangles.bin";
-  SpillFile spill;
-  if (!spill.open(triangles_path, "wb")) return make_error(triangles_path.string(), "cannot be written");
-  ScanSink scan(name, options, baseline, spill, reporter);
-  PolygonStreamOptions stream;
-  stream.max_memory_bytes = options.max_memory_bytes;
-  if (auto streamed = stream_polygons(input, scan, stream, reporter); !streamed) return streamed.error();
-  if (auto flushed = scan.flush(); !flushed) return flushed.error();
-  spill.close();
-  if (scan.triangles == 0) return make_error(name, "no triangles");
-  if (options.textures && options.material == pb_texture::MaterialSource::kVertexColors && scan.colors.empty())
-    return make_error(name, "has no vertex colours to bake textures from");
-  if (scan.triangles >= kCut) return make_error(name, std::to_string(scan.triangles) + " triangles: too many");
-  report.input_triangles = scan.triangles;
-  report.removed_degenerate = scan.degenerate_triangles;
-  report.spill_bytes = scan.triangles * 12;
-  std::size_t unique = 0;
-  const std::vector<std::uint32_t> representative = weld(scan, unique);
-  std::vector<std::uint64_t>().swap(scan.attribute_hash);
-  const std::vector<vec3>& positions = scan.positions;
-  reporter.report("scanning", 1.0f);
-  report.scan_seconds = seconds_since(start);
-
-  // 2. Partition. The vertex tables stay; each cell gets its share of the budget.
-  Clock::time_point stage = Clock::now();
-  const CentroidGrid grid(scan.bounds);
-  std::vector<std::uint32_t> counts(grid.size(), 0);
-  if (auto r = for_each_spilled(triangles_path, scan.triangles,
-                                [&](const std::uint32_t* t) -> Result<void> {
-                                  ++counts[grid.cell_of(centroid(positions, t))];
-                                  return {};
-                                });
-      !r)
-    return r.error();
+  // The cells' size, from the budget unless given.
   std::size_t cell_triangles = options.cell_triangles;
   const std::size_t smallest = 2 * std::size_t(options.build.cluster_triangles);
   if (cell_triangles == 0) {
@@ -846,87 +924,229 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
                                   std::to_string(cell_bytes(smallest) >> 20) + " MB");
   }
   report.cell_triangles = cell_triangles;
+  const Ranges ranges(options.max_memory_bytes);
+  const std::filesystem::path& spill_folder = temp->path();
+  auto note_spill = [&](std::uint64_t bytes) { report.spill_bytes = std::max(report.spill_bytes, bytes); };
+
+  // 1. Scan: vertices and corners to spill files.
+  spill::File vertices;
+  spill::Buckets<Corner> corners, corner_corners;
+  spill::Buckets<CornerVertex> corner_vertices;
+  for (auto r :
+       {vertices.open(spill_folder / "vertices.bin"), corners.open(spill_folder / "corners.bin", kRunTriangles),
+        corner_corners.open(spill_folder / "corner-corners.bin", kRunTriangles),
+        corner_vertices.open(spill_folder / "corner-uvs.bin", kRunTriangles)})
+    if (!r) return r.error();
+  ScanSink scan(name, options, ranges, vertices, corners, corner_corners, corner_vertices, reporter);
+  PolygonStreamOptions stream;
+  stream.max_memory_bytes = options.max_memory_bytes;
+  if (auto streamed = stream_polygons(input, scan, stream, reporter); !streamed) return streamed.error();
+  for (auto r : {scan.flush(), corners.flush(), corner_corners.flush(), corner_vertices.flush()})
+    if (!r) return r.error();
+  if (scan.triangles == 0) return make_error(name, "no triangles");
+  if (options.textures && options.material == pb_texture::MaterialSource::kVertexColors && !scan.has_colors)
+    return make_error(name, "has no vertex colours to bake textures from");
+  reporter.report("scanning", 1.0f);
+  note_spill(vertices.size() + corners.bytes() + corner_corners.bytes() + corner_vertices.bytes());
+
+  // 2. Weld, over the file's vertices and then the corner vertices.
+  const std::uint64_t all_vertices = scan.vertices + scan.corner_vertices;
+  if (scan.corner_vertices > 0)
+    if (auto r = resolve_corner_vertices(vertices, scan.vertices, scan.corner_vertices, corner_vertices, ranges,
+                                         spill_folder);
+        !r)
+      return r.error();
+  corner_vertices.close();
+  spill::File representatives;
+  if (auto r = representatives.open(spill_folder / "representatives.bin"); !r) return r.error();
+  std::size_t unique = 0;
+  if (auto r = weld(vertices, all_vertices, scan.vertices, ranges, spill_folder, representatives, unique,
+                    report.welded_vertices);
+      !r)
+    return r.error();
+  reporter.report("welding", 1.0f);
+
+  // 3. Dereference: per triangle its welded ids and positions, put together in file
+  // order, degenerate ones dropped, counted on the centroid grid.
+  const CentroidGrid grid(scan.bounds);
+  std::vector<std::uint32_t> counts(grid.size(), 0);
+  spill::File triangles_file;
+  {
+    spill::Buckets<ResolvedSlot> slots;
+    if (auto r = slots.open(spill_folder / "slots.bin", kRunTriangles); !r) return r.error();
+    if (auto r = dereference(corners, 0, scan.vertices, vertices, representatives, ranges, slots); !r) return r.error();
+    if (auto r =
+            dereference(corner_corners, scan.vertices, scan.corner_vertices, vertices, representatives, ranges, slots);
+        !r)
+      return r.error();
+    if (auto r = slots.flush(); !r) return r.error();
+    note_spill(vertices.size() + corners.bytes() + corner_corners.bytes() + representatives.size() + slots.bytes());
+    corners.close(), corner_corners.close();
+    if (auto r = triangles_file.open(spill_folder / "triangles.bin"); !r) return r.error();
+    struct Slot {
+      std::uint32_t vertex;
+      vec3 position;
+    };
+    std::vector<Slot> range;
+    std::vector<Triangle> out;
+    out.reserve(kRunTriangles);
+    const std::uint64_t total_slots = 3 * scan.triangles;
+    for (std::size_t s = 0; std::uint64_t(s) * ranges.slots < total_slots; ++s) {
+      range.resize(std::size_t(std::min(ranges.slots, total_slots - std::uint64_t(s) * ranges.slots)));
+      if (auto r = slots.for_each(s, [&](const ResolvedSlot& c) { range[c.offset] = {c.vertex, c.position}; }); !r)
+        return r.error();
+      for (std::size_t t = 0; t < range.size(); t += 3) {
+        const vec3 &p0 = range[t].position, &p1 = range[t + 1].position, &p2 = range[t + 2].position;
+        if (degenerate(p0, p1, p2)) {
+          ++report.removed_degenerate;
+          continue;
+        }
+        const std::uint32_t grid_cell = std::uint32_t(grid.cell_of((p0 + p1 + p2) / 3.0f));
+        ++counts[grid_cell];
+        out.push_back(
+            {{range[t].vertex, range[t + 1].vertex, range[t + 2].vertex}, grid_cell, glm::cross(p1 - p0, p2 - p0)});
+        if (out.size() == kRunTriangles) {
+          if (auto r = triangles_file.append(out.data(), out.size()); !r) return r.error();
+          out.clear();
+        }
+      }
+      reporter.report("dereferencing", float(std::uint64_t(s + 1) * ranges.slots) / float(total_slots));
+    }
+    if (auto r = triangles_file.append(out.data(), out.size()); !r) return r.error();
+    note_spill(vertices.size() + representatives.size() + slots.bytes() + triangles_file.size());
+  }
+  representatives.close();
+  report.input_triangles = triangles_file.size() / sizeof(Triangle);
+  if (report.input_triangles == 0) return make_error(name, "no triangles");
+  if (report.input_triangles >= kCut)
+    return make_error(name, std::to_string(report.input_triangles) + " triangles: too many");
+  report.scan_seconds = seconds_since(start);
+
+  // 4. Partition.
+  Clock::time_point stage = Clock::now();
   Partition partition;
   partition.cell_of_grid.assign(grid.size(), 0);
   {
-    const std::uint64_t leaves = std::max<std::uint64_t>(1, (scan.triangles + cell_triangles - 1) / cell_triangles);
+    const std::uint64_t leaves =
+        std::max<std::uint64_t>(1, (report.input_triangles + cell_triangles - 1) / cell_triangles);
     Partitioner p{grid, counts, partition, cell_triangles};
-    p.split({0, 0, 0}, grid.cells, scan.triangles, leaves);
+    p.split({0, 0, 0}, grid.cells, report.input_triangles, leaves);
   }
   std::vector<std::uint32_t>().swap(counts);
 
-  // Sort the welded triangles into per-cell runs; tag the vertices; accumulate the
-  // whole input's area-weighted normals (the cut vertices' normals at every LOD).
-  std::vector<std::uint32_t> tag(positions.size(), kNoCell);
-  std::vector<vec3> normals(positions.size(), vec3(0.0f));
-  struct Run {
-    std::uint64_t offset;
-    std::uint32_t triangles;
-  };
-  std::vector<std::vector<Run>> runs(partition.cells);
+  // Route the triangles into per-cell buckets, and every corner's use of its vertex
+  // (with the face's area-weighted normal) into buckets by vertex range.
+  spill::Buckets<std::array<std::uint32_t, 3>> cell_triangles_spill;
+  spill::Buckets<Use> uses;
   std::vector<std::size_t> sizes(partition.cells, 0);
-  const std::filesystem::path cells_path = temp->path() / "cells.bin";
+  for (auto r : {cell_triangles_spill.open(spill_folder / "cell-triangles.bin", kRunTriangles),
+                 uses.open(spill_folder / "uses.bin", kRunTriangles)})
+    if (!r) return r.error();
   {
-    SpillFile out;
-    if (!out.open(cells_path, "wb")) return make_error(cells_path.string(), "cannot be written");
-    std::vector<std::vector<std::uint32_t>> pending(partition.cells);
-    std::uint64_t offset = 0, done = 0;
-    auto flush = [&](std::uint32_t c) -> Result<void> {
-      if (pending[c].empty()) return {};
-      runs[c].push_back({offset, std::uint32_t(pending[c].size() / 3)});
-      offset += pending[c].size() * sizeof(std::uint32_t);
-      const bool ok = out.write(pending[c].data(), pending[c].size());
-      pending[c].clear();
-      if (!ok) return make_error(cells_path.string(), "cannot be written (disk full?)");
-      return {};
-    };
-    auto routed = for_each_spilled(triangles_path, scan.triangles, [&](const std::uint32_t* raw) -> Result<void> {
-      const std::uint32_t tri[3] = {representative[raw[0]], representative[raw[1]], representative[raw[2]]};
-      const std::uint32_t c = partition.cell_of_grid[grid.cell_of(centroid(positions, tri))];
-      const vec3& p0 = positions[tri[0]];
-      const vec3 face = glm::cross(positions[tri[1]] - p0, positions[tri[2]] - p0);
-      for (int k = 0; k < 3; ++k) {
-        std::uint32_t& vt = tag[tri[k]];
-        vt = vt == kNoCell || vt == c ? c : kCut;
-        normals[tri[k]] += face;
+    std::vector<Triangle> chunk;
+    const std::uint64_t total = report.input_triangles;
+    for (std::uint64_t done = 0; done < total;) {
+      chunk.resize(std::size_t(std::min<std::uint64_t>(kRunTriangles, total - done)));
+      if (auto r = triangles_file.read(done * sizeof(Triangle), chunk.data(), chunk.size()); !r) return r.error();
+      for (const Triangle& t : chunk) {
+        const std::uint32_t c = partition.cell_of_grid[t.grid];
+        if (auto r = cell_triangles_spill.push(c, t.v); !r) return r.error();
+        for (std::uint32_t v : t.v)
+          if (auto r = uses.push(v >> ranges.shift, {v, c, t.face}); !r) return r.error();
+        ++sizes[c];
       }
-      pending[c].insert(pending[c].end(), tri, tri + 3);
-      ++sizes[c];
-      if (pending[c].size() >= 3 * kRunTriangles)
-        if (auto r = flush(c); !r) return r;
-      if ((++done & 0xffff) == 0) reporter.report("partitioning", float(done) / float(scan.triangles));
-      return {};
-    });
-    if (!routed) return routed.error();
-    for (std::uint32_t c = 0; c < partition.cells; ++c)
-      if (auto r = flush(c); !r) return r.error();
-    if (!out.flush()) return make_error(cells_path.string(), "cannot be written (disk full?)");
-    report.spill_bytes += offset;
+      done += chunk.size();
+      if ((done & 0xfffff) < kRunTriangles) reporter.report("partitioning", float(done) / float(total));
+    }
+    for (auto r : {cell_triangles_spill.flush(), uses.flush()})
+      if (!r) return r.error();
   }
-  std::filesystem::remove(triangles_path, ec);
-  for (std::size_t v = 0; v < tag.size(); ++v) {
-    report.input_vertices += tag[v] != kNoCell;
-    report.cut_vertices += tag[v] == kCut;
-    const float length = glm::length(normals[v]);
-    normals[v] = length > 0.0f ? normals[v] / length : vec3(0.0f, 0.0f, 1.0f);
+  note_spill(vertices.size() + triangles_file.size() + cell_triangles_spill.bytes() + uses.bytes());
+  triangles_file.close();
+
+  // Per vertex range: which cells use each vertex (a cut vertex is used by two or
+  // more), its normal over the whole input (summed in triangle order), and its record
+  // into the buckets of the cells that use it, in id order.
+  spill::Buckets<CellVertex> cell_vertices;
+  if (auto r = cell_vertices.open(spill_folder / "cell-vertices.bin",
+                                  std::clamp<std::size_t>(std::size_t(ranges.table_bytes / sizeof(CellVertex) /
+                                                                      std::max<std::size_t>(1, partition.cells)),
+                                                          64, kRunTriangles));
+      !r)
+    return r.error();
+  CutPositions cut_positions;
+  {
+    std::vector<VertexRecord> table;
+    std::vector<std::uint32_t> first;
+    std::vector<vec3> normals;
+    std::vector<IdPair> more;  // (vertex in range, another cell)
+    for (std::size_t r = 0; r < ranges.vertex_ranges(all_vertices); ++r) {
+      if (uses.size(r) == 0) continue;
+      const std::uint64_t base = std::uint64_t(r) << ranges.shift;
+      const std::size_t n = ranges.range_count(all_vertices, r);
+      if (auto read = read_vertices(vertices, base, n, table); !read) return read.error();
+      first.assign(n, kNoCell);
+      normals.assign(n, vec3(0.0f));
+      more.clear();
+      auto each = uses.for_each(r, [&](const Use& u) {
+        const auto i = std::uint32_t(u.vertex - base);
+        normals[i] += u.face;
+        if (first[i] == kNoCell)
+          first[i] = u.cell;
+        else if (first[i] != u.cell)
+          more.push_back({i, u.cell});
+      });
+      if (!each) return each.error();
+      std::sort(more.begin(), more.end(),
+                [](IdPair a, IdPair b) { return std::tie(a.id, a.other) < std::tie(b.id, b.other); });
+      more.erase(
+          std::unique(more.begin(), more.end(), [](IdPair a, IdPair b) { return a.id == b.id && a.other == b.other; }),
+          more.end());
+      auto next = more.begin();
+      for (std::uint32_t i = 0; i < n; ++i) {
+        if (first[i] == kNoCell) continue;
+        ++report.input_vertices;
+        const bool cut = next != more.end() && next->id == i;
+        CellVertex cv{std::uint32_t(base + i), cut ? 1u : 0u, table[i].position, table[i].uv,
+                      table[i].color,          vec3(0.0f)};
+        if (cut) {
+          const float length = glm::length(normals[i]);
+          cv.normal = length > 0.0f ? normals[i] / length : vec3(0.0f, 0.0f, 1.0f);
+          ++report.cut_vertices;
+          cut_positions.ids.push_back(cv.id);
+          cut_positions.positions.push_back(cv.position);
+        }
+        if (auto p = cell_vertices.push(first[i], cv); !p) return p.error();
+        for (; next != more.end() && next->id == i; ++next)
+          if (auto p = cell_vertices.push(next->other, cv); !p) return p.error();
+      }
+    }
+    if (auto f = cell_vertices.flush(); !f) return f.error();
   }
-  report.welded_vertices = positions.size() - unique;
+  note_spill(vertices.size() + cell_triangles_spill.bytes() + uses.bytes() + cell_vertices.bytes());
+  uses.close();
+  vertices.close();
   report.partition_seconds = seconds_since(stage);
 
-  // 3. The seams' schedule, from every cut vertex's corners in every cell.
-  SpillFile in;
-  if (!in.open(cells_path, "rb")) return make_error(cells_path.string(), "cannot be read back");
-  std::vector<std::uint32_t> triangles, globals;
+  // A cell's triangles (welded ids) and vertices (ascending ids), by partition cell.
+  std::vector<std::uint32_t> triangles;
+  std::vector<CellVertex> cell;
   auto read_cell = [&](std::uint32_t c) -> Result<void> {
-    triangles.resize(3 * sizes[c]);
-    std::size_t at = 0;
-    for (const Run& run : runs[c]) {
-      if (!in.seek(run.offset) || !in.read(triangles.data() + at, 3 * std::size_t(run.triangles)))
-        return make_error(cells_path.string(), "cannot be read back");
-      at += 3 * std::size_t(run.triangles);
-    }
-    return {};
+    triangles.clear();
+    triangles.reserve(3 * sizes[c]);
+    if (auto r = cell_triangles_spill.for_each(
+            c, [&](const std::array<std::uint32_t, 3>& t) { triangles.insert(triangles.end(), t.begin(), t.end()); });
+        !r)
+      return r;
+    return cell_vertices.read(c, cell);
   };
+  auto local = [&](std::uint32_t g) {
+    return std::uint32_t(
+        std::lower_bound(cell.begin(), cell.end(), g, [](const CellVertex& v, std::uint32_t id) { return v.id < id; }) -
+        cell.begin());
+  };
+
+  // 5. The seams' schedule, from every cut vertex's corners in every cell.
   // Non-empty cells are numbered 0, 1, ... in the files.
   std::vector<std::uint32_t> cell_id(partition.cells, kNoCell);
   std::uint32_t cell_count = 0;
@@ -940,11 +1160,11 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
       if (auto r = read_cell(c); !r) return r.error();
       for (std::size_t t = 0; t < triangles.size(); t += 3)
         for (int k = 0; k < 3; ++k)
-          if (tag[triangles[t + std::size_t(k)]] == kCut)
+          if (cell[local(triangles[t + std::size_t(k)])].cut)
             wedges.push_back({triangles[t + std::size_t(k)], triangles[t + std::size_t(k + 1) % 3],
                               triangles[t + std::size_t(k + 2) % 3], cell_id[c]});
     }
-    schedule = seam_schedule(wedges, positions, options.build.lod_count - 1);
+    schedule = seam_schedule(wedges, cut_positions, options.build.lod_count - 1);
   }
   report.seam_collapses = schedule.size();
   std::string seams_digest;
@@ -958,7 +1178,7 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   }
   std::filesystem::remove(work / "exceptions.json", ec);  // a previous plan's
 
-  // 4. One file per non-empty cell: its vertices (sorted by global id), triangles in
+  // 6. One file per non-empty cell: its vertices (sorted by global id), triangles in
   // local ids, its cut vertices with their normals and their collapses. Cells are
   // numbered 0, 1, ...
   json cells = json::array();
@@ -966,35 +1186,29 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
     if (sizes[c] == 0) continue;
     const auto id = std::uint32_t(cells.size());
     if (auto r = read_cell(c); !r) return r.error();
-    globals = triangles;
-    std::sort(globals.begin(), globals.end());
-    globals.erase(std::unique(globals.begin(), globals.end()), globals.end());
-    auto local = [&](std::uint32_t g) {
-      return std::uint32_t(std::lower_bound(globals.begin(), globals.end(), g) - globals.begin());
-    };
     ByteWriter w;
     w.put(kCellMeshMagic);
     w.put(id);
-    w.put(std::uint32_t(globals.size()));
+    w.put(std::uint32_t(cell.size()));
     w.put(std::uint32_t(sizes[c]));
-    w.put(std::uint32_t((scan.uvs.empty() ? 0 : 1) | (scan.colors.empty() ? 0 : 2)));
-    for (std::uint32_t g : globals) w.put(positions[g]);
-    if (!scan.uvs.empty())
-      for (std::uint32_t g : globals) w.put(scan.uvs[g]);
-    if (!scan.colors.empty())
-      for (std::uint32_t g : globals) w.put(scan.colors[g]);
+    w.put(std::uint32_t((scan.has_uvs ? 1 : 0) | (scan.has_colors ? 2 : 0)));
+    for (const CellVertex& v : cell) w.put(v.position);
+    if (scan.has_uvs)
+      for (const CellVertex& v : cell) w.put(v.uv);
+    if (scan.has_colors)
+      for (const CellVertex& v : cell) w.put(v.color);
     for (std::uint32_t& v : triangles) v = local(v);
     w.put_all(std::span<const std::uint32_t>(triangles));
     std::vector<std::uint32_t> locked;
-    for (std::uint32_t l = 0; l < globals.size(); ++l)
-      if (tag[globals[l]] == kCut) locked.push_back(l);
+    for (std::uint32_t l = 0; l < cell.size(); ++l)
+      if (cell[l].cut) locked.push_back(l);
     w.put(std::uint32_t(locked.size()));
     w.put_all(std::span<const std::uint32_t>(locked));
-    for (std::uint32_t l : locked) w.put(globals[l]);
-    for (std::uint32_t l : locked) w.put(normals[globals[l]]);
+    for (std::uint32_t l : locked) w.put(cell[l].id);
+    for (std::uint32_t l : locked) w.put(cell[l].normal);
     // Per locked vertex: the neighbour it collapses into and the step, or none.
     for (std::uint32_t l : locked) {
-      const std::uint32_t g = globals[l];
+      const std::uint32_t g = cell[l].id;
       auto it = std::lower_bound(schedule.begin(), schedule.end(), g,
                                  [](const SeamCollapse& a, std::uint32_t v) { return a.vertex < v; });
       const bool scheduled = it != schedule.end() && it->vertex == g;
@@ -1005,11 +1219,10 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
     report.cell_file_bytes += w.bytes.size() + 8;
     if (auto written = write_checked(cell_file(work, id, ".mesh"), w); !written) return written.error();
     cells.push_back(
-        {{"triangles", sizes[c]}, {"vertices", globals.size()}, {"locked", locked.size()}, {"hash", hex(digest)}});
+        {{"triangles", sizes[c]}, {"vertices", cell.size()}, {"locked", locked.size()}, {"hash", hex(digest)}});
     report.largest_cell = std::max(report.largest_cell, sizes[c]);
     reporter.report("writing cells", float(c + 1) / float(partition.cells));
   }
-  in.close();
   report.cells = cells.size();
   report.total_seconds = seconds_since(start);
   report.peak_memory_bytes = peak_resident_bytes();
@@ -1022,7 +1235,7 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   if (options.textures) {
     pb_texture::MaterialSource material = options.material;
     if (material == pb_texture::MaterialSource::kAuto)
-      material = scan.colors.empty() ? pb_texture::MaterialSource::kMarble : pb_texture::MaterialSource::kVertexColors;
+      material = !scan.has_colors ? pb_texture::MaterialSource::kMarble : pb_texture::MaterialSource::kVertexColors;
     const pb_texture::ChartOptions& c = options.charts;
     textures_json = {{"material", int(material)},
                      {"texel_budget", c.texture.texel_budget},
@@ -1043,7 +1256,7 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
                {"layout",
                 {{"bounds", {b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z}},
                  {"lod_count", options.build.lod_count},
-                 {"has_uvs", !scan.uvs.empty() || options.textures},
+                 {"has_uvs", scan.has_uvs || options.textures},
                  {"up", int(options.frame.up)},
                  {"meters_per_unit", options.frame.meters_per_unit}}},
                {"build",
