@@ -845,7 +845,7 @@ PositionBits position_bits(const vec3& p) {
 // border): every edge in at most two triangles, used once each way, the triangles
 // around each vertex one fan. Anything else is refused here with the first
 // offending vertices.
-Result<void> check_manifold(const Mesh& mesh) {
+Result<void> check_manifold(const Mesh& mesh, const FaceLists& faces) {
   const std::size_t triangles = mesh.triangle_count();
   for (std::size_t t = 0; t < triangles; ++t) {
     const std::uint32_t* i = &mesh.indices[3 * t];
@@ -857,43 +857,57 @@ Result<void> check_manifold(const Mesh& mesh) {
   // An edge is in at most two triangles, once each way, exactly when at every
   // vertex no two links start at the same vertex and no two end at the same one
   // (three uses of an edge put two the same way). That per-vertex test, on the
-  // links the fan walk below sorts anyway, replaces a global sort of all edge
+  // links the fan walk below reads anyway, replaces a global sort of all edge
   // uses; only a mesh that fails it pays for analyze_topology, whose counts and
-  // first edges make the message.
+  // first edges make the message. Typical fans (about six links) are scanned; large
+  // ones (a cone's apex) sorted, so a vertex costs O(k log k), not O(k^2).
   const std::size_t vertices = mesh.vertex_count();
-  std::vector<std::uint32_t> start(vertices + 1, 0);
-  for (std::uint32_t i : mesh.indices) ++start[i + 1];
-  std::partial_sum(start.begin(), start.end(), start.begin());
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> links(mesh.indices.size());
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (std::size_t t = 0; t < triangles; ++t)
-    for (int k = 0; k < 3; ++k)
-      links[fill[mesh.indices[3 * t + k]]++] = {mesh.indices[3 * t + (k + 1) % 3], mesh.indices[3 * t + (k + 2) % 3]};
-  fill = {};
   bool bad_edges = false;
   std::size_t bad = 0;
   std::uint32_t first_bad = 0;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
   std::vector<std::uint32_t> ends;
-  for (std::size_t v = 0; v < vertices && !bad_edges; ++v) {
-    auto begin = links.begin() + start[v], end = links.begin() + start[v + 1];
-    const std::size_t fan = std::size_t(end - begin);
+  for (std::uint32_t v = 0; v < vertices && !bad_edges; ++v) {
+    links.clear();
+    for (const std::uint32_t t : faces.of(v)) {
+      const std::uint32_t* i = &mesh.indices[3 * t];
+      const int k = corner_of(i, v);
+      links.emplace_back(i[kNext[k]], i[kPrev[k]]);
+    }
+    const std::size_t fan = links.size();
     if (fan == 0) continue;
-    std::sort(begin, end);
-    ends.clear();
-    for (auto it = begin; it != end; ++it) ends.push_back(it->second);
-    std::sort(ends.begin(), ends.end());
-    for (auto it = begin + 1; it != end; ++it) bad_edges |= it->first == (it - 1)->first;
-    bad_edges |= std::adjacent_find(ends.begin(), ends.end()) != ends.end();
+    const bool large = fan > kLargeFan;
+    if (large) {
+      std::sort(links.begin(), links.end());
+      ends.clear();
+      for (const auto& link : links) ends.push_back(link.second);
+      std::sort(ends.begin(), ends.end());
+      for (std::size_t j = 1; j < fan; ++j) bad_edges |= links[j].first == links[j - 1].first;
+      bad_edges |= std::adjacent_find(ends.begin(), ends.end()) != ends.end();
+    } else {
+      for (std::size_t j = 0; j < fan; ++j)
+        for (std::size_t k = j + 1; k < fan; ++k)
+          bad_edges |= links[j].first == links[k].first || links[j].second == links[k].second;
+    }
     if (bad_edges) break;
     auto next_of = [&](std::uint32_t a) -> const std::pair<std::uint32_t, std::uint32_t>* {
-      auto it = std::lower_bound(begin, end, std::make_pair(a, 0u));
-      return it != end && it->first == a ? &*it : nullptr;
+      if (large) {
+        auto it = std::lower_bound(links.begin(), links.end(), std::make_pair(a, 0u));
+        return it != links.end() && it->first == a ? &*it : nullptr;
+      }
+      for (const auto& link : links)
+        if (link.first == a) return &link;
+      return nullptr;
+    };
+    auto is_end = [&](std::uint32_t a) {
+      if (large) return std::binary_search(ends.begin(), ends.end(), a);
+      return std::any_of(links.begin(), links.end(), [&](const auto& link) { return link.second == a; });
     };
     // Start where no link ends (a chain's head), else anywhere (a cycle).
-    std::uint32_t head = begin->first;
-    for (auto it = begin; it != end; ++it)
-      if (!std::binary_search(ends.begin(), ends.end(), it->first)) {
-        head = it->first;
+    std::uint32_t head = links.front().first;
+    for (const auto& link : links)
+      if (!is_end(link.first)) {
+        head = link.first;
         break;
       }
     std::size_t walked = 0;
@@ -901,7 +915,7 @@ Result<void> check_manifold(const Mesh& mesh) {
       ++walked;
       if (link->second == head) break;
     }
-    if (walked != fan && bad++ == 0) first_bad = static_cast<std::uint32_t>(v);
+    if (walked != fan && bad++ == 0) first_bad = v;
   }
   if (bad_edges) {
     const MeshTopology topology = analyze_topology(mesh);
@@ -937,10 +951,11 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
                                                        std::span<const std::uint32_t> pinned,
                                                        std::span<const std::uint32_t> locked,
                                                        std::span<const ScheduledCollapse> scheduled) {
-  if (auto ok = check_manifold(mesh); !ok) return ok.error();
   auto impl = std::make_unique<Impl>();
-  impl->input = &mesh;
   DecimationState& s = impl->state;
+  s.faces.build(mesh.vertex_count(), mesh.indices);
+  if (auto ok = check_manifold(mesh, s.faces); !ok) return ok.error();
+  impl->input = &mesh;
   s.positions = &mesh.positions;
   const std::size_t vertices = mesh.vertex_count(), triangles = mesh.triangle_count();
   s.corner_uvs = std::move(corner_uvs);
@@ -954,7 +969,6 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
     s.indices[4 * t + 3] = clustering.triangle_cluster[t];
   }
   s.alive.assign(triangles, 1);
-  s.faces.build(vertices, mesh.indices);
   s.cluster_count = clustering.cluster_count;
   s.cluster_vertices.assign(s.cluster_count, 0);
   s.cluster_target.assign(s.cluster_count, 0);
