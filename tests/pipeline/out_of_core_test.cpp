@@ -17,6 +17,7 @@
 #include <iterator>
 #include <map>
 #include <set>
+#include <tuple>
 
 namespace fs = std::filesystem;
 using namespace ictinus;
@@ -377,6 +378,239 @@ TEST_F(OutOfCoreTest, AsciiAndBigEndianPlyGiveTheSamePackage) {
   ASSERT_GT(le.size(), 48u);
   EXPECT_TRUE(le == bytes_of(dir_ / "ascii.ipb")) << "ASCII PLY packed differently";
   EXPECT_TRUE(le == bytes_of(dir_ / "be.ipb")) << "big-endian PLY packed differently";
+}
+
+// A ground of 80 x 80 quads over [0, 4]^2 (y = 0, facing up) with 6 x 6 spheres of
+// radius 0.25 standing just above it: every vertex near a cell cut has occluders
+// on the other side of it. No normals (both paths compute the area-weighted ones).
+Mesh occluded_ground() {
+  Mesh scene;
+  const int n = 80;
+  for (int z = 0; z <= n; ++z)
+    for (int x = 0; x <= n; ++x) scene.positions.push_back({4.0f * float(x) / n, 0.0f, 4.0f * float(z) / n});
+  for (int z = 0; z < n; ++z)
+    for (int x = 0; x < n; ++x) {
+      const std::uint32_t i = std::uint32_t(z * (n + 1) + x), r = i + 1, u = i + std::uint32_t(n + 1), ur = u + 1;
+      scene.indices.insert(scene.indices.end(), {i, u, ur, i, ur, r});
+    }
+  const Mesh sphere = pb_geometry::testing_meshes::icosphere(2);
+  for (int j = 0; j < 6; ++j)
+    for (int i = 0; i < 6; ++i) {
+      const auto base = std::uint32_t(scene.positions.size());
+      const vec3 centre(0.33f + 0.66f * float(i), 0.27f, 0.33f + 0.66f * float(j));
+      for (const vec3& p : sphere.positions) scene.positions.push_back(centre + 0.25f * p);
+      for (std::uint32_t v : sphere.indices) scene.indices.push_back(base + v);
+    }
+  return scene;
+}
+
+// Per LOD 0 vertex of a package (every cluster's, so a position two clusters share
+// comes twice): its position and AO.
+std::vector<std::pair<PositionBits, float>> lod0_ao(const fs::path& path) {
+  std::vector<std::pair<PositionBits, float>> out;
+  auto package = Package::open(path);
+  EXPECT_TRUE(package) << package.error().message;
+  if (!package) return out;
+  EXPECT_TRUE(package->info().has_ambient) << path;
+  auto all = pipeline::read_mesh(*package);
+  EXPECT_TRUE(all) << all.error().message;
+  if (!all) return out;
+  for (const auto& c : all->clusters) {
+    const auto& l = c.lods[0];
+    EXPECT_EQ(l.ambient.size(), l.fine.size());
+    for (std::size_t i = 0; i < l.fine.size() && i < l.ambient.size(); ++i)
+      out.emplace_back(bits(l.fine[i].position), l.ambient[i].w);
+  }
+  return out;
+}
+
+// Bent normals out of core: each cell casts against its own triangles and its halo
+// (the other cells' triangles within the rays' reach), so its AO is the in-core
+// AO up to ray noise, near the cuts too; without the halo the vertices near a cut
+// miss the occluders across it.
+TEST_F(OutOfCoreTest, BentNormalsInCellsMatchTheInCoreBakeNearTheCutsToo) {
+  const Mesh scene = occluded_ground();
+  ASSERT_TRUE(save_mesh(dir_ / "scene.ply", scene));
+  const int rays = 512;
+  const float reach = 0.5f;
+  PackOptions in_core;
+  in_core.build.lod_count = 2;
+  in_core.build.cluster_triangles = 256;
+  in_core.quantize = false;  // AO as floats, positions bit-exact in both packages
+  in_core.bent_normals = {.rays_per_vertex = rays, .seed = 7, .max_distance = reach};
+  auto reference = pack_scene(dir_ / "scene.ply", dir_ / "in_core.ipb", in_core);
+  ASSERT_TRUE(reference) << reference.error().message;
+  std::map<PositionBits, float> expected;
+  for (const auto& [p, ao] : lod0_ao(dir_ / "in_core.ipb")) expected.emplace(p, ao);
+  ASSERT_EQ(expected.size(), scene.vertex_count());
+
+  // Out of core by hand (the cells' partial packages say which cell holds a vertex).
+  auto pack_cells = [&](const fs::path& work, bool halo, PlanReport& planned) {
+    OutOfCoreOptions options = options_for(scene.triangle_count(), 5);
+    options.build = in_core.build;
+    options.write.quantize = false;
+    options.bent_normals = in_core.bent_normals;
+    options.ao_halo = halo;
+    auto plan = plan_cells(dir_ / "scene.ply", work, options);
+    ASSERT_TRUE(plan) << plan.error().message;
+    planned = *plan;
+    std::size_t halos = 0;
+    for (std::uint32_t c = 0; c < plan->cells; ++c) {
+      auto built = build_cell(work, c);
+      ASSERT_TRUE(built) << built.error().message;
+      halos += built->halo_triangles;
+    }
+    EXPECT_EQ(halos, plan->halo_triangles);
+    auto merged = merge_cells(work, work / "out.ipb");
+    ASSERT_TRUE(merged) << merged.error().message;
+  };
+  PlanReport with_halo, without_halo;
+  pack_cells(dir_ / "work", true, with_halo);
+  pack_cells(dir_ / "bare", false, without_halo);
+  ASSERT_GE(with_halo.cells, 4u);
+  EXPECT_GT(with_halo.halo_triangles, 0u);
+  EXPECT_EQ(without_halo.halo_triangles, 0u);
+
+  // Which cells hold each position, and the vertices within `reach` of another cell's.
+  std::map<PositionBits, std::set<std::uint32_t>> cells_of;
+  for (std::uint32_t c = 0; c < with_halo.cells; ++c) {
+    char stem[32];
+    std::snprintf(stem, sizeof stem, "cell-%05u.ipb", c);
+    for (const auto& [p, ao] : lod0_ao(dir_ / "work" / stem)) cells_of[p].insert(c);
+  }
+  ASSERT_EQ(cells_of.size(), scene.vertex_count());
+  auto voxel = [&](const vec3& p) { return glm::ivec3(glm::floor(p / reach)); };
+  auto key = [](glm::ivec3 v) { return std::tuple(v.x, v.y, v.z); };
+  std::map<std::tuple<int, int, int>, std::vector<std::pair<vec3, std::uint32_t>>> voxels;
+  auto position = [](const PositionBits& b) {
+    return vec3(std::bit_cast<float>(b[0]), std::bit_cast<float>(b[1]), std::bit_cast<float>(b[2]));
+  };
+  for (const auto& [b, cells] : cells_of)
+    for (std::uint32_t c : cells) voxels[key(voxel(position(b)))].push_back({position(b), c});
+  std::set<PositionBits> near_cut;
+  for (const auto& [b, cells] : cells_of) {
+    const vec3 p = position(b);
+    const glm::ivec3 v = voxel(p);
+    bool near = cells.size() > 1;
+    for (int dz = -1; dz <= 1 && !near; ++dz)
+      for (int dy = -1; dy <= 1 && !near; ++dy)
+        for (int dx = -1; dx <= 1 && !near; ++dx) {
+          auto it = voxels.find(key(v + glm::ivec3(dx, dy, dz)));
+          if (it == voxels.end()) continue;
+          for (const auto& [q, c] : it->second)
+            if (!cells.count(c) && glm::distance(p, q) <= reach) {
+              near = true;
+              break;
+            }
+        }
+    if (near) near_cut.insert(b);
+  }
+  ASSERT_GT(near_cut.size(), scene.vertex_count() / 10) << "the cuts must matter";
+
+  // Mean |AO out of core - AO in core|, over all vertices and over those near a cut.
+  struct Error {
+    double all = 0.0, near = 0.0;
+  };
+  auto error_of = [&](const fs::path& package) {
+    double sum = 0.0, near_sum = 0.0;
+    std::size_t count = 0, near_count = 0;
+    for (const auto& [p, ao] : lod0_ao(package)) {
+      auto it = expected.find(p);
+      EXPECT_NE(it, expected.end());
+      if (it == expected.end()) continue;
+      const double e = std::abs(double(ao) - double(it->second));
+      sum += e, ++count;
+      if (near_cut.count(p)) near_sum += e, ++near_count;
+    }
+    return Error{sum / double(std::max<std::size_t>(count, 1)),
+                 near_sum / double(std::max<std::size_t>(near_count, 1))};
+  };
+  const Error halo = error_of(dir_ / "work" / "out.ipb"), bare = error_of(dir_ / "bare" / "out.ipb");
+  // A cut vertex is baked in each of its cells, with the same rays (seeded by its id
+  // in the plan) against the same triangles within reach: one AO per position.
+  std::map<PositionBits, float> first;
+  std::size_t two_values = 0;
+  for (const auto& [p, ao] : lod0_ao(dir_ / "work" / "out.ipb")) {
+    const auto [it, inserted] = first.emplace(p, ao);
+    two_values += !inserted && it->second != ao;
+  }
+  EXPECT_EQ(two_values, 0u) << "a vertex with two AO values";
+  // Two estimates of one AO by N independent rays differ by about 0.5 / sqrt(N) at
+  // most (binomial noise at AO = 0.5, before stratification): the bound.
+  const double bound = 0.5 / std::sqrt(double(rays));
+  std::printf(
+      "AO out of core vs in core, mean |difference|: all %.5f, near cuts %.5f (%zu of %zu vertices); "
+      "without the halo %.5f, near cuts %.5f; bound %.4f; halo %zu triangles for %zu\n",
+      halo.all, halo.near, near_cut.size(), scene.vertex_count(), bare.all, bare.near, bound, with_halo.halo_triangles,
+      with_halo.input_triangles);
+  EXPECT_LT(halo.all, bound);
+  EXPECT_LT(halo.near, bound);
+  // The control: the same cells without their halos are clearly off near the cuts.
+  EXPECT_GT(bare.near, 2.0 * bound);
+  EXPECT_GT(bare.near, 5.0 * halo.near);
+}
+
+// The mean of every cluster's LOD 0 AO texture (texels in [0, 1]).
+double mean_ao_texel(const fs::path& path) {
+  auto package = Package::open(path);
+  EXPECT_TRUE(package) << package.error().message;
+  if (!package) return -1.0;
+  EXPECT_GT(package->info().occlusion_channels, 0) << path;
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::uint32_t c = 0; c < package->info().clusters.size(); ++c) {
+    auto texture = package->read_texture(c, 0);
+    EXPECT_TRUE(texture) << texture.error().message;
+    if (!texture) continue;
+    EXPECT_FALSE(texture->occlusion.pixels.empty()) << "cluster " << c;
+    for (std::uint8_t v : texture->occlusion.pixels) sum += v / 255.0, ++count;
+  }
+  return sum / double(std::max<std::size_t>(count, 1));
+}
+
+// AO textures out of core: each cell's texels cast against the cell and its halo.
+// The charts differ from the in-core build's, so the texels do too; their mean
+// (about the surface's mean AO) matches, and without the halo it is clearly higher.
+TEST_F(OutOfCoreTest, AoTexturesInCellsSeeTheOccludersAcrossTheCuts) {
+  const Mesh scene = occluded_ground();
+  ASSERT_TRUE(save_mesh(dir_ / "scene.ply", scene));
+  PackOptions in_core;
+  in_core.build.lod_count = 2;
+  in_core.build.cluster_triangles = 256;
+  in_core.textures = true;
+  in_core.texture_package = false;
+  in_core.material = pb_texture::MaterialSource::kMarble;
+  in_core.charts.texture.texel_budget = 1 << 18;
+  in_core.ao_texture_rays = 64;
+  in_core.bent_normals.max_distance = 0.5f;
+  auto reference = pack_scene(dir_ / "scene.ply", dir_ / "in_core.ipb", in_core);
+  ASSERT_TRUE(reference) << reference.error().message;
+  const double expected = mean_ao_texel(dir_ / "in_core.ipb");
+
+  PackOptions out_of_core = in_core;
+  out_of_core.max_memory_bytes = std::uint64_t{1500} << 20;
+  out_of_core.cell_triangles = scene.triangle_count() / 5 + 1;
+  auto packed = pack_scene(dir_ / "scene.ply", dir_ / "ooc.ipb", out_of_core);
+  ASSERT_TRUE(packed) << packed.error().message;
+  ASSERT_TRUE(packed->out_of_core);
+  ASSERT_GE(packed->out_of_core_report.plan.cells, 4u);
+  const double halo = mean_ao_texel(dir_ / "ooc.ipb");
+  OutOfCoreOptions bare = out_of_core_options(out_of_core);
+  bare.ao_halo = false;
+  bare.temp_directory = dir_;
+  ASSERT_TRUE(pack_out_of_core(dir_ / "scene.ply", dir_ / "bare.ipb", bare));
+  const double without = mean_ao_texel(dir_ / "bare.ipb");
+  std::printf("mean AO texel: in core %.4f, out of core %.4f, without the halo %.4f\n", expected, halo, without);
+  EXPECT_LT(std::abs(halo - expected), 0.01);
+  EXPECT_GT(without - expected, 0.02);
+
+  // Out of core, AO needs the rays' reach bounded: one line naming the option.
+  out_of_core.bent_normals.max_distance = 0.0f;
+  auto unbounded = pack_scene(dir_ / "scene.ply", dir_ / "no.ipb", out_of_core);
+  ASSERT_FALSE(unbounded);
+  EXPECT_NE(unbounded.error().message.find("max_distance"), std::string::npos) << unbounded.error().message;
+  EXPECT_EQ(unbounded.error().message.find('\n'), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "no.ipb"));
 }
 
 // Runs pack_out_of_core on `path` and returns its error message ("" on success).

@@ -22,12 +22,15 @@
 // the cells merged into the package; whenever the option is given (for .ply .obj
 // .off, and glTF that fits; other files are loaded in core with a warning). Its
 // work folder goes beside OUT and is removed. --textures bakes each cell's charts
-// into the package (no .ipt beside it); not yet with --bent-normals or --ao-texture.
+// into the package (no .ipt beside it). --bent-normals and --ao-texture cast each
+// cell's rays against the cell and its halo (the other cells' triangles within
+// --ao-distance METRES of it), so out of core they need --ao-distance.
 // Both paths print and report (JSON
 // "peak_memory_bytes", "seconds") the peak resident memory and the time.
 //
 // The out-of-core pack as three commands, for a farm (docs/scale_out.md):
 //   ictinus-pack plan MESH -o WORK [--max-memory MB] [--cell-triangles N] [--textures ...]
+//                     [--bent-normals N [--ao-texture N] --ao-distance METRES]
 //   ictinus-pack cell WORK I          (I = 0 .. cells - 1; idempotent)
 //   ictinus-pack merge WORK -o OUT.ipb
 //
@@ -210,6 +213,37 @@ void add_texture_options(CLI::App& app, TextureFlags& flags) {
       ->check(CLI::IsMember({"auto", "marble", "vertex-colors", "texture"}));
 }
 
+// --bent-normals, --ao-texture and --ao-distance: one set for the one-command form and `plan`.
+struct AoFlags {
+  int bent_normal_rays = 0, ao_texture_rays = 0;
+  float distance = 0.0f;
+  bool any() const { return bent_normal_rays > 0 || ao_texture_rays > 0; }
+};
+
+void add_ao_options(CLI::App& app, AoFlags& flags) {
+  app.add_option("--bent-normals", flags.bent_normal_rays,
+                 "bake per-vertex bent normals and ambient occlusion with this many rays (shlight, Embree) into "
+                 "the progressive buffers' ambient stream (0: none)")
+      ->check(CLI::Range(0, 1 << 16));
+  app.add_option("--ao-texture", flags.ao_texture_rays,
+                 "with --textures: bake half-resolution ambient occlusion textures with this many rays per texel "
+                 "(shlight, Embree; 0: none)")
+      ->check(CLI::Range(0, 1 << 16));
+  app.add_option("--ao-distance", flags.distance,
+                 "AO rays stop at this many metres (0: unbounded); out of core it is needed, the reach of each "
+                 "cell's halo (the other cells' triangles its rays can hit)")
+      ->check(CLI::Range(0.0f, 1e30f));
+}
+
+// One line when the out-of-core pack is asked for AO without a bounded reach.
+std::optional<std::string> check_ao_distance(const AoFlags& flags, const char* option) {
+  if (flags.any() && !(flags.distance > 0.0f))
+    return std::string(option) +
+           ": --bent-normals and --ao-texture need --ao-distance METRES out of core (each cell casts against the "
+           "triangles within that reach)";
+  return std::nullopt;
+}
+
 // ---- the three steps ------------------------------------------------------------
 
 int plan_main(int argc, char** argv) {
@@ -237,8 +271,13 @@ int plan_main(int argc, char** argv) {
   app.add_option("--report", report_path, "write the plan's figures as JSON");
   TextureFlags texture_flags;
   add_texture_options(app, texture_flags);
+  AoFlags ao_flags;
+  add_ao_options(app, ao_flags);
   cli::add_source_frame(app, options.frame, "the input's");
   if (auto exit = cli::parse(app, argc, argv)) return *exit;
+  if (ao_flags.ao_texture_rays > 0 && !texture_flags.textures)
+    return fail("--ao-texture: needs --textures (it bakes into their atlas)");
+  if (auto bad = check_ao_distance(ao_flags, "plan")) return fail(*bad);
   if (auto bad = cli::check_output_folder("-o", work, {input})) return fail(*bad);
   if (!report_path.empty())
     if (auto bad = cli::check_output("--report", report_path, {input})) return fail(*bad);
@@ -247,6 +286,9 @@ int plan_main(int argc, char** argv) {
   options.textures = texture_flags.textures;
   options.charts = texture_flags.charts;
   options.material = texture_flags.source();
+  options.bent_normals.rays_per_vertex = ao_flags.bent_normal_rays;
+  options.bent_normals.max_distance = ao_flags.distance;
+  options.ao_texture_rays = ao_flags.ao_texture_rays;
   auto planned = pipeline::plan_cells(input, work, options, Reporter::stderr_reporter(LogLevel::kWarning, true));
   if (!planned) return fail(planned.error().message);
   if (auto written = write_report(report_path, plan_json(*planned)); !written) return fail(written.error().message);
@@ -309,15 +351,7 @@ int slurm_main(const std::string& input, const std::string& output, std::string 
   const std::filesystem::path out = std::filesystem::absolute(output, ec);
   if (work.empty()) work = (out.parent_path() / (out.stem().string() + ".work")).string();
   if (auto bad = cli::check_output_folder("--work", work, {input, output})) return fail(*bad);
-  pipeline::OutOfCoreOptions options;
-  options.max_memory_bytes = pack.max_memory_bytes;
-  options.cell_triangles = pack.cell_triangles;
-  options.build = pack.build;
-  options.write.quantize = pack.quantize;
-  options.frame = pack.frame;
-  options.textures = pack.textures;
-  options.charts = pack.charts;
-  options.material = pack.material;
+  const pipeline::OutOfCoreOptions options = pipeline::out_of_core_options(pack);
   const Reporter reporter = Reporter::stderr_reporter(LogLevel::kInfo, true);
   auto planned = pipeline::plan_cells(input, work, options, reporter);
   if (!planned) return fail(planned.error().message);
@@ -361,19 +395,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 1024));
   app.add_option("--report", report_path, "write a JSON report (sizes, ACMR/ATVR, times, memory, min k)");
   bool lossless = false;
-  int ambient_rays = 0;
-  app.add_option("--bent-normals", ambient_rays,
-                 "bake per-vertex bent normals and ambient occlusion with this many rays (shlight, Embree) into "
-                 "the progressive buffers' ambient stream (0: none)")
-      ->check(CLI::Range(0, 1 << 16));
   app.add_flag("--lossless", lossless, "store vertices as 32-byte floats instead of quantized (about 1.6x larger)");
   TextureFlags texture_flags;
   add_texture_options(app, texture_flags);
-  int ao_texture_rays = 0;
-  app.add_option("--ao-texture", ao_texture_rays,
-                 "with --textures: bake half-resolution ambient occlusion textures with this many rays per texel "
-                 "(shlight, Embree; 0: none)")
-      ->check(CLI::Range(0, 1 << 16));
+  AoFlags ao_flags;
+  add_ao_options(app, ao_flags);
+  const int& ao_texture_rays = ao_flags.ao_texture_rays;
   std::uint64_t max_memory_mb = 0;
   app.add_option("--max-memory", max_memory_mb,
                  "pack out of core within about this many MB, all jobs together: the mesh is streamed, cut into "
@@ -401,7 +428,8 @@ int main(int argc, char** argv) {
   if (!report_path.empty())
     if (auto bad = cli::check_output("--report", report_path, {input, output})) return fail(*bad);
   pack.build = options;
-  pack.bent_normals.rays_per_vertex = ambient_rays;
+  pack.bent_normals.rays_per_vertex = ao_flags.bent_normal_rays;
+  pack.bent_normals.max_distance = ao_flags.distance;
   const bool textures = texture_flags.textures;
   pack.textures = textures;
   pack.charts = texture_flags.charts;
@@ -417,8 +445,8 @@ int main(int argc, char** argv) {
   if (!slurm && (!sbatch.empty() || !work.empty()))
     return fail(!work.empty() ? "--work: needs --slurm" : "--sbatch: needs --slurm");
   if (ao_texture_rays > 0 && !textures) return fail("--ao-texture: needs --textures (it bakes into their atlas)");
-  if (max_memory_mb > 0 && (ao_texture_rays > 0 || ambient_rays > 0))
-    return fail("--max-memory: --bent-normals and --ao-texture are not baked in cells yet; pack without them");
+  if (max_memory_mb > 0)
+    if (auto bad = check_ao_distance(ao_flags, "--max-memory")) return fail(*bad);
 
   if (slurm) {
     return slurm_main(input, output, work, sbatch, report_path, pack);

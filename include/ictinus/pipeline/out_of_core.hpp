@@ -45,6 +45,7 @@
 #include <ictinus/pb_geometry/build.hpp>
 #include <ictinus/pb_texture/bake.hpp>
 #include <ictinus/pb_texture/charts.hpp>
+#include <ictinus/shlight/bake.hpp>
 #include <ictinus/streaming/package.hpp>
 
 #include <cstddef>
@@ -92,6 +93,18 @@ struct OutOfCoreOptions {
   bool textures = false;
   pb_texture::ChartOptions charts;
   pb_texture::MaterialSource material = pb_texture::MaterialSource::kAuto;
+  // Bent normals and AO per vertex into the ambient stream (bent_normals.rays_per_vertex
+  // rays, 0: none) and, with textures, half-resolution AO textures (ao_texture_rays
+  // per texel, 0: none), as pack_scene bakes them in core (seed, bias; threads from
+  // `build`). A cell casts against its own triangles and its halo, every triangle of
+  // the other cells whose box is within bent_normals.max_distance of the cell's box,
+  // so the rays' reach must be bounded: max_distance > 0 (the SDK's frame, metres),
+  // for the AO textures too. The bias is of the whole scan's diagonal.
+  shlight::AoBakeOptions bent_normals{.rays_per_vertex = 0};
+  int ao_texture_rays = 0;
+  // false: no halo, each cell casts against its own triangles only (what the halo is
+  // for: the test's control).
+  bool ao_halo = true;
 };
 
 // What plan_cells() measured (also in WORK/plan.json).
@@ -105,6 +118,8 @@ struct PlanReport {
   std::size_t largest_cell = 0;        // triangles in the largest cell
   std::size_t cut_vertices = 0;        // vertices used by more than one cell
   std::size_t seam_collapses = 0;      // cut vertices the schedule lets collapse along their seam
+  std::size_t halo_triangles = 0;      // with AO: the cells' halos, summed (a triangle is in each halo it reaches)
+  std::size_t largest_halo = 0;        // with AO: triangles in the largest halo
   double scan_seconds = 0.0, partition_seconds = 0.0, total_seconds = 0.0;
   std::uint64_t spill_bytes = 0;        // temporary files, at their largest
   std::uint64_t cell_file_bytes = 0;    // the cells' files in the work folder
@@ -117,6 +132,7 @@ struct CellReport {
   std::size_t triangles = 0, vertices = 0;
   std::size_t locked_vertices = 0;  // the cut, after the repair's copies
   std::size_t seam_collapses = 0;   // of them, collapsed along their seam as scheduled
+  std::size_t halo_triangles = 0;   // with AO: the other cells' triangles its rays were cast against too
   // Scheduled, but the topology in this cell did not allow it: the plan's vertex ids.
   // A collapse one side of a seam refused and the other made is cancelled on both
   // (merge_cells settles the seams) and the two cells built again.
@@ -126,6 +142,7 @@ struct CellReport {
   std::vector<std::size_t> lod_triangles;  // per LOD, over the cell's clusters
   std::uint64_t package_bytes = 0;         // the partial package
   double seconds = 0.0;
+  double ao_seconds = 0.0;              // of `seconds`: the AO casters' scenes and rays
   std::uint64_t peak_memory_bytes = 0;  // of the process that built it
 };
 

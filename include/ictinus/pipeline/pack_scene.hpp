@@ -16,7 +16,8 @@
 //
 // Out of core (PackOptions::max_memory_bytes): pack_out_of_core streams the mesh
 // and builds it in cells instead of steps 1-6 (textures baked cell by cell, into the
-// package only; no bent normals or AO textures there yet).
+// package only; bent normals and AO textures against each cell and its halo, which
+// needs bent_normals.max_distance > 0).
 // The package is written under a temporary name and renamed when complete.
 #pragma once
 
@@ -42,7 +43,9 @@ struct PackOptions {
   // vertex_ambient are pack_scene's to set.
   pb_geometry::BuildOptions build;
   // Bent normals and AO per vertex in the ambient stream (shlight, Embree):
-  // bent_normals.rays_per_vertex rays each (0: none); threads from `build`.
+  // bent_normals.rays_per_vertex rays each (0: none); threads from `build`. Its seed,
+  // max_distance and bias are the AO textures' too. Out of core max_distance must be
+  // > 0 (metres, the SDK's frame): the reach of each cell's halo.
   shlight::AoBakeOptions bent_normals{.rays_per_vertex = 0};
   // Straight-boundary charts and baked per-cluster textures, in the package and as OUT.ipt.
   bool textures = false;
@@ -56,7 +59,7 @@ struct PackOptions {
   SourceFrame frame;
   bool texture_package = true;  // with textures: also OUT.ipt beside the package (pb_texture's own format)
   // Out of core within about this many bytes (out_of_core.hpp; a file it cannot
-  // stream is loaded in core with a warning); 0: in core. Not with bent normals or AO textures.
+  // stream is loaded in core with a warning); 0: in core.
   std::uint64_t max_memory_bytes = 0;
   int jobs = 1;                    // out of core: cells built at once, each in a process of its own
   std::size_t cell_triangles = 0;  // out of core: triangles per cell (0: from max_memory_bytes)
@@ -105,6 +108,9 @@ struct PackReport {
 // cannot be written. Nothing is left at `output` on error.
 Result<PackReport> pack_scene(const std::filesystem::path& input, const std::filesystem::path& output,
                               const PackOptions& options = {}, const Reporter& reporter = {});
+
+// The options pack_scene packs out of core with (all but the work folder's place).
+OutOfCoreOptions out_of_core_options(const PackOptions& options);
 
 // pack_scene for a mesh already in memory (a generated scene, a transformed scan):
 // steps 2-7, always in core. The mesh is taken by value and freed once the

@@ -41,6 +41,10 @@ struct AoBakeOptions {
   // Ray origins are pushed off the surface along the normal by this fraction of the
   // bounding-box diagonal, against self-intersection.
   float bias = 1e-4f;
+  // The diagonal `bias` is a fraction of; 0: the mesh's bounding box's. A part of a
+  // larger scene (an out-of-core cell with its halo) gives the whole scene's, so its
+  // rays leave the surface where the whole scene's would.
+  float bias_diagonal = 0.0f;
 };
 
 // Bakes AO and bent normals for every vertex of `mesh` against the mesh itself.
@@ -64,12 +68,16 @@ class AoCaster {
   // length > 0): the rays a vertex gets in bake_ambient_occlusion, from
   // points[i] + bias * diagonal * n, rotated by a hash of (seed, first_index + i),
   // so a point's AO does not depend on how the points are batched if the caller
-  // numbers them. With `bent`, also the bent normals. Progress as "ambient
-  // occlusion" through `reporter`, from the calling thread. Errors ("points: ...",
-  // "normals: ..."): sizes that differ, a non-finite point, a zero or non-finite normal.
+  // numbers them; `indices`, where given (one per point), number them instead
+  // (the vertices of a part of a larger mesh, by their ids in the whole: a vertex two
+  // parts share gets the same rays in both). With `bent`, also the bent normals.
+  // Progress as "ambient occlusion" through `reporter`, from the calling thread.
+  // Errors ("points: ...", "normals: ...", "indices: ..."): sizes that differ, a
+  // non-finite point, a zero or non-finite normal.
   Result<std::vector<float>> occlusion(std::span<const vec3> points, std::span<const vec3> normals,
                                        std::vector<vec3>* bent = nullptr, std::uint32_t first_index = 0,
-                                       const Reporter& reporter = {}) const;
+                                       const Reporter& reporter = {},
+                                       std::span<const std::uint32_t> indices = {}) const;
 
   AoCaster(AoCaster&&) noexcept;
   AoCaster& operator=(AoCaster&&) noexcept;

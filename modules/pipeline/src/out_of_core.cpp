@@ -76,15 +76,31 @@ constexpr std::uint64_t kProcessBytes = std::uint64_t{40} << 20;
 // at once): small enough to spread over many jobs, large enough that their cuts
 // stay a small part of them.
 constexpr std::size_t kDefaultCellTriangles = 1'000'000;
-std::uint64_t cell_bytes(std::uint64_t triangles) { return kProcessBytes + triangles * kCellBytesPerTriangle; }
+// Bytes per triangle of an AO caster's scene (the cell's triangles and its halo's):
+// the scene mesh handed to Embree, Embree's own copy and BVH, the rays' results.
+// 177 measured on the 200k Parthenon in 6 cells (a cell of 49k triangles and a
+// 7.4k halo: 22.8 -> 32.4 MB peak with --bent-normals 64 --ao-distance 2).
+constexpr std::uint64_t kAoBytesPerTriangle = 200;
+// What the ambient stream adds to a cell's build (every LOD's vertices carry it):
+// 69 measured (one cell of the 200k Parthenon, 57.4 -> 70.5 MB).
+constexpr std::uint64_t kAmbientBytesPerTriangle = 80;
+// What a cell needs to build, with `halo` triangles of other cells beside its own in
+// its AO casters' scene (`bent`: bent normals; `ao_texture`: AO textures). The bent
+// normals' caster is freed before the build, so it costs only where it is larger;
+// the AO textures' lives beside the built cell while its textures bake.
+std::uint64_t cell_bytes(std::uint64_t triangles, std::uint64_t halo = 0, bool bent = false, bool ao_texture = false) {
+  const std::uint64_t build = triangles * (kCellBytesPerTriangle + (bent ? kAmbientBytesPerTriangle : 0));
+  const std::uint64_t caster = (triangles + halo) * kAoBytesPerTriangle;
+  return kProcessBytes + (ao_texture ? build + caster : bent ? std::max(build, caster) : build);
+}
 // Centroid grid: cells along the longest axis of the bounds.
 constexpr int kGridResolution = 128;
 // Records per chunk of a spill file's bucket.
 constexpr std::size_t kRunTriangles = 4096;
 
 // The work folder's formats. A plan or cell file of another version is refused.
-constexpr int kPlanVersion = 2;
-constexpr std::uint64_t kCellMeshMagic = 0x32485345'4D4C4C43ull;  // "CLLMESH2", little-endian
+constexpr int kPlanVersion = 3;
+constexpr std::uint64_t kCellMeshMagic = 0x33485345'4D4C4C43ull;  // "CLLMESH3", little-endian
 constexpr std::uint64_t kCoarseMagic = 0x32455352'414F4343ull;    // "CCOARSE2"
 constexpr std::uint64_t kSeamsMagic = 0x31534D41'45534C43ull;     // "CLSEAMS1"
 
@@ -476,9 +492,17 @@ Result<void> dereference(spill::Buckets<Corner>& corners, std::uint64_t first, s
 
 // ---- partition: kd split of the centroid grid -------------------------------------
 
+// The kd split's tree: a node splits into two, or is a leaf, a cell (a partition
+// cell, numbered in split order). Children come after their parent.
+struct KdNode {
+  std::uint32_t children[2] = {0, 0};  // both 0: a leaf
+  std::uint32_t cell = kNoCell;
+};
+
 struct Partition {
   std::vector<std::uint32_t> cell_of_grid;  // per grid cell
   std::uint32_t cells = 0;
+  std::vector<KdNode> nodes;  // the root first
 };
 
 struct Partitioner {
@@ -493,6 +517,8 @@ struct Partitioner {
   // Grid cells are not split, so a side may come out over `max_triangles`: it is
   // split again.
   void split(std::array<int, 3> lo, std::array<int, 3> hi, std::uint64_t count, std::uint64_t leaves) {
+    const auto node = std::uint32_t(out.nodes.size());
+    out.nodes.emplace_back();
     if (leaves <= 1 && count > max_triangles) leaves = 2;
     std::array<int, 3> axes{0, 1, 2};
     const vec3 cell = grid.bounds.extent() / vec3(float(grid.cells[0]), float(grid.cells[1]), float(grid.cells[2]));
@@ -508,7 +534,7 @@ struct Partitioner {
       for (int z = lo[2]; z < hi[2]; ++z)
         for (int y = lo[1]; y < hi[1]; ++y)
           for (int x = lo[0]; x < hi[0]; ++x) out.cell_of_grid[grid.index(x, y, z)] = out.cells;
-      ++out.cells;
+      out.nodes[node].cell = out.cells++;
       return;
     }
     std::vector<std::uint64_t> slices(std::size_t(hi[axis] - lo[axis]), 0);
@@ -532,7 +558,9 @@ struct Partitioner {
     std::array<int, 3> mid_hi = hi, mid_lo = lo;
     mid_hi[axis] = lo[axis] + best;
     mid_lo[axis] = lo[axis] + best;
+    out.nodes[node].children[0] = std::uint32_t(out.nodes.size());
     split(lo, mid_hi, best_sum, left_leaves);
+    out.nodes[node].children[1] = std::uint32_t(out.nodes.size());
     split(mid_lo, hi, count - best_sum, leaves - left_leaves);
   }
 };
@@ -698,6 +726,8 @@ json report_json(const PlanReport& r) {
           {"largest_cell", r.largest_cell},
           {"cut_vertices", r.cut_vertices},
           {"seam_collapses", r.seam_collapses},
+          {"halo_triangles", r.halo_triangles},
+          {"largest_halo", r.largest_halo},
           {"scan_seconds", r.scan_seconds},
           {"partition_seconds", r.partition_seconds},
           {"total_seconds", r.total_seconds},
@@ -717,6 +747,8 @@ PlanReport plan_report(const json& j) {
   r.largest_cell = j.at("largest_cell");
   r.cut_vertices = j.at("cut_vertices");
   r.seam_collapses = j.at("seam_collapses");
+  r.halo_triangles = j.at("halo_triangles");
+  r.largest_halo = j.at("largest_halo");
   r.scan_seconds = j.at("scan_seconds");
   r.partition_seconds = j.at("partition_seconds");
   r.total_seconds = j.at("total_seconds");
@@ -740,6 +772,12 @@ struct PlanFile {
   streaming::WriteOptions write;
   pb_geometry::BuildOptions build;  // without threads or locked vertices
   std::vector<std::uint64_t> cell_hashes;
+  std::vector<std::uint64_t> cell_sizes, cell_halos;  // per cell: its triangles, its halo's
+  // With AO (bent normals or AO textures): the casters' options (max_distance > 0;
+  // bias_diagonal the whole scan's), bent normals' rays per vertex, AO textures' per texel.
+  bool ao = false;
+  shlight::AoBakeOptions ambient{.rays_per_vertex = 0};
+  int ao_texture_rays = 0;
   // With textures: the charts' and the bake's options (the texel budget the whole scan's).
   bool textures = false;
   pb_texture::ChartOptions charts;
@@ -799,7 +837,11 @@ Result<PlanFile> read_plan_file(const std::filesystem::path& work) {
     f.plan.report = plan_report(j.at("report"));
     const json& cells = j.at("cells");
     f.plan.cells = std::uint32_t(cells.size());
-    for (const json& c : cells) f.cell_hashes.push_back(std::stoull(c.at("hash").get<std::string>(), nullptr, 16));
+    for (const json& c : cells) {
+      f.cell_hashes.push_back(std::stoull(c.at("hash").get<std::string>(), nullptr, 16));
+      f.cell_sizes.push_back(c.at("triangles"));
+      f.cell_halos.push_back(c.at("halo"));
+    }
     const json& layout = j.at("layout");
     const std::vector<float> b = layout.at("bounds");
     if (b.size() != 6) return make_error(path.string(), "bounds: not 6 numbers (damaged)");
@@ -830,6 +872,17 @@ Result<PlanFile> read_plan_file(const std::filesystem::path& work) {
       f.charts.max_stretch = t.at("max_stretch");
       f.charts.max_split_rounds = t.at("max_split_rounds");
       f.charts.seed = t.at("seed");
+    }
+    if (const json& a = j.at("ambient"); !a.is_null()) {
+      f.ao = true;
+      f.ambient.rays_per_vertex = a.at("bent_normal_rays");
+      f.ao_texture_rays = a.at("ao_texture_rays");
+      f.ambient.seed = a.at("seed");
+      f.ambient.max_distance = a.at("max_distance");
+      f.ambient.bias = a.at("bias");
+      f.ambient.bias_diagonal = f.layout.bounds.diagonal();
+      if (f.ambient.rays_per_vertex < 0 || f.ao_texture_rays < 0 || !(f.ambient.max_distance > 0.0f))
+        return make_error(path.string(), "ambient: rays or reach out of range (damaged)");
     }
     const json& build = j.at("build");
     f.build.lod_count = f.layout.lod_count;
@@ -900,6 +953,19 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   if (auto ok = check_build_options(options.build); !ok) return ok.error();
   if (options.textures && options.material == pb_texture::MaterialSource::kBaseColorTexture)
     return make_error("options", "out of core, textures bake from vertex colours or marble, not a base-colour texture");
+  if (options.bent_normals.rays_per_vertex < 0 || options.ao_texture_rays < 0)
+    return make_error("options", "ray counts must be >= 0");
+  if (options.ao_texture_rays > 0 && !options.textures)
+    return make_error("options", "ao_texture_rays needs textures (it bakes into their atlas)");
+  const bool bent = options.bent_normals.rays_per_vertex > 0, ao_texture = options.ao_texture_rays > 0;
+  const float reach = options.bent_normals.max_distance;
+  if ((bent || ao_texture) && !(reach > 0.0f && std::isfinite(reach)))
+    return make_error("options",
+                      "out of core, bent normals and AO textures need the rays' reach bounded (max_distance > 0; "
+                      "ictinus-pack --ao-distance METRES): a cell casts against its own triangles and those of "
+                      "other cells within that reach");
+  // Every triangle of another cell that a ray of the cell's could hit goes into its halo.
+  const bool halo = (bent || ao_texture) && options.ao_halo;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(input, ec)) return make_error(name, "no such file");
   std::filesystem::create_directories(work, ec);
@@ -915,13 +981,14 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   const std::size_t smallest = 2 * std::size_t(options.build.cluster_triangles);
   if (cell_triangles == 0) {
     const std::uint64_t budget = options.max_memory_bytes;
+    // Sized without their halos (not known yet); the jobs that run at once are counted with them.
+    const std::uint64_t per_triangle = cell_bytes(1, 0, bent, ao_texture) - kProcessBytes;
     cell_triangles = std::min<std::size_t>(
-        kDefaultCellTriangles,
-        budget > kProcessBytes ? std::size_t((budget - kProcessBytes) / kCellBytesPerTriangle) : 0);
+        kDefaultCellTriangles, budget > kProcessBytes ? std::size_t((budget - kProcessBytes) / per_triangle) : 0);
     if (cell_triangles < smallest)
       return make_error(name, "a memory budget of " + std::to_string(budget >> 20) + " MB is too small: a cell of " +
                                   std::to_string(smallest) + " triangles needs " +
-                                  std::to_string(cell_bytes(smallest) >> 20) + " MB");
+                                  std::to_string(cell_bytes(smallest, 0, bent, ao_texture) >> 20) + " MB");
   }
   report.cell_triangles = cell_triangles;
   const Ranges ranges(options.max_memory_bytes);
@@ -971,6 +1038,10 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   const CentroidGrid grid(scan.bounds);
   std::vector<std::uint32_t> counts(grid.size(), 0);
   spill::File triangles_file;
+  using TrianglePositions = std::array<vec3, 3>;
+  spill::File positions_file;  // with a halo: beside triangles_file, each triangle's corners
+  if (halo)
+    if (auto r = positions_file.open(spill_folder / "triangle-positions.bin"); !r) return r.error();
   {
     spill::Buckets<ResolvedSlot> slots;
     if (auto r = slots.open(spill_folder / "slots.bin", kRunTriangles); !r) return r.error();
@@ -989,6 +1060,7 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
     };
     std::vector<Slot> range;
     std::vector<Triangle> out;
+    std::vector<TrianglePositions> out_positions;
     out.reserve(kRunTriangles);
     const std::uint64_t total_slots = 3 * scan.triangles;
     for (std::size_t s = 0; std::uint64_t(s) * ranges.slots < total_slots; ++s) {
@@ -1005,15 +1077,21 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
         ++counts[grid_cell];
         out.push_back(
             {{range[t].vertex, range[t + 1].vertex, range[t + 2].vertex}, grid_cell, glm::cross(p1 - p0, p2 - p0)});
+        if (halo) out_positions.push_back({p0, p1, p2});
         if (out.size() == kRunTriangles) {
           if (auto r = triangles_file.append(out.data(), out.size()); !r) return r.error();
-          out.clear();
+          if (halo)
+            if (auto r = positions_file.append(out_positions.data(), out_positions.size()); !r) return r.error();
+          out.clear(), out_positions.clear();
         }
       }
       reporter.report("dereferencing", float(std::uint64_t(s + 1) * ranges.slots) / float(total_slots));
     }
     if (auto r = triangles_file.append(out.data(), out.size()); !r) return r.error();
-    note_spill(vertices.size() + representatives.size() + slots.bytes() + triangles_file.size());
+    if (halo)
+      if (auto r = positions_file.append(out_positions.data(), out_positions.size()); !r) return r.error();
+    note_spill(vertices.size() + representatives.size() + slots.bytes() + triangles_file.size() +
+               positions_file.size());
   }
   representatives.close();
   report.input_triangles = triangles_file.size() / sizeof(Triangle);
@@ -1039,30 +1117,97 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   spill::Buckets<std::array<std::uint32_t, 3>> cell_triangles_spill;
   spill::Buckets<Use> uses;
   std::vector<std::size_t> sizes(partition.cells, 0);
+  std::vector<Aabb> cell_boxes(partition.cells);  // with a halo: the box of each cell's triangles
   for (auto r : {cell_triangles_spill.open(spill_folder / "cell-triangles.bin", kRunTriangles),
                  uses.open(spill_folder / "uses.bin", kRunTriangles)})
     if (!r) return r.error();
-  {
-    std::vector<Triangle> chunk;
-    const std::uint64_t total = report.input_triangles;
-    for (std::uint64_t done = 0; done < total;) {
-      chunk.resize(std::size_t(std::min<std::uint64_t>(kRunTriangles, total - done)));
-      if (auto r = triangles_file.read(done * sizeof(Triangle), chunk.data(), chunk.size()); !r) return r.error();
-      for (const Triangle& t : chunk) {
-        const std::uint32_t c = partition.cell_of_grid[t.grid];
-        if (auto r = cell_triangles_spill.push(c, t.v); !r) return r.error();
-        for (std::uint32_t v : t.v)
-          if (auto r = uses.push(v >> ranges.shift, {v, c, t.face}); !r) return r.error();
-        ++sizes[c];
+  const std::uint64_t total_triangles = report.input_triangles;
+  std::vector<Triangle> chunk;
+  std::vector<TrianglePositions> chunk_positions;
+  // Triangles [done, done + chunk) and, with a halo, their corners.
+  auto read_chunk = [&](std::uint64_t done) -> Result<void> {
+    chunk.resize(std::size_t(std::min<std::uint64_t>(kRunTriangles, total_triangles - done)));
+    if (auto r = triangles_file.read(done * sizeof(Triangle), chunk.data(), chunk.size()); !r) return r;
+    if (!halo) return {};
+    chunk_positions.resize(chunk.size());
+    return positions_file.read(done * sizeof(TrianglePositions), chunk_positions.data(), chunk_positions.size());
+  };
+  for (std::uint64_t done = 0; done < total_triangles;) {
+    if (auto r = read_chunk(done); !r) return r.error();
+    for (std::size_t i = 0; i < chunk.size(); ++i) {
+      const Triangle& t = chunk[i];
+      const std::uint32_t c = partition.cell_of_grid[t.grid];
+      if (auto r = cell_triangles_spill.push(c, t.v); !r) return r.error();
+      for (std::uint32_t v : t.v)
+        if (auto r = uses.push(v >> ranges.shift, {v, c, t.face}); !r) return r.error();
+      ++sizes[c];
+      if (halo)
+        for (const vec3& p : chunk_positions[i]) cell_boxes[c].expand(p);
+    }
+    done += chunk.size();
+    if ((done & 0xfffff) < kRunTriangles) reporter.report("partitioning", float(done) / float(total_triangles));
+  }
+  for (auto r : {cell_triangles_spill.flush(), uses.flush()})
+    if (!r) return r.error();
+  note_spill(vertices.size() + triangles_file.size() + positions_file.size() + cell_triangles_spill.bytes() +
+             uses.bytes());
+
+  // The halos: each triangle's corners into the halo of every other cell whose box,
+  // grown by the rays' reach, its box overlaps (a superset of what a ray of that
+  // reach from the cell can hit). Candidate cells come from the kd tree, each node
+  // boxed by its cells' boxes: a triangle visits the nodes its grown box overlaps.
+  spill::Buckets<TrianglePositions> halos;
+  if (halo) {
+    std::vector<Aabb> node_boxes(partition.nodes.size());
+    for (std::size_t n = partition.nodes.size(); n-- > 0;) {  // children after their parent
+      const KdNode& node = partition.nodes[n];
+      if (node.cell != kNoCell)
+        node_boxes[n] = cell_boxes[node.cell];
+      else
+        for (std::uint32_t child : node.children) node_boxes[n].expand(node_boxes[child]);
+    }
+    auto overlaps = [](const Aabb& a, const Aabb& b) {
+      return !a.empty() && !b.empty() && glm::all(glm::lessThanEqual(a.min, b.max)) &&
+             glm::all(glm::lessThanEqual(b.min, a.max));
+    };
+    if (auto r = halos.open(spill_folder / "halos.bin",
+                            std::clamp<std::size_t>(std::size_t(ranges.table_bytes / sizeof(TrianglePositions) /
+                                                                std::max<std::size_t>(1, partition.cells)),
+                                                    64, kRunTriangles));
+        !r)
+      return r.error();
+    // A ray leaves the surface `bias` of the diagonal off it (AoCaster) and goes `reach`
+    // further; a float's rounding more.
+    const float grow = reach + (std::abs(options.bent_normals.bias) + 1e-6f) * scan.bounds.diagonal();
+    std::vector<std::uint32_t> stack;
+    for (std::uint64_t done = 0; done < total_triangles;) {
+      if (auto r = read_chunk(done); !r) return r.error();
+      for (std::size_t i = 0; i < chunk.size(); ++i) {
+        const std::uint32_t own = partition.cell_of_grid[chunk[i].grid];
+        Aabb reached;
+        for (const vec3& p : chunk_positions[i]) reached.expand(p);
+        reached.min -= vec3(grow), reached.max += vec3(grow);
+        stack.assign(1, 0u);
+        while (!stack.empty()) {
+          const std::uint32_t n = stack.back();
+          stack.pop_back();
+          if (!overlaps(node_boxes[n], reached)) continue;
+          const KdNode& node = partition.nodes[n];
+          if (node.cell == kNoCell)
+            stack.insert(stack.end(), {node.children[1], node.children[0]});
+          else if (node.cell != own)
+            if (auto r = halos.push(node.cell, chunk_positions[i]); !r) return r.error();
+        }
       }
       done += chunk.size();
-      if ((done & 0xfffff) < kRunTriangles) reporter.report("partitioning", float(done) / float(total));
+      if ((done & 0xfffff) < kRunTriangles) reporter.report("halos", float(done) / float(total_triangles));
     }
-    for (auto r : {cell_triangles_spill.flush(), uses.flush()})
-      if (!r) return r.error();
+    if (auto r = halos.flush(); !r) return r.error();
+    note_spill(vertices.size() + triangles_file.size() + positions_file.size() + cell_triangles_spill.bytes() +
+               uses.bytes() + halos.bytes());
   }
-  note_spill(vertices.size() + triangles_file.size() + cell_triangles_spill.bytes() + uses.bytes());
   triangles_file.close();
+  positions_file.close();
 
   // Per vertex range: which cells use each vertex (a cut vertex is used by two or
   // more), its normal over the whole input (summed in triangle order), and its record
@@ -1179,9 +1324,10 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   std::filesystem::remove(work / "exceptions.json", ec);  // a previous plan's
 
   // 6. One file per non-empty cell: its vertices (sorted by global id), triangles in
-  // local ids, its cut vertices with their normals and their collapses. Cells are
-  // numbered 0, 1, ...
+  // local ids, the vertices' global ids, its cut vertices with their normals and their
+  // collapses, its halo's triangles (positions). Cells are numbered 0, 1, ...
   json cells = json::array();
+  std::vector<TrianglePositions> halo_triangles;
   for (std::uint32_t c = 0; c < partition.cells; ++c) {
     if (sizes[c] == 0) continue;
     const auto id = std::uint32_t(cells.size());
@@ -1199,12 +1345,12 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
       for (const CellVertex& v : cell) w.put(v.color);
     for (std::uint32_t& v : triangles) v = local(v);
     w.put_all(std::span<const std::uint32_t>(triangles));
+    for (const CellVertex& v : cell) w.put(v.id);
     std::vector<std::uint32_t> locked;
     for (std::uint32_t l = 0; l < cell.size(); ++l)
       if (cell[l].cut) locked.push_back(l);
     w.put(std::uint32_t(locked.size()));
     w.put_all(std::span<const std::uint32_t>(locked));
-    for (std::uint32_t l : locked) w.put(cell[l].id);
     for (std::uint32_t l : locked) w.put(cell[l].normal);
     // Per locked vertex: the neighbour it collapses into and the step, or none.
     for (std::uint32_t l : locked) {
@@ -1215,11 +1361,19 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
       w.put(scheduled ? local(it->into) : kNoCell);
       w.put(std::uint32_t(scheduled ? it->step : 0));
     }
+    if (auto r = halos.read(c, halo_triangles); !r) return r.error();
+    w.put(std::uint32_t(halo_triangles.size()));
+    w.put_all(std::span<const TrianglePositions>(halo_triangles));
+    report.halo_triangles += halo_triangles.size();
+    report.largest_halo = std::max(report.largest_halo, halo_triangles.size());
     const std::uint64_t digest = XXH64(w.bytes.data(), w.bytes.size(), 0);
     report.cell_file_bytes += w.bytes.size() + 8;
     if (auto written = write_checked(cell_file(work, id, ".mesh"), w); !written) return written.error();
-    cells.push_back(
-        {{"triangles", sizes[c]}, {"vertices", cell.size()}, {"locked", locked.size()}, {"hash", hex(digest)}});
+    cells.push_back({{"triangles", sizes[c]},
+                     {"vertices", cell.size()},
+                     {"locked", locked.size()},
+                     {"halo", halo_triangles.size()},
+                     {"hash", hex(digest)}});
     report.largest_cell = std::max(report.largest_cell, sizes[c]);
     reporter.report("writing cells", float(c + 1) / float(partition.cells));
   }
@@ -1228,7 +1382,10 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   report.peak_memory_bytes = peak_resident_bytes();
   reporter.info(name + ": " + std::to_string(report.input_triangles) + " triangles in " + std::to_string(report.cells) +
                 " cells of at most " + std::to_string(cell_triangles) + " (largest " +
-                std::to_string(report.largest_cell) + "), " + std::to_string(report.cut_vertices) + " cut vertices");
+                std::to_string(report.largest_cell) + "), " + std::to_string(report.cut_vertices) + " cut vertices" +
+                (halo ? ", halos of " + std::to_string(report.halo_triangles) + " triangles in all (largest " +
+                            std::to_string(report.largest_halo) + ")"
+                      : std::string()));
 
   // What the cells bake from, decided here for all of them.
   json textures_json = nullptr;
@@ -1247,6 +1404,16 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
                      {"max_split_rounds", c.max_split_rounds},
                      {"seed", c.seed}};
   }
+  json ambient_json = nullptr;
+  if (bent || ao_texture) {
+    const shlight::AoBakeOptions& a = options.bent_normals;
+    ambient_json = {{"bent_normal_rays", a.rays_per_vertex},
+                    {"ao_texture_rays", options.ao_texture_rays},
+                    {"seed", a.seed},
+                    {"max_distance", a.max_distance},
+                    {"bias", a.bias},
+                    {"halo", halo}};
+  }
 
   // 5. The job list, last: a work folder with a plan.json has all its cells.
   const Aabb& b = scan.bounds;
@@ -1263,6 +1430,7 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
                 {{"cluster_triangles", options.build.cluster_triangles},
                  {"max_cluster_radius", options.build.max_cluster_radius}}},
                {"textures", textures_json},
+               {"ambient", ambient_json},
                {"write",
                 {{"zstd_level", options.write.zstd_level},
                  {"meshopt_codecs", options.write.meshopt_codecs},
@@ -1288,10 +1456,11 @@ namespace {
 // A cell's input, read back from its file.
 struct CellMesh {
   Mesh mesh;
+  std::vector<std::uint32_t> globals;                     // per vertex, its id in the plan
   std::vector<std::uint32_t> locked;                      // local ids of cut vertices
-  std::vector<std::uint32_t> locked_globals;              // beside `locked`: their ids in the plan
   std::vector<vec3> locked_normals;                       // beside `locked`: the whole input's normal
   std::vector<pb_geometry::ScheduledCollapse> collapses;  // of locked vertices along their seams
+  std::vector<std::array<vec3, 3>> halo;                  // other cells' triangles within the rays' reach
 };
 
 Result<CellMesh> read_cell_mesh(const std::filesystem::path& path, std::uint32_t cell, std::uint64_t digest) {
@@ -1307,7 +1476,7 @@ Result<CellMesh> read_cell_mesh(const std::filesystem::path& path, std::uint32_t
   const bool ok = r.get(magic) && r.get(id) && r.get(vertices) && r.get(triangles) && r.get(flags) && id == cell &&
                   r.get_all(m.positions, vertices) && (!(flags & 1) || r.get_all(m.uvs, vertices)) &&
                   (!(flags & 2) || r.get_all(m.colors, vertices)) && r.get_all(m.indices, 3 * std::size_t(triangles)) &&
-                  r.get(locked) && r.get_all(c.locked, locked) && r.get_all(c.locked_globals, locked) &&
+                  r.get_all(c.globals, vertices) && r.get(locked) && r.get_all(c.locked, locked) &&
                   r.get_all(c.locked_normals, locked);
   if (!ok) return make_error(path.string(), "damaged: plan again");
   for (std::uint32_t l = 0; l < locked; ++l) {
@@ -1315,7 +1484,8 @@ Result<CellMesh> read_cell_mesh(const std::filesystem::path& path, std::uint32_t
     if (!r.get(into) || !r.get(step)) return make_error(path.string(), "damaged: plan again");
     if (into != kNoCell) c.collapses.push_back({c.locked[l], into, int(step)});
   }
-  if (!r.done()) return make_error(path.string(), "damaged: plan again");
+  std::uint32_t halo = 0;
+  if (!r.get(halo) || !r.get_all(c.halo, halo) || !r.done()) return make_error(path.string(), "damaged: plan again");
   for (std::uint32_t v : m.indices)
     if (v >= vertices) return make_error(path.string(), "damaged (an index out of range): plan again");
   for (std::uint32_t v : c.locked)
@@ -1359,11 +1529,13 @@ json report_json(const CellReport& r) {
           {"vertices", r.vertices},
           {"locked_vertices", r.locked_vertices},
           {"seam_collapses", r.seam_collapses},
+          {"halo_triangles", r.halo_triangles},
           {"repaired", repaired_json(r.repaired)},
           {"clusters", r.clusters},
           {"lod_triangles", r.lod_triangles},
           {"package_bytes", r.package_bytes},
           {"seconds", r.seconds},
+          {"ao_seconds", r.ao_seconds},
           {"peak_memory_bytes", r.peak_memory_bytes},
           {"refused", r.refused}};
 }
@@ -1402,6 +1574,8 @@ Result<CellReport> finished_cell(const std::filesystem::path& work, const PlanFi
     r.vertices = j.at("vertices");
     r.locked_vertices = j.at("locked_vertices");
     r.seam_collapses = j.at("seam_collapses");
+    r.halo_triangles = j.at("halo_triangles");
+    r.ao_seconds = j.at("ao_seconds");
     const json& repaired = j.at("repaired");
     r.repaired.duplicate_triangles = repaired.at("duplicate_triangles");
     r.repaired.split_vertices = repaired.at("split_vertices");
@@ -1421,6 +1595,22 @@ Result<CellReport> finished_cell(const std::filesystem::path& work, const PlanFi
   if (!std::filesystem::exists(cell_file(work, cell, ".coarse"), ec))
     return make_error(cell_file(work, cell, ".coarse").string(), "is missing");
   return r;
+}
+
+// An AO caster over the cell's triangles and its halo's (positions only: a ray
+// needs no more of them).
+Result<shlight::AoCaster> cell_caster(const CellMesh& cell, const shlight::AoBakeOptions& options) {
+  Mesh scene;
+  scene.positions.reserve(cell.mesh.vertex_count() + 3 * cell.halo.size());
+  scene.positions = cell.mesh.positions;
+  scene.indices.reserve(cell.mesh.indices.size() + 3 * cell.halo.size());
+  scene.indices = cell.mesh.indices;
+  for (const std::array<vec3, 3>& triangle : cell.halo)
+    for (const vec3& p : triangle) {
+      scene.indices.push_back(std::uint32_t(scene.positions.size()));
+      scene.positions.push_back(p);
+    }
+  return shlight::AoCaster::create(scene, options);
 }
 
 std::string rebuild_hint(const std::filesystem::path& work, std::uint32_t cell) {
@@ -1465,8 +1655,8 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
   // duplicate triangle's doing.
   std::vector<std::uint8_t> copied(input.mesh.vertex_count(), 0);
   for (std::uint32_t v : copied_from) copied[v] = 1;
-  std::vector<std::uint32_t> global(input.mesh.vertex_count(), kNoCell);  // of the locked vertices
-  for (std::size_t i = 0; i < input.locked.size(); ++i) global[input.locked[i]] = input.locked_globals[i];
+  std::vector<std::uint32_t> global = input.globals;  // per vertex its id in the plan; a copy's, its original's
+  for (std::uint32_t from : copied_from) global.push_back(global[from]);
   const std::vector<std::uint32_t> exceptions = cell_exceptions(plan, cell);
   std::vector<pb_geometry::ScheduledCollapse> collapses;
   for (const auto& c : input.collapses) {
@@ -1483,11 +1673,38 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
   options.scheduled_collapses = collapses;
   Reporter quiet;
   quiet.log = reporter.log;
+  report.halo_triangles = input.halo.size();
+  // Bent normals, as pack_mesh bakes them in core: area-weighted vertex normals (a
+  // cut vertex's over the whole input, so both of its cells cast alike), the rays
+  // seeded by the plan's vertex ids (a cut vertex gets the same rays in both cells),
+  // cast against the cell and its halo, which hold every triangle within their reach.
+  std::vector<vec4> ambient;
+  if (plan.ambient.rays_per_vertex > 0) {
+    const Clock::time_point ao_start = Clock::now();
+    compute_vertex_normals(input.mesh);
+    std::vector<vec3> normals = std::move(input.mesh.normals);
+    input.mesh.normals.clear();  // the build computes every LOD's own
+    for (std::size_t i = 0; i < input.locked.size(); ++i) normals[input.locked[i]] = input.locked_normals[i];
+    for (std::size_t k = 0; k < copied_from.size(); ++k)
+      if (is_locked[original + k]) normals[original + k] = normals[copied_from[k]];
+    shlight::AoBakeOptions ao = plan.ambient;
+    ao.threads = threads;
+    auto caster = cell_caster(input, ao);
+    if (!caster) return make_error(name, caster.error().message);
+    std::vector<vec3> bent;
+    auto occlusion = caster->occlusion(input.mesh.positions, normals, &bent, 0, quiet, global);
+    if (!occlusion) return make_error(name, occlusion.error().message);
+    ambient.resize(bent.size());
+    for (std::size_t v = 0; v < ambient.size(); ++v) ambient[v] = vec4(bent[v], (*occlusion)[v]);
+    options.vertex_ambient = ambient;
+    report.ao_seconds += seconds_since(ao_start);
+  }
   auto charts = std::make_shared<pb_texture::ChartSet>();
   if (plan.textures) {
     pb_texture::ChartOptions chart_options = plan.charts;
     chart_options.threads = threads;
     chart_options.texture.lod_count = plan.layout.lod_count;
+    chart_options.texture.occlusion = plan.ao_texture_rays > 0;
     // The cell's share of the whole scan's texels, by triangles.
     chart_options.texture.texel_budget =
         std::max<std::int64_t>(1024, std::llround(double(plan.charts.texture.texel_budget) * double(report.triangles) /
@@ -1504,7 +1721,27 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
     bake.threads = threads;
     bake.material = plan.material;
     bake.marble_bounds = plan.layout.bounds;  // the veins run on across cells
+    std::optional<shlight::AoCaster> caster;  // outlives the bake that calls it
+    double ao_seconds = 0.0;
+    if (plan.ao_texture_rays > 0) {
+      const Clock::time_point ao_start = Clock::now();
+      shlight::AoBakeOptions ao = plan.ambient;
+      ao.rays_per_vertex = plan.ao_texture_rays;
+      ao.threads = threads;
+      auto created = cell_caster(input, ao);
+      if (!created) return make_error(name, created.error().message);
+      caster.emplace(std::move(*created));
+      ao_seconds += seconds_since(ao_start);
+      bake.ambient_occlusion = [&caster, &ao_seconds](std::span<const vec3> points, std::span<const vec3> normals,
+                                                      std::uint32_t first) {
+        const Clock::time_point cast_start = Clock::now();
+        auto cast = caster->occlusion(points, normals, nullptr, first);
+        ao_seconds += seconds_since(cast_start);
+        return cast;
+      };
+    }
     auto set = pb_texture::bake_textures(input.mesh, *charts, bake, quiet);
+    report.ao_seconds += ao_seconds;
     if (!set) return make_error(name, set.error().message);
     baked = std::move(*set);
     charts.reset();
@@ -1858,14 +2095,19 @@ Result<OutOfCoreReport> pack_out_of_core(const std::filesystem::path& input, con
   if (!planned) return planned.error();
   auto plan = read_plan_file(temp->path());
   if (!plan) return plan.error();
-  // As many jobs at once as the budget holds cells of the largest size.
   const Clock::time_point cells_start = Clock::now();
-  const auto fit = std::uint64_t(options.max_memory_bytes / cell_bytes(planned->largest_cell));
+  // As many jobs at once as the budget holds of the largest cell (with AO, its halo counted).
+  std::uint64_t largest = 0;
+  for (std::uint32_t c = 0; c < plan->plan.cells; ++c)
+    largest = std::max(largest, cell_bytes(plan->cell_sizes[c], plan->cell_halos[c], plan->ambient.rays_per_vertex > 0,
+                                           plan->ao_texture_rays > 0));
+  const auto fit = std::uint64_t(options.max_memory_bytes / largest);
   const int jobs = int(std::clamp<std::uint64_t>(fit, 1, std::uint64_t(options.jobs)));
   if (jobs < options.jobs && planned->cells > 1)
     reporter.warn(input.string() + ": " + std::to_string(options.jobs) + " jobs: a budget of " +
-                  std::to_string(options.max_memory_bytes >> 20) + " MB holds " + std::to_string(jobs) + " cells of " +
-                  std::to_string(planned->largest_cell) + " triangles at once; " + std::to_string(jobs) + " jobs");
+                  std::to_string(options.max_memory_bytes >> 20) + " MB holds " + std::to_string(jobs) +
+                  " of its largest cell (" + std::to_string(largest >> 20) + " MB) at once; " + std::to_string(jobs) +
+                  " jobs");
   const int threads =
       options.build.threads > 0 ? options.build.threads : std::max(1, int(std::thread::hardware_concurrency()) / jobs);
   std::uint64_t cells_peak = 0;

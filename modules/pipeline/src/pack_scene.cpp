@@ -57,9 +57,6 @@ void collect_chart_report(const pb_texture::ChartSet& charts, const pb_texture::
 Result<void> check_options(const PackOptions& options) {
   if (options.ao_texture_rays > 0 && !options.textures)
     return make_error("pack options", "ao_texture_rays needs textures (it bakes into their atlas)");
-  if (options.max_memory_bytes > 0 && (options.ao_texture_rays > 0 || options.bent_normals.rays_per_vertex > 0))
-    return make_error("pack options",
-                      "out of core (max_memory_bytes): bent normals and AO textures are not baked in cells yet");
   if (options.bent_normals.rays_per_vertex < 0 || options.ao_texture_rays < 0)
     return make_error("pack options", "ray counts must be >= 0");
   return {};
@@ -67,16 +64,7 @@ Result<void> check_options(const PackOptions& options) {
 
 Result<PackReport> pack_out_of_core_scene(const std::filesystem::path& input, const std::filesystem::path& output,
                                           const PackOptions& options, const Reporter& reporter) {
-  OutOfCoreOptions ooc;
-  ooc.max_memory_bytes = options.max_memory_bytes;
-  ooc.jobs = options.jobs;
-  ooc.cell_triangles = options.cell_triangles;
-  ooc.textures = options.textures;
-  ooc.charts = options.charts;
-  ooc.material = options.material;
-  ooc.build = options.build;
-  ooc.write.quantize = options.quantize;
-  ooc.frame = options.frame;
+  OutOfCoreOptions ooc = out_of_core_options(options);
   ooc.temp_directory = output.parent_path().empty() ? std::filesystem::path(".") : output.parent_path();
   if (options.textures && options.texture_package)
     reporter.info(output.string() + ": out of core, the textures go into the package only (no .ipt beside it)");
@@ -96,6 +84,22 @@ Result<PackReport> pack_out_of_core_scene(const std::filesystem::path& input, co
 }
 
 }  // namespace
+
+OutOfCoreOptions out_of_core_options(const PackOptions& options) {
+  OutOfCoreOptions ooc;
+  ooc.max_memory_bytes = options.max_memory_bytes;
+  ooc.jobs = options.jobs;
+  ooc.cell_triangles = options.cell_triangles;
+  ooc.textures = options.textures;
+  ooc.charts = options.charts;
+  ooc.material = options.material;
+  ooc.build = options.build;
+  ooc.write.quantize = options.quantize;
+  ooc.frame = options.frame;
+  ooc.bent_normals = options.bent_normals;
+  ooc.ao_texture_rays = options.ao_texture_rays;
+  return ooc;
+}
 
 Result<PackReport> pack_scene(const std::filesystem::path& input, const std::filesystem::path& output,
                               const PackOptions& options, const Reporter& reporter) {
@@ -165,8 +169,11 @@ Result<PackReport> pack_mesh(Mesh mesh, const std::filesystem::path& output, con
     bake.material = options.material;
     std::optional<shlight::AoCaster> caster;  // outlives the bake that calls it
     if (options.ao_texture_rays > 0) {
-      auto created =
-          shlight::AoCaster::create(mesh, {.rays_per_vertex = options.ao_texture_rays, .threads = build.threads});
+      // The bent normals' seed, reach and bias (the same AO as out of core's cells).
+      shlight::AoBakeOptions ao = options.bent_normals;
+      ao.rays_per_vertex = options.ao_texture_rays;
+      ao.threads = build.threads;
+      auto created = shlight::AoCaster::create(mesh, ao);
       if (!created) return make_error(subject, created.error().message);
       caster.emplace(std::move(*created));
       bake.ambient_occlusion = [&caster](std::span<const vec3> points, std::span<const vec3> normals,

@@ -116,18 +116,22 @@ Result<AoCaster> AoCaster::create(const Mesh& mesh, const AoBakeOptions& options
   rtcCommitScene(embree.scene);
   if (rtcGetDeviceError(embree.device) != RTC_ERROR_NONE)
     return make_error("embree", "cannot build the scene: " + device_error(embree.device));
-  impl.offset = options.bias * std::max(glm::length(mesh.bounds().extent()), 1e-30f);
+  const float diagonal = options.bias_diagonal > 0.0f ? options.bias_diagonal : glm::length(mesh.bounds().extent());
+  impl.offset = options.bias * std::max(diagonal, 1e-30f);
   impl.far = options.max_distance > 0.0f ? options.max_distance : std::numeric_limits<float>::infinity();
   return caster;
 }
 
 Result<std::vector<float>> AoCaster::occlusion(std::span<const vec3> points, std::span<const vec3> normals,
                                                std::vector<vec3>* bent, std::uint32_t first_index,
-                                               const Reporter& reporter) const {
+                                               const Reporter& reporter, std::span<const std::uint32_t> indices) const {
   if (!impl_) return make_error("ao caster", "is empty (moved from)");
   if (points.size() != normals.size())
     return make_error("points",
                       std::to_string(points.size()) + " points but " + std::to_string(normals.size()) + " normals");
+  if (!indices.empty() && indices.size() != points.size())
+    return make_error("indices",
+                      std::to_string(indices.size()) + " indices for " + std::to_string(points.size()) + " points");
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!is_finite(points[i])) return make_error("points", "point " + std::to_string(i) + " is not finite");
     if (!is_finite(normals[i]) || glm::length(normals[i]) < 1e-20f)
@@ -144,7 +148,8 @@ Result<std::vector<float>> AoCaster::occlusion(std::span<const vec3> points, std
     vec3 t, b;
     basis(n, t, b);
     const vec3 origin = points[v] + impl.offset * n;
-    const std::uint32_t h = hash32((first_index + std::uint32_t(v)) * 2654435761u ^ hash32(impl.options.seed));
+    const std::uint32_t index = indices.empty() ? first_index + std::uint32_t(v) : indices[v];
+    const std::uint32_t h = hash32(index * 2654435761u ^ hash32(impl.options.seed));
     const float shift_u = float(h & 0xFFFFu) / 65536.0f, shift_v = float(h >> 16) / 65536.0f;
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
