@@ -41,7 +41,6 @@
 #include <limits>
 #include <numeric>
 #include <string>
-#include <tuple>
 
 namespace ictinus::pb_geometry::detail {
 namespace {
@@ -192,8 +191,18 @@ struct Candidate {
   std::uint32_t u;
 };
 
+// A collapse's (cost, vertex) as one integer that orders as the pair does: the bits
+// of a float that is not negative order as the float (-0 made +0 first). One
+// compare instead of a branch per field (the heap's compares were a tenth of the
+// simplifier's mispredicted branches).
+std::uint64_t cost_order(float cost, std::uint32_t v) {
+  return std::uint64_t{std::bit_cast<std::uint32_t>(cost + 0.0f)} << 32 | v;
+}
+float cost_of(std::uint64_t order) { return std::bit_cast<float>(static_cast<std::uint32_t>(order >> 32)); }
+std::uint32_t vertex_of(std::uint64_t order) { return static_cast<std::uint32_t>(order); }
+
 // The vertices that may collapse, cheapest first (cost, then vertex id: a total
-// order), each at most once: an indexed binary heap, so a key changes in place
+// order), each at most once: an indexed 4-ary heap, so a key changes in place
 // (a heap that leaves the old entry behind was popped 3.8 times per collapse on
 // refined_elephant, 2.1 of them stale). It pops what that heap popped.
 class VertexHeap {
@@ -205,18 +214,19 @@ class VertexHeap {
   bool empty() const { return heap_.empty(); }
   // u's key: infinity when u is not in the heap.
   float key(std::uint32_t u) const {
-    return slot_[u] == kNone ? std::numeric_limits<float>::infinity() : heap_[slot_[u]].error;
+    return slot_[u] == kNone ? std::numeric_limits<float>::infinity() : cost_of(heap_[slot_[u]]);
   }
-  // Puts u in at `error`, or moves it there.
+  // Puts u in at `error` (not negative), or moves it there.
   void set(std::uint32_t u, float error) {
+    const std::uint64_t e = cost_order(error, u);
     std::uint32_t i = slot_[u];
     if (i == kNone) {
       i = static_cast<std::uint32_t>(heap_.size());
-      heap_.push_back({error, u});
+      heap_.push_back(e);
       up(i);
-    } else if (const Candidate was = heap_[i]; was.error != error) {
-      heap_[i].error = error;
-      if (before(heap_[i], was))
+    } else if (const std::uint64_t was = heap_[i]; e != was) {
+      heap_[i] = e;
+      if (e < was)
         up(i);
       else
         down(i);
@@ -226,56 +236,58 @@ class VertexHeap {
     const std::uint32_t i = slot_[u];
     if (i == kNone) return;
     slot_[u] = kNone;
-    const Candidate last = heap_.back();
+    const std::uint64_t last = heap_.back();
     heap_.pop_back();
     if (i == heap_.size()) return;
-    const Candidate was = heap_[i];
+    const std::uint64_t was = heap_[i];
     place(i, last);
-    if (before(last, was))
+    if (last < was)
       up(i);
     else
       down(i);
   }
   Candidate pop() {
-    const Candidate c = heap_.front();
-    erase(c.u);
-    return c;
+    const std::uint64_t e = heap_.front();
+    erase(vertex_of(e));
+    return {cost_of(e), vertex_of(e)};
   }
   // Whether (error, u) would pop before the top (true on an empty heap).
-  bool before_top(float error, std::uint32_t u) const { return heap_.empty() || before({error, u}, heap_.front()); }
+  bool before_top(float error, std::uint32_t u) const { return heap_.empty() || cost_order(error, u) < heap_.front(); }
 
  private:
-  static bool before(const Candidate& a, const Candidate& b) {
-    return a.error < b.error || (a.error == b.error && a.u < b.u);
-  }
-  void place(std::uint32_t i, const Candidate& c) {
-    heap_[i] = c;
-    slot_[c.u] = i;
+  void place(std::uint32_t i, std::uint64_t e) {
+    heap_[i] = e;
+    slot_[vertex_of(e)] = i;
   }
   void up(std::uint32_t i) {
-    const Candidate c = heap_[i];
+    const std::uint64_t e = heap_[i];
     while (i > 0) {
-      const std::uint32_t parent = (i - 1) / 2;
-      if (!before(c, heap_[parent])) break;
+      const std::uint32_t parent = (i - 1) / kArity;
+      if (!(e < heap_[parent])) break;
       place(i, heap_[parent]);
       i = parent;
     }
-    place(i, c);
+    place(i, e);
   }
   void down(std::uint32_t i) {
-    const Candidate c = heap_[i];
+    const std::uint64_t e = heap_[i];
     const std::uint32_t n = static_cast<std::uint32_t>(heap_.size());
     for (;;) {
-      std::uint32_t child = 2 * i + 1;
-      if (child >= n) break;
-      if (child + 1 < n && before(heap_[child + 1], heap_[child])) ++child;
-      if (!before(heap_[child], c)) break;
+      const std::uint32_t first = kArity * i + 1;
+      if (first >= n) break;
+      std::uint32_t child = first;  // the cheapest child, chosen without a branch
+      for (std::uint32_t j = first + 1; j < std::min(first + kArity, n); ++j)
+        child = heap_[j] < heap_[child] ? j : child;
+      if (!(heap_[child] < e)) break;
       place(i, heap_[child]);
       i = child;
     }
-    place(i, c);
+    place(i, e);
   }
-  std::vector<Candidate> heap_;
+  // Four children per node, side by side in a cache line: half the levels of a
+  // binary heap, each one memory access.
+  static constexpr std::uint32_t kArity = 4;
+  std::vector<std::uint64_t> heap_;
   std::vector<std::uint32_t> slot_;  // per vertex: its index in heap_, or kNone
 };
 
@@ -313,14 +325,15 @@ struct DecimationState {
   // Scratch, reused so a collapse allocates nothing.
   Ring ring;
   std::vector<std::uint32_t> moved;
-  std::vector<std::pair<float, std::uint32_t>> options;
+  std::vector<std::uint64_t> options;  // cost_order(cost, v) of each collapse u -> v
 };
 
 std::uint32_t cluster_of(const DecimationState& s, std::uint32_t t) { return s.indices[4 * t + 3]; }
 
 // Which corner of triangle i (its three vertices) is w, and the corners after and
-// before corner k counter-clockwise.
-int corner_of(const std::uint32_t* i, std::uint32_t w) { return i[0] == w ? 0 : (i[1] == w ? 1 : 2); }
+// before corner k counter-clockwise. Without a branch: which corner it is cannot be
+// predicted.
+int corner_of(const std::uint32_t* i, std::uint32_t w) { return int(i[1] == w) + 2 * int(i[2] == w); }
 constexpr std::array<int, 3> kNext{1, 2, 0}, kPrev{2, 0, 1};
 
 // The UV of triangle t's corner at vertex w (w must be one of t's vertices).
@@ -340,7 +353,9 @@ vec2 target_uv(const DecimationState& s, const Edge& e, std::uint32_t cluster) {
 // Is w one of u's neighbours (r.neighbours: sorted when the fan is large)?
 bool is_neighbour(const Ring& r, std::uint32_t w) {
   if (r.fan.size() > kLargeFan) return std::binary_search(r.neighbours.begin(), r.neighbours.end(), w);
-  return std::find(r.neighbours.begin(), r.neighbours.end(), w) != r.neighbours.end();
+  bool found = false;  // all of them, without an early exit (a branch that cannot be predicted)
+  for (const std::uint32_t n : r.neighbours) found |= n == w;
+  return found;
 }
 
 // u's fan, neighbours, clusters and kind.
@@ -392,9 +407,11 @@ void analyse_vertex(const DecimationState& s, std::uint32_t u, Ring& r) {
       auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(w, 0u));
       return it != sorted.end() && it->first == w ? &r.fan[it->second] : nullptr;
     }
-    for (const FanTriangle& g : r.fan)
-      if ((by_prev ? g.prev : g.next) == w) return &g;
-    return nullptr;
+    // At most one matches (a manifold fan): the whole fan is read, without an
+    // early exit whose branch cannot be predicted.
+    const FanTriangle* found = nullptr;
+    for (const FanTriangle& g : r.fan) found = (by_prev ? g.prev : g.next) == w ? &g : found;
+    return found;
   };
   // Each outgoing edge u -> w once: the face that holds it (next == w) and the one
   // across it (prev == w); a missing one is the mesh border. The neighbours are
@@ -428,6 +445,13 @@ void analyse_vertex(const DecimationState& s, std::uint32_t u, Ring& r) {
     r.kind = VertexKind::MeshBorder;
 }
 
+// The cost of a collapse into v of a vertex whose quadric is q: the error of v's
+// position under the sum of both quadrics (Garland & Heckbert 1997 §4, subset
+// placement; self_error is v's own part).
+float collapse_cost(const DecimationState& s, const Quadric& q, std::uint32_t v) {
+  return static_cast<float>(std::max(q.error((*s.positions)[v]) + s.self_error[v], 0.0));
+}
+
 // Are all of u's clusters still above their vertex targets? (Each loses one vertex.)
 bool above_targets(const DecimationState& s, const Ring& r) {
   for (int i = 0; i < r.clusters.size; ++i)
@@ -458,9 +482,10 @@ bool has_face_in(const DecimationState& s, std::uint32_t w, std::uint32_t cluste
 // triangle is one of w's faces, so this answers has_face_in from the fan at hand
 // in the usual case, without reading w's faces.
 bool fan_has_face_in(const Ring& r, std::uint32_t w, std::uint32_t cluster, std::uint32_t skip) {
+  bool found = false;  // as in is_neighbour
   for (const FanTriangle& f : r.fan)
-    if (f.triangle != skip && (f.next == w || f.prev == w) && f.cluster == cluster) return true;
-  return false;
+    found |= (f.triangle != skip) & ((f.next == w) | (f.prev == w)) & (f.cluster == cluster);
+  return found;
 }
 
 // How many triangles of u's fan hold w: faces_on_edge(w, u), from the fan.
@@ -556,7 +581,9 @@ bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, 
       return false;
   }
   if (!above_targets(s, r)) return false;
-  if (!keeps_clusters(s, r, e) || !topology_ok(s, u, r, e)) return false;
+  // An Interior u always keeps its clusters: one cluster, a closed fan (at least
+  // three faces, so one survives), and vl, vr each in a second face of it.
+  if ((r.kind != VertexKind::Interior && !keeps_clusters(s, r, e)) || !topology_ok(s, u, r, e)) return false;
 
   const std::vector<vec3>& p = *s.positions;
   const vec3 p0 = p[u], p1 = p[e.v];
@@ -602,11 +629,9 @@ bool collapse_allowed(const DecimationState& s, std::uint32_t u, const Ring& r, 
 }
 
 // The edges u may collapse along by its kind, each with its cost, the cheapest first
-// (in s.options; u analysed in s.ring). The cost of u -> v is the error of v's
-// position under the sum of both quadrics (Garland & Heckbert 1997 §4, subset
-// placement). Only the direction rules are applied here: the rest of
-// collapse_allowed is left to the moment the heap offers the collapse, since most
-// entries are superseded before that.
+// (in s.options; u analysed in s.ring; collapse_cost). Only the direction rules
+// are applied here: the rest of collapse_allowed is left to the moment the heap
+// offers the collapse, since most entries are superseded before that.
 //
 // The options are left unsorted but for the cheapest, which is moved to the front:
 // most callers need only that one, and the heap's pop usually takes it; it sorts
@@ -618,12 +643,8 @@ bool collapse_options(DecimationState& s, std::uint32_t u, bool check_targets = 
   s.options.clear();
   if (r.kind == VertexKind::Fixed || (s.boundary_phase && r.kind == VertexKind::Interior)) return false;
   if (check_targets && !above_targets(s, r)) return false;
-  const std::vector<vec3>& p = *s.positions;
   const Quadric q = s.quadrics[u];  // a local copy: the options' stores cannot alias it
-  auto add = [&](std::uint32_t v) {
-    const double error = q.error(p[v]) + s.self_error[v];
-    s.options.emplace_back(static_cast<float>(std::max(error, 0.0)), v);
-  };
+  auto add = [&](std::uint32_t v) { s.options.push_back(cost_order(collapse_cost(s, q, v), v)); };
   if (r.kind == VertexKind::MeshBorder) {
     add(r.border_next);
     add(r.border_prev);
@@ -647,17 +668,16 @@ bool interior_cheapest(const DecimationState& s, std::uint32_t u, float& error, 
   if (s.boundary_phase || faces.empty()) return false;
   const std::uint32_t cluster = cluster_of(s, faces.front());
   if (s.cluster_vertices[cluster] <= s.cluster_target[cluster]) return false;
-  const std::vector<vec3>& p = *s.positions;
   const Quadric q = s.quadrics[u];
-  error = std::numeric_limits<float>::infinity();
-  to = kNone;
+  std::uint64_t cheapest = std::numeric_limits<std::uint64_t>::max();
   for (const std::uint32_t t : faces) {
     const std::uint32_t* i = &s.indices[4 * t];
-    const std::uint32_t next = i[0] == u ? i[1] : (i[1] == u ? i[2] : i[0]);
-    const float e = static_cast<float>(std::max(q.error(p[next]) + s.self_error[next], 0.0));
-    if (e < error || (e == error && next < to)) error = e, to = next;
+    const std::uint32_t next = i[kNext[corner_of(i, u)]];
+    cheapest = std::min(cheapest, cost_order(collapse_cost(s, q, next), next));
   }
-  return to != kNone;
+  error = cost_of(cheapest);
+  to = vertex_of(cheapest);
+  return true;
 }
 
 // The options after the cheapest in cost order (cost, then vertex id: a total order,
@@ -668,10 +688,10 @@ void sort_options(DecimationState& s) { std::sort(s.options.begin() + 1, s.optio
 // entry says (a costlier or impossible collapse is found out when it pops).
 void requeue(DecimationState& s, std::uint32_t u) {
   if (!collapse_options(s, u)) return;
-  const float error = s.options.front().first;
+  const float error = cost_of(s.options.front());
   if (error < s.heap.key(u)) {
     s.heap.set(u, error);
-    s.best[u] = s.options.front().second;
+    s.best[u] = vertex_of(s.options.front());
   }
 }
 
@@ -700,11 +720,9 @@ void collapse(DecimationState& s, std::uint32_t u, const Ring& r, const Edge& e)
     update_group_normals(s, f.triangle, -1.0f);
     const bool uvs = !s.corner_uvs.empty();
     const vec2 uv = uvs ? target_uv(s, e, f.cluster) : vec2(0.0f);
-    for (int k = 0; k < 3; ++k)
-      if (i[k] == u) {
-        i[k] = e.v;
-        if (uvs) s.corner_uvs[3 * f.triangle + k] = uv;
-      }
+    const int k = corner_of(i, u);
+    i[k] = e.v;
+    if (uvs) s.corner_uvs[3 * f.triangle + k] = uv;
     update_group_normals(s, f.triangle, 1.0f);
     s.moved.push_back(f.triangle);
   }
@@ -768,9 +786,9 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
       continue;
     // Costlier than its entry said already before any rule is checked: later, at
     // the cheapest option's cost (still a lower bound of the allowed one's).
-    if (const float cheapest = s.options.front().first; !heap.before_top(cheapest, c.u)) {
+    if (const float cheapest = cost_of(s.options.front()); !heap.before_top(cheapest, c.u)) {
       heap.set(c.u, cheapest);
-      s.best[c.u] = s.options.front().second;
+      s.best[c.u] = vertex_of(s.options.front());
       continue;
     }
     const Ring& r = s.ring;
@@ -779,7 +797,8 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
     float error = 0.0f;
     for (std::size_t i = 0; i < s.options.size(); ++i) {
       if (i == 1) sort_options(s);
-      const auto [option_error, v] = s.options[i];
+      const float option_error = cost_of(s.options[i]);
+      const std::uint32_t v = vertex_of(s.options[i]);
       e = edge_to(r, v);
       if (collapse_allowed(s, c.u, r, e)) {
         found = true;
@@ -804,7 +823,6 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
     // (gone) or for v (its error grew). Any other neighbour's key stays what it
     // was, or is lowered by the new edge w -> v. A key still too low (a vertex
     // further out whose key was costed for v) is found out when it pops.
-    const std::vector<vec3>& p = *s.positions;
     const std::uint32_t u = c.u, v = e.v;
     for (std::uint32_t w : touched) {
       if (w == v || s.best[w] == u || s.best[w] == v) {
@@ -815,7 +833,8 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
           can = interior_cheapest(s, w, w_error, to);
         } else if (collapse_options(s, w)) {
           can = true;
-          std::tie(w_error, to) = s.options.front();
+          w_error = cost_of(s.options.front());
+          to = vertex_of(s.options.front());
         }
         if (can) {
           heap.set(w, w_error);
@@ -824,7 +843,7 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
           heap.erase(w);
         }
       } else if (!s.pinned[w]) {
-        const float key = static_cast<float>(std::max(s.quadrics[w].error(p[v]) + s.self_error[v], 0.0));
+        const float key = collapse_cost(s, s.quadrics[w], v);
         if (key < heap.key(w)) {
           heap.set(w, key);
           s.best[w] = v;
@@ -895,9 +914,9 @@ Result<void> check_manifold(const Mesh& mesh, const FaceLists& faces) {
         auto it = std::lower_bound(links.begin(), links.end(), std::make_pair(a, 0u));
         return it != links.end() && it->first == a ? &*it : nullptr;
       }
-      for (const auto& link : links)
-        if (link.first == a) return &link;
-      return nullptr;
+      const std::pair<std::uint32_t, std::uint32_t>* found = nullptr;  // unique: as in analyse_vertex
+      for (const auto& link : links) found = link.first == a ? &link : found;
+      return found;
     };
     auto is_end = [&](std::uint32_t a) {
       if (large) return std::binary_search(ends.begin(), ends.end(), a);
@@ -1112,6 +1131,12 @@ Level Simplifier::current_level() const {
   level.cluster_triangles.resize(s.cluster_count);
   const bool uvs = !s.corner_uvs.empty();
   if (uvs) level.cluster_corner_uvs.resize(s.cluster_count);
+  std::vector<std::uint32_t> cluster_size(s.cluster_count, 0);
+  for (std::size_t t = 0; t < s.alive.size(); ++t) cluster_size[cluster_of(s, t)] += s.alive[t];
+  for (std::uint32_t c = 0; c < s.cluster_count; ++c) {
+    level.cluster_triangles[c].reserve(3 * cluster_size[c]);
+    if (uvs) level.cluster_corner_uvs[c].reserve(3 * cluster_size[c]);
+  }
   std::vector<vec3> group_normal(mesh.vertex_count(), vec3(0.0f));
   for (std::size_t t = 0; t < s.alive.size(); ++t) {
     if (!s.alive[t]) continue;
@@ -1170,8 +1195,8 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
     if (s.faces.count(v) == 0) continue;
     live.push_back(v);
     const bool can = collapse_options(s, v, /*check_targets=*/false);
-    later_key.push_back(can ? s.options.front().first : std::numeric_limits<float>::infinity());
-    later_best.push_back(can ? s.options.front().second : kNone);
+    later_key.push_back(can ? cost_of(s.options.front()) : std::numeric_limits<float>::infinity());
+    later_best.push_back(can ? vertex_of(s.options.front()) : kNone);
     const bool on_border = s.ring.border_edges > 0;
     const bool several = s.ring.clusters.size > 1;
     if (on_border || several) on_boundary.push_back(static_cast<std::uint32_t>(live.size() - 1));
