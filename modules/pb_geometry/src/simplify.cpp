@@ -124,6 +124,7 @@ class FaceLists {
     return {pool_.data() + l.begin, l.size};
   }
   std::uint32_t count(std::uint32_t v) const { return lists_[v].size; }
+  const void* list_of(std::uint32_t v) const { return &lists_[v]; }  // for prefetch_vertex
   // Keeps the order of the others (results must not depend on anything but the input).
   void remove(std::uint32_t v, std::uint32_t t) {
     List& l = lists_[v];
@@ -251,6 +252,7 @@ class VertexHeap {
     erase(vertex_of(e));
     return {cost_of(e), vertex_of(e)};
   }
+  std::uint32_t top() const { return vertex_of(heap_.front()); }
   // Whether (error, u) would pop before the top (true on an empty heap).
   bool before_top(float error, std::uint32_t u) const { return heap_.empty() || cost_order(error, u) < heap_.front(); }
 
@@ -521,17 +523,21 @@ bool topology_ok(const DecimationState& s, std::uint32_t u, const Ring& r, const
     if (e.fl != kNone && fan_faces_on_edge(r, e.vl) == 1 && faces_on_edge(s, e.vl, e.v) == 1) return false;
     if (e.fr != kNone && fan_faces_on_edge(r, e.vr) == 1 && faces_on_edge(s, e.vr, e.v) == 1) return false;
   }
-  auto shared = [&](std::uint32_t w) {  // a neighbour of v that must not be one of u
-    return w != u && !(w == e.vl && e.fl != kNone) && !(w == e.vr && e.fr != kNone) && is_neighbour(r, w);
+  // A neighbour of v that must not be one of u. Without branches, and all of v's
+  // faces read (it rarely fails): which vertex is vl or vr cannot be predicted.
+  auto shared = [&](std::uint32_t w) {
+    return (w != u) & !((w == e.vl) & (e.fl != kNone)) & !((w == e.vr) & (e.fr != kNone)) & is_neighbour(r, w);
   };
   // Each of v's neighbours: an Interior v's fan is closed (see analyse_vertex), so
   // the faces' next vertices are all of them.
   const bool closed = s.kind[e.v] == VertexKind::Interior;
+  bool linked = false;
   for (const std::uint32_t t : s.faces.of(e.v)) {
     const std::uint32_t* i = &s.indices[4 * t];
     const int k = corner_of(i, e.v);
-    if (shared(i[kNext[k]]) || (!closed && shared(i[kPrev[k]]))) return false;
+    linked |= shared(i[kNext[k]]) | (!closed && shared(i[kPrev[k]]));
   }
+  if (linked) return false;
   if (e.fl != kNone && e.fr != kNone && s.faces.count(e.vl) == 3 && s.faces.count(e.vr) == 3 &&
       faces_on_edge(s, e.vl, e.vr) > 0)
     return false;
@@ -684,14 +690,24 @@ bool interior_cheapest(const DecimationState& s, std::uint32_t u, float& error, 
 // since the neighbours are unique).
 void sort_options(DecimationState& s) { std::sort(s.options.begin() + 1, s.options.end()); }
 
+// collapse_options' cheapest option (error, to), from u's faces alone when u was
+// last analysed Interior.
+bool cheapest_option(DecimationState& s, std::uint32_t u, float& error, std::uint32_t& to) {
+  if (s.kind[u] == VertexKind::Interior) return interior_cheapest(s, u, error, to);
+  if (!collapse_options(s, u)) return false;
+  error = cost_of(s.options.front());
+  to = vertex_of(s.options.front());
+  return true;
+}
+
 // After u's ring changed: a new entry if u may now collapse more cheaply than its
 // entry says (a costlier or impossible collapse is found out when it pops).
 void requeue(DecimationState& s, std::uint32_t u) {
-  if (!collapse_options(s, u)) return;
-  const float error = cost_of(s.options.front());
-  if (error < s.heap.key(u)) {
+  float error = 0.0f;
+  std::uint32_t to = kNone;
+  if (cheapest_option(s, u, error, to) && error < s.heap.key(u)) {
     s.heap.set(u, error);
-    s.best[u] = vertex_of(s.options.front());
+    s.best[u] = to;
   }
 }
 
@@ -762,6 +778,20 @@ bool scheduled_collapse(DecimationState& s, std::uint32_t u, std::uint32_t v) {
   return true;
 }
 
+// Starts loading what a look at u reads first, its face list and its quadric, so
+// that the loads overlap the work at hand: on a mesh far larger than the caches
+// each is a miss (bunny_x16: about 3% of the simplifier's time).
+void prefetch_vertex(const DecimationState& s, std::uint32_t u) {
+#if defined(__GNUC__)
+  const char* q = reinterpret_cast<const char*>(&s.quadrics[u]);
+  __builtin_prefetch(s.faces.list_of(u));
+  __builtin_prefetch(q);
+  __builtin_prefetch(q + sizeof(Quadric) - 1);
+#else
+  (void)s, (void)u;
+#endif
+}
+
 // Greedy half-edge collapses, cheapest first, until no vertex may collapse.
 // Returns the number of collapses. `fresh` vertices are costed here; `ready`
 // entries were costed before (lower bounds). Heap keys are lazy (see the top of
@@ -778,6 +808,7 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
   std::vector<std::uint32_t> touched;
   while (!heap.empty()) {
     const Candidate c = heap.pop();
+    if (!heap.empty()) prefetch_vertex(s, heap.top());  // most likely the next pop
     s.changed[c.u] = 1;
     // u may no longer collapse at all: a cluster of its first face at its quota (a
     // third of the pops, late in a pass) is seen before u's fan is read.
@@ -814,7 +845,10 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
     }
     // Every vertex whose faces change: u's neighbours (v, vl, vr among them).
     touched.assign(r.neighbours.begin(), r.neighbours.end());
-    for (std::uint32_t w : touched) s.changed[w] = 1;
+    for (std::uint32_t w : touched) {
+      s.changed[w] = 1;
+      prefetch_vertex(s, w);  // re-costed below
+    }
     collapse(s, c.u, r, e);
     if (++collapses % kProgressStep == 0) progress(collapses);
     // Costs only grow (quadrics are sums of squares, and only v's grew). Re-costed
@@ -828,15 +862,7 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
       if (w == v || s.best[w] == u || s.best[w] == v) {
         float w_error = 0.0f;
         std::uint32_t to = kNone;
-        bool can = false;
-        if (s.kind[w] == VertexKind::Interior) {
-          can = interior_cheapest(s, w, w_error, to);
-        } else if (collapse_options(s, w)) {
-          can = true;
-          w_error = cost_of(s.options.front());
-          to = vertex_of(s.options.front());
-        }
-        if (can) {
+        if (cheapest_option(s, w, w_error, to)) {
           heap.set(w, w_error);
           s.best[w] = to;
         } else {
