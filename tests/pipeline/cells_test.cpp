@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <fstream>
 #include <iterator>
@@ -112,6 +113,72 @@ TEST_F(Cells, ThePackageIsTheSameBytesWhateverTheJobsAndTheOrderOfTheCells) {
   for (const auto& c : merged->build.clusters) lod0 += c.lods.front().triangles;
   EXPECT_EQ(lod0, mesh_.triangle_count());
   EXPECT_EQ(merged->lod_triangles.front(), mesh_.triangle_count());
+}
+
+// A driver settles the seams itself (settle_cells, then build_cell on the cells it
+// lists, as ictinus-pack --slurm does with array jobs): the cells listed are the
+// ones the merge would build again, and the package is the one-command pack's.
+TEST_F(Cells, SettleCellsListsTheCellsTheMergeWouldBuildAgain) {
+  auto packed = pack_out_of_core(dir_ / "sphere.ply", dir_ / "one.ipb", options());
+  ASSERT_TRUE(packed) << packed.error().message;
+  ASSERT_GE(packed->seam_rounds, 1) << "the sphere's seams no longer need settling: pick a mesh that does";
+
+  const fs::path work = dir_ / "work", copy = dir_ / "copy";
+  auto planned = plan_cells(dir_ / "sphere.ply", work, options());
+  ASSERT_TRUE(planned) << planned.error().message;
+  for (std::uint32_t c = 0; c < planned->cells; ++c) ASSERT_TRUE(build_cell(work, c, 1));
+  fs::copy(work, copy, fs::copy_options::recursive);
+
+  // By rounds: every cell listed built again, until none is.
+  std::set<std::uint32_t> rebuilt;
+  int rounds = 0;
+  std::size_t exceptions = 0;
+  for (;; ++rounds) {
+    ASSERT_LT(rounds, 10) << "settling does not end";
+    auto settled = settle_cells(work);
+    ASSERT_TRUE(settled) << settled.error().message;
+    if (settled->rebuild.empty()) {
+      EXPECT_EQ(settled->cancelled, 0u);
+      exceptions = settled->exceptions;
+      break;
+    }
+    EXPECT_GT(settled->cancelled, 0u);
+    EXPECT_TRUE(std::is_sorted(settled->rebuild.begin(), settled->rebuild.end()));
+    // Asked again before the cells are built: the same cells, nothing more cancelled.
+    auto again = settle_cells(work);
+    ASSERT_TRUE(again) << again.error().message;
+    EXPECT_EQ(again->rebuild, settled->rebuild);
+    EXPECT_EQ(again->cancelled, 0u);
+    for (std::uint32_t c : settled->rebuild) {
+      ASSERT_TRUE(build_cell(work, c, 1));
+      rebuilt.insert(c);
+    }
+  }
+  EXPECT_EQ(rounds, packed->seam_rounds);
+  EXPECT_EQ(exceptions, packed->seam_exceptions);
+  EXPECT_FALSE(rebuilt.empty());
+
+  // The merge of the copy settles by itself: it builds again exactly those cells
+  // (a cell's partial package is written only when it is built).
+  std::vector<fs::file_time_type> written;
+  for (std::uint32_t c = 0; c < planned->cells; ++c)
+    written.push_back(fs::last_write_time(cell_path(copy, int(c), ".ipb")));
+  auto merged_copy = merge_cells(copy, dir_ / "copy.ipb");
+  ASSERT_TRUE(merged_copy) << merged_copy.error().message;
+  EXPECT_EQ(merged_copy->seam_rounds, rounds);
+  std::set<std::uint32_t> merge_rebuilt;
+  for (std::uint32_t c = 0; c < planned->cells; ++c)
+    if (fs::last_write_time(cell_path(copy, int(c), ".ipb")) != written[c]) merge_rebuilt.insert(c);
+  EXPECT_EQ(merge_rebuilt, rebuilt);
+
+  // Settled beforehand, the merge has nothing left to do and gives the same bytes.
+  auto merged = merge_cells(work, dir_ / "settled.ipb");
+  ASSERT_TRUE(merged) << merged.error().message;
+  EXPECT_EQ(merged->seam_rounds, 0);
+  EXPECT_EQ(merged->seam_exceptions, packed->seam_exceptions);
+  const auto expected = bytes_of(dir_ / "one.ipb");
+  EXPECT_TRUE(bytes_of(dir_ / "settled.ipb") == expected) << "settled by settle_cells packed differently";
+  EXPECT_TRUE(bytes_of(dir_ / "copy.ipb") == expected) << "settled by the merge packed differently";
 }
 
 TEST_F(Cells, ACellRunTwiceChangesNothingAndOneThatDidNotFinishIsNeverMerged) {

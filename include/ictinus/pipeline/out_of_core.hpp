@@ -135,7 +135,7 @@ struct CellReport {
   std::size_t halo_triangles = 0;   // with AO: the other cells' triangles its rays were cast against too
   // Scheduled, but the topology in this cell did not allow it: the plan's vertex ids.
   // A collapse one side of a seam refused and the other made is cancelled on both
-  // (merge_cells settles the seams) and the two cells built again.
+  // (settle_cells) and the cell that made it built again.
   std::vector<std::uint32_t> refused;
   ManifoldRepair repaired;
   std::size_t clusters = 0;
@@ -215,7 +215,31 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
 Result<CellReport> build_cell(const std::filesystem::path& work, std::uint32_t cell, int threads = 0,
                               const Reporter& reporter = {});
 
-// Step 3: merges every cell of the plan in `work` into the package `output`.
+// What one round of settle_cells() did.
+struct SettleReport {
+  // The cells to build again (build_cell) before the next round, ascending: those
+  // that made a collapse this round cancelled, or that an earlier round left to be
+  // built again and are not yet. Empty: the seams are settled.
+  std::vector<std::uint32_t> rebuild;
+  std::size_t cancelled = 0;   // seam collapses this round cancelled
+  std::size_t exceptions = 0;  // all cancelled so far (WORK/exceptions.json)
+};
+
+// Between steps 2 and 3, for a driver that builds the cells itself (a farm): one
+// round of settling the seams. A scheduled collapse that one cell of its seam made
+// and the other refused would open a crack, so it is cancelled for both
+// (WORK/exceptions.json); the cell that made it must be built again (build_cell
+// does, its result being stale), while the one that refused it only has its report
+// brought up to date (a refused collapse changed nothing in it). Call it after every
+// cell is built, build the cells it lists, and call it again until it lists none
+// (a round only cancels more, so this ends: 1 or 2 rounds, most cells built again
+// once); merge_cells then finds nothing to settle. Cheap: it reads the cells'
+// reports. Errors: a cell not built or damaged, named as merge_cells names it.
+Result<SettleReport> settle_cells(const std::filesystem::path& work, const Reporter& reporter = {});
+
+// Step 3: merges every cell of the plan in `work` into the package `output`, after
+// settling the seams (rounds of settle_cells, the cells listed built here, one
+// after another).
 // Errors name the cell: not built ("cell 3 is not built: run ictinus-pack cell WORK
 // 3"), built for another plan, a partial package damaged (its chunk named).
 // Nothing is written at `output` on error.

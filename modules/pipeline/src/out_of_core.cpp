@@ -1551,8 +1551,10 @@ json cell_json(const CellReport& r, const std::string& plan_id, const std::strin
   return j;
 }
 
-// The cell's report if its result is complete and of this plan; else why not.
-Result<CellReport> finished_cell(const std::filesystem::path& work, const PlanFile& plan, std::uint32_t cell) {
+// The cell's report if its result is complete and of this plan; else why not, and
+// `stale` set when that is only seam collapses cancelled since it was built.
+Result<CellReport> finished_cell(const std::filesystem::path& work, const PlanFile& plan, std::uint32_t cell,
+                                 bool* stale = nullptr) {
   const std::filesystem::path path = cell_file(work, cell, ".json");
   std::error_code ec;
   if (!std::filesystem::exists(path, ec))
@@ -1565,9 +1567,11 @@ Result<CellReport> finished_cell(const std::filesystem::path& work, const PlanFi
     if (j.at("format") != "ictinus-pack cell" || j.at("version") != kPlanVersion || j.at("plan") != plan.plan.id ||
         j.at("cell") != cell)
       return make_error(path.string(), "belongs to another plan");
-    // Seam collapses cancelled since it was built (merge_cells settles the seams): built again.
-    if (j.at("exceptions") != ids_digest(cell_exceptions(plan, cell)))
+    // Seam collapses cancelled since it was built (settle_round): built again.
+    if (j.at("exceptions") != ids_digest(cell_exceptions(plan, cell))) {
+      if (stale) *stale = true;
       return make_error(path.string(), "was built before some of its seam collapses were cancelled");
+    }
     r.refused = j.at("refused").get<std::vector<std::uint32_t>>();
     r.cell = cell;
     r.triangles = j.at("triangles");
@@ -1803,15 +1807,6 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
   return report;
 }
 
-// Settles the seams: a scheduled collapse that one cell of its seam made and the
-// other refused would open a crack, so it is cancelled for both (WORK/exceptions.json)
-// and the cell that made it is built again with `rebuild`, until no such collapse
-// is left (each round only cancels more, so this ends). The cell that refused it
-// is not built again: a refused collapse changes nothing, so its result is the one
-// the cancelled collapse gives, and only its report is brought up to date. Returns
-// the rounds taken.
-using Rebuild = std::function<Result<void>(const std::vector<std::uint32_t>& cells)>;
-
 // A cell whose newly cancelled seam collapses it had all refused: its report
 // brought up to the exceptions (its other files stay, being what a rebuild gives).
 Result<void> update_cell_exceptions(const std::filesystem::path& work, const PlanFile& plan, std::uint32_t cell) {
@@ -1827,42 +1822,72 @@ Result<void> update_cell_exceptions(const std::filesystem::path& work, const Pla
   j["exceptions"] = ids_digest(exceptions);
   return write_file(path, j.dump(1) + "\n");
 }
+
+// One settling round (settle_cells), `plan.exceptions` kept up to date in memory.
+Result<SettleReport> settle_round(const std::filesystem::path& work, PlanFile& plan, const Reporter& reporter) {
+  SettleReport report;
+  std::vector<std::vector<std::uint32_t>> refused(plan.plan.cells);
+  for (std::uint32_t c = 0; c < plan.plan.cells; ++c) {
+    bool stale = false;
+    auto done = finished_cell(work, plan, c, &stale);
+    if (stale) {
+      report.rebuild.push_back(c);
+    } else if (!done) {
+      return Error{done.error().message + rebuild_hint(work, c)};
+    } else {
+      refused[c] = std::move(done->refused);
+    }
+  }
+  report.exceptions = plan.exceptions.size();
+  // A round stopped before its cells were built again (a driver killed, a rerun):
+  // their refusals are only known once they are, so this round is theirs.
+  if (!report.rebuild.empty()) return report;
+  std::vector<std::uint32_t> cancel, refusers;
+  for (const SeamCollapse& seam : plan.seams) {
+    if (std::binary_search(plan.exceptions.begin(), plan.exceptions.end(), seam.vertex)) continue;
+    const std::uint32_t a = seam.cells[0], b = seam.cells[1];
+    if (a >= plan.plan.cells || b >= plan.plan.cells) continue;
+    const bool refused_a = std::binary_search(refused[a].begin(), refused[a].end(), seam.vertex);
+    if (refused_a == std::binary_search(refused[b].begin(), refused[b].end(), seam.vertex))
+      continue;  // made on both sides, or refused on both: the same seam either way
+    cancel.push_back(seam.vertex);
+    report.rebuild.push_back(refused_a ? b : a);
+    refusers.push_back(refused_a ? a : b);
+  }
+  if (cancel.empty()) return report;
+  plan.exceptions.insert(plan.exceptions.end(), cancel.begin(), cancel.end());
+  std::sort(plan.exceptions.begin(), plan.exceptions.end());
+  if (auto written = write_exceptions(work, plan); !written) return written.error();
+  // The makers need nothing more: their exceptions digest no longer matches their
+  // report, so build_cell builds them again (and finished_cell calls them stale).
+  std::vector<std::uint32_t>& makers = report.rebuild;
+  std::sort(makers.begin(), makers.end());
+  makers.erase(std::unique(makers.begin(), makers.end()), makers.end());
+  std::sort(refusers.begin(), refusers.end());
+  refusers.erase(std::unique(refusers.begin(), refusers.end()), refusers.end());
+  // A refuser is not built again: a refused collapse changed nothing in it, so its
+  // result is the one the cancelled collapse gives; only its report is brought up to date.
+  for (std::uint32_t c : refusers)
+    if (!std::binary_search(makers.begin(), makers.end(), c))
+      if (auto updated = update_cell_exceptions(work, plan, c); !updated) return updated.error();
+  report.cancelled = cancel.size();
+  report.exceptions = plan.exceptions.size();
+  reporter.info(work.string() + ": " + std::to_string(cancel.size()) +
+                " seam collapses made on one side only: cancelled, " + std::to_string(makers.size()) +
+                " cells to build again");
+  return report;
+}
+
+// Settles the seams: rounds of settle_round, the cells each lists built again by
+// `rebuild`, until a round lists none. Returns the rounds taken.
+using Rebuild = std::function<Result<void>(const std::vector<std::uint32_t>& cells)>;
 Result<int> settle_seams(const std::filesystem::path& work, PlanFile& plan, const Rebuild& rebuild,
                          const Reporter& reporter) {
   for (int round = 0;; ++round) {
-    std::vector<std::vector<std::uint32_t>> refused(plan.plan.cells);
-    for (std::uint32_t c = 0; c < plan.plan.cells; ++c) {
-      auto done = finished_cell(work, plan, c);
-      if (!done) return Error{done.error().message + rebuild_hint(work, c)};
-      refused[c] = std::move(done->refused);
-    }
-    std::vector<std::uint32_t> cancel, makers, refusers;
-    for (const SeamCollapse& seam : plan.seams) {
-      if (std::binary_search(plan.exceptions.begin(), plan.exceptions.end(), seam.vertex)) continue;
-      const std::uint32_t a = seam.cells[0], b = seam.cells[1];
-      if (a >= plan.plan.cells || b >= plan.plan.cells) continue;
-      const bool refused_a = std::binary_search(refused[a].begin(), refused[a].end(), seam.vertex);
-      if (refused_a == std::binary_search(refused[b].begin(), refused[b].end(), seam.vertex))
-        continue;  // made on both sides, or refused on both: the same seam either way
-      cancel.push_back(seam.vertex);
-      makers.push_back(refused_a ? b : a);
-      refusers.push_back(refused_a ? a : b);
-    }
-    if (cancel.empty()) return round;
-    plan.exceptions.insert(plan.exceptions.end(), cancel.begin(), cancel.end());
-    std::sort(plan.exceptions.begin(), plan.exceptions.end());
-    if (auto written = write_exceptions(work, plan); !written) return written.error();
-    std::sort(makers.begin(), makers.end());
-    makers.erase(std::unique(makers.begin(), makers.end()), makers.end());
-    std::sort(refusers.begin(), refusers.end());
-    refusers.erase(std::unique(refusers.begin(), refusers.end()), refusers.end());
-    for (std::uint32_t c : refusers)
-      if (!std::binary_search(makers.begin(), makers.end(), c))
-        if (auto updated = update_cell_exceptions(work, plan, c); !updated) return updated.error();
-    reporter.info(work.string() + ": " + std::to_string(cancel.size()) +
-                  " seam collapses made on one side only: cancelled, " + std::to_string(makers.size()) +
-                  " cells built again");
-    if (auto rebuilt = rebuild(makers); !rebuilt) return rebuilt.error();
+    auto settled = settle_round(work, plan, reporter);
+    if (!settled) return settled.error();
+    if (settled->rebuild.empty()) return round;
+    if (auto rebuilt = rebuild(settled->rebuild); !rebuilt) return rebuilt.error();
   }
 }
 
@@ -1873,6 +1898,12 @@ Result<CellReport> build_cell(const std::filesystem::path& work, std::uint32_t c
   auto plan = read_plan_file(work);
   if (!plan) return plan.error();
   return build_cell(work, *plan, cell, threads, reporter);
+}
+
+Result<SettleReport> settle_cells(const std::filesystem::path& work, const Reporter& reporter) {
+  auto plan = read_plan_file(work);
+  if (!plan) return plan.error();
+  return settle_round(work, *plan, reporter);
 }
 
 Result<OutOfCoreReport> merge_cells(const std::filesystem::path& work, const std::filesystem::path& output,
