@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -109,6 +110,69 @@ TEST_F(SlurmPackTest, AFailedCellFailsTheRunNamingItsLog) {
   EXPECT_EQ(message.find('\n'), std::string::npos);
   EXPECT_FALSE(fs::exists(pack.output));
   EXPECT_NE(read(work_ / "logs" / "cell-1.log").find("fails on purpose"), std::string::npos);
+}
+
+// Settling (pipeline::settle_cells in ictinus-pack) lists cells to build again: each
+// round's as one array job, before the merge. The stand-in's merge fails unless
+// every cell is done, so the settle below undoes the cells it lists.
+TEST_F(SlurmPackTest, SettlingBuildsTheListedCellsAgainAsArrayJobsBeforeTheMerge) {
+  SlurmPack pack = job(6);
+  const std::vector<std::vector<std::uint32_t>> rounds = {{1, 3, 4, 5}, {3}, {}};
+  std::size_t settled = 0;
+  pack.settle = [&]() -> ictinus::Result<std::vector<std::uint32_t>> {
+    EXPECT_LT(settled, rounds.size());
+    const std::vector<std::uint32_t>& cells = rounds[std::min(settled++, rounds.size() - 1)];
+    for (std::uint32_t c : cells) fs::remove(work_ / ("cell-" + std::to_string(c) + ".done"));
+    return cells;
+  };
+  Captured captured;
+  const auto result = run_slurm_pack(pack, captured.reporter());
+  ASSERT_TRUE(result.ok()) << result.error().message;
+  EXPECT_EQ(settled, 3u);
+  EXPECT_EQ(read(pack.output), "merged 6 cells; arguments: \n");
+  EXPECT_NE(read(work_ / "logs" / "cell-4.settle-1.log").find("stand-in: cell 4"), std::string::npos);
+  EXPECT_NE(read(work_ / "logs" / "cell-3.settle-2.log").find("stand-in: cell 3"), std::string::npos);
+  EXPECT_FALSE(fs::exists(work_ / "logs" / "cell-0.settle-1.log"));
+  EXPECT_NE(read(work_ / "logs" / "cell-3.log").find("stand-in: cell 3"), std::string::npos) << "the first build's log";
+  std::vector<std::string> round_lines;
+  for (const std::string& line : captured.info)
+    if (line.find("slurm: settling round ") != std::string::npos) round_lines.push_back(line);
+  ASSERT_EQ(round_lines.size(), 2u);
+  EXPECT_EQ(round_lines[0].rfind("slurm: settling round 1: 4 cells built again as job ", 0), 0u) << round_lines[0];
+  EXPECT_EQ(round_lines[1].rfind("slurm: settling round 2: 1 cells built again as job ", 0), 0u) << round_lines[1];
+  bool counted = false;
+  for (const std::string& line : captured.info)
+    counted |= line.find(": cells 4 done, 0 running, 0 pending") != std::string::npos;
+  EXPECT_TRUE(counted) << "round 1's job followed like the first";
+}
+
+TEST_F(SlurmPackTest, ACellFailingWhileSettlingFailsTheRunNamingItsLog) {
+  SlurmPack pack = job(3);
+  pack.settle = [&]() -> ictinus::Result<std::vector<std::uint32_t>> {
+    write(work_ / "fail-cell", "2");
+    return std::vector<std::uint32_t>{0, 2};
+  };
+  const auto result = run_slurm_pack(pack, Reporter());
+  ASSERT_FALSE(result.ok());
+  const std::string& message = result.error().message;
+  EXPECT_EQ(message.rfind("--slurm: cell 2 (job ", 0), 0u) << message;
+  EXPECT_NE(message.find(", settling round 1) FAILED; its log: " + (work_ / "logs" / "cell-2.settle-1.log").string()),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("rerun with `stand_in_pack.sh cell " + work_.string() + " 2`"), std::string::npos) << message;
+  EXPECT_EQ(message.find('\n'), std::string::npos);
+  EXPECT_FALSE(fs::exists(pack.output)) << "no merge after a failed round";
+}
+
+TEST_F(SlurmPackTest, ASettlingErrorIsTheRunsError) {
+  SlurmPack pack = job(2);
+  pack.settle = []() -> ictinus::Result<std::vector<std::uint32_t>> {
+    return ictinus::make_error("WORK", "cell 1 is not built");
+  };
+  const auto result = run_slurm_pack(pack, Reporter());
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.error().message, "WORK: cell 1 is not built");
+  EXPECT_FALSE(fs::exists(pack.output));
 }
 
 TEST_F(SlurmPackTest, AFailedMergeFailsTheRunNamingItsLog) {

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # ictinus-pack --slurm gives the package the local out-of-core pack gives, byte for
 # byte: a generated Parthenon (200k triangles, in cells of 50k) packed with --jobs 2
-# and through a one-node Slurm cluster.
+# and through a one-node Slurm cluster, its seams settled by array jobs.
 #
 #   tests/slurm/slurm_pack_test.sh ICTINUS-PACK ICTINUS-SCENE DIR
 #
@@ -16,7 +16,7 @@ set -euo pipefail
 pack=$1 scene=$2 dir=$3
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 
-rm -rf "$dir/mesh" "$dir/work" "$dir/A.ipb" "$dir/B.ipb"
+rm -rf "$dir/mesh" "$dir/work" "$dir/A.ipb" "$dir/B.ipb" "$dir/slurm.log"
 mkdir -p "$dir"
 dir="$(cd "$dir" && pwd)" # absolute: the jobs run elsewhere (here, in WORK)
 
@@ -33,8 +33,15 @@ start=$SECONDS
 echo "local (--jobs 2): $((SECONDS - start)) s"
 
 start=$SECONDS
-"$pack" "$mesh" -o "$dir/B.ipb" --max-memory 300 --cell-triangles 50000 --slurm --work "$dir/work"
+"$pack" "$mesh" -o "$dir/B.ipb" --max-memory 300 --cell-triangles 50000 --slurm --work "$dir/work" 2>&1 |
+  tee "$dir/slurm.log"
 echo "slurm: $((SECONDS - start)) s"
+# These cells' seams need settling (2 rounds): the cells must be built again as
+# array jobs of their own, not by the merge's job.
+grep -q "slurm: settling round 1: .* cells built again as job " "$dir/slurm.log" || {
+  echo "slurm_pack_test: no settling round ran as an array job" >&2
+  exit 1
+}
 
 cmp "$dir/A.ipb" "$dir/B.ipb"
 echo "slurm_pack_test: A.ipb and B.ipb are identical ($(stat -c %s "$dir/A.ipb") bytes)"

@@ -28,10 +28,11 @@
 // Both paths print and report (JSON
 // "peak_memory_bytes", "seconds") the peak resident memory and the time.
 //
-// The out-of-core pack as three commands, for a farm (docs/scale_out.md):
+// The out-of-core pack as commands, for a farm (docs/scale_out.md):
 //   ictinus-pack plan MESH -o WORK [--max-memory MB] [--cell-triangles N] [--textures ...]
 //                     [--bent-normals N [--ao-texture N] --ao-distance METRES]
 //   ictinus-pack cell WORK I          (I = 0 .. cells - 1; idempotent)
+//   ictinus-pack settle WORK          (optional: prints the cells to build again; until it prints none)
 //   ictinus-pack merge WORK -o OUT.ipb
 //
 // Progress goes to stderr as one rewritten line per stage; on bad input it prints
@@ -321,6 +322,29 @@ int cell_main(int argc, char** argv) {
   return 0;
 }
 
+int settle_main(int argc, char** argv) {
+  CLI::App app{
+      "Between steps 2 and 3 of the out-of-core pack, to build the cells again on a farm rather than in the merge: "
+      "one round of settling the seams (collapses made on one side of a seam only are cancelled). Prints the cells "
+      "to build again on one line (empty once settled): run `ictinus-pack cell WORK I` for each, then settle again "
+      "until it prints none. The merge settles whatever is left, one cell after another.",
+      "ictinus-pack settle"};
+  std::string work;
+  app.add_option("work", work, "the work folder of ictinus-pack plan, every cell built")->required();
+  if (auto exit = cli::parse(app, argc, argv)) return *exit;
+  auto settled = pipeline::settle_cells(work, Reporter::stderr_reporter(LogLevel::kWarning, true));
+  if (!settled) return fail(settled.error().message);
+  std::string cells;
+  for (std::uint32_t c : settled->rebuild) cells += (cells.empty() ? "" : " ") + std::to_string(c);
+  if (cells.empty())
+    std::fprintf(stderr, "%s: seams settled (%zu collapses cancelled)\n", work.c_str(), settled->exceptions);
+  else
+    std::fprintf(stderr, "%s: %zu seam collapses cancelled, %zu cells to build again, then settle again\n",
+                 work.c_str(), settled->cancelled, settled->rebuild.size());
+  std::printf("%s\n", cells.c_str());  // for scripts: the cells to build again
+  return 0;
+}
+
 int merge_main(int argc, char** argv) {
   CLI::App app{"Step 3 of the out-of-core pack: merges every cell of the plan in WORK into the package OUT.",
                "ictinus-pack merge"};
@@ -364,6 +388,11 @@ int slurm_main(const std::string& input, const std::string& output, std::string 
   std::istringstream words(sbatch);
   for (std::string word; words >> word;) job.sbatch_options.push_back(word);
   if (!report_path.empty()) job.merge_arguments = {"--report", std::filesystem::absolute(report_path, ec).string()};
+  job.settle = [&]() -> Result<std::vector<std::uint32_t>> {
+    auto settled = pipeline::settle_cells(job.work, reporter);
+    if (!settled) return settled.error();
+    return std::move(settled->rebuild);
+  };
   if (auto ran = pack_tool::run_slurm_pack(job, reporter); !ran) return fail(ran.error().message);
   std::fprintf(stderr, "%s: %zu triangles in %zu cells, built on Slurm; work folder %s (remove it when done)\n",
                output.c_str(), planned->input_triangles, planned->cells, work.c_str());
@@ -377,11 +406,12 @@ int main(int argc, char** argv) {
     const std::string_view step = argv[1];
     if (step == "plan") return plan_main(argc - 1, argv + 1);
     if (step == "cell") return cell_main(argc - 1, argv + 1);
+    if (step == "settle") return settle_main(argc - 1, argv + 1);
     if (step == "merge") return merge_main(argc - 1, argv + 1);
   }
   CLI::App app{
       "Builds the progressive buffers of a mesh (Sander & Mitchell 2005) into a .ipb package.\n"
-      "Out of core, as three steps for a farm: ictinus-pack plan|cell|merge --help.",
+      "Out of core, as steps for a farm: ictinus-pack plan|cell|settle|merge --help.",
       "ictinus-pack"};
   cli::show_defaults(app);
   std::string input, output, report_path;
@@ -412,8 +442,9 @@ int main(int argc, char** argv) {
   bool slurm = false;
   std::string sbatch, work;
   app.add_flag("--slurm", slurm,
-               "with --max-memory: plan here, then build the cells as one Slurm array job and merge in a job that "
-               "depends on it (sbatch), WORK and OUT on a filesystem the nodes share (docs/scale_out.md)");
+               "with --max-memory: plan here, then build the cells as one Slurm array job, those the seams' settling "
+               "lists again as array jobs, then merge in a job (sbatch), WORK and OUT on a filesystem the nodes share "
+               "(docs/scale_out.md)");
   app.add_option("--sbatch", sbatch, "with --slurm: options given to every sbatch, e.g. \"--partition=big --mem=8G\"");
   app.add_option("--work", work, "with --slurm: the work folder (default: OUT's folder/OUT-stem.work)");
   int jobs = 1;

@@ -1,5 +1,5 @@
-// tools/ictinus-pack/slurm.cpp: submit the cells and the merge, then follow them
-// (slurm.hpp says the completion rule).
+// tools/ictinus-pack/slurm.cpp: submit the cells, settle their seams, then the
+// merge, following each job (slurm.hpp says the completion rule).
 #include "slurm.hpp"
 
 #include <fcntl.h>
@@ -41,9 +41,12 @@ constexpr std::chrono::seconds kSqueueGrace{120};
 constexpr std::string_view kCellScript =
     "#!/bin/sh\n"
     "# Written by ictinus-pack --slurm: one cell of the plan per array task.\n"
-    "# Arguments: EXE cell WORK; the cell is the task's index. Runs in WORK.\n"
+    "# Arguments: MARKER EXE cell WORK; the cell is the task's index, MARKER the end\n"
+    "# of its marker's name (.ok, or .settle-R.ok in settling round R). Runs in WORK.\n"
+    "marker=$1\n"
+    "shift\n"
     "\"$@\" \"$SLURM_ARRAY_TASK_ID\" || exit\n"
-    ": > \"slurm/cell-$SLURM_ARRAY_TASK_ID.ok\"\n";
+    ": > \"slurm/cell-$SLURM_ARRAY_TASK_ID$marker\"\n";
 constexpr std::string_view kMergeScript =
     "#!/bin/sh\n"
     "# Written by ictinus-pack --slurm: the merge, once every cell is done.\n"
@@ -211,15 +214,15 @@ struct Record {
 };
 
 struct Queue {
-  std::map<std::uint32_t, Record> cells;  // by array index
-  std::optional<Record> merge;
+  std::map<std::uint32_t, Record> tasks;  // an array job's, by index
+  std::optional<Record> job;              // a job that is no array (the merge)
 };
 
-// What Slurm still knows of the two jobs. squeue answers "Invalid job id" once it
-// knows neither: then the queue is empty, not an error.
-Result<Queue> read_queue(const fs::path& squeue, const std::string& cells_id, const std::string& merge_id) {
-  Result<Ran> ran = run({squeue.string(), "--noheader", "--array", "--states=all",
-                         "--jobs=" + cells_id + "," + merge_id, "--format=%F|%K|%T|%r"});
+// What Slurm still knows of job `id`. squeue answers "Invalid job id" once it
+// knows none of it: then the queue is empty, not an error.
+Result<Queue> read_queue(const fs::path& squeue, const std::string& id) {
+  Result<Ran> ran =
+      run({squeue.string(), "--noheader", "--array", "--states=all", "--jobs=" + id, "--format=%F|%K|%T|%r"});
   if (!ran) return ran.error();
   Queue queue;
   if (ran->exit_code != 0) {
@@ -239,15 +242,13 @@ Result<Queue> read_queue(const fs::path& squeue, const std::string& cells_id, co
       if (bar == std::string::npos) break;
       from = bar + 1;
     }
-    if (field.size() != 4) continue;
+    if (field.size() != 4 || field[0] != id) continue;
     // %T may carry more than the state on some versions ("CANCELLED by 0").
     Record record{field[2].substr(0, field[2].find(' ')), field[3]};
-    if (field[0] == merge_id) {
-      queue.merge = record;
-    } else if (field[0] == cells_id && !field[1].empty() &&
-               field[1].find_first_not_of("0123456789") == std::string::npos) {
-      queue.cells[std::uint32_t(std::stoul(field[1]))] = record;
-    }
+    if (!field[1].empty() && field[1].find_first_not_of("0123456789") == std::string::npos)
+      queue.tasks[std::uint32_t(std::stoul(field[1]))] = record;
+    else
+      queue.job = record;  // %K is "N/A"
   }
   return queue;
 }
@@ -256,6 +257,151 @@ bool file_exists(const fs::path& path) {
   std::error_code ec;
   return fs::exists(path, ec);
 }
+
+// sbatch's --array for these indices (ascending): runs as ranges, "0-5" or "3,7-9,42",
+// so that a round of many cells stays a short option.
+std::string array_indices(const std::vector<std::uint32_t>& cells) {
+  std::string out;
+  for (std::size_t i = 0; i < cells.size();) {
+    std::size_t j = i;
+    while (j + 1 < cells.size() && cells[j + 1] == cells[j] + 1) ++j;
+    if (!out.empty()) out += ',';
+    out += std::to_string(cells[i]);
+    if (j > i) out += '-' + std::to_string(cells[j]);
+    i = j + 1;
+  }
+  return out;
+}
+
+// What the steps of one run share.
+struct Run {
+  const SlurmPack& job;
+  const Reporter& reporter;
+  fs::path sbatch, squeue;
+  fs::path scripts, logs;     // WORK/slurm, WORK/logs
+  std::string log_folder;     // `logs` as sbatch's file name patterns take it
+  std::string name;           // ictinus-pack's file name, for the commands to rerun by hand
+  std::string merge_command;  // the merge, to rerun by hand
+  std::chrono::duration<double> poll{2.0};
+
+  // What a cell's log and marker are called: ".settle-R" after "cell-I" in settling
+  // round R (0, the first build: nothing), so that no round's overwrites another's.
+  static std::string suffix(int round) { return round == 0 ? "" : ".settle-" + std::to_string(round); }
+
+  // squeue for job `id`; a controller that restarts or is busy answers nothing for a
+  // while: tolerated for kSqueueGrace.
+  Result<Queue> queue(const std::string& id) const {
+    const Clock::time_point since = Clock::now();
+    for (bool warned = false;; warned = true) {
+      Result<Queue> queue = read_queue(squeue, id);
+      if (queue || Clock::now() - since > kSqueueGrace) return queue;
+      if (!warned) reporter.warn("slurm: " + queue.error().message + "; retrying");
+      std::this_thread::sleep_for(poll);
+    }
+  }
+
+  // Cells (an array job, one task per cell) built in settling round `round`.
+  Result<std::string> submit_cells(const std::vector<std::uint32_t>& cells, int round) const {
+    const std::string log = log_folder + "/cell-%a" + suffix(round) + ".log";
+    std::vector<std::string> arguments = job.sbatch_options;
+    arguments.insert(arguments.end(),
+                     {"--job-name=ictinus-cells", "--chdir=" + job.work.string(), "--output=" + log, "--error=" + log,
+                      "--array=" + array_indices(cells), (scripts / "cell.sh").string(), suffix(round) + ".ok",
+                      job.executable.string(), "cell", job.work.string()});
+    return submit(sbatch, round == 0 ? "cells" : "cells of settling round " + std::to_string(round), arguments);
+  }
+
+  Error cell_error(const std::string& id, std::uint32_t cell, int round, const std::string& what) const {
+    const std::string index = std::to_string(cell);
+    const fs::path log = logs / ("cell-" + index + suffix(round) + ".log");
+    if (const std::string last = last_line(log); !last.empty()) reporter.warn("slurm: cell " + index + ": " + last);
+    return make_error(kSubject, "cell " + index + " (job " + id + "_" + index +
+                                    (round == 0 ? "" : ", settling round " + std::to_string(round)) + ") " + what +
+                                    "; its log: " + log.string() + "; rerun with `" + name + " cell " +
+                                    job.work.string() + " " + index + "`, then `" + merge_command +
+                                    "` (the other cells go on)");
+  }
+
+  // Follows the array job `id` until every one of `cells` is done (its marker, or
+  // COMPLETED); a line whenever the counts change.
+  Result<void> follow_cells(const std::string& id, const std::vector<std::uint32_t>& cells, int round) const {
+    std::vector<bool> done_cell(cells.size(), false);  // sticky: a record may vanish after
+    std::map<std::uint32_t, Clock::time_point> lost_since;
+    std::string last_counts;
+    for (;;) {
+      Result<Queue> queue = this->queue(id);
+      if (!queue) return queue.error();
+      const Clock::time_point now = Clock::now();
+      std::size_t done = 0, running = 0, pending = 0;
+      for (std::size_t k = 0; k < cells.size(); ++k) {
+        const std::uint32_t cell = cells[k];
+        const std::string marker = "cell-" + std::to_string(cell) + suffix(round) + ".ok";
+        if (!done_cell[k] && file_exists(scripts / marker)) done_cell[k] = true;
+        const auto record = queue->tasks.find(cell);
+        Phase phase = done_cell[k]                   ? Phase::kDone
+                      : record != queue->tasks.end() ? phase_of(record->second.state)
+                                                     : Phase::kLost;
+        if (phase == Phase::kFailed) return cell_error(id, cell, round, record->second.state);
+        if (phase == Phase::kDone) done_cell[k] = true;
+        if (phase == Phase::kLost) {
+          if (now - lost_since.try_emplace(cell, now).first->second > kLostGrace)
+            return cell_error(id, cell, round, "left Slurm's queue without its marker slurm/" + marker);
+          phase = Phase::kPending;
+        } else {
+          lost_since.erase(cell);
+        }
+        done += phase == Phase::kDone;
+        running += phase == Phase::kRunning;
+        pending += phase == Phase::kPending;
+      }
+      reporter.report("cells on slurm", float(done) / float(cells.size()));
+      std::string counts = "slurm: job " + id + ": cells " + std::to_string(done) + " done, " +
+                           std::to_string(running) + " running, " + std::to_string(pending) + " pending";
+      if (counts != last_counts) reporter.info(counts);
+      last_counts = std::move(counts);
+      if (done == cells.size()) return {};
+      std::this_thread::sleep_for(poll);
+    }
+  }
+
+  // Follows the merge (job `id`) until it wrote its marker (or Slurm says COMPLETED)
+  // and OUTPUT exists.
+  Result<void> follow_merge(const std::string& id) const {
+    const auto merge_error = [&](const std::string& what) -> Error {
+      const fs::path log = logs / "merge.log";
+      if (const std::string last = last_line(log); !last.empty()) reporter.warn("slurm: merge: " + last);
+      return make_error(kSubject, "the merge (job " + id + ") " + what + "; its log: " + log.string() +
+                                      "; rerun with `" + merge_command + "`");
+    };
+    const Clock::time_point kNever = Clock::time_point::max();
+    Clock::time_point lost_since = kNever;
+    std::string last_state;
+    for (;;) {
+      Result<Queue> queue = this->queue(id);
+      if (!queue) return queue.error();
+      const Clock::time_point now = Clock::now();
+      const bool marked = file_exists(scripts / "merge.ok");
+      const Phase merge = marked ? Phase::kDone : queue->job ? phase_of(queue->job->state) : Phase::kLost;
+      if (merge == Phase::kDone && file_exists(job.output)) {
+        reporter.info("slurm: job " + id + ": merge done: " + job.output.string());
+        return {};
+      }
+      if (merge == Phase::kFailed) return merge_error(queue->job->state);
+      if (merge == Phase::kDone || merge == Phase::kLost) {  // no OUTPUT yet, or no record and no marker
+        if (lost_since == kNever) lost_since = now;
+        if (now - lost_since > kLostGrace)
+          return merge_error(merge == Phase::kDone ? "completed but " + job.output.string() + " does not exist"
+                                                   : "left Slurm's queue without its marker slurm/merge.ok");
+      } else {
+        lost_since = kNever;
+        const std::string state = merge == Phase::kRunning ? "running" : "pending";
+        if (state != last_state) reporter.info("slurm: job " + id + ": merge " + state);
+        last_state = state;
+      }
+      std::this_thread::sleep_for(poll);
+    }
+  }
+};
 
 }  // namespace
 
@@ -270,161 +416,65 @@ Result<void> run_slurm_pack(const SlurmPack& job_in, const Reporter& reporter) {
   if (!sbatch) return make_error(kSubject, "sbatch not found: is Slurm installed and on PATH?");
   const std::optional<fs::path> squeue = find_on_path("squeue");
   if (!squeue) return make_error(kSubject, "squeue not found: is Slurm installed and on PATH?");
-  const std::optional<fs::path> scancel = find_on_path("scancel");
-  if (!scancel) return make_error(kSubject, "scancel not found: is Slurm installed and on PATH?");
   if (!fs::is_directory(job.work)) return make_error(kSubject, job.work.string() + ": no such folder (the plan's)");
   if (job.work.string().find('\\') != std::string::npos)
     return make_error(kSubject, job.work.string() + ": a backslash in WORK turns off sbatch's %a in log names");
   if (::access(job.executable.c_str(), X_OK) != 0)
     return make_error(kSubject, job.executable.string() + ": not an executable");
 
+  Run run{job, reporter, *sbatch, *squeue, job.work / "slurm", job.work / "logs"};
+  run.poll = std::chrono::duration<double>(std::max(job.poll_seconds, 0.1));
   // A fresh WORK/slurm: markers of an earlier run must not count for this one.
-  const fs::path scripts = job.work / "slurm";
-  const fs::path logs = job.work / "logs";
   std::error_code ec;
-  fs::remove_all(scripts, ec);
-  fs::create_directories(scripts, ec);
-  if (!ec) fs::create_directories(logs, ec);
+  fs::remove_all(run.scripts, ec);
+  fs::create_directories(run.scripts, ec);
+  if (!ec) fs::create_directories(run.logs, ec);
   if (ec) return make_error(job.work.string(), "cannot make slurm/ and logs/ in it: " + ec.message());
-  if (Result<void> w = write_script(scripts / "cell.sh", kCellScript); !w) return w;
-  if (Result<void> w = write_script(scripts / "merge.sh", kMergeScript); !w) return w;
+  if (Result<void> w = write_script(run.scripts / "cell.sh", kCellScript); !w) return w;
+  if (Result<void> w = write_script(run.scripts / "merge.sh", kMergeScript); !w) return w;
 
-  const std::string exe = job.executable.string(), work = job.work.string(), out = job.output.string();
-  const std::string name = job.executable.filename().string();
-  std::string merge_command = name + " merge " + work + " -o " + out;
-  for (const std::string& a : job.merge_arguments) merge_command += " " + a;
-
-  // Ours after the user's options: sbatch takes the last of a repeated option.
+  const std::string work = job.work.string(), out = job.output.string();
+  run.name = job.executable.filename().string();
+  run.merge_command = run.name + " merge " + work + " -o " + out;
+  for (const std::string& a : job.merge_arguments) run.merge_command += " " + a;
   // Log names go through sbatch's file name patterns (%a: the array index), over
   // the whole path, even one given relative to --chdir: a '%' of WORK is written
   // "%%" (a backslash would turn the patterns off, so WORK has none).
-  std::string log_folder;
-  for (const char c : logs.string()) log_folder += c == '%' ? std::string("%%") : std::string(1, c);
-  const std::string cell_log = log_folder + "/cell-%a.log", merge_log = log_folder + "/merge.log";
-  std::vector<std::string> cell_arguments = job.sbatch_options;
-  cell_arguments.insert(cell_arguments.end(), {"--job-name=ictinus-cells", "--chdir=" + work, "--output=" + cell_log,
-                                               "--error=" + cell_log, "--array=0-" + std::to_string(job.cells - 1),
-                                               (scripts / "cell.sh").string(), exe, "cell", work});
-  Result<std::string> cells_id = submit(*sbatch, "cells", cell_arguments);
-  if (!cells_id) return cells_id.error();
+  for (const char c : run.logs.string()) run.log_folder += c == '%' ? std::string("%%") : std::string(1, c);
 
+  std::vector<std::uint32_t> cells(job.cells);
+  for (std::uint32_t i = 0; i < job.cells; ++i) cells[i] = i;
+  Result<std::string> cells_id = run.submit_cells(cells, 0);
+  if (!cells_id) return cells_id.error();
+  reporter.info("slurm: cells submitted as job " + *cells_id + " (" + std::to_string(job.cells) + " tasks); logs in " +
+                run.logs.string() + "; cancel with `scancel " + *cells_id + "`");
+  if (Result<void> built = run.follow_cells(*cells_id, cells, 0); !built) return built;
+
+  // The seams settled here, between array jobs (settling only reads the cells'
+  // reports): the cells each round lists are built again by the cluster, not one
+  // after another by the merge's job (which then finds nothing left to settle).
+  for (int round = 1; job.settle; ++round) {
+    Result<std::vector<std::uint32_t>> rebuild = job.settle();
+    if (!rebuild) return rebuild.error();
+    if (rebuild->empty()) break;
+    Result<std::string> id = run.submit_cells(*rebuild, round);
+    if (!id) return id.error();
+    reporter.info("slurm: settling round " + std::to_string(round) + ": " + std::to_string(rebuild->size()) +
+                  " cells built again as job " + *id + "; cancel with `scancel " + *id + "`");
+    if (Result<void> built = run.follow_cells(*id, *rebuild, round); !built) return built;
+  }
+
+  // Ours after the user's options: sbatch takes the last of a repeated option.
+  const std::string merge_log = run.log_folder + "/merge.log";
   std::vector<std::string> merge_arguments = job.sbatch_options;
-  merge_arguments.insert(merge_arguments.end(),
-                         {"--job-name=ictinus-merge", "--chdir=" + work, "--output=" + merge_log,
-                          "--error=" + merge_log, "--dependency=afterok:" + *cells_id, "--kill-on-invalid-dep=yes",
-                          (scripts / "merge.sh").string(), exe, "merge", work, "-o", out});
+  merge_arguments.insert(merge_arguments.end(), {"--job-name=ictinus-merge", "--chdir=" + work, "--output=" + merge_log,
+                                                 "--error=" + merge_log, (run.scripts / "merge.sh").string(),
+                                                 job.executable.string(), "merge", work, "-o", out});
   merge_arguments.insert(merge_arguments.end(), job.merge_arguments.begin(), job.merge_arguments.end());
   Result<std::string> merge_id = submit(*sbatch, "merge", merge_arguments);
-  if (!merge_id) {
-    (void)run({scancel->string(), *cells_id});
-    return Error{merge_id.error().message + "; the cells' job " + *cells_id + " is cancelled"};
-  }
-  reporter.info("slurm: cells submitted as job " + *cells_id + " (" + std::to_string(job.cells) +
-                " tasks), the merge as job " + *merge_id + "; logs in " + logs.string() + "; cancel with `scancel " +
-                *cells_id + " " + *merge_id + "`");
-
-  const auto cancel_merge = [&] { (void)run({scancel->string(), *merge_id}); };
-  const auto cell_error = [&](std::uint32_t i, const std::string& what) -> Error {
-    const std::string index = std::to_string(i);
-    const fs::path log = logs / ("cell-" + index + ".log");
-    if (const std::string last = last_line(log); !last.empty()) reporter.warn("slurm: cell " + index + ": " + last);
-    cancel_merge();
-    return make_error(kSubject, "cell " + index + " (job " + *cells_id + "_" + index + ") " + what +
-                                    "; its log: " + log.string() + "; rerun with `" + name + " cell " + work + " " +
-                                    index + "`, then `" + merge_command + "` (merge job " + *merge_id +
-                                    " cancelled; the other cells go on)");
-  };
-  const auto merge_error = [&](const std::string& what) -> Error {
-    const fs::path log = logs / "merge.log";
-    if (const std::string last = last_line(log); !last.empty()) reporter.warn("slurm: merge: " + last);
-    return make_error(kSubject, "the merge (job " + *merge_id + ") " + what + "; its log: " + log.string() +
-                                    "; rerun with `" + merge_command + "`");
-  };
-
-  const std::chrono::duration<double> poll(std::max(job.poll_seconds, 0.1));
-  std::vector<bool> cell_done(job.cells, false);  // sticky: a record may vanish after
-  std::map<std::uint32_t, Clock::time_point> cell_lost_since;
-  // Since when the merge has been lost, or squeue failing; kNever while not.
-  const Clock::time_point kNever = Clock::time_point::max();
-  Clock::time_point merge_lost_since = kNever, squeue_failing_since = kNever;
-  std::string last_counts, last_merge;
-  for (;;) {
-    Result<Queue> queue = read_queue(*squeue, *cells_id, *merge_id);
-    const Clock::time_point now = Clock::now();
-    if (!queue) {
-      // A controller that restarts or is busy answers nothing for a while.
-      if (squeue_failing_since == kNever) {
-        squeue_failing_since = now;
-        reporter.warn("slurm: " + queue.error().message + "; retrying");
-      } else if (now - squeue_failing_since > kSqueueGrace) {
-        return queue.error();
-      }
-      std::this_thread::sleep_for(poll);
-      continue;
-    }
-    squeue_failing_since = kNever;
-
-    std::uint32_t done = 0, running = 0, pending = 0;
-    for (std::uint32_t i = 0; i < job.cells; ++i) {
-      if (!cell_done[i] && file_exists(scripts / ("cell-" + std::to_string(i) + ".ok"))) cell_done[i] = true;
-      const auto record = queue->cells.find(i);
-      Phase phase = cell_done[i]                   ? Phase::kDone
-                    : record != queue->cells.end() ? phase_of(record->second.state)
-                                                   : Phase::kLost;
-      if (phase == Phase::kFailed) return cell_error(i, record->second.state);
-      if (phase == Phase::kDone) cell_done[i] = true;
-      if (phase == Phase::kLost) {
-        const Clock::time_point since = cell_lost_since.try_emplace(i, now).first->second;
-        if (now - since > kLostGrace)
-          return cell_error(i, "left Slurm's queue without its marker slurm/cell-" + std::to_string(i) + ".ok");
-        phase = Phase::kPending;
-      } else {
-        cell_lost_since.erase(i);
-      }
-      done += phase == Phase::kDone;
-      running += phase == Phase::kRunning;
-      pending += phase == Phase::kPending;
-    }
-    reporter.report("cells on slurm", float(done) / float(job.cells));
-    std::string counts = "slurm: job " + *cells_id + ": cells " + std::to_string(done) + " done, " +
-                         std::to_string(running) + " running, " + std::to_string(pending) + " pending";
-    if (counts != last_counts) reporter.info(counts);
-    last_counts = std::move(counts);
-
-    // The merge: done when it wrote its marker (or Slurm says COMPLETED) and OUTPUT exists.
-    const bool marked = file_exists(scripts / "merge.ok");
-    const Phase merge = marked ? Phase::kDone : queue->merge ? phase_of(queue->merge->state) : Phase::kLost;
-    if (merge == Phase::kDone && file_exists(job.output)) {
-      reporter.info("slurm: job " + *merge_id + ": merge done: " + out);
-      return {};
-    }
-    // A merge cancelled for its dependency (--kill-on-invalid-dep), or waiting on one
-    // that can never be met, comes from a cell that failed and that Slurm has since
-    // forgotten: name that cell.
-    const bool never_runs = merge == Phase::kPending && queue->merge->reason == "DependencyNeverSatisfied";
-    if (merge == Phase::kFailed || never_runs) {
-      if (never_runs) cancel_merge();
-      if (!cell_lost_since.empty())
-        return cell_error(cell_lost_since.begin()->first, "left Slurm's queue unfinished, so the merge never ran");
-      return merge_error(never_runs
-                             ? "never ran (its dependency on job " + *cells_id + " can never be satisfied): cancelled"
-                             : queue->merge->state);
-    }
-    if (merge == Phase::kDone || merge == Phase::kLost) {  // no OUTPUT yet, or no record and no marker
-      if (merge_lost_since == kNever) merge_lost_since = now;
-      if (now - merge_lost_since > kLostGrace)
-        return merge_error(merge == Phase::kDone ? "completed but " + out + " does not exist"
-                                                 : "left Slurm's queue without its marker slurm/merge.ok");
-    } else {
-      merge_lost_since = kNever;
-    }
-    if (done == job.cells) {
-      const std::string state = merge == Phase::kRunning ? "running" : "pending";
-      if (state != last_merge) reporter.info("slurm: job " + *merge_id + ": merge " + state);
-      last_merge = state;
-    }
-    std::this_thread::sleep_for(poll);
-  }
+  if (!merge_id) return merge_id.error();
+  reporter.info("slurm: merge submitted as job " + *merge_id + "; cancel with `scancel " + *merge_id + "`");
+  return run.follow_merge(*merge_id);
 }
 
 }  // namespace ictinus::pack_tool
