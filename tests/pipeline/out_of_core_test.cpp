@@ -580,7 +580,7 @@ TEST_F(OutOfCoreTest, AoTexturesInCellsSeeTheOccludersAcrossTheCuts) {
   in_core.textures = true;
   in_core.texture_package = false;
   in_core.material = pb_texture::MaterialSource::kMarble;
-  in_core.charts.texture.texel_budget = 1 << 18;
+  in_core.charts.texture.texel_budget = 1 << 16;
   in_core.ao_texture_rays = 64;
   in_core.bent_normals.max_distance = 0.5f;
   auto reference = pack_scene(dir_ / "scene.ply", dir_ / "in_core.ipb", in_core);
