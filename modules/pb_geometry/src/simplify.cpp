@@ -319,7 +319,7 @@ struct DecimationState {
   std::vector<std::uint32_t> collapsed_into;     // this level: u -> v of each collapse
   VertexHeap heap;                               // this pass's vertices that may collapse, by key
   std::vector<std::uint32_t> best;               // per vertex: the option its key was costed for
-  std::vector<VertexKind> kind;                  // per vertex: its kind when last analysed
+  std::vector<VertexKind> kind;                  // per vertex: its kind when last analysed, or Fixed: unknown
   std::vector<std::uint8_t> changed;             // per vertex: popped, or its ring changed, this level
   bool boundary_phase = false;                   // only boundary and border vertices may collapse
   std::vector<ScheduledCollapse> scheduled;      // by level (BuildOptions::scheduled_collapses)
@@ -366,9 +366,10 @@ bool is_neighbour(const Ring& r, std::uint32_t w) {
 //   ClusterBoundary  on the boundary of exactly two clusters: only along it;
 //   MeshBorder       on the mesh border inside one cluster: only along the border;
 //   Fixed            anything else ("corners"), pinned vertices: never.
-// A vertex found Interior earlier in the level (s.kind) still is (see
-// interior_cheapest): its fan is closed and in one cluster, so its neighbours are
-// the faces' next vertices and the search for the faces across its edges is skipped.
+// A vertex known Interior (s.kind: from the setup or any analysis since) still is
+// (see interior_cheapest; scheduled_collapse forgets the kinds it may change): its
+// fan is closed and in one cluster, so its neighbours are the faces' next vertices
+// and the search for the faces across its edges is skipped.
 void analyse_vertex(const DecimationState& s, std::uint32_t u, Ring& r) {
   r.fan.clear();
   r.neighbours.clear();
@@ -775,6 +776,10 @@ bool scheduled_collapse(DecimationState& s, std::uint32_t u, std::uint32_t v) {
     return false;
   }
   collapse(s, u, r, e);
+  // v took u's faces, whatever their clusters and border edges, and u's neighbours'
+  // fans changed: what they are is learnt afresh (see analyse_vertex).
+  s.kind[v] = VertexKind::Fixed;
+  for (const std::uint32_t w : r.neighbours) s.kind[w] = VertexKind::Fixed;
   return true;
 }
 
@@ -1097,6 +1102,16 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
   s.locked.assign(vertices, 0);
   for (std::uint32_t v : locked)
     if (v < vertices) s.pinned[v] = s.locked[v] = 1;
+  // The Interior vertices, known here at little cost (not pinned, no border edge,
+  // one cluster), so that the first level's look skips their search for the faces
+  // across their edges (analyse_vertex).
+  for (std::uint32_t v = 0; v < vertices; ++v) {
+    const std::span<const std::uint32_t> faces = s.faces.of(v);
+    if (faces.empty() || s.pinned[v] || border_next[v] != kNone || border_prev[v] != kNone) continue;
+    const std::uint32_t cluster = cluster_of(s, faces.front());
+    if (std::all_of(faces.begin(), faces.end(), [&](std::uint32_t t) { return cluster_of(s, t) == cluster; }))
+      s.kind[v] = VertexKind::Interior;
+  }
   s.scheduled.assign(scheduled.begin(), scheduled.end());
   std::stable_sort(s.scheduled.begin(), s.scheduled.end(),
                    [](const ScheduledCollapse& a, const ScheduledCollapse& b) { return a.level < b.level; });
@@ -1193,9 +1208,6 @@ Level Simplifier::current_level() const {
 std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, int level, int level_count) {
   DecimationState& s = impl_->state;
   const std::size_t vertices = s.collapsed_into.size();
-  // Kinds are learnt afresh by this level's look at every vertex below (a scheduled
-  // collapse may give an Interior vertex another cluster or a border edge).
-  std::fill(s.kind.begin(), s.kind.end(), VertexKind::Fixed);
 
   // This level's scheduled collapses first, in the order given: both sides of a
   // seam start the level from the same seam.
