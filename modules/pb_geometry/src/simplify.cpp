@@ -286,8 +286,8 @@ class VertexHeap {
     }
     place(i, e);
   }
-  // Four children per node, side by side in a cache line: half the levels of a
-  // binary heap, each one memory access.
+  // Four children per node, side by side (32 bytes): half the levels of a
+  // binary heap, each about one memory access.
   static constexpr std::uint32_t kArity = 4;
   std::vector<std::uint64_t> heap_;
   std::vector<std::uint32_t> slot_;  // per vertex: its index in heap_, or kNone
