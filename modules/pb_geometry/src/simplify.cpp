@@ -666,22 +666,30 @@ bool collapse_options(DecimationState& s, std::uint32_t u, bool check_targets = 
   return true;
 }
 
-// collapse_options' cheapest option of u, from u's faces alone, for a vertex last
+// The cheapest of u's options (cost_order), from u's faces alone, for a vertex last
 // analysed Interior: collapses around a vertex never give it a second cluster or a
 // border edge (the link condition keeps its fan closed), so it still is; its options
-// are its neighbours, the faces' next vertices. The same (cost, vertex) minimum.
+// are its neighbours, the faces' next vertices. The same (cost, vertex) minimum as
+// collapse_options'.
+std::uint64_t interior_cheapest_order(const DecimationState& s, std::uint32_t u) {
+  const Quadric q = s.quadrics[u];
+  std::uint64_t cheapest = std::numeric_limits<std::uint64_t>::max();
+  for (const std::uint32_t t : s.faces.of(u)) {
+    const std::uint32_t* i = &s.indices[4 * t];
+    const std::uint32_t next = i[kNext[corner_of(i, u)]];
+    cheapest = std::min(cheapest, cost_order(collapse_cost(s, q, next), next));
+  }
+  return cheapest;
+}
+
+// collapse_options' cheapest option of u (error, to), for a vertex last analysed
+// Interior, with its rules: not in the boundary phase, its cluster above its quota.
 bool interior_cheapest(const DecimationState& s, std::uint32_t u, float& error, std::uint32_t& to) {
   const std::span<const std::uint32_t> faces = s.faces.of(u);
   if (s.boundary_phase || faces.empty()) return false;
   const std::uint32_t cluster = cluster_of(s, faces.front());
   if (s.cluster_vertices[cluster] <= s.cluster_target[cluster]) return false;
-  const Quadric q = s.quadrics[u];
-  std::uint64_t cheapest = std::numeric_limits<std::uint64_t>::max();
-  for (const std::uint32_t t : faces) {
-    const std::uint32_t* i = &s.indices[4 * t];
-    const std::uint32_t next = i[kNext[corner_of(i, u)]];
-    cheapest = std::min(cheapest, cost_order(collapse_cost(s, q, next), next));
-  }
+  const std::uint64_t cheapest = interior_cheapest_order(s, u);
   error = cost_of(cheapest);
   to = vertex_of(cheapest);
   return true;
@@ -1232,6 +1240,15 @@ std::vector<std::uint32_t> Simplifier::simplify_level(const Reporter& reporter, 
   for (std::uint32_t v = 0; v < vertices; ++v) {
     if (s.faces.count(v) == 0) continue;
     live.push_back(v);
+    if (s.kind[v] == VertexKind::Interior) {
+      // Without its fan (see interior_cheapest_order): one cluster, off the border,
+      // not locked (it would be pinned).
+      const std::uint64_t cheapest = interior_cheapest_order(s, v);
+      later_key.push_back(cost_of(cheapest));
+      later_best.push_back(vertex_of(cheapest));
+      ++s.cluster_vertices[cluster_of(s, s.faces.of(v).front())];
+      continue;
+    }
     const bool can = collapse_options(s, v, /*check_targets=*/false);
     later_key.push_back(can ? cost_of(s.options.front()) : std::numeric_limits<float>::infinity());
     later_best.push_back(can ? vertex_of(s.options.front()) : kNone);
