@@ -12,7 +12,7 @@
 // The representation follows meshoptimizer's simplifier (src/simplifier.cpp): flat
 // index buffer, per-vertex lists of incident triangles in one flat pool, no
 // half-edge structure. One level is a greedy sequence of half-edge collapses u -> v
-// taken cheapest first from a binary heap keyed by vertex:
+// taken cheapest first from a heap keyed by vertex (one entry per vertex):
 //   cost        Garland & Heckbert 1997 quadric error of the half-edge collapse
 //               (v stays where it is: "subset placement", §4), quadrics
 //               accumulated over all levels;
@@ -824,7 +824,7 @@ std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, s
     if (!heap.empty()) prefetch_vertex(s, heap.top());  // most likely the next pop
     s.changed[c.u] = 1;
     // u may no longer collapse at all: a cluster of its first face at its quota (a
-    // third of the pops, late in a pass) is seen before u's fan is read.
+    // quarter of the pops, late in a pass) is seen before u's fan is read.
     if (const std::uint32_t cluster = cluster_of(s, s.faces.of(c.u).front());
         s.cluster_vertices[cluster] <= s.cluster_target[cluster] || !collapse_options(s, c.u))
       continue;
