@@ -91,6 +91,52 @@ TEST(PbChartUvs, PinnedVerticesSurviveEveryLod) {
   EXPECT_EQ(missing, 0u);
 }
 
+// A scheduled collapse (an out-of-core seam's) of a chart corner: made where the
+// corner is the tip of one triangle (an ear on the border, which goes with it),
+// refused where it has more (moving it would bend the chart's outline). A 20x20
+// grid in one chart with an ear below its bottom border, both the ear's tip and a
+// bottom vertex of two triangles pinned corners, the bottom row locked.
+TEST(PbChartUvs, AScheduledCollapseMovesACornerOnlyWhenItIsTheTipOfOneTriangle) {
+  Mesh mesh = testing_meshes::uv_grid(20);
+  const std::uint32_t a = 10, b = 11, ear = std::uint32_t(mesh.vertex_count()), corner = 5;
+  mesh.positions.push_back({0.525f, -0.05f, 0.0f});
+  mesh.uvs.push_back({0.525f, 0.0f});
+  mesh.normals.push_back({0.0f, 0.0f, 1.0f});
+  mesh.indices.insert(mesh.indices.end(), {b, a, ear});  // across the border edge a -> b
+  std::vector<std::uint32_t> locked{ear};
+  for (std::uint32_t x = 0; x <= 20; ++x) locked.push_back(x);
+  const std::vector<ScheduledCollapse> scheduled{{ear, a, 0}, {corner, corner - 1, 0}};
+  BuildOptions options;
+  options.locked_vertices = locked;
+  options.scheduled_collapses = scheduled;
+  options.chart_uvs = [&](const Mesh& m, std::span<const std::uint32_t> triangle_cluster,
+                          std::uint32_t cluster_count) -> Result<ChartUvs> {
+    ChartUvs out;
+    out.triangle_chart.assign(triangle_cluster.begin(), triangle_cluster.end());
+    out.chart_count = cluster_count;
+    for (std::uint32_t v : m.indices) out.corner_uvs.push_back(vec2(m.positions[v]));
+    out.pinned = {0, corner, 20, ear, 440, 420};
+    return out;
+  };
+  BuildReport report;
+  auto pm = build_progressive_mesh(mesh, options, {}, &report);
+  ASSERT_TRUE(pm.ok()) << pm.error().message;
+  EXPECT_EQ(report.refused_collapses, std::vector<std::uint32_t>{corner});
+  auto has = [&](const ClusterLod& lod, const vec3& p) {
+    for (const PbVertex& v : lod.fine)
+      if (v.position == p) return true;
+    return false;
+  };
+  for (const Cluster& c : pm->clusters) {
+    EXPECT_FALSE(has(c.lods[1], mesh.positions[ear])) << "the ear's tip is still there at LOD 1";
+    for (const ClusterLod& lod : c.lods) EXPECT_TRUE(has(lod, mesh.positions[corner])) << "the corner collapsed";
+    // At LOD 0 the tip morphs to where it collapses, a.
+    const ClusterLod& lod0 = c.lods[0];
+    for (std::size_t i = 0; i < lod0.fine.size(); ++i)
+      if (lod0.fine[i].position == mesh.positions[ear]) EXPECT_EQ(lod0.coarse[i].position, mesh.positions[a]);
+  }
+}
+
 TEST(PbChartUvs, ProviderErrorsAndBadAnswersAreOneClearError) {
   const Mesh grid = testing_meshes::uv_grid(20);
   BuildOptions options;

@@ -177,6 +177,42 @@ TEST(PbTextureCharts, TutteEmbeddingIsTheNeighbourAverageOnAConvexOutline) {
   for (std::uint32_t v : chart.boundary) EXPECT_LT(distance_to_outline(chart.uv_of(v), polygon), 1e-5f);
 }
 
+// ChartOptions::avoid_corners: on a grid in one chart (every corner one the chart
+// places freely), the corners leave the listed vertices, the side of the grid
+// from x = 0.25 to x = 0.75 along y = 0, where some are without the list; the
+// outline stays convex, no UV flips, and every boundary vertex lies on it.
+TEST(PbTextureCharts, CornersKeepOffTheVerticesToAvoid) {
+  const Mesh grid = pb_geometry::testing_meshes::uv_grid(24);
+  const std::vector<std::uint32_t> one_cluster(grid.triangle_count(), 0);
+  std::vector<std::uint32_t> side;  // (x, 0) for x in 6..18 of 0..24
+  for (std::uint32_t x = 6; x <= 18; ++x) side.push_back(x);
+  auto corners_on_side = [&](const Chart& chart) {
+    std::size_t on = 0;
+    for (std::uint32_t v : chart.corners) on += std::binary_search(side.begin(), side.end(), v);
+    return on;
+  };
+  ChartOptions options;
+  auto free = build_charts(grid, one_cluster, 1, options);
+  ASSERT_TRUE(free.ok()) << free.error().message;
+  ASSERT_EQ(free->charts.size(), 1u);
+  ASSERT_GT(corners_on_side(free->charts[0]), 0u) << "no corner on the side to begin with: pick another side";
+
+  options.avoid_corners = side;
+  auto avoiding = build_charts(grid, one_cluster, 1, options);
+  ASSERT_TRUE(avoiding.ok()) << avoiding.error().message;
+  ASSERT_EQ(avoiding->charts.size(), 1u);
+  const Chart& chart = avoiding->charts[0];
+  EXPECT_EQ(corners_on_side(chart), 0u);
+  EXPECT_GE(chart.corners.size(), 4u);
+  EXPECT_EQ(flipped_uv_triangles(grid, *avoiding), 0u);
+  const std::vector<vec2> polygon = outline(chart);
+  for (std::size_t i = 0; i < polygon.size(); ++i) {
+    const vec2 a = polygon[i], b = polygon[(i + 1) % polygon.size()], c = polygon[(i + 2) % polygon.size()];
+    EXPECT_GT((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x), 0.0f) << "corner " << i;
+  }
+  for (std::uint32_t v : chart.boundary) EXPECT_LT(distance_to_outline(chart.uv_of(v), polygon), 1e-5f);
+}
+
 // An open tube (an annulus) is not a disk: it must become several charts, each a
 // topological disk (V - E + F = 1), with no flipped triangle.
 TEST(PbTextureCharts, NonDiskClusterIsSplitIntoDisks) {

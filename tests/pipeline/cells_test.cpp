@@ -138,17 +138,17 @@ TEST_F(Cells, SettleCellsListsTheCellsTheMergeWouldBuildAgain) {
     auto settled = settle_cells(work);
     ASSERT_TRUE(settled) << settled.error().message;
     if (settled->rebuild.empty()) {
-      EXPECT_EQ(settled->cancelled, 0u);
+      EXPECT_EQ(settled->fixed, 0u);
       exceptions = settled->exceptions;
       break;
     }
-    EXPECT_GT(settled->cancelled, 0u);
+    EXPECT_GT(settled->fixed, 0u);
     EXPECT_TRUE(std::is_sorted(settled->rebuild.begin(), settled->rebuild.end()));
-    // Asked again before the cells are built: the same cells, nothing more cancelled.
+    // Asked again before the cells are built: the same cells, nothing more fixed.
     auto again = settle_cells(work);
     ASSERT_TRUE(again) << again.error().message;
     EXPECT_EQ(again->rebuild, settled->rebuild);
-    EXPECT_EQ(again->cancelled, 0u);
+    EXPECT_EQ(again->fixed, 0u);
     for (std::uint32_t c : settled->rebuild) {
       ASSERT_TRUE(build_cell(work, c, 1));
       rebuilt.insert(c);

@@ -11,7 +11,10 @@
 // seams that simplify (scheduled seam collapses), the format unchanged. All four again
 // when the simplifier re-costed each collapse's neighbourhood at once (exact heap keys
 // instead of stale lower bounds found out on pop), which takes a few different
-// collapses; the format unchanged. A change that means to change the format bumps
+// collapses; the format unchanged. The out-of-core one again for cuts without ears
+// (the plan moves a triangle whose tip is its cell's only use of that vertex across
+// the cut) and seams scheduled again where a cell refused a collapse, the format
+// unchanged. A change that means to change the format bumps
 // kPackageVersion and these values together.
 #define XXH_INLINE_ALL
 #include <xxhash.h>
@@ -77,5 +80,5 @@ TEST(GoldenPackage, GeneratedParthenonIsByteIdentical) {
       << slurp(dir / "scene.log");
   const std::string ply = (dir / "scene/parthenon.ply").string();
   expect_pack(dir, ply, "parthenon", "--textures --cluster-triangles 1024", "9c657aca6ca4d524");
-  expect_pack(dir, ply, "parthenon_out_of_core", "--max-memory 64 --cluster-triangles 1024", "671f84bada75d184");
+  expect_pack(dir, ply, "parthenon_out_of_core", "--max-memory 64 --cluster-triangles 1024", "f719bac6fbc3d3c3");
 }

@@ -204,6 +204,50 @@ TEST_F(OutOfCoreTest, SeveralBlocksMatchInCoreAtLodZeroAndStayWatertight) {
   EXPECT_GT(double(kept_coarsest), 3.0 * double(coarsest));
 }
 
+// The plan's cuts have no ears: a cut along the centroid grid is jagged, many a
+// triangle with two edges on it and a tip its cell uses for nothing else (a chart
+// corner in a textured cell, a cut vertex the seam must carry). The plan moves such
+// a triangle into the cell of the tip's other triangles. In the package (clusters
+// in cell order), no cut vertex is the tip of a cell's only triangle at it where
+// the other cell has the rest.
+TEST_F(OutOfCoreTest, CutsHaveNoEars) {
+  // A grid of 81 x 81 quads in two cells: the cut at x = 0.5 runs through the
+  // middle of a column of quads, where each row's vertex left of it has one
+  // triangle right of it (centroids at 1/3 and 2/3 of a quad across).
+  const Mesh mesh = pb_geometry::testing_meshes::uv_grid(81);
+  ASSERT_TRUE(save_mesh(dir_ / "grid.ply", mesh));
+  OutOfCoreOptions options = options_for(mesh.triangle_count(), 2);
+  options.cell_triangles += options.cell_triangles / 10;  // room for the moves (two cells still)
+  auto report = pack_out_of_core(dir_ / "grid.ply", dir_ / "ooc.ipb", options);
+  ASSERT_TRUE(report) << report.error().message;
+  EXPECT_EQ(report->plan.cells, 2u);
+  auto package = Package::open(dir_ / "ooc.ipb");
+  ASSERT_TRUE(package) << package.error().message;
+  auto all = pipeline::read_mesh(*package);
+  ASSERT_TRUE(all) << all.error().message;
+  std::map<PositionBits, std::map<std::uint32_t, int>> uses;  // per position: triangles per cell
+  std::size_t cluster = 0;
+  for (std::uint32_t cell = 0; cell < report->cells.size(); ++cell)
+    for (std::size_t k = 0; k < report->cells[cell].clusters; ++k, ++cluster) {
+      const pb_geometry::ClusterLod& l = all->clusters[cluster].lods[0];
+      for (std::uint32_t i : l.indices) ++uses[bits(l.fine[i].position)][cell];
+    }
+  ASSERT_EQ(cluster, all->clusters.size());
+  // Away from the mesh border (where the second round's moves can leave one).
+  std::size_t cut = 0, ears = 0;
+  for (const auto& [p, cells] : uses) {
+    cut += cells.size() > 1;
+    const float y = std::bit_cast<float>(p[1]);
+    if (cells.size() != 2 || y == 0.0f || y == 1.0f) continue;
+    const int a = cells.begin()->second, b = cells.rbegin()->second;
+    ears += (a == 1 && b >= 2) || (b == 1 && a >= 2);
+  }
+  std::printf("%zu cut vertices, %zu ears moved, %zu left\n", cut, report->plan.moved_ears, ears);
+  EXPECT_EQ(cut, report->plan.cut_vertices);
+  EXPECT_GE(report->plan.moved_ears, 80u) << "one per row of quads, the bottom one's and the top one's aside";
+  EXPECT_EQ(ears, 0u);
+}
+
 // Textured out of core: each cell charts and bakes its clusters (marble over the
 // whole scan's box), the merge builds the CBH atlas of the coarsest textures; the
 // package has a texture for every cluster and stays watertight at every LOD.

@@ -161,7 +161,8 @@ nlohmann::json out_of_core_json(const pipeline::OutOfCoreReport& r) {
   json["input"]["removed_degenerate"] = r.plan.removed_degenerate;
   json["repaired"] = repaired_json(r.repaired);
   json["seams"] = {{"scheduled_collapses", r.plan.seam_collapses},
-                   {"cancelled_collapses", r.seam_exceptions},
+                   {"moved_ears", r.plan.moved_ears},
+                   {"fixed_vertices", r.seam_exceptions},
                    {"settling_rounds", r.seam_rounds}};
   json["cluster_count"] = r.clusters;
   json["lod_triangles"] = r.lod_triangles;
@@ -325,7 +326,8 @@ int cell_main(int argc, char** argv) {
 int settle_main(int argc, char** argv) {
   CLI::App app{
       "Between steps 2 and 3 of the out-of-core pack, to build the cells again on a farm rather than in the merge: "
-      "one round of settling the seams (collapses made on one side of a seam only are cancelled). Prints the cells "
+      "one round of settling the seams (a seam vertex whose collapse a cell refused is fixed, and its seam scheduled "
+      "again without it). Prints the cells "
       "to build again on one line (empty once settled): run `ictinus-pack cell WORK I` for each, then settle again "
       "until it prints none. The merge settles whatever is left, one cell after another.",
       "ictinus-pack settle"};
@@ -337,10 +339,10 @@ int settle_main(int argc, char** argv) {
   std::string cells;
   for (std::uint32_t c : settled->rebuild) cells += (cells.empty() ? "" : " ") + std::to_string(c);
   if (cells.empty())
-    std::fprintf(stderr, "%s: seams settled (%zu collapses cancelled)\n", work.c_str(), settled->exceptions);
+    std::fprintf(stderr, "%s: seams settled (%zu seam vertices fixed)\n", work.c_str(), settled->exceptions);
   else
-    std::fprintf(stderr, "%s: %zu seam collapses cancelled, %zu cells to build again, then settle again\n",
-                 work.c_str(), settled->cancelled, settled->rebuild.size());
+    std::fprintf(stderr, "%s: %zu seam vertices fixed, %zu cells to build again, then settle again\n", work.c_str(),
+                 settled->fixed, settled->rebuild.size());
   std::printf("%s\n", cells.c_str());  // for scripts: the cells to build again
   return 0;
 }

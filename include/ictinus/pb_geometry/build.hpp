@@ -67,8 +67,9 @@ struct BuildOptions {
   std::span<const std::uint32_t> locked_vertices;
   // Optional, of locked vertices: each collapses into its neighbour at its level,
   // before any other collapse of that step, wherever the topology allows (a
-  // collapse that would break the mesh or leave a cluster without the vertex's
-  // parent is refused and listed, BuildReport::refused_collapses); the normal and
+  // collapse that would break the mesh, leave a cluster without the vertex's
+  // parent, or move a chart corner (ChartUvs::pinned) that is more than the tip of
+  // one triangle is refused and listed, BuildReport::refused_collapses); the normal and
   // error tests are not applied, since the other side of the seam makes the same
   // collapse without seeing this one.
   std::span<const ScheduledCollapse> scheduled_collapses;

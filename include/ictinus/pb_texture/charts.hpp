@@ -101,6 +101,14 @@ struct ChartOptions {
   // texels are kept apart down to the coarsest mip).
   bool several_charts_per_cluster = false;
   TextureLayout texture;
+  // Vertices that should not be outline corners (a corner never collapses): the
+  // corners a chart is free to place (its four square-like ones, one inside each
+  // arc a chord spans, the third of a two-cornered outline) go to the nearest
+  // boundary vertex not listed, within an eighth of the loop, or half the arc.
+  // Corners where the neighbour across the boundary changes stay where they are.
+  // An out-of-core build lists its cut vertices, which collapse along their
+  // seams as both cells schedule it.
+  std::vector<std::uint32_t> avoid_corners;
   int threads = 0;         // charts in parallel; 0: std::thread::hardware_concurrency
   std::uint32_t seed = 1;  // of the random search directions (results are deterministic for a seed)
 };

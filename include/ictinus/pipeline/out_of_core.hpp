@@ -117,6 +117,7 @@ struct PlanReport {
   std::size_t cell_triangles = 0;      // the target per cell
   std::size_t largest_cell = 0;        // triangles in the largest cell
   std::size_t cut_vertices = 0;        // vertices used by more than one cell
+  std::size_t moved_ears = 0;          // triangles moved across a cut, off its jagged edge
   std::size_t seam_collapses = 0;      // cut vertices the schedule lets collapse along their seam
   std::size_t halo_triangles = 0;      // with AO: the cells' halos, summed (a triangle is in each halo it reaches)
   std::size_t largest_halo = 0;        // with AO: triangles in the largest halo
@@ -133,10 +134,13 @@ struct CellReport {
   std::size_t locked_vertices = 0;  // the cut, after the repair's copies
   std::size_t seam_collapses = 0;   // of them, collapsed along their seam as scheduled
   std::size_t halo_triangles = 0;   // with AO: the other cells' triangles its rays were cast against too
-  // Scheduled, but the topology in this cell did not allow it: the plan's vertex ids.
-  // A collapse one side of a seam refused and the other made is cancelled on both
-  // (settle_cells) and the cell that made it built again.
+  // Scheduled, but the topology in this cell did not allow it: the plan's vertex ids,
+  // sorted. Settling fixes them on their seams (settle_cells).
   std::vector<std::uint32_t> refused;
+  // Cut vertices on a corner of the cell's texture charts, which never collapse in
+  // it whatever the schedule (sorted plan ids): fixed too where their seam is
+  // scheduled again, so that the next schedule does not ask it.
+  std::vector<std::uint32_t> pinned;
   ManifoldRepair repaired;
   std::size_t clusters = 0;
   std::vector<std::size_t> lod_triangles;  // per LOD, over the cell's clusters
@@ -154,8 +158,8 @@ struct OutOfCoreReport {
   std::uint64_t max_memory_bytes = 0;
   std::vector<CellReport> cells;  // in cell order
   ManifoldRepair repaired;        // over all cells (one warning says it)
-  // Seam collapses cancelled on both sides because one side could not make them,
-  // and the rounds of rebuilt cells that took (merge_cells).
+  // Seam vertices fixed because a cell could not collapse them as scheduled, and
+  // the rounds of rebuilt cells that took (merge_cells).
   std::size_t seam_exceptions = 0;
   int seam_rounds = 0;
   // The merged build, as the in-core pack reports it: per cluster its radius and per
@@ -217,24 +221,25 @@ Result<CellReport> build_cell(const std::filesystem::path& work, std::uint32_t c
 
 // What one round of settle_cells() did.
 struct SettleReport {
-  // The cells to build again (build_cell) before the next round, ascending: those
-  // that made a collapse this round cancelled, or that an earlier round left to be
-  // built again and are not yet. Empty: the seams are settled.
+  // The cells to build again (build_cell) before the next round, ascending: both
+  // cells of every seam scheduled again this round, or those an earlier round left
+  // to be built again and are not yet. Empty: the seams are settled.
   std::vector<std::uint32_t> rebuild;
-  std::size_t cancelled = 0;   // seam collapses this round cancelled
-  std::size_t exceptions = 0;  // all cancelled so far (WORK/exceptions.json)
+  std::size_t fixed = 0;       // seam vertices this round fixed
+  std::size_t exceptions = 0;  // all fixed so far (WORK/exceptions.json)
 };
 
 // Between steps 2 and 3, for a driver that builds the cells itself (a farm): one
 // round of settling the seams. A scheduled collapse that one cell of its seam made
-// and the other refused would open a crack, so it is cancelled for both
-// (WORK/exceptions.json); the cell that made it must be built again (build_cell
-// does, its result being stale), while the one that refused it only has its report
-// brought up to date (a refused collapse changed nothing in it). Call it after every
-// cell is built, build the cells it lists, and call it again until it lists none
-// (a round only cancels more, so this ends: 1 or 2 rounds, most cells built again
-// once); merge_cells then finds nothing to settle. Cheap: it reads the cells'
-// reports. Errors: a cell not built or damaged, named as merge_cells names it.
+// and the other refused would open a crack, so a seam where either cell refused one
+// gets the refused vertices fixed (WORK/exceptions.json), with the chart corners
+// either cell pinned on it (CellReport::pinned), and is scheduled again as chains
+// that end at them; both its cells must be built again (build_cell does, their
+// results being stale). Call it after every cell is built, build the cells it
+// lists, and call it again until it lists none (a round only fixes more, so this
+// ends: 1 or 2 rounds); merge_cells then finds nothing to settle. Cheap: it reads
+// the cells' reports. Errors: a cell not built or damaged, named as merge_cells
+// names it.
 Result<SettleReport> settle_cells(const std::filesystem::path& work, const Reporter& reporter = {});
 
 // Step 3: merges every cell of the plan in `work` into the package `output`, after

@@ -180,20 +180,8 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
     stage = Clock::now();
   }
   const bool has_uvs = !corner_uvs.empty() || !mesh.uvs.empty();
-  // A scheduled collapse of a chart corner would bend the chart's straight outline
-  // (its texture would no longer meet its neighbour's): refused, as the topology refuses.
-  std::vector<ScheduledCollapse> scheduled;
-  std::vector<std::uint32_t> refused_corners;
-  std::vector<std::uint32_t> corner_ids(pinned.begin(), pinned.end());
-  std::sort(corner_ids.begin(), corner_ids.end());
-  for (const ScheduledCollapse& c : options.scheduled_collapses) {
-    if (std::binary_search(corner_ids.begin(), corner_ids.end(), c.vertex))
-      refused_corners.push_back(c.vertex);
-    else
-      scheduled.push_back(c);
-  }
-  auto simplifier =
-      detail::Simplifier::create(mesh, clustering, std::move(corner_uvs), pinned, options.locked_vertices, scheduled);
+  auto simplifier = detail::Simplifier::create(mesh, clustering, std::move(corner_uvs), pinned, options.locked_vertices,
+                                               options.scheduled_collapses);
   if (!simplifier) return simplifier.error();
   detail::Level level = (*simplifier)->current_level();
   double simplification_seconds = seconds_since(stage), buffer_seconds = 0.0;
@@ -294,9 +282,8 @@ Result<ProgressiveMesh> build_progressive_mesh(const Mesh& mesh, const BuildOpti
     report->total_seconds = seconds_since(start);
     report->peak_memory_bytes = std::size_t(peak_resident_bytes());
     report->refused_collapses = (*simplifier)->refused_collapses();
-    report->refused_collapses.insert(report->refused_collapses.end(), refused_corners.begin(), refused_corners.end());
     // A collapse scheduled past the last step is not made either.
-    for (const ScheduledCollapse& c : scheduled)
+    for (const ScheduledCollapse& c : options.scheduled_collapses)
       if (c.level >= lod_count - 1) report->refused_collapses.push_back(c.vertex);
   }
   return result;

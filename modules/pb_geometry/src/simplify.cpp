@@ -309,6 +309,7 @@ struct DecimationState {
   std::vector<double> self_error;             // per vertex v: quadrics[v].error(position of v)
   std::vector<std::uint8_t> pinned;           // never collapses: a UV seam or a sharp turn of the mesh border
   std::vector<std::uint8_t> locked;           // pinned by the caller and left out of the cluster targets
+  std::vector<std::uint8_t> corner;           // a chart corner (Simplifier::create's `pinned`)
   std::vector<vec3> original_normals;         // area-weighted normals of the input, per vertex
   std::vector<vec3> group_normal;             // sum of the live faces' cross products, per position group
   std::vector<std::uint32_t> position_group;  // vertices with bit-identical positions share a group
@@ -762,15 +763,19 @@ void collapse(DecimationState& s, std::uint32_t u, const Ring& r, const Edge& e)
 // no rule of its kind applies, and the other side of a seam makes the same collapse
 // blind to this side's geometry, so neither the cost nor the normal and UV tests
 // may stop it. What may: an edge u-v that is not there, a change of topology (the
-// link condition), or a cluster left without u's parent. A vertex with one face (an
-// ear on the cell border, whose other two edges are the seam) is let go with its
-// face when the face's third edge has a face across it.
+// link condition), a cluster left without u's parent, or a chart corner: moved, it
+// would bend its chart's straight outline (its texture would no longer meet its
+// neighbour's). A vertex with one face (an ear on the cell border, whose other two
+// edges are the seam) is let go with its face when the face's third edge has a
+// face across it, a chart corner too (the ear's tip is one): the outline then
+// takes the face's third edge, which its chart's texture covers.
 bool scheduled_collapse(DecimationState& s, std::uint32_t u, std::uint32_t v) {
   if (u == v || s.faces.count(u) == 0 || s.faces.count(v) == 0) return false;
   Ring& r = s.ring;
   analyse_vertex(s, u, r);
   const Edge e = edge_to(r, v);
   if (e.fl == kNone && e.fr == kNone) return false;
+  if (s.corner[u] && r.fan.size() != 1) return false;
   if (!keeps_clusters(s, r, e)) return false;
   // With UVs, each of u's moved corners takes v's UV in its cluster: fl's or fr's
   // (target_uv), so u's faces must be of those clusters.
@@ -1105,8 +1110,9 @@ Result<std::unique_ptr<Simplifier>> Simplifier::create(const Mesh& mesh, const C
     if (!(lengths > 0.0f) || glm::dot(in, out) < kBorderCornerCos * lengths) sharp[b] = 1;
   }
   for (std::size_t v = 0; v < vertices; ++v) s.pinned[v] |= sharp[v];
+  s.corner.assign(vertices, 0);
   for (std::uint32_t v : pinned)
-    if (v < vertices) s.pinned[v] = 1;
+    if (v < vertices) s.pinned[v] = s.corner[v] = 1;
   s.locked.assign(vertices, 0);
   for (std::uint32_t v : locked)
     if (v < vertices) s.pinned[v] = s.locked[v] = 1;

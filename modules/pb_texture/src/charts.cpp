@@ -318,7 +318,7 @@ vec2 superellipse_point(double angle) {
 // One chart from its triangles: loop, corners, outline, Tutte (steps 2 to 4).
 Result<void> embed_chart(const Mesh& mesh, const std::vector<std::uint32_t>& across,
                          const std::vector<std::uint32_t>& region, const std::vector<std::uint32_t>& vertex_regions,
-                         std::uint32_t id, Chart& chart) {
+                         std::span<const std::uint8_t> avoid, std::uint32_t id, Chart& chart) {
   const auto local = [&](std::uint32_t v) {
     return std::uint32_t(std::lower_bound(chart.vertices.begin(), chart.vertices.end(), v) - chart.vertices.begin());
   };
@@ -372,13 +372,22 @@ Result<void> embed_chart(const Mesh& mesh, const std::vector<std::uint32_t>& acr
     const std::uint32_t in = label[loop[(j + m - 1) % m]], out = label[loop[j]];
     corner[j] = in != out || vertex_regions[chart.vertices[loop[j]]] >= 3;
   }
+  // The corners chosen below go where they are wanted, or to the nearest loop
+  // vertex within `reach` steps that is not one to avoid (ChartOptions::avoid_corners).
+  const auto avoided = [&](std::size_t j) { return !avoid.empty() && avoid[chart.vertices[loop[j]]]; };
+  const auto place = [&](std::size_t j, std::size_t reach) {
+    for (std::size_t d = 0; d <= reach; ++d)
+      for (const std::size_t k : {(j + d) % m, (j + m - d % m) % m})
+        if (!avoided(k)) return k;
+    return j;
+  };
   // Four square-like corners, at the arc positions that land on the diagonals.
   for (int q = 0; q < 4; ++q) {
     const double target = (0.125 + 0.25 * q) * length;
     const std::size_t j = std::size_t(std::lower_bound(arc.begin(), arc.end() - 1, target) - arc.begin());
     const std::size_t best =
         j > 0 && target - arc[j - 1] < arc[std::min(j, m - 1)] - target ? j - 1 : std::min(j, m - 1);
-    corner[best] = 1;
+    corner[place(best, m / 8)] = 1;
   }
   // Every interior edge between two boundary vertices: a corner strictly inside each arc.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> chords;
@@ -402,21 +411,25 @@ Result<void> embed_chart(const Mesh& mesh, const std::vector<std::uint32_t>& acr
       for (const auto& [from, to] : {std::pair{pa, pb}, std::pair{pb, pa}}) {
         if (corners_strictly_inside(from, to) > 0) continue;
         const int span = (to - from + int(m)) % int(m);
-        corner[std::size_t((from + span / 2) % int(m))] = 1;
+        // Strictly inside the arc: from + 1 .. to - 1 (span >= 2, the chord being no boundary edge).
+        corner[place(std::size_t((from + span / 2) % int(m)), std::size_t((span - 2) / 2))] = 1;
         changed = true;
       }
     }
   }
   for (int count = int(std::count(corner.begin(), corner.end(), 1)); count < 3; ++count) {
-    // At least a triangle: the vertex farthest (in loop steps) from every corner.
+    // At least a triangle: the vertex farthest (in loop steps) from every corner,
+    // one not to avoid if there is one.
     std::size_t best = 0;
     int best_gap = -1;
+    bool best_avoided = true;
     for (std::size_t j = 0; j < m; ++j) {
       if (corner[j]) continue;
       int gap = int(m);
       for (std::size_t i = 0; i < m; ++i)
         if (corner[i]) gap = std::min(gap, std::min(int((j - i + m) % m), int((i - j + m) % m)));
-      if (gap > best_gap) best_gap = gap, best = j;
+      if (std::pair{!avoided(j), gap} > std::pair{!best_avoided, best_gap})
+        best_gap = gap, best = j, best_avoided = avoided(j);
     }
     corner[best] = 1;
   }
@@ -584,6 +597,12 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
   const int threads = worker_threads(options.threads);
   // Triangles per vertex: ears' tips, slivers' shared vertices, the charts a chart's embedding depends on.
   const VertexFans fans(mesh);
+  std::vector<std::uint8_t> avoid;  // per vertex: ChartOptions::avoid_corners
+  if (!options.avoid_corners.empty()) {
+    avoid.assign(mesh.vertex_count(), 0);
+    for (std::uint32_t v : options.avoid_corners)
+      if (v < avoid.size()) avoid[v] = 1;
+  }
 
   // The input clusters' largest radius (pb_geometry's: half the diagonal of the box).
   std::vector<Aabb> input_box(cluster_count);
@@ -652,7 +671,7 @@ Result<ChartSet> build_charts(const Mesh& mesh, std::span<const std::uint32_t> t
       if (same[c] >= 0) {
         chart = std::move(previous[std::size_t(same[c])]);
       } else {
-        results[c] = embed_chart(mesh, *across, region, vertex_regions, std::uint32_t(c), chart);
+        results[c] = embed_chart(mesh, *across, region, vertex_regions, avoid, std::uint32_t(c), chart);
         if (results[c])
           detail::optimize_stretch(mesh, chart, options.stretch_passes, options.hierarchical,
                                    options.seed + std::uint32_t(c));

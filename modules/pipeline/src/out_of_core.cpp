@@ -99,10 +99,10 @@ constexpr int kGridResolution = 128;
 constexpr std::size_t kRunTriangles = 4096;
 
 // The work folder's formats. A plan or cell file of another version is refused.
-constexpr int kPlanVersion = 3;
-constexpr std::uint64_t kCellMeshMagic = 0x33485345'4D4C4C43ull;  // "CLLMESH3", little-endian
+constexpr int kPlanVersion = 4;
+constexpr std::uint64_t kCellMeshMagic = 0x34485345'4D4C4C43ull;  // "CLLMESH4", little-endian
 constexpr std::uint64_t kCoarseMagic = 0x32455352'414F4343ull;    // "CCOARSE2"
-constexpr std::uint64_t kSeamsMagic = 0x31534D41'45534C43ull;     // "CLSEAMS1"
+constexpr std::uint64_t kSeamsMagic = 0x32534D41'45534C43ull;     // "CLSEAMS2"
 
 std::string hex(std::uint64_t v) {
   char text[17];
@@ -206,10 +206,28 @@ struct Triangle {
   std::uint32_t grid;
   vec3 face;
 };
-// A welded vertex's use by a cell, with the face normal of that use.
+// A welded vertex's use by a triangle of a cell, with the face normal of that use.
 struct Use {
-  std::uint32_t vertex, cell;
+  std::uint32_t vertex, cell, triangle;
   vec3 face;
+};
+// A triangle given to another cell than its centroid's (the plan's ears, below).
+struct Move {
+  std::uint32_t triangle, from, to;
+};
+// Walks a list of moves sorted by triangle beside records that come in triangle
+// order: the move of each (find: its index, or none), its cell (operator()).
+struct MovedCells {
+  const std::vector<Move>& moves;
+  std::size_t next = 0;
+  std::size_t find(std::uint32_t triangle) {
+    while (next < moves.size() && moves[next].triangle < triangle) ++next;
+    return next < moves.size() && moves[next].triangle == triangle ? next : moves.size();
+  }
+  std::uint32_t operator()(std::uint32_t triangle, std::uint32_t cell) {
+    const std::size_t k = find(triangle);
+    return k < moves.size() ? moves[k].to : cell;
+  }
 };
 // A welded vertex of a cell, as the cell's file needs it.
 struct CellVertex {
@@ -593,9 +611,25 @@ static_assert(sizeof(SeamCollapse) == 20);
 // it meets another seam or the mesh border, or a vertex whose triangles are not
 // one fan); at each step every other inner vertex of what is left of the chain
 // collapses into its nearer neighbour (a curve: half its vertices per step, as
-// the surface keeps a quarter). A collapse the cells' simplifier cannot make is
-// listed (CellReport::refused) and cancelled on both sides (settle_seams).
-// The cut vertices' positions, by id: all the seam schedule needs of the geometry.
+// the surface keeps a quarter). A collapse a cell's simplifier cannot make is
+// listed (CellReport::refused); settling the seams then fixes that vertex, and the
+// chain is scheduled again as two chains that end there (settle_round).
+struct SeamChain {
+  std::uint32_t cells[2];      // the two cells along it, ascending
+  std::uint32_t first, count;  // its vertices in SeamChains::vertices, end to end
+};
+struct SeamVertex {
+  std::uint32_t vertex;
+  std::uint32_t stable;  // 1: one closed fan, each cell's part of it one piece: a collapse may end here
+  vec3 position;
+};
+static_assert(sizeof(SeamChain) == 16 && sizeof(SeamVertex) == 20);
+struct SeamChains {
+  std::vector<SeamChain> chains;
+  std::vector<SeamVertex> vertices;
+};
+
+// The cut vertices' positions, by id: all the seam chains need of the geometry.
 struct CutPositions {
   std::vector<std::uint32_t> ids;  // ascending
   std::vector<vec3> positions;
@@ -604,7 +638,7 @@ struct CutPositions {
   }
 };
 
-std::vector<SeamCollapse> seam_schedule(std::vector<Wedge>& wedges, const CutPositions& positions, int steps) {
+SeamChains seam_chains(std::vector<Wedge>& wedges, const CutPositions& positions) {
   std::sort(wedges.begin(), wedges.end());
   struct Cut {
     bool inner = false;   // on exactly one seam between two cells, inside the mesh: may collapse
@@ -613,7 +647,6 @@ std::vector<SeamCollapse> seam_schedule(std::vector<Wedge>& wedges, const CutPos
     std::uint32_t cells[2] = {kNoCell, kNoCell};
   };
   std::unordered_map<std::uint32_t, Cut> cuts;
-  std::vector<std::size_t> order;
   for (std::size_t i = 0; i < wedges.size();) {
     std::size_t j = i;
     while (j < wedges.size() && wedges[j].vertex == wedges[i].vertex) ++j;
@@ -647,19 +680,19 @@ std::vector<SeamCollapse> seam_schedule(std::vector<Wedge>& wedges, const CutPos
     i = j;
   }
   // Chains of inner vertices between fixed ends (or closed loops, cut at their lowest id).
-  std::vector<SeamCollapse> schedule;
+  SeamChains out;
   std::unordered_map<std::uint32_t, bool> visited;
   std::vector<std::uint32_t> chain, left;
   std::vector<std::uint32_t> inner;
   for (const auto& [v, cut] : cuts)
     if (cut.inner) inner.push_back(v);
   std::sort(inner.begin(), inner.end());  // deterministic
-  auto walk = [&](std::uint32_t from, std::uint32_t to, std::vector<std::uint32_t>& out) {
+  auto walk = [&](std::uint32_t from, std::uint32_t to, std::vector<std::uint32_t>& into) {
     // From inner vertex `from` towards its neighbour `to`, to the first vertex that is not inner (or back to the
     // start).
     std::uint32_t previous = from, current = to;
     while (true) {
-      out.push_back(current);
+      into.push_back(current);
       const auto it = cuts.find(current);
       if (it == cuts.end() || !it->second.inner || current == from) return;
       visited[current] = true;
@@ -676,37 +709,57 @@ std::vector<SeamCollapse> seam_schedule(std::vector<Wedge>& wedges, const CutPos
     walk(start, cut.seam[0], left);
     if (left.back() == start) {  // a closed loop: cut it at its lowest vertex
       left.pop_back();
-      std::vector<std::uint32_t> loop = {start};
-      loop.insert(loop.end(), left.begin(), left.end());
-      const auto lowest = std::min_element(loop.begin(), loop.end()) - loop.begin();
-      std::rotate(loop.begin(), loop.begin() + lowest, loop.end());
-      chain = loop;
-      chain.push_back(loop.front());
+      chain = {start};
+      chain.insert(chain.end(), left.begin(), left.end());
+      std::rotate(chain.begin(), std::min_element(chain.begin(), chain.end()), chain.end());
+      chain.push_back(chain.front());
     } else {
       chain.assign(left.rbegin(), left.rend());
       chain.push_back(start);
       walk(start, cut.seam[1], chain);
     }
-    // Every other inner vertex per step; the ends stay.
-    auto stable = [&](std::uint32_t v) {
+    out.chains.push_back(
+        {{cut.cells[0], cut.cells[1]}, std::uint32_t(out.vertices.size()), std::uint32_t(chain.size())});
+    for (std::uint32_t v : chain) {
       const auto it = cuts.find(v);
-      return it != cuts.end() && it->second.stable;
-    };
+      out.vertices.push_back({v, std::uint32_t(it != cuts.end() && it->second.stable), positions[v]});
+    }
+  }
+  return out;
+}
+
+// The schedule of every chain, each cut at its `fixed` vertices (sorted: collapses
+// a cell refused) into chains that end there. Sorted by vertex.
+std::vector<SeamCollapse> seam_schedule(const SeamChains& seams, std::span<const std::uint32_t> fixed, int steps) {
+  std::vector<SeamCollapse> schedule;
+  std::vector<const SeamVertex*> chain, kept;
+  // Every other inner vertex per step; the ends stay.
+  auto halve = [&](const SeamChain& seam) {
     for (int step = 0; step < steps && chain.size() > 2; ++step) {
-      std::vector<std::uint32_t> kept = {chain.front()};
+      kept = {chain.front()};
       for (std::size_t i = 1; i + 1 < chain.size(); ++i) {
-        const std::uint32_t v = chain[i], a = chain[i - 1], b = chain[i + 1];
-        if (i % 2 == 0 || (!stable(a) && !stable(b))) {
-          kept.push_back(v);
+        const SeamVertex &v = *chain[i], &a = *chain[i - 1], &b = *chain[i + 1];
+        if (i % 2 == 0 || (!a.stable && !b.stable)) {
+          kept.push_back(&v);
           continue;
         }
-        const float da = glm::distance(positions[v], positions[a]), db = glm::distance(positions[v], positions[b]);
-        const std::uint32_t into = !stable(b) || (stable(a) && da <= db) ? a : b;
-        const Cut& c = cuts[v];
-        schedule.push_back({v, into, std::uint32_t(step), {c.cells[0], c.cells[1]}});
+        const float da = glm::distance(v.position, a.position), db = glm::distance(v.position, b.position);
+        const std::uint32_t into = !b.stable || (a.stable && da <= db) ? a.vertex : b.vertex;
+        schedule.push_back({v.vertex, into, std::uint32_t(step), {seam.cells[0], seam.cells[1]}});
       }
       kept.push_back(chain.back());
       chain.swap(kept);
+    }
+  };
+  for (const SeamChain& seam : seams.chains) {
+    chain.clear();
+    for (std::uint32_t i = 0; i < seam.count; ++i) {
+      const SeamVertex& v = seams.vertices[seam.first + i];
+      chain.push_back(&v);
+      if (i + 1 == seam.count || (i > 0 && std::binary_search(fixed.begin(), fixed.end(), v.vertex))) {
+        halve(seam);
+        chain = {&v};
+      }
     }
   }
   std::sort(schedule.begin(), schedule.end(),
@@ -725,6 +778,7 @@ json report_json(const PlanReport& r) {
           {"cell_triangles", r.cell_triangles},
           {"largest_cell", r.largest_cell},
           {"cut_vertices", r.cut_vertices},
+          {"moved_ears", r.moved_ears},
           {"seam_collapses", r.seam_collapses},
           {"halo_triangles", r.halo_triangles},
           {"largest_halo", r.largest_halo},
@@ -746,6 +800,7 @@ PlanReport plan_report(const json& j) {
   r.cell_triangles = j.at("cell_triangles");
   r.largest_cell = j.at("largest_cell");
   r.cut_vertices = j.at("cut_vertices");
+  r.moved_ears = j.at("moved_ears");
   r.seam_collapses = j.at("seam_collapses");
   r.halo_triangles = j.at("halo_triangles");
   r.largest_halo = j.at("largest_halo");
@@ -782,8 +837,15 @@ struct PlanFile {
   bool textures = false;
   pb_texture::ChartOptions charts;
   pb_texture::MaterialSource material = pb_texture::MaterialSource::kMarble;
-  std::vector<SeamCollapse> seams;        // WORK/seams.bin, by vertex
-  std::vector<std::uint32_t> exceptions;  // WORK/exceptions.json: seam collapses cancelled, sorted
+  SeamChains seams;                       // WORK/seams.bin
+  std::vector<std::uint32_t> exceptions;  // WORK/exceptions.json: seam vertices fixed since, sorted
+  std::vector<SeamCollapse> schedule;     // the seams' collapses given the exceptions, by vertex
+  // Every chain's inner vertices, sorted: (vertex, chain).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> inner;
+  const SeamChain* chain_of(std::uint32_t v) const {
+    auto it = std::lower_bound(inner.begin(), inner.end(), std::pair<std::uint32_t, std::uint32_t>{v, 0});
+    return it != inner.end() && it->first == v ? &seams.chains[it->second] : nullptr;
+  }
 };
 
 // The digest of a sorted list of vertex ids.
@@ -791,13 +853,12 @@ std::string ids_digest(const std::vector<std::uint32_t>& ids) {
   return hex(XXH64(ids.data(), ids.size() * sizeof(std::uint32_t), 0));
 }
 
-// The cancelled collapses of one cell's seams (sorted): what its result depends on.
+// The fixed vertices of one cell's seams (sorted): with the plan, what its schedule depends on.
 std::vector<std::uint32_t> cell_exceptions(const PlanFile& plan, std::uint32_t cell) {
   std::vector<std::uint32_t> out;
   for (std::uint32_t v : plan.exceptions) {
-    auto it = std::lower_bound(plan.seams.begin(), plan.seams.end(), v,
-                               [](const SeamCollapse& a, std::uint32_t x) { return a.vertex < x; });
-    if (it != plan.seams.end() && it->vertex == v && (it->cells[0] == cell || it->cells[1] == cell)) out.push_back(v);
+    const SeamChain* chain = plan.chain_of(v);
+    if (chain && (chain->cells[0] == cell || chain->cells[1] == cell)) out.push_back(v);
   }
   return out;
 }
@@ -892,15 +953,24 @@ Result<PlanFile> read_plan_file(const std::filesystem::path& work) {
     return make_error(path.string(), std::string("damaged: ") + e.what());
   }
   f.document = std::move(j);
-  // The seam schedule, and the collapses cancelled since (none until a merge settles the seams).
+  // The seams, and the vertices on them fixed since (none until a merge settles the seams).
   auto seams = read_checked(work / "seams.bin", kSeamsMagic);
   if (!seams) return seams.error();
   if (hex(XXH64(seams->data(), seams->size(), 0)) != f.document.value("seams", ""))
     return make_error((work / "seams.bin").string(), "belongs to another plan: plan again");
   ByteReader r{*seams};
-  std::uint64_t magic = 0, count = 0;
-  if (!r.get(magic) || !r.get(count) || !r.get_all(f.seams, std::size_t(count)) || !r.done())
-    return make_error((work / "seams.bin").string(), "damaged: plan again");
+  std::uint64_t magic = 0, chains = 0, vertices = 0;
+  bool whole = r.get(magic) && r.get(chains) && r.get(vertices) && r.get_all(f.seams.chains, std::size_t(chains)) &&
+               r.get_all(f.seams.vertices, std::size_t(vertices)) && r.done();
+  for (std::uint32_t c = 0; whole && c < f.seams.chains.size(); ++c) {
+    const SeamChain& chain = f.seams.chains[c];
+    whole = chain.count >= 2 && chain.first <= vertices && chain.count <= vertices - chain.first &&
+            chain.cells[0] < f.plan.cells && chain.cells[1] < f.plan.cells;
+    for (std::uint32_t i = 1; whole && i + 1 < chain.count; ++i)
+      f.inner.emplace_back(f.seams.vertices[chain.first + i].vertex, c);
+  }
+  if (!whole) return make_error((work / "seams.bin").string(), "damaged: plan again");
+  std::sort(f.inner.begin(), f.inner.end());
   const std::filesystem::path exceptions = work / "exceptions.json";
   if (std::filesystem::exists(exceptions, ec)) {
     auto e = read_json(exceptions);
@@ -913,6 +983,7 @@ Result<PlanFile> read_plan_file(const std::filesystem::path& work) {
       return make_error(exceptions.string(), std::string("damaged: ") + x.what());
     }
   }
+  f.schedule = seam_schedule(f.seams, f.exceptions, f.layout.lod_count - 1);
   return f;
 }
 
@@ -1112,15 +1183,11 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   }
   std::vector<std::uint32_t>().swap(counts);
 
-  // Route the triangles into per-cell buckets, and every corner's use of its vertex
-  // (with the face's area-weighted normal) into buckets by vertex range.
-  spill::Buckets<std::array<std::uint32_t, 3>> cell_triangles_spill;
+  // Every corner's use of its vertex (with the face's area-weighted normal) into
+  // buckets by vertex range.
   spill::Buckets<Use> uses;
   std::vector<std::size_t> sizes(partition.cells, 0);
-  std::vector<Aabb> cell_boxes(partition.cells);  // with a halo: the box of each cell's triangles
-  for (auto r : {cell_triangles_spill.open(spill_folder / "cell-triangles.bin", kRunTriangles),
-                 uses.open(spill_folder / "uses.bin", kRunTriangles)})
-    if (!r) return r.error();
+  if (auto r = uses.open(spill_folder / "uses.bin", kRunTriangles); !r) return r.error();
   const std::uint64_t total_triangles = report.input_triangles;
   std::vector<Triangle> chunk;
   std::vector<TrianglePositions> chunk_positions;
@@ -1137,18 +1204,106 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
     for (std::size_t i = 0; i < chunk.size(); ++i) {
       const Triangle& t = chunk[i];
       const std::uint32_t c = partition.cell_of_grid[t.grid];
-      if (auto r = cell_triangles_spill.push(c, t.v); !r) return r.error();
       for (std::uint32_t v : t.v)
-        if (auto r = uses.push(v >> ranges.shift, {v, c, t.face}); !r) return r.error();
+        if (auto r = uses.push(v >> ranges.shift, {v, c, std::uint32_t(done + i), t.face}); !r) return r.error();
       ++sizes[c];
-      if (halo)
-        for (const vec3& p : chunk_positions[i]) cell_boxes[c].expand(p);
     }
     done += chunk.size();
     if ((done & 0xfffff) < kRunTriangles) reporter.report("partitioning", float(done) / float(total_triangles));
   }
-  for (auto r : {cell_triangles_spill.flush(), uses.flush()})
-    if (!r) return r.error();
+  if (auto r = uses.flush(); !r) return r.error();
+
+  // Cuts without ears. A cut along grid planes is jagged: many a triangle has two
+  // edges on it, the tip between them used by no other triangle of its cell. Such a
+  // tip is a corner of whatever chart holds the ear (a chart's outline turns at
+  // every ear, whose triangle is then flat in UV), and a cut vertex for nothing.
+  // Where all the tip's other triangles are in one other cell, the ear moves there
+  // (the tip leaves the cut; that cell already has the ear's other two vertices),
+  // while that cell has room. Where two ears of a zigzag face each other (each
+  // one's tip a vertex of the other), moving both would only swap them and split
+  // the cells' triangles round those vertices in two: a round moves the ears of
+  // lower cells only, the next those of higher ones (after which a move seldom
+  // makes another ear).
+  std::vector<Move> moves;  // by triangle
+  for (int round = 0; round < 2; ++round) {
+    struct Fan {  // a vertex's first two cells, their triangles' count and one triangle of each
+      std::uint32_t cell[2], count[2], triangle[2];
+    };
+    constexpr std::uint32_t kMany = kNoCell - 1;
+    std::vector<Fan> fans;
+    std::vector<Move> ears;
+    for (std::size_t r = 0; r < ranges.vertex_ranges(all_vertices); ++r) {
+      if (uses.size(r) == 0) continue;
+      const std::uint64_t base = std::uint64_t(r) << ranges.shift;
+      fans.assign(ranges.range_count(all_vertices, r), Fan{{kNoCell, kNoCell}, {0, 0}, {0, 0}});
+      MovedCells cell_of{moves};
+      auto each = uses.for_each(r, [&](const Use& u) {
+        Fan& f = fans[std::size_t(u.vertex - base)];
+        const std::uint32_t c = cell_of(u.triangle, u.cell);
+        for (int k = 0; k < 2; ++k) {
+          if (f.cell[k] == kNoCell) f.cell[k] = c, f.triangle[k] = u.triangle;
+          if (f.cell[k] == c) return void(++f.count[k]);
+        }
+        f.cell[1] = kMany;  // a third cell
+      });
+      if (!each) return each.error();
+      for (const Fan& f : fans)
+        if (f.cell[1] != kNoCell && f.cell[1] != kMany)
+          for (int k = 0; k < 2; ++k)
+            if (f.count[k] == 1 && f.count[1 - k] >= 2 && (f.cell[k] < f.cell[1 - k]) == (round % 2 == 0))
+              ears.push_back({f.triangle[k], f.cell[k], f.cell[1 - k]});
+    }
+    // One move per triangle (the first tip's, by cell).
+    std::sort(ears.begin(), ears.end(),
+              [](const Move& a, const Move& b) { return std::tie(a.triangle, a.to) < std::tie(b.triangle, b.to); });
+    ears.erase(
+        std::unique(ears.begin(), ears.end(), [](const Move& a, const Move& b) { return a.triangle == b.triangle; }),
+        ears.end());
+    // In triangle order, while the cell has room.
+    std::vector<Move> made;
+    for (std::size_t i = 0; i < ears.size(); ++i) {
+      const Move& e = ears[i];
+      if (sizes[e.to] >= cell_triangles) continue;
+      --sizes[e.from], ++sizes[e.to];
+      made.push_back(e);
+    }
+    if (made.empty()) break;
+    // Into the moves so far: a triangle moved twice keeps its first `from` and its last `to`.
+    std::vector<Move> merged;
+    merged.reserve(moves.size() + made.size());
+    std::size_t a = 0, b = 0;
+    while (a < moves.size() || b < made.size()) {
+      if (b == made.size() || (a < moves.size() && moves[a].triangle < made[b].triangle)) {
+        merged.push_back(moves[a++]);
+      } else if (a < moves.size() && moves[a].triangle == made[b].triangle) {
+        merged.push_back({made[b].triangle, moves[a++].from, made[b].to});
+        ++b;
+      } else {
+        merged.push_back(made[b++]);
+      }
+    }
+    moves.swap(merged);
+  }
+  report.moved_ears = moves.size();
+
+  // The triangles into per-cell buckets, each in its cell after the moves.
+  spill::Buckets<std::array<std::uint32_t, 3>> cell_triangles_spill;
+  std::vector<Aabb> cell_boxes(partition.cells);  // with a halo: the box of each cell's triangles
+  if (auto r = cell_triangles_spill.open(spill_folder / "cell-triangles.bin", kRunTriangles); !r) return r.error();
+  {
+    MovedCells cell_of{moves};
+    for (std::uint64_t done = 0; done < total_triangles;) {
+      if (auto r = read_chunk(done); !r) return r.error();
+      for (std::size_t i = 0; i < chunk.size(); ++i) {
+        const std::uint32_t c = cell_of(std::uint32_t(done + i), partition.cell_of_grid[chunk[i].grid]);
+        if (auto r = cell_triangles_spill.push(c, chunk[i].v); !r) return r.error();
+        if (halo)
+          for (const vec3& p : chunk_positions[i]) cell_boxes[c].expand(p);
+      }
+      done += chunk.size();
+    }
+  }
+  if (auto r = cell_triangles_spill.flush(); !r) return r.error();
   note_spill(vertices.size() + triangles_file.size() + positions_file.size() + cell_triangles_spill.bytes() +
              uses.bytes());
 
@@ -1180,10 +1335,11 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
     // further; a float's rounding more.
     const float grow = reach + (std::abs(options.bent_normals.bias) + 1e-6f) * scan.bounds.diagonal();
     std::vector<std::uint32_t> stack;
+    MovedCells cell_of{moves};
     for (std::uint64_t done = 0; done < total_triangles;) {
       if (auto r = read_chunk(done); !r) return r.error();
       for (std::size_t i = 0; i < chunk.size(); ++i) {
-        const std::uint32_t own = partition.cell_of_grid[chunk[i].grid];
+        const std::uint32_t own = cell_of(std::uint32_t(done + i), partition.cell_of_grid[chunk[i].grid]);
         Aabb reached;
         for (const vec3& p : chunk_positions[i]) reached.expand(p);
         reached.min -= vec3(grow), reached.max += vec3(grow);
@@ -1233,13 +1389,15 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
       first.assign(n, kNoCell);
       normals.assign(n, vec3(0.0f));
       more.clear();
+      MovedCells cell_of{moves};
       auto each = uses.for_each(r, [&](const Use& u) {
         const auto i = std::uint32_t(u.vertex - base);
+        const std::uint32_t c = cell_of(u.triangle, u.cell);
         normals[i] += u.face;
         if (first[i] == kNoCell)
-          first[i] = u.cell;
-        else if (first[i] != u.cell)
-          more.push_back({i, u.cell});
+          first[i] = c;
+        else if (first[i] != c)
+          more.push_back({i, c});
       });
       if (!each) return each.error();
       std::sort(more.begin(), more.end(),
@@ -1297,7 +1455,7 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
   std::uint32_t cell_count = 0;
   for (std::uint32_t c = 0; c < partition.cells; ++c)
     if (sizes[c] > 0) cell_id[c] = cell_count++;
-  std::vector<SeamCollapse> schedule;
+  SeamChains seams;
   if (options.seams_simplify) {
     std::vector<Wedge> wedges;
     for (std::uint32_t c = 0; c < partition.cells; ++c) {
@@ -1309,23 +1467,25 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
             wedges.push_back({triangles[t + std::size_t(k)], triangles[t + std::size_t(k + 1) % 3],
                               triangles[t + std::size_t(k + 2) % 3], cell_id[c]});
     }
-    schedule = seam_schedule(wedges, cut_positions, options.build.lod_count - 1);
+    seams = seam_chains(wedges, cut_positions);
   }
-  report.seam_collapses = schedule.size();
+  report.seam_collapses = seam_schedule(seams, {}, options.build.lod_count - 1).size();
   std::string seams_digest;
   {
     ByteWriter w;
     w.put(kSeamsMagic);
-    w.put(std::uint64_t(schedule.size()));
-    w.put_all(std::span<const SeamCollapse>(schedule));
+    w.put(std::uint64_t(seams.chains.size()));
+    w.put(std::uint64_t(seams.vertices.size()));
+    w.put_all(std::span<const SeamChain>(seams.chains));
+    w.put_all(std::span<const SeamVertex>(seams.vertices));
     seams_digest = hex(XXH64(w.bytes.data(), w.bytes.size(), 0));
     if (auto written = write_checked(work / "seams.bin", w); !written) return written.error();
   }
   std::filesystem::remove(work / "exceptions.json", ec);  // a previous plan's
 
   // 6. One file per non-empty cell: its vertices (sorted by global id), triangles in
-  // local ids, the vertices' global ids, its cut vertices with their normals and their
-  // collapses, its halo's triangles (positions). Cells are numbered 0, 1, ...
+  // local ids, the vertices' global ids, its cut vertices with their normals, its
+  // halo's triangles (positions). Cells are numbered 0, 1, ...
   json cells = json::array();
   std::vector<TrianglePositions> halo_triangles;
   for (std::uint32_t c = 0; c < partition.cells; ++c) {
@@ -1352,15 +1512,6 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
     w.put(std::uint32_t(locked.size()));
     w.put_all(std::span<const std::uint32_t>(locked));
     for (std::uint32_t l : locked) w.put(cell[l].normal);
-    // Per locked vertex: the neighbour it collapses into and the step, or none.
-    for (std::uint32_t l : locked) {
-      const std::uint32_t g = cell[l].id;
-      auto it = std::lower_bound(schedule.begin(), schedule.end(), g,
-                                 [](const SeamCollapse& a, std::uint32_t v) { return a.vertex < v; });
-      const bool scheduled = it != schedule.end() && it->vertex == g;
-      w.put(scheduled ? local(it->into) : kNoCell);
-      w.put(std::uint32_t(scheduled ? it->step : 0));
-    }
     if (auto r = halos.read(c, halo_triangles); !r) return r.error();
     w.put(std::uint32_t(halo_triangles.size()));
     w.put_all(std::span<const TrianglePositions>(halo_triangles));
@@ -1456,11 +1607,10 @@ namespace {
 // A cell's input, read back from its file.
 struct CellMesh {
   Mesh mesh;
-  std::vector<std::uint32_t> globals;                     // per vertex, its id in the plan
-  std::vector<std::uint32_t> locked;                      // local ids of cut vertices
-  std::vector<vec3> locked_normals;                       // beside `locked`: the whole input's normal
-  std::vector<pb_geometry::ScheduledCollapse> collapses;  // of locked vertices along their seams
-  std::vector<std::array<vec3, 3>> halo;                  // other cells' triangles within the rays' reach
+  std::vector<std::uint32_t> globals;     // per vertex, its id in the plan
+  std::vector<std::uint32_t> locked;      // local ids of cut vertices
+  std::vector<vec3> locked_normals;       // beside `locked`: the whole input's normal
+  std::vector<std::array<vec3, 3>> halo;  // other cells' triangles within the rays' reach
 };
 
 Result<CellMesh> read_cell_mesh(const std::filesystem::path& path, std::uint32_t cell, std::uint64_t digest) {
@@ -1479,19 +1629,12 @@ Result<CellMesh> read_cell_mesh(const std::filesystem::path& path, std::uint32_t
                   r.get_all(c.globals, vertices) && r.get(locked) && r.get_all(c.locked, locked) &&
                   r.get_all(c.locked_normals, locked);
   if (!ok) return make_error(path.string(), "damaged: plan again");
-  for (std::uint32_t l = 0; l < locked; ++l) {
-    std::uint32_t into = 0, step = 0;
-    if (!r.get(into) || !r.get(step)) return make_error(path.string(), "damaged: plan again");
-    if (into != kNoCell) c.collapses.push_back({c.locked[l], into, int(step)});
-  }
   std::uint32_t halo = 0;
   if (!r.get(halo) || !r.get_all(c.halo, halo) || !r.done()) return make_error(path.string(), "damaged: plan again");
   for (std::uint32_t v : m.indices)
     if (v >= vertices) return make_error(path.string(), "damaged (an index out of range): plan again");
   for (std::uint32_t v : c.locked)
     if (v >= vertices) return make_error(path.string(), "damaged (a locked vertex out of range): plan again");
-  for (const auto& collapse : c.collapses)
-    if (collapse.into >= vertices) return make_error(path.string(), "damaged (a collapse out of range): plan again");
   return c;
 }
 
@@ -1537,7 +1680,8 @@ json report_json(const CellReport& r) {
           {"seconds", r.seconds},
           {"ao_seconds", r.ao_seconds},
           {"peak_memory_bytes", r.peak_memory_bytes},
-          {"refused", r.refused}};
+          {"refused", r.refused},
+          {"pinned", r.pinned}};
 }
 
 // A cell's report file: the report, what it was built from, and how it stands to
@@ -1552,7 +1696,7 @@ json cell_json(const CellReport& r, const std::string& plan_id, const std::strin
 }
 
 // The cell's report if its result is complete and of this plan; else why not, and
-// `stale` set when that is only seam collapses cancelled since it was built.
+// `stale` set when that is only seam vertices fixed since it was built.
 Result<CellReport> finished_cell(const std::filesystem::path& work, const PlanFile& plan, std::uint32_t cell,
                                  bool* stale = nullptr) {
   const std::filesystem::path path = cell_file(work, cell, ".json");
@@ -1567,12 +1711,13 @@ Result<CellReport> finished_cell(const std::filesystem::path& work, const PlanFi
     if (j.at("format") != "ictinus-pack cell" || j.at("version") != kPlanVersion || j.at("plan") != plan.plan.id ||
         j.at("cell") != cell)
       return make_error(path.string(), "belongs to another plan");
-    // Seam collapses cancelled since it was built (settle_round): built again.
+    // Seam vertices fixed since it was built (settle_round): built again.
     if (j.at("exceptions") != ids_digest(cell_exceptions(plan, cell))) {
       if (stale) *stale = true;
-      return make_error(path.string(), "was built before some of its seam collapses were cancelled");
+      return make_error(path.string(), "was built before some of its seam vertices were fixed");
     }
     r.refused = j.at("refused").get<std::vector<std::uint32_t>>();
+    r.pinned = j.at("pinned").get<std::vector<std::uint32_t>>();
     r.cell = cell;
     r.triangles = j.at("triangles");
     r.vertices = j.at("vertices");
@@ -1661,14 +1806,24 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
   for (std::uint32_t v : copied_from) copied[v] = 1;
   std::vector<std::uint32_t> global = input.globals;  // per vertex its id in the plan; a copy's, its original's
   for (std::uint32_t from : copied_from) global.push_back(global[from]);
-  const std::vector<std::uint32_t> exceptions = cell_exceptions(plan, cell);
+  // This cell's part of the seams' schedule, in its own vertex ids.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> cut;  // (plan id, local id) of the locked vertices
+  for (std::uint32_t l : input.locked) cut.emplace_back(input.globals[l], l);
+  std::sort(cut.begin(), cut.end());
+  auto local_of = [&cut](std::uint32_t g) {
+    auto it = std::lower_bound(cut.begin(), cut.end(), std::pair<std::uint32_t, std::uint32_t>{g, 0});
+    return it != cut.end() && it->first == g ? it->second : kNoCell;
+  };
   std::vector<pb_geometry::ScheduledCollapse> collapses;
-  for (const auto& c : input.collapses) {
-    if (std::binary_search(exceptions.begin(), exceptions.end(), global[c.vertex])) continue;
-    if (copied[c.vertex] || copied[c.into])
-      report.refused.push_back(global[c.vertex]);
+  for (const SeamCollapse& c : plan.schedule) {
+    if (c.cells[0] != cell && c.cells[1] != cell) continue;
+    const std::uint32_t vertex = local_of(c.vertex), into = local_of(c.into);
+    if (vertex == kNoCell || into == kNoCell)
+      return make_error(name, "a seam vertex not in the cell (damaged): plan again");
+    if (copied[vertex] || copied[into])
+      report.refused.push_back(c.vertex);
     else
-      collapses.push_back(c);
+      collapses.push_back({vertex, into, int(c.step)});
   }
 
   pb_geometry::BuildOptions options = plan.build;
@@ -1709,6 +1864,10 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
     chart_options.threads = threads;
     chart_options.texture.lod_count = plan.layout.lod_count;
     chart_options.texture.occlusion = plan.ao_texture_rays > 0;
+    // Corners, which never collapse, kept off the seams' inner vertices where the
+    // charts allow, so that they collapse as scheduled.
+    for (std::uint32_t v = 0; v < is_locked.size(); ++v)
+      if (is_locked[v] && plan.chain_of(global[v])) chart_options.avoid_corners.push_back(v);
     // The cell's share of the whole scan's texels, by triangles.
     chart_options.texture.texel_budget =
         std::max<std::int64_t>(1024, std::llround(double(plan.charts.texture.texel_budget) * double(report.triangles) /
@@ -1720,6 +1879,14 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
   if (!pm) return make_error(name, pm.error().message);
   pb_texture::TextureSet baked;
   if (plan.textures) {
+    // The cut vertices on a corner of its charts, but for the tips of one triangle:
+    // none collapses along its seam here, whatever the schedule says.
+    std::vector<std::uint8_t> faces(input.mesh.vertex_count(), 0);
+    for (std::uint32_t v : input.mesh.indices) faces[v] = std::uint8_t(std::min(faces[v] + 1, 2));
+    for (const pb_texture::Chart& chart : charts->charts)
+      for (std::uint32_t v : chart.corners)
+        if (is_locked[v] && faces[v] > 1) report.pinned.push_back(global[v]);
+    report.pinned.erase(std::unique(report.pinned.begin(), report.pinned.end()), report.pinned.end());
     pb_texture::BakeOptions bake;
     bake.lod_count = plan.layout.lod_count;
     bake.threads = threads;
@@ -1799,7 +1966,7 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
   report.seconds = seconds_since(start);
   report.peak_memory_bytes = peak_resident_bytes();
   if (auto saved = write_file(cell_file(work, cell, ".json"),
-                              cell_json(report, plan.plan.id, ids_digest(exceptions)).dump(1) + "\n");
+                              cell_json(report, plan.plan.id, ids_digest(cell_exceptions(plan, cell))).dump(1) + "\n");
       !saved)
     return saved.error();
   reporter.info(name + ": " + std::to_string(report.triangles) + " triangles, " +
@@ -1807,26 +1974,14 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
   return report;
 }
 
-// A cell whose newly cancelled seam collapses it had all refused: its report
-// brought up to the exceptions (its other files stay, being what a rebuild gives).
-Result<void> update_cell_exceptions(const std::filesystem::path& work, const PlanFile& plan, std::uint32_t cell) {
-  const std::filesystem::path path = cell_file(work, cell, ".json");
-  auto document = read_json(path);
-  if (!document) return document.error();
-  json& j = *document;
-  const std::vector<std::uint32_t> exceptions = cell_exceptions(plan, cell);
-  std::vector<std::uint32_t> refused;
-  for (std::uint32_t v : j.value("refused", std::vector<std::uint32_t>{}))
-    if (!std::binary_search(exceptions.begin(), exceptions.end(), v)) refused.push_back(v);
-  j["refused"] = refused;
-  j["exceptions"] = ids_digest(exceptions);
-  return write_file(path, j.dump(1) + "\n");
-}
-
-// One settling round (settle_cells), `plan.exceptions` kept up to date in memory.
+// One settling round (settle_cells), `plan.exceptions` and `plan.schedule` kept up
+// to date in memory. A seam where either cell refused a scheduled collapse gets its
+// refused vertices, and the chart corners either cell pinned on it, fixed; it is
+// scheduled again as chains that end there, and both its cells are built again. A
+// round only fixes more vertices, so this ends.
 Result<SettleReport> settle_round(const std::filesystem::path& work, PlanFile& plan, const Reporter& reporter) {
   SettleReport report;
-  std::vector<std::vector<std::uint32_t>> refused(plan.plan.cells);
+  std::vector<std::vector<std::uint32_t>> refused(plan.plan.cells), pinned(plan.plan.cells);
   for (std::uint32_t c = 0; c < plan.plan.cells; ++c) {
     bool stale = false;
     auto done = finished_cell(work, plan, c, &stale);
@@ -1836,44 +1991,47 @@ Result<SettleReport> settle_round(const std::filesystem::path& work, PlanFile& p
       return Error{done.error().message + rebuild_hint(work, c)};
     } else {
       refused[c] = std::move(done->refused);
+      pinned[c] = std::move(done->pinned);
     }
   }
   report.exceptions = plan.exceptions.size();
   // A round stopped before its cells were built again (a driver killed, a rerun):
   // their refusals are only known once they are, so this round is theirs.
   if (!report.rebuild.empty()) return report;
-  std::vector<std::uint32_t> cancel, refusers;
-  for (const SeamCollapse& seam : plan.seams) {
-    if (std::binary_search(plan.exceptions.begin(), plan.exceptions.end(), seam.vertex)) continue;
+  auto in = [](const std::vector<std::uint32_t>& sorted, std::uint32_t v) {
+    return std::binary_search(sorted.begin(), sorted.end(), v);
+  };
+  std::vector<std::uint8_t> again(plan.seams.chains.size(), 0);
+  for (const SeamCollapse& seam : plan.schedule) {
     const std::uint32_t a = seam.cells[0], b = seam.cells[1];
-    if (a >= plan.plan.cells || b >= plan.plan.cells) continue;
-    const bool refused_a = std::binary_search(refused[a].begin(), refused[a].end(), seam.vertex);
-    if (refused_a == std::binary_search(refused[b].begin(), refused[b].end(), seam.vertex))
-      continue;  // made on both sides, or refused on both: the same seam either way
-    cancel.push_back(seam.vertex);
-    report.rebuild.push_back(refused_a ? b : a);
-    refusers.push_back(refused_a ? a : b);
+    if (in(refused[a], seam.vertex) || in(refused[b], seam.vertex))
+      again[std::size_t(plan.chain_of(seam.vertex) - plan.seams.chains.data())] = 1;
   }
-  if (cancel.empty()) return report;
-  plan.exceptions.insert(plan.exceptions.end(), cancel.begin(), cancel.end());
+  std::vector<std::uint32_t> fixed;
+  for (std::size_t k = 0; k < again.size(); ++k) {
+    if (!again[k]) continue;
+    const SeamChain& chain = plan.seams.chains[k];
+    const std::uint32_t a = chain.cells[0], b = chain.cells[1];
+    for (std::uint32_t i = 1; i + 1 < chain.count; ++i) {
+      const std::uint32_t v = plan.seams.vertices[chain.first + i].vertex;
+      if (!in(plan.exceptions, v) && (in(refused[a], v) || in(refused[b], v) || in(pinned[a], v) || in(pinned[b], v)))
+        fixed.push_back(v);
+    }
+    report.rebuild.push_back(a), report.rebuild.push_back(b);
+  }
+  if (fixed.empty()) return SettleReport{.exceptions = plan.exceptions.size()};  // (a refusal is never fixed)
+  plan.exceptions.insert(plan.exceptions.end(), fixed.begin(), fixed.end());
   std::sort(plan.exceptions.begin(), plan.exceptions.end());
+  plan.schedule = seam_schedule(plan.seams, plan.exceptions, plan.layout.lod_count - 1);
   if (auto written = write_exceptions(work, plan); !written) return written.error();
-  // The makers need nothing more: their exceptions digest no longer matches their
+  // The cells need nothing more: their exceptions digest no longer matches their
   // report, so build_cell builds them again (and finished_cell calls them stale).
-  std::vector<std::uint32_t>& makers = report.rebuild;
-  std::sort(makers.begin(), makers.end());
-  makers.erase(std::unique(makers.begin(), makers.end()), makers.end());
-  std::sort(refusers.begin(), refusers.end());
-  refusers.erase(std::unique(refusers.begin(), refusers.end()), refusers.end());
-  // A refuser is not built again: a refused collapse changed nothing in it, so its
-  // result is the one the cancelled collapse gives; only its report is brought up to date.
-  for (std::uint32_t c : refusers)
-    if (!std::binary_search(makers.begin(), makers.end(), c))
-      if (auto updated = update_cell_exceptions(work, plan, c); !updated) return updated.error();
-  report.cancelled = cancel.size();
+  std::sort(report.rebuild.begin(), report.rebuild.end());
+  report.rebuild.erase(std::unique(report.rebuild.begin(), report.rebuild.end()), report.rebuild.end());
+  report.fixed = fixed.size();
   report.exceptions = plan.exceptions.size();
-  reporter.info(work.string() + ": " + std::to_string(cancel.size()) +
-                " seam collapses made on one side only: cancelled, " + std::to_string(makers.size()) +
+  reporter.info(work.string() + ": " + std::to_string(fixed.size()) +
+                " seam vertices fixed where a cell refused their collapse, " + std::to_string(report.rebuild.size()) +
                 " cells to build again");
   return report;
 }
@@ -1918,7 +2076,7 @@ Result<OutOfCoreReport> merge_cells(const std::filesystem::path& work, const std
   report.lod_count = lods;
   report.quantized = plan.write.quantize;
   report.max_memory_bytes = plan.document.value("max_memory_bytes", std::uint64_t{0});
-  // The seams first (cells a settling cancels collapses of are built again here,
+  // The seams first (the cells of the seams a settling schedules again are built again here,
   // one after another), then every cell is checked before anything is written.
   auto settled = settle_seams(
       work, plan,
