@@ -181,6 +181,46 @@ TEST_F(Cells, SettleCellsListsTheCellsTheMergeWouldBuildAgain) {
   EXPECT_TRUE(bytes_of(dir_ / "copy.ipb") == expected) << "settled by the merge packed differently";
 }
 
+// A textured cell that settling builds again reuses the charts it made the first
+// time (WORK/cell-NNNNN.charts, not written again) and packs the same bytes as a
+// cell that charts again.
+TEST_F(Cells, ATexturedCellBuiltAgainReusesItsChartsAndPacksTheSameBytes) {
+  OutOfCoreOptions textured = options();
+  textured.textures = true;
+  textured.material = pb_texture::MaterialSource::kMarble;
+  textured.charts.texture.texel_budget = 1 << 18;
+  const fs::path work = dir_ / "work", fresh = dir_ / "fresh";
+  auto planned = plan_cells(dir_ / "sphere.ply", work, textured);
+  ASSERT_TRUE(planned) << planned.error().message;
+  std::size_t pinned = 0;
+  for (std::uint32_t c = 0; c < planned->cells; ++c) {
+    auto built = build_cell(work, c, 1);
+    ASSERT_TRUE(built) << built.error().message;
+    // Sorted, as settling looks them up.
+    EXPECT_TRUE(std::is_sorted(built->refused.begin(), built->refused.end())) << "cell " << c;
+    EXPECT_TRUE(std::is_sorted(built->pinned.begin(), built->pinned.end())) << "cell " << c;
+    pinned += built->pinned.size();
+  }
+  EXPECT_GT(pinned, 0u) << "no chart corner on a seam";
+  fs::copy(work, fresh, fs::copy_options::recursive);
+  for (std::uint32_t c = 0; c < planned->cells; ++c) fs::remove(cell_path(fresh, int(c), ".charts"));
+  auto settled = settle_cells(work);
+  ASSERT_TRUE(settled) << settled.error().message;
+  ASSERT_FALSE(settled->rebuild.empty()) << "the seams need no settling: pick a mesh whose do";
+  std::vector<fs::file_time_type> charted;
+  for (std::uint32_t c = 0; c < planned->cells; ++c) {
+    ASSERT_TRUE(fs::exists(cell_path(work, int(c), ".charts"))) << "cell " << c;
+    charted.push_back(fs::last_write_time(cell_path(work, int(c), ".charts")));
+  }
+  auto kept = merge_cells(work, dir_ / "kept.ipb");
+  ASSERT_TRUE(kept) << kept.error().message;
+  auto again = merge_cells(fresh, dir_ / "again.ipb");
+  ASSERT_TRUE(again) << again.error().message;
+  for (std::uint32_t c = 0; c < planned->cells; ++c)
+    EXPECT_EQ(fs::last_write_time(cell_path(work, int(c), ".charts")), charted[c]) << "cell " << c << " charted again";
+  EXPECT_TRUE(bytes_of(dir_ / "kept.ipb") == bytes_of(dir_ / "again.ipb"));
+}
+
 TEST_F(Cells, ACellRunTwiceChangesNothingAndOneThatDidNotFinishIsNeverMerged) {
   const fs::path work = dir_ / "work";
   const auto expected = plan_build_merge(work, dir_ / "a.ipb");

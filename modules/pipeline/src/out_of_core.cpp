@@ -102,6 +102,7 @@ constexpr std::size_t kRunTriangles = 4096;
 constexpr int kPlanVersion = 4;
 constexpr std::uint64_t kCellMeshMagic = 0x34485345'4D4C4C43ull;  // "CLLMESH4", little-endian
 constexpr std::uint64_t kCoarseMagic = 0x32455352'414F4343ull;    // "CCOARSE2"
+constexpr std::uint64_t kChartsMagic = 0x31535452'4148434Cull;    // "LCHARTS1"
 constexpr std::uint64_t kSeamsMagic = 0x32534D41'45534C43ull;     // "CLSEAMS2"
 
 std::string hex(std::uint64_t v) {
@@ -1638,6 +1639,77 @@ Result<CellMesh> read_cell_mesh(const std::filesystem::path& path, std::uint32_t
   return c;
 }
 
+// A textured cell's charts (WORK/cell-NNNNN.charts), kept for when settling the
+// seams builds the cell again: they depend on the cell's mesh and clustering only,
+// not on the seams' schedule, and are half of a textured cell's time. Tagged with
+// the plan and the clustering they were made for.
+void put_vector(ByteWriter& w, std::span<const std::uint32_t> v) {
+  w.put(std::uint64_t(v.size()));
+  w.put_all(v);
+}
+template <class T>
+bool get_vector(ByteReader& r, std::vector<T>& v) {
+  std::uint64_t n = 0;
+  return r.get(n) && r.get_all(v, std::size_t(n));
+}
+
+Result<void> write_charts(const std::filesystem::path& path, std::uint64_t plan, std::uint64_t clustering,
+                          const pb_texture::ChartSet& set) {
+  ByteWriter w;
+  w.put(kChartsMagic);
+  w.put(plan), w.put(clustering);
+  w.put(std::uint64_t(set.charts.size()));
+  for (const pb_texture::Chart& c : set.charts) {
+    put_vector(w, c.triangles), put_vector(w, c.vertices), put_vector(w, c.boundary), put_vector(w, c.corners);
+    w.put_all(std::span<const vec2>(c.uvs));
+    w.put(c.area), w.put(c.stretch_initial), w.put(c.stretch), w.put(c.stretch_unsplit);
+    w.put(std::int32_t(c.interior_vertices)), w.put(std::int32_t(c.levels)), w.put(std::uint8_t(c.split));
+  }
+  put_vector(w, set.triangle_chart), put_vector(w, set.chart_cluster);
+  w.put(std::uint64_t(set.texture_sizes.size()));
+  w.put_all(std::span<const int>(set.texture_sizes));
+  w.put(std::int32_t(set.texture.lod_count)), w.put(std::uint8_t(set.texture.occlusion));
+  w.put(set.texture.texel_budget), w.put(std::int32_t(set.texture.max_size));
+  w.put(set.input_clusters), w.put(std::int32_t(set.split_rounds));
+  return write_checked(path, w);
+}
+
+// The charts kept for `plan` and `clustering`, or none (not there, or for another).
+std::optional<pb_texture::ChartSet> read_charts(const std::filesystem::path& path, std::uint64_t plan,
+                                                std::uint64_t clustering) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return std::nullopt;
+  auto bytes = read_checked(path, kChartsMagic);
+  if (!bytes) return std::nullopt;
+  ByteReader r{*bytes};
+  std::uint64_t magic = 0, their_plan = 0, their_clustering = 0, charts = 0, sizes = 0;
+  pb_texture::ChartSet set;
+  if (!r.get(magic) || !r.get(their_plan) || !r.get(their_clustering) || their_plan != plan ||
+      their_clustering != clustering || !r.get(charts))
+    return std::nullopt;
+  set.charts.resize(std::size_t(std::min<std::uint64_t>(charts, bytes->size())));
+  if (set.charts.size() != charts) return std::nullopt;
+  for (pb_texture::Chart& c : set.charts) {
+    std::int32_t interior = 0, levels = 0;
+    std::uint8_t split = 0;
+    if (!get_vector(r, c.triangles) || !get_vector(r, c.vertices) || !get_vector(r, c.boundary) ||
+        !get_vector(r, c.corners) || !r.get_all(c.uvs, c.vertices.size()) || !r.get(c.area) ||
+        !r.get(c.stretch_initial) || !r.get(c.stretch) || !r.get(c.stretch_unsplit) || !r.get(interior) ||
+        !r.get(levels) || !r.get(split))
+      return std::nullopt;
+    c.interior_vertices = interior, c.levels = levels, c.split = split != 0;
+  }
+  std::int32_t lods = 0, max_size = 0, rounds = 0;
+  std::uint8_t occlusion = 0;
+  if (!get_vector(r, set.triangle_chart) || !get_vector(r, set.chart_cluster) || !r.get(sizes) ||
+      !r.get_all(set.texture_sizes, std::size_t(sizes)) || !r.get(lods) || !r.get(occlusion) ||
+      !r.get(set.texture.texel_budget) || !r.get(max_size) || !r.get(set.input_clusters) || !r.get(rounds) || !r.done())
+    return std::nullopt;
+  set.texture.lod_count = lods, set.texture.occlusion = occlusion != 0, set.texture.max_size = max_size;
+  set.split_rounds = rounds;
+  return set;
+}
+
 // The clusters' coarsest LODs as built (the CBH is built from these, exactly as
 // the in-core pack builds it from its own).
 void put_coarsest(ByteWriter& w, const pb_geometry::Cluster& cluster) {
@@ -1859,6 +1931,9 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
     report.ao_seconds += seconds_since(ao_start);
   }
   auto charts = std::make_shared<pb_texture::ChartSet>();
+  const std::uint64_t plan_tag = XXH64(plan.plan.id.data(), plan.plan.id.size(), 0);
+  std::uint64_t clustering = 0;
+  bool charts_kept = false;
   if (plan.textures) {
     pb_texture::ChartOptions chart_options = plan.charts;
     chart_options.threads = threads;
@@ -1872,7 +1947,18 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
     chart_options.texture.texel_budget =
         std::max<std::int64_t>(1024, std::llround(double(plan.charts.texture.texel_budget) * double(report.triangles) /
                                                   double(std::max<std::size_t>(plan.plan.report.input_triangles, 1))));
-    options.chart_uvs = pb_texture::chart_uv_provider(charts, chart_options, quiet);
+    // The charts of an earlier build of this cell, if it had the same clustering.
+    auto build_charts = pb_texture::chart_uv_provider(charts, chart_options, quiet);
+    options.chart_uvs = [&, build_charts](const Mesh& mesh, std::span<const std::uint32_t> triangle_cluster,
+                                          std::uint32_t cluster_count) -> Result<pb_geometry::ChartUvs> {
+      clustering = XXH64(triangle_cluster.data(), triangle_cluster.size_bytes(), cluster_count);
+      if (auto kept = read_charts(cell_file(work, cell, ".charts"), plan_tag, clustering)) {
+        *charts = std::move(*kept);
+        charts_kept = true;
+        return pb_texture::to_chart_uvs(mesh, *charts);
+      }
+      return build_charts(mesh, triangle_cluster, cluster_count);
+    };
   }
   pb_geometry::BuildReport build;
   auto pm = pb_geometry::build_progressive_mesh(input.mesh, options, quiet, &build);
@@ -1886,7 +1972,11 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
     for (const pb_texture::Chart& chart : charts->charts)
       for (std::uint32_t v : chart.corners)
         if (is_locked[v] && faces[v] > 1) report.pinned.push_back(global[v]);
+    std::sort(report.pinned.begin(), report.pinned.end());
     report.pinned.erase(std::unique(report.pinned.begin(), report.pinned.end()), report.pinned.end());
+    if (!charts_kept)
+      if (auto kept = write_charts(cell_file(work, cell, ".charts"), plan_tag, clustering, *charts); !kept)
+        return kept.error();
     pb_texture::BakeOptions bake;
     bake.lod_count = plan.layout.lod_count;
     bake.threads = threads;
