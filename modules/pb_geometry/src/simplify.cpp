@@ -233,6 +233,21 @@ class VertexHeap {
         down(i);
     }
   }
+  // Fills the empty heap with distinct vertices at once: Floyd's bottom-up
+  // construction, O(n) where n sets take O(n log n). The pops are the same (the
+  // order is total).
+  void assign(std::span<const Candidate> candidates) {
+    if (!heap_.empty()) {
+      for (const Candidate& c : candidates) set(c.u, c.error);
+      return;
+    }
+    for (const Candidate& c : candidates) {
+      slot_[c.u] = static_cast<std::uint32_t>(heap_.size());
+      heap_.push_back(cost_order(c.error, c.u));
+    }
+    if (heap_.size() > 1)
+      for (std::uint32_t i = static_cast<std::uint32_t>((heap_.size() - 2) / kArity) + 1; i-- > 0;) down(i);
+  }
   void erase(std::uint32_t u) {
     const std::uint32_t i = slot_[u];
     if (i == kNone) return;
@@ -820,7 +835,7 @@ void prefetch_vertex(const DecimationState& s, std::uint32_t u) {
 std::size_t decimate(DecimationState& s, std::span<const std::uint32_t> fresh, std::vector<Candidate> ready,
                      const std::function<void(std::size_t)>& progress) {
   VertexHeap& heap = s.heap;
-  for (const Candidate& c : ready) heap.set(c.u, c.error);
+  heap.assign(ready);
   for (std::uint32_t u : fresh) requeue(s, u);
   std::size_t collapses = 0;
   std::vector<std::uint32_t> touched;
