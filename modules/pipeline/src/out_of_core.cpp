@@ -46,6 +46,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <numeric>
@@ -1269,20 +1270,14 @@ Result<PlanReport> plan_cells(const std::filesystem::path& input, const std::fil
       made.push_back(e);
     }
     if (made.empty()) break;
-    // Into the moves so far: a triangle moved twice keeps its first `from` and its last `to`.
+    // Into the moves so far: a triangle moved twice keeps this round's move (std::merge
+    // puts the first range's first among equals; past the round only `to` is read).
+    const auto by_triangle = [](const Move& x, const Move& y) { return x.triangle < y.triangle; };
     std::vector<Move> merged;
-    merged.reserve(moves.size() + made.size());
-    std::size_t a = 0, b = 0;
-    while (a < moves.size() || b < made.size()) {
-      if (b == made.size() || (a < moves.size() && moves[a].triangle < made[b].triangle)) {
-        merged.push_back(moves[a++]);
-      } else if (a < moves.size() && moves[a].triangle == made[b].triangle) {
-        merged.push_back({made[b].triangle, moves[a++].from, made[b].to});
-        ++b;
-      } else {
-        merged.push_back(made[b++]);
-      }
-    }
+    std::merge(made.begin(), made.end(), moves.begin(), moves.end(), std::back_inserter(merged), by_triangle);
+    merged.erase(std::unique(merged.begin(), merged.end(),
+                             [](const Move& x, const Move& y) { return x.triangle == y.triangle; }),
+                 merged.end());
     moves.swap(merged);
   }
   report.moved_ears = moves.size();
@@ -1687,8 +1682,8 @@ std::optional<pb_texture::ChartSet> read_charts(const std::filesystem::path& pat
   if (!r.get(magic) || !r.get(their_plan) || !r.get(their_clustering) || their_plan != plan ||
       their_clustering != clustering || !r.get(charts))
     return std::nullopt;
-  set.charts.resize(std::size_t(std::min<std::uint64_t>(charts, bytes->size())));
-  if (set.charts.size() != charts) return std::nullopt;
+  if (charts > bytes->size()) return std::nullopt;  // a chart takes more than a byte
+  set.charts.resize(std::size_t(charts));
   for (pb_texture::Chart& c : set.charts) {
     std::int32_t interior = 0, levels = 0;
     std::uint8_t split = 0;
@@ -1878,13 +1873,12 @@ Result<CellReport> build_cell(const std::filesystem::path& work, const PlanFile&
   for (std::uint32_t v : copied_from) copied[v] = 1;
   std::vector<std::uint32_t> global = input.globals;  // per vertex its id in the plan; a copy's, its original's
   for (std::uint32_t from : copied_from) global.push_back(global[from]);
-  // This cell's part of the seams' schedule, in its own vertex ids.
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> cut;  // (plan id, local id) of the locked vertices
-  for (std::uint32_t l : input.locked) cut.emplace_back(input.globals[l], l);
-  std::sort(cut.begin(), cut.end());
-  auto local_of = [&cut](std::uint32_t g) {
-    auto it = std::lower_bound(cut.begin(), cut.end(), std::pair<std::uint32_t, std::uint32_t>{g, 0});
-    return it != cut.end() && it->first == g ? it->second : kNoCell;
+  // This cell's part of the seams' schedule, in its own vertex ids: a locked vertex's,
+  // found among the cell's vertices (in plan-id order, as the plan writes them).
+  auto local_of = [&](std::uint32_t g) {
+    const auto it = std::lower_bound(input.globals.begin(), input.globals.end(), g);
+    const auto l = std::uint32_t(it - input.globals.begin());
+    return it != input.globals.end() && *it == g && is_locked[l] ? l : kNoCell;
   };
   std::vector<pb_geometry::ScheduledCollapse> collapses;
   for (const SeamCollapse& c : plan.schedule) {
