@@ -168,7 +168,8 @@ Camera App::frame_camera(int index, int count) {
   return c;
 }
 
-int App::run(const RenderFunction& render, const HudFunction& hud, const PrepareFunction& prepare) {
+int App::run(const RenderFunction& render, const HudFunction& hud, const PrepareFunction& prepare,
+             const MeasureFunction& measure) {
   const bool headless = context_->headless();
   int count = options_.frames;
   const CaptureKind capture = capture_kind(options_.capture);
@@ -258,6 +259,7 @@ int App::run(const RenderFunction& render, const HudFunction& hud, const Prepare
     cpu_ms.push_back(last_cpu_ms);
     gpu_timer_.collect(gpu_samples);
     if (!gpu_samples.empty()) last_gpu_ms = gpu_samples.back().milliseconds;
+    if (measure) measure(frame, stats);
 
     nlohmann::json record = {{"frame", i},
                              {"cpu_ms", last_cpu_ms},
@@ -332,6 +334,9 @@ int App::run(const RenderFunction& render, const HudFunction& hud, const Prepare
     std::printf("%s: wrote %d frames to %s\n", name_.c_str(), video->frames_written(), options_.capture.c_str());
   }
   if (auto written = write_stats(); !written) return fail(written.error());
+  if (const std::uint64_t errors = context_->errors(); errors > 0)
+    std::fprintf(stderr, "%s: warning: the frames raised %llu GL errors (the first of each kind is above)\n",
+                 name_.c_str(), static_cast<unsigned long long>(errors));
   return 0;
 }
 
@@ -352,6 +357,7 @@ Result<void> App::write_stats() const {
                                 {"size", {options_.size.x, options_.size.y}},
                                 {"renderer", context_->renderer()},
                                 {"platform", context_->platform()},
+                                {"gl_errors", context_->errors()},
                                 {"cpu_ms", to_json(summarize(cpu))},
                                 {"gpu_ms", to_json(summarize(gpu))},
                                 {"gpu_frames_measured", gpu.size()},

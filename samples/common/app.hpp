@@ -116,8 +116,13 @@ class App {
   // Work before a frame that its times must not include (waiting for data in an
   // offline render, say); called before the frame's timers start.
   using PrepareFunction = std::function<void(const Frame&)>;
+  // Stats that cost work the frame itself does not need (reading its depth back,
+  // say); called after the frame's timers stop, with its target still bound.
+  using MeasureFunction = std::function<void(const Frame&, FrameStats&)>;
   // Runs the frames; returns the process exit code.
-  int run(const RenderFunction& render, const HudFunction& hud = {}, const PrepareFunction& prepare = {});
+  int run(const RenderFunction& render, const HudFunction& hud = {}, const PrepareFunction& prepare = {},
+          const MeasureFunction& measure = {});
+  bool writes_stats() const { return !options_.stats.empty(); }
 
   // Prints "<sample>: <message>" on one stderr line; returns 1.
   int fail(const Error& error) const;

@@ -31,6 +31,7 @@
 #include <app.hpp>
 #include <cache.hpp>
 
+#include <ictinus/gl/timer.hpp>
 #include <ictinus/occlusion/gl_culler.hpp>
 #include <ictinus/pipeline/gl_streamer.hpp>
 #include <ictinus/scene/parthenon.hpp>
@@ -45,6 +46,7 @@
 
 #include <imgui.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -223,6 +225,7 @@ int main(int argc, char** argv) {
   if (auto ok = shadows->set_settings(shadow_settings); !ok) return app.fail(ok.error());
   auto gbuffer = GBuffer::create(size);
   if (!gbuffer) return app.fail(gbuffer.error());
+  std::vector<float> depth_readback(std::size_t(size.x) * std::size_t(size.y));
   auto lighting_pass = LightingPass::create();
   if (!lighting_pass) return app.fail(lighting_pass.error());
 
@@ -240,10 +243,15 @@ int main(int argc, char** argv) {
                   streamer.get(), streamed,   culled, occlusion_hidden,         bands, textured};
 
   parthenon::LoadFailures failures;
+  gl::PassTimer pass_timer;  // --pass-timer
+  const auto pass_done = [&](const char* pass) {
+    if (o.pass_timer) pass_timer.mark(pass);
+  };
   const int rc = app.run(
       [&](const samples::Frame& frame, samples::FrameStats& stats) {
         GLint target = 0;  // the app's render target, bound on entry
         glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
+        if (o.pass_timer) pass_timer.begin();
         const Camera& camera = frame.camera;
         const auto now = std::chrono::steady_clock::now();
         const float frame_ms = std::chrono::duration<float, std::milli>(now - previous).count();
@@ -279,6 +287,7 @@ int main(int argc, char** argv) {
           streamer->update(camera, bands, offsets);
         }
         statues.update(camera);
+        pass_done("streaming");
 
         // 2. The shadow map: the whole scene's coarse buffer in one draw, each statue's in one more.
         std::uint64_t triangles = 0, draw_calls = 0;
@@ -294,6 +303,7 @@ int main(int argc, char** argv) {
             draw_calls += statues.draw_casters(light_view_projection);
           });
         }
+        pass_done("shadow_map");
 
         // 3. The G-buffer.
         gbuffer->begin(size);
@@ -344,9 +354,11 @@ int main(int argc, char** argv) {
 
         statues.draw(camera, to_sun, lod_colors, triangles, draw_calls);
         failures.report(streamer.get(), statues.streamer.get());
+        pass_done("gbuffer");
 
         // 4. Shadows, resolved for the camera's pixels.
         if (shadowed) shadows->resolve({gbuffer->depth.id(), gbuffer->normal.id(), camera.view_projection()}, *fit);
+        pass_done("shadow_resolve");
 
         // 5. The lighting pass, then the sky where it shows: the lighting pass writes the
         // G-buffer's depth, so the sky at the far plane is not shaded under the scene.
@@ -392,6 +404,7 @@ int main(int argc, char** argv) {
         sky.draw(inverse_view_projection, camera.eye, o.exposure);
         glDisable(GL_DEPTH_TEST);
         draw_calls += 2;
+        pass_done("lighting");
         if (node_renderer && view == "nodes") {
           // Far clusters in their CBH node's colour; the nearer ones, which the demo
           // draws from their progressive buffers, as their coarsest LOD in grey.
@@ -411,6 +424,12 @@ int main(int argc, char** argv) {
           culler->draw_debug_boxes(camera.view_projection(), vec4(0.0f), vec4(1.0f, 0.3f, 0.1f, 1.0f));
         }
 
+        if (o.pass_timer) {
+          pass_done("debug_views");
+          nlohmann::json passes = nlohmann::json::object();
+          for (const auto& [pass, ms] : pass_timer.end()) passes[pass] = ms;
+          stats.fields["pass_ms"] = std::move(passes);
+        }
         stats.triangles = triangles;
         stats.draw_calls = draw_calls;
         stats.fields["time_of_day"] = clock_text(hour);
@@ -444,6 +463,14 @@ int main(int argc, char** argv) {
         if ((!statues.prefill(frame.camera, seconds) || !fits) && frame.index == 0 &&
             failures.report(streamer.get(), statues.streamer.get()) == 0)
           std::fprintf(stderr, "parthenon_demo: warning: the first view's buffers do not all fit the budgets\n");
+      },
+      [&](const samples::Frame&, samples::FrameStats& stats) {  // after the frame's timers
+        if (!app.writes_stats()) return;
+        // Pixels where geometry was drawn (not the sky, not the plain around the rock).
+        glGetTextureImage(gbuffer->depth.id(), 0, GL_DEPTH_COMPONENT, GL_FLOAT, GLsizei(depth_readback.size() * 4),
+                          depth_readback.data());
+        stats.fields["covered_pixels"] =
+            std::count_if(depth_readback.begin(), depth_readback.end(), [](float d) { return d < 1.0f; });
       });
   return samples::streamed_exit_code("parthenon_demo", rc, failures.report(streamer.get(), statues.streamer.get()));
 }

@@ -24,7 +24,7 @@ struct DemoOptions {
   SceneSettings scene_settings;
   std::string time_of_day, cache_option, statue_option;
   bool brute_force = false, no_shadows = false, no_occlusion = false, no_haze = false, no_clouds = false, no_ao = false,
-       no_auto_lod = false, settle = false, no_statues = false, no_textures = false;
+       no_auto_lod = false, settle = false, no_statues = false, no_textures = false, pass_timer = false;
   int instances = 0, shadow_map = 2048, occlusion_min_triangles = 1024;
   float statue_fade = -1.0f;  // < 0: fading to and fro
   double system_mb = 2048, video_mb = 1024, upload_mb = 64;
@@ -89,6 +89,9 @@ inline void add_demo_options(CLI::App& cli, DemoOptions& o) {
   cli.add_flag("--settle", o.settle,
                "headless: before each frame, wait (up to 10 s, not counted in the frame time) until every buffer "
                "the view wants is resident, as if the path were flown at an interactive frame rate");
+  cli.add_flag("--pass-timer", o.pass_timer,
+               "GPU milliseconds per pass in the stats (pass_ms); waits for the GPU at each frame's end, so frame "
+               "times with it are not comparable to those without");
   cli.add_option("--shadow-map", o.shadow_map, "shadow map texels per side")
       ->default_val(o.shadow_map)
       ->check(CLI::Range(16, 16384));

@@ -1,5 +1,6 @@
 // The gl module on a real headless context: context, programs and their error
-// mapping, framebuffer read-back orientation, timers that never stall, video.
+// mapping, framebuffer read-back orientation, timers that never stall and the
+// pass timer that does, GL errors counted, video.
 #include <ictinus/gl/capture.hpp>
 #include <ictinus/gl/context.hpp>
 #include <ictinus/gl/program.hpp>
@@ -165,6 +166,38 @@ TEST_F(GlTest, GpuTimerReportsEachMeasuredFrameOnceAndInOrder) {
   timer.finish(samples);
   ASSERT_EQ(samples.size(), 1u);
   EXPECT_EQ(samples[0].frame, 100);
+}
+
+TEST_F(GlTest, ErrorsAreCountedAndEachKindIsSaidOnce) {
+  ASSERT_EQ(context_->errors(), 0u);
+  for (int i = 0; i < 3; ++i) glBindBuffer(GL_TEXTURE_2D, 0);  // not a buffer target: GL_INVALID_ENUM
+  while (glGetError() != GL_NO_ERROR) {
+  }
+  EXPECT_EQ(context_->errors(), 3u);
+  ASSERT_EQ(errors_.size(), 1u) << "a message per call would flood the log";
+  EXPECT_NE(errors_[0].find("GL: "), std::string::npos) << errors_[0];
+}
+
+TEST_F(GlTest, PassTimerGivesEachPassItsOwnTimeInOrder) {
+  auto fb = gl::Framebuffer::create(2048, 2048);
+  ASSERT_TRUE(fb.ok());
+  fb->bind();
+  gl::PassTimer timer;
+  for (int frame = 0; frame < 2; ++frame) {  // the second frame reuses the queries
+    timer.begin();
+    timer.mark("empty");
+    for (int i = 0; i < 40; ++i) {
+      glClearColor(float(i % 2), 0.0f, 0.0f, 1.0f);
+      glClear(GL_COLOR_BUFFER_BIT);
+    }
+    timer.mark("clears");
+    const auto passes = timer.end();
+    ASSERT_EQ(passes.size(), 2u);
+    EXPECT_EQ(passes[0].first, "empty");
+    EXPECT_EQ(passes[1].first, "clears");
+    EXPECT_GE(passes[0].second, 0.0);
+    EXPECT_GT(passes[1].second, passes[0].second) << "40 clears of 2048^2 took no longer than nothing";
+  }
 }
 
 TEST_F(GlTest, VideoWriterWritesEveryFrame) {

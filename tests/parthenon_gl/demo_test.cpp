@@ -39,7 +39,10 @@ class ParthenonDemo : public sample_test::SampleTest {
     EXPECT_EQ(r.exit_code, 0) << r.err;
     Result result;
     if (r.exit_code != 0) return result;
-    result.frames = nlohmann::json::parse(sample_test::slurp(stats))["frames"];
+    const nlohmann::json doc = nlohmann::json::parse(sample_test::slurp(stats));
+    result.frames = doc["frames"];
+    // Every run of every mode: a GL error is a bug (and its cost would be timed).
+    EXPECT_EQ(doc["summary"]["gl_errors"].get<std::uint64_t>(), 0u) << args << "\n" << r.err;
     for (int i = 0; i < frames; ++i) {
       char name[32];
       std::snprintf(name, sizeof name, "frame_%04d.png", i);
@@ -164,6 +167,32 @@ TEST_F(ParthenonDemo, OcclusionQueriesHideClustersWithoutChangingTheImage) {
   }
   EXPECT_GT(hidden, 0u);
   EXPECT_LT(culled_triangles, all_triangles);
+}
+
+// covered_pixels counts the pixels where geometry was drawn: all of them looking
+// down into the temple, some but not all in the overview, where the sky shows.
+// --pass-timer adds each pass's time; without it there is none.
+TEST_F(ParthenonDemo, TheStatsCountCoveredPixelsAndTimeEachPass) {
+  const fs::path down = write_path(
+      R"({"normalized": false, "keyframes": [{"time": 0, "eye": [0, 30, 0], "target": [0, 0, 1]},
+                                              {"time": 1, "eye": [2, 30, 4], "target": [2, 0, 5]}]})");
+  const Result walled = demo("--time-of-day 11:00 --pass-timer --camera-path " + down.string(), 2);
+  const Result overview = demo("--time-of-day 11:00 --brute-force", 1);
+  ASSERT_EQ(walled.frames.size(), 2u);
+  ASSERT_EQ(overview.frames.size(), 1u);
+  const std::uint64_t pixels = 256 * 144;
+  for (const auto& f : walled.frames) {
+    EXPECT_EQ(f["covered_pixels"].get<std::uint64_t>(), pixels);
+    for (const char* pass : {"streaming", "shadow_map", "gbuffer", "shadow_resolve", "lighting"}) {
+      ASSERT_TRUE(f["pass_ms"].contains(pass)) << pass;
+      EXPECT_GE(f["pass_ms"][pass].get<double>(), 0.0) << pass;
+    }
+    EXPECT_GT(f["pass_ms"]["gbuffer"].get<double>(), 0.0);
+  }
+  const std::uint64_t covered = overview.frames[0]["covered_pixels"].get<std::uint64_t>();
+  EXPECT_GT(covered, pixels / 10);
+  EXPECT_LT(covered, pixels * 9 / 10);
+  EXPECT_FALSE(overview.frames[0].contains("pass_ms"));
 }
 
 TEST_F(ParthenonDemo, TheTimeOfDayMovesTheSunAndTheLight) {

@@ -4,13 +4,15 @@
 // Headless never touches GLFW or a display: EGL_EXT_platform_device first
 // (a GPU, or Mesa's software device), Mesa's surfaceless platform second. A
 // headless context has no default framebuffer: render into a gl::Framebuffer.
-// KHR_debug messages (when `debug` is set) go to the Reporter.
+// KHR_debug messages (when `debug` is set) go to the Reporter, each distinct
+// message once; errors() counts every GL error they reported.
 #pragma once
 
 #include <ictinus/core/log.hpp>
 #include <ictinus/core/math.hpp>
 #include <ictinus/core/result.hpp>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -41,6 +43,10 @@ class Context {
   GLFWwindow* window() const { return window_; }             // null when headless
   const std::string& renderer() const { return renderer_; }  // "GL_VENDOR / GL_RENDERER / GL_VERSION"
   const std::string& platform() const { return platform_; }  // "glfw", "egl-device", "egl-surfaceless"
+  // GL errors (GL_DEBUG_TYPE_ERROR) raised so far; 0 when the context has no debug output.
+  std::uint64_t errors() const;
+
+  struct Debug;  // what the debug callback reaches (context.cpp)
 
   // Windowed only; no-ops headless.
   bool should_close() const;
@@ -53,7 +59,7 @@ class Context {
   struct Egl;
   GLFWwindow* window_ = nullptr;
   std::unique_ptr<Egl> egl_;
-  std::unique_ptr<Reporter> reporter_;  // stable address for the debug callback
+  std::unique_ptr<Debug> debug_;  // stable address for the debug callback
   std::string renderer_;
   std::string platform_;
 };

@@ -10,6 +10,8 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace ictinus::gl {
@@ -42,6 +44,24 @@ class GpuTimer {
   std::array<Slot, kRing> slots_;
   int next_ = 0;
   int active_ = -1;
+};
+
+// GPU time per pass of one frame, for timing runs: a GL_TIMESTAMP query where
+// each pass ends, read when the frame ends, which waits for the GPU (unlike
+// GpuTimer: it serializes the frame with the GPU, so keep it behind a flag).
+//
+//   timer.begin();  ...shadow map...  timer.mark("shadow_map");  ...  auto ms = timer.end();
+class PassTimer {
+ public:
+  void begin();
+  // The pass since the last mark (or begin) is `pass`.
+  void mark(std::string pass);
+  // Each pass's milliseconds, in order; waits for the queries.
+  std::vector<std::pair<std::string, double>> end();
+
+ private:
+  std::vector<Query> queries_;  // [0] at begin, [i] where pass i - 1 ends; reused
+  std::vector<std::string> passes_;
 };
 
 }  // namespace ictinus::gl

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -23,16 +24,28 @@ struct Context::Egl {
   EGLContext context = EGL_NO_CONTEXT;
 };
 
+namespace {}  // namespace
+
+// What the debug callback reaches: where messages go, which were said, how many errors.
+struct Context::Debug {
+  Reporter reporter;
+  std::set<GLuint> said;  // message ids already reported (a message per draw would flood the log)
+  std::uint64_t errors = 0;
+};
+
 namespace {
 
-void GLAPIENTRY debug_message(GLenum, GLenum type, GLuint, GLenum severity, GLsizei length, const GLchar* text,
+void GLAPIENTRY debug_message(GLenum, GLenum type, GLuint id, GLenum severity, GLsizei length, const GLchar* text,
                               const void* user) {
   if (severity == GL_DEBUG_SEVERITY_NOTIFICATION) return;
-  const auto* reporter = static_cast<const Reporter*>(user);
+  auto* debug = static_cast<Context::Debug*>(const_cast<void*>(user));
+  debug->errors += type == GL_DEBUG_TYPE_ERROR;
+  if (!debug->said.insert(id).second) return;
   const LogLevel level = (type == GL_DEBUG_TYPE_ERROR || severity == GL_DEBUG_SEVERITY_HIGH) ? LogLevel::kError
                          : severity == GL_DEBUG_SEVERITY_MEDIUM                              ? LogLevel::kWarning
                                                                                              : LogLevel::kInfo;
-  reporter->message(level, std::string("GL: ") + std::string(text, length < 0 ? std::strlen(text) : length));
+  debug->reporter.message(level, std::string("GL: ") + std::string(text, length < 0 ? std::strlen(text) : length) +
+                                     " (said once; later ones are counted)");
 }
 
 std::string gl_string(GLenum name) {
@@ -100,7 +113,7 @@ bool display_available() {
 
 Result<std::unique_ptr<Context>> Context::create(const ContextOptions& options, Reporter reporter) {
   std::unique_ptr<Context> ctx(new Context());
-  ctx->reporter_ = std::make_unique<Reporter>(std::move(reporter));
+  ctx->debug_ = std::make_unique<Debug>(Debug{std::move(reporter), {}, 0});
 
   if (options.headless) {
     std::string tried;
@@ -165,7 +178,7 @@ Result<std::unique_ptr<Context>> Context::create(const ContextOptions& options, 
   if (options.debug) {
     glEnable(GL_DEBUG_OUTPUT);
     glEnable(GL_DEBUG_OUTPUT_SYNCHRONOUS);  // messages arrive on the call that caused them
-    glDebugMessageCallback(debug_message, ctx->reporter_.get());
+    glDebugMessageCallback(debug_message, ctx->debug_.get());
   }
   return ctx;
 }
@@ -181,6 +194,8 @@ Context::~Context() {
     eglTerminate(egl_->display);
   }
 }
+
+std::uint64_t Context::errors() const { return debug_->errors; }
 
 bool Context::should_close() const { return window_ && glfwWindowShouldClose(window_); }
 void Context::swap_buffers() {

@@ -41,4 +41,23 @@ void GpuTimer::finish(std::vector<Sample>& out) {
   }
 }
 
+void PassTimer::begin() {
+  passes_.clear();
+  if (queries_.empty()) queries_.push_back(Query::create(GL_TIMESTAMP));
+  glQueryCounter(queries_[0].id(), GL_TIMESTAMP);
+}
+
+void PassTimer::mark(std::string pass) {
+  passes_.push_back(std::move(pass));
+  if (queries_.size() <= passes_.size()) queries_.push_back(Query::create(GL_TIMESTAMP));
+  glQueryCounter(queries_[passes_.size()].id(), GL_TIMESTAMP);
+}
+
+std::vector<std::pair<std::string, double>> PassTimer::end() {
+  std::vector<std::pair<std::string, double>> out;
+  for (std::size_t i = 0; i < passes_.size(); ++i)
+    out.emplace_back(passes_[i], static_cast<double>(queries_[i + 1].result() - queries_[i].result()) * 1e-6);
+  return out;
+}
+
 }  // namespace ictinus::gl
