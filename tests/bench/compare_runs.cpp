@@ -1,6 +1,8 @@
 // compare_runs A_STATS A_FRAMES B_STATS B_FRAMES: the side-by-side of two sample
 // runs over the same camera path: frame times, triangles and draw calls from
-// their --stats files, and the PSNR of B's frames against A's (frame_NNNN.png).
+// their --stats files (and where both have them: memory, triangles per covered
+// pixel, each pass's GPU time from --pass-timer, GL errors), and the PSNR of B's
+// frames against A's (frame_NNNN.png).
 #include <ictinus/core/image.hpp>
 #include <ictinus/core/image_io.hpp>
 
@@ -73,6 +75,33 @@ int main(int argc, char** argv) {
     const double a = mean_of(stats[0], key), b = mean_of(stats[1], key);
     if (a >= 0.0 && b >= 0.0) row((std::string(key) + " MB (mean)").c_str(), a / 1e6, b / 1e6);
   }
+  // Triangles per covered pixel: all frames' triangles over all frames' covered pixels.
+  auto per_covered_pixel = [](const nlohmann::json& s) {
+    double triangles = 0.0, pixels = 0.0;
+    for (const auto& f : s["frames"]) {
+      if (!f.contains("covered_pixels")) return -1.0;
+      triangles += f["triangles"].get<double>();
+      pixels += f["covered_pixels"].get<double>();
+    }
+    return pixels > 0.0 ? triangles / pixels : -1.0;
+  };
+  if (const double a = per_covered_pixel(stats[0]), b = per_covered_pixel(stats[1]); a >= 0.0 && b >= 0.0)
+    row("triangles/covered px", a, b);
+  // Each pass's mean GPU ms, where both runs timed their passes.
+  if (!stats[0]["frames"].empty() && !stats[1]["frames"].empty() && stats[0]["frames"][0].contains("pass_ms") &&
+      stats[1]["frames"][0].contains("pass_ms"))
+    for (const auto& [pass, ms] : stats[1]["frames"][0]["pass_ms"].items()) {
+      auto pass_mean = [&, &pass = pass](const nlohmann::json& st) {
+        double sum = 0.0;
+        for (const auto& f : st["frames"]) sum += f["pass_ms"].value(pass, 0.0);
+        return sum / double(st["frames"].size());
+      };
+      row(("pass ms " + pass).c_str(), pass_mean(stats[0]), pass_mean(stats[1]));
+    }
+  for (const auto& s : stats)
+    if (s["summary"].value("gl_errors", std::uint64_t{0}) > 0)
+      std::printf("%s raised %llu GL errors\n", s["summary"]["sample"].get<std::string>().c_str(),
+                  static_cast<unsigned long long>(s["summary"]["gl_errors"].get<std::uint64_t>()));
 
   std::vector<double> values;
   for (int frame = 0;; ++frame) {

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The demo against its --brute-force baseline along the flythrough, in one run on the
-# same machine: frame times, triangles, draw calls, memory, and the PSNR of the
-# demo's frames against the baseline's; then the preprocessing of the scene (time and
-# peak memory) into a fresh cache.
+# same machine: frame times, triangles, draw calls, memory, triangles per covered
+# pixel, GL errors and the PSNR of the demo's frames against the baseline's; then
+# both again with --pass-timer, for each pass's time. First the preprocessing of the
+# scene (time and peak memory) into a fresh cache.
 #
 #   tests/bench/parthenon/parthenon_vs_brute_force.sh [BUILD_DIR] [FRAMES] [SIZE] [TRIANGLES] [DEMO OPTIONS...]
 #
@@ -34,3 +35,11 @@ common=(--headless --triangles "$triangles" --cache "$cache" --size "$size" --fr
 "$demo" "${common[@]}" --capture "$out/demo/" --stats "$out/demo.json" 2>/dev/null
 echo "parthenon: $triangles triangles, $size, $frames frames along the flythrough (A: --brute-force, B: the demo)"
 "$build/bin/compare_runs" "$out/brute.json" "$out/brute" "$out/demo.json" "$out/demo"
+
+# 3. Where the time goes: both again with --pass-timer (each pass's GPU time; it waits
+# for the GPU at each frame's end, so these frame times are not the ones above).
+"$demo" "${common[@]}" --brute-force --pass-timer --capture "$out/brute_passes/" --stats "$out/brute_passes.json" 2>/dev/null
+"$demo" "${common[@]}" --pass-timer --capture "$out/demo_passes/" --stats "$out/demo_passes.json" 2>/dev/null
+echo
+echo "the same with --pass-timer"
+"$build/bin/compare_runs" "$out/brute_passes.json" "$out/brute_passes" "$out/demo_passes.json" "$out/demo_passes"
