@@ -81,7 +81,8 @@ double mean_luma(const Image8& a) {
 // re-baselined for package version 3, whose files for these +Y-up inputs differ
 // only in the header's version field and checksum, and for the simplifier that
 // re-costs each collapse's neighbourhood at once, which takes a few other
-// collapses (golden_package_test.cpp).
+// collapses, and the textured one for the stretch optimizer that keeps every vertex
+// inside its chart's outline (golden_package_test.cpp).
 TEST_F(ParthenonDemo, PreparedPackagesAreByteIdenticalToTheReleaseBefore) {
   const fs::path cache = dir_ / "fresh_cache";
   fs::remove_all(cache);
@@ -95,7 +96,7 @@ TEST_F(ParthenonDemo, PreparedPackagesAreByteIdenticalToTheReleaseBefore) {
     const std::string bytes = sample_test::slurp(p);
     return XXH64(bytes.data(), bytes.size(), 0);
   };
-  EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_t100_v3/scene.ipb"), 0xca8f7cdd6e129bedull);
+  EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_t100_v3/scene.ipb"), 0xe953c51cdf962c89ull);
   EXPECT_EQ(xxh64(cache / "parthenon_120000_seed1_c1024_r500_v1/scene.ipb"), 0x7d13b3abaf016522ull);
   const fs::path statue = cache / "statue_ChineseDragon-10kv_465x199x120_v1/statue.ipb";
   if (fs::exists(statue)) {

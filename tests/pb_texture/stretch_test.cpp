@@ -8,7 +8,9 @@
 //     cannot flatten within a tight bound) is split for its stretch; each piece
 //     ends below the bound, and its record names the stretch of the chart it
 //     came from;
-//   - a gently curved flat patch is not split at the same bound.
+//   - a gently curved flat patch is not split at the same bound;
+//   - uv_overlap, the check that an optimized chart is still an embedding, sees a
+//     vertex moved out of its outline.
 #include <ictinus/core/mesh_ops.hpp>
 #include <ictinus/pb_texture/charts.hpp>
 
@@ -69,6 +71,7 @@ TEST(PbTextureStretch, CoarseToFineGetsCloserToTheOptimumThanSingleLevelAtEqualC
     ASSERT_TRUE(r->ok()) << r->error().message;
     ASSERT_EQ((*r)->charts.size(), 1u);
     EXPECT_EQ(flipped_uv_triangles(hemisphere, **r), 0u);
+    EXPECT_LT(uv_overlap(hemisphere, (*r)->charts[0]), 1e-7) << "the chart folds over itself";
   }
   const Chart& h = d->charts[0];
   EXPECT_GT(h.levels, 4) << "the hierarchy was not used (or fell back to one level)";
@@ -83,6 +86,26 @@ TEST(PbTextureStretch, CoarseToFineGetsCloserToTheOptimumThanSingleLevelAtEqualC
   EXPECT_LT(optimum, start);
   EXPECT_GT(single_gap, 0.0) << "8 sweeps already converged: the test would not tell the methods apart";
   EXPECT_LT(hierarchical_gap, 0.5 * single_gap);
+}
+
+// A square outline and its centre, four triangles: an embedding covers the square
+// once. The centre moved out of the square flips one triangle and stretches the
+// others over the outside; moved to a corner's far side, it folds.
+TEST(PbTextureStretch, UvOverlapSeesAChartThatNoLongerCoversItsOutlineOnce) {
+  Mesh square;
+  square.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5f, 0.5f, 0}};
+  square.indices = {0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0, 4};
+  Chart chart;
+  chart.triangles = {0, 1, 2, 3};
+  chart.vertices = {0, 1, 2, 3, 4};
+  chart.boundary = {0, 1, 2, 3};
+  chart.corners = {0, 1, 2, 3};
+  chart.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.3f, 0.6f}};
+  EXPECT_NEAR(uv_overlap(square, chart), 0.0, 1e-9);
+  chart.uvs[4] = {128.8f, 0.43f};  // the escape seen on a 100M-triangle scan
+  EXPECT_GT(uv_overlap(square, chart), 1.0);
+  chart.uvs[4] = {1.01f, 0.5f};  // just outside: one triangle flipped, barely
+  EXPECT_GT(uv_overlap(square, chart), 1e-3);
 }
 
 TEST(PbTextureStretch, NearClosedCapIsSplitBelowTheBound) {

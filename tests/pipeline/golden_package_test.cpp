@@ -14,7 +14,10 @@
 // collapses; the format unchanged. The out-of-core one again for cuts without ears
 // (the plan moves a triangle whose tip is its cell's only use of that vertex across
 // the cut) and seams scheduled again where a cell refused a collapse, the format
-// unchanged. A change that means to change the format bumps
+// unchanged. The textured Parthenon again when the stretch optimizer stopped taking
+// steps out of a chart's outline (a boundary vertex slid past its side's corner, or
+// an interior vertex out of the outline's box; on this scene a few vertices by up to
+// 2 % of the chart), the format unchanged. A change that means to change the format bumps
 // kPackageVersion and these values together.
 #define XXH_INLINE_ALL
 #include <xxhash.h>
@@ -79,6 +82,6 @@ TEST(GoldenPackage, GeneratedParthenonIsByteIdentical) {
             0)
       << slurp(dir / "scene.log");
   const std::string ply = (dir / "scene/parthenon.ply").string();
-  expect_pack(dir, ply, "parthenon", "--textures --cluster-triangles 1024", "9c657aca6ca4d524");
+  expect_pack(dir, ply, "parthenon", "--textures --cluster-triangles 1024", "0d63472fd387393b");
   expect_pack(dir, ply, "parthenon_out_of_core", "--max-memory 64 --cluster-triangles 1024", "f719bac6fbc3d3c3");
 }

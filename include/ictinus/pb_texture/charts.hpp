@@ -152,6 +152,13 @@ struct ChartSet {
 // Triangles of all charts of `mesh` whose UV triangle has signed area <= 0 (float).
 std::size_t flipped_uv_triangles(const Mesh& mesh, const ChartSet& charts);
 
+// How much more UV area the chart's triangles cover (each counted positive) than
+// its boundary loop encloses, as a fraction of the latter: 0 for an embedding,
+// where every point inside the outline is covered once; above 0 where triangles
+// flip or fold over one another, which can happen with every triangle positive
+// (a vertex whose ring winds around it twice), so that no check of one ring shows it.
+double uv_overlap(const Mesh& mesh, const Chart& chart);
+
 // The charts of `mesh` for the LOD 0 clustering `triangle_cluster` (ids in
 // [0, cluster_count)). Errors ("mesh: ..."): sizes that do not match, a cluster id
 // out of range, an edge of more than two triangles, a linear solve that fails;

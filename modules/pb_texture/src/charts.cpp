@@ -544,6 +544,18 @@ vec2 Chart::uv_of(std::uint32_t vertex) const {
   return uvs[std::size_t(std::lower_bound(vertices.begin(), vertices.end(), vertex) - vertices.begin())];
 }
 
+double uv_overlap(const Mesh& mesh, const Chart& chart) {
+  auto local = [&](std::uint32_t v) {
+    return std::uint32_t(std::lower_bound(chart.vertices.begin(), chart.vertices.end(), v) - chart.vertices.begin());
+  };
+  std::vector<std::uint32_t> tri, loop;
+  for (std::uint32_t t : chart.triangles)
+    for (int k = 0; k < 3; ++k) tri.push_back(local(mesh.indices[3 * std::size_t(t) + std::size_t(k)]));
+  for (std::uint32_t v : chart.boundary) loop.push_back(local(v));
+  const std::vector<glm::dvec2> uv(chart.uvs.begin(), chart.uvs.end());
+  return detail::uv_overlap(tri, uv, loop);
+}
+
 std::size_t flipped_uv_triangles(const Mesh& mesh, const ChartSet& charts) {
   std::size_t flipped = 0;
   for (const Chart& chart : charts.charts)

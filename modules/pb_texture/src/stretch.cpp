@@ -33,6 +33,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 namespace ictinus::pb_texture::detail {
@@ -42,6 +43,7 @@ constexpr double kMinUvArea = 1e-10;   // a ring triangle smaller than this coun
 constexpr int kMaxLevels = 16;         // simplification levels above the chart itself
 constexpr int kCoarsestInterior = 16;  // stop simplifying at this many interior vertices
 constexpr int kAttempts = 3;           // coarse-to-fine tries (other directions) before the single-level fallback
+constexpr double kMaxOverlap = 1e-7;   // uv_overlap of an embedding, but for rounding
 
 double signed_area(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) {
   return 0.5 * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
@@ -64,6 +66,19 @@ struct ChartFrame {
   std::vector<std::uint8_t> fixed;     // corners
   std::vector<std::uint8_t> boundary;  // on the outline: slides along `slide`
   std::vector<glm::dvec2> slide;       // unit direction of the boundary vertex's straight side
+  std::vector<glm::dvec2> from, to;    // the boundary vertex's side: the corners it lies between
+  glm::dvec2 low{0.0}, high{0.0};      // the outline's bounding box, which an embedding stays in
+  bool inside(const glm::dvec2& p) const { return p.x >= low.x && p.y >= low.y && p.x <= high.x && p.y <= high.y; }
+  // Whether vertex v may be at p: inside the outline's box, and a boundary vertex
+  // strictly between its side's corners (past one it would bend the outline,
+  // which every triangle of its ring can survive).
+  bool allowed(std::uint32_t v, const glm::dvec2& p) const {
+    if (!inside(p)) return false;
+    if (!boundary[v]) return true;
+    const glm::dvec2 d = to[v] - from[v];
+    const double t = glm::dot(p - from[v], d) / glm::dot(d, d);
+    return t > 0.0 && t < 1.0;
+  }
 };
 
 // True if every triangle of v's ring (in `tri`) is positive with v at p.
@@ -169,6 +184,10 @@ void line_search(const ChartFrame& frame, const std::vector<std::uint32_t>& tri,
       glm::dvec2 best_p = uv[v];
       for (double step : kSteps) {
         const glm::dvec2 p = uv[v] + direction * (step * h);
+        // Outside the outline a ring of positive triangles can still be found: a
+        // needle, whose neighbours' steps (half their mean edge length) then grow;
+        // or a boundary vertex slid past its corner.
+        if (!frame.allowed(v, p)) continue;
         const double e = ring_energy(v, p);
         if (e < best) best = e, best_p = p;
       }
@@ -307,6 +326,18 @@ bool optimize_hierarchically(const ChartFrame& frame, const Hierarchy& h, std::v
 
 }  // namespace
 
+double uv_overlap(std::span<const std::uint32_t> tri, std::span<const glm::dvec2> uv,
+                  std::span<const std::uint32_t> loop) {
+  double covered = 0.0, outline = 0.0;
+  for (std::size_t i = 0; i + 2 < tri.size(); i += 3)
+    covered += std::abs(signed_area(uv[tri[i]], uv[tri[i + 1]], uv[tri[i + 2]]));
+  for (std::size_t j = 0; j < loop.size(); ++j) {  // the shoelace formula
+    const glm::dvec2 a = uv[loop[j]], b = uv[loop[(j + 1) % loop.size()]];
+    outline += 0.5 * (a.x * b.y - a.y * b.x);
+  }
+  return outline > 0.0 ? (covered - outline) / outline : std::numeric_limits<double>::infinity();
+}
+
 void optimize_stretch(const Mesh& mesh, Chart& chart, int passes, bool hierarchical, std::uint32_t seed) {
   const std::size_t n = chart.vertices.size();
   auto local = [&](std::uint32_t v) {
@@ -342,13 +373,42 @@ void optimize_stretch(const Mesh& mesh, Chart& chart, int passes, bool hierarchi
   }
   frame.q.resize(n);
   for (std::size_t v = 0; v < n; ++v) frame.q[v] = mesh.positions[chart.vertices[v]];
+  // Each boundary vertex's side: the corners before and after it along the loop.
+  frame.from.assign(n, glm::dvec2(0.0));
+  frame.to.assign(n, glm::dvec2(0.0));
+  std::vector<std::size_t> corner_positions;
+  for (std::size_t j = 0; j < m; ++j)
+    if (frame.fixed[local(chart.boundary[j])]) corner_positions.push_back(j);
+  if (!corner_positions.empty())
+    for (std::size_t j = 0; j < m; ++j) {
+      auto after = std::upper_bound(corner_positions.begin(), corner_positions.end(), j);
+      const std::size_t next = after == corner_positions.end() ? corner_positions.front() : *after;
+      const std::size_t previous = after == corner_positions.begin() ? corner_positions.back() : *std::prev(after);
+      const std::uint32_t v = local(chart.boundary[j]);
+      frame.from[v] = glm::dvec2(chart.uvs[local(chart.boundary[previous])]);
+      frame.to[v] = glm::dvec2(chart.uvs[local(chart.boundary[next])]);
+    }
+  frame.low = frame.high = glm::dvec2(chart.uvs[local(chart.boundary.front())]);
+  for (std::uint32_t b : chart.boundary) {
+    frame.low = glm::min(frame.low, glm::dvec2(chart.uvs[local(b)]));
+    frame.high = glm::max(frame.high, glm::dvec2(chart.uvs[local(b)]));
+  }
 
   std::vector<glm::dvec2> uv0(n);
   for (std::size_t v = 0; v < n; ++v) uv0[v] = glm::dvec2(chart.uvs[v]);
   // The float UVs of `uv` if they are valid in float (they are unless a triangle
   // was within rounding of degenerate) and lower the stretch; false otherwise.
   const std::vector<vec2> start = chart.uvs;
+  std::vector<std::uint32_t> loop(m);
+  for (std::size_t j = 0; j < m; ++j) loop[j] = local(chart.boundary[j]);
   auto accept = [&](const std::vector<glm::dvec2>& result) {
+    // Every ring positive does not make an embedding: a ring may wind around its
+    // vertex twice, and the chart then folds over itself, or a vertex leaves the
+    // outline on a needle (two charts of a 100M-triangle scan had one 128 and 637
+    // chart widths outside).
+    for (std::uint32_t v = 0; v < n; ++v)
+      if (!frame.fixed[v] && !frame.allowed(v, result[v])) return false;
+    if (uv_overlap(tri, result, loop) > kMaxOverlap) return false;
     for (std::size_t v = 0; v < n; ++v)
       if (!frame.fixed[v]) chart.uvs[v] = vec2(result[v]);
     const double after = chart_stretch();
