@@ -132,8 +132,10 @@ struct Chart {
   // chart's own `stretch` if it was never split).
   bool split = false;
   double stretch_unsplit = 0.0;
-  // The UV of a mesh vertex of this chart (binary search). Precondition: present.
-  vec2 uv_of(std::uint32_t vertex) const;
+  // The index in `vertices` (and `uvs`) of a mesh vertex of this chart (binary
+  // search). Precondition: present.
+  std::uint32_t local(std::uint32_t vertex) const;
+  vec2 uv_of(std::uint32_t vertex) const { return uvs[local(vertex)]; }
 };
 
 struct ChartSet {

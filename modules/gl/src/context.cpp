@@ -24,8 +24,6 @@ struct Context::Egl {
   EGLContext context = EGL_NO_CONTEXT;
 };
 
-namespace {}  // namespace
-
 // What the debug callback reaches: where messages go, which were said, how many errors.
 struct Context::Debug {
   Reporter reporter;

@@ -319,9 +319,6 @@ vec2 superellipse_point(double angle) {
 Result<void> embed_chart(const Mesh& mesh, const std::vector<std::uint32_t>& across,
                          const std::vector<std::uint32_t>& region, const std::vector<std::uint32_t>& vertex_regions,
                          std::span<const std::uint8_t> avoid, std::uint32_t id, Chart& chart) {
-  const auto local = [&](std::uint32_t v) {
-    return std::uint32_t(std::lower_bound(chart.vertices.begin(), chart.vertices.end(), v) - chart.vertices.begin());
-  };
   for (std::uint32_t t : chart.triangles)
     for (int k = 0; k < 3; ++k) chart.vertices.push_back(mesh.indices[3 * t + k]);
   std::sort(chart.vertices.begin(), chart.vertices.end());
@@ -339,9 +336,9 @@ Result<void> embed_chart(const Mesh& mesh, const std::vector<std::uint32_t>& acr
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t other = across[3 * t + k];
       if (other != kNone && region[other] == id) continue;
-      const std::uint32_t a = local(i[k]);
+      const std::uint32_t a = chart.local(i[k]);
       if (next[a] != kNone) return make_error("mesh", "chart " + std::to_string(id) + " is not a disk");
-      next[a] = local(i[(k + 1) % 3]);
+      next[a] = chart.local(i[(k + 1) % 3]);
       label[a] = other == kNone ? kNone - 1 : region[other];
       ++boundary_edges;
     }
@@ -395,7 +392,7 @@ Result<void> embed_chart(const Mesh& mesh, const std::vector<std::uint32_t>& acr
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t other = across[3 * t + k];
       if (other == kNone || region[other] != id) continue;
-      const std::uint32_t a = local(mesh.indices[3 * t + k]), b = local(mesh.indices[3 * t + (k + 1) % 3]);
+      const std::uint32_t a = chart.local(mesh.indices[3 * t + k]), b = chart.local(mesh.indices[3 * t + (k + 1) % 3]);
       if (a < b && position[a] >= 0 && position[b] >= 0) chords.emplace_back(a, b);
     }
   for (bool changed = true; changed;) {
@@ -469,7 +466,7 @@ Result<void> embed_chart(const Mesh& mesh, const std::vector<std::uint32_t>& acr
   std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
   for (std::uint32_t t : chart.triangles)
     for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = local(mesh.indices[3 * t + k]), b = local(mesh.indices[3 * t + (k + 1) % 3]);
+      const std::uint32_t a = chart.local(mesh.indices[3 * t + k]), b = chart.local(mesh.indices[3 * t + (k + 1) % 3]);
       edges.emplace_back(std::min(a, b), std::max(a, b));
     }
   std::sort(edges.begin(), edges.end());
@@ -540,18 +537,15 @@ void split_in_two(const std::vector<std::uint32_t>& across, const std::vector<st
 
 }  // namespace
 
-vec2 Chart::uv_of(std::uint32_t vertex) const {
-  return uvs[std::size_t(std::lower_bound(vertices.begin(), vertices.end(), vertex) - vertices.begin())];
+std::uint32_t Chart::local(std::uint32_t vertex) const {
+  return std::uint32_t(std::lower_bound(vertices.begin(), vertices.end(), vertex) - vertices.begin());
 }
 
 double uv_overlap(const Mesh& mesh, const Chart& chart) {
-  auto local = [&](std::uint32_t v) {
-    return std::uint32_t(std::lower_bound(chart.vertices.begin(), chart.vertices.end(), v) - chart.vertices.begin());
-  };
   std::vector<std::uint32_t> tri, loop;
   for (std::uint32_t t : chart.triangles)
-    for (int k = 0; k < 3; ++k) tri.push_back(local(mesh.indices[3 * std::size_t(t) + std::size_t(k)]));
-  for (std::uint32_t v : chart.boundary) loop.push_back(local(v));
+    for (int k = 0; k < 3; ++k) tri.push_back(chart.local(mesh.indices[3 * std::size_t(t) + std::size_t(k)]));
+  for (std::uint32_t v : chart.boundary) loop.push_back(chart.local(v));
   const std::vector<glm::dvec2> uv(chart.uvs.begin(), chart.uvs.end());
   return detail::uv_overlap(tri, uv, loop);
 }

@@ -45,8 +45,9 @@ double uv_overlap(std::span<const std::uint32_t> tri, std::span<const glm::dvec2
 
 // Minimizes the chart's L2 stretch (charts.hpp step 5) in place and fills
 // chart.stretch_initial, chart.stretch and chart.levels. Never flips a UV
-// triangle nor folds the chart over itself (uv_overlap stays 0); corners stay. hierarchical: coarse-to-fine
-// (stretch.cpp), `passes` sweeps per level; else `passes` sweeps over the chart itself.
+// triangle nor folds the chart over itself (uv_overlap stays 0); corners stay.
+// hierarchical: coarse-to-fine (stretch.cpp), `passes` sweeps per level; else
+// `passes` sweeps over the chart itself.
 void optimize_stretch(const Mesh& mesh, Chart& chart, int passes, bool hierarchical, std::uint32_t seed);
 
 // charts.hpp step 7 (pack.cpp): fills set.texture_sizes and set.texture from

@@ -340,12 +340,9 @@ double uv_overlap(std::span<const std::uint32_t> tri, std::span<const glm::dvec2
 
 void optimize_stretch(const Mesh& mesh, Chart& chart, int passes, bool hierarchical, std::uint32_t seed) {
   const std::size_t n = chart.vertices.size();
-  auto local = [&](std::uint32_t v) {
-    return std::uint32_t(std::lower_bound(chart.vertices.begin(), chart.vertices.end(), v) - chart.vertices.begin());
-  };
   std::vector<std::uint32_t> tri(3 * chart.triangles.size());
   for (std::size_t i = 0; i < chart.triangles.size(); ++i)
-    for (int k = 0; k < 3; ++k) tri[3 * i + k] = local(mesh.indices[3 * chart.triangles[i] + k]);
+    for (int k = 0; k < 3; ++k) tri[3 * i + k] = chart.local(mesh.indices[3 * chart.triangles[i] + k]);
   auto chart_stretch = [&] {
     std::vector<vec2> corner_uvs(tri.size());
     for (std::size_t i = 0; i < tri.size(); ++i) corner_uvs[i] = chart.uvs[tri[i]];
@@ -361,13 +358,14 @@ void optimize_stretch(const Mesh& mesh, Chart& chart, int passes, bool hierarchi
   frame.fixed.assign(n, 0);
   frame.boundary.assign(n, 0);
   frame.slide.assign(n, glm::dvec2(0.0));
-  for (std::uint32_t v : chart.corners) frame.fixed[local(v)] = 1;
+  for (std::uint32_t v : chart.corners) frame.fixed[chart.local(v)] = 1;
   const std::size_t m = chart.boundary.size();
+  std::vector<std::uint32_t> loop(m);  // the boundary loop in local ids
+  for (std::size_t j = 0; j < m; ++j) loop[j] = chart.local(chart.boundary[j]);
   for (std::size_t j = 0; j < m; ++j) {
-    const std::uint32_t v = local(chart.boundary[j]);
+    const std::uint32_t v = loop[j];
     frame.boundary[v] = 1;
-    const glm::dvec2 d = glm::dvec2(chart.uvs[local(chart.boundary[(j + 1) % m])]) -
-                         glm::dvec2(chart.uvs[local(chart.boundary[(j + m - 1) % m])]);
+    const glm::dvec2 d = glm::dvec2(chart.uvs[loop[(j + 1) % m]]) - glm::dvec2(chart.uvs[loop[(j + m - 1) % m]]);
     const double length = glm::length(d);
     frame.slide[v] = length > 0.0 ? d / length : glm::dvec2(0.0);
   }
@@ -378,20 +376,19 @@ void optimize_stretch(const Mesh& mesh, Chart& chart, int passes, bool hierarchi
   frame.to.assign(n, glm::dvec2(0.0));
   std::vector<std::size_t> corner_positions;
   for (std::size_t j = 0; j < m; ++j)
-    if (frame.fixed[local(chart.boundary[j])]) corner_positions.push_back(j);
+    if (frame.fixed[loop[j]]) corner_positions.push_back(j);
   if (!corner_positions.empty())
     for (std::size_t j = 0; j < m; ++j) {
       auto after = std::upper_bound(corner_positions.begin(), corner_positions.end(), j);
       const std::size_t next = after == corner_positions.end() ? corner_positions.front() : *after;
       const std::size_t previous = after == corner_positions.begin() ? corner_positions.back() : *std::prev(after);
-      const std::uint32_t v = local(chart.boundary[j]);
-      frame.from[v] = glm::dvec2(chart.uvs[local(chart.boundary[previous])]);
-      frame.to[v] = glm::dvec2(chart.uvs[local(chart.boundary[next])]);
+      frame.from[loop[j]] = glm::dvec2(chart.uvs[loop[previous]]);
+      frame.to[loop[j]] = glm::dvec2(chart.uvs[loop[next]]);
     }
-  frame.low = frame.high = glm::dvec2(chart.uvs[local(chart.boundary.front())]);
-  for (std::uint32_t b : chart.boundary) {
-    frame.low = glm::min(frame.low, glm::dvec2(chart.uvs[local(b)]));
-    frame.high = glm::max(frame.high, glm::dvec2(chart.uvs[local(b)]));
+  frame.low = frame.high = glm::dvec2(chart.uvs[loop.front()]);
+  for (std::uint32_t b : loop) {
+    frame.low = glm::min(frame.low, glm::dvec2(chart.uvs[b]));
+    frame.high = glm::max(frame.high, glm::dvec2(chart.uvs[b]));
   }
 
   std::vector<glm::dvec2> uv0(n);
@@ -399,8 +396,6 @@ void optimize_stretch(const Mesh& mesh, Chart& chart, int passes, bool hierarchi
   // The float UVs of `uv` if they are valid in float (they are unless a triangle
   // was within rounding of degenerate) and lower the stretch; false otherwise.
   const std::vector<vec2> start = chart.uvs;
-  std::vector<std::uint32_t> loop(m);
-  for (std::size_t j = 0; j < m; ++j) loop[j] = local(chart.boundary[j]);
   auto accept = [&](const std::vector<glm::dvec2>& result) {
     // Every ring positive does not make an embedding: a ring may wind around its
     // vertex twice, and the chart then folds over itself, or a vertex leaves the
