@@ -8,8 +8,8 @@
 //   3. the G-buffer: the CBH cut draws the far clusters; every other cluster draws
 //      its streamed progressive buffer, geomorphed, through per-cluster occlusion
 //      queries (cheap probe boxes for the hidden ones); albedo, normal, bent normal+AO;
-//   4. shadows: PCF with a per-pixel rotated Poisson disk, amortized through the
-//      reprojection cache, edges blurred;
+//   4. shadows: PCF with a rotated Poisson disk, amortized through the reprojection
+//      cache, edges blurred;
 //   5. the sky, then the lighting pass: SH ambient at the bent normal x AO, the sun x
 //      shadow x cloud shadow, haze toward the sky colour.
 // The residency keeps the buffers the LOD bands want within the memory budgets, and

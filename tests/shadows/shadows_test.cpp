@@ -243,7 +243,10 @@ TEST(ShadowsReprojection, SameCameraSamePixelOffScreenAndBehind) {
     const vec3 w = world_from_depth(inv, uv, 0.97f);
     const Reprojected r = reproject(vp, w);
     ASSERT_TRUE(r.on_screen);
-    EXPECT_EQ(history_pixel(r.uv, size), ivec2(pixel));
+    // The footprint sits on the pixel itself: texel position = its index.
+    const HistoryFootprint f = history_footprint(r.uv, size);
+    EXPECT_NEAR(float(f.base.x) + f.fraction.x, pixel.x - 0.5f, 1e-3f);
+    EXPECT_NEAR(float(f.base.y) + f.fraction.y, pixel.y - 0.5f, 1e-3f);
     // Clip w is the distance along the view axis.
     EXPECT_NEAR(r.view_depth, glm::dot(w - c.eye, c.forward()), 1e-3f * r.view_depth);
   }
@@ -271,24 +274,115 @@ TEST(ShadowsReprojection, DepthMismatchRejects) {
   EXPECT_FALSE(history_matches(10.0f, 10.2f, 0.01f)) << "another surface 20 cm behind";
   EXPECT_FALSE(history_matches(0.0f, 0.0f, 0.01f)) << "no history";
   EXPECT_FALSE(history_matches(-1.0f, 5.0f, 0.5f));
+  EXPECT_FALSE(history_matches(5.0f, 0.0f, 0.5f)) << "a plane the ray does not meet";
 }
 
-TEST(ShadowsReprojection, RecursiveBlendConvergesToTheMean) {
-  // A static pixel fed four subset results in turn: after max_count = 16 frames the
-  // cache holds exactly their mean (what the 16-tap filter gives).
+TEST(ShadowsReprojection, FootprintWeighsTheFourNearestPixels) {
+  const ivec2 size(320, 180);
+  // At a pixel's centre: that pixel alone.
+  const HistoryFootprint centre = history_footprint((vec2(10, 20) + 0.5f) / vec2(size), size);
+  EXPECT_EQ(footprint_pixel(centre, 0, 0, size), ivec2(10, 20));
+  EXPECT_NEAR(footprint_weight(centre, 0, 0), 1.0f, 1e-4f);
+  // At the corner four pixels share: a quarter each.
+  const HistoryFootprint corner = history_footprint(vec2(11, 21) / vec2(size), size);
+  float sum = 0.0f;
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_EQ(footprint_pixel(corner, i, j, size), ivec2(10 + i, 20 + j));
+      EXPECT_NEAR(footprint_weight(corner, i, j), 0.25f, 1e-4f);
+      sum += footprint_weight(corner, i, j);
+    }
+  EXPECT_NEAR(sum, 1.0f, 1e-6f);
+  // At the image's edge the outside pixels are clamped in.
+  const HistoryFootprint edge = history_footprint(vec2(0.1f / 320.0f, 0.5f), size);
+  EXPECT_EQ(footprint_pixel(edge, 0, 0, size).x, 0);
+}
+
+// The plane test against the analytic floor y = 0 seen at a grazing angle, where one
+// pixel's step in depth is more than the tolerance, and against a wall standing on
+// it (the other side of a crease) at nearly the same depth.
+TEST(ShadowsReprojection, PlaneDepthKeepsAGrazingFloorAndRejectsTheOtherSideOfACrease) {
+  const Camera c = test_camera({0, 0.3f, 0}, {0, 0, -20});
+  const mat4 vp = c.view_projection();
+  const PreviousCamera previous = previous_camera(vp);
+  EXPECT_NEAR(glm::distance(previous.eye, c.eye), 0.0f, 1e-4f);
+  const ivec2 size(320, 180);
+  const vec3 up(0, 1, 0);
+  // Independently: where the ray from the eye through a pixel's centre meets y = 0.
+  auto floor_under = [&](ivec2 pixel) {
+    const vec2 ndc = (vec2(pixel) + 0.5f) / vec2(size) * 2.0f - 1.0f;
+    const vec4 far = glm::inverse(vp) * vec4(ndc, 1.0f, 1.0f);
+    const vec3 ray = vec3(far) / far.w - c.eye;
+    return c.eye + ray * (-c.eye.y / ray.y);
+  };
+  auto uv_of = [&](ivec2 pixel) { return (vec2(pixel) + 0.5f) / vec2(size); };
+  const ivec2 pixel(160, 84), below_pixel = pixel - ivec2(0, 1);
+  const vec3 point = floor_under(pixel), below = floor_under(below_pixel);
+  const float depth_here = (vp * vec4(point, 1.0f)).w, depth_below = (vp * vec4(below, 1.0f)).w;
+  ASSERT_GT(std::abs(depth_below - depth_here), 0.01f * depth_here) << "the floor should be grazing here";
+  const float expected = plane_view_depth(previous, uv_of(below_pixel), point, up);
+  EXPECT_NEAR(expected, depth_below, 1e-3f * depth_below);
+  EXPECT_TRUE(history_matches(depth_below, expected, 0.01f));
+  EXPECT_FALSE(history_matches(depth_below, depth_here, 0.01f)) << "what comparing with the point's own depth did";
+  // A wall through the point facing the camera (+z), on the floor: the floor's
+  // depth under the pixel below is not on the wall's plane, though the two meet
+  // at the point.
+  const float on_wall = plane_view_depth(previous, uv_of(below_pixel), point, vec3(0, 0, 1));
+  EXPECT_NEAR(on_wall, depth_here, 1e-3f * depth_here);
+  EXPECT_FALSE(history_matches(depth_below, on_wall, 0.01f));
+  // A plane seen edge-on, or met behind the eye: no depth.
+  EXPECT_EQ(plane_view_depth(previous, uv_of(pixel), c.eye + vec3(0, 0, -1), vec3(1, 0, 0)), 0.0f);
+  EXPECT_EQ(plane_view_depth(previous, uv_of(pixel), c.eye + vec3(0, 0, 1), vec3(0, 0, 1)), 0.0f);
+}
+
+TEST(ShadowsReprojection, GatherKeepsEachSubsetWhereItIsKnown) {
+  SubsetGather g;
+  g.add(vec4(0.2f, 1.0f, kUnknownSubset, kUnknownSubset), 0.5f);
+  g.add(vec4(0.6f, 0.0f, 0.5f, kUnknownSubset), 0.3f);
+  g.add(vec4(kUnknownSubset), 0.2f);
+  const vec4 r = g.result();
+  EXPECT_NEAR(r[0], (0.5f * 0.2f + 0.3f * 0.6f) / 0.8f, 1e-6f);
+  EXPECT_NEAR(r[1], (0.5f * 1.0f + 0.3f * 0.0f) / 0.8f, 1e-6f);
+  EXPECT_NEAR(r[2], 0.5f, 1e-6f) << "known over 0.3 of the footprint: enough";
+  EXPECT_EQ(r[3], kUnknownSubset);
+  SubsetGather thin;
+  thin.add(vec4(0.5f), 0.2f);
+  EXPECT_EQ(thin.result(), vec4(kUnknownSubset)) << "known over too little of the footprint";
+}
+
+TEST(ShadowsReprojection, AStillPixelHoldsTheSixteenTapMeanFromItsFourthFrame) {
+  // Four subset results taken in turn at a pixel that does not move: from the fourth
+  // frame on, exactly their mean (what the 16-tap filter gives).
   const std::array<float, 4> subsets{0.25f, 1.0f, 0.5f, 0.0f};
   const float mean = (0.25f + 1.0f + 0.5f + 0.0f) / 4.0f;
-  CacheEntry e;
-  for (int frame = 0; frame < 16; ++frame) e = blend_history(e, subsets[frame % 4], 16.0f);
-  EXPECT_NEAR(e.value, mean, 1e-6f);
-  EXPECT_EQ(e.count, 16.0f);
-  // Past max_count it keeps averaging (exponentially) and stays near the mean.
-  for (int frame = 16; frame < 64; ++frame) {
-    e = blend_history(e, subsets[frame % 4], 16.0f);
-    EXPECT_NEAR(e.value, mean, 0.05f);
+  vec4 cache(kUnknownSubset);
+  for (int frame = 0; frame < 12; ++frame) {
+    const int k = frame % 4;
+    const SubsetMean m = combine_subsets(cache, k, subsets[k]);
+    cache = refresh_subset(cache, k, subsets[k]);
+    EXPECT_EQ(m.known, std::min(frame + 1, 4));
+    if (frame >= 3) EXPECT_NEAR(m.value, mean, 1e-6f) << "frame " << frame;
   }
   // No history: the new value alone.
-  EXPECT_EQ(blend_history({0.3f, 0.0f}, 0.9f, 16.0f).value, 0.9f);
+  const SubsetMean first = combine_subsets(vec4(kUnknownSubset), 2, 0.9f);
+  EXPECT_EQ(first.value, 0.9f);
+  EXPECT_EQ(first.known, 1);
+}
+
+// A shadow edge narrower than a pixel, seen by a moving camera: every subset is the
+// same step, and resampling the history has blurred all of them alike. The fresh
+// subset puts the edge back: the result is this frame's value, not the blur.
+TEST(ShadowsReprojection, ACorrectionByTheFreshSubsetUndoesTheHistorysBlur) {
+  const float blurred = 0.5f;  // every old subset, resampled across the edge
+  for (const float fresh : {0.0f, 1.0f}) {
+    const SubsetMean m = combine_subsets(vec4(blurred), 1, fresh);
+    EXPECT_NEAR(m.value, fresh, 1e-6f);
+    EXPECT_EQ(m.known, 4);
+  }
+  // Subsets that differ (a wide penumbra) keep their differences: the old mean plus
+  // the change of the fresh one, clamped to a factor.
+  EXPECT_NEAR(combine_subsets(vec4(0.2f, 0.4f, 0.6f, 0.8f), 0, 0.3f).value, 0.5f + 0.1f, 1e-6f);
+  EXPECT_EQ(combine_subsets(vec4(0.9f, 1.0f, 1.0f, 0.2f), 3, 1.0f).value, 1.0f);
 }
 
 }  // namespace

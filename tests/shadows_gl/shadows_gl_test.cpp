@@ -1,8 +1,8 @@
 // GlShadows on a real headless context (llvmpipe here), with the sample's
 // scene code: shadows land where the analytic answer puts them, no acne on a lit
-// plane at grazing sun, amortized 4-tap converges to the 16-tap reference, a
-// disocclusion never reuses another surface's history, and the edge blur touches
-// penumbra pixels only.
+// plane at grazing sun, amortized 4-tap is the 16-tap result for a still camera
+// and stays closer to it than plain 4-tap for a moving one, a disocclusion never
+// reuses another surface's history, and the edge blur touches penumbra pixels only.
 #include <ictinus/gl/context.hpp>
 #include <ictinus/shadows/gl_shadows.hpp>
 #include <ictinus/shadows/reprojection.hpp>
@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -232,16 +233,27 @@ TEST_F(ShadowsGl, NoAcneOnALitPlaneAtGrazingSun) {
   EXPECT_GT(acne, 100) << "with no bias at all, acne should appear";
 }
 
-// Static camera, after convergence: amortized 4-tap (a subset a frame, blended
-// into the cache) against 16-tap, and plain 4-tap against 16-tap.
-TEST_F(ShadowsGl, AmortizedFourTapsConvergeToTheSixteenTapReference) {
-  objects_ = {{&ground_, place({0, 0, 0}, {5, 1, 5}), vec3(0.7f), 1}};
+// The scene of the amortization tests: columns under a lintel on the ground, lit
+// from behind, with a coarse map so that penumbrae are many pixels wide and the
+// kernels differ.
+void columns_under_a_lintel(std::vector<Object>& objects, const Shape& ground, const Shape& column, const Shape& cube) {
+  objects = {{&ground, place({0, 0, 0}, {5, 1, 5}), vec3(0.7f), 1}};
   for (int k = 0; k < 5; ++k)
-    objects_.push_back({&column_, place({-2.4f + 1.2f * float(k), 0, -0.5f}, {0.25f, 2.5f, 0.25f}), vec3(0.9f), 2 + k});
-  objects_.push_back({&cube_, place({-1.5f, 2.5f, -0.9f}, {3.0f, 0.3f, 0.8f}), vec3(0.8f), 10});
+    objects.push_back({&column, place({-2.4f + 1.2f * float(k), 0, -0.5f}, {0.25f, 2.5f, 0.25f}), vec3(0.9f), 2 + k});
+  objects.push_back({&cube, place({-1.5f, 2.5f, -0.9f}, {3.0f, 0.3f, 0.8f}), vec3(0.8f), 10});
+}
+
+struct Difference {
+  double plain = 0, amortized = 0;  // mean absolute difference to 16-tap over the covered pixels
+  int penumbra = 0;
+};
+
+// Static camera: from its fourth frame on, amortized 4-tap (a subset a frame, the
+// other three from the cache) is the 16-tap result, up to the cache's half floats.
+TEST_F(ShadowsGl, AmortizedFourTapsAreTheSixteenTapResultFromTheFourthFrame) {
+  columns_under_a_lintel(objects_, ground_, column_, cube_);
   const Camera camera = camera_at({1.0f, 4.0f, 5.5f}, {0, 0.5f, 0});
   const vec3 to_sun = sun_direction(40.0f, 200.0f);
-  // A coarse map so that penumbrae are many pixels wide and the kernels differ.
   auto run = [&](const ShadowSettings& s, int frames) {
     make_renderer(256, s);
     for (int f = 0; f < frames; ++f) frame(camera, to_sun);
@@ -249,26 +261,80 @@ TEST_F(ShadowsGl, AmortizedFourTapsConvergeToTheSixteenTapReference) {
   };
   const auto reference = run({.taps = 16, .edge_blur = false}, 1);
   const auto plain = run({.taps = 4, .edge_blur = false}, 1);
-  const auto amortized = run({.amortized = true, .edge_blur = false}, 18);
+  const auto three = run({.amortized = true, .edge_blur = false}, 3);
+  const auto amortized = run({.amortized = true, .edge_blur = false}, 4);
   const auto depth = read_depth(gbuffer_->depth.id(), kSize);
-  double mad_plain = 0, mad_amortized = 0;
+  double mad_plain = 0, mad_three = 0, mad_amortized = 0;
   int pixels = 0, penumbra = 0;
   for (std::size_t i = 0; i < reference.size(); ++i) {
     if (depth[i] >= 1.0f) continue;
     ++pixels;
     penumbra += reference[i] > 0.05f && reference[i] < 0.95f;
     mad_plain += std::abs(plain[i] - reference[i]);
+    mad_three += std::abs(three[i] - reference[i]);
     mad_amortized += std::abs(amortized[i] - reference[i]);
   }
   mad_plain /= pixels;
+  mad_three /= pixels;
   mad_amortized /= pixels;
-  std::printf("mean absolute difference to 16-tap: plain 4-tap %.5f, amortized 4-tap %.5f (%d pixels, %d penumbra)\n",
-              mad_plain, mad_amortized, pixels, penumbra);
+  std::printf(
+      "mean absolute difference to 16-tap: plain 4-tap %.5f, amortized after 3 frames %.5f, after 4 %.6f "
+      "(%d pixels, %d penumbra)\n",
+      mad_plain, mad_three, mad_amortized, pixels, penumbra);
   RecordProperty("mad_plain_4", std::to_string(mad_plain));
   RecordProperty("mad_amortized_4", std::to_string(mad_amortized));
   EXPECT_GT(penumbra, 500) << "the scene should have wide penumbrae";
-  EXPECT_LT(mad_amortized, mad_plain);
-  EXPECT_LE(mad_amortized, 0.02);
+  EXPECT_GT(mad_three, 10.0 * mad_amortized) << "three frames hold only three of the four subsets";
+  EXPECT_LE(mad_amortized, 5e-4) << "half-float rounding only";
+}
+
+// A moving camera: turning around the scene by 3 degrees a frame (shadows_sample's
+// headless turntable over 120 frames), and sliding sideways by about a fifth of a
+// pixel a frame (under the half pixel that a nearest-pixel history rounds away, which
+// smeared the shadows along the motion). After 24 frames, amortized 4-tap is closer
+// to the 16-tap result at the last camera than plain 4-tap is.
+TEST_F(ShadowsGl, AmortizedFourTapsStayCloserToSixteenTapsWhileTheCameraMoves) {
+  columns_under_a_lintel(objects_, ground_, column_, cube_);
+  const vec3 to_sun = sun_direction(40.0f, 200.0f);
+  const std::function<Camera(int)> turn = [](int f) {
+    const float a = glm::radians(3.0f * float(f));
+    return camera_at({6.0f * std::sin(a) + 1.0f * std::cos(a), 4.0f, 6.0f * std::cos(a)}, {0, 0.5f, 0});
+  };
+  const std::function<Camera(int)> slide = [](int f) {
+    const vec3 eye(1.0f + 0.0012f * float(f), 4.0f, 5.5f);
+    return camera_at(eye, eye + vec3(-1.0f, -3.5f, -5.5f));
+  };
+  constexpr int kFrames = 24;
+  for (const auto* path : {&turn, &slide}) {
+    const Camera last = (*path)(kFrames - 1);
+    auto still = [&](const ShadowSettings& s) {
+      make_renderer(256, s);
+      frame(last, to_sun);
+      return read_unblurred(renderer_->history_texture(), kSize);
+    };
+    const auto reference = still({.taps = 16, .edge_blur = false});
+    const auto plain = still({.taps = 4, .edge_blur = false});
+    make_renderer(256, {.amortized = true, .edge_blur = false});
+    for (int f = 0; f < kFrames; ++f) frame((*path)(f), to_sun);
+    const auto amortized = read_unblurred(renderer_->history_texture(), kSize);
+    const auto depth = read_depth(gbuffer_->depth.id(), kSize);
+    Difference d;
+    int pixels = 0;
+    for (std::size_t i = 0; i < reference.size(); ++i) {
+      if (depth[i] >= 1.0f) continue;
+      ++pixels;
+      d.penumbra += reference[i] > 0.05f && reference[i] < 0.95f;
+      d.plain += std::abs(plain[i] - reference[i]);
+      d.amortized += std::abs(amortized[i] - reference[i]);
+    }
+    d.plain /= pixels;
+    d.amortized /= pixels;
+    const char* name = path == &turn ? "turning" : "sliding";
+    std::printf("%s camera, mean absolute difference to 16-tap: plain 4-tap %.5f, amortized 4-tap %.5f (%d penumbra)\n",
+                name, d.plain, d.amortized, d.penumbra);
+    EXPECT_GT(d.penumbra, 500) << name;
+    EXPECT_LT(d.amortized, d.plain) << name;
+  }
 }
 
 // A camera sliding sideways past a floating box: ground behind it comes into view
@@ -331,9 +397,10 @@ TEST_F(ShadowsGl, DisoccludedPixelsNeverCarryAnotherSurfacesHistory) {
 }
 
 // The resolve's GLSL reprojection (shaders/shadows/reprojection.glsl) against the
-// CPU reference (reprojection.hpp) it mirrors: from the depths and the previous
-// history read back, the CPU predicts every pixel's stored view depth and history
-// count; the shader must agree wherever the decision is not on a rounding edge.
+// CPU reference (reprojection.hpp) it mirrors: from the depths, normals and the
+// previous history and subsets read back, the CPU predicts every pixel's stored view
+// depth and how many subsets it knows; the shader must agree wherever the decision
+// is not on a rounding edge.
 TEST_F(ShadowsGl, ResolveShaderReprojectsLikeTheCpuReference) {
   objects_ = {{&ground_, place({0, 0, 0}, {8, 1, 8}), vec3(0.7f), 1},
               {&cube_, place({-0.6f, 0.0f, -0.6f}, {1.2f, 1.5f, 1.2f}), vec3(0.8f), 2},
@@ -345,16 +412,19 @@ TEST_F(ShadowsGl, ResolveShaderReprojectsLikeTheCpuReference) {
     const float a = 0.12f * float(f);
     return camera_at(vec3(5.0f * std::sin(a), 2.5f + 0.1f * float(f), 5.0f * std::cos(a)), {0.2f * float(f), 0.3f, 0});
   };
-  std::vector<vec4> previous_history;
+  std::vector<vec4> previous_history, previous_subsets;
   Camera previous = camera_frame(0);
   int checked = 0, reused = 0, disagree = 0;
-  for (int f = 0; f < 5; ++f) {
+  for (int f = 0; f < 6; ++f) {
     const Camera camera = camera_frame(f);
     frame(camera, to_sun);
     const auto history = read_rgba(renderer_->history_texture(), kSize);
+    const auto subsets = read_rgba(renderer_->subsets_texture(), kSize);
+    const auto normals = read_rgba(gbuffer_->normal.id(), kSize);
     const auto depth = read_depth(gbuffer_->depth.id(), kSize);
     if (f > 0) {
       const mat4 inv = glm::inverse(camera.view_projection());
+      const PreviousCamera previous_view = previous_camera(previous.view_projection());
       for (int y = 0; y < kSize.y; ++y)
         for (int x = 0; x < kSize.x; ++x) {
           const std::size_t i = std::size_t(y) * kSize.x + x;
@@ -363,20 +433,27 @@ TEST_F(ShadowsGl, ResolveShaderReprojectsLikeTheCpuReference) {
             continue;
           }
           const vec3 p = world_from_depth(inv, (vec2(x, y) + 0.5f) / vec2(kSize), depth[i]);
+          const vec3 n = glm::normalize(vec3(normals[i]) * 2.0f - 1.0f);
           const float view_depth = (camera.view_projection() * vec4(p, 1.0f)).w;
           const Reprojected r = reproject(previous.view_projection(), p);
-          float expected_count = 1.0f;
+          int expected_known = 1;
           bool borderline = false;
           if (r.on_screen) {
-            const vec2 texel = r.uv * vec2(kSize);
-            const vec2 frac = texel - glm::floor(texel);
-            borderline |= glm::any(glm::lessThan(glm::min(frac, 1.0f - frac), vec2(1e-3f)));
-            const vec4 stored = previous_history[std::size_t(history_pixel(r.uv, kSize).y) * kSize.x +
-                                                 std::size_t(history_pixel(r.uv, kSize).x)];
-            const float slack = std::abs(std::abs(stored.x - r.view_depth) - settings.depth_tolerance * r.view_depth);
-            borderline |= slack < 1e-4f * r.view_depth;
-            if (history_matches(stored.x, r.view_depth, settings.depth_tolerance))
-              expected_count = blend_history({stored.w, stored.y}, 0.0f, settings.max_history).count;
+            const HistoryFootprint footprint = history_footprint(r.uv, kSize);
+            SubsetGather gathered;
+            for (int j = 0; j < 2; ++j)
+              for (int k = 0; k < 2; ++k) {
+                const ivec2 q = footprint_pixel(footprint, k, j, kSize);
+                const std::size_t qi = std::size_t(q.y) * kSize.x + q.x;
+                const float expected = plane_view_depth(previous_view, (vec2(q) + 0.5f) / vec2(kSize), p, n);
+                const float slack =
+                    std::abs(std::abs(previous_history[qi].x - expected) - settings.depth_tolerance * expected);
+                borderline |= slack < 1e-3f * expected;
+                if (history_matches(previous_history[qi].x, expected, settings.depth_tolerance))
+                  gathered.add(previous_subsets[qi], footprint_weight(footprint, k, j));
+              }
+            for (int c = 0; c < 4; ++c) borderline |= std::abs(gathered.weight[c] - kMinFootprintWeight) < 1e-3f;
+            expected_known = combine_subsets(gathered.result(), f % kAmortizedSubsets, 0.5f).known;
           } else {
             const vec2 edge = glm::min(glm::abs(r.uv), glm::abs(1.0f - r.uv));
             borderline |= glm::any(glm::lessThan(edge, vec2(1e-3f)));
@@ -384,14 +461,15 @@ TEST_F(ShadowsGl, ResolveShaderReprojectsLikeTheCpuReference) {
           disagree += std::abs(history[i].x - view_depth) > 1e-3f * view_depth;  // stored as half float
           if (borderline) continue;
           ++checked;
-          reused += expected_count > 1.0f;
-          disagree += history[i].y != expected_count;
+          reused += expected_known > 1;
+          disagree += history[i].y != float(expected_known);
         }
     }
     previous_history = history;
+    previous_subsets = subsets;
     previous = camera;
   }
-  EXPECT_GT(checked, 50000);
+  EXPECT_GT(checked, 80000);
   EXPECT_GT(reused, checked / 2) << "most pixels should reuse their history";
   EXPECT_LT(reused, checked) << "the camera path should also disocclude some pixels";
   EXPECT_EQ(disagree, 0);

@@ -35,12 +35,19 @@ Grey classify(const Image8& image) {
   return g;
 }
 
+double mean_absolute_difference(const Image8& a, const Image8& b) {
+  double sum = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) sum += std::abs(int(a.at(x, y, 0)) - int(b.at(x, y, 0))) / 255.0;
+  return sum / (double(a.width) * a.height);
+}
+
 class ShadowsSample : public sample_test::SampleTest {
  protected:
   sample_test::SampleRun sample(const std::string& args) const { return run(SAMPLE_EXE, args); }
-  Image8 shadow_view(const std::string& args, const std::string& name) const {
+  Image8 shadow_view(const std::string& args, const std::string& name, const std::string& size = "256x144") const {
     const fs::path png = dir_ / (name + ".png");
-    const auto r = sample("--size 256x144 --debug-view shadow --capture " + png.string() + " " + args);
+    const auto r = sample("--size " + size + " --debug-view shadow --capture " + png.string() + " " + args);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     auto image = load_image_8bit(png);
     EXPECT_TRUE(image.ok()) << png;
@@ -92,16 +99,30 @@ TEST_F(ShadowsSample, AmortizedStillCameraLooksLikeSixteenTaps) {
   const Image8 four = shadow_view(common + "--frames 1 --pcf 4", "four");
   const Image8 amortized = shadow_view(common + "--frames 20 --amortized", "amortized");
   ASSERT_FALSE(sixteen.empty() || four.empty() || amortized.empty());
-  double mad_four = 0, mad_amortized = 0;
-  for (int y = 0; y < sixteen.height; ++y)
-    for (int x = 0; x < sixteen.width; ++x) {
-      mad_four += std::abs(int(four.at(x, y, 0)) - int(sixteen.at(x, y, 0))) / 255.0;
-      mad_amortized += std::abs(int(amortized.at(x, y, 0)) - int(sixteen.at(x, y, 0))) / 255.0;
-    }
-  const double n = double(sixteen.width) * sixteen.height;
-  std::printf("shadow view vs 16-tap: 4-tap %.4f, amortized 4-tap %.4f\n", mad_four / n, mad_amortized / n);
+  const double mad_four = mean_absolute_difference(four, sixteen);
+  const double mad_amortized = mean_absolute_difference(amortized, sixteen);
+  std::printf("shadow view vs 16-tap: 4-tap %.4f, amortized 4-tap %.4f\n", mad_four, mad_amortized);
   EXPECT_LT(mad_amortized, mad_four);
-  EXPECT_LE(mad_amortized / n, 0.02);
+  EXPECT_LE(mad_amortized, 0.02);
+}
+
+// A mesh the shadow code was not tuned on, under the sample's default headless
+// turntable (a full turn over the run: 9 degrees a frame) at its default size and
+// settings: after 40 frames the amortized shadow view is closer to 16-tap than plain
+// 4-tap is. (The cache used to lose this: 0.0020 against plain 4-tap's 0.0004.)
+TEST_F(ShadowsSample, AmortizedTurntableIsCloserToSixteenTapsThanFourTaps) {
+  if (!fs::exists(kBunny)) GTEST_SKIP() << kBunny << " missing: run scripts/setup.sh";
+  const std::string common = kBunny.string() + " --frames 40 ";
+  const Image8 sixteen = shadow_view(common + "--pcf 16", "sixteen", "1280x720");
+  const Image8 four = shadow_view(common + "--pcf 4", "four", "1280x720");
+  const Image8 amortized = shadow_view(common + "--amortized", "amortized", "1280x720");
+  ASSERT_FALSE(sixteen.empty() || four.empty() || amortized.empty());
+  const double mad_four = mean_absolute_difference(four, sixteen);
+  const double mad_amortized = mean_absolute_difference(amortized, sixteen);
+  std::printf("turntable, shadow view vs 16-tap: 4-tap %.5f, amortized 4-tap %.5f\n", mad_four, mad_amortized);
+  RecordProperty("mad_plain_4", std::to_string(mad_four));
+  RecordProperty("mad_amortized_4", std::to_string(mad_amortized));
+  EXPECT_LT(mad_amortized, mad_four);
 }
 
 TEST_F(ShadowsSample, MeshOnTheGroundCastsItsShadow) {

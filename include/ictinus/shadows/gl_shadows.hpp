@@ -5,9 +5,10 @@
 //      sun (LightFit from light_fit.hpp), through a draw callback, so any caster
 //      path plugs in (the talk draws the CBH's coarse buffer in one call);
 //   2. resolve(): a full-screen pass over the caller's depth and normal targets:
-//      rotated Poisson PCF of 1, 4 or 16 taps (pcf.hpp), or amortized 4 taps
-//      blended into a reprojection cache (reprojection.hpp; history ping-pong of
-//      view depth, count and the factor in alpha);
+//      rotated Poisson PCF of 1, 4 or 16 taps (pcf.hpp), or amortized: 4 taps a
+//      frame, combined with the other three subsets of the 16-tap disk through a
+//      reprojection cache (reprojection.hpp; history ping-pong of view depth, known
+//      subsets, the factor in alpha, and the four subsets' last results);
 //   3. the selective edge blur: a mask pass sets the stencil at penumbra pixels,
 //      then a stencil-tested bilateral blur runs at those pixels only.
 //
@@ -53,7 +54,6 @@ struct ShadowSettings {
   float filter_radius_texels = 2.5f;  // the Poisson disk's radius in shadow-map texels
   DepthBias bias;
   float depth_tolerance = 0.01f;       // relative view-depth mismatch that rejects history (disocclusion)
-  float max_history = 16.0f;           // frames in the running mean; a multiple of 4 converges to the 16-tap mean
   float edge_threshold = 0.02f;        // shadow-factor step that marks a penumbra pixel
   float blur_depth_tolerance = 0.02f;  // relative view-depth step the edge blur does not cross
 };
@@ -102,7 +102,7 @@ class GlShadows {
   static Result<GlShadows> create(ivec2 size, int map_resolution,
                                   std::span<const std::filesystem::path> shader_dirs = {});
 
-  // Errors: taps other than 1, 4 or 16; non-positive radius, tolerance or history.
+  // Errors: taps other than 1, 4 or 16; a non-positive radius or tolerance.
   Result<void> set_settings(const ShadowSettings& settings);
   const ShadowSettings& settings() const { return settings_; }
 
@@ -113,14 +113,17 @@ class GlShadows {
   // view-projection and history are reused (reset_history() forgets them).
   void resolve(const ResolveInput& input, const LightFit& fit);
   // Drops the cache: call when the sun or the casters change at once (a cut, a
-  // teleport of the sun); otherwise their old shadow fades out over max_history frames.
+  // teleport of the sun); otherwise their old shadow is gone after four frames.
   void reset_history() { have_history_ = false; }
 
   GLuint shadow_texture() const { return final_.id(); }  // R16F: the factor after the edge blur
-  // RGBA16F, the resolve's history of this frame: (view depth, frames averaged, 0, factor
-  // before the blur); view depth 0 where there is no geometry. View depths must stay
-  // below 65504 (half float).
+  // RGBA16F, the resolve's history of this frame: (view depth, subsets averaged (1..4;
+  // 1 when not amortized), 0, factor before the blur); view depth 0 where there is no
+  // geometry. View depths must stay below 65504 (half float).
   GLuint history_texture() const { return history_[current_].id(); }
+  // RGBA16F, amortized: the last result of each tap subset at each pixel's surface
+  // point (reprojection.hpp), kUnknownSubset where not known.
+  GLuint subsets_texture() const { return subsets_[current_].id(); }
   const GlShadowMap& shadow_map() const { return map_; }
   const gl::Program& caster_program() const { return caster_; }
   ivec2 size() const { return size_; }
@@ -135,9 +138,9 @@ class GlShadows {
   GlShadowMap map_;
   ivec2 size_{0};
   ShadowSettings settings_;
-  gl::Program caster_, resolve_, mask_, blur_;
+  gl::Program caster_, resolve_, resolve_amortized_, mask_, blur_;
   gl::Texture noise_;
-  std::array<gl::Texture, 2> history_;
+  std::array<gl::Texture, 2> history_, subsets_;
   gl::Texture final_;
   gl::Handle<gl::detail::RenderbufferTraits> stencil_;
   std::array<gl::Handle<gl::detail::FramebufferTraits>, 2> resolve_fbo_;

@@ -7,7 +7,9 @@
 // SIGGRAPH 1987): the shadow factor is the fraction of depth comparisons that pass
 // over a small footprint. The talk ("Shadow mapping PCF") takes 1, 4 or 16 taps on
 // a Poisson disk rotated per pixel by a noise texture, which turns banding into
-// noise; every tap is itself a bilinear 2x2 hardware comparison.
+// noise (the resolve rotates per light-space cell of the surface instead, so that
+// a moving camera sees the same disk at a point); every tap is itself a bilinear
+// 2x2 hardware comparison.
 //
 // Depth bias: the receiver-plane depth of each tap comes from the receiver's normal
 // (for a planar receiver, exactly the depth its plane has under that tap: Isidoro,
@@ -132,9 +134,9 @@ inline float poisson_min_distance(int taps) {
   return d;
 }
 
-// Fills `out` (row-major, width x height) with per-pixel rotations (cos a, sin a)
-// at angles from a deterministic hash of (index, seed): the noise texture the
-// resolve tiles over the screen. Uniform in angle; unit length.
+// Fills `out` (row-major, width x height) with rotations (cos a, sin a) at angles
+// from a deterministic hash of (index, seed): the noise texture the resolve tiles
+// over light space. Uniform in angle; unit length.
 inline void rotation_noise(std::span<vec2> out, std::uint32_t seed = 1) {
   for (std::size_t i = 0; i < out.size(); ++i) {
     const float a =

@@ -5,6 +5,7 @@
 
 #include <ictinus/shadows/shadows_interface.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -27,9 +28,10 @@ Result<void> check_complete(GLuint framebuffer, const char* what) {
   return {};
 }
 
-Result<gl::Program> load(std::span<const std::filesystem::path> dirs, const char* vertex, const char* fragment) {
+Result<gl::Program> load(std::span<const std::filesystem::path> dirs, const char* vertex, const char* fragment,
+                         std::span<const std::pair<std::string, std::string>> defines = {}) {
   const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, vertex}, {GL_FRAGMENT_SHADER, fragment}};
-  return gl::Program::load(stages, {}, dirs);
+  return gl::Program::load(stages, defines, dirs);
 }
 
 void nearest_clamp(GLuint texture) {
@@ -91,12 +93,16 @@ Result<GlShadows> GlShadows::create(ivec2 size, int map_resolution,
   if (!caster) return caster.error();
   auto resolve = load(shader_dirs, "shadows/fullscreen.vert", "shadows/resolve.frag");
   if (!resolve) return resolve.error();
+  const std::pair<std::string, std::string> amortized[] = {{"SHADOWS_RESOLVE_AMORTIZED", "1"}};
+  auto resolve_amortized = load(shader_dirs, "shadows/fullscreen.vert", "shadows/resolve.frag", amortized);
+  if (!resolve_amortized) return resolve_amortized.error();
   auto mask = load(shader_dirs, "shadows/fullscreen.vert", "shadows/edge_mask.frag");
   if (!mask) return mask.error();
   auto blur = load(shader_dirs, "shadows/fullscreen.vert", "shadows/edge_blur.frag");
   if (!blur) return blur.error();
   r.caster_ = std::move(*caster);
   r.resolve_ = std::move(*resolve);
+  r.resolve_amortized_ = std::move(*resolve_amortized);
   r.mask_ = std::move(*mask);
   r.blur_ = std::move(*blur);
 
@@ -106,12 +112,13 @@ Result<GlShadows> GlShadows::create(ivec2 size, int map_resolution,
   glTextureSubImage2D(r.noise_.id(), 0, 0, 0, kNoiseSize, kNoiseSize, GL_RG, GL_FLOAT, noise.data());
   nearest_clamp(r.noise_.id());
 
-  for (auto& h : r.history_) {
-    // Half floats: a view depth's rounding (2^-11 relative) is 20 times below the 1%
-    // mismatch that rejects history, and the factor needs far less.
-    h = gl::Texture::create_2d(GL_RGBA16F, size.x, size.y);
-    nearest_clamp(h.id());
-  }
+  // Half floats: a view depth's rounding (2^-11 relative) is 20 times below the 1%
+  // mismatch that rejects history, and the factors need far less.
+  for (auto* textures : {&r.history_, &r.subsets_})
+    for (auto& t : *textures) {
+      t = gl::Texture::create_2d(GL_RGBA16F, size.x, size.y);
+      nearest_clamp(t.id());
+    }
   r.final_ = gl::Texture::create_2d(GL_R16F, size.x, size.y);
   nearest_clamp(r.final_.id());
   GLuint stencil = 0;
@@ -120,13 +127,15 @@ Result<GlShadows> GlShadows::create(ivec2 size, int map_resolution,
   glNamedRenderbufferStorage(stencil, GL_DEPTH24_STENCIL8, size.x, size.y);
 
   const GLenum resolve_buffers[] = {GL_COLOR_ATTACHMENT0 + SHADOWS_OUTPUT_HISTORY,
-                                    GL_COLOR_ATTACHMENT0 + SHADOWS_OUTPUT_FINAL};
+                                    GL_COLOR_ATTACHMENT0 + SHADOWS_OUTPUT_FINAL,
+                                    GL_COLOR_ATTACHMENT0 + SHADOWS_OUTPUT_SUBSETS};
   for (int i = 0; i < 2; ++i) {
     r.resolve_fbo_[i] = new_framebuffer();
     const GLuint fbo = r.resolve_fbo_[i].id();
     glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0 + SHADOWS_OUTPUT_HISTORY, r.history_[i].id(), 0);
     glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0 + SHADOWS_OUTPUT_FINAL, r.final_.id(), 0);
-    glNamedFramebufferDrawBuffers(fbo, 2, resolve_buffers);
+    glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0 + SHADOWS_OUTPUT_SUBSETS, r.subsets_[i].id(), 0);
+    glNamedFramebufferDrawBuffers(fbo, 3, resolve_buffers);
     if (auto ok = check_complete(fbo, "shadow resolve"); !ok) return ok.error();
   }
   r.blur_fbo_ = new_framebuffer();
@@ -143,7 +152,6 @@ Result<void> GlShadows::set_settings(const ShadowSettings& s) {
   if (!(s.filter_radius_texels > 0.0f)) return make_error("filter radius", "must be positive");
   if (!(s.depth_tolerance > 0.0f && s.blur_depth_tolerance > 0.0f))
     return make_error("depth tolerance", "must be positive");
-  if (!(s.max_history >= 1.0f)) return make_error("max history", "must be at least 1");
   if (!(s.bias.constant_texels >= 0.0f && s.bias.slope_texels >= 0.0f && s.bias.max_slope > 0.0f))
     return make_error("depth bias", "negative, NaN or no maximum slope");
   if (s.amortized != settings_.amortized) have_history_ = false;
@@ -158,8 +166,9 @@ void GlShadows::render_map(const LightFit& fit, const CasterCallback& draw) {
 }
 
 void GlShadows::resolve(const ResolveInput& input, const LightFit& fit) {
-  const int next = have_history_ ? 1 - current_ : current_;
-  const GLuint history_in = history_[have_history_ ? current_ : 1 - current_].id();
+  const int previous = current_, next = 1 - current_;
+  // No history: no stored depth matches (0 is "no history"), so nothing is reused.
+  if (!have_history_) glClearTexImage(history_[previous].id(), 0, GL_RGBA, GL_FLOAT, nullptr);
 
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
@@ -172,30 +181,40 @@ void GlShadows::resolve(const ResolveInput& input, const LightFit& fit) {
   glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo_[next].id());
   glViewport(0, 0, size_.x, size_.y);
   const bool amortized = settings_.amortized;
+  const gl::Program& resolve = amortized ? resolve_amortized_ : resolve_;
   const std::span<const vec2> taps = poisson_disk(amortized ? 16 : settings_.taps);
   const int count = amortized ? kAmortizedTaps : int(taps.size());
-  const int first = amortized ? kAmortizedTaps * int(frame_ % kAmortizedSubsets) : 0;
-  glProgramUniform2fv(resolve_.id(), SHADOWS_UNIFORM_TAPS, GLsizei(taps.size()), &taps[0].x);
-  resolve_.set(SHADOWS_UNIFORM_INVERSE_VIEW_PROJECTION, glm::inverse(input.view_projection));
-  resolve_.set(SHADOWS_UNIFORM_PREVIOUS_VIEW_PROJECTION, previous_view_projection_);
-  resolve_.set(SHADOWS_UNIFORM_LIGHT_VIEW_PROJECTION, fit.view_projection);
-  resolve_.set(SHADOWS_UNIFORM_LIGHT_ROTATION, mat3(fit.view));
-  resolve_.set(SHADOWS_UNIFORM_TAP_COUNT, count);
-  resolve_.set(SHADOWS_UNIFORM_TAP_FIRST, first);
-  resolve_.set(SHADOWS_UNIFORM_FILTER_RADIUS, count == 1 ? 0.0f : settings_.filter_radius_texels);
-  resolve_.set(SHADOWS_UNIFORM_MAP_SIZE, float(map_.resolution()));
-  resolve_.set(SHADOWS_UNIFORM_BIAS,
-               vec3(settings_.bias.constant_texels, settings_.bias.slope_texels, settings_.bias.max_slope));
-  resolve_.set(SHADOWS_UNIFORM_TEXEL_TO_WINDOW, fit.texel_world / fit.depth_range);
-  resolve_.set(SHADOWS_UNIFORM_TO_SUN, fit.to_sun);
-  resolve_.set(SHADOWS_UNIFORM_AMORTIZED, amortized && have_history_ ? 1 : 0);
-  resolve_.set(SHADOWS_UNIFORM_MAX_HISTORY, settings_.max_history);
-  resolve_.set(SHADOWS_UNIFORM_DEPTH_TOLERANCE, settings_.depth_tolerance);
+  const int subset = amortized ? int(frame_ % kAmortizedSubsets) : 0;
+  const int first = kAmortizedTaps * subset;
+  glProgramUniform2fv(resolve.id(), SHADOWS_UNIFORM_TAPS, GLsizei(taps.size()), &taps[0].x);
+  resolve.set(SHADOWS_UNIFORM_INVERSE_VIEW_PROJECTION, glm::inverse(input.view_projection));
+  resolve.set(SHADOWS_UNIFORM_PREVIOUS_VIEW_PROJECTION, previous_view_projection_);
+  const PreviousCamera previous_camera = shadows::previous_camera(previous_view_projection_);
+  resolve.set(SHADOWS_UNIFORM_PREVIOUS_INVERSE_VIEW_PROJECTION, previous_camera.inverse_view_projection);
+  resolve.set(SHADOWS_UNIFORM_PREVIOUS_EYE, previous_camera.eye);
+  resolve.set(SHADOWS_UNIFORM_PREVIOUS_ROW3, previous_camera.row3);
+  resolve.set(SHADOWS_UNIFORM_LIGHT_VIEW_PROJECTION, fit.view_projection);
+  resolve.set(SHADOWS_UNIFORM_LIGHT_ROTATION, mat3(fit.view));
+  resolve.set(SHADOWS_UNIFORM_TAP_COUNT, count);
+  resolve.set(SHADOWS_UNIFORM_TAP_FIRST, first);
+  resolve.set(SHADOWS_UNIFORM_FILTER_RADIUS, count == 1 ? 0.0f : settings_.filter_radius_texels);
+  resolve.set(SHADOWS_UNIFORM_MAP_SIZE, float(map_.resolution()));
+  resolve.set(SHADOWS_UNIFORM_BIAS,
+              vec3(settings_.bias.constant_texels, settings_.bias.slope_texels, settings_.bias.max_slope));
+  resolve.set(SHADOWS_UNIFORM_TEXEL_TO_WINDOW, fit.texel_world / fit.depth_range);
+  resolve.set(SHADOWS_UNIFORM_TO_SUN, fit.to_sun);
+  // A noise cell is the power of two at or above a texel, so that the fit's texel
+  // changing a little from frame to frame keeps every point's rotation.
+  resolve.set(SHADOWS_UNIFORM_NOISE_CELL, std::exp2(std::ceil(std::log2(fit.texel_world))));
+  resolve.set(SHADOWS_UNIFORM_SUBSET, subset);
+  resolve.set(SHADOWS_UNIFORM_DEPTH_TOLERANCE, settings_.depth_tolerance);
   const mat4& vp = input.view_projection;
-  resolve_.set(SHADOWS_UNIFORM_VIEW_PROJECTION_ROW3, vec4(vp[0][3], vp[1][3], vp[2][3], vp[3][3]));
-  const GLuint textures[] = {input.depth_texture, input.normal_texture, map_.texture(), noise_.id(), history_in};
+  resolve.set(SHADOWS_UNIFORM_VIEW_PROJECTION_ROW3, vec4(vp[0][3], vp[1][3], vp[2][3], vp[3][3]));
+  const GLuint textures[] = {input.depth_texture, input.normal_texture, map_.texture(), noise_.id(),
+                             history_[previous].id()};
   glBindTextures(SHADOWS_UNIT_DEPTH, 5, textures);
-  resolve_.use();
+  glBindTextureUnit(SHADOWS_UNIT_SUBSETS, subsets_[previous].id());
+  resolve.use();
   glDrawArrays(GL_TRIANGLES, 0, 3);
   resolve_timer_.end();
 
@@ -226,8 +245,8 @@ void GlShadows::resolve(const ResolveInput& input, const LightFit& fit) {
   }
   blur_timer_.end();
 
-  const GLuint none[] = {0, 0, 0, 0, 0, 0};
-  glBindTextures(SHADOWS_UNIT_DEPTH, 6, none);
+  const GLuint none[] = {0, 0, 0, 0, 0, 0, 0, 0};
+  glBindTextures(SHADOWS_UNIT_DEPTH, 8, none);
   current_ = next;
   have_history_ = true;
   previous_view_projection_ = input.view_projection;
