@@ -4,7 +4,8 @@
 // One frame:
 //   1. the video sky advances to the time of day (its decoder thread runs ahead); its
 //      SH (sun removed) lights the ambient, its extracted sun the direct light;
-//   2. the sun's shadow map: the whole scene's coarse buffer in one draw (CBH);
+//   2. the sun's shadow map: the whole scene's coarse buffer in one draw (CBH), fitted
+//      to the scene and drawn again only when the sun turns by more than a texel;
 //   3. the G-buffer: the CBH cut draws the far clusters; every other cluster draws
 //      its streamed progressive buffer, geomorphed, through per-cluster occlusion
 //      queries (cheap probe boxes for the hidden ones); albedo, normal, bent normal+AO;
@@ -289,19 +290,23 @@ int main(int argc, char** argv) {
         statues.update(camera);
         pass_done("streaming");
 
-        // 2. The shadow map: the whole scene's coarse buffer in one draw, each statue's in one more.
+        // 2. The shadow map: the whole scene's coarse buffer in one draw, each statue's in one more,
+        // fitted to the whole scene (at this scene's size as fine as a fit to the view slice) and
+        // so drawn once per sun direction: the casters are coarse buffers, resident for good. The
+        // baseline draws it every frame.
         std::uint64_t triangles = 0, draw_calls = 0;
-        const float slice_far = std::min(camera.z_far, 250.0f);
-        auto fit = shadows::fit_sun_to_view(camera, camera.z_near, slice_far, sun_up ? to_sun : vec3(0, 1, 0), world,
-                                            {.resolution = o.shadow_map});
+        auto fit = shadows::fit_sun_to_bounds(world, sun_up ? to_sun : vec3(0, 1, 0), {.resolution = o.shadow_map});
         const bool shadowed = !o.no_shadows && sun_up && fit.ok();
         if (shadowed) {
-          shadows->render_map(*fit, [&](const mat4& light_view_projection) {
+          const auto draw_casters = [&](const mat4& light_view_projection) {
             streamer ? streamer->draw_casters(light_view_projection)
                      : void(casters->draw_casters(light_view_projection));
             ++draw_calls;
             draw_calls += statues.draw_casters(light_view_projection);
-          });
+          };
+          constexpr std::uint64_t kCastersVersion = 0;  // they never change
+          o.brute_force ? shadows->render_map(*fit, draw_casters)
+                        : void(shadows->update_map(*fit, kCastersVersion, draw_casters));
         }
         pass_done("shadow_map");
 
@@ -357,7 +362,8 @@ int main(int argc, char** argv) {
         pass_done("gbuffer");
 
         // 4. Shadows, resolved for the camera's pixels.
-        if (shadowed) shadows->resolve({gbuffer->depth.id(), gbuffer->normal.id(), camera.view_projection()}, *fit);
+        if (shadowed)
+          shadows->resolve({gbuffer->depth.id(), gbuffer->normal.id(), camera.view_projection()}, shadows->map_fit());
         pass_done("shadow_resolve");
 
         // 5. The lighting pass, then the sky where it shows: the lighting pass writes the

@@ -135,6 +135,47 @@ TEST(ShadowsLightFit, BoundsFitHoldsTheBox) {
   EXPECT_LT(shadow_map_coordinates(*fit, vec3(0, 6, 0)).z, shadow_map_coordinates(*fit, vec3(0, 0, 0)).z);
 }
 
+// A map drawn for one sun serves a sun turned by up to texel_angle: any shadow it
+// casts lands within a texel of where the new sun puts it. For caster points c in
+// the sphere and the receivers r = c - t * to_sun_new along the new sun (t up to
+// the sphere's diameter), the old map sees c and r less than a texel apart.
+TEST(ShadowsLightFit, AMapServesASunTurnedByATexelsAngle) {
+  Aabb box;
+  box.expand(vec3(-60, 0, -40));
+  box.expand(vec3(70, 25, 35));
+  const vec3 sun = sun_direction(40.0f, 200.0f);
+  auto drawn = fit_sun_to_bounds(box, sun, {.resolution = 2048});
+  ASSERT_TRUE(drawn.ok());
+  const float angle = texel_angle(*drawn);
+  EXPECT_NEAR(angle, drawn->texel_world / (2.0f * drawn->radius), 1e-9f);
+  // Turn the sun about an axis across it by 0.99 and 1.5 texel angles.
+  const vec3 axis = glm::normalize(glm::cross(sun, vec3(0, 1, 0)));
+  auto turned = [&](float by) { return vec3(glm::rotate(mat4(1.0f), by * angle, axis) * vec4(sun, 0.0f)); };
+  auto near_sun = fit_sun_to_bounds(box, turned(0.99f), {.resolution = 2048});
+  auto far_sun = fit_sun_to_bounds(box, turned(1.5f), {.resolution = 2048});
+  ASSERT_TRUE(near_sun.ok() && far_sun.ok());
+  EXPECT_TRUE(map_still_serves(*drawn, *drawn));
+  EXPECT_TRUE(map_still_serves(*drawn, *near_sun));
+  EXPECT_FALSE(map_still_serves(*drawn, *far_sun));
+  float worst = 0.0f;
+  for (int k = 0; k < 512; ++k) {
+    const auto n = std::uint32_t(3 * k);
+    const vec3 u(unit_float(hash32(n)), unit_float(hash32(n + 1)), unit_float(hash32(n + 2)));
+    const vec3 c = drawn->sphere_center + (u * 2.0f - 1.0f) * (drawn->radius / std::sqrt(3.0f));
+    for (const float t : {0.5f, 1.0f, 2.0f}) {
+      const vec3 r = c - t * drawn->radius * near_sun->to_sun;
+      const vec3 a = shadow_map_coordinates(*drawn, c), b = shadow_map_coordinates(*drawn, r);
+      worst = std::max(worst, glm::length(vec2(a) - vec2(b)));
+    }
+  }
+  EXPECT_LT(worst, 1.0f) << "texels between a caster and its new shadow in the old map";
+  // Another sphere, or resolution: never.
+  Aabb other = box;
+  other.expand(vec3(0, 40, 0));
+  EXPECT_FALSE(map_still_serves(*drawn, *fit_sun_to_bounds(other, sun, {.resolution = 2048})));
+  EXPECT_FALSE(map_still_serves(*drawn, *fit_sun_to_bounds(box, sun, {.resolution = 1024})));
+}
+
 TEST(ShadowsLightFit, BadInputIsOneClearError) {
   const Camera c = test_camera({0, 1, 3}, {0, 0, 0});
   auto bad_sun = fit_sun_to_view(c, 0.1f, 10.0f, vec3(0, 2, 0));

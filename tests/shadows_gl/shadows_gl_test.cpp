@@ -337,6 +337,56 @@ TEST_F(ShadowsGl, AmortizedFourTapsStayCloserToSixteenTapsWhileTheCameraMoves) {
   }
 }
 
+// update_map draws the casters only when its map does not hold them: once for a
+// still sun, again when the sun turns by more than a texel's angle or the casters
+// change; the map it keeps is the one a fresh draw makes, and resolve() with
+// map_fit() shadows the scene as a redraw every frame does.
+TEST_F(ShadowsGl, TheCachedMapIsDrawnOncePerSunDirection) {
+  objects_ = {{&ground_, place({0, 0, 0}, {8, 1, 8}), vec3(0.7f), 1},
+              {&cube_, place({-0.6f, 0.0f, -0.6f}, {1.2f, 1.5f, 1.2f}), vec3(0.8f), 2}};
+  make_renderer(512, {.taps = 16, .edge_blur = false});
+  Aabb box;
+  for (const Object& o : objects_) box.expand(o.world_box());
+  int draws = 0;
+  const auto draw = [&](const mat4& vp) {
+    ++draws;
+    geometry_.draw(renderer_->caster_program(), vp, objects_);
+  };
+  const vec3 sun = sun_direction(45.0f, 30.0f);
+  auto fit_for = [&](const vec3& to_sun) { return *fit_sun_to_bounds(box, to_sun, {.resolution = 512}); };
+  const LightFit first = fit_for(sun);
+  const float angle = texel_angle(first);
+  const vec3 axis = glm::normalize(glm::cross(sun, vec3(0, 1, 0)));
+  auto turned = [&](float by) { return vec3(glm::rotate(mat4(1.0f), by * angle, axis) * vec4(sun, 0.0f)); };
+  EXPECT_TRUE(renderer_->update_map(first, 0, draw));
+  EXPECT_FALSE(renderer_->update_map(first, 0, draw));
+  EXPECT_FALSE(renderer_->update_map(fit_for(turned(0.5f)), 0, draw)) << "half a texel's angle: the map serves";
+  EXPECT_EQ(renderer_->map_fit().to_sun, first.to_sun) << "the fit the map holds is the one it was drawn with";
+  EXPECT_EQ(draws, 1);
+  const auto cached = read_depth(renderer_->shadow_map().texture(), {512, 512});
+  EXPECT_TRUE(renderer_->update_map(first, 1, draw)) << "the casters changed";
+  EXPECT_EQ(read_depth(renderer_->shadow_map().texture(), {512, 512}), cached) << "a fresh draw makes the same map";
+  EXPECT_TRUE(renderer_->update_map(fit_for(turned(2.0f)), 1, draw)) << "two texels' angle: drawn again";
+  EXPECT_EQ(renderer_->map_fit().to_sun, fit_for(turned(2.0f)).to_sun);
+  EXPECT_EQ(draws, 3);
+
+  // Shadows from the kept map against a map drawn for the sun of each frame.
+  const Camera camera = camera_at({3.0f, 3.0f, 4.0f}, {0, 0.5f, 0});
+  auto resolved = [&](const LightFit& wanted, bool cache) {
+    cache ? void(renderer_->update_map(wanted, 1, draw)) : renderer_->render_map(wanted, draw);
+    gbuffer_->begin();
+    geometry_.draw(scene_program_, camera.view_projection(), objects_);
+    renderer_->resolve({gbuffer_->depth.id(), gbuffer_->normal.id(), camera.view_projection()}, renderer_->map_fit());
+    return read_unblurred(renderer_->history_texture(), kSize);
+  };
+  renderer_->render_map(first, draw);
+  const auto kept = resolved(fit_for(turned(0.9f)), true);
+  const auto fresh = resolved(fit_for(turned(0.9f)), false);
+  double difference = 0;
+  for (std::size_t i = 0; i < kept.size(); ++i) difference += std::abs(kept[i] - fresh[i]);
+  EXPECT_LT(difference / double(kept.size()), 1e-3) << "a map kept for a sun 0.9 texel's angle away";
+}
+
 // A camera sliding sideways past a floating box: ground behind it comes into view
 // each frame. Ground truth from the object ids and depths read back: a pixel whose
 // reprojected position last frame shows a different object (in its whole 3x3

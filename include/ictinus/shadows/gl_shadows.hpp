@@ -3,7 +3,8 @@
 //
 //   1. render_map(): the caller's casters into a depth-only shadow map from the
 //      sun (LightFit from light_fit.hpp), through a draw callback, so any caster
-//      path plugs in (the talk draws the CBH's coarse buffer in one call);
+//      path plugs in (the talk draws the CBH's coarse buffer in one call); or
+//      update_map(), which draws only when the casters or the fit changed;
 //   2. resolve(): a full-screen pass over the caller's depth and normal targets:
 //      rotated Poisson PCF of 1, 4 or 16 taps (pcf.hpp), or amortized: 4 taps a
 //      frame, combined with the other three subsets of the 16-tap disk through a
@@ -108,6 +109,16 @@ class GlShadows {
 
   // Stage 1. The fit's resolution must be the map's (else nothing is drawn).
   void render_map(const LightFit& fit, const CasterCallback& draw);
+  // Stage 1, cached: draws only when the map does not hold these casters for this
+  // fit already: when `casters_version` (the caller's count of changes to its
+  // casters: a LOD or a residency that changed under the map) differs from the last
+  // draw's, or the fit no longer serves (map_still_serves: another sphere, or the sun
+  // turned by more than a texel's angle). A fit to the whole scene (fit_sun_to_bounds)
+  // is then drawn once per sun direction. Returns whether it drew. Resolve with
+  // map_fit(), the fit the map holds.
+  bool update_map(const LightFit& fit, std::uint64_t casters_version, const CasterCallback& draw);
+  // The fit of the map's last draw (render_map or update_map).
+  const LightFit& map_fit() const { return map_fit_; }
   // Stages 2 and 3, with the fit given to render_map(). Binds its own framebuffers;
   // rebind yours afterwards. With settings().amortized the previous resolve's
   // view-projection and history are reused (reset_history() forgets them).
@@ -152,6 +163,9 @@ class GlShadows {
   int current_ = 0;
   bool have_history_ = false;
   mat4 previous_view_projection_{1.0f};
+  LightFit map_fit_;
+  std::uint64_t map_casters_version_ = 0;
+  bool map_drawn_ = false;
   std::uint32_t frame_ = 0;
 };
 

@@ -46,7 +46,22 @@ struct LightFit {
   float depth_range = 0.0f;  // far - near, world units: window depth 0..1 spans it
   vec2 light_center{0.0f};   // the map's centre in light space (x, y); snapped: whole texels
   float radius = 0.0f;       // half the map's side in world units
+  vec3 sphere_center{0.0f};  // the world sphere the map covers (radius `radius`)
 };
+
+// The angle (radians) by which the sun may turn before a map fitted for it is a
+// texel off anywhere in its sphere: a texel over the sphere's diameter.
+inline float texel_angle(const LightFit& fit) { return fit.texel_world / std::max(2.0f * fit.radius, 1e-30f); }
+
+// True when a map drawn with `drawn` still serves `wanted`: the same sphere and
+// resolution, and a sun within texel_angle(drawn) of the drawn one.
+inline bool map_still_serves(const LightFit& drawn, const LightFit& wanted) {
+  if (drawn.resolution != wanted.resolution || drawn.radius != wanted.radius ||
+      drawn.sphere_center != wanted.sphere_center)
+    return false;
+  const float cosine = glm::dot(drawn.to_sun, wanted.to_sun);
+  return cosine >= std::cos(texel_angle(drawn));
+}
 
 struct LightFitOptions {
   int resolution = 2048;  // shadow map texels per side, 16..16384
@@ -82,6 +97,7 @@ inline LightFit fit_sphere(const Sphere& sphere, const Aabb& casters, const vec3
   f.resolution = options.resolution;
   f.view = light_rotation(to_sun);
   f.radius = sphere.radius;
+  f.sphere_center = sphere.center;
   f.texel_world = 2.0f * sphere.radius / float(options.resolution);
   const vec3 center = vec3(f.view * vec4(sphere.center, 1.0f));
   vec2 c(center.x, center.y);
@@ -137,7 +153,9 @@ inline Result<LightFit> fit_sun_to_view(const Camera& camera, float slice_near, 
 }
 
 // Fits the sun's map to a whole scene box (the sphere around it): fixed as long as
-// the scene and the sun are; the simplest choice for small scenes.
+// the scene and the sun are, so the map can be drawn once per sun direction
+// (GlShadows::update_map); the simplest choice for small scenes, and for one whose
+// view slices are as large as the scene.
 // Errors: an empty box, and those of fit_sun_to_view for the sun and resolution.
 inline Result<LightFit> fit_sun_to_bounds(const Aabb& scene, const vec3& to_sun, const LightFitOptions& options = {}) {
   if (auto ok = detail::check(to_sun, options); !ok) return ok.error();

@@ -163,6 +163,19 @@ void GlShadows::render_map(const LightFit& fit, const CasterCallback& draw) {
   map_timer_.begin(frame_);
   map_.render(fit, draw);
   map_timer_.end();
+  map_fit_ = fit;
+  map_drawn_ = true;
+}
+
+bool GlShadows::update_map(const LightFit& fit, std::uint64_t casters_version, const CasterCallback& draw) {
+  if (map_drawn_ && casters_version == map_casters_version_ && map_still_serves(map_fit_, fit)) {
+    map_timer_.begin(frame_);  // an empty stage: its time is the map's cost this frame
+    map_timer_.end();
+    return false;
+  }
+  render_map(fit, draw);
+  map_casters_version_ = casters_version;
+  return true;
 }
 
 void GlShadows::resolve(const ResolveInput& input, const LightFit& fit) {
