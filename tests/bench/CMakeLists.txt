@@ -25,4 +25,5 @@ add_subdirectory(scene)
 add_subdirectory(shlight)
 add_subdirectory(videosky)
 add_subdirectory(shadows)
+add_subdirectory(parthenon)
 # parthenon/parthenon_vs_brute_force.sh: the demo against its baseline (uses compare_runs and parthenon_demo).
