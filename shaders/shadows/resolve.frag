@@ -1,4 +1,5 @@
 #version 450 core
+// variant: SHADOWS_RESOLVE_AMORTIZED
 // The shadow resolve: per pixel of the camera's depth buffer, the shadow factor
 // from the sun's map by rotated Poisson PCF, and with the reprojection cache on,
 // this frame's subset of the 16-tap disk combined with the other three subsets'
