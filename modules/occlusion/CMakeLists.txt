@@ -1,11 +1,11 @@
 # occlusion: per-cluster occlusion-query culling with probe boxes.
-#   occlusion     runtime: the visibility state machine
-#   occlusion_gl  queries, probe boxes, polling
+#   occlusion     runtime: the visibility state machine; the depth pyramid's CPU reference
+#   occlusion_gl  queries, probe boxes, polling; the depth pyramid in compute shaders
 ictinus_add_module(NAME occlusion
-  HEADERS visibility.hpp
+  HEADERS visibility.hpp depth_pyramid.hpp
   PUBLIC ictinus::core)
 
 ictinus_add_module(NAME occlusion_gl
-  HEADERS gl_culler.hpp shaders/occlusion/occlusion_interface.h
-  SOURCES gl/gl_culler.cpp
+  HEADERS gl_culler.hpp gl_depth_pyramid.hpp shaders/occlusion/occlusion_interface.h
+  SOURCES gl/gl_culler.cpp gl/gl_depth_pyramid.cpp
   PUBLIC ictinus::occlusion ictinus::gl)

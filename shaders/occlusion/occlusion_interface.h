@@ -18,4 +18,20 @@
 #define OCCLUSION_UNIFORM_ALBEDO 2
 #define OCCLUSION_UNIFORM_LIGHT_DIRECTION 3
 
+// pyramid.comp: one level of the depth pyramid (include/ictinus/occlusion/depth_pyramid.hpp).
+#define OCCLUSION_PYRAMID_GROUP 8               // work group side, texels
+#define OCCLUSION_UNIT_PYRAMID_SOURCE 0         // the depth texture (level 0) or the pyramid (above)
+#define OCCLUSION_IMAGE_PYRAMID_TARGET 0        // r32f: the level written
+#define OCCLUSION_UNIFORM_PYRAMID_SOURCE_LEVEL 0  // the level read; -1: level 0 from the depth texture
+
+// cull_spheres.comp: spheres against the pyramid.
+#define OCCLUSION_CULL_GROUP 64
+#define OCCLUSION_BUFFER_SPHERES 0   // vec4 (centre, radius) per sphere
+#define OCCLUSION_BUFFER_VISIBLE 1   // uint per sphere: 1 may be visible, 0 hidden
+#define OCCLUSION_UNIT_PYRAMID 0
+#define OCCLUSION_UNIFORM_CULL_VIEW_PROJECTION 0
+#define OCCLUSION_UNIFORM_CULL_COUNT 1
+#define OCCLUSION_UNIFORM_CULL_SIZE 2     // ivec2: level 0's size
+#define OCCLUSION_UNIFORM_CULL_LEVELS 3
+
 #endif

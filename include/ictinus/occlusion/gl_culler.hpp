@@ -43,7 +43,7 @@ struct FrameReport {
   // Reads of a result not yet available (CPU waits on the GPU). 0: the culler reads a
   // result only after GL_QUERY_RESULT_AVAILABLE said yes, with GL_QUERY_RESULT_NO_WAIT.
   std::uint32_t query_waits = 0;
-  float probe_margin = 0.0f;  // how much the probe boxes grew this frame (world units)
+  float probe_margin = 0.0f;     // how much the probe boxes grew this frame (world units)
   bool results_dropped = false;  // a cut, or a move beyond the last probes' growth: every cluster drawn
   PlanCounts plan;
 };
@@ -73,8 +73,8 @@ class GlCuller {
   // with queried false may be deferred until flush(), which render() calls once
   // after the full draws and before the probes (they test against their depth).
   template <typename Draw, typename Flush = void (*)()>
-  FrameReport render(const Camera& camera, Draw&& draw, std::span<const std::uint8_t> candidates = {},
-                     Flush&& flush = [] {}) {
+  FrameReport render(
+      const Camera& camera, Draw&& draw, std::span<const std::uint8_t> candidates = {}, Flush&& flush = [] {}) {
     FrameReport report;
     poll(report);
     const std::span<const DrawEntry> draws = plan(camera, report, candidates);
