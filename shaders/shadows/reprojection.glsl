@@ -40,9 +40,6 @@ HistoryFootprint history_footprint(vec2 uv, ivec2 size) {
 ivec2 footprint_pixel(HistoryFootprint f, int i, int j, ivec2 size) {
   return clamp(f.base + ivec2(i, j), ivec2(0), size - 1);
 }
-float footprint_weight(HistoryFootprint f, int i, int j) {
-  return (i == 1 ? f.fraction.x : 1.0 - f.fraction.x) * (j == 1 ? f.fraction.y : 1.0 - f.fraction.y);
-}
 
 // The footprint's pixels in textureGather's order: (i, j) = (0, 1), (1, 1), (1, 0), (0, 0).
 const vec4 kGatherI = vec4(0.0, 1.0, 1.0, 0.0);
@@ -51,7 +48,7 @@ const vec4 kGatherJ = vec4(1.0, 1.0, 0.0, 0.0);
 // Where textureGather returns the footprint's four pixels: their shared corner.
 vec2 footprint_gather_uv(HistoryFootprint f, ivec2 size) { return (vec2(f.base) + 1.0) / vec2(size); }
 
-// footprint_weight of the four pixels, in gather order.
+// reprojection.hpp's footprint_weight of the four pixels, in gather order.
 vec4 footprint_weights(HistoryFootprint f) {
   return mix(vec4(1.0 - f.fraction.x), vec4(f.fraction.x), kGatherI) *
          mix(vec4(1.0 - f.fraction.y), vec4(f.fraction.y), kGatherJ);
