@@ -19,23 +19,6 @@
 
 namespace fs = std::filesystem;
 
-namespace {
-
-double psnr(const ictinus::Image8& a, const ictinus::Image8& b) {
-  double squared = 0.0;
-  std::size_t n = 0;
-  for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x)
-      for (int c = 0; c < 3; ++c, ++n) {
-        const double d = double(a.at(x, y, c)) - double(b.at(x, y, c));
-        squared += d * d;
-      }
-  const double mse = squared / double(n);
-  return mse == 0.0 ? std::numeric_limits<double>::infinity() : 10.0 * std::log10(255.0 * 255.0 / mse);
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   if (argc != 5) {
     std::fprintf(stderr, "usage: compare_runs A_STATS A_FRAMES_DIR B_STATS B_FRAMES_DIR\n");
@@ -114,7 +97,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "compare_runs: %s: cannot compare\n", name);
       return 1;
     }
-    values.push_back(psnr(*a, *b));
+    values.push_back(ictinus::psnr_rgb(*a, *b));
   }
   if (values.empty()) {
     std::fprintf(stderr, "compare_runs: no frame_NNNN.png pairs in %s and %s\n", argv[2], argv[4]);

@@ -54,19 +54,6 @@ class ParthenonDemo : public sample_test::SampleTest {
   }
 };
 
-// PSNR of the RGB channels, an independent reference: 10 log10(255^2 / MSE).
-double psnr(const Image8& a, const Image8& b) {
-  double sum = 0.0;
-  for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x)
-      for (int c = 0; c < 3; ++c) {
-        const double d = double(a.at(x, y, c)) - double(b.at(x, y, c));
-        sum += d * d;
-      }
-  const double mse = sum / (3.0 * a.width * a.height);
-  return mse == 0.0 ? 99.0 : 10.0 * std::log10(255.0 * 255.0 / mse);
-}
-
 double mean_luma(const Image8& a) {
   double sum = 0.0;
   for (int y = 0; y < a.height; ++y)
@@ -114,7 +101,7 @@ TEST_F(ParthenonDemo, ProgressiveBuffersMatchTheBruteForceImageWithFewerTriangle
   ASSERT_EQ(brute.images.size(), 5u);
   std::uint64_t fast_triangles = 0, brute_triangles = 0;
   for (int i = 0; i < 5; ++i) {
-    EXPECT_GE(psnr(fast.images[i], brute.images[i]), 30.0) << "frame " << i;
+    EXPECT_GE(psnr_rgb(fast.images[i], brute.images[i]), 30.0) << "frame " << i;
     fast_triangles += fast.frames[i]["triangles"].get<std::uint64_t>();
     brute_triangles += brute.frames[i]["triangles"].get<std::uint64_t>();
     EXPECT_TRUE(brute.frames[i]["brute_force"].get<bool>());
@@ -142,7 +129,7 @@ TEST_F(ParthenonDemo, BakedTexturesAtTheirTextureLodMatchTheFullResolutionTextur
     EXPECT_TRUE(fast.frames[i]["textured"].get<bool>());
     EXPECT_TRUE(brute.frames[i]["textured"].get<bool>());
     EXPECT_FALSE(procedural.frames[i]["textured"].get<bool>());
-    EXPECT_GE(psnr(fast.images[i], brute.images[i]), 40.0) << "frame " << i;
+    EXPECT_GE(psnr_rgb(fast.images[i], brute.images[i]), 40.0) << "frame " << i;
     EXPECT_NEAR(mean_luma(fast.images[i]), mean_luma(procedural.images[i]), 0.1 * mean_luma(procedural.images[i]))
         << "frame " << i;
   }
@@ -164,7 +151,7 @@ TEST_F(ParthenonDemo, OcclusionQueriesHideClustersWithoutChangingTheImage) {
     hidden += culled.frames[i]["occlusion_hidden"].get<std::uint32_t>();
     culled_triangles += culled.frames[i]["triangles"].get<std::uint64_t>();
     all_triangles += all.frames[i]["triangles"].get<std::uint64_t>();
-    EXPECT_GE(psnr(culled.images[i], all.images[i]), 40.0) << "frame " << i;
+    EXPECT_GE(psnr_rgb(culled.images[i], all.images[i]), 40.0) << "frame " << i;
   }
   EXPECT_GT(hidden, 0u);
   EXPECT_LT(culled_triangles, all_triangles);
@@ -275,7 +262,7 @@ TEST_F(ParthenonDemo, InstancesPutStatuesOnTheRockWithSharedResidency) {
   EXPECT_EQ(many.frames[1]["statues"].get<int>(), 206);
   EXPECT_GT(many.frames[1]["triangles"].get<std::uint64_t>(), few.frames[1]["triangles"].get<std::uint64_t>() + 10000)
       << "the statues on the rock are drawn";
-  EXPECT_LT(psnr(many.images[1], few.images[1]), 30.0) << "and seen";
+  EXPECT_LT(psnr_rgb(many.images[1], few.images[1]), 30.0) << "and seen";
   sample_test::expect_one_line_error(run(SAMPLE_EXE, kScene + " --instances 4 --no-statues"), "--instances 4");
 }
 
@@ -329,8 +316,7 @@ TEST_F(ParthenonDemo, BadOptionsGiveOneClearError) {
   // Numbers out of range, NaN and infinity: refused before anything is prepared.
   for (const std::string option : {"--video-budget -5", "--system-budget nan", "--upload-budget 0", "--target-ms inf",
                                    "--pixel-error -1", "--exposure nan"})
-    sample_test::expect_one_line_error(run(SAMPLE_EXE, kScene + " " + option),
-                                       option.substr(0, option.find(' ')));
+    sample_test::expect_one_line_error(run(SAMPLE_EXE, kScene + " " + option), option.substr(0, option.find(' ')));
 }
 
 }  // namespace

@@ -5,8 +5,10 @@
 // order (never BGR); `channels` is 1 (gray), 3 (RGB) or 4 (RGBA).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace ictinus {
@@ -29,5 +31,19 @@ struct Image {
 
 using ImageF = Image<float>;         // linear HDR values
 using Image8 = Image<std::uint8_t>;  // 8-bit, as stored (sRGB for photographs)
+
+// The PSNR (dB) of `b` against `a`, over the RGB channels of two 8-bit images of one
+// size and 3 or 4 channels: 10 log10(255^2 / MSE); +infinity where they are equal.
+inline double psnr_rgb(const Image8& a, const Image8& b) {
+  double squared = 0.0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const double d = double(a.at(x, y, c)) - double(b.at(x, y, c));
+        squared += d * d;
+      }
+  const double mse = squared / (3.0 * double(a.width) * double(a.height));
+  return mse == 0.0 ? std::numeric_limits<double>::infinity() : 10.0 * std::log10(255.0 * 255.0 / mse);
+}
 
 }  // namespace ictinus

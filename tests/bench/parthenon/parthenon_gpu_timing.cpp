@@ -13,6 +13,7 @@
 // a GL_TIME_ELAPSED query. Printed: the A/B table (frame ms mean and p95, triangles, triangles per covered pixel, draw
 // calls, video memory, PSNR of B's frames against A's).
 #include <ictinus/core/camera.hpp>
+#include <ictinus/core/image.hpp>
 #include <ictinus/core/lod.hpp>
 #include <ictinus/gl/context.hpp>
 #include <ictinus/gl/gl.hpp>
@@ -83,7 +84,7 @@ struct Frame {
   double gpu_ms = 0;   // GL_TIME_ELAPSED: a GPU's own time (llvmpipe's covers only the draws' setup)
   double wall_ms = 0;  // from glFinish to glFinish: what llvmpipe's rasterizer takes
   std::uint64_t triangles = 0, draw_calls = 0, covered = 0;
-  std::vector<std::uint8_t> rgb;
+  Image8 rgb;
 };
 
 // Runs `draw` into the target with a GL_TIME_ELAPSED query around it; reads the frame back.
@@ -109,21 +110,14 @@ Frame timed(const Target& target, GLuint query, Draw&& draw) {
   glGetQueryObjectui64v(query, GL_QUERY_RESULT, &ns);
   f.gpu_ms = double(ns) * 1e-6;
   const std::size_t pixels = std::size_t(target.size.x) * target.size.y;
-  f.rgb.resize(pixels * 3);
+  f.rgb = Image8(target.size.x, target.size.y, 3);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glGetTextureImage(target.color.id(), 0, GL_RGB, GL_UNSIGNED_BYTE, GLsizei(f.rgb.size()), f.rgb.data());
+  glGetTextureImage(target.color.id(), 0, GL_RGB, GL_UNSIGNED_BYTE, GLsizei(f.rgb.pixels.size()), f.rgb.pixels.data());
   std::vector<float> depth(pixels);
   glGetTextureImage(target.depth.id(), 0, GL_DEPTH_COMPONENT, GL_FLOAT, GLsizei(depth.size() * sizeof(float)),
                     depth.data());
   f.covered = std::size_t(std::count_if(depth.begin(), depth.end(), [](float d) { return d < 1.0f; }));
   return f;
-}
-
-double psnr(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
-  double sum = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) sum += double(int(a[i]) - int(b[i])) * double(int(a[i]) - int(b[i]));
-  const double mse = sum / double(a.size());
-  return mse > 0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : 99.0;
 }
 
 double mean(const std::vector<double>& v) {
@@ -228,7 +222,8 @@ int main(int argc, char** argv) {
     b_ms.push_back(b.gpu_ms);
     a_wall.push_back(a.wall_ms);
     b_wall.push_back(b.wall_ms);
-    psnrs.push_back(psnr(a.rgb, b.rgb));
+    const double db = psnr_rgb(a.rgb, b.rgb);
+    psnrs.push_back(std::isinf(db) ? 99.0 : db);
     a_tris += double(a.triangles) / frames;
     b_tris += double(b.triangles) / frames;
     a_draws += double(a.draw_calls) / frames;
