@@ -6,7 +6,7 @@
 #include "options.hpp"
 
 #include <ictinus/core/lod.hpp>
-#include <ictinus/occlusion/gl_culler.hpp>
+#include <ictinus/occlusion/two_pass.hpp>
 #include <ictinus/pipeline/gl_streamer.hpp>
 
 #include <imgui.h>
@@ -26,11 +26,10 @@ struct Hud {
   DemoOptions& o;
   bool has_statues;
   std::string& view;
-  bool nodes_view;                       // the "nodes" view's renderer exists
+  bool coarse_views;                     // the "hidden" and "nodes" views' renderer exists
   const pipeline::GlStreamer* streamer;  // null in the baseline
   const pipeline::StreamerFrameStats& streamed;
-  const occlusion::FrameReport& culled;
-  const std::uint32_t& occlusion_hidden;
+  const occlusion::TwoPassCounts& culled;
   const LodBands& bands;
   bool textured;
 };
@@ -66,9 +65,9 @@ inline void draw_hud(const Hud& h) {
   h.o.no_shadows = !shadows_on, h.o.no_occlusion = !occlusion_on, h.o.no_haze = !haze_on, h.o.no_clouds = !clouds_on;
   h.o.no_ao = !ao_on, h.o.no_auto_lod = !auto_lod;
   // The view: lit, or a debug view (the LOD colours among them).
-  static const char* const kViews[] = {"", "lod", "albedo", "ao", "shadow", "probes", "nodes"};
-  static const char* const kViewNames[] = {"lit", "LOD colours", "albedo", "AO", "shadow", "probes", "CBH nodes"};
-  const int view_count = h.nodes_view ? 7 : 6;
+  static const char* const kViews[] = {"", "lod", "albedo", "ao", "shadow", "hidden", "nodes"};
+  static const char* const kViewNames[] = {"lit", "LOD colours", "albedo", "AO", "shadow", "hidden", "CBH nodes"};
+  const int view_count = h.coarse_views ? 7 : 5;
   int chosen = 0;
   for (int i = 0; i < view_count; ++i)
     if (h.view == kViews[i]) chosen = i;
@@ -79,7 +78,8 @@ inline void draw_hud(const Hud& h) {
                 double(r.video_bytes) / 1e6, h.o.video_mb);
     ImGui::Text("clusters: %u streamed, %u from the CBH; %u unavailable", h.streamed.clusters_streamed,
                 h.streamed.clusters_via_cbh, r.unavailable);
-    ImGui::Text("occlusion: %u probes, %u hidden", h.culled.probes_drawn, h.occlusion_hidden);
+    ImGui::Text("occlusion: %u of %u hidden, %u drawn first, %u second", h.culled.hidden, h.culled.candidates,
+                h.culled.first, h.culled.second);
     ImGui::Text("k %.2f  s %.2f  %s", double(h.bands.k), double(h.bands.s),
                 h.textured ? "textured (texture LOD)" : "procedural marble");
   }
@@ -88,7 +88,7 @@ inline void draw_hud(const Hud& h) {
 // The --stats fields of the streamed scene this frame: memory, streaming,
 // occlusion, the LOD bands (and their screen bound, `max_k`, where one is set).
 inline void streaming_fields(nlohmann::json& fields, const Hud& h, const pipeline::StreamerOptions& options,
-                             std::uint32_t occlusion_candidates, std::optional<float> max_k) {
+                             std::optional<float> max_k) {
   const streaming::ResidencyStats& r = h.streamed.residency;
   fields["system_bytes"] = r.system_bytes;
   fields["video_bytes"] = r.video_bytes;
@@ -100,13 +100,11 @@ inline void streaming_fields(nlohmann::json& fields, const Hud& h, const pipelin
   fields["load_errors"] = h.streamed.load_errors;
   fields["clusters_via_cbh"] = h.streamed.clusters_via_cbh;
   fields["clusters_streamed"] = h.streamed.clusters_streamed;
-  fields["occlusion_probes"] = h.culled.probes_drawn;
-  fields["occlusion_candidates"] = occlusion_candidates;
-  // Candidates in the frustum not drawn: their probe said hidden (or its result is late).
-  fields["occlusion_hidden"] = h.occlusion_hidden;
-  fields["occlusion_results_late"] = h.culled.results_late;
-  fields["occlusion_probe_margin"] = h.culled.probe_margin;
-  fields["occlusion_results_dropped"] = h.culled.results_dropped;
+  // Two-pass occlusion culling of the fine clusters (with --no-occlusion all drawn first).
+  fields["occlusion_candidates"] = h.culled.candidates;
+  fields["occlusion_first_pass"] = h.culled.first;
+  fields["occlusion_second_pass"] = h.culled.second;
+  fields["occlusion_hidden"] = h.culled.hidden;
   fields["lod_k"] = h.bands.k;
   if (max_k) fields["lod_max_k"] = *max_k;
   fields["lod_s"] = h.bands.s;

@@ -7,8 +7,9 @@
 //   2. the sun's shadow map: the whole scene's coarse buffer in one draw (CBH), fitted
 //      to the scene and drawn again only when the sun turns by more than a texel;
 //   3. the G-buffer: the CBH cut draws the far clusters; every other cluster draws
-//      its streamed progressive buffer, geomorphed, through per-cluster occlusion
-//      queries (cheap probe boxes for the hidden ones); albedo, normal, bent normal+AO;
+//      its streamed progressive buffer, geomorphed, through two-pass occlusion
+//      culling (last frame's visible first, then what a depth pyramid of them does
+//      not hide); albedo, normal, bent normal+AO;
 //   4. shadows: PCF with a rotated Poisson disk, amortized through the reprojection
 //      cache, edges blurred;
 //   5. the sky, then the lighting pass: SH ambient at the bent normal x AO, the sun x
@@ -33,7 +34,7 @@
 #include <cache.hpp>
 
 #include <ictinus/gl/timer.hpp>
-#include <ictinus/occlusion/gl_culler.hpp>
+#include <ictinus/occlusion/gl_two_pass.hpp>
 #include <ictinus/pipeline/gl_streamer.hpp>
 #include <ictinus/scene/parthenon.hpp>
 #include <ictinus/shadows/gl_shadows.hpp>
@@ -59,13 +60,14 @@ using namespace ictinus::parthenon;
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
-  samples::App app("parthenon_demo",
-                   "The full demo: the procedural Parthenon (15M triangles by default, generated and packed on first "
-                   "run, then cached) streamed as progressive buffers with geomorphs, the coarse buffer hierarchy, "
-                   "occlusion queries, a video sky over a summer day with SH ambient (bent normals, AO), the sun, "
-                   "amortized soft shadows, haze and cloud shadows.");
+  samples::App app(
+      "parthenon_demo",
+      "The full demo: the procedural Parthenon (15M triangles by default, generated and packed on first "
+      "run, then cached) streamed as progressive buffers with geomorphs, the coarse buffer hierarchy, "
+      "two-pass occlusion culling, a video sky over a summer day with SH ambient (bent normals, AO), the sun, "
+      "amortized soft shadows, haze and cloud shadows.");
   app.set_input_help("a progressive-buffer package (.ipb) to show instead of the generated Parthenon", false);
-  app.set_debug_views({"lod", "nodes", "albedo", "ao", "shadow", "probes"});
+  app.set_debug_views({"lod", "nodes", "albedo", "ao", "shadow", "hidden"});
   app.set_default_camera_path(flythrough());
   parthenon::DemoOptions o;
   parthenon::add_demo_options(app.cli(), o);
@@ -148,12 +150,13 @@ int main(int argc, char** argv) {
   // CBH cut with each draw in its node's colour, cbh/coarse.frag); the streamer has its own.
   std::optional<cbh::CoarseBuffer> coarse;
   std::optional<cbh::GlRenderer> casters, node_renderer;
-  if (o.brute_force || app.options().debug_view == "nodes") {
+  const bool coarse_views = app.options().debug_view == "nodes" || app.options().debug_view == "hidden";
+  if (o.brute_force || coarse_views) {
     auto cb = pipeline::read_cbh(*package);
     if (!cb) return app.fail(cb.error());
     coarse.emplace(std::move(*cb));
   }
-  if (app.options().debug_view == "nodes") {
+  if (coarse_views) {
     auto cr = cbh::GlRenderer::create(*coarse);
     if (!cr) return app.fail(cr.error());
     node_renderer.emplace(std::move(*cr));
@@ -198,22 +201,10 @@ int main(int argc, char** argv) {
     reporter.info("parthenon_demo: LOD 0's edges are about " + std::to_string(int(std::lround(edge_length * 1000.0f))) +
                   " mm; the bands end where each LOD's span " + std::to_string(o.pixel_error) + " pixels");
 
-  // Occlusion queries per cluster of the scene.
-  std::vector<occlusion::ClusterInput> boxes;
-  for (std::uint32_t c = 0; c < info.clusters.size(); ++c) {
-    const Sphere& s = info.clusters[c].bounds;
-    boxes.push_back({c, Aabb{s.center - vec3(s.radius), s.center + vec3(s.radius)}});
-  }
+  // Two-pass occlusion culling of the scene's clusters, each bounded by its sphere.
+  std::vector<Sphere> spheres;
+  for (const auto& c : info.clusters) spheres.push_back(c.bounds);
   cbh::Cut node_cut;
-
-  auto culler = occlusion::GlCuller::create(boxes);
-  if (!culler) return app.fail(culler.error());
-  // A movement of more than 1 m in a frame (60 m/s at 60 Hz) is a cut: no query result
-  // holds, and nothing on the screen was there before, so nothing can pop.
-  constexpr float kCutDistance = 1.0f;
-  culler->set_options(
-      {.probe_margin = 0.05f, .motion_margin = 1.0f, .cut_distance = kCutDistance, .probe_visible = true});
-  std::vector<std::uint8_t> candidates(info.clusters.size(), 0);
 
   auto opened_sky = videosky::GlPlayer::open(*sky_path);
   if (!opened_sky) return app.fail(opened_sky.error());
@@ -226,6 +217,8 @@ int main(int argc, char** argv) {
   if (auto ok = shadows->set_settings(shadow_settings); !ok) return app.fail(ok.error());
   auto gbuffer = GBuffer::create(size);
   if (!gbuffer) return app.fail(gbuffer.error());
+  auto culler = occlusion::GlTwoPassCuller::create(size, std::move(spheres));
+  if (!culler) return app.fail(culler.error());
   std::vector<float> depth_readback(std::size_t(size.x) * std::size_t(size.y));
   auto lighting_pass = LightingPass::create();
   if (!lighting_pass) return app.fail(lighting_pass.error());
@@ -234,14 +227,17 @@ int main(int argc, char** argv) {
   // The debug view: --debug-view, then the HUD's choice (
   std::string view = app.options().debug_view;
   pipeline::StreamerFrameStats streamed;
-  occlusion::FrameReport culled;
-  std::uint32_t occlusion_candidates = 0, occlusion_hidden = 0;
-  vec3 last_eye(0.0f);  // the last frame's eye: a cut moves it more than kCutDistance
+  occlusion::TwoPassCounts culled;
+  // A movement of more than 1 m in a frame (60 m/s at 60 Hz) is a cut: nothing on the
+  // screen was there before, so the LOD bands may jump.
+  constexpr float kCutDistance = 1.0f;
+  vec3 last_eye(0.0f);  // the last frame's eye
   auto previous = std::chrono::steady_clock::now();
   const auto started = previous;
   // What the HUD and the --stats fields show of this frame (by reference: always current).
-  const Hud shown{hour,           fixed_hour, o,      !statues.offsets.empty(), view,  node_renderer.has_value(),
-                  streamer.get(), streamed,   culled, occlusion_hidden,         bands, textured};
+  const Hud shown{
+      hour,   fixed_hour, o,       !statues.offsets.empty(), view, node_renderer.has_value(), streamer.get(), streamed,
+      culled, bands,      textured};
 
   parthenon::LoadFailures failures;
   gl::PassTimer pass_timer;  // --pass-timer
@@ -319,42 +315,26 @@ int main(int argc, char** argv) {
           draw_calls += d.draw_calls;
         } else {
           streamed = {};
-          culled = {};
-          occlusion_candidates = 0;
           streamer->begin_frame();
           const std::span<const std::uint32_t> fine =
               streamer->begin_instance(camera, bands, vec3(0.0f), to_sun, lod_colors, streamed);
           if (!o.no_occlusion) {
-            // The cut's fine clusters go through the occlusion queries; the far ones
-            // were drawn from the coarse buffer (not candidates: they come back visible).
-            // A cluster too light to pay for its probe box is drawn unculled (and before
-            // the probes: an occluder too). A draw inside a query is drawn at once, the
-            // others go into the streamer's multi-draws, flushed before the probes.
-            for (std::uint32_t c : fine) {
-              const int lod = bands.cluster_lod(info.clusters[c].bounds, camera.eye);
-              if (info.clusters[c].lods[std::size_t(lod)].indices / 3 >= std::uint32_t(o.occlusion_min_triangles)) {
-                candidates[c] = 1;
-                ++occlusion_candidates;
-              } else {
-                streamer->queue_cluster(c, streamed);
-              }
-            }
-            culled = culler->render(
-                camera,
-                [&](std::uint32_t c, bool queried) {
-                  queried ? streamer->draw_cluster(c, streamed) : streamer->queue_cluster(c, streamed);
-                },
-                candidates, [&] { streamer->flush(streamed); });
-            for (std::uint32_t c : fine) candidates[c] = 0;
+            // Two passes over the cut's fine clusters (the far ones were drawn from the
+            // coarse buffer, occluders too): first those visible last frame, then, tested
+            // against the depth pyramid of what is drawn, those visible now.
+            for (std::uint32_t c : culler->first_pass(fine)) streamer->queue_cluster(c, streamed);
+            streamer->flush(streamed);
+            for (std::uint32_t c : culler->second_pass(gbuffer->depth.id(), camera))
+              streamer->queue_cluster(c, streamed);
+            culled = culler->counts();
           } else {
             for (std::uint32_t c : fine) streamer->queue_cluster(c, streamed);
+            culled = {.candidates = std::uint32_t(fine.size()), .first = std::uint32_t(fine.size())};
           }
           streamer->end_instance(streamed);
           streamer->end_frame(streamed);
           triangles += streamed.triangles;
-          draw_calls += streamed.draw_calls + culled.probes_drawn;
-          // Candidates in the frustum not drawn: their probe said hidden (or its result is late).
-          occlusion_hidden = occlusion_candidates - culled.plan.outside - culled.plan.full;
+          draw_calls += streamed.draw_calls;
         }
 
         statues.draw(camera, to_sun, lod_colors, triangles, draw_calls);
@@ -425,9 +405,16 @@ int main(int argc, char** argv) {
           node_renderer->draw(camera.view_projection(), fine, {.to_light = samples::shoulder_light(camera)});
           stats.fields["cbh_draws"] = node_cut.ranges.size();
         }
-        if (view == "probes" && streamer) {
-          // The probes of the clusters the queries hid, seen through what hides them.
-          culler->draw_debug_boxes(camera.view_projection(), vec4(0.0f), vec4(1.0f, 0.3f, 0.1f, 1.0f));
+        if (node_renderer && view == "hidden" && streamer) {
+          // The clusters the occlusion culling hid, as their coarsest LOD seen through
+          // what hides them, each in a colour of its own.
+          std::vector<cbh::DrawRange> hidden;
+          for (std::uint32_t c : culler->visibility().candidates())
+            if (!culler->visibility().visible(c))
+              hidden.push_back({coarse->cluster_first_index[c], coarse->cluster_index_count[c], std::int32_t(c)});
+          glClear(GL_DEPTH_BUFFER_BIT);  // over the scene, in depth among themselves
+          node_renderer->draw(camera.view_projection(), hidden,
+                              {.to_light = samples::shoulder_light(camera), .node_colors = true});
         }
 
         if (o.pass_timer) {
@@ -448,7 +435,7 @@ int main(int argc, char** argv) {
         stats.fields["statues"] = statues.offsets.size();
         stats.fields["statue_fade"] = fade;
         if (streamer) {
-          streaming_fields(stats.fields, shown, options, occlusion_candidates,
+          streaming_fields(stats.fields, shown, options,
                            o.pixel_error > 0.0f ? std::optional<float>(screen_k(camera)) : std::nullopt);
         } else {
           stats.fields["video_bytes"] = brute.video_bytes();

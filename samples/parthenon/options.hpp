@@ -25,7 +25,7 @@ struct DemoOptions {
   std::string time_of_day, cache_option, statue_option;
   bool brute_force = false, no_shadows = false, no_occlusion = false, no_haze = false, no_clouds = false, no_ao = false,
        no_auto_lod = false, settle = false, no_statues = false, no_textures = false, pass_timer = false;
-  int instances = 0, shadow_map = 2048, occlusion_min_triangles = 1024;
+  int instances = 0, shadow_map = 2048;
   float statue_fade = -1.0f;  // < 0: fading to and fro
   double system_mb = 2048, video_mb = 1024, upload_mb = 64;
   float exposure = 6.0f, target_ms = 0.0f, day_speed = 0.0f, pixel_error = 2.0f;
@@ -99,12 +99,7 @@ inline void add_demo_options(CLI::App& cli, DemoOptions& o) {
       ->check(finite_range(1e-6, 1e6))
       ->default_val(o.exposure);
   cli.add_flag("--no-shadows", o.no_shadows, "sun without shadows");
-  cli.add_flag("--no-occlusion", o.no_occlusion, "no occlusion queries");
-  cli.add_option("--occlusion-min-triangles", o.occlusion_min_triangles,
-                 "occlusion queries only for clusters that draw at least this many triangles (a smaller one "
-                 "costs less to draw than its probe box)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  cli.add_flag("--no-occlusion", o.no_occlusion, "no occlusion culling");
   cli.add_flag("--no-haze", o.no_haze, "no haze");
   cli.add_flag("--no-clouds", o.no_clouds, "no cloud shadows");
   cli.add_flag("--no-ao", o.no_ao, "ambient from the plain normal, unoccluded");

@@ -29,9 +29,11 @@
 #define OCCLUSION_BUFFER_SPHERES 0   // vec4 (centre, radius) per sphere
 #define OCCLUSION_BUFFER_VISIBLE 1   // uint per sphere: 1 may be visible, 0 hidden
 #define OCCLUSION_UNIT_PYRAMID 0
-#define OCCLUSION_UNIFORM_CULL_VIEW_PROJECTION 0
-#define OCCLUSION_UNIFORM_CULL_COUNT 1
-#define OCCLUSION_UNIFORM_CULL_SIZE 2     // ivec2: level 0's size
-#define OCCLUSION_UNIFORM_CULL_LEVELS 3
+#define OCCLUSION_CULL_SPAN 4  // a sphere is tested at the level where it spans at most this many texels
+#define OCCLUSION_UNIFORM_CULL_VIEW 0        // mat4
+#define OCCLUSION_UNIFORM_CULL_PROJECTION 1  // mat4: a symmetric perspective
+#define OCCLUSION_UNIFORM_CULL_COUNT 2
+#define OCCLUSION_UNIFORM_CULL_SIZE 3  // ivec2: level 0's size
+#define OCCLUSION_UNIFORM_CULL_LEVELS 4
 
 #endif

@@ -27,3 +27,4 @@ add_subdirectory(videosky)
 add_subdirectory(shadows)
 add_subdirectory(parthenon)
 # parthenon/parthenon_vs_brute_force.sh: the demo against its baseline (uses compare_runs and parthenon_demo).
+# parthenon/occlusion_flythrough.sh: its occlusion culling against none (the same two).

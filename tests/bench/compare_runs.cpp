@@ -2,7 +2,7 @@
 // runs over the same camera path: frame times, triangles and draw calls from
 // their --stats files (and where both have them: memory, triangles per covered
 // pixel, each pass's GPU time from --pass-timer, GL errors), and the PSNR of B's
-// frames against A's (frame_NNNN.png).
+// frames against A's (frame_NNNN.png) and their share of wrong pixels.
 #include <ictinus/core/image.hpp>
 #include <ictinus/core/image_io.hpp>
 
@@ -10,6 +10,7 @@
 
 #include "stats_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -86,7 +87,8 @@ int main(int argc, char** argv) {
       std::printf("%s raised %llu GL errors\n", s["summary"]["sample"].get<std::string>().c_str(),
                   static_cast<unsigned long long>(s["summary"]["gl_errors"].get<std::uint64_t>()));
 
-  std::vector<double> values;
+  std::vector<double> values, wrong;  // per frame: PSNR, and the share of pixels off by more than kTolerance
+  constexpr int kTolerance = 16;
   for (int frame = 0;; ++frame) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.png", frame);
@@ -98,6 +100,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     values.push_back(ictinus::psnr_rgb(*a, *b));
+    wrong.push_back(double(ictinus::pixels_off_by_more_than(*a, *b, kTolerance)) / double(a->width * a->height));
   }
   if (values.empty()) {
     std::fprintf(stderr, "compare_runs: no frame_NNNN.png pairs in %s and %s\n", argv[2], argv[4]);
@@ -110,5 +113,12 @@ int main(int argc, char** argv) {
   }
   std::printf("PSNR of B against A over %zu frames: mean %.2f dB, min %.2f dB (infinite counted as 99)\n",
               values.size(), sum / double(values.size()), worst);
+  std::sort(wrong.begin(), wrong.end());
+  double wrong_sum = 0.0;
+  for (double w : wrong) wrong_sum += w;
+  const std::size_t p95 = std::min(wrong.size() - 1, std::size_t(std::ceil(0.95 * double(wrong.size()))) - 1);
+  std::printf(
+      "pixels of B off A's by more than %d/255 in a channel: mean %.4f %%, 95th percentile %.4f %%, max %.4f %%\n",
+      kTolerance, 100.0 * wrong_sum / double(wrong.size()), 100.0 * wrong[p95], 100.0 * wrong.back());
   return 0;
 }

@@ -2,6 +2,7 @@ ictinus_add_test(NAME core
   SOURCES
     math_test.cpp
     mesh_io_test.cpp
+    image_test.cpp
     image_io_test.cpp
     output_file_test.cpp
     polygon_stream_test.cpp

@@ -1,5 +1,5 @@
 // depth_pyramid.hpp, the CPU reference of the GL depth pyramid: its level sizes are
-// GL's mip levels, a sphere's footprint holds its projection and nearest depth, and
+// GL's mip levels, a sphere's footprint is its projection and nearest depth, and
 // the test culls exactly what lies behind the farthest depth it reads.
 #include <ictinus/occlusion/depth_pyramid.hpp>
 
@@ -33,45 +33,71 @@ TEST(DepthPyramid, LevelsAreGlsMipLevels) {
   EXPECT_EQ(pyramid_levels({1920, 1080}), 11);
 }
 
-TEST(DepthPyramid, FootprintHoldsTheSpheresProjectionAndNearestDepth) {
-  const Camera c = looking_down_minus_z();
-  const mat4 vp = c.view_projection();
-  const Sphere s{vec3(1.0f, 0.5f, -10.0f), 0.8f};
-  const SphereFootprint f = sphere_footprint(vp, s);
-  ASSERT_TRUE(f.testable);
-  // Points of the sphere project inside the rectangle and no nearer than its depth.
-  for (int k = 0; k < 64; ++k) {
-    const float a = 0.7f * float(k), b = 0.3f * float(k);
-    const vec3 p = s.center + s.radius * vec3(std::cos(a) * std::cos(b), std::sin(b), std::sin(a) * std::cos(b));
-    const vec4 clip = vp * vec4(p, 1.0f);
-    const vec3 ndc = vec3(clip) / clip.w;
-    const vec2 uv = vec2(ndc) * 0.5f + 0.5f;
-    EXPECT_TRUE(glm::all(glm::greaterThanEqual(uv, f.uv_min)) && glm::all(glm::lessThanEqual(uv, f.uv_max)));
-    EXPECT_LE(f.nearest_depth, ndc.z * 0.5f + 0.5f);
+// The footprint is the projection's own rectangle and depth: every point of the sphere
+// inside it and no nearer, and on each side a point of the sphere on the edge (a
+// looser rectangle, such as the projected box around the sphere, fails that).
+TEST(DepthPyramid, FootprintIsTheSpheresProjectionAndNearestDepth) {
+  Camera turned = looking_down_minus_z();
+  turned.eye = vec3(3.0f, 2.0f, 5.0f);
+  turned.target = vec3(-4.0f, 1.0f, -6.0f);
+  for (const Camera& c : {looking_down_minus_z(), turned}) {
+    const mat4 vp = c.view_projection();
+    for (const Sphere& s : {Sphere{vec3(1.0f, 0.5f, -10.0f), 0.8f}, Sphere{vec3(-6.0f, 3.0f, -7.0f), 2.5f},
+                            Sphere{vec3(0.5f, -1.0f, -2.0f), 1.2f}}) {
+      const SphereFootprint f = sphere_footprint(c.view(), c.projection(), s);
+      ASSERT_TRUE(f.testable);
+      vec2 lo(1e30f), hi(-1e30f);
+      float nearest = 1.0f;
+      for (int i = 0; i < 400; ++i)
+        for (int j = 0; j <= 200; ++j) {
+          const float a = 2.0f * float(M_PI) * float(i) / 400.0f, b = float(M_PI) * (float(j) / 200.0f - 0.5f);
+          const vec3 p = s.center + s.radius * vec3(std::cos(a) * std::cos(b), std::sin(b), std::sin(a) * std::cos(b));
+          const vec4 clip = vp * vec4(p, 1.0f);
+          const vec3 ndc = vec3(clip) / clip.w;
+          lo = glm::min(lo, vec2(ndc) * 0.5f + 0.5f);
+          hi = glm::max(hi, vec2(ndc) * 0.5f + 0.5f);
+          nearest = std::min(nearest, ndc.z * 0.5f + 0.5f);
+        }
+      // Inside (to float rounding) ...
+      EXPECT_TRUE(glm::all(glm::greaterThanEqual(lo, f.uv_min - 1e-5f)));
+      EXPECT_TRUE(glm::all(glm::lessThanEqual(hi, f.uv_max + 1e-5f)));
+      EXPECT_LE(f.nearest_depth, nearest + 1e-6f);
+      // ... and touching: the sampled sphere reaches each edge within a sample's spacing.
+      const vec2 extent = f.uv_max - f.uv_min;
+      EXPECT_LT(glm::length(lo - f.uv_min), 2e-3f * glm::length(extent)) << s.center.x;
+      EXPECT_LT(glm::length(hi - f.uv_max), 2e-3f * glm::length(extent)) << s.center.x;
+      EXPECT_NEAR(f.nearest_depth, nearest, 1e-5f);
+    }
   }
-  EXPECT_FALSE(sphere_footprint(vp, {vec3(0, 0, 0.5f), 1.0f}).testable) << "around the eye";
-  EXPECT_FALSE(sphere_footprint(vp, {vec3(0, 0, 5.0f), 1.0f}).testable) << "behind the eye";
+  const Camera c = looking_down_minus_z();
+  EXPECT_FALSE(sphere_footprint(c.view(), c.projection(), {vec3(0, 0, 0.5f), 1.0f}).testable) << "around the eye";
+  EXPECT_FALSE(sphere_footprint(c.view(), c.projection(), {vec3(0, 0, 5.0f), 1.0f}).testable) << "behind the eye";
+  EXPECT_FALSE(sphere_footprint(c.view(), c.projection(), {vec3(0, 0, -1.05f), 1.0f}).testable)
+      << "through the near plane";
 }
 
 TEST(DepthPyramid, CullsExactlyWhatIsBehindTheFarthestDepthRead) {
   const Camera c = looking_down_minus_z();
-  const mat4 vp = c.view_projection();
   const ivec2 size(160, 90);
   const int levels = pyramid_levels(size);
   const Sphere sphere{vec3(0, 0, -20.0f), 1.0f};
-  const SphereFootprint f = sphere_footprint(vp, sphere);
+  const SphereFootprint f = sphere_footprint(c.view(), c.projection(), sphere);
   const PyramidRect r = pyramid_rect(f, size, levels);
-  EXPECT_LE(r.last.x - r.first.x, 1);
-  EXPECT_LE(r.last.y - r.first.y, 1);
+  // At the lowest level where the rectangle is at most kPyramidTestSpan texels a side.
+  const vec2 pixels = (f.uv_max - f.uv_min) * vec2(size);
+  EXPECT_LE(std::max(pixels.x, pixels.y), float(kPyramidTestSpan << r.level));
+  EXPECT_GT(std::max(pixels.x, pixels.y), float(kPyramidTestSpan << r.level) / 2.0f);
+  EXPECT_LE(r.last.x - r.first.x, kPyramidTestSpan);
+  EXPECT_LE(r.last.y - r.first.y, kPyramidTestSpan);
   // A wall at the sphere's nearest depth hides nothing; a hair nearer, it hides the sphere.
   EXPECT_FALSE(sphere_occluded(f, size, levels, [&](int, ivec2) { return f.nearest_depth; }));
   EXPECT_TRUE(sphere_occluded(f, size, levels, [&](int, ivec2) { return f.nearest_depth - 1e-6f; }));
   // One texel of those read farther than the sphere (a gap in the wall): visible.
   EXPECT_FALSE(sphere_occluded(f, size, levels, [&](int, ivec2 t) { return t == r.last ? 1.0f : 0.0f; }));
   // Off screen and behind the eye: never culled.
-  const SphereFootprint off = sphere_footprint(vp, {vec3(80.0f, 0, -20.0f), 1.0f});
+  const SphereFootprint off = sphere_footprint(c.view(), c.projection(), {vec3(80.0f, 0, -20.0f), 1.0f});
   EXPECT_FALSE(sphere_occluded(off, size, levels, [](int, ivec2) { return 0.0f; }));
-  const SphereFootprint behind = sphere_footprint(vp, {vec3(0, 0, 3.0f), 1.0f});
+  const SphereFootprint behind = sphere_footprint(c.view(), c.projection(), {vec3(0, 0, 3.0f), 1.0f});
   EXPECT_FALSE(sphere_occluded(behind, size, levels, [](int, ivec2) { return 0.0f; }));
 }
 

@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include "unit_cube.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -86,17 +88,7 @@ TEST_F(DepthPyramidGl, HiddenSpheresAreCulledAndNoCulledSphereShows) {
                                     {GL_FRAGMENT_SHADER, "occlusion/probe.frag"}};
   auto program = gl::Program::load(stages);
   ASSERT_TRUE(program.ok()) << program.error().message;
-  std::vector<float> corners;  // 36 corners of [0,1]^3
-  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& f : faces)
-    for (int c : {f[0], f[1], f[2], f[0], f[2], f[3]})
-      corners.insert(corners.end(), {float(c & 1), float((c >> 1) & 1), float((c >> 2) & 1)});
-  const gl::Buffer cube_vertices = gl::Buffer::of<float>(corners);
-  const gl::VertexArray cube = gl::VertexArray::create();
-  glVertexArrayVertexBuffer(cube.id(), 0, cube_vertices.id(), 0, 3 * sizeof(float));
-  glEnableVertexArrayAttrib(cube.id(), 0);
-  glVertexArrayAttribFormat(cube.id(), 0, 3, GL_FLOAT, GL_FALSE, 0);
-  glVertexArrayAttribBinding(cube.id(), 0, 0);
+  const test::UnitCube cube = test::UnitCube::create();
 
   const gl::Texture depth = depth_texture(size);
   GLuint fbo = 0;
@@ -118,8 +110,8 @@ TEST_F(DepthPyramidGl, HiddenSpheresAreCulledAndNoCulledSphereShows) {
     program->set(OCCLUSION_UNIFORM_BOX_MIN, box.min);
     program->set(OCCLUSION_UNIFORM_BOX_MAX, box.max);
     program->use();
-    glBindVertexArray(cube.id());
-    glDrawArrays(GL_TRIANGLES, 0, 36);
+    glBindVertexArray(cube.array.id());
+    glDrawArrays(GL_TRIANGLES, 0, test::UnitCube::kCorners);
   };
   glBindFramebuffer(GL_FRAMEBUFFER, fbo);
   glViewport(0, 0, size.x, size.y);
@@ -145,7 +137,7 @@ TEST_F(DepthPyramidGl, HiddenSpheresAreCulledAndNoCulledSphereShows) {
   ASSERT_TRUE(pyramid.ok()) << pyramid.error().message;
   pyramid->build(depth.id());
   std::vector<std::uint8_t> visible;
-  pyramid->test(spheres, vp, visible);
+  pyramid->test(spheres, camera.view(), camera.projection(), visible);
   ASSERT_EQ(visible.size(), spheres.size());
 
   // The GPU against the CPU reference over the read-back pyramid.
@@ -161,14 +153,15 @@ TEST_F(DepthPyramidGl, HiddenSpheresAreCulledAndNoCulledSphereShows) {
   const vec2 wall_lo = (0.5f - 0.5f * wall_half_ndc) * vec2(size), wall_hi = (0.5f + 0.5f * wall_half_ndc) * vec2(size);
   int disagree = 0, culled = 0, behind_wall = 0, behind_wall_culled = 0;
   for (std::size_t i = 0; i < spheres.size(); ++i) {
-    const bool cpu_hidden = sphere_occluded(sphere_footprint(vp, spheres[i]), size, pyramid->levels(), farthest);
+    const bool cpu_hidden = sphere_occluded(sphere_footprint(camera.view(), camera.projection(), spheres[i]), size,
+                                            pyramid->levels(), farthest);
     disagree += cpu_hidden != (visible[i] == 0);
     culled += visible[i] == 0;
     // Bound to be culled: the box around the sphere wholly behind the wall's face (6 m),
-    // and its screen rectangle, grown by twice its size each way (what the 2x2 texels
-    // it is tested over can reach past it at most), inside the wall's.
+    // and its screen rectangle, grown by twice its size each way (more than the texels it
+    // is tested over can reach past it), inside the wall's.
     const Sphere& s = spheres[i];
-    const SphereFootprint f = sphere_footprint(vp, s);
+    const SphereFootprint f = sphere_footprint(camera.view(), camera.projection(), s);
     const vec2 grow = 2.0f * (f.uv_max - f.uv_min) * vec2(size);  // pixels
     const vec2 lo = f.uv_min * vec2(size) - grow, hi = f.uv_max * vec2(size) + grow;
     const bool inside = -(s.center.z + s.radius) > 6.0f && glm::all(glm::greaterThan(lo, wall_lo)) &&

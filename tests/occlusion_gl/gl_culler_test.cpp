@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "unit_cube.hpp"
+
 #include <array>
 #include <chrono>
 #include <vector>
@@ -36,17 +38,7 @@ class GlCullerTest : public ::testing::Test {
     auto program = gl::Program::load(stages);
     ASSERT_TRUE(program.ok()) << program.error().message;
     program_ = std::move(*program);
-    std::vector<float> corners;  // 36 corners of [0,1]^3
-    const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-    for (const auto& f : faces)
-      for (int c : {f[0], f[1], f[2], f[0], f[2], f[3]})
-        corners.insert(corners.end(), {float(c & 1), float((c >> 1) & 1), float((c >> 2) & 1)});
-    cube_vertices_ = gl::Buffer::of<float>(corners);
-    cube_ = gl::VertexArray::create();
-    glVertexArrayVertexBuffer(cube_.id(), 0, cube_vertices_.id(), 0, 3 * sizeof(float));
-    glEnableVertexArrayAttrib(cube_.id(), 0);
-    glVertexArrayAttribFormat(cube_.id(), 0, 3, GL_FLOAT, GL_FALSE, 0);
-    glVertexArrayAttribBinding(cube_.id(), 0, 0);
+    cube_ = test::UnitCube::create();
 
     // The wall reaches into the view from beside it too: otherwise it would itself be
     // culled there and come back a frame late when the camera moves behind it.
@@ -82,8 +74,8 @@ class GlCullerTest : public ::testing::Test {
       program_.set(OCCLUSION_UNIFORM_BOX_MAX, box.max);
       program_.set(OCCLUSION_UNIFORM_COLOR, id == kWall ? vec4(0, 0, 1, 1) : vec4(1, 0, 0, 1));
       program_.use();
-      glBindVertexArray(cube_.id());
-      glDrawArrays(GL_TRIANGLES, 0, 36);
+      glBindVertexArray(cube_.array.id());
+      glDrawArrays(GL_TRIANGLES, 0, test::UnitCube::kCorners);
       drawn.push_back(id);
     });
     EXPECT_EQ(r.query_waits, 0u);
@@ -105,8 +97,7 @@ class GlCullerTest : public ::testing::Test {
   std::unique_ptr<gl::Context> context_;
   std::optional<gl::Framebuffer> target_;
   gl::Program program_;
-  gl::Buffer cube_vertices_;
-  gl::VertexArray cube_;
+  test::UnitCube cube_;
   std::vector<ClusterInput> clusters_;
   std::optional<GlCuller> culler_;
 };

@@ -1,6 +1,6 @@
 // parthenon_demo end to end, headless, on a small generated Parthenon: the
 // progressive buffers match the brute-force baseline's image while drawing fewer
-// triangles, occlusion queries hide clusters without changing the image, the time
+// triangles, occlusion culling hides clusters without changing the image, the time
 // of day moves the sun and the light, budgets hold, the statues' lighting fades on the
 // statues only, instances stand on the rock, the land around fades into the haze,
 // bad options give one clear error.
@@ -135,25 +135,33 @@ TEST_F(ParthenonDemo, BakedTexturesAtTheirTextureLodMatchTheFullResolutionTextur
   }
 }
 
-TEST_F(ParthenonDemo, OcclusionQueriesHideClustersWithoutChangingTheImage) {
-  // Inside the cella looking at its west cross wall: most of the temple is behind it.
+TEST_F(ParthenonDemo, OcclusionCullingHidesClustersWithoutChangingTheImage) {
+  // Inside the cella looking at its west cross wall, most of the temple behind it;
+  // then out of the east door in jumps of 4 m, uncovering what the wall hid.
   const fs::path path = write_path(
       R"({"normalized": false, "keyframes": [{"time": 0, "eye": [0, 1.7, 12], "target": [0, 3, -30]},
-                                              {"time": 1, "eye": [0.5, 1.7, 11], "target": [0.5, 3, -30]}]})");
+                                              {"time": 0.3, "eye": [0.5, 1.7, 11], "target": [0.5, 3, -30]},
+                                              {"time": 1, "eye": [0, 4, 30], "target": [0, 3, -30]}]})");
   const std::string common = "--time-of-day 11:00 --no-auto-lod --camera-path " + path.string();
-  // This small scene's clusters are all lighter than the default's probe threshold: query them all.
-  const Result culled = demo(common + " --occlusion-min-triangles 0", 6), all = demo(common + " --no-occlusion", 6);
+  const Result culled = demo(common, 6), all = demo(common + " --no-occlusion", 6);
   ASSERT_EQ(culled.images.size(), 6u);
   ASSERT_EQ(all.images.size(), 6u);
-  std::uint32_t hidden = 0;
+  std::uint32_t hidden = 0, second_pass = 0;
   std::uint64_t culled_triangles = 0, all_triangles = 0;
-  for (int i = 1; i < 6; ++i) {  // frame 0 draws everything: no query result exists yet
+  for (int i = 0; i < 6; ++i) {
     hidden += culled.frames[i]["occlusion_hidden"].get<std::uint32_t>();
+    second_pass += i > 0 ? culled.frames[i]["occlusion_second_pass"].get<std::uint32_t>() : 0;
     culled_triangles += culled.frames[i]["triangles"].get<std::uint64_t>();
     all_triangles += all.frames[i]["triangles"].get<std::uint64_t>();
+    EXPECT_EQ(all.frames[i]["occlusion_hidden"].get<std::uint32_t>(), 0u);
     EXPECT_GE(psnr_rgb(culled.images[i], all.images[i]), 40.0) << "frame " << i;
+    // No hole: a missing cluster shows the sky or what is behind it, far off in colour.
+    const Image8& image = all.images[i];
+    EXPECT_LE(pixels_off_by_more_than(culled.images[i], image, 16), std::size_t(image.width * image.height) / 1000)
+        << "frame " << i;
   }
   EXPECT_GT(hidden, 0u);
+  EXPECT_GT(second_pass, 0u) << "moving out, the second pass draws what the first frames' pyramids hid";
   EXPECT_LT(culled_triangles, all_triangles);
 }
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <vector>
 
@@ -44,6 +45,19 @@ inline double psnr_rgb(const Image8& a, const Image8& b) {
       }
   const double mse = squared / (3.0 * double(a.width) * double(a.height));
   return mse == 0.0 ? std::numeric_limits<double>::infinity() : 10.0 * std::log10(255.0 * 255.0 / mse);
+}
+
+// How many pixels of two images of one size differ by more than `tolerance` in any of
+// R, G, B: "wrong" pixels, where the PSNR would average a hole away.
+inline std::size_t pixels_off_by_more_than(const Image8& a, const Image8& b, int tolerance) {
+  std::size_t off = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      bool wrong = false;
+      for (int c = 0; c < 3; ++c) wrong |= std::abs(int(a.at(x, y, c)) - int(b.at(x, y, c))) > tolerance;
+      off += wrong;
+    }
+  return off;
 }
 
 }  // namespace ictinus

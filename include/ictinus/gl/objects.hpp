@@ -175,6 +175,7 @@ class Framebuffer {
   int width() const { return width_; }
   int height() const { return height_; }
   GLuint color_texture() const { return color_.id(); }
+  GLuint depth_texture() const { return depth_.id(); }  // GL_DEPTH_COMPONENT24
 
   void bind() const;  // binds for drawing and sets the viewport to the whole target
 

@@ -15,7 +15,7 @@
 // lies in level-l texel min(p >> l, last).
 // A sphere is hidden when the nearest depth of its bounding box is behind the farthest
 // depth of every texel its screen rectangle touches, at the level where that rectangle
-// spans at most two texels a side.
+// spans at most kPyramidTestSpan texels a side.
 #pragma once
 
 #include <ictinus/core/bounds.hpp>
@@ -39,37 +39,48 @@ inline int pyramid_levels(ivec2 size) {
 // Level `level`'s size.
 inline ivec2 pyramid_level_size(ivec2 size, int level) { return glm::max(size >> level, ivec2(1)); }
 
-// Where a sphere falls on the screen: its bounding box's projected rectangle (uv in
-// [0, 1], (0, 0) the first pixel's corner) and nearest window depth. `testable` is
-// false when a corner is behind the eye's near side (w <= 0): such a sphere is never
-// culled.
+// Where a sphere falls on the screen: the rectangle of its projection (uv in [0, 1],
+// (0, 0) the first pixel's corner) and its nearest window depth. `testable` is false
+// when the sphere reaches nearer than the near plane (around or behind the eye):
+// such a sphere is never culled.
 struct SphereFootprint {
   vec2 uv_min{0.0f}, uv_max{0.0f};
   float nearest_depth = 0.0f;
   bool testable = false;
 };
 
-inline SphereFootprint sphere_footprint(const mat4& view_projection, const Sphere& sphere) {
+// The exact footprint under `view` and a symmetric perspective `projection`
+// (Camera::projection(): GL's, looking down -z). On each screen axis the rectangle's
+// edges are the projections of the two lines from the eye that touch the sphere in
+// that axis's plane through the view direction; the nearest depth is its centre's
+// view depth less its radius. (The box around the sphere, projected, is up to 1.7 times
+// wider and reaches a radius nearer: it hides fewer clusters.)
+inline SphereFootprint sphere_footprint(const mat4& view, const mat4& projection, const Sphere& sphere) {
   SphereFootprint f;
-  f.uv_min = vec2(1e30f);
-  f.uv_max = vec2(-1e30f);
-  f.nearest_depth = 1.0f;
-  for (int k = 0; k < 8; ++k) {
-    const vec3 corner = sphere.center + sphere.radius * vec3(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1);
-    const vec4 clip = view_projection * vec4(corner, 1.0f);
-    if (!(clip.w > 1e-6f)) return f;
-    const vec3 ndc = vec3(clip) / clip.w;
-    f.uv_min = glm::min(f.uv_min, vec2(ndc) * 0.5f + 0.5f);
-    f.uv_max = glm::max(f.uv_max, vec2(ndc) * 0.5f + 0.5f);
-    f.nearest_depth = std::min(f.nearest_depth, ndc.z * 0.5f + 0.5f);
-  }
+  const vec3 c = vec3(view * vec4(sphere.center, 1.0f));
+  const float d = -c.z, r = sphere.radius;  // the centre's distance ahead of the eye
+  const float z_near = projection[3][2] / (projection[2][2] - 1.0f);
+  if (!(d - r > z_near)) return f;
+  // tan of the two touching lines' angles from the view direction, in the plane of
+  // one screen axis: the centre's direction turned by +-asin(r / |(x, d)|).
+  const auto touching = [&](float x) {
+    const float s = std::sqrt(x * x + d * d - r * r);
+    return vec2((x * s - d * r) / (d * s + x * r), (x * s + d * r) / (d * s - x * r));
+  };
+  const vec2 tx = touching(c.x) * projection[0][0], ty = touching(c.y) * projection[1][1];
+  f.uv_min = vec2(tx.x, ty.x) * 0.5f + 0.5f;
+  f.uv_max = vec2(tx.y, ty.y) * 0.5f + 0.5f;
+  const vec4 nearest = projection * vec4(0.0f, 0.0f, -(d - r), 1.0f);
+  f.nearest_depth = nearest.z / nearest.w * 0.5f + 0.5f;
   f.testable = true;
   return f;
 }
 
 // The level and texel range a footprint is tested over in a pyramid of a `size`
-// depth buffer: the lowest level at which the rectangle is at most a texel wide and
-// high, so that it touches at most 2x2 texels.
+// depth buffer: the lowest level at which the rectangle is at most
+// kPyramidTestSpan texels wide and high, so that it touches at most
+// (kPyramidTestSpan + 1)^2 texels.
+inline constexpr int kPyramidTestSpan = 4;  // cull_spheres.comp's OCCLUSION_CULL_SPAN
 struct PyramidRect {
   int level = 0;
   ivec2 first{0}, last{0};  // inclusive, clamped to the level
@@ -81,7 +92,7 @@ inline PyramidRect pyramid_rect(const SphereFootprint& f, ivec2 size, int levels
   const vec2 pixels = (uv_max - uv_min) * vec2(size);
   const float span = std::max(pixels.x, pixels.y);
   PyramidRect r;
-  r.level = std::clamp(int(std::ceil(std::log2(std::max(span, 1.0f)))), 0, levels - 1);
+  r.level = std::clamp(int(std::ceil(std::log2(std::max(span / float(kPyramidTestSpan), 1.0f)))), 0, levels - 1);
   const ivec2 level_size = pyramid_level_size(size, r.level);
   // Level-0 pixel p lies in level-l texel p >> l.
   r.first = glm::clamp(ivec2(glm::floor(uv_min * vec2(size))) >> r.level, ivec2(0), level_size - 1);

@@ -6,7 +6,7 @@
 //   auto pyramid = occlusion::GlDepthPyramid::create(size);
 //   each frame: draw last frame's visible clusters, then
 //     pyramid->build(depth_texture);
-//     pyramid->test(spheres, camera.view_projection(), visible);  // 0: hidden by what is drawn
+//     pyramid->test(spheres, camera.view(), camera.projection(), visible);  // 0: hidden by what is drawn
 //     draw the rest whose flag is 1
 #pragma once
 
@@ -34,9 +34,10 @@ class GlDepthPyramid {
   // create(); its compare mode must be off).
   void build(GLuint depth_texture);
   // One flag per sphere into `visible` (resized): 1 where the sphere may be visible
-  // with `view_projection`, 0 where the pyramid last built hides it. Waits for the
-  // GPU (the flags are read back).
-  void test(std::span<const Sphere> spheres, const mat4& view_projection, std::vector<std::uint8_t>& visible);
+  // with `view` and `projection` (a symmetric perspective: Camera's), 0 where the
+  // pyramid last built hides it. Waits for the GPU (the flags are read back).
+  void test(std::span<const Sphere> spheres, const mat4& view, const mat4& projection,
+            std::vector<std::uint8_t>& visible);
 
   GLuint texture() const { return pyramid_.id(); }
   ivec2 size() const { return size_; }

@@ -124,7 +124,9 @@ class GlStreamer {
   // its wanted buffer, else the best resident coarser one, else its own range of the
   // coarse buffer. draw_cluster() draws one now (inside a query, say); queue_cluster()
   // adds one to the instance's multi-draws, which flush() or end_instance() issue.
-  // Both may change the bound program and vertex array.
+  // Both may change the bound program and vertex array; between a flush() and the
+  // next draw the caller may bind others (two-pass occlusion culling: flush the first
+  // pass, build a depth pyramid, queue the second).
   void begin_frame();
   std::span<const std::uint32_t> begin_instance(const Camera& camera, const LodBands& bands, const vec3& offset,
                                                 const vec3& to_light, bool lod_colors, StreamerFrameStats& stats);

@@ -9,6 +9,8 @@
 
 namespace ictinus::occlusion {
 
+static_assert(kPyramidTestSpan == OCCLUSION_CULL_SPAN, "depth_pyramid.hpp and cull_spheres.comp test at one level");
+
 namespace {
 
 Result<gl::Program> compute(const char* file, std::span<const std::filesystem::path> dirs) {
@@ -57,7 +59,7 @@ void GlDepthPyramid::build(GLuint depth_texture) {
   glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);  // for a caller that reads a level back
 }
 
-void GlDepthPyramid::test(std::span<const Sphere> spheres, const mat4& view_projection,
+void GlDepthPyramid::test(std::span<const Sphere> spheres, const mat4& view, const mat4& projection,
                           std::vector<std::uint8_t>& visible) {
   visible.assign(spheres.size(), 1);
   if (spheres.empty()) return;
@@ -72,7 +74,8 @@ void GlDepthPyramid::test(std::span<const Sphere> spheres, const mat4& view_proj
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, OCCLUSION_BUFFER_SPHERES, spheres_.id());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, OCCLUSION_BUFFER_VISIBLE, flags_.id());
   glBindTextureUnit(OCCLUSION_UNIT_PYRAMID, pyramid_.id());
-  cull_.set(OCCLUSION_UNIFORM_CULL_VIEW_PROJECTION, view_projection);
+  cull_.set(OCCLUSION_UNIFORM_CULL_VIEW, view);
+  cull_.set(OCCLUSION_UNIFORM_CULL_PROJECTION, projection);
   cull_.set(OCCLUSION_UNIFORM_CULL_COUNT, int(spheres.size()));
   glProgramUniform2i(cull_.id(), OCCLUSION_UNIFORM_CULL_SIZE, size_.x, size_.y);
   cull_.set(OCCLUSION_UNIFORM_CULL_LEVELS, levels_);

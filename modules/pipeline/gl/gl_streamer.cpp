@@ -365,13 +365,15 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
     queue_.clear();
   }
+  // The caller may run other programs (a depth pyramid's, between two passes) before
+  // the next draw, which binds ours again.
+  instance_.program_bound = false;
   if (!queued_coarse_.empty()) {  // the unavailable ones, from the coarse buffer in one draw
     bind_atlas();
     const cbh::DrawStats holes = cbh_->draw(instance_.view_projection, queued_coarse_, instance_.coarse_options);
     stats.triangles += holes.triangles;
     stats.draw_calls += holes.draw_calls;
     queued_coarse_.clear();
-    instance_.program_bound = false;
   }
 }
 
