@@ -201,9 +201,6 @@ int main(int argc, char** argv) {
     reporter.info("parthenon_demo: LOD 0's edges are about " + std::to_string(int(std::lround(edge_length * 1000.0f))) +
                   " mm; the bands end where each LOD's span " + std::to_string(o.pixel_error) + " pixels");
 
-  // Two-pass occlusion culling of the scene's clusters, each bounded by its sphere.
-  std::vector<Sphere> spheres;
-  for (const auto& c : info.clusters) spheres.push_back(c.bounds);
   cbh::Cut node_cut;
 
   auto opened_sky = videosky::GlPlayer::open(*sky_path);
@@ -217,8 +214,16 @@ int main(int argc, char** argv) {
   if (auto ok = shadows->set_settings(shadow_settings); !ok) return app.fail(ok.error());
   auto gbuffer = GBuffer::create(size);
   if (!gbuffer) return app.fail(gbuffer.error());
-  auto culler = occlusion::GlTwoPassCuller::create(size, std::move(spheres));
+  // Two-pass occlusion culling of the fine clusters' parts (GlStreamer::drawn_parts):
+  // part k of cluster c is culled as c * parts_per_cluster + k.
+  std::uint32_t parts_per_cluster = 1;
+  for (const auto& c : info.clusters)
+    parts_per_cluster = std::max(parts_per_cluster, (c.lods[0].indices / 3 + pipeline::GlStreamer::kPartTriangles - 1) /
+                                                        pipeline::GlStreamer::kPartTriangles);
+  auto culler = occlusion::GlTwoPassCuller::create(size, info.clusters.size() * parts_per_cluster);
   if (!culler) return app.fail(culler.error());
+  std::vector<std::uint32_t> parts;  // this frame's candidates
+  std::vector<std::uint8_t> part_flags;
   std::vector<float> depth_readback(std::size_t(size.x) * std::size_t(size.y));
   auto lighting_pass = LightingPass::create();
   if (!lighting_pass) return app.fail(lighting_pass.error());
@@ -319,13 +324,28 @@ int main(int argc, char** argv) {
           const std::span<const std::uint32_t> fine =
               streamer->begin_instance(camera, bands, vec3(0.0f), to_sun, lod_colors, streamed);
           if (!o.no_occlusion) {
-            // Two passes over the cut's fine clusters (the far ones were drawn from the
-            // coarse buffer, occluders too): first those visible last frame, then, tested
-            // against the depth pyramid of what is drawn, those visible now.
-            for (std::uint32_t c : culler->first_pass(fine)) streamer->queue_cluster(c, streamed);
+            // Two passes over the parts of the cut's fine clusters (the far ones were drawn
+            // from the coarse buffer, occluders too): first those visible last frame, then,
+            // each part's box tested against the depth pyramid of that, those visible now.
+            parts.clear();
+            for (std::uint32_t c : fine)
+              for (std::uint32_t k = 0; k < streamer->drawn_parts(c).size(); ++k)
+                parts.push_back(c * parts_per_cluster + k);
+            const auto queue = [&](std::span<const std::uint32_t> ids) {  // in candidate order: by cluster
+              for (std::size_t i = 0; i < ids.size();) {
+                const std::uint32_t c = ids[i] / parts_per_cluster;
+                part_flags.assign(streamer->drawn_parts(c).size(), 0);
+                for (; i < ids.size() && ids[i] / parts_per_cluster == c; ++i)
+                  part_flags[ids[i] % parts_per_cluster] = 1;
+                streamer->queue_cluster(c, streamed, part_flags);
+              }
+            };
+            queue(culler->first_pass(parts));
             streamer->flush(streamed);
-            for (std::uint32_t c : culler->second_pass(gbuffer->depth.id(), camera))
-              streamer->queue_cluster(c, streamed);
+            const auto bounds = [&](std::uint32_t id) {
+              return streamer->drawn_parts(id / parts_per_cluster)[id % parts_per_cluster];
+            };
+            queue(culler->second_pass(gbuffer->depth.id(), camera.view_projection(), bounds));
             culled = culler->counts();
           } else {
             for (std::uint32_t c : fine) streamer->queue_cluster(c, streamed);
@@ -406,11 +426,16 @@ int main(int argc, char** argv) {
           stats.fields["cbh_draws"] = node_cut.ranges.size();
         }
         if (node_renderer && view == "hidden" && streamer) {
-          // The clusters the occlusion culling hid, as their coarsest LOD seen through
-          // what hides them, each in a colour of its own.
+          // The clusters the occlusion culling hid whole (every part), as their coarsest LOD
+          // seen through what hides them, each in a colour of its own.
+          std::vector<std::uint8_t> shown_cluster(info.clusters.size(), 0), candidate(info.clusters.size(), 0);
+          for (std::uint32_t id : culler->visibility().candidates()) {
+            candidate[id / parts_per_cluster] = 1;
+            shown_cluster[id / parts_per_cluster] |= culler->visibility().visible(id);
+          }
           std::vector<cbh::DrawRange> hidden;
-          for (std::uint32_t c : culler->visibility().candidates())
-            if (!culler->visibility().visible(c))
+          for (std::uint32_t c = 0; c < info.clusters.size(); ++c)
+            if (candidate[c] && !shown_cluster[c])
               hidden.push_back({coarse->cluster_first_index[c], coarse->cluster_index_count[c], std::int32_t(c)});
           glClear(GL_DEPTH_BUFFER_BIT);  // over the scene, in depth among themselves
           node_renderer->draw(camera.view_projection(), hidden,

@@ -24,16 +24,15 @@
 #define OCCLUSION_IMAGE_PYRAMID_TARGET 0        // r32f: the level written
 #define OCCLUSION_UNIFORM_PYRAMID_SOURCE_LEVEL 0  // the level read; -1: level 0 from the depth texture
 
-// cull_spheres.comp: spheres against the pyramid.
+// cull_boxes.comp: boxes against the pyramid.
 #define OCCLUSION_CULL_GROUP 64
-#define OCCLUSION_BUFFER_SPHERES 0   // vec4 (centre, radius) per sphere
-#define OCCLUSION_BUFFER_VISIBLE 1   // uint per sphere: 1 may be visible, 0 hidden
+#define OCCLUSION_BUFFER_BOXES 0    // vec4 min, vec4 max per box (w unused)
+#define OCCLUSION_BUFFER_VISIBLE 1  // uint per box: 1 may be visible, 0 hidden
 #define OCCLUSION_UNIT_PYRAMID 0
-#define OCCLUSION_CULL_SPAN 4  // a sphere is tested at the level where it spans at most this many texels
-#define OCCLUSION_UNIFORM_CULL_VIEW 0        // mat4
-#define OCCLUSION_UNIFORM_CULL_PROJECTION 1  // mat4: a symmetric perspective
-#define OCCLUSION_UNIFORM_CULL_COUNT 2
-#define OCCLUSION_UNIFORM_CULL_SIZE 3  // ivec2: level 0's size
-#define OCCLUSION_UNIFORM_CULL_LEVELS 4
+#define OCCLUSION_CULL_SPAN 4  // a box is tested at the level where it spans at most this many texels
+#define OCCLUSION_UNIFORM_CULL_VIEW_PROJECTION 0
+#define OCCLUSION_UNIFORM_CULL_COUNT 1
+#define OCCLUSION_UNIFORM_CULL_SIZE 2  // ivec2: level 0's size
+#define OCCLUSION_UNIFORM_CULL_LEVELS 3
 
 #endif

@@ -1,5 +1,5 @@
 // depth_pyramid.hpp, the CPU reference of the GL depth pyramid: its level sizes are
-// GL's mip levels, a sphere's footprint is its projection and nearest depth, and
+// GL's mip levels, a box's footprint is its projection and nearest depth, and
 // the test culls exactly what lies behind the farthest depth it reads.
 #include <ictinus/occlusion/depth_pyramid.hpp>
 
@@ -33,55 +33,48 @@ TEST(DepthPyramid, LevelsAreGlsMipLevels) {
   EXPECT_EQ(pyramid_levels({1920, 1080}), 11);
 }
 
-// The footprint is the projection's own rectangle and depth: every point of the sphere
-// inside it and no nearer, and on each side a point of the sphere on the edge (a
-// looser rectangle, such as the projected box around the sphere, fails that).
-TEST(DepthPyramid, FootprintIsTheSpheresProjectionAndNearestDepth) {
+// The footprint is the projection's own rectangle and depth: every point of the box
+// inside it and no nearer, and a corner on each edge and at the nearest depth.
+TEST(DepthPyramid, FootprintIsTheBoxsProjectionAndNearestDepth) {
   Camera turned = looking_down_minus_z();
   turned.eye = vec3(3.0f, 2.0f, 5.0f);
   turned.target = vec3(-4.0f, 1.0f, -6.0f);
   for (const Camera& c : {looking_down_minus_z(), turned}) {
     const mat4 vp = c.view_projection();
-    for (const Sphere& s : {Sphere{vec3(1.0f, 0.5f, -10.0f), 0.8f}, Sphere{vec3(-6.0f, 3.0f, -7.0f), 2.5f},
-                            Sphere{vec3(0.5f, -1.0f, -2.0f), 1.2f}}) {
-      const SphereFootprint f = sphere_footprint(c.view(), c.projection(), s);
+    for (const Aabb& box : {Aabb{vec3(0.5f, 0.0f, -11.0f), vec3(1.5f, 1.0f, -9.0f)},
+                            Aabb{vec3(-8.0f, 1.0f, -9.0f), vec3(-4.0f, 5.0f, -5.0f)},
+                            Aabb{vec3(-0.5f, -2.0f, -3.0f), vec3(1.5f, 0.0f, -1.0f)}}) {
+      const Footprint f = box_footprint(vp, box);
       ASSERT_TRUE(f.testable);
       vec2 lo(1e30f), hi(-1e30f);
       float nearest = 1.0f;
-      for (int i = 0; i < 400; ++i)
-        for (int j = 0; j <= 200; ++j) {
-          const float a = 2.0f * float(M_PI) * float(i) / 400.0f, b = float(M_PI) * (float(j) / 200.0f - 0.5f);
-          const vec3 p = s.center + s.radius * vec3(std::cos(a) * std::cos(b), std::sin(b), std::sin(a) * std::cos(b));
-          const vec4 clip = vp * vec4(p, 1.0f);
-          const vec3 ndc = vec3(clip) / clip.w;
-          lo = glm::min(lo, vec2(ndc) * 0.5f + 0.5f);
-          hi = glm::max(hi, vec2(ndc) * 0.5f + 0.5f);
-          nearest = std::min(nearest, ndc.z * 0.5f + 0.5f);
-        }
-      // Inside (to float rounding) ...
-      EXPECT_TRUE(glm::all(glm::greaterThanEqual(lo, f.uv_min - 1e-5f)));
-      EXPECT_TRUE(glm::all(glm::lessThanEqual(hi, f.uv_max + 1e-5f)));
-      EXPECT_LE(f.nearest_depth, nearest + 1e-6f);
-      // ... and touching: the sampled sphere reaches each edge within a sample's spacing.
-      const vec2 extent = f.uv_max - f.uv_min;
-      EXPECT_LT(glm::length(lo - f.uv_min), 2e-3f * glm::length(extent)) << s.center.x;
-      EXPECT_LT(glm::length(hi - f.uv_max), 2e-3f * glm::length(extent)) << s.center.x;
-      EXPECT_NEAR(f.nearest_depth, nearest, 1e-5f);
+      for (int i = 0; i <= 10; ++i)
+        for (int j = 0; j <= 10; ++j)
+          for (int k = 0; k <= 10; ++k) {
+            const vec3 p = glm::mix(box.min, box.max, vec3(float(i), float(j), float(k)) / 10.0f);
+            const vec4 clip = vp * vec4(p, 1.0f);
+            const vec3 ndc = vec3(clip) / clip.w;
+            lo = glm::min(lo, vec2(ndc) * 0.5f + 0.5f);
+            hi = glm::max(hi, vec2(ndc) * 0.5f + 0.5f);
+            nearest = std::min(nearest, ndc.z * 0.5f + 0.5f);
+          }
+      EXPECT_TRUE(glm::all(glm::lessThan(glm::abs(lo - f.uv_min), vec2(1e-6f))));
+      EXPECT_TRUE(glm::all(glm::lessThan(glm::abs(hi - f.uv_max), vec2(1e-6f))));
+      EXPECT_NEAR(f.nearest_depth, nearest, 1e-7f);
     }
   }
-  const Camera c = looking_down_minus_z();
-  EXPECT_FALSE(sphere_footprint(c.view(), c.projection(), {vec3(0, 0, 0.5f), 1.0f}).testable) << "around the eye";
-  EXPECT_FALSE(sphere_footprint(c.view(), c.projection(), {vec3(0, 0, 5.0f), 1.0f}).testable) << "behind the eye";
-  EXPECT_FALSE(sphere_footprint(c.view(), c.projection(), {vec3(0, 0, -1.05f), 1.0f}).testable)
-      << "through the near plane";
+  const mat4 vp = looking_down_minus_z().view_projection();
+  EXPECT_FALSE(box_footprint(vp, {vec3(-1, -1, -1), vec3(1, 1, 1)}).testable) << "around the eye";
+  EXPECT_FALSE(box_footprint(vp, {vec3(-1, -1, 4), vec3(1, 1, 6)}).testable) << "behind the eye";
 }
 
 TEST(DepthPyramid, CullsExactlyWhatIsBehindTheFarthestDepthRead) {
   const Camera c = looking_down_minus_z();
+  const mat4 vp = c.view_projection();
   const ivec2 size(160, 90);
   const int levels = pyramid_levels(size);
-  const Sphere sphere{vec3(0, 0, -20.0f), 1.0f};
-  const SphereFootprint f = sphere_footprint(c.view(), c.projection(), sphere);
+  const Aabb box{vec3(-1, -1, -21.0f), vec3(1, 1, -19.0f)};
+  const Footprint f = box_footprint(vp, box);
   const PyramidRect r = pyramid_rect(f, size, levels);
   // At the lowest level where the rectangle is at most kPyramidTestSpan texels a side.
   const vec2 pixels = (f.uv_max - f.uv_min) * vec2(size);
@@ -89,16 +82,16 @@ TEST(DepthPyramid, CullsExactlyWhatIsBehindTheFarthestDepthRead) {
   EXPECT_GT(std::max(pixels.x, pixels.y), float(kPyramidTestSpan << r.level) / 2.0f);
   EXPECT_LE(r.last.x - r.first.x, kPyramidTestSpan);
   EXPECT_LE(r.last.y - r.first.y, kPyramidTestSpan);
-  // A wall at the sphere's nearest depth hides nothing; a hair nearer, it hides the sphere.
-  EXPECT_FALSE(sphere_occluded(f, size, levels, [&](int, ivec2) { return f.nearest_depth; }));
-  EXPECT_TRUE(sphere_occluded(f, size, levels, [&](int, ivec2) { return f.nearest_depth - 1e-6f; }));
-  // One texel of those read farther than the sphere (a gap in the wall): visible.
-  EXPECT_FALSE(sphere_occluded(f, size, levels, [&](int, ivec2 t) { return t == r.last ? 1.0f : 0.0f; }));
+  // A wall at the box's nearest depth hides nothing; a hair nearer, it hides the box.
+  EXPECT_FALSE(occluded(f, size, levels, [&](int, ivec2) { return f.nearest_depth; }));
+  EXPECT_TRUE(occluded(f, size, levels, [&](int, ivec2) { return f.nearest_depth - 1e-6f; }));
+  // One texel of those read farther than the box (a gap in the wall): visible.
+  EXPECT_FALSE(occluded(f, size, levels, [&](int, ivec2 t) { return t == r.last ? 1.0f : 0.0f; }));
   // Off screen and behind the eye: never culled.
-  const SphereFootprint off = sphere_footprint(c.view(), c.projection(), {vec3(80.0f, 0, -20.0f), 1.0f});
-  EXPECT_FALSE(sphere_occluded(off, size, levels, [](int, ivec2) { return 0.0f; }));
-  const SphereFootprint behind = sphere_footprint(c.view(), c.projection(), {vec3(0, 0, 3.0f), 1.0f});
-  EXPECT_FALSE(sphere_occluded(behind, size, levels, [](int, ivec2) { return 0.0f; }));
+  const Footprint off = box_footprint(vp, {vec3(79, -1, -21), vec3(81, 1, -19)});
+  EXPECT_FALSE(occluded(off, size, levels, [](int, ivec2) { return 0.0f; }));
+  const Footprint behind = box_footprint(vp, {vec3(-1, -1, 2), vec3(1, 1, 4)});
+  EXPECT_FALSE(occluded(behind, size, levels, [](int, ivec2) { return 0.0f; }));
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // GlDepthPyramid on a real headless context: every level holds the farthest depth it
-// covers; the GPU's sphere test agrees with the CPU reference (depth_pyramid.hpp); a
-// sphere it hides is hidden (its inscribed cube passes no sample against the depth),
-// and the spheres behind a wall are hidden.
+// covers; the GPU's box test agrees with the CPU reference (depth_pyramid.hpp); a box
+// it hides is hidden (it passes no sample against the depth), and the boxes behind a
+// wall are hidden.
 #include <ictinus/occlusion/depth_pyramid.hpp>
 #include <ictinus/occlusion/gl_depth_pyramid.hpp>
 
@@ -81,8 +81,8 @@ TEST_F(DepthPyramidGl, EveryLevelHoldsTheFarthestDepthItCovers) {
   EXPECT_EQ(wrong, 0);
 }
 
-// A wall across the middle of the view and spheres all around it.
-TEST_F(DepthPyramidGl, HiddenSpheresAreCulledAndNoCulledSphereShows) {
+// A wall across the middle of the view and boxes all around it.
+TEST_F(DepthPyramidGl, HiddenBoxesAreCulledAndNoCulledBoxShows) {
   const ivec2 size(160, 90);
   const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, "occlusion/probe.vert"},
                                     {GL_FRAGMENT_SHADER, "occlusion/probe.frag"}};
@@ -124,21 +124,22 @@ TEST_F(DepthPyramidGl, HiddenSpheresAreCulledAndNoCulledSphereShows) {
   const Aabb wall{vec3(-3, -1.5f, -6.1f), vec3(3, 1.5f, -6)};  // covers the middle of the view
   draw_box(wall);
 
-  // Spheres from 2 to 30 m away, across and beyond the view, 5 cm to 2 m.
-  std::vector<Sphere> spheres;
-  for (std::uint32_t k = 0; spheres.size() < 2000; ++k) {
-    const float u = unit_float(hash32(4 * k)), v = unit_float(hash32(4 * k + 1));
-    const float w = unit_float(hash32(4 * k + 2)), r = unit_float(hash32(4 * k + 3));
+  // Boxes from 2 to 30 m away, across and beyond the view, 5 cm to 2 m, some flat.
+  std::vector<Aabb> boxes;
+  for (std::uint32_t k = 0; boxes.size() < 2000; ++k) {
+    const float u = unit_float(hash32(5 * k)), v = unit_float(hash32(5 * k + 1));
+    const float w = unit_float(hash32(5 * k + 2)), r = unit_float(hash32(5 * k + 3));
     const float distance = 2.0f + 28.0f * w;
-    spheres.push_back(
-        {vec3((u - 0.5f) * 1.4f * distance, (v - 0.5f) * 0.8f * distance, -distance), 0.05f + 1.95f * r * r});
+    const vec3 centre((u - 0.5f) * 1.4f * distance, (v - 0.5f) * 0.8f * distance, -distance);
+    const vec3 half = (0.05f + 1.95f * r * r) * vec3(1.0f, 0.2f + 0.8f * unit_float(hash32(5 * k + 4)), 0.6f);
+    boxes.push_back({centre - half, centre + half});
   }
   auto pyramid = GlDepthPyramid::create(size);
   ASSERT_TRUE(pyramid.ok()) << pyramid.error().message;
   pyramid->build(depth.id());
   std::vector<std::uint8_t> visible;
-  pyramid->test(spheres, camera.view(), camera.projection(), visible);
-  ASSERT_EQ(visible.size(), spheres.size());
+  pyramid->test(boxes, vp, visible);
+  ASSERT_EQ(visible.size(), boxes.size());
 
   // The GPU against the CPU reference over the read-back pyramid.
   std::vector<std::vector<float>> levels;
@@ -152,38 +153,35 @@ TEST_F(DepthPyramidGl, HiddenSpheresAreCulledAndNoCulledSphereShows) {
   const vec2 wall_half_ndc(3.0f / (6.0f * tan_half * camera.aspect), 1.5f / (6.0f * tan_half));
   const vec2 wall_lo = (0.5f - 0.5f * wall_half_ndc) * vec2(size), wall_hi = (0.5f + 0.5f * wall_half_ndc) * vec2(size);
   int disagree = 0, culled = 0, behind_wall = 0, behind_wall_culled = 0;
-  for (std::size_t i = 0; i < spheres.size(); ++i) {
-    const bool cpu_hidden = sphere_occluded(sphere_footprint(camera.view(), camera.projection(), spheres[i]), size,
-                                            pyramid->levels(), farthest);
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const bool cpu_hidden = occluded(box_footprint(vp, boxes[i]), size, pyramid->levels(), farthest);
     disagree += cpu_hidden != (visible[i] == 0);
     culled += visible[i] == 0;
-    // Bound to be culled: the box around the sphere wholly behind the wall's face (6 m),
-    // and its screen rectangle, grown by twice its size each way (more than the texels it
-    // is tested over can reach past it), inside the wall's.
-    const Sphere& s = spheres[i];
-    const SphereFootprint f = sphere_footprint(camera.view(), camera.projection(), s);
+    // Bound to be culled: the box wholly behind the wall's face (6 m), and its screen
+    // rectangle, grown by twice its size each way (more than the texels it is tested
+    // over can reach past it), inside the wall's.
+    const Footprint f = box_footprint(vp, boxes[i]);
     const vec2 grow = 2.0f * (f.uv_max - f.uv_min) * vec2(size);  // pixels
     const vec2 lo = f.uv_min * vec2(size) - grow, hi = f.uv_max * vec2(size) + grow;
-    const bool inside = -(s.center.z + s.radius) > 6.0f && glm::all(glm::greaterThan(lo, wall_lo)) &&
-                        glm::all(glm::lessThan(hi, wall_hi));
+    const bool inside =
+        -boxes[i].max.z > 6.0f && glm::all(glm::greaterThan(lo, wall_lo)) && glm::all(glm::lessThan(hi, wall_hi));
     behind_wall += inside;
     behind_wall_culled += inside && visible[i] == 0;
   }
   EXPECT_EQ(disagree, 0) << "the GPU's decisions against the CPU reference's";
   EXPECT_GT(behind_wall, 100);
-  EXPECT_EQ(behind_wall_culled, behind_wall) << "spheres the wall hides with room to spare";
+  EXPECT_EQ(behind_wall_culled, behind_wall) << "boxes the wall hides with room to spare";
 
-  // Every culled sphere is hidden: its inscribed cube passes no sample.
+  // Every culled box is hidden: it passes no sample.
   glDepthMask(GL_FALSE);
   glDepthFunc(GL_LESS);
   GLuint query = 0;
   glGenQueries(1, &query);
   int shown = 0;
-  for (std::size_t i = 0; i < spheres.size(); ++i) {
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
     if (visible[i] != 0) continue;
-    const float half = spheres[i].radius / std::sqrt(3.0f);
     glBeginQuery(GL_ANY_SAMPLES_PASSED, query);
-    draw_box({spheres[i].center - vec3(half), spheres[i].center + vec3(half)});
+    draw_box(boxes[i]);
     glEndQuery(GL_ANY_SAMPLES_PASSED);
     GLuint passed = 0;
     glGetQueryObjectuiv(query, GL_QUERY_RESULT, &passed);
@@ -192,9 +190,9 @@ TEST_F(DepthPyramidGl, HiddenSpheresAreCulledAndNoCulledSphereShows) {
   glDeleteQueries(1, &query);
   glDepthMask(GL_TRUE);
   glDeleteFramebuffers(1, &fbo);
-  std::printf("%d of %zu spheres culled, %d of %d well behind the wall\n", culled, spheres.size(), behind_wall_culled,
+  std::printf("%d of %zu boxes culled, %d of %d well behind the wall\n", culled, boxes.size(), behind_wall_culled,
               behind_wall);
-  EXPECT_EQ(shown, 0) << "culled spheres that show";
+  EXPECT_EQ(shown, 0) << "culled boxes that show";
 }
 
 }  // namespace

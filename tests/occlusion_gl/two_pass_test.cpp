@@ -4,6 +4,7 @@
 // shows now comes in the second pass. And what the wall hides is not drawn.
 #include <ictinus/occlusion/gl_two_pass.hpp>
 
+#include <ictinus/core/camera.hpp>
 #include <ictinus/core/hash.hpp>
 #include <ictinus/core/image.hpp>
 #include <ictinus/gl/capture.hpp>
@@ -51,7 +52,6 @@ class TwoPassGl : public ::testing::Test {
       const vec3 lo(-20.0f + 40.0f * u, -1.0f + 3.0f * v, -2.0f - 28.0f * w);
       boxes_.push_back({lo, lo + vec3(s)});
     }
-    for (const Aabb& b : boxes_) spheres_.push_back({b.center(), 0.5f * glm::length(b.max - b.min)});
   }
 
   static Camera camera_at(int frame) {
@@ -90,11 +90,10 @@ class TwoPassGl : public ::testing::Test {
   gl::Program program_;
   test::UnitCube cube_;
   std::vector<Aabb> boxes_;
-  std::vector<Sphere> spheres_;
 };
 
 TEST_F(TwoPassGl, EveryFrameEqualsTheUnculledOneWhileTheCameraJumps) {
-  auto culler = GlTwoPassCuller::create({target_->width(), target_->height()}, spheres_);
+  auto culler = GlTwoPassCuller::create({target_->width(), target_->height()}, boxes_.size());
   ASSERT_TRUE(culler.ok()) << culler.error().message;
   std::size_t holes_after_first_pass = 0, drawn = 0, in_frustum = 0, second_pass = 0;
   for (int frame = 0; frame < 24; ++frame) {
@@ -112,7 +111,9 @@ TEST_F(TwoPassGl, EveryFrameEqualsTheUnculledOneWhileTheCameraJumps) {
     const std::size_t holes = pixels_off_by_more_than(gl::read_pixels(*target_), reference, 0);
     holes_after_first_pass += frame > 0 ? holes : 0;
     target_->bind();
-    for (std::uint32_t id : culler->second_pass(target_->depth_texture(), camera)) draw(camera, id);
+    const auto bounds = [&](std::uint32_t id) { return boxes_[id]; };
+    for (std::uint32_t id : culler->second_pass(target_->depth_texture(), camera.view_projection(), bounds))
+      draw(camera, id);
     EXPECT_EQ(pixels_off_by_more_than(gl::read_pixels(*target_), reference, 0), 0u) << "frame " << frame;
     const TwoPassCounts& n = culler->counts();
     drawn += n.first + n.second;

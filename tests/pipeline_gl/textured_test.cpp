@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <set>
 #include <thread>
@@ -159,12 +160,6 @@ class TexturedStreaming : public ::testing::Test {
     ADD_FAILURE() << "the wanted buffers did not become resident";
   }
 
-  static std::size_t differing_pixels(const Image8& a, const Image8& b) {
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < a.pixels.size(); i += 4)
-      n += a.pixels[i] != b.pixels[i] || a.pixels[i + 1] != b.pixels[i + 1] || a.pixels[i + 2] != b.pixels[i + 2];
-    return n;
-  }
   static std::size_t covered_pixels(const Image8& a) {
     std::size_t n = 0;
     for (std::size_t i = 0; i < a.pixels.size(); i += 4) n += a.pixels[i] || a.pixels[i + 1] || a.pixels[i + 2];
@@ -225,8 +220,74 @@ TEST_F(TexturedStreaming, ResidentImageIsTheTexturedRenderersImage) {
     const Image8 want = reference(cam);
     ASSERT_GT(covered_pixels(want), std::size_t(kSize * kSize / 5)) << distance;
     // The same texels, blend weights and shading: the same image, bit for bit.
-    EXPECT_EQ(differing_pixels(got, want), 0u) << "distance " << distance << " radii";
+    EXPECT_EQ(pixels_off_by_more_than(got, want, 0), 0u) << "distance " << distance << " radii";
   }
+}
+
+// drawn_parts(c): the triangles cluster c draws, kPartTriangles a part in index order,
+// each part's box around every position its triangles can take (fine and coarse: every
+// geomorph), touched by them on every side; before its buffer is resident, one part,
+// its coarse-buffer range. queue_cluster(c, parts) draws the flagged parts' triangles.
+TEST_F(TexturedStreaming, DrawnPartsHoldEveryGeomorphOfTheirTriangles) {
+  auto streamer = pipeline::GlStreamer::create(*package_, {});
+  ASSERT_TRUE(streamer) << streamer.error().message;
+  constexpr std::uint32_t kPart = pipeline::GlStreamer::kPartTriangles;
+  const Camera cam = camera(3.0f);
+  const auto position = [](const std::vector<std::byte>& stream, std::uint32_t v) {
+    vec3 p;
+    std::memcpy(&p, stream.data() + std::size_t(v) * sizeof(pb_geometry::PbVertex), sizeof p);
+    return p;
+  };
+  const vec3 offsets[] = {vec3(0.0f)};
+  clear();
+  (*streamer)->draw(cam, bands_, offsets, kToLight, false);  // nothing resident yet: the coarse buffer
+  const cbh::CoarseBuffer& coarse = (*streamer)->coarse_buffer();
+  for (std::uint32_t c = 0; c < package_->info().clusters.size(); ++c) {
+    const auto parts = (*streamer)->drawn_parts(c);
+    ASSERT_EQ(parts.size(), 1u);
+    Aabb want;
+    for (std::uint32_t i = 0; i < coarse.cluster_index_count[c]; ++i)
+      want.expand(coarse.vertices[coarse.indices[coarse.cluster_first_index[c] + i]].position);
+    EXPECT_EQ(parts[0].min, want.min) << "cluster " << c;
+    EXPECT_EQ(parts[0].max, want.max) << "cluster " << c;
+  }
+  settle(**streamer, cam, bands_);
+  clear();
+  ASSERT_EQ((*streamer)->draw(cam, bands_, offsets, kToLight, false).residency.unavailable, 0u);
+  std::uint64_t every_other = 0;  // the triangles of parts 0, 2, 4, ... of every cluster
+  std::size_t several = 0;
+  for (std::uint32_t c = 0; c < package_->info().clusters.size(); ++c) {
+    auto lod = package_->read_lod(c, bands_.cluster_lod(package_->info().clusters[c].bounds, cam.eye));
+    ASSERT_TRUE(lod) << lod.error().message;
+    const std::uint32_t triangles = lod->index_count() / 3;
+    const auto parts = (*streamer)->drawn_parts(c);
+    ASSERT_EQ(parts.size(), (triangles + kPart - 1) / kPart) << "cluster " << c;
+    several += parts.size() > 1;
+    for (std::uint32_t k = 0; k < parts.size(); ++k) {
+      Aabb want;
+      for (std::uint32_t i = 3 * k * kPart; i < 3 * std::min((k + 1) * kPart, triangles); ++i) {
+        std::uint32_t v;
+        std::memcpy(&v, lod->indices.data() + std::size_t(i) * sizeof v, sizeof v);
+        want.expand(position(lod->fine, v));
+        want.expand(position(lod->coarse, v));
+      }
+      EXPECT_EQ(parts[k].min, want.min) << "cluster " << c << " part " << k;
+      EXPECT_EQ(parts[k].max, want.max) << "cluster " << c << " part " << k;
+      if (k % 2 == 0) every_other += std::min((k + 1) * kPart, triangles) - k * kPart;
+    }
+  }
+  EXPECT_GT(several, 0u) << "the view should have clusters of more than one part";
+  clear();
+  pipeline::StreamerFrameStats stats;
+  (*streamer)->begin_frame();
+  for (std::uint32_t c : (*streamer)->begin_instance(cam, bands_, vec3(0.0f), kToLight, false, stats)) {
+    std::vector<std::uint8_t> flags((*streamer)->drawn_parts(c).size());
+    for (std::size_t k = 0; k < flags.size(); k += 2) flags[k] = 1;
+    (*streamer)->queue_cluster(c, stats, flags);
+  }
+  (*streamer)->end_instance(stats);
+  (*streamer)->end_frame(stats);
+  EXPECT_EQ(stats.triangles, every_other);
 }
 
 TEST_F(TexturedStreaming, BatchedUntexturedImageIsTheGeometryRenderersImage) {
@@ -250,7 +311,7 @@ TEST_F(TexturedStreaming, BatchedUntexturedImageIsTheGeometryRenderersImage) {
     EXPECT_EQ(drawn.triangles, stats.triangles) << distance;
     const Image8 want = gl::read_pixels(*target_);
     ASSERT_GT(covered_pixels(want), std::size_t(kSize * kSize / 5)) << distance;
-    EXPECT_EQ(differing_pixels(got, want), 0u) << "distance " << distance << " radii";
+    EXPECT_EQ(pixels_off_by_more_than(got, want, 0), 0u) << "distance " << distance << " radii";
   }
 }
 
@@ -305,8 +366,8 @@ TEST_F(TexturedStreaming, FallbackBufferDrawsWithItsOwnTextures) {
   EXPECT_EQ(stats.clusters_via_cbh, 0u);
   // LOD 1 everywhere, geomorphed by distance as if selected: what the fallback draws.
   const Image8 want = reference(cam, /*force_lod=*/1);
-  EXPECT_EQ(differing_pixels(got, want), 0u);
-  EXPECT_GT(differing_pixels(got, reference(cam)), 100u) << "the view should show LOD 0 where it can";
+  EXPECT_EQ(pixels_off_by_more_than(got, want, 0), 0u);
+  EXPECT_GT(pixels_off_by_more_than(got, reference(cam), 0), 100u) << "the view should show LOD 0 where it can";
 }
 
 TEST_F(TexturedStreaming, ResidencyCountsTexelsAndBudgetsHold) {

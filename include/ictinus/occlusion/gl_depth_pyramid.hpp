@@ -1,12 +1,12 @@
 // ictinus/occlusion/gl_depth_pyramid.hpp (target ictinus::occlusion_gl): the depth
 // pyramid of two-pass occlusion culling in OpenGL 4.5 compute shaders
-// (shaders/occlusion/pyramid.comp, cull_spheres.comp), and bounding spheres tested
+// (shaders/occlusion/pyramid.comp, cull_boxes.comp), and bounding boxes tested
 // against it on the GPU. depth_pyramid.hpp is the CPU reference and says how it works.
 //
 //   auto pyramid = occlusion::GlDepthPyramid::create(size);
 //   each frame: draw last frame's visible clusters, then
 //     pyramid->build(depth_texture);
-//     pyramid->test(spheres, camera.view(), camera.projection(), visible);  // 0: hidden by what is drawn
+//     pyramid->test(boxes, camera.view_projection(), visible);  // 0: hidden by what is drawn
 //     draw the rest whose flag is 1
 #pragma once
 
@@ -33,11 +33,10 @@ class GlDepthPyramid {
   // Builds every level from `depth_texture` (window depth, the size given to
   // create(); its compare mode must be off).
   void build(GLuint depth_texture);
-  // One flag per sphere into `visible` (resized): 1 where the sphere may be visible
-  // with `view` and `projection` (a symmetric perspective: Camera's), 0 where the
-  // pyramid last built hides it. Waits for the GPU (the flags are read back).
-  void test(std::span<const Sphere> spheres, const mat4& view, const mat4& projection,
-            std::vector<std::uint8_t>& visible);
+  // One flag per box into `visible` (resized): 1 where the box may be visible with
+  // `view_projection`, 0 where the pyramid last built hides it. Waits for the GPU
+  // (the flags are read back).
+  void test(std::span<const Aabb> boxes, const mat4& view_projection, std::vector<std::uint8_t>& visible);
 
   GLuint texture() const { return pyramid_.id(); }
   ivec2 size() const { return size_; }
@@ -47,7 +46,7 @@ class GlDepthPyramid {
   GlDepthPyramid() = default;
   gl::Texture pyramid_;
   gl::Program build_, cull_;
-  gl::Buffer spheres_, flags_;
+  gl::Buffer boxes_, flags_;
   std::vector<vec4> packed_;
   std::vector<std::uint32_t> read_;
   ivec2 size_{0};

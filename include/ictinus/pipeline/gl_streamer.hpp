@@ -131,7 +131,15 @@ class GlStreamer {
   std::span<const std::uint32_t> begin_instance(const Camera& camera, const LodBands& bands, const vec3& offset,
                                                 const vec3& to_light, bool lod_colors, StreamerFrameStats& stats);
   void draw_cluster(std::uint32_t cluster, StreamerFrameStats& stats);
-  void queue_cluster(std::uint32_t cluster, StreamerFrameStats& stats);
+  // What cluster `c` draws in this instance, in parts for an occlusion culler: a
+  // buffer's triangles in their (vertex-cache, so mostly spatial) order, kPartTriangles
+  // a part, each part's box holding every geomorph of its triangles (their fine and
+  // coarse positions); or its coarse-buffer range as one part. In the package's space.
+  static constexpr std::uint32_t kPartTriangles = 128;
+  std::span<const Aabb> drawn_parts(std::uint32_t cluster);
+  // `parts`: one flag per drawn_parts() box of this instance; only those set are
+  // queued (empty: all).
+  void queue_cluster(std::uint32_t cluster, StreamerFrameStats& stats, std::span<const std::uint8_t> parts = {});
   void flush(StreamerFrameStats& stats);
   void end_instance(StreamerFrameStats& stats);
   void end_frame(StreamerFrameStats& stats);
@@ -181,6 +189,7 @@ class GlStreamer {
     streaming::BufferRange buffer;
     // Textured: its texture page and layer (level 0 this LOD's texture, level 1 the next coarser LOD's).
     streaming::TextureLayer texture{kNoTexture, 0};
+    std::vector<Aabb> parts;               // drawn_parts()
     std::uint32_t draw_id(int lod) const;  // its base instance: PB_DRAW_ID(lod, layer)
   };
   struct IndirectCommand {  // GL's DrawElementsIndirectCommand
@@ -219,6 +228,8 @@ class GlStreamer {
   gl::Texture atlas_albedo_, atlas_normal_;  // textured with a CBH atlas
   void bind_atlas() const;
   std::optional<cbh::CoarseBuffer> coarse_;
+  std::vector<Aabb> coarse_boxes_;      // per cluster: its range of the coarse buffer
+  std::vector<std::uint64_t> counted_;  // per cluster: the frame whose clusters_streamed counts it
   std::optional<cbh::GlRenderer> cbh_;
   gl::Program program_;
   cbh::Cut cut_;

@@ -9,7 +9,7 @@
 
 namespace ictinus::occlusion {
 
-static_assert(kPyramidTestSpan == OCCLUSION_CULL_SPAN, "depth_pyramid.hpp and cull_spheres.comp test at one level");
+static_assert(kPyramidTestSpan == OCCLUSION_CULL_SPAN, "depth_pyramid.hpp and cull_boxes.comp test at one level");
 
 namespace {
 
@@ -28,7 +28,7 @@ Result<GlDepthPyramid> GlDepthPyramid::create(ivec2 size, std::span<const std::f
                       "expected 1..16384 per side");
   auto build = compute("occlusion/pyramid.comp", shader_dirs);
   if (!build) return build.error();
-  auto cull = compute("occlusion/cull_spheres.comp", shader_dirs);
+  auto cull = compute("occlusion/cull_boxes.comp", shader_dirs);
   if (!cull) return cull.error();
   GlDepthPyramid p;
   p.size_ = size;
@@ -59,30 +59,29 @@ void GlDepthPyramid::build(GLuint depth_texture) {
   glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);  // for a caller that reads a level back
 }
 
-void GlDepthPyramid::test(std::span<const Sphere> spheres, const mat4& view, const mat4& projection,
+void GlDepthPyramid::test(std::span<const Aabb> boxes, const mat4& view_projection,
                           std::vector<std::uint8_t>& visible) {
-  visible.assign(spheres.size(), 1);
-  if (spheres.empty()) return;
+  visible.assign(boxes.size(), 1);
+  if (boxes.empty()) return;
   packed_.clear();
-  for (const Sphere& s : spheres) packed_.emplace_back(s.center, s.radius);
+  for (const Aabb& b : boxes) packed_.insert(packed_.end(), {vec4(b.min, 0.0f), vec4(b.max, 0.0f)});
   const auto bytes = GLsizeiptr(packed_.size() * sizeof(vec4));
-  if (!spheres_.id() || spheres_.size() < std::size_t(bytes)) {  // grows only
-    spheres_ = gl::Buffer::uninitialized(std::size_t(bytes), GL_DYNAMIC_STORAGE_BIT);
-    flags_ = gl::Buffer::uninitialized(packed_.size() * sizeof(std::uint32_t), GL_DYNAMIC_STORAGE_BIT);
+  if (!boxes_.id() || boxes_.size() < std::size_t(bytes)) {  // grows only
+    boxes_ = gl::Buffer::uninitialized(std::size_t(bytes), GL_DYNAMIC_STORAGE_BIT);
+    flags_ = gl::Buffer::uninitialized(boxes.size() * sizeof(std::uint32_t), GL_DYNAMIC_STORAGE_BIT);
   }
-  glNamedBufferSubData(spheres_.id(), 0, bytes, packed_.data());
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, OCCLUSION_BUFFER_SPHERES, spheres_.id());
+  glNamedBufferSubData(boxes_.id(), 0, bytes, packed_.data());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, OCCLUSION_BUFFER_BOXES, boxes_.id());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, OCCLUSION_BUFFER_VISIBLE, flags_.id());
   glBindTextureUnit(OCCLUSION_UNIT_PYRAMID, pyramid_.id());
-  cull_.set(OCCLUSION_UNIFORM_CULL_VIEW, view);
-  cull_.set(OCCLUSION_UNIFORM_CULL_PROJECTION, projection);
-  cull_.set(OCCLUSION_UNIFORM_CULL_COUNT, int(spheres.size()));
+  cull_.set(OCCLUSION_UNIFORM_CULL_VIEW_PROJECTION, view_projection);
+  cull_.set(OCCLUSION_UNIFORM_CULL_COUNT, int(boxes.size()));
   glProgramUniform2i(cull_.id(), OCCLUSION_UNIFORM_CULL_SIZE, size_.x, size_.y);
   cull_.set(OCCLUSION_UNIFORM_CULL_LEVELS, levels_);
   cull_.use();
-  glDispatchCompute(groups(int(spheres.size()), OCCLUSION_CULL_GROUP), 1, 1);
+  glDispatchCompute(groups(int(boxes.size()), OCCLUSION_CULL_GROUP), 1, 1);
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-  read_.resize(spheres.size());
+  read_.resize(boxes.size());
   glGetNamedBufferSubData(flags_.id(), 0, GLsizeiptr(read_.size() * sizeof(std::uint32_t)), read_.data());
   for (std::size_t i = 0; i < read_.size(); ++i) visible[i] = read_[i] != 0 ? 1 : 0;
   glBindTextureUnit(OCCLUSION_UNIT_PYRAMID, 0);

@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
+#include <cstring>
 #include <numeric>
 #include <thread>
 #include <tuple>
@@ -97,6 +99,13 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const streaming::Package&
   auto coarse = read_cbh(package);
   if (!coarse) return coarse.error();
   s->coarse_.emplace(std::move(*coarse));
+  s->coarse_boxes_.resize(info.clusters.size());
+  s->counted_.assign(info.clusters.size(), 0);
+  for (std::uint32_t c = 0; c < info.clusters.size(); ++c) {
+    const std::uint32_t first = s->coarse_->cluster_first_index[c], count = s->coarse_->cluster_index_count[c];
+    for (std::uint32_t i = first; i < first + count; ++i)
+      s->coarse_boxes_[c].expand(s->coarse_->vertices[s->coarse_->indices[i]].position);
+  }
   const bool atlas = s->textured_ && info.cbh_atlas_size > 0;
   auto cbh = cbh::GlRenderer::create(
       *s->coarse_, atlas ? options.textured_fragment_shader.c_str() : options.fragment_shader.c_str());
@@ -189,6 +198,21 @@ GlStreamer::GpuLod GlStreamer::upload(const streaming::LodChunks& lod) {
     buffer_pages_.upload(g.buffer, kCoarseAmbient, lod.ambient_coarse);
   }
   buffer_pages_.upload_indices(g.buffer, lod.indices);
+  // Each part's box: every geomorphed position lies between a fine vertex and its coarse one.
+  const auto position = [](const std::vector<std::byte>& stream, std::uint32_t v) {
+    vec3 p;
+    std::memcpy(&p, stream.data() + std::size_t(v) * sizeof(pb_geometry::PbVertex), sizeof p);  // position first
+    return p;
+  };
+  const std::uint32_t triangles = lod.index_count() / 3;
+  g.parts.resize((triangles + kPartTriangles - 1) / kPartTriangles);
+  for (std::uint32_t i = 0; i < 3 * triangles; ++i) {
+    std::uint32_t v;
+    std::memcpy(&v, lod.indices.data() + std::size_t(i) * sizeof v, sizeof v);
+    Aabb& part = g.parts[i / (3 * kPartTriangles)];
+    part.expand(position(lod.fine, v));
+    part.expand(position(lod.coarse, v));
+  }
   if (!textured_ || lod.textures.empty()) return g;
   const int levels = static_cast<int>(lod.textures.size());
   g.texture = texture_pages_.place(lod.textures.front().albedo.width, levels);
@@ -280,6 +304,12 @@ int GlStreamer::drawable(std::uint32_t c) {
   return residency_.drawable_lod(c, wanted);
 }
 
+std::span<const Aabb> GlStreamer::drawn_parts(std::uint32_t c) {
+  const int lod = drawable(c);
+  if (lod < 0) return {&coarse_boxes_[c], 1};
+  return video_[residency_.index(c, lod)]->parts;
+}
+
 void GlStreamer::bind_program() {
   if (instance_.program_bound) return;
   glEnable(GL_DEPTH_TEST);
@@ -316,22 +346,43 @@ void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
   ++stats.clusters_streamed;
 }
 
-void GlStreamer::queue_cluster(std::uint32_t c, StreamerFrameStats& stats) {
+void GlStreamer::queue_cluster(std::uint32_t c, StreamerFrameStats& stats, std::span<const std::uint8_t> parts) {
+  const auto wanted = [&](std::size_t part) { return parts.empty() || (part < parts.size() && parts[part] != 0); };
   const int lod = drawable(c);
   if (lod < 0) {
-    queued_coarse_.push_back(
-        {coarse_->cluster_first_index[c], coarse_->cluster_index_count[c], static_cast<std::int32_t>(c)});
+    if (wanted(0))
+      queued_coarse_.push_back(
+          {coarse_->cluster_first_index[c], coarse_->cluster_index_count[c], static_cast<std::int32_t>(c)});
     return;
   }
   const GpuLod& g = *video_[residency_.index(c, lod)];
   const streaming::BufferRange& b = g.buffer;
   const float nearest = nearest_point_distance(package_.info().clusters[c].bounds, instance_.eye);
-  queue_.push_back({{b.index_count, 1, b.first_index, static_cast<std::int32_t>(b.first_vertex), g.draw_id(lod)},
-                    draw_order_bucket(nearest, instance_.bands.k),
-                    b.page,
-                    g.texture.page});
-  stats.triangles += b.index_count / 3;
-  ++stats.clusters_streamed;
+  const std::uint32_t depth = draw_order_bucket(nearest, instance_.bands.k), triangles = b.index_count / 3;
+  const auto part_count = static_cast<std::uint32_t>(g.parts.size());
+  bool queued = false;
+  for (std::uint32_t first = 0; first < part_count;) {  // one command per run of wanted parts
+    if (!wanted(first)) {
+      ++first;
+      continue;
+    }
+    std::uint32_t end = first + 1;
+    while (end < part_count && wanted(end)) ++end;
+    const std::uint32_t first_triangle = first * kPartTriangles;
+    const std::uint32_t count = std::min(end * kPartTriangles, triangles) - first_triangle;
+    queue_.push_back(
+        {{3 * count, 1, b.first_index + 3 * first_triangle, static_cast<std::int32_t>(b.first_vertex), g.draw_id(lod)},
+         depth,
+         b.page,
+         g.texture.page});
+    stats.triangles += count;
+    queued = true;
+    first = end;
+  }
+  if (queued && counted_[c] != frame_) {  // once a frame, however many calls queue its parts
+    counted_[c] = frame_;
+    ++stats.clusters_streamed;
+  }
 }
 
 void GlStreamer::flush(StreamerFrameStats& stats) {

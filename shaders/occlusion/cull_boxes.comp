@@ -1,35 +1,31 @@
 #version 450 core
-// Bounding spheres against the depth pyramid: 1 where a sphere may be visible, 0
-// where the pyramid hides it. include/ictinus/occlusion/depth_pyramid.hpp
-// (sphere_footprint, pyramid_rect, sphere_occluded) in GLSL.
+// Bounding boxes against the depth pyramid: 1 where a box may be visible, 0 where
+// the pyramid hides it. include/ictinus/occlusion/depth_pyramid.hpp (box_footprint,
+// pyramid_rect, occluded) in GLSL.
 #include "occlusion_interface.h"
 
 layout(local_size_x = OCCLUSION_CULL_GROUP) in;
 
-layout(std430, binding = OCCLUSION_BUFFER_SPHERES) readonly buffer Spheres { vec4 spheres[]; };
+layout(std430, binding = OCCLUSION_BUFFER_BOXES) readonly buffer Boxes { vec4 boxes[]; };  // min, max per box
 layout(std430, binding = OCCLUSION_BUFFER_VISIBLE) writeonly buffer Visible { uint visible[]; };
 layout(binding = OCCLUSION_UNIT_PYRAMID) uniform sampler2D u_pyramid;
-layout(location = OCCLUSION_UNIFORM_CULL_VIEW) uniform mat4 u_view;
-layout(location = OCCLUSION_UNIFORM_CULL_PROJECTION) uniform mat4 u_projection;
+layout(location = OCCLUSION_UNIFORM_CULL_VIEW_PROJECTION) uniform mat4 u_view_projection;
 layout(location = OCCLUSION_UNIFORM_CULL_COUNT) uniform int u_count;
 layout(location = OCCLUSION_UNIFORM_CULL_SIZE) uniform ivec2 u_size;
 layout(location = OCCLUSION_UNIFORM_CULL_LEVELS) uniform int u_levels;
 
-// tan of the two lines from the eye that touch the sphere in one screen axis's plane.
-vec2 touching(float x, float d, float r) {
-  const float s = sqrt(x * x + d * d - r * r);
-  return vec2((x * s - d * r) / (d * s + x * r), (x * s + d * r) / (d * s - x * r));
-}
-
-bool occluded(vec4 sphere) {
-  const vec3 c = (u_view * vec4(sphere.xyz, 1.0)).xyz;
-  const float d = -c.z, r = sphere.w;
-  const float z_near = u_projection[3][2] / (u_projection[2][2] - 1.0);
-  if (!(d - r > z_near)) return false;  // around or behind the eye: never culled
-  const vec2 tx = touching(c.x, d, r) * u_projection[0][0], ty = touching(c.y, d, r) * u_projection[1][1];
-  vec2 uv_min = vec2(tx.x, ty.x) * 0.5 + 0.5, uv_max = vec2(tx.y, ty.y) * 0.5 + 0.5;
-  const vec4 near_clip = u_projection * vec4(0.0, 0.0, -(d - r), 1.0);
-  const float nearest = near_clip.z / near_clip.w * 0.5 + 0.5;
+bool occluded(vec3 box_min, vec3 box_max) {
+  vec2 uv_min = vec2(1e30), uv_max = vec2(-1e30);
+  float nearest = 1.0;
+  for (int k = 0; k < 8; ++k) {
+    const vec3 corner = mix(box_min, box_max, vec3((k & 1) != 0, (k & 2) != 0, (k & 4) != 0));
+    const vec4 clip = u_view_projection * vec4(corner, 1.0);
+    if (!(clip.w > 1e-6)) return false;  // behind the eye's near side: never culled
+    const vec3 ndc = clip.xyz / clip.w;
+    uv_min = min(uv_min, ndc.xy * 0.5 + 0.5);
+    uv_max = max(uv_max, ndc.xy * 0.5 + 0.5);
+    nearest = min(nearest, ndc.z * 0.5 + 0.5);
+  }
   if (any(lessThan(uv_max, vec2(0.0))) || any(greaterThan(uv_min, vec2(1.0)))) return false;  // off screen
   uv_min = clamp(uv_min, vec2(0.0), vec2(1.0));
   uv_max = clamp(uv_max, vec2(0.0), vec2(1.0));
@@ -51,5 +47,5 @@ bool occluded(vec4 sphere) {
 void main() {
   const uint i = gl_GlobalInvocationID.x;
   if (i >= uint(u_count)) return;
-  visible[i] = occluded(spheres[i]) ? 0u : 1u;
+  visible[i] = occluded(boxes[2 * i].xyz, boxes[2 * i + 1].xyz) ? 0u : 1u;
 }
