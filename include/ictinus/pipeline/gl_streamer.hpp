@@ -131,11 +131,11 @@ class GlStreamer {
   std::span<const std::uint32_t> begin_instance(const Camera& camera, const LodBands& bands, const vec3& offset,
                                                 const vec3& to_light, bool lod_colors, StreamerFrameStats& stats);
   void draw_cluster(std::uint32_t cluster, StreamerFrameStats& stats);
-  // What cluster `c` draws in this instance, in parts for an occlusion culler: a
-  // buffer's triangles in their (vertex-cache, so mostly spatial) order, kPartTriangles
-  // a part, each part's box holding every geomorph of its triangles (their fine and
-  // coarse positions); or its coarse-buffer range as one part. In the package's space.
-  static constexpr std::uint32_t kPartTriangles = 128;
+  // What cluster `c` draws in this instance, in parts for an occlusion culler: its
+  // buffer's parts (streaming::LodChunks::parts: kPartTriangles triangles each, with the
+  // box of every geomorph of them), or its coarse-buffer range as one part. In the
+  // package's space.
+  static constexpr std::uint32_t kPartTriangles = streaming::kPartTriangles;
   std::span<const Aabb> drawn_parts(std::uint32_t cluster);
   // `parts`: one flag per drawn_parts() box of this instance; only those set are
   // queued (empty: all).

@@ -268,6 +268,8 @@ struct TextureLod {
 
 // One cluster LOD's chunks as read from a package: decoded bytes, checked against
 // the meta chunk (sizes; indices in range of the LOD's vertices, parents of LOD + 1's).
+inline constexpr std::uint32_t kPartTriangles = 128;  // LodChunks::parts
+
 struct LodChunks {
   std::vector<std::byte> indices;       // index_count() x u32
   std::vector<std::byte> fine, coarse;  // vertex_count() x kVertexBytes
@@ -278,6 +280,10 @@ struct LodChunks {
   // texture, then the next coarser LOD's (the geomorph blends towards it), so a
   // buffer draws on its own; just one at the coarsest LOD. Empty otherwise.
   std::vector<TextureLod> textures;
+  // Its triangles in parts of kPartTriangles, in index order (vertex-cache order, so
+  // mostly spatial), for occlusion culling: per part the box around its vertices' fine
+  // and coarse positions, so around every geomorph of it.
+  std::vector<Aabb> parts;
   std::uint32_t vertex_count() const { return static_cast<std::uint32_t>(fine.size() / kVertexBytes); }
   std::uint32_t index_count() const { return static_cast<std::uint32_t>(indices.size() / 4); }
 };

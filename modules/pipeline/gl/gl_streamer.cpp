@@ -9,8 +9,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstddef>
-#include <cstring>
 #include <numeric>
 #include <thread>
 #include <tuple>
@@ -198,21 +196,7 @@ GlStreamer::GpuLod GlStreamer::upload(const streaming::LodChunks& lod) {
     buffer_pages_.upload(g.buffer, kCoarseAmbient, lod.ambient_coarse);
   }
   buffer_pages_.upload_indices(g.buffer, lod.indices);
-  // Each part's box: every geomorphed position lies between a fine vertex and its coarse one.
-  const auto position = [](const std::vector<std::byte>& stream, std::uint32_t v) {
-    vec3 p;
-    std::memcpy(&p, stream.data() + std::size_t(v) * sizeof(pb_geometry::PbVertex), sizeof p);  // position first
-    return p;
-  };
-  const std::uint32_t triangles = lod.index_count() / 3;
-  g.parts.resize((triangles + kPartTriangles - 1) / kPartTriangles);
-  for (std::uint32_t i = 0; i < 3 * triangles; ++i) {
-    std::uint32_t v;
-    std::memcpy(&v, lod.indices.data() + std::size_t(i) * sizeof v, sizeof v);
-    Aabb& part = g.parts[i / (3 * kPartTriangles)];
-    part.expand(position(lod.fine, v));
-    part.expand(position(lod.coarse, v));
-  }
+  g.parts = lod.parts;
   if (!textured_ || lod.textures.empty()) return g;
   const int levels = static_cast<int>(lod.textures.size());
   g.texture = texture_pages_.place(lod.textures.front().albedo.width, levels);

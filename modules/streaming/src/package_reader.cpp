@@ -399,6 +399,20 @@ Result<LodChunks> Package::read_lod(std::uint32_t cluster, int lod, bool texture
   const std::uint32_t parent_vertices = info_.clusters[cluster].lods[std::min(lod + 1, info_.lod_count - 1)].vertices;
   if (!in_range(out.parents, parent_vertices))
     return make_error(path_.string(), describe(*find(cluster, lod, ChunkKind::kParents)) + ": parent out of range");
+  const auto position = [](const std::vector<std::byte>& vertices, std::uint32_t v) {
+    vec3 p;  // a vertex's first 12 bytes (PbVertex::position)
+    std::memcpy(&p, vertices.data() + std::size_t(v) * kVertexBytes, sizeof p);
+    return p;
+  };
+  const std::uint32_t triangles = out.index_count() / 3;
+  out.parts.resize((triangles + kPartTriangles - 1) / kPartTriangles);
+  for (std::uint32_t i = 0; i < 3 * triangles; ++i) {
+    std::uint32_t v;
+    std::memcpy(&v, out.indices.data() + std::size_t(i) * sizeof v, sizeof v);
+    Aabb& part = out.parts[i / (3 * kPartTriangles)];
+    part.expand(position(out.fine, v));
+    part.expand(position(out.coarse, v));
+  }
   if (textures && info_.has_textures)
     for (int l = lod; l <= std::min(lod + 1, info_.lod_count - 1); ++l) {
       auto texture = read_texture(cluster, l);

@@ -35,5 +35,5 @@ ratios = sorted(x["triangles"] / max(y["triangles"], 1) for x, y in zip(a, b))
 hidden = sum(y["occlusion_hidden"] for y in b) / sum(y["occlusion_candidates"] for y in b)
 print(f"triangles A/B: all frames {sum(x['triangles'] for x in a) / sum(y['triangles'] for y in b):.3f}, "
       f"per frame min {ratios[0]:.3f}, median {ratios[len(ratios) // 2]:.3f}, max {ratios[-1]:.3f}; "
-      f"{100 * hidden:.1f} % of the candidate clusters hidden")
+      f"{100 * hidden:.1f} % of the candidate parts hidden")
 PY
