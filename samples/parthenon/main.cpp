@@ -328,9 +328,10 @@ int main(int argc, char** argv) {
             // from the coarse buffer, occluders too): first those visible last frame, then,
             // each part's box tested against the depth pyramid of that, those visible now.
             parts.clear();
-            for (std::uint32_t c : fine)
-              for (std::uint32_t k = 0; k < streamer->drawn_parts(c).size(); ++k)
-                parts.push_back(c * parts_per_cluster + k);
+            for (std::uint32_t c : fine) {
+              const auto count = static_cast<std::uint32_t>(streamer->drawn_parts(c).size());
+              for (std::uint32_t k = 0; k < count; ++k) parts.push_back(c * parts_per_cluster + k);
+            }
             const auto queue = [&](std::span<const std::uint32_t> ids) {  // in candidate order: by cluster
               for (std::size_t i = 0; i < ids.size();) {
                 const std::uint32_t c = ids[i] / parts_per_cluster;

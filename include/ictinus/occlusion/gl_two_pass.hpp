@@ -54,7 +54,6 @@ class GlTwoPassCuller {
 
   const TwoPassCounts& counts() const { return visibility_.counts(); }
   const TwoPassVisibility& visibility() const { return visibility_; }
-  const GlDepthPyramid& pyramid() const { return pyramid_; }
 
  private:
   GlTwoPassCuller(GlDepthPyramid pyramid, std::size_t cluster_count)

@@ -31,21 +31,17 @@ struct TwoPassCounts {
 
 class TwoPassVisibility {
  public:
-  // Clusters are numbered 0 .. cluster_count - 1.
+  // Clusters are numbered 0 .. cluster_count - 1; a frame's candidates are distinct.
   explicit TwoPassVisibility(std::size_t cluster_count) : visible_frame_(cluster_count, 0) {}
 
   // Step 1: the candidates that were visible last frame (valid until the next call).
   std::span<const std::uint32_t> begin_frame(std::span<const std::uint32_t> candidates) {
     ++frame_;
     candidates_.assign(candidates.begin(), candidates.end());
-    drawn_first_.assign(candidates.size(), 0);
     first_.clear();
     counts_ = {.candidates = static_cast<std::uint32_t>(candidates.size())};
-    for (std::size_t i = 0; i < candidates.size(); ++i)
-      if (visible_frame_[candidates[i]] + 1 == frame_) {
-        drawn_first_[i] = 1;
-        first_.push_back(candidates[i]);
-      }
+    for (std::uint32_t c : candidates)
+      if (drawn_first(c)) first_.push_back(c);
     counts_.first = static_cast<std::uint32_t>(first_.size());
     return first_;
   }
@@ -58,13 +54,14 @@ class TwoPassVisibility {
   std::span<const std::uint32_t> end_frame(std::span<const std::uint8_t> visible) {
     second_.clear();
     for (std::size_t i = 0; i < candidates_.size(); ++i) {
+      const std::uint32_t c = candidates_[i];
       const bool shown = i >= visible.size() || visible[i] != 0;  // no flag: untested, so visible
       if (!shown) {
         ++counts_.hidden;
         continue;
       }
-      visible_frame_[candidates_[i]] = frame_;
-      if (!drawn_first_[i]) second_.push_back(candidates_[i]);
+      if (!drawn_first(c)) second_.push_back(c);
+      visible_frame_[c] = frame_;  // after drawn_first(c): a candidate comes once
     }
     counts_.second = static_cast<std::uint32_t>(second_.size());
     return second_;
@@ -75,10 +72,11 @@ class TwoPassVisibility {
   const TwoPassCounts& counts() const { return counts_; }
 
  private:
+  // Visible last frame: drawn in this frame's first pass (until end_frame() marks it visible now).
+  bool drawn_first(std::uint32_t c) const { return visible_frame_[c] + 1 == frame_; }
   std::vector<std::uint64_t> visible_frame_;  // per cluster: the last frame it was visible in (0: never)
   std::uint64_t frame_ = 1;                   // the first begin_frame() makes it 2: no cluster's last frame
   std::vector<std::uint32_t> candidates_, first_, second_;
-  std::vector<std::uint8_t> drawn_first_;  // per candidate
   TwoPassCounts counts_;
 };
 
