@@ -58,8 +58,8 @@ class GlPagesTest : public ::testing::Test {
   // Pages of `capacity` with the streamed renderer's streams (fine, coarse, two
   // ambient); the setup callback records what each new page was given.
   GlBufferPages buffer_pages(streaming::PageCapacity capacity) {
-    return GlBufferPages(strides_, capacity, [this](GLuint vao, std::span<const GLuint> streams) {
-      setups_.push_back({vao, std::vector<GLuint>(streams.begin(), streams.end())});
+    return GlBufferPages(strides_, capacity, [this](GLuint vao, GLuint buffer, std::span<const std::uint64_t> streams) {
+      setups_.push_back({vao, buffer, std::vector<std::uint64_t>(streams.begin(), streams.end())});
     });
   }
 
@@ -80,17 +80,18 @@ class GlPagesTest : public ::testing::Test {
   }
   void expect_contents(const GlBufferPages& pages, const BufferRange& r, const Contents& c) {
     for (std::size_t s = 0; s < strides_.size(); ++s)
-      EXPECT_EQ(
-          read_buffer(pages.stream_buffer(r.page, s), std::uint64_t{r.first_vertex} * strides_[s], c.streams[s].size()),
-          c.streams[s])
+      EXPECT_EQ(read_buffer(pages.buffer(r.page),
+                            pages.stream_offset(r.page, s) + std::uint64_t{r.first_vertex} * strides_[s],
+                            c.streams[s].size()),
+                c.streams[s])
           << "stream " << s << " of the range at page " << r.page << ", vertex " << r.first_vertex;
-    EXPECT_EQ(read_buffer(pages.index_buffer(r.page), std::uint64_t{r.first_index} * 4, c.indices.size()), c.indices)
+    EXPECT_EQ(read_buffer(pages.buffer(r.page), std::uint64_t{r.first_index} * 4, c.indices.size()), c.indices)
         << "indices of the range at page " << r.page << ", index " << r.first_index;
   }
 
   struct Setup {
-    GLuint vao;
-    std::vector<GLuint> streams;
+    GLuint vao, buffer;
+    std::vector<std::uint64_t> streams;  // byte offsets
   };
   const std::vector<std::uint32_t> strides_{32, 32, 16, 16};
   std::vector<Setup> setups_;
@@ -110,18 +111,24 @@ TEST_F(GlPagesTest, UploadedBytesReadBackIdentical) {
   expect_contents(pages, a, ca);  // intact after b's upload into the same page
   expect_contents(pages, b, cb);
 
-  // The page was set up once, with its own stream buffers and its index buffer as the array's element buffer.
+  // The page was set up once: one buffer, a section per stream in order (each holding
+  // the page's vertices, aligned for any binding), then the indices; the buffer is
+  // also the array's element buffer.
   ASSERT_EQ(setups_.size(), 1u);
   EXPECT_EQ(setups_[0].vao, pages.vertex_array(a.page));
+  EXPECT_EQ(setups_[0].buffer, pages.buffer(a.page));
   ASSERT_EQ(setups_[0].streams.size(), strides_.size());
   for (std::size_t s = 0; s < strides_.size(); ++s) {
-    EXPECT_EQ(setups_[0].streams[s], pages.stream_buffer(a.page, s));
-    EXPECT_EQ(buffer_size(pages.stream_buffer(a.page, s)), GLint(64 * strides_[s]));
+    EXPECT_EQ(setups_[0].streams[s], pages.stream_offset(a.page, s));
+    EXPECT_EQ(pages.stream_offset(a.page, s) % 256, 0u);
+    const std::uint64_t end = s + 1 < strides_.size() ? pages.stream_offset(a.page, s + 1) : pages.index_offset(a.page);
+    EXPECT_GE(end, pages.stream_offset(a.page, s) + 64 * strides_[s]) << "stream " << s;
   }
   GLint element_buffer = 0;
   glGetVertexArrayiv(pages.vertex_array(a.page), GL_ELEMENT_ARRAY_BUFFER_BINDING, &element_buffer);
-  EXPECT_EQ(GLuint(element_buffer), pages.index_buffer(a.page));
-  EXPECT_EQ(buffer_size(pages.index_buffer(a.page)), 192 * 4);
+  EXPECT_EQ(GLuint(element_buffer), pages.buffer(a.page));
+  EXPECT_EQ(buffer_size(pages.buffer(a.page)), GLint(pages.index_offset(a.page) + 192 * 4));
+  EXPECT_GE(a.first_index * 4, pages.index_offset(a.page));  // element offsets into the page buffer
   EXPECT_EQ(pages.vertex_bytes(), 96u);
   EXPECT_EQ(pages.bytes(), 64u * 96 + 192 * 4);
   EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
@@ -148,9 +155,9 @@ TEST_F(GlPagesTest, LiveRangesNeverOverlap) {
   std::map<std::uint32_t, std::vector<BufferRange>> by_page;
   for (const auto& [r, c] : live) {
     ASSERT_TRUE(pages.has_page(r.page));
-    EXPECT_LE(std::int64_t(r.first_vertex + std::max(r.vertex_count, 1u)) * 32,
-              buffer_size(pages.stream_buffer(r.page, 0)));
-    EXPECT_LE(std::int64_t(r.first_index + std::max(r.index_count, 1u)) * 4, buffer_size(pages.index_buffer(r.page)));
+    EXPECT_LE(std::uint64_t(r.first_vertex + std::max(r.vertex_count, 1u)) * 32, pages.stream_offset(r.page, 1));
+    EXPECT_GE(std::uint64_t{r.first_index} * 4, pages.index_offset(r.page));
+    EXPECT_LE(std::int64_t(r.first_index + std::max(r.index_count, 1u)) * 4, buffer_size(pages.buffer(r.page)));
     by_page[r.page].push_back(r);
   }
   const auto disjoint = [](std::uint32_t a, std::uint32_t an, std::uint32_t b, std::uint32_t bn) {
@@ -195,12 +202,12 @@ TEST_F(GlPagesTest, EmptiedPageIsFreed) {
   ASSERT_NE(a.page, b.page);
   EXPECT_EQ(pages.page_count(), 2u);
   EXPECT_EQ(pages.bytes(), 2 * page_bytes);
-  const GLuint b_vao = pages.vertex_array(b.page), b_stream = pages.stream_buffer(b.page, 0);
+  const GLuint b_vao = pages.vertex_array(b.page), b_buffer = pages.buffer(b.page);
   pages.release(b);
   EXPECT_FALSE(pages.has_page(b.page));
   EXPECT_EQ(pages.page_count(), 1u);
   EXPECT_EQ(pages.bytes(), page_bytes);
-  EXPECT_FALSE(glIsBuffer(b_stream));
+  EXPECT_FALSE(glIsBuffer(b_buffer));
   EXPECT_FALSE(glIsVertexArray(b_vao));
   // Indices alone can fill a page too: then the next buffer goes to a new page, in the freed slot.
   const BufferRange d = pages.place(4, 180);
@@ -208,8 +215,8 @@ TEST_F(GlPagesTest, EmptiedPageIsFreed) {
   EXPECT_EQ(setups_.size(), 3u);  // every new page set up
   // A buffer larger than a page gets a page of its size, and its bytes fit.
   const BufferRange big = pages.place(100, 500);
-  EXPECT_EQ(buffer_size(pages.stream_buffer(big.page, 0)), 100 * 32);
-  EXPECT_EQ(buffer_size(pages.index_buffer(big.page)), 500 * 4);
+  EXPECT_GE(pages.stream_offset(big.page, 1), 100u * 32);
+  EXPECT_EQ(buffer_size(pages.buffer(big.page)), GLint(pages.index_offset(big.page) + 500 * 4));
   expect_contents(pages, big, upload(pages, big));
   for (const BufferRange& r : {a, d, big}) pages.release(r);
   EXPECT_EQ(pages.page_count(), 0u);
@@ -226,6 +233,11 @@ TEST(BufferPageCapacity, QuarterOfTheBudgetNeverBelowTheLargestBuffer) {
   EXPECT_NEAR(double(c.indices), 33000.0, 1.0);  // in proportion, a tenth to spare (rounded up)
   EXPECT_EQ(streaming::buffer_page_capacity(buffers, 96, 1000).vertices, 1000u);  // the largest buffer fits
   EXPECT_EQ(streaming::buffer_page_capacity(buffers, 96, std::uint64_t{1} << 40).vertices, streaming::kMaxPageVertices);
+  // Wide vertices: the page (every stream and its indices) still fits one storage block.
+  const streaming::PageCapacity wide = streaming::buffer_page_capacity(buffers, 400, std::uint64_t{1} << 40);
+  EXPECT_LT(wide.vertices, streaming::kMaxPageVertices);
+  EXPECT_LE(wide.vertices * 400 + wide.indices * 4, streaming::kMaxPageBytes);
+  EXPECT_GT(wide.vertices * 400 + wide.indices * 4, streaming::kMaxPageBytes * 9 / 10);
 }
 
 TEST_F(GlPagesTest, TextureLayersReadBackIdentical) {

@@ -5,10 +5,13 @@
 // driver allocation and a vertex-array switch per draw; instead each buffer is a
 // range of a page, so the buffers of one page draw in one multi-draw.
 //
-//   GlBufferPages   pages of N vertex streams (strides given) plus one u32 index
-//                   buffer; a buffer takes a range of each (RangeAllocator, first
-//                   fit over the pages in order, else a new page); the user's
-//                   PageSetup declares each new page's vertex formats.
+//   GlBufferPages   pages of N vertex streams (strides given) plus u32 indices, all
+//                   in one GL buffer (a section each), so that a shader reaches a
+//                   whole page through one storage block (a visibility buffer's
+//                   resolve); a buffer takes a range of each section
+//                   (RangeAllocator, first fit over the pages in order, else a new
+//                   page); the user's PageSetup declares each new page's vertex
+//                   formats.
 //   GlTexturePages  pages of 2D texture arrays, one per plane (albedo, normal map,
 //                   ...: RGBA8 texels each), one side and level count per page; a
 //                   buffer's texture takes a layer of every plane.
@@ -30,9 +33,12 @@
 
 namespace ictinus::streaming {
 
-// A buffer page's vertices at most (8 MB per 32-byte stream), unless one buffer is larger.
-inline constexpr std::uint64_t kMaxPageVertices = 1u << 18;
-inline constexpr std::uint64_t kTexturePageBytes = 16u << 20;  // about, per texture page (at least one layer)
+// A buffer page's vertices at most (32 MB per 32-byte stream), unless one buffer is larger.
+inline constexpr std::uint64_t kMaxPageVertices = 1u << 20;
+// A page's bytes at most, unless one buffer is larger: what a storage block may hold
+// on llvmpipe (GL_MAX_SHADER_STORAGE_BLOCK_SIZE), so that a shader can read a whole page.
+inline constexpr std::uint64_t kMaxPageBytes = 128u << 20;
+inline constexpr std::uint64_t kTexturePageBytes = 64u << 20;  // about, per texture page (at least one layer)
 
 // Elements per buffer page: vertices (of every stream) and indices.
 struct PageCapacity {
@@ -45,12 +51,14 @@ struct PagedBuffers {
   std::uint64_t all_vertices = 0, all_indices = 0;
 };
 
-// Pages of about a quarter of `video_budget` (at most kMaxPageVertices vertices),
-// never smaller than the largest buffer, with indices in the buffers' own proportion
+// Pages of about a quarter of `video_budget` (at most kMaxPageVertices vertices and
+// kMaxPageBytes), never smaller than the largest buffer, with indices in the buffers' own proportion
 // and a tenth to spare. `vertex_bytes`: one vertex in all streams.
 PageCapacity buffer_page_capacity(const PagedBuffers& buffers, std::uint64_t vertex_bytes, std::uint64_t video_budget);
 
-// Where one buffer lies: its page, its vertices (in every stream) and its indices.
+// Where one buffer lies: its page, its vertices (in every stream: the element of each
+// stream's section) and its indices (elements of the page buffer, as GL's element
+// offsets and DrawElementsIndirectCommand::firstIndex count them).
 struct BufferRange {
   std::uint32_t page = 0;
   std::uint32_t first_vertex = 0, vertex_count = 0;
@@ -59,10 +67,10 @@ struct BufferRange {
 
 class GlBufferPages {
  public:
-  // Declares a new page's vertex array `vao`: binds `streams` (the page's vertex
-  // buffers, one per stride, in order) and their attribute formats. The page's index
-  // buffer is already the array's element buffer.
-  using PageSetup = std::function<void(GLuint vao, std::span<const GLuint> streams)>;
+  // Declares a new page's vertex array `vao`: binds the page's `buffer` at each stream's
+  // byte offset (`stream_offsets`, one per stride, in order) and the attribute
+  // formats. The buffer is already the array's element buffer.
+  using PageSetup = std::function<void(GLuint vao, GLuint buffer, std::span<const std::uint64_t> stream_offsets)>;
 
   GlBufferPages(std::vector<std::uint32_t> strides, PageCapacity capacity, PageSetup setup);
 
@@ -79,18 +87,21 @@ class GlBufferPages {
   void release(const BufferRange& range);
 
   GLuint vertex_array(std::uint32_t page) const { return pages_[page]->vao.id(); }
-  GLuint stream_buffer(std::uint32_t page, std::size_t stream) const { return pages_[page]->streams[stream].id(); }
-  GLuint index_buffer(std::uint32_t page) const { return pages_[page]->indices.id(); }
+  GLuint buffer(std::uint32_t page) const { return pages_[page]->buffer.id(); }
+  // Byte offsets in buffer(page): of each stream's section, then of the indices'.
+  std::uint64_t stream_offset(std::uint32_t page, std::size_t stream) const { return pages_[page]->offsets[stream]; }
+  std::uint64_t index_offset(std::uint32_t page) const { return pages_[page]->offsets.back(); }
   bool has_page(std::uint32_t page) const { return page < pages_.size() && pages_[page]; }
-  std::size_t page_count() const;  // pages in use
+  std::size_t page_count() const;                      // pages in use
+  std::size_t slots() const { return pages_.size(); }  // page numbers so far: has_page() is false past them
   std::span<const std::uint32_t> strides() const { return strides_; }
   std::uint64_t vertex_bytes() const;  // one vertex in all streams
   std::uint64_t bytes() const;         // GPU bytes of all pages, free space included
 
  private:
   struct Page {
-    std::vector<gl::Buffer> streams;
-    gl::Buffer indices;
+    gl::Buffer buffer;
+    std::vector<std::uint64_t> offsets;  // each stream's section, then the indices'
     gl::VertexArray vao;
     RangeAllocator vertices, index_space;
   };
@@ -126,7 +137,8 @@ class GlTexturePages {
 
   GLuint texture(std::uint32_t page, std::size_t plane) const { return pages_[page]->planes[plane].id(); }
   bool has_page(std::uint32_t page) const { return page < pages_.size() && pages_[page]; }
-  std::size_t page_count() const;  // pages in use
+  std::size_t page_count() const;                      // pages in use
+  std::size_t slots() const { return pages_.size(); }  // page numbers so far: has_page() is false past them
   std::uint32_t layers(std::uint32_t page) const { return pages_[page]->layers; }
   std::uint32_t max_layers() const { return max_layers_; }
   std::uint64_t layer_bytes(int side, int levels) const;  // one layer, all planes and levels

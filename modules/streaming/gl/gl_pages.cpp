@@ -16,6 +16,13 @@ std::uint64_t extent(std::uint32_t n) { return std::max<std::uint64_t>(n, 1); }
 
 constexpr std::uint64_t kTexelBytes = 4;  // every plane RGBA8
 
+// Sections of a page buffer start at multiples of this (any storage-block or vertex
+// alignment a driver asks for).
+constexpr std::uint64_t kSectionAlignment = 256;
+std::uint64_t align_section(std::uint64_t bytes) {
+  return (bytes + kSectionAlignment - 1) / kSectionAlignment * kSectionAlignment;
+}
+
 // The first empty slot of `slots`, appended if there is none.
 template <typename T>
 std::uint32_t free_slot(std::vector<std::optional<T>>& slots) {
@@ -39,8 +46,11 @@ PageCapacity buffer_page_capacity(const PagedBuffers& buffers, std::uint64_t ver
   const double indices_per_vertex =
       buffers.all_vertices ? double(buffers.all_indices) / double(buffers.all_vertices) : 3.0;
   const std::uint64_t budget_vertices = video_budget / std::uint64_t(double(vertex_bytes) + 4.0 * indices_per_vertex);
+  // A whole page within one storage block, its indices' spare included.
+  const double page_bytes_per_vertex = double(vertex_bytes) + 4.0 * indices_per_vertex * 1.1;
+  const auto block_vertices = std::uint64_t(double(kMaxPageBytes - 8 * kSectionAlignment) / page_bytes_per_vertex);
   PageCapacity c;
-  c.vertices = std::max(largest_vertices, std::min(kMaxPageVertices, budget_vertices / 4));
+  c.vertices = std::max(largest_vertices, std::min({kMaxPageVertices, block_vertices, budget_vertices / 4}));
   c.indices = std::max(largest_indices, std::uint64_t(std::ceil(double(c.vertices) * indices_per_vertex * 1.1)));
   return c;
 }
@@ -59,7 +69,7 @@ BufferRange GlBufferPages::place(std::uint32_t vertex_count, std::uint32_t index
       return false;
     }
     r.first_vertex = static_cast<std::uint32_t>(*v);
-    r.first_index = static_cast<std::uint32_t>(*i);
+    r.first_index = static_cast<std::uint32_t>(*i + p.offsets.back() / sizeof(std::uint32_t));
     return true;
   };
   for (std::uint32_t p = 0; p < pages_.size(); ++p)
@@ -73,15 +83,17 @@ BufferRange GlBufferPages::place(std::uint32_t vertex_count, std::uint32_t index
   const std::uint64_t indices = std::max(capacity_.indices, extent(index_count));
   page.vertices = RangeAllocator(vertices);
   page.index_space = RangeAllocator(indices);
-  std::vector<GLuint> ids;
+  std::uint64_t bytes = 0;
   for (const std::uint32_t stride : strides_) {
-    page.streams.push_back(gl::Buffer::uninitialized(vertices * stride, GL_DYNAMIC_STORAGE_BIT));
-    ids.push_back(page.streams.back().id());
+    page.offsets.push_back(bytes);
+    bytes = align_section(bytes + vertices * stride);
   }
-  page.indices = gl::Buffer::uninitialized(indices * sizeof(std::uint32_t), GL_DYNAMIC_STORAGE_BIT);
+  page.offsets.push_back(bytes);
+  bytes += indices * sizeof(std::uint32_t);
+  page.buffer = gl::Buffer::uninitialized(bytes, GL_DYNAMIC_STORAGE_BIT);
   page.vao = gl::VertexArray::create();
-  glVertexArrayElementBuffer(page.vao.id(), page.indices.id());
-  if (setup_) setup_(page.vao.id(), ids);
+  glVertexArrayElementBuffer(page.vao.id(), page.buffer.id());
+  if (setup_) setup_(page.vao.id(), page.buffer.id(), std::span(page.offsets).first(strides_.size()));
   const bool placed = fit(page);
   (void)placed;  // a new page holds any one buffer
   return r;
@@ -91,21 +103,23 @@ void GlBufferPages::upload(const BufferRange& range, std::size_t stream, std::sp
   if (bytes.empty()) return;
   const std::uint64_t stride = strides_[stream];
   assert(bytes.size() <= extent(range.vertex_count) * stride);
-  glNamedBufferSubData(pages_[range.page]->streams[stream].id(), GLintptr(range.first_vertex * stride),
+  const Page& page = *pages_[range.page];
+  glNamedBufferSubData(page.buffer.id(), GLintptr(page.offsets[stream] + range.first_vertex * stride),
                        GLsizeiptr(bytes.size()), bytes.data());
 }
 
 void GlBufferPages::upload_indices(const BufferRange& range, std::span<const std::byte> bytes) const {
   if (bytes.empty()) return;
   assert(bytes.size() <= extent(range.index_count) * sizeof(std::uint32_t));
-  glNamedBufferSubData(pages_[range.page]->indices.id(), GLintptr(range.first_index * sizeof(std::uint32_t)),
-                       GLsizeiptr(bytes.size()), bytes.data());
+  glNamedBufferSubData(pages_[range.page]->buffer.id(),
+                       GLintptr(std::uint64_t{range.first_index} * sizeof(std::uint32_t)), GLsizeiptr(bytes.size()),
+                       bytes.data());
 }
 
 void GlBufferPages::release(const BufferRange& range) {
   Page& page = *pages_[range.page];
   page.vertices.release(range.first_vertex, extent(range.vertex_count));
-  page.index_space.release(range.first_index, extent(range.index_count));
+  page.index_space.release(range.first_index - page.offsets.back() / sizeof(std::uint32_t), extent(range.index_count));
   if (page.vertices.empty()) pages_[range.page].reset();  // its GL objects go with it
 }
 
@@ -120,10 +134,7 @@ std::uint64_t GlBufferPages::vertex_bytes() const {
 std::uint64_t GlBufferPages::bytes() const {
   std::uint64_t bytes = 0;
   for (const std::optional<Page>& p : pages_)
-    if (p) {
-      for (const gl::Buffer& b : p->streams) bytes += b.size();
-      bytes += p->indices.size();
-    }
+    if (p) bytes += p->buffer.size();
   return bytes;
 }
 
