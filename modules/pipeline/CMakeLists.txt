@@ -18,6 +18,6 @@ ictinus_add_module(NAME pipeline
   FIND nlohmann_json)
 
 ictinus_add_module(NAME pipeline_gl
-  HEADERS gl_streamer.hpp
+  HEADERS gl_streamer.hpp shaders/pipeline/visibility_interface.h
   SOURCES gl/gl_streamer.cpp
   PUBLIC ictinus::pipeline_io ictinus::streaming_gl ictinus::cbh_gl ictinus::pb_texture_gl ictinus::gl)

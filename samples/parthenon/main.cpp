@@ -144,6 +144,10 @@ int main(int argc, char** argv) {
   options.fragment_shader = "parthenon/gbuffer.frag";
   options.textured = true;  // where the package has textures
   options.textured_fragment_shader = "parthenon/gbuffer_textured.frag";
+  if (o.visibility_buffer) {
+    options.visibility_tag = 1;  // the statues': 2
+    options.resolve_shader = "parthenon/gbuffer_resolve.frag";
+  }
   std::unique_ptr<pipeline::GlStreamer> streamer;
   BruteForce brute;
   // The coarse buffer of the baseline's shadow casters and of the
@@ -181,6 +185,7 @@ int main(int argc, char** argv) {
     statue_options.residency.system_budget /= 8;
     statue_options.residency.video_budget /= 8;
     statue_options.residency.upload_budget /= 8;
+    if (statue_options.visibility_tag != 0) statue_options.visibility_tag = 2;
     if (auto made = Statues::create(statues, *statue_package, statue_offsets, o.brute_force, statue_options); !made)
       return app.fail(made.error());
   }
@@ -312,7 +317,8 @@ int main(int argc, char** argv) {
         pass_done("shadow_map");
 
         // 3. The G-buffer.
-        gbuffer->begin(size);
+        const bool visibility_buffer = !brute && o.visibility_buffer;
+        gbuffer->begin(size, visibility_buffer);
         const bool lod_colors = view == "lod";
         if (brute) {
           const pb_geometry::DrawStats d = brute.draw(camera, bands, lod_colors);
@@ -359,6 +365,7 @@ int main(int argc, char** argv) {
         }
 
         statues.draw(camera, to_sun, lod_colors, triangles, draw_calls);
+        if (visibility_buffer) gbuffer->resolve(size, camera, {streamer.get(), statues.streamer.get()});
         failures.report(streamer.get(), statues.streamer.get());
         pass_done("gbuffer");
 

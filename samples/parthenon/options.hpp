@@ -24,7 +24,8 @@ struct DemoOptions {
   SceneSettings scene_settings;
   std::string time_of_day, cache_option, statue_option;
   bool brute_force = false, no_shadows = false, no_occlusion = false, no_haze = false, no_clouds = false, no_ao = false,
-       no_auto_lod = false, settle = false, no_statues = false, no_textures = false, pass_timer = false;
+       no_auto_lod = false, settle = false, visibility_buffer = false, no_statues = false, no_textures = false,
+       pass_timer = false;
   int instances = 0, shadow_map = 2048;
   float statue_fade = -1.0f;  // < 0: fading to and fro
   double system_mb = 2048, video_mb = 1024, upload_mb = 64;
@@ -100,6 +101,9 @@ inline void add_demo_options(CLI::App& cli, DemoOptions& o) {
       ->default_val(o.exposure);
   cli.add_flag("--no-shadows", o.no_shadows, "sun without shadows");
   cli.add_flag("--no-occlusion", o.no_occlusion, "no occlusion culling");
+  cli.add_flag("--visibility-buffer", o.visibility_buffer,
+               "experimental: the streamed geometry through a visibility buffer (ids, then one shading pass) instead "
+               "of shading it as it is drawn");
   cli.add_flag("--no-haze", o.no_haze, "no haze");
   cli.add_flag("--no-clouds", o.no_clouds, "no cloud shadows");
   cli.add_flag("--no-ao", o.no_ao, "ambient from the plain normal, unoccluded");

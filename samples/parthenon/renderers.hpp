@@ -18,6 +18,7 @@
 #include "../../shaders/parthenon/parthenon_interface.h"
 
 #include <cmath>
+#include <initializer_list>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -140,9 +141,11 @@ struct Statues {
   }
 };
 
+// The G-buffer, and the visibility buffer the streamed geometry draws into first
+// (its ids and the G-buffer's depth; the streamers' resolve() then writes the G-buffer).
 struct GBuffer {
-  gl::Texture albedo, normal, bent, depth;
-  gl::Handle<gl::detail::FramebufferTraits> framebuffer;
+  gl::Texture albedo, normal, bent, depth, ids;
+  gl::Handle<gl::detail::FramebufferTraits> framebuffer, visibility;
 
   static Result<GBuffer> create(ivec2 size) {
     GBuffer g;
@@ -150,6 +153,16 @@ struct GBuffer {
     g.normal = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
     g.bent = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
     g.depth = gl::Texture::create_2d(GL_DEPTH_COMPONENT32F, size.x, size.y);
+    g.ids = gl::Texture::create_2d(GL_RG32UI, size.x, size.y);
+    glTextureParameteri(g.ids.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(g.ids.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    GLuint vis = 0;
+    glCreateFramebuffers(1, &vis);
+    g.visibility = gl::Handle<gl::detail::FramebufferTraits>(vis);
+    glNamedFramebufferTexture(vis, GL_COLOR_ATTACHMENT0, g.ids.id(), 0);
+    glNamedFramebufferTexture(vis, GL_DEPTH_ATTACHMENT, g.depth.id(), 0);
+    if (glCheckNamedFramebufferStatus(vis, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      return make_error("visibility buffer", "framebuffer incomplete");
     GLuint id = 0;
     glCreateFramebuffers(1, &id);
     g.framebuffer = gl::Handle<gl::detail::FramebufferTraits>(id);
@@ -163,7 +176,8 @@ struct GBuffer {
       return make_error("g-buffer", "framebuffer incomplete");
     return g;
   }
-  void begin(ivec2 size) const {
+  // Cleared, and bound: the visibility buffer (ids 0: nothing) or the G-buffer.
+  void begin(ivec2 size, bool visibility_buffer) const {
     glBindFramebuffer(GL_FRAMEBUFFER, framebuffer.id());
     glViewport(0, 0, size.x, size.y);
     glClearColor(0, 0, 0, 0);
@@ -171,6 +185,16 @@ struct GBuffer {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
+    if (!visibility_buffer) return;
+    glBindFramebuffer(GL_FRAMEBUFFER, visibility.id());
+    const GLuint none[4] = {0, 0, 0, 0};
+    glClearBufferuiv(GL_COLOR, 0, none);
+  }
+  // The visibility buffer's pixels into the G-buffer (bound after this).
+  void resolve(ivec2 size, const Camera& camera, std::initializer_list<pipeline::GlStreamer*> streamers) const {
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer.id());
+    for (pipeline::GlStreamer* s : streamers)
+      if (s) s->resolve(ids.id(), size, camera);
   }
 };
 

@@ -1,4 +1,7 @@
 #version 450 core
+#ifdef PB_VISIBILITY
+#extension GL_ARB_shader_draw_parameters : require
+#endif
 // Progressive-buffer geomorph (Sander & Mitchell 2005, "Buffer geomorphing"):
 // each vertex blends its fine attributes with its parent's in the next coarser
 // LOD by a weight from its own distance to the eye.
@@ -37,6 +40,12 @@ layout(xfb_buffer = 0, xfb_offset = 16, location = PB_OUT_AMBIENT) out vec4 v_am
 #ifdef PB_BATCHED
 layout(location = PB_OUT_DRAW) flat out ivec2 v_draw;  // LOD, texture layer
 #endif
+#ifdef PB_VISIBILITY
+// A visibility buffer's geometry pass (pipeline/visibility.frag): each command of a
+// multi-draw is a record of its own.
+layout(location = PB_UNIFORM_FIRST_RECORD) uniform uint u_first_record;
+layout(location = PB_OUT_RECORD) flat out uint v_record;
+#endif
 
 void main() {
 #ifdef PB_BATCHED
@@ -55,4 +64,7 @@ void main() {
   v_continuous_lod = float(u_lod) + t;
   v_ambient = pb_morph(in_fine_ambient, in_coarse_ambient, t);
   gl_Position = u_view_projection * vec4(position_u.xyz, 1.0);
+#ifdef PB_VISIBILITY
+  v_record = u_first_record + uint(gl_DrawIDARB);
+#endif
 }

@@ -46,6 +46,7 @@
 #define PB_UNIFORM_VIEW_MODE 7
 #define PB_UNIFORM_BACKFACE_PASS 8  // backfaces view: 0 draws front faces, 1 back faces
 #define PB_UNIFORM_HAS_AMBIENT 9    // geomorph_parent_index.vert: 1 when the ambient storage buffer is bound
+#define PB_UNIFORM_FIRST_RECORD 10  // PB_VISIBILITY: the draw's first record (pipeline/visibility_interface.h)
 // geomorph.vert with PB_BATCHED: LodBands::Morph per LOD, arrays of PB_MAX_LODS
 // (locations 32..47 and 48..63).
 #define PB_MAX_LODS 16
@@ -58,9 +59,11 @@
 // Vertex shader outputs: 0 position, 1 normal, 2 uv, 3 continuous LOD, 5 ambient
 // (bent normal xyz, AO w; (0, 0, 0, 1) without an ambient stream). Location 4 is
 // left to stage-specific outputs (backfaces.geom, cbh's node id); 6, with PB_BATCHED,
-// is the draw's (LOD, texture layer), flat.
+// is the draw's (LOD, texture layer), flat; 7, with PB_VISIBILITY, the command's
+// visibility record (u_first_record + gl_DrawID), flat.
 #define PB_OUT_AMBIENT 5
 #define PB_OUT_DRAW 6
+#define PB_OUT_RECORD 7
 
 #define PB_MODE_LIT 0
 #define PB_MODE_LOD 1

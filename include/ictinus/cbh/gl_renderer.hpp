@@ -15,6 +15,8 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace ictinus::cbh {
@@ -37,7 +39,10 @@ class GlRenderer {
   // cbh/coarse.frag, or any fragment shader of the progressive buffers (it gets
   // geomorph.vert's outputs and pb_interface.h's uniforms; set its own through
   // program()). Errors: shader errors.
-  static Result<GlRenderer> create(const CoarseBuffer& coarse, const char* fragment_shader = "cbh/coarse.frag");
+  // `defines`: for both stages (PB_VISIBILITY: coarse.vert writes each range's
+  // visibility record, for pipeline/visibility.frag).
+  static Result<GlRenderer> create(const CoarseBuffer& coarse, const char* fragment_shader = "cbh/coarse.frag",
+                                   std::span<const std::pair<std::string, std::string>> defines = {});
 
   // Draws `ranges` into the bound framebuffer (depth test on, back faces culled).
   DrawStats draw(const mat4& view_projection, std::span<const DrawRange> ranges, const DrawOptions& options) const;
@@ -51,6 +56,12 @@ class GlRenderer {
 
   // The program draw() uses: for a custom fragment shader's own uniforms.
   const gl::Program& program() const { return program_; }
+
+  // The GL buffers (a visibility buffer's resolve reads them): PbVertex, u32 indices,
+  // and vec4 ambient values (0 when the coarse buffer has none).
+  GLuint vertex_buffer() const { return vertices_.id(); }
+  GLuint index_buffer() const { return indices_.id(); }
+  GLuint ambient_buffer() const { return ambient_.id(); }
 
   std::size_t vertex_bytes() const { return vertices_.size(); }
   std::size_t index_bytes() const { return indices_.size(); }

@@ -74,6 +74,12 @@ class Program {
   void set(GLint location, int v) const {
     if (active(location)) glProgramUniform1i(id_, location, v);
   }
+  void set(GLint location, std::uint32_t v) const {
+    if (active(location)) glProgramUniform1ui(id_, location, v);
+  }
+  void set(GLint location, const glm::uvec4& v) const {
+    if (active(location)) glProgramUniform4uiv(id_, location, 1, &v.x);
+  }
   void set(GLint location, const vec2& v) const {
     if (active(location)) glProgramUniform2fv(id_, location, 1, &v.x);
   }

@@ -83,6 +83,14 @@ struct StreamerOptions {
   std::string textured_fragment_shader = "streaming/textured.frag";
   bool one_fetch = false;  // textured: one trilinear fetch instead of two (pb_texture::TextureBlend)
   bool normal_map = true;  // textured: shade with the baked normal map (else the vertex normals)
+  // A visibility buffer: 0 shades in the geometry pass (the fragment shaders above);
+  // 1 .. 255 (VIS_TAG_SHIFT: one tag per streamer drawing into the same target), the
+  // geometry pass writes only ids (pipeline/visibility.frag: this tag, the draw's
+  // record, the triangle) into the bound RG32UI target, and resolve() shades them.
+  std::uint32_t visibility_tag = 0;
+  // With visibility_tag: resolve()'s fragment shader; it includes pipeline/visibility.glsl
+  // and shades its VisSurface (the fragment shaders' inputs and the buffer's texels).
+  std::string resolve_shader;
 };
 
 struct StreamerFrameStats {
@@ -144,6 +152,13 @@ class GlStreamer {
   void end_instance(StreamerFrameStats& stats);
   void end_frame(StreamerFrameStats& stats);
 
+  // With StreamerOptions::visibility_tag, after end_frame(): shades this frame's pixels
+  // of the visibility buffer `ids` (RG32UI, `size`) with the resolve shader into the
+  // bound framebuffer, seen from `camera` (as drawn); other pixels are left as they
+  // are. One full-screen pass per group of pages a pass can reach (VIS_PAGE_SLOTS
+  // buffer pages, VIS_TEXTURE_SLOTS texture pages); returns the passes.
+  int resolve(GLuint ids, ivec2 size, const Camera& camera);
+
   // Loads until every buffer the current priorities want in video memory is there
   // (a warm start before the first frame); false if `timeout_seconds` passed first
   // or the budgets cannot hold them all.
@@ -158,6 +173,7 @@ class GlStreamer {
   void for_each_program(F&& f) const {
     f(program_);
     f(cbh_->program());
+    if (resolve_.id() != 0) f(resolve_);
   }
 
   const streaming::Residency& residency() const { return residency_; }
@@ -200,11 +216,27 @@ class GlStreamer {
   // A buffer's chunks into the pages: geometry into a buffer page's range, textures
   // into a texture page's layer.
   GpuLod upload(const streaming::LodChunks& lod);
-  void set_up_page(GLuint vao, std::span<const GLuint> streams) const;  // pb_geometry's vertex formats
-  void bind_textures(std::uint32_t texture_page) const;  // to the textured shaders' units (none: nothing)
+  void set_up_page(GLuint vao, GLuint buffer,
+                   std::span<const std::uint64_t> streams) const;  // pb_geometry's vertex formats
+  void bind_textures(std::uint32_t texture_page) const;            // to the textured shaders' units (none: nothing)
   // The buffer cluster `c` draws this instance (its LOD), or -1: its CBH range.
   int drawable(std::uint32_t c);
   void bind_program();
+  // Visibility: the next draw's records start here (`p`'s PB_UNIFORM_FIRST_RECORD),
+  // one per command, appended in command order.
+  void begin_records(const gl::Program& p) const;
+  void record(std::uint32_t first_index, std::uint32_t base_vertex, std::uint32_t draw_id, std::uint32_t where);
+  void record_coarse(std::span<const cbh::DrawRange> ranges);
+  static std::uint32_t buffer_where(std::uint32_t page, std::uint32_t texture_page);  // VisRecord::where
+  struct VisRecord {                                                                  // pipeline/visibility_interface.h
+    std::uint32_t first_index, base_vertex, draw_id, where;
+    vec3 offset;
+    std::uint32_t unused = 0;
+  };
+  std::vector<VisRecord> records_;  // this frame's
+  gl::Buffer records_buffer_;       // resolve()'s copy, grown as needed
+  gl::Program resolve_;
+  gl::VertexArray empty_vao_;  // the resolve's full-screen triangle
 
   const streaming::Package& package_;
   StreamerOptions options_;
@@ -236,8 +268,9 @@ class GlStreamer {
   struct Instance {  // what begin_instance() set up for draw_cluster()
     LodBands bands;
     mat4 view_projection{1.0f};
-    vec3 eye{0.0f};
+    vec3 eye{0.0f}, offset{0.0f};
     cbh::DrawOptions coarse_options;
+    bool lod_colors = false;
     bool program_bound = false;
   } instance_;
   std::vector<streaming::LoadResult> results_;

@@ -13,11 +13,13 @@ static_assert(CBH_UNIFORM_VIEW_PROJECTION == PB_UNIFORM_VIEW_PROJECTION &&
               CBH_UNIFORM_LOD_COUNT == PB_UNIFORM_LOD_COUNT &&
               CBH_UNIFORM_LIGHT_DIRECTION == PB_UNIFORM_LIGHT_DIRECTION &&
               CBH_UNIFORM_VIEW_MODE == PB_UNIFORM_VIEW_MODE && CBH_MODE_LIT == PB_MODE_LIT &&
-              CBH_MODE_LOD == PB_MODE_LOD);
+              CBH_MODE_LOD == PB_MODE_LOD && CBH_UNIFORM_FIRST_RECORD == PB_UNIFORM_FIRST_RECORD &&
+              CBH_OUT_RECORD == PB_OUT_RECORD);
 
 namespace ictinus::cbh {
 
-Result<GlRenderer> GlRenderer::create(const CoarseBuffer& coarse, const char* fragment_shader) {
+Result<GlRenderer> GlRenderer::create(const CoarseBuffer& coarse, const char* fragment_shader,
+                                      std::span<const std::pair<std::string, std::string>> defines) {
   GlRenderer r;
   r.lod_count_ = coarse.lod_count;
   r.index_count_ = static_cast<std::uint32_t>(coarse.indices.size());
@@ -53,7 +55,7 @@ Result<GlRenderer> GlRenderer::create(const CoarseBuffer& coarse, const char* fr
   glVertexArrayElementBuffer(vao, r.indices_.id());
 
   const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, "cbh/coarse.vert"}, {GL_FRAGMENT_SHADER, fragment_shader}};
-  auto program = gl::Program::load(stages);
+  auto program = gl::Program::load(stages, defines);
   if (!program) return program.error();
   r.program_ = std::move(*program);
   const gl::ShaderStage depth_stages[] = {{GL_VERTEX_SHADER, "cbh/coarse.vert"},

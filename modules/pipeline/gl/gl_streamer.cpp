@@ -3,6 +3,7 @@
 
 #include <ictinus/pb_geometry/pb_interface.h>
 #include <ictinus/pb_texture/pbt_interface.h>
+#include <ictinus/pipeline/visibility_interface.h>
 #include <ictinus/pb_geometry/gl_vertex_format.hpp>
 #include <ictinus/pb_geometry/progressive_mesh.hpp>
 #include <ictinus/pipeline/package_io.hpp>
@@ -30,6 +31,8 @@ enum Plane : std::size_t { kAlbedo, kNormal };
 constexpr GLuint kPlaneUnits[] = {PBT_SAMPLER_ALBEDO, PBT_SAMPLER_NORMAL};
 // Texture pages of at most 256 layers: draw ids stay small (PB_DRAW_ID, exact as floats).
 constexpr std::uint32_t kMaxTextureLayers = 256;
+// A visibility record's page fields (visibility_interface.h): 12 bits each.
+constexpr std::uint32_t kMaxVisibilityPage = 0xfff;
 
 std::vector<std::uint32_t> stream_strides(const streaming::PackageInfo& info) {
   std::vector<std::uint32_t> strides{streaming::kVertexBytes, streaming::kVertexBytes};
@@ -58,7 +61,9 @@ GlStreamer::GlStreamer(const streaming::Package& package, const StreamerOptions&
     : package_(package),
       options_(options),
       buffer_pages_(stream_strides(package.info()), page_capacity(package.info(), options.residency.video_budget),
-                    [this](GLuint vao, std::span<const GLuint> streams) { set_up_page(vao, streams); }),
+                    [this](GLuint vao, GLuint buffer, std::span<const std::uint64_t> streams) {
+                      set_up_page(vao, buffer, streams);
+                    }),
       texture_pages_({GL_SRGB8_ALPHA8, GL_RGBA8}, kMaxTextureLayers) {}
 
 GlStreamer::~GlStreamer() = default;
@@ -105,8 +110,16 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const streaming::Package&
       s->coarse_boxes_[c].expand(s->coarse_->vertices[s->coarse_->indices[i]].position);
   }
   const bool atlas = s->textured_ && info.cbh_atlas_size > 0;
+  const bool visibility = options.visibility_tag != 0;
+  if (options.visibility_tag > 255)
+    return make_error("pipeline", "visibility tag " + std::to_string(options.visibility_tag) + " is not in 1 .. 255");
+  const std::pair<std::string, std::string> visibility_define[] = {{"PB_VISIBILITY", "1"}};
+  const char* visibility_shader = "pipeline/visibility.frag";
   auto cbh = cbh::GlRenderer::create(
-      *s->coarse_, atlas ? options.textured_fragment_shader.c_str() : options.fragment_shader.c_str());
+      *s->coarse_,
+      visibility ? visibility_shader
+                 : (atlas ? options.textured_fragment_shader.c_str() : options.fragment_shader.c_str()),
+      visibility ? std::span(visibility_define) : std::span<const std::pair<std::string, std::string>>{});
   if (!cbh) return cbh.error();
   s->cbh_.emplace(std::move(*cbh));
   if (atlas) {
@@ -129,17 +142,30 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const streaming::Package&
   s->cut_.reserve(s->coarse_->tree);
 
   // The progressive buffers draw with pb_geometry's own geomorph shader, batched.
-  const gl::ShaderStage stages[] = {
-      {GL_VERTEX_SHADER, "pb_geometry/geomorph.vert"},
-      {GL_FRAGMENT_SHADER, s->textured_ ? options.textured_fragment_shader : options.fragment_shader}};
-  const std::pair<std::string, std::string> defines[] = {{"PB_BATCHED", "1"}};
-  auto program = gl::Program::load(stages, defines);
+  const gl::ShaderStage stages[] = {{GL_VERTEX_SHADER, "pb_geometry/geomorph.vert"},
+                                    {GL_FRAGMENT_SHADER, visibility     ? visibility_shader
+                                                         : s->textured_ ? options.textured_fragment_shader
+                                                                        : options.fragment_shader}};
+  const std::pair<std::string, std::string> defines[] = {{"PB_BATCHED", "1"}, {"PB_VISIBILITY", "1"}};
+  auto program = gl::Program::load(stages, std::span(defines).first(visibility ? 2 : 1));
   if (!program) return program.error();
   s->program_ = std::move(*program);
-  if (s->textured_) {
-    s->program_.set(PBT_UNIFORM_BLEND, options.one_fetch ? PBT_BLEND_ONE_FETCH : PBT_BLEND_TWO_FETCH);
-    s->program_.set(PBT_UNIFORM_NORMAL_MAP, options.normal_map ? 1 : 0);
+  if (visibility) {
+    const gl::ShaderStage resolve_stages[] = {{GL_VERTEX_SHADER, "shadows/fullscreen.vert"},
+                                              {GL_FRAGMENT_SHADER, options.resolve_shader}};
+    auto resolve = gl::Program::load(resolve_stages);
+    if (!resolve) return resolve.error();
+    s->resolve_ = std::move(*resolve);
+    s->resolve_.set(VIS_UNIFORM_TAG, options.visibility_tag);
+    s->resolve_.set(VIS_UNIFORM_HAS_AMBIENT, info.has_ambient ? 1 : 0);
+    s->resolve_.set(VIS_UNIFORM_COARSE_TEXTURED, atlas ? 1 : 0);
+    s->empty_vao_ = gl::VertexArray::create();
   }
+  for (const gl::Program* p : {&s->program_, &s->resolve_})
+    if (s->textured_ && p->id() != 0) {
+      p->set(PBT_UNIFORM_BLEND, options.one_fetch ? PBT_BLEND_ONE_FETCH : PBT_BLEND_TWO_FETCH);
+      p->set(PBT_UNIFORM_NORMAL_MAP, options.normal_map ? 1 : 0);
+    }
   s->loader_ = std::make_unique<streaming::Loader>(package, s->options_.loader);
   return s;
 }
@@ -208,9 +234,10 @@ GlStreamer::GpuLod GlStreamer::upload(const streaming::LodChunks& lod) {
   return g;
 }
 
-void GlStreamer::set_up_page(GLuint vao, std::span<const GLuint> streams) const {
+void GlStreamer::set_up_page(GLuint vao, GLuint buffer, std::span<const std::uint64_t> streams) const {
   for (std::size_t i = 0; i < streams.size(); ++i)
-    glVertexArrayVertexBuffer(vao, kStreamBindings[i], streams[i], 0, GLsizei(buffer_pages_.strides()[i]));
+    glVertexArrayVertexBuffer(vao, kStreamBindings[i], buffer, GLintptr(streams[i]),
+                              GLsizei(buffer_pages_.strides()[i]));
   pb_geometry::pb_vertex_format(vao, PB_BINDING_FINE, PB_ATTRIB_FINE_POSITION_U, PB_ATTRIB_FINE_NORMAL_V);
   pb_geometry::pb_vertex_format(vao, PB_BINDING_COARSE, PB_ATTRIB_COARSE_POSITION_U, PB_ATTRIB_COARSE_NORMAL_V);
   if (streams.size() > kFineAmbient) {
@@ -244,7 +271,10 @@ StreamerFrameStats GlStreamer::draw(const Camera& camera, const LodBands& bands,
   return stats;
 }
 
-void GlStreamer::begin_frame() { residency_.begin_draw(); }
+void GlStreamer::begin_frame() {
+  residency_.begin_draw();
+  records_.clear();
+}
 
 void GlStreamer::end_frame(StreamerFrameStats& stats) {
   stats.residency = residency_.stats();
@@ -260,10 +290,13 @@ std::span<const std::uint32_t> GlStreamer::begin_instance(const Camera& camera, 
   // Each instance in its own space: the eye moves, the geometry does not.
   instance_.view_projection = camera.view_projection() * glm::translate(mat4(1.0f), offset);
   instance_.eye = camera.eye - offset;
+  instance_.offset = offset;
+  instance_.lod_colors = lod_colors;
   instance_.coarse_options = {.to_light = to_light, .lod_colors = lod_colors, .multi_draw_indirect = true};
   const Frustum frustum = Frustum::from_view_projection(instance_.view_projection);
   cbh::select_cut(coarse_->tree, frustum, instance_.bands, instance_.eye, cut_);
   bind_atlas();
+  record_coarse(cut_.ranges);
   const cbh::DrawStats far = cbh_->draw(instance_.view_projection, cut_.ranges, instance_.coarse_options);
   stats.triangles += far.triangles;
   stats.draw_calls += far.draw_calls;
@@ -310,6 +343,7 @@ void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
     const cbh::DrawRange range[] = {
         {coarse_->cluster_first_index[c], coarse_->cluster_index_count[c], static_cast<std::int32_t>(c)}};
     bind_atlas();
+    record_coarse(range);
     const cbh::DrawStats hole = cbh_->draw(instance_.view_projection, range, instance_.coarse_options);
     stats.triangles += hole.triangles;
     stats.draw_calls += hole.draw_calls;
@@ -320,6 +354,8 @@ void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
   const GpuLod& g = *video_[residency_.index(c, lod)];
   const streaming::BufferRange& b = g.buffer;
   bind_textures(g.texture.page);  // the drawn buffer's own, also when it stands in for a finer one
+  begin_records(program_);
+  record(b.first_index, b.first_vertex, g.draw_id(lod), buffer_where(b.page, g.texture.page));
   glBindVertexArray(buffer_pages_.vertex_array(b.page));
   glDrawElementsInstancedBaseVertexBaseInstance(
       GL_TRIANGLES, static_cast<GLsizei>(b.index_count), GL_UNSIGNED_INT,
@@ -392,6 +428,11 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
         ++end;
       glBindVertexArray(buffer_pages_.vertex_array(run.page));
       bind_textures(run.texture_page);
+      begin_records(program_);
+      for (std::size_t q = first; q < end; ++q) {
+        const IndirectCommand& c = queue_[q].command;
+        record(c.first_index, std::uint32_t(c.base_vertex), c.base_instance, buffer_where(run.page, run.texture_page));
+      }
       glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT,
                                   reinterpret_cast<const void*>(first * sizeof(IndirectCommand)),
                                   static_cast<GLsizei>(end - first), 0);
@@ -405,6 +446,7 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
   instance_.program_bound = false;
   if (!queued_coarse_.empty()) {  // the unavailable ones, from the coarse buffer in one draw
     bind_atlas();
+    record_coarse(queued_coarse_);
     const cbh::DrawStats holes = cbh_->draw(instance_.view_projection, queued_coarse_, instance_.coarse_options);
     stats.triangles += holes.triangles;
     stats.draw_calls += holes.draw_calls;
@@ -415,6 +457,98 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
 void GlStreamer::end_instance(StreamerFrameStats& stats) {
   flush(stats);
   glBindVertexArray(0);
+}
+
+std::uint32_t GlStreamer::buffer_where(std::uint32_t page, std::uint32_t texture_page) {
+  return VIS_KIND_BUFFER | page << 8 | (texture_page == kNoTexture ? VIS_NO_TEXTURE : texture_page) << 20;
+}
+
+void GlStreamer::begin_records(const gl::Program& p) const {
+  if (options_.visibility_tag != 0)
+    p.set(PB_UNIFORM_FIRST_RECORD,
+          options_.visibility_tag << VIS_TAG_SHIFT | static_cast<std::uint32_t>(records_.size()));
+}
+
+void GlStreamer::record(std::uint32_t first_index, std::uint32_t base_vertex, std::uint32_t draw_id,
+                        std::uint32_t where) {
+  if (options_.visibility_tag != 0) records_.push_back({first_index, base_vertex, draw_id, where, instance_.offset});
+}
+
+void GlStreamer::record_coarse(std::span<const cbh::DrawRange> ranges) {
+  if (options_.visibility_tag == 0) return;
+  begin_records(cbh_->program());
+  const auto coarsest = static_cast<std::uint32_t>(package_.info().lod_count - 1);
+  for (const cbh::DrawRange& r : ranges) record(r.first_index, 0, coarsest, VIS_KIND_COARSE);
+}
+
+int GlStreamer::resolve(GLuint ids, ivec2 size, const Camera& camera) {
+  if (resolve_.id() == 0 || records_.empty()) return 0;
+  const std::size_t bytes = records_.size() * sizeof(VisRecord);
+  if (records_buffer_.size() < bytes)
+    records_buffer_ = gl::Buffer::uninitialized(std::max(bytes, 2 * records_buffer_.size()), GL_DYNAMIC_STORAGE_BIT);
+  glNamedBufferSubData(records_buffer_.id(), 0, GLsizeiptr(bytes), records_.data());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VIS_BINDING_RECORDS, records_buffer_.id());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VIS_BINDING_COARSE_VERTICES, cbh_->vertex_buffer());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VIS_BINDING_COARSE_INDICES, cbh_->index_buffer());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VIS_BINDING_COARSE_AMBIENT,
+                   cbh_->ambient_buffer() != 0 ? cbh_->ambient_buffer() : cbh_->vertex_buffer());
+  glBindTextureUnit(VIS_UNIT_IDS, ids);
+  if (cbh_textured()) {
+    glBindTextureUnit(VIS_UNIT_ATLAS_ALBEDO, atlas_albedo_.id());
+    glBindTextureUnit(VIS_UNIT_ATLAS_NORMAL, atlas_normal_.id());
+  }
+  const streaming::PackageInfo& info = package_.info();
+  resolve_.set(PB_UNIFORM_VIEW_PROJECTION, camera.view_projection());
+  resolve_.set(PB_UNIFORM_EYE, camera.eye);
+  resolve_.set(PB_UNIFORM_LOD_COUNT, info.lod_count);
+  resolve_.set(PB_UNIFORM_VIEW_MODE, instance_.lod_colors ? PB_MODE_LOD : PB_MODE_LIT);
+  for (int lod = 0; lod < info.lod_count; ++lod) {
+    const LodBands::Morph morph = instance_.bands.morph(lod);
+    resolve_.set(PB_UNIFORM_MORPH_STARTS + lod, morph.morph_start);
+    resolve_.set(PB_UNIFORM_INV_ZONES + lod, morph.inv_zone);
+  }
+  resolve_.set(VIS_UNIFORM_VIEWPORT, vec2(size));
+  resolve_.use();
+  glDisable(GL_DEPTH_TEST);
+  glBindVertexArray(empty_vao_.id());
+  // One pass per group of VIS_PAGE_SLOTS buffer pages and VIS_TEXTURE_SLOTS texture
+  // pages (their slots in the pages' order); each resolves the pixels of its group.
+  const auto page_slots = static_cast<std::uint32_t>(buffer_pages_.slots());
+  const auto texture_slots = static_cast<std::uint32_t>(texture_pages_.slots());
+  int passes = 0;
+  for (std::uint32_t page_base = 0; page_base == 0 || page_base < page_slots; page_base += VIS_PAGE_SLOTS) {
+    for (std::uint32_t slot = 0; slot < VIS_PAGE_SLOTS; ++slot) {
+      const std::uint32_t page = page_base + slot;
+      const bool here = buffer_pages_.has_page(page);
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VIS_BINDING_PAGES + slot, here ? buffer_pages_.buffer(page) : 0);
+      glm::uvec4 streams(0);
+      if (here) {
+        const auto words = [&](std::size_t stream) {
+          return stream < buffer_pages_.strides().size()
+                     ? static_cast<std::uint32_t>(buffer_pages_.stream_offset(page, stream) / 4)
+                     : 0u;
+        };
+        streams = {words(kFine), words(kCoarse), words(kFineAmbient), words(kCoarseAmbient)};
+      }
+      resolve_.set(VIS_UNIFORM_STREAMS + GLint(slot), streams);
+    }
+    resolve_.set(VIS_UNIFORM_PAGE_BASE, page_base);
+    for (std::uint32_t texture_base = 0; texture_base == 0 || texture_base < texture_slots;
+         texture_base += VIS_TEXTURE_SLOTS) {
+      for (std::uint32_t slot = 0; slot < VIS_TEXTURE_SLOTS; ++slot) {
+        const std::uint32_t page = texture_base + slot;
+        const bool here = texture_pages_.has_page(page);
+        glBindTextureUnit(VIS_UNIT_ALBEDO + slot, here ? texture_pages_.texture(page, kAlbedo) : 0);
+        glBindTextureUnit(VIS_UNIT_NORMAL + slot, here ? texture_pages_.texture(page, kNormal) : 0);
+      }
+      resolve_.set(VIS_UNIFORM_TEXTURE_BASE, texture_base);
+      glDrawArrays(GL_TRIANGLES, 0, 3);
+      ++passes;
+    }
+  }
+  glBindVertexArray(0);
+  glEnable(GL_DEPTH_TEST);
+  return passes;
 }
 
 void GlStreamer::bind_atlas() const {
