@@ -154,8 +154,6 @@ struct GBuffer {
     g.bent = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
     g.depth = gl::Texture::create_2d(GL_DEPTH_COMPONENT32F, size.x, size.y);
     g.ids = gl::Texture::create_2d(GL_RG32UI, size.x, size.y);
-    glTextureParameteri(g.ids.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTextureParameteri(g.ids.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     GLuint vis = 0;
     glCreateFramebuffers(1, &vis);
     g.visibility = gl::Handle<gl::detail::FramebufferTraits>(vis);

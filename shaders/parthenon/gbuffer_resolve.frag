@@ -1,5 +1,4 @@
 #version 450 core
-#extension GL_ARB_shader_ballot : require
 // The G-buffer from a visibility buffer (parthenon/gbuffer.glsl, pipeline/visibility.glsl).
 #define PARTHENON_VISIBILITY 1
 #include "parthenon/gbuffer.glsl"

@@ -3,7 +3,7 @@
 // gives what the progressive buffers' vertex shaders would have given the pixel
 // (geomorph.vert, cbh/coarse.vert) and, where the buffer is textured, its texels at
 // the pixel's texture LOD; the including shader shades that (its material) and
-// writes its outputs. It needs GL_ARB_shader_ballot (#extension after #version).
+// writes its outputs.
 //
 // Per pixel: the id (visibility_interface.h) names the draw record and the triangle;
 // the record names the page, the first index and the base vertex; the three vertices
@@ -12,9 +12,11 @@
 // in the triangle the geometry pass rasterized (vis_barycentrics).
 //
 // Pages are arrays of storage blocks and sampler arrays, indexed by slot. A slot
-// may differ between the pixels a shader invocation group runs together, so each
-// access runs once per distinct slot (readFirstInvocationARB: the index is then
-// dynamically uniform, as GLSL asks).
+// may differ between the pixels a shader invocation group runs together, and GLSL
+// asks for dynamically uniform indices there, so each access loops over the slots
+// and reads where the loop's slot is the pixel's. (A readFirstInvocationARB loop
+// over the distinct slots only would be cheaper, but llvmpipe's gives the first
+// lane's value whether or not it is active: the other lanes never find their slot.)
 #ifndef ICTINUS_PIPELINE_VISIBILITY_GLSL
 #define ICTINUS_PIPELINE_VISIBILITY_GLSL
 #include "pb_geometry/pb_interface.h"
@@ -86,25 +88,21 @@ void vis_read_page(uint slot, uvec3 index, uint base_vertex, out VisVertex fine[
 
 void vis_read_buffer(uint slot, uint first_index, uint primitive, uint base_vertex, out VisVertex fine[3],
                      out VisVertex coarse[3]) {
-  for (;;) {  // once per distinct slot among the invocations running together
-    const uint s = readFirstInvocationARB(slot);
+  for (uint s = 0u; s < uint(VIS_PAGE_SLOTS); ++s) {
     if (s == slot) {
       const uint i = first_index + 3u * primitive;
       const uvec3 index = uvec3(vis_pages[s].words[i], vis_pages[s].words[i + 1u], vis_pages[s].words[i + 2u]);
       vis_read_page(s, index, base_vertex, fine, coarse);
-      break;
     }
   }
 }
 
 vec4 vis_fetch(uint slot, bool normal_map, vec3 uv_layer, float relative_lod) {
   vec4 texel = vec4(0.0);
-  for (;;) {
-    const uint s = readFirstInvocationARB(slot);
+  for (uint s = 0u; s < uint(VIS_TEXTURE_SLOTS); ++s) {
     if (s == slot) {
       texel = normal_map ? pbt_fetch(u_vis_normal[s], uv_layer, relative_lod, 0, u_vis_blend)
                          : pbt_fetch(u_vis_albedo[s], uv_layer, relative_lod, 0, u_vis_blend);
-      break;
     }
   }
   return texel;

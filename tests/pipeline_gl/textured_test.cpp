@@ -9,6 +9,10 @@
 //     with that buffer's textures: the image is pb_texture::GlRenderer's with every
 //     cluster forced to that LOD (geomorphed as it would be);
 //   - untextured, the batched multi-draws render pb_geometry's renderer's image;
+//   - through a visibility buffer (StreamerOptions::visibility_tag: ids, then one
+//     resolve), textured and untextured, LODs morphing and from the coarse buffer's
+//     atlas, the streamer shades what it shades as it draws, within the rounding of
+//     the two interpolations;
 //   - the residency counts the texels: its demand grows by exactly the texture
 //     bytes of the buffers it wants, and the budgets hold every frame.
 #include <ictinus/cbh/build.hpp>
@@ -313,6 +317,63 @@ TEST_F(TexturedStreaming, BatchedUntexturedImageIsTheGeometryRenderersImage) {
     ASSERT_GT(covered_pixels(want), std::size_t(kSize * kSize / 5)) << distance;
     EXPECT_EQ(pixels_off_by_more_than(got, want, 0), 0u) << "distance " << distance << " radii";
   }
+}
+
+TEST_F(TexturedStreaming, VisibilityBufferShadesWhatTheDrawShades) {
+  // The ids pass's target: RG32UI ids and a depth buffer.
+  gl::Texture ids = gl::Texture::create_2d(GL_RG32UI, kSize, kSize);
+  gl::Texture depth = gl::Texture::create_2d(GL_DEPTH_COMPONENT32F, kSize, kSize);
+  GLuint fb = 0;
+  glCreateFramebuffers(1, &fb);
+  const gl::Handle<gl::detail::FramebufferTraits> framebuffer(fb);
+  glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT0, ids.id(), 0);
+  glNamedFramebufferTexture(fb, GL_DEPTH_ATTACHMENT, depth.id(), 0);
+  ASSERT_EQ(glCheckNamedFramebufferStatus(fb, GL_FRAMEBUFFER), GLenum(GL_FRAMEBUFFER_COMPLETE));
+  const vec3 offsets[] = {vec3(0.0f)};
+  for (const bool textured : {true, false}) {
+    pipeline::StreamerOptions direct_options;
+    direct_options.textured = textured;
+    pipeline::StreamerOptions visibility_options = direct_options;
+    visibility_options.visibility_tag = 7;
+    visibility_options.resolve_shader = "pipeline/shade_resolve.frag";
+    auto direct = pipeline::GlStreamer::create(*package_, direct_options);
+    auto visibility = pipeline::GlStreamer::create(*package_, visibility_options);
+    ASSERT_TRUE(direct) << direct.error().message;
+    ASSERT_TRUE(visibility) << visibility.error().message;
+    // 3 and 4.75 radii: LODs 0 to 2 morphing; 9 radii: every cluster from the coarse buffer.
+    for (const float distance : {3.0f, 4.75f, 9.0f}) {
+      const Camera cam = camera(distance);
+      settle(**direct, cam, bands_);
+      settle(**visibility, cam, bands_);
+      pipeline::StreamerFrameStats want_stats;
+      const Image8 want = streamed(**direct, cam, want_stats);
+      (*visibility)->update(cam, bands_, offsets);
+      glBindFramebuffer(GL_FRAMEBUFFER, fb);
+      glViewport(0, 0, kSize, kSize);
+      const GLuint none[4] = {0, 0, 0, 0};
+      glClearBufferuiv(GL_COLOR, 0, none);
+      glClear(GL_DEPTH_BUFFER_BIT);
+      const pipeline::StreamerFrameStats stats = (*visibility)->draw(cam, bands_, offsets, kToLight, false);
+      EXPECT_EQ(stats.triangles, want_stats.triangles) << distance;
+      EXPECT_EQ(stats.clusters_via_cbh, want_stats.clusters_via_cbh) << distance;
+      clear();
+      EXPECT_GE((*visibility)->resolve(ids.id(), ivec2(kSize), cam), 1);
+      const Image8 got = gl::read_pixels(*target_);
+      const std::size_t covered = covered_pixels(want);
+      ASSERT_GT(covered, std::size_t(kSize * kSize / 20)) << distance;
+      // The same triangles, LODs, texels and light: only the interpolation differs (the
+      // rasterizer's attribute planes against the resolve's barycentrics, a few ulps),
+      // which moves a bilinear fetch or the lighting by one level on a few pixels (16 of
+      // 41,059 at most here). A wrong triangle, vertex, morph weight, LOD or layer moves
+      // whole regions by more.
+      const std::size_t differ = pixels_off_by_more_than(got, want, 0), off = pixels_off_by_more_than(got, want, 1);
+      std::printf("%s, %.2f radii: %zu of %zu pixels differ, %zu by more than 1/255\n",
+                  textured ? "textured" : "untextured", double(distance), differ, covered, off);
+      EXPECT_EQ(off, 0u) << (textured ? "textured" : "untextured") << ", distance " << distance;
+      EXPECT_LE(double(differ), 0.001 * double(covered)) << (textured ? "textured" : "untextured") << ", " << distance;
+    }
+  }
+  EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
 }
 
 TEST_F(TexturedStreaming, CoarseBufferDrawsTexturedFromItsAtlas) {

@@ -153,7 +153,8 @@ class GlStreamer {
   void end_frame(StreamerFrameStats& stats);
 
   // With StreamerOptions::visibility_tag, after end_frame(): shades this frame's pixels
-  // of the visibility buffer `ids` (RG32UI, `size`) with the resolve shader into the
+  // of the visibility buffer `ids` (RG32UI, `size`; its filters set to nearest, the only
+  // ones an integer texture has) with the resolve shader into the
   // bound framebuffer, seen from `camera` (as drawn); other pixels are left as they
   // are. One full-screen pass per group of pages a pass can reach (VIS_PAGE_SLOTS
   // buffer pages, VIS_TEXTURE_SLOTS texture pages); returns the passes.
@@ -268,7 +269,7 @@ class GlStreamer {
   struct Instance {  // what begin_instance() set up for draw_cluster()
     LodBands bands;
     mat4 view_projection{1.0f};
-    vec3 eye{0.0f}, offset{0.0f};
+    vec3 eye{0.0f}, offset{0.0f}, to_light{0.0f, 1.0f, 0.0f};
     cbh::DrawOptions coarse_options;
     bool lod_colors = false;
     bool program_bound = false;

@@ -292,6 +292,7 @@ std::span<const std::uint32_t> GlStreamer::begin_instance(const Camera& camera, 
   instance_.eye = camera.eye - offset;
   instance_.offset = offset;
   instance_.lod_colors = lod_colors;
+  instance_.to_light = to_light;
   instance_.coarse_options = {.to_light = to_light, .lod_colors = lod_colors, .multi_draw_indirect = true};
   const Frustum frustum = Frustum::from_view_projection(instance_.view_projection);
   cbh::select_cut(coarse_->tree, frustum, instance_.bands, instance_.eye, cut_);
@@ -492,6 +493,9 @@ int GlStreamer::resolve(GLuint ids, ivec2 size, const Camera& camera) {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VIS_BINDING_COARSE_INDICES, cbh_->index_buffer());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VIS_BINDING_COARSE_AMBIENT,
                    cbh_->ambient_buffer() != 0 ? cbh_->ambient_buffer() : cbh_->vertex_buffer());
+  // An integer texture is complete only with nearest filters.
+  glTextureParameteri(ids, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(ids, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glBindTextureUnit(VIS_UNIT_IDS, ids);
   if (cbh_textured()) {
     glBindTextureUnit(VIS_UNIT_ATLAS_ALBEDO, atlas_albedo_.id());
@@ -502,6 +506,7 @@ int GlStreamer::resolve(GLuint ids, ivec2 size, const Camera& camera) {
   resolve_.set(PB_UNIFORM_EYE, camera.eye);
   resolve_.set(PB_UNIFORM_LOD_COUNT, info.lod_count);
   resolve_.set(PB_UNIFORM_VIEW_MODE, instance_.lod_colors ? PB_MODE_LOD : PB_MODE_LIT);
+  resolve_.set(PB_UNIFORM_LIGHT_DIRECTION, instance_.to_light);
   for (int lod = 0; lod < info.lod_count; ++lod) {
     const LodBands::Morph morph = instance_.bands.morph(lod);
     resolve_.set(PB_UNIFORM_MORPH_STARTS + lod, morph.morph_start);
