@@ -20,4 +20,5 @@ ictinus_add_module(NAME pipeline
 ictinus_add_module(NAME pipeline_gl
   HEADERS gl_streamer.hpp shaders/pipeline/visibility_interface.h
   SOURCES gl/gl_streamer.cpp
-  PUBLIC ictinus::pipeline_io ictinus::streaming_gl ictinus::cbh_gl ictinus::pb_texture_gl ictinus::gl)
+  PUBLIC ictinus::pipeline_io ictinus::streaming_gl ictinus::cbh_gl ictinus::pb_texture_gl ictinus::gl
+  PRIVATE ictinus::occlusion)

@@ -301,6 +301,7 @@ int main(int argc, char** argv) {
         // so drawn once per sun direction: the casters are coarse buffers, resident for good. The
         // baseline draws it every frame.
         std::uint64_t triangles = 0, draw_calls = 0;
+        int resolve_passes = 0;  // --visibility-buffer
         auto fit = shadows::fit_sun_to_bounds(world, sun_up ? to_sun : vec3(0, 1, 0), {.resolution = o.shadow_map});
         const bool shadowed = !o.no_shadows && sun_up && fit.ok();
         if (shadowed) {
@@ -365,9 +366,12 @@ int main(int argc, char** argv) {
         }
 
         statues.draw(camera, to_sun, lod_colors, triangles, draw_calls);
-        if (visibility_buffer) gbuffer->resolve(size, camera, {streamer.get(), statues.streamer.get()});
         failures.report(streamer.get(), statues.streamer.get());
         pass_done("gbuffer");
+        if (visibility_buffer) {
+          resolve_passes = gbuffer->resolve(size, camera, {streamer.get(), statues.streamer.get()});
+          pass_done("resolve");
+        }
 
         // 4. Shadows, resolved for the camera's pixels.
         if (shadowed)
@@ -458,6 +462,7 @@ int main(int argc, char** argv) {
         }
         stats.triangles = triangles;
         stats.draw_calls = draw_calls;
+        if (visibility_buffer) stats.fields["resolve_passes"] = resolve_passes;
         stats.fields["time_of_day"] = clock_text(hour);
         stats.fields["sun_direction"] = {to_sun.x, to_sun.y, to_sun.z};
         const vec3 sky_e = shlight::sh_evaluate(irradiance, vec3(0, 1, 0));

@@ -102,8 +102,8 @@ inline void add_demo_options(CLI::App& cli, DemoOptions& o) {
   cli.add_flag("--no-shadows", o.no_shadows, "sun without shadows");
   cli.add_flag("--no-occlusion", o.no_occlusion, "no occlusion culling");
   cli.add_flag("--visibility-buffer", o.visibility_buffer,
-               "experimental: the streamed geometry through a visibility buffer (ids, then one shading pass) instead "
-               "of shading it as it is drawn");
+               "the streamed geometry through a visibility buffer (a triangle id per pixel, then the G-buffer shaded "
+               "from the ids) instead of shading it as it is drawn; slower on llvmpipe (docs/parthenon.md)");
   cli.add_flag("--no-haze", o.no_haze, "no haze");
   cli.add_flag("--no-clouds", o.no_clouds, "no cloud shadows");
   cli.add_flag("--no-ao", o.no_ao, "ambient from the plain normal, unoccluded");

@@ -142,36 +142,31 @@ struct Statues {
 };
 
 // The G-buffer, and the visibility buffer the streamed geometry draws into first
-// (its ids and the G-buffer's depth; the streamers' resolve() then writes the G-buffer).
+// (its ids and the G-buffer's depth and stencil; the streamers' resolve() then writes
+// the G-buffer, testing the stencil).
 struct GBuffer {
   gl::Texture albedo, normal, bent, depth, ids;
-  gl::Handle<gl::detail::FramebufferTraits> framebuffer, visibility;
+  gl::FramebufferHandle framebuffer, visibility;
 
   static Result<GBuffer> create(ivec2 size) {
     GBuffer g;
     g.albedo = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
     g.normal = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
     g.bent = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
-    g.depth = gl::Texture::create_2d(GL_DEPTH_COMPONENT32F, size.x, size.y);
+    g.depth = gl::Texture::create_2d(GL_DEPTH32F_STENCIL8, size.x, size.y);  // sampled: the depth
     g.ids = gl::Texture::create_2d(GL_RG32UI, size.x, size.y);
-    GLuint vis = 0;
-    glCreateFramebuffers(1, &vis);
-    g.visibility = gl::Handle<gl::detail::FramebufferTraits>(vis);
-    glNamedFramebufferTexture(vis, GL_COLOR_ATTACHMENT0, g.ids.id(), 0);
-    glNamedFramebufferTexture(vis, GL_DEPTH_ATTACHMENT, g.depth.id(), 0);
-    if (glCheckNamedFramebufferStatus(vis, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      return make_error("visibility buffer", "framebuffer incomplete");
-    GLuint id = 0;
-    glCreateFramebuffers(1, &id);
-    g.framebuffer = gl::Handle<gl::detail::FramebufferTraits>(id);
-    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0 + PARTHENON_OUT_ALBEDO, g.albedo.id(), 0);
-    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0 + PARTHENON_OUT_NORMAL, g.normal.id(), 0);
-    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0 + PARTHENON_OUT_BENT, g.bent.id(), 0);
-    glNamedFramebufferTexture(id, GL_DEPTH_ATTACHMENT, g.depth.id(), 0);
-    const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
-    glNamedFramebufferDrawBuffers(id, 3, buffers);
-    if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      return make_error("g-buffer", "framebuffer incomplete");
+    const gl::Attachment visibility[] = {{GL_COLOR_ATTACHMENT0, g.ids.id()},
+                                         {GL_DEPTH_STENCIL_ATTACHMENT, g.depth.id()}};
+    auto vis = gl::framebuffer_of(visibility, "visibility buffer");
+    if (!vis) return vis.error();
+    g.visibility = std::move(*vis);
+    const gl::Attachment targets[] = {{GL_COLOR_ATTACHMENT0 + PARTHENON_OUT_ALBEDO, g.albedo.id()},
+                                      {GL_COLOR_ATTACHMENT0 + PARTHENON_OUT_NORMAL, g.normal.id()},
+                                      {GL_COLOR_ATTACHMENT0 + PARTHENON_OUT_BENT, g.bent.id()},
+                                      {GL_DEPTH_STENCIL_ATTACHMENT, g.depth.id()}};
+    auto framebuffer = gl::framebuffer_of(targets, "g-buffer");
+    if (!framebuffer) return framebuffer.error();
+    g.framebuffer = std::move(*framebuffer);
     return g;
   }
   // Cleared, and bound: the visibility buffer (ids 0: nothing) or the G-buffer.
@@ -180,7 +175,9 @@ struct GBuffer {
     glViewport(0, 0, size.x, size.y);
     glClearColor(0, 0, 0, 0);
     glClearDepth(1.0);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glClearStencil(0);
+    glStencilMask(0xff);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     if (!visibility_buffer) return;
@@ -188,11 +185,13 @@ struct GBuffer {
     const GLuint none[4] = {0, 0, 0, 0};
     glClearBufferuiv(GL_COLOR, 0, none);
   }
-  // The visibility buffer's pixels into the G-buffer (bound after this).
-  void resolve(ivec2 size, const Camera& camera, std::initializer_list<pipeline::GlStreamer*> streamers) const {
+  // The visibility buffer's pixels into the G-buffer (bound after this); returns the passes.
+  int resolve(ivec2 size, const Camera& camera, std::initializer_list<pipeline::GlStreamer*> streamers) const {
     glBindFramebuffer(GL_FRAMEBUFFER, framebuffer.id());
+    int passes = 0;
     for (pipeline::GlStreamer* s : streamers)
-      if (s) s->resolve(ids.id(), size, camera);
+      if (s) passes += s->resolve(ids.id(), size, camera);
+    return passes;
   }
 };
 

@@ -7,16 +7,11 @@
 //
 // Per pixel: the id (visibility_interface.h) names the draw record and the triangle;
 // the record names the page, the first index and the base vertex; the three vertices
-// are read from the page (fine, coarse, ambient streams) and geomorphed exactly as
-// geomorph.vert does; the barycentrics are the pixel centre's, perspective-correct,
-// in the triangle the geometry pass rasterized (vis_barycentrics).
-//
-// Pages are arrays of storage blocks and sampler arrays, indexed by slot. A slot
-// may differ between the pixels a shader invocation group runs together, and GLSL
-// asks for dynamically uniform indices there, so each access loops over the slots
-// and reads where the loop's slot is the pixel's. (A readFirstInvocationARB loop
-// over the distinct slots only would be cheaper, but llvmpipe's gives the first
-// lane's value whether or not it is active: the other lanes never find their slot.)
+// are read from the pages' shared buffer (fine, coarse, ambient streams) and
+// geomorphed exactly as geomorph.vert does; the barycentrics are the pixel centre's,
+// perspective-correct, in the triangle the geometry pass rasterized
+// (vis_barycentrics). Each pass resolves the pixels of one stencil value: one texture
+// page (or the untextured buffers, or the coarse buffer), bound to fixed units.
 #ifndef ICTINUS_PIPELINE_VISIBILITY_GLSL
 #define ICTINUS_PIPELINE_VISIBILITY_GLSL
 #include "pb_geometry/pb_interface.h"
@@ -25,16 +20,20 @@
 #include "pb_texture/texture_lod.glsl"
 #include "pipeline/visibility_interface.h"
 
+// The stencil test before the shader, whatever it discards: each pass runs only on its
+// own pixels (llvmpipe tests late in a shader that may discard, and shades them all).
+layout(early_fragment_tests) in;
+
 layout(binding = VIS_UNIT_IDS) uniform usampler2D u_vis_ids;
+layout(binding = VIS_UNIT_GEOMETRY) uniform usamplerBuffer u_vis_geometry;
+layout(binding = VIS_UNIT_ALBEDO) uniform sampler2DArray u_vis_albedo;  // sRGB: reads linear
+layout(binding = VIS_UNIT_NORMAL) uniform sampler2DArray u_vis_normal;
+layout(binding = VIS_UNIT_ATLAS_ALBEDO) uniform sampler2D u_vis_atlas_albedo;
+layout(binding = VIS_UNIT_ATLAS_NORMAL) uniform sampler2D u_vis_atlas_normal;
 layout(std430, binding = VIS_BINDING_RECORDS) readonly buffer VisRecords { uvec4 vis_records[]; };
 layout(std430, binding = VIS_BINDING_COARSE_VERTICES) readonly buffer VisCoarseVertices { vec4 vis_coarse_vertices[]; };
 layout(std430, binding = VIS_BINDING_COARSE_INDICES) readonly buffer VisCoarseIndices { uint vis_coarse_indices[]; };
 layout(std430, binding = VIS_BINDING_COARSE_AMBIENT) readonly buffer VisCoarseAmbient { vec4 vis_coarse_ambient[]; };
-layout(std430, binding = VIS_BINDING_PAGES) readonly buffer VisPage { uint words[]; } vis_pages[VIS_PAGE_SLOTS];
-layout(binding = VIS_UNIT_ATLAS_ALBEDO) uniform sampler2D u_vis_atlas_albedo;
-layout(binding = VIS_UNIT_ATLAS_NORMAL) uniform sampler2D u_vis_atlas_normal;
-layout(binding = VIS_UNIT_ALBEDO) uniform sampler2DArray u_vis_albedo[VIS_TEXTURE_SLOTS];
-layout(binding = VIS_UNIT_NORMAL) uniform sampler2DArray u_vis_normal[VIS_TEXTURE_SLOTS];
 
 layout(location = PB_UNIFORM_VIEW_PROJECTION) uniform mat4 u_vis_view_projection;
 layout(location = PB_UNIFORM_EYE) uniform vec3 u_vis_eye;
@@ -44,11 +43,9 @@ layout(location = PB_UNIFORM_INV_ZONES) uniform float u_vis_inv_zones[PB_MAX_LOD
 layout(location = PBT_UNIFORM_BLEND) uniform int u_vis_blend;
 layout(location = VIS_UNIFORM_TAG) uniform uint u_vis_tag;
 layout(location = VIS_UNIFORM_VIEWPORT) uniform vec2 u_vis_viewport;
-layout(location = VIS_UNIFORM_PAGE_BASE) uniform uint u_vis_page_base;
-layout(location = VIS_UNIFORM_TEXTURE_BASE) uniform uint u_vis_texture_base;
+layout(location = VIS_UNIFORM_PASS) uniform int u_vis_pass;
 layout(location = VIS_UNIFORM_HAS_AMBIENT) uniform int u_vis_has_ambient;
-layout(location = VIS_UNIFORM_COARSE_TEXTURED) uniform int u_vis_coarse_textured;
-layout(location = VIS_UNIFORM_STREAMS) uniform uvec4 u_vis_streams[VIS_PAGE_SLOTS];
+layout(location = VIS_UNIFORM_STREAMS) uniform uvec4 u_vis_streams[VIS_MAX_PAGES];
 
 // What the pixel shows, as the vertex shaders' outputs interpolated there.
 struct VisSurface {
@@ -67,45 +64,26 @@ struct VisVertex {
   vec4 position_u, normal_v, ambient;
 };
 
-vec4 vis_page_vec4(uint slot, uint word) {
-  return uintBitsToFloat(uvec4(vis_pages[slot].words[word], vis_pages[slot].words[word + 1u],
-                               vis_pages[slot].words[word + 2u], vis_pages[slot].words[word + 3u]));
-}
-
-// The triangle's fine and coarse vertices from page slot `slot` (dynamically uniform).
-void vis_read_page(uint slot, uvec3 index, uint base_vertex, out VisVertex fine[3], out VisVertex coarse[3]) {
-  const uvec4 streams = u_vis_streams[slot];
-  for (int k = 0; k < 3; ++k) {
-    const uint v = base_vertex + index[k];
-    fine[k].position_u = vis_page_vec4(slot, streams.x + 8u * v);
-    fine[k].normal_v = vis_page_vec4(slot, streams.x + 8u * v + 4u);
-    coarse[k].position_u = vis_page_vec4(slot, streams.y + 8u * v);
-    coarse[k].normal_v = vis_page_vec4(slot, streams.y + 8u * v + 4u);
-    fine[k].ambient = u_vis_has_ambient != 0 ? vis_page_vec4(slot, streams.z + 4u * v) : vec4(0.0, 0.0, 0.0, 1.0);
-    coarse[k].ambient = u_vis_has_ambient != 0 ? vis_page_vec4(slot, streams.w + 4u * v) : vec4(0.0, 0.0, 0.0, 1.0);
-  }
-}
-
-void vis_read_buffer(uint slot, uint first_index, uint primitive, uint base_vertex, out VisVertex fine[3],
+// The triangle's fine and coarse vertices: 16-byte texels of the shared buffer
+// (a PbVertex is two, an ambient value one; u32 indices four to a texel).
+void vis_read_buffer(uint page, uint first_index, uint primitive, uint base_vertex, out VisVertex fine[3],
                      out VisVertex coarse[3]) {
-  for (uint s = 0u; s < uint(VIS_PAGE_SLOTS); ++s) {
-    if (s == slot) {
-      const uint i = first_index + 3u * primitive;
-      const uvec3 index = uvec3(vis_pages[s].words[i], vis_pages[s].words[i + 1u], vis_pages[s].words[i + 2u]);
-      vis_read_page(s, index, base_vertex, fine, coarse);
+  const uint i = first_index + 3u * primitive;
+  const uvec4 a = texelFetch(u_vis_geometry, int(i >> 2)), b = texelFetch(u_vis_geometry, int((i >> 2) + 1u));
+  const uint words[8] = uint[8](a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w);
+  const uvec4 streams = u_vis_streams[page];
+  for (int k = 0; k < 3; ++k) {
+    const int v = int(base_vertex + words[(i & 3u) + uint(k)]);
+    fine[k].position_u = uintBitsToFloat(texelFetch(u_vis_geometry, int(streams.x) + 2 * v));
+    fine[k].normal_v = uintBitsToFloat(texelFetch(u_vis_geometry, int(streams.x) + 2 * v + 1));
+    coarse[k].position_u = uintBitsToFloat(texelFetch(u_vis_geometry, int(streams.y) + 2 * v));
+    coarse[k].normal_v = uintBitsToFloat(texelFetch(u_vis_geometry, int(streams.y) + 2 * v + 1));
+    fine[k].ambient = coarse[k].ambient = vec4(0.0, 0.0, 0.0, 1.0);
+    if (u_vis_has_ambient != 0) {
+      fine[k].ambient = uintBitsToFloat(texelFetch(u_vis_geometry, int(streams.z) + v));
+      coarse[k].ambient = uintBitsToFloat(texelFetch(u_vis_geometry, int(streams.w) + v));
     }
   }
-}
-
-vec4 vis_fetch(uint slot, bool normal_map, vec3 uv_layer, float relative_lod) {
-  vec4 texel = vec4(0.0);
-  for (uint s = 0u; s < uint(VIS_TEXTURE_SLOTS); ++s) {
-    if (s == slot) {
-      texel = normal_map ? pbt_fetch(u_vis_normal[s], uv_layer, relative_lod, 0, u_vis_blend)
-                         : pbt_fetch(u_vis_albedo[s], uv_layer, relative_lod, 0, u_vis_blend);
-    }
-  }
-  return texel;
 }
 
 // The perspective-correct barycentrics of the pixel centre in the triangle whose
@@ -125,8 +103,8 @@ vec3 vis_barycentrics(vec4 clip[3]) {
   return inside / (inside.x + inside.y + inside.z);
 }
 
-// False where the pixel is not this resolve's: no geometry, another streamer's, or
-// a page outside this pass's group (another pass resolves it).
+// False where the pixel is not this resolve's: another streamer's (one stencil value
+// may be both's).
 bool vis_surface(out VisSurface s) {
   s.textured = false;
   s.albedo = s.normal_map = vec4(0.0);
@@ -135,16 +113,14 @@ bool vis_surface(out VisSurface s) {
   const uint r = id.x & VIS_RECORD_MASK;
   const uvec4 record = vis_records[2u * r];
   const vec3 offset = uintBitsToFloat(vis_records[2u * r + 1u].xyz);
-  const uint kind = record.w & 0xffu;
+  const bool coarse_pass = u_vis_pass >= VIS_PASS_COARSE;
   const int lod = int(record.z) % PB_MAX_LODS;
   const uint layer = record.z / uint(PB_MAX_LODS);
-  const uint texture_page = (record.w >> 20) & 0xfffu;
 
   vec4 position_u[3], normal_v[3], ambient[3];
   float continuous_lod[3];
-  if (kind == VIS_KIND_COARSE) {
+  if (coarse_pass) {
     // The coarse buffer's coarsest LOD: the vertices themselves (cbh/coarse.vert).
-    if (u_vis_page_base != 0u || u_vis_texture_base != 0u) return false;  // resolved with the first group
     const uint i = record.x + 3u * id.y;
     for (int k = 0; k < 3; ++k) {
       const uint v = vis_coarse_indices[i + uint(k)];
@@ -154,14 +130,8 @@ bool vis_surface(out VisSurface s) {
       continuous_lod[k] = float(u_vis_lod_count - 1);
     }
   } else {
-    const uint page = (record.w >> 8) & 0xfffu;
-    if (page < u_vis_page_base || page >= u_vis_page_base + uint(VIS_PAGE_SLOTS)) return false;
-    if (texture_page == VIS_NO_TEXTURE ? u_vis_texture_base != 0u
-                                       : texture_page < u_vis_texture_base ||
-                                             texture_page >= u_vis_texture_base + uint(VIS_TEXTURE_SLOTS))
-      return false;  // untextured: with the first texture group
     VisVertex fine[3], coarse[3];
-    vis_read_buffer(page - u_vis_page_base, record.x, id.y, record.y, fine, coarse);
+    vis_read_buffer((record.w >> 8) & 0xfffu, record.x, id.y, record.y, fine, coarse);
     // geomorph.vert's morph, vertex by vertex: the same float expressions.
     const vec3 eye = u_vis_eye - offset;
     for (int k = 0; k < 3; ++k) {
@@ -184,19 +154,17 @@ bool vis_surface(out VisSurface s) {
   s.continuous_lod = dot(b, vec3(continuous_lod[0], continuous_lod[1], continuous_lod[2]));
   s.ambient = b.x * ambient[0] + b.y * ambient[1] + b.z * ambient[2];
 
-  if (kind == VIS_KIND_COARSE) {
-    if (u_vis_coarse_textured != 0) {  // the atlas' one level is the coarsest LOD's texture
-      s.textured = true;
-      s.albedo = pbt_fetch(u_vis_atlas_albedo, s.uv, 0.0, 0, u_vis_blend);
-      s.normal_map = pbt_fetch(u_vis_atlas_normal, s.uv, 0.0, 0, u_vis_blend);
-    }
-  } else if (texture_page != VIS_NO_TEXTURE) {
+  if (u_vis_pass == VIS_PASS_COARSE_TEXTURED) {  // the atlas' one level is the coarsest LOD's texture
+    s.textured = true;
+    s.albedo = pbt_fetch(u_vis_atlas_albedo, s.uv, 0.0, 0, u_vis_blend);
+    s.normal_map = pbt_fetch(u_vis_atlas_normal, s.uv, 0.0, 0, u_vis_blend);
+  } else if (u_vis_pass == VIS_PASS_TEXTURED) {
     // streaming/buffer_texture.glsl's fetch: level lod + t of the chain is level t of the layer.
     s.textured = true;
     const vec3 uv_layer = vec3(s.uv, float(layer));
     const float relative_lod = s.continuous_lod - float(lod);
-    s.albedo = vis_fetch(texture_page - u_vis_texture_base, false, uv_layer, relative_lod);
-    s.normal_map = vis_fetch(texture_page - u_vis_texture_base, true, uv_layer, relative_lod);
+    s.albedo = pbt_fetch(u_vis_albedo, uv_layer, relative_lod, 0, u_vis_blend);
+    s.normal_map = pbt_fetch(u_vis_normal, uv_layer, relative_lod, 0, u_vis_blend);
   }
   return true;
 }

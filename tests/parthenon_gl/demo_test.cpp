@@ -165,6 +165,27 @@ TEST_F(ParthenonDemo, OcclusionCullingHidesClustersWithoutChangingTheImage) {
   EXPECT_LT(culled_triangles, all_triangles);
 }
 
+// --visibility-buffer: the streamed scene (and statues) write a triangle id per pixel
+// and the G-buffer is shaded from the ids, lit and in the LOD view: the frames shaded
+// as drawn, within the rounding of the two interpolations, and no GL error.
+TEST_F(ParthenonDemo, TheVisibilityBufferShadesTheFramesShadedAsDrawn) {
+  for (const std::string view : {"", " --debug-view lod"}) {
+    const std::string common = "--time-of-day 10:00 --settle" + view;
+    const Result drawn = demo(common, 4), resolved = demo(common + " --visibility-buffer", 4);
+    ASSERT_EQ(drawn.images.size(), 4u);
+    ASSERT_EQ(resolved.images.size(), 4u);
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_GT(resolved.frames[i]["resolve_passes"].get<int>(), 0) << view;
+      EXPECT_FALSE(drawn.frames[i].contains("resolve_passes")) << view;
+      EXPECT_EQ(resolved.frames[i]["triangles"], drawn.frames[i]["triangles"]) << view << " frame " << i;
+      EXPECT_GE(psnr_rgb(resolved.images[i], drawn.images[i]), 50.0) << view << " frame " << i;
+      const Image8& image = drawn.images[i];
+      EXPECT_LE(pixels_off_by_more_than(resolved.images[i], image, 16), std::size_t(image.width * image.height) / 10000)
+          << view << " frame " << i;
+    }
+  }
+}
+
 // covered_pixels counts the pixels where geometry was drawn: all of them looking
 // down into the temple, some but not all in the overview, where the sky shows.
 // --pass-timer adds each pass's time; without it there is none.

@@ -320,15 +320,18 @@ TEST_F(TexturedStreaming, BatchedUntexturedImageIsTheGeometryRenderersImage) {
 }
 
 TEST_F(TexturedStreaming, VisibilityBufferShadesWhatTheDrawShades) {
-  // The ids pass's target: RG32UI ids and a depth buffer.
+  // The ids pass's target (RG32UI ids, depth and stencil), and the resolve's (colour
+  // and the same depth and stencil).
   gl::Texture ids = gl::Texture::create_2d(GL_RG32UI, kSize, kSize);
-  gl::Texture depth = gl::Texture::create_2d(GL_DEPTH_COMPONENT32F, kSize, kSize);
-  GLuint fb = 0;
-  glCreateFramebuffers(1, &fb);
-  const gl::Handle<gl::detail::FramebufferTraits> framebuffer(fb);
-  glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT0, ids.id(), 0);
-  glNamedFramebufferTexture(fb, GL_DEPTH_ATTACHMENT, depth.id(), 0);
-  ASSERT_EQ(glCheckNamedFramebufferStatus(fb, GL_FRAMEBUFFER), GLenum(GL_FRAMEBUFFER_COMPLETE));
+  gl::Texture color = gl::Texture::create_2d(GL_RGBA8, kSize, kSize);
+  gl::Texture depth = gl::Texture::create_2d(GL_DEPTH32F_STENCIL8, kSize, kSize);
+  const gl::Attachment ids_target[] = {{GL_COLOR_ATTACHMENT0, ids.id()}, {GL_DEPTH_STENCIL_ATTACHMENT, depth.id()}};
+  const gl::Attachment resolve_target[] = {{GL_COLOR_ATTACHMENT0, color.id()},
+                                           {GL_DEPTH_STENCIL_ATTACHMENT, depth.id()}};
+  auto framebuffer = gl::framebuffer_of(ids_target), resolve_framebuffer = gl::framebuffer_of(resolve_target);
+  ASSERT_TRUE(framebuffer) << framebuffer.error().message;
+  ASSERT_TRUE(resolve_framebuffer) << resolve_framebuffer.error().message;
+  const GLuint fb = framebuffer->id(), resolve_fb = resolve_framebuffer->id();
   const vec3 offsets[] = {vec3(0.0f)};
   for (const bool textured : {true, false}) {
     pipeline::StreamerOptions direct_options;
@@ -352,13 +355,22 @@ TEST_F(TexturedStreaming, VisibilityBufferShadesWhatTheDrawShades) {
       glViewport(0, 0, kSize, kSize);
       const GLuint none[4] = {0, 0, 0, 0};
       glClearBufferuiv(GL_COLOR, 0, none);
-      glClear(GL_DEPTH_BUFFER_BIT);
+      glStencilMask(0xff);
+      glClear(GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
       const pipeline::StreamerFrameStats stats = (*visibility)->draw(cam, bands_, offsets, kToLight, false);
       EXPECT_EQ(stats.triangles, want_stats.triangles) << distance;
       EXPECT_EQ(stats.clusters_via_cbh, want_stats.clusters_via_cbh) << distance;
-      clear();
+      glBindFramebuffer(GL_FRAMEBUFFER, resolve_fb);
+      const float black[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+      glClearBufferfv(GL_COLOR, 0, black);
       EXPECT_GE((*visibility)->resolve(ids.id(), ivec2(kSize), cam), 1);
-      const Image8 got = gl::read_pixels(*target_);
+      Image8 got(kSize, kSize, 4);  // top row first, as gl::read_pixels gives the reference
+      std::vector<std::uint8_t> bottom_up(got.pixels.size());
+      glPixelStorei(GL_PACK_ALIGNMENT, 1);
+      glGetTextureImage(color.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(bottom_up.size()), bottom_up.data());
+      for (int y = 0; y < kSize; ++y)
+        std::memcpy(&got.pixels[std::size_t(y) * kSize * 4], &bottom_up[std::size_t(kSize - 1 - y) * kSize * 4],
+                    std::size_t(kSize) * 4);
       const std::size_t covered = covered_pixels(want);
       ASSERT_GT(covered, std::size_t(kSize * kSize / 20)) << distance;
       // The same triangles, LODs, texels and light: only the interpolation differs (the

@@ -111,9 +111,9 @@ TEST_F(GlPagesTest, UploadedBytesReadBackIdentical) {
   expect_contents(pages, a, ca);  // intact after b's upload into the same page
   expect_contents(pages, b, cb);
 
-  // The page was set up once: one buffer, a section per stream in order (each holding
-  // the page's vertices, aligned for any binding), then the indices; the buffer is
-  // also the array's element buffer.
+  // The page was set up once: a region of the shared buffer, a section per stream in
+  // order (each holding the page's vertices, aligned for any binding), then the
+  // indices; the buffer is also the array's element buffer.
   ASSERT_EQ(setups_.size(), 1u);
   EXPECT_EQ(setups_[0].vao, pages.vertex_array(a.page));
   EXPECT_EQ(setups_[0].buffer, pages.buffer(a.page));
@@ -127,7 +127,7 @@ TEST_F(GlPagesTest, UploadedBytesReadBackIdentical) {
   GLint element_buffer = 0;
   glGetVertexArrayiv(pages.vertex_array(a.page), GL_ELEMENT_ARRAY_BUFFER_BINDING, &element_buffer);
   EXPECT_EQ(GLuint(element_buffer), pages.buffer(a.page));
-  EXPECT_EQ(buffer_size(pages.buffer(a.page)), GLint(pages.index_offset(a.page) + 192 * 4));
+  EXPECT_GE(buffer_size(pages.buffer()), GLint(pages.index_offset(a.page) + 192 * 4));
   EXPECT_GE(a.first_index * 4, pages.index_offset(a.page));  // element offsets into the page buffer
   EXPECT_EQ(pages.vertex_bytes(), 96u);
   EXPECT_EQ(pages.bytes(), 64u * 96 + 192 * 4);
@@ -155,7 +155,8 @@ TEST_F(GlPagesTest, LiveRangesNeverOverlap) {
   std::map<std::uint32_t, std::vector<BufferRange>> by_page;
   for (const auto& [r, c] : live) {
     ASSERT_TRUE(pages.has_page(r.page));
-    EXPECT_LE(std::uint64_t(r.first_vertex + std::max(r.vertex_count, 1u)) * 32, pages.stream_offset(r.page, 1));
+    EXPECT_LE(pages.stream_offset(r.page, 0) + std::uint64_t(r.first_vertex + std::max(r.vertex_count, 1u)) * 32,
+              pages.stream_offset(r.page, 1));
     EXPECT_GE(std::uint64_t{r.first_index} * 4, pages.index_offset(r.page));
     EXPECT_LE(std::int64_t(r.first_index + std::max(r.index_count, 1u)) * 4, buffer_size(pages.buffer(r.page)));
     by_page[r.page].push_back(r);
@@ -202,25 +203,62 @@ TEST_F(GlPagesTest, EmptiedPageIsFreed) {
   ASSERT_NE(a.page, b.page);
   EXPECT_EQ(pages.page_count(), 2u);
   EXPECT_EQ(pages.bytes(), 2 * page_bytes);
-  const GLuint b_vao = pages.vertex_array(b.page), b_buffer = pages.buffer(b.page);
+  const GLuint b_vao = pages.vertex_array(b.page);
+  const std::uint64_t b_base = pages.stream_offset(b.page, 0);
   pages.release(b);
   EXPECT_FALSE(pages.has_page(b.page));
   EXPECT_EQ(pages.page_count(), 1u);
   EXPECT_EQ(pages.bytes(), page_bytes);
-  EXPECT_FALSE(glIsBuffer(b_buffer));
   EXPECT_FALSE(glIsVertexArray(b_vao));
   // Indices alone can fill a page too: then the next buffer goes to a new page, in the freed slot.
   const BufferRange d = pages.place(4, 180);
   EXPECT_EQ(d.page, b.page);
-  EXPECT_EQ(setups_.size(), 3u);  // every new page set up
+  EXPECT_EQ(pages.stream_offset(d.page, 0), b_base);  // in b's freed region of the buffer
+  EXPECT_GE(setups_.size(), 3u);  // every new page set up (and every page again when the buffer grew)
+  EXPECT_EQ(setups_.back().vao, pages.vertex_array(d.page));
   // A buffer larger than a page gets a page of its size, and its bytes fit.
   const BufferRange big = pages.place(100, 500);
   EXPECT_GE(pages.stream_offset(big.page, 1), 100u * 32);
-  EXPECT_EQ(buffer_size(pages.buffer(big.page)), GLint(pages.index_offset(big.page) + 500 * 4));
+  EXPECT_GE(buffer_size(pages.buffer()), GLint(pages.index_offset(big.page) + 500 * 4));
   expect_contents(pages, big, upload(pages, big));
   for (const BufferRange& r : {a, d, big}) pages.release(r);
   EXPECT_EQ(pages.page_count(), 0u);
   EXPECT_EQ(pages.bytes(), 0u);
+  EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
+}
+
+// Pages share one buffer, grown as pages are added: every page's bytes survive each
+// growth, no two pages' regions overlap, and every page's vertex array is set up again
+// on the current buffer (as its element buffer too).
+TEST_F(GlPagesTest, PagesShareOneBufferThatGrows) {
+  GlBufferPages pages = buffer_pages({.vertices = 64, .indices = 192});
+  std::vector<std::pair<BufferRange, Contents>> live;
+  std::vector<GLuint> buffers;
+  for (int i = 0; i < 12; ++i) {
+    const BufferRange r = pages.place(50, 150);  // one a page
+    live.emplace_back(r, upload(pages, r));
+    if (buffers.empty() || buffers.back() != pages.buffer()) buffers.push_back(pages.buffer());
+  }
+  EXPECT_EQ(pages.page_count(), 12u);
+  EXPECT_GE(buffers.size(), 3u) << "the buffer should have grown, by doubling";
+  EXPECT_LE(buffers.size(), 6u) << "by doubling, not a page at a time";
+  EXPECT_FALSE(glIsBuffer(buffers.front())) << "a grown buffer replaces the old one";
+  for (const auto& [r, c] : live) {
+    expect_contents(pages, r, c);
+    GLint element_buffer = 0;
+    glGetVertexArrayiv(pages.vertex_array(r.page), GL_ELEMENT_ARRAY_BUFFER_BINDING, &element_buffer);
+    EXPECT_EQ(GLuint(element_buffer), pages.buffer()) << "page " << r.page;
+  }
+  for (std::size_t i = 0; i < live.size(); ++i)
+    for (std::size_t j = i + 1; j < live.size(); ++j) {
+      const std::uint64_t a = pages.stream_offset(live[i].first.page, 0),
+                          b = pages.stream_offset(live[j].first.page, 0);
+      EXPECT_GE(a > b ? a - b : b - a, pages.bytes() / 12) << "pages " << i << " and " << j << " overlap";
+    }
+  // The last setup of every page names the current buffer.
+  std::map<GLuint, GLuint> last_buffer;  // vao -> buffer
+  for (const Setup& s : setups_) last_buffer[s.vao] = s.buffer;
+  for (const auto& [r, c] : live) EXPECT_EQ(last_buffer[pages.vertex_array(r.page)], pages.buffer());
   EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
 }
 

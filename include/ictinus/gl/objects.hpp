@@ -116,6 +116,16 @@ class Texture : public Handle<detail::TextureTraits> {
     t.height_ = height;
     return t;
   }
+  // A buffer texture: `buffer`'s bytes as texels of `internal_format` (texelFetch on a
+  // samplerBuffer), at most GL_MAX_TEXTURE_BUFFER_SIZE texels.
+  static Texture create_buffer_view(GLenum internal_format, GLuint buffer) {
+    GLuint id = 0;
+    glCreateTextures(GL_TEXTURE_BUFFER, 1, &id);
+    glTextureBuffer(id, internal_format, buffer);
+    Texture t;
+    static_cast<Handle&>(t) = Handle(id);
+    return t;
+  }
   int width() const { return width_; }
   int height() const { return height_; }
   // Sampled bilinearly (trilinearly over its first `levels` mip levels), clamped to the edge.
@@ -165,6 +175,16 @@ class Query : public Handle<detail::QueryTraits> {
     return value;
   }
 };
+
+// A framebuffer of `attachments` (an attachment point, a texture's level 0 each); its
+// colour attachments are its draw buffers, in the order given. Errors: incomplete
+// (naming `what`).
+struct Attachment {
+  GLenum point;  // GL_COLOR_ATTACHMENTi, GL_DEPTH_ATTACHMENT, GL_DEPTH_STENCIL_ATTACHMENT
+  GLuint texture;
+};
+using FramebufferHandle = Handle<detail::FramebufferTraits>;
+Result<FramebufferHandle> framebuffer_of(std::span<const Attachment> attachments, const char* what = "framebuffer");
 
 // A colour (RGBA8, sRGB-encoded values written as-is) + depth (24-bit) target of a fixed size.
 class Framebuffer {

@@ -38,6 +38,8 @@
 #include <ictinus/streaming/residency.hpp>
 
 #include <algorithm>
+#include <array>
+#include <bitset>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -86,7 +88,9 @@ struct StreamerOptions {
   // A visibility buffer: 0 shades in the geometry pass (the fragment shaders above);
   // 1 .. 255 (VIS_TAG_SHIFT: one tag per streamer drawing into the same target), the
   // geometry pass writes only ids (pipeline/visibility.frag: this tag, the draw's
-  // record, the triangle) into the bound RG32UI target, and resolve() shades them.
+  // record, the triangle) into the bound RG32UI target and a stencil value (what the
+  // draw samples: VIS_STENCIL_*), and resolve() shades them. At most VIS_MAX_PAGES
+  // buffer pages and VIS_MAX_TEXTURE_PAGES texture pages (create() checks the budget).
   std::uint32_t visibility_tag = 0;
   // With visibility_tag: resolve()'s fragment shader; it includes pipeline/visibility.glsl
   // and shades its VisSurface (the fragment shaders' inputs and the buffer's texels).
@@ -156,8 +160,9 @@ class GlStreamer {
   // of the visibility buffer `ids` (RG32UI, `size`; its filters set to nearest, the only
   // ones an integer texture has) with the resolve shader into the
   // bound framebuffer, seen from `camera` (as drawn); other pixels are left as they
-  // are. One full-screen pass per group of pages a pass can reach (VIS_PAGE_SLOTS
-  // buffer pages, VIS_TEXTURE_SLOTS texture pages); returns the passes.
+  // are. The framebuffers of the geometry pass and of this one share a stencil buffer
+  // (the geometry pass writes each pixel's texture page there): one full-screen pass
+  // per texture page drawn, each testing its stencil value; returns the passes.
   int resolve(GLuint ids, ivec2 size, const Camera& camera);
 
   // Loads until every buffer the current priorities want in video memory is there
@@ -228,8 +233,17 @@ class GlStreamer {
   void begin_records(const gl::Program& p) const;
   void record(std::uint32_t first_index, std::uint32_t base_vertex, std::uint32_t draw_id, std::uint32_t where);
   void record_coarse(std::span<const cbh::DrawRange> ranges);
-  static std::uint32_t buffer_where(std::uint32_t page, std::uint32_t texture_page);  // VisRecord::where
-  struct VisRecord {                                                                  // pipeline/visibility_interface.h
+  static std::uint32_t buffer_where(std::uint32_t page);  // VisRecord::where
+  // Visibility: the stencil value the next draws write (VIS_STENCIL_*), and its end.
+  void stencil(std::uint32_t code);
+  void end_stencil() const;
+  static std::uint32_t stencil_code(std::uint32_t texture_page);
+  std::bitset<256> codes_;                      // the stencil values drawn this frame
+  std::array<vec4, 256> code_screens_;          // per stencil value: the screen rectangle of its draws (uv min, max)
+  vec4 screen_of(std::uint32_t cluster) const;  // in this instance, all of the screen when in doubt
+  void cover(std::uint32_t code, const vec4& screen);  // grows code_screens_[code]
+  gl::Texture geometry_view_;                          // the buffer pages' shared buffer as a buffer texture (resolve)
+  struct VisRecord {                                   // pipeline/visibility_interface.h
     std::uint32_t first_index, base_vertex, draw_id, where;
     vec3 offset;
     std::uint32_t unused = 0;
@@ -252,6 +266,7 @@ class GlStreamer {
   struct Queued {
     IndirectCommand command;
     std::uint32_t depth, page, texture_page;  // depth: draw_order_bucket()
+    vec4 screen;                              // visibility: its cluster's screen rectangle (uv min, max)
   };
   std::vector<Queued> queue_;                  // this instance's, in queue_cluster() order
   std::vector<IndirectCommand> commands_;      // flush()'s upload

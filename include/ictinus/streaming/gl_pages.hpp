@@ -5,13 +5,13 @@
 // driver allocation and a vertex-array switch per draw; instead each buffer is a
 // range of a page, so the buffers of one page draw in one multi-draw.
 //
-//   GlBufferPages   pages of N vertex streams (strides given) plus u32 indices, all
-//                   in one GL buffer (a section each), so that a shader reaches a
-//                   whole page through one storage block (a visibility buffer's
-//                   resolve); a buffer takes a range of each section
-//                   (RangeAllocator, first fit over the pages in order, else a new
-//                   page); the user's PageSetup declares each new page's vertex
-//                   formats.
+//   GlBufferPages   pages of N vertex streams (strides given) plus u32 indices, a
+//                   section each, every page a region of one GL buffer (grown by
+//                   doubling, its contents copied), so that one shader resource
+//                   reaches every page (a visibility buffer's resolve); a buffer
+//                   takes a range of each section of a page (RangeAllocator, first
+//                   fit over the pages in order, else a new page); the user's
+//                   PageSetup declares each page's vertex formats.
 //   GlTexturePages  pages of 2D texture arrays, one per plane (albedo, normal map,
 //                   ...: RGBA8 texels each), one side and level count per page; a
 //                   buffer's texture takes a layer of every plane.
@@ -35,8 +35,7 @@ namespace ictinus::streaming {
 
 // A buffer page's vertices at most (32 MB per 32-byte stream), unless one buffer is larger.
 inline constexpr std::uint64_t kMaxPageVertices = 1u << 20;
-// A page's bytes at most, unless one buffer is larger: what a storage block may hold
-// on llvmpipe (GL_MAX_SHADER_STORAGE_BLOCK_SIZE), so that a shader can read a whole page.
+// A page's bytes at most, unless one buffer is larger.
 inline constexpr std::uint64_t kMaxPageBytes = 128u << 20;
 inline constexpr std::uint64_t kTexturePageBytes = 64u << 20;  // about, per texture page (at least one layer)
 
@@ -57,7 +56,7 @@ struct PagedBuffers {
 PageCapacity buffer_page_capacity(const PagedBuffers& buffers, std::uint64_t vertex_bytes, std::uint64_t video_budget);
 
 // Where one buffer lies: its page, its vertices (in every stream: the element of each
-// stream's section) and its indices (elements of the page buffer, as GL's element
+// stream's section) and its indices (elements of the shared buffer, as GL's element
 // offsets and DrawElementsIndirectCommand::firstIndex count them).
 struct BufferRange {
   std::uint32_t page = 0;
@@ -67,48 +66,56 @@ struct BufferRange {
 
 class GlBufferPages {
  public:
-  // Declares a new page's vertex array `vao`: binds the page's `buffer` at each stream's
-  // byte offset (`stream_offsets`, one per stride, in order) and the attribute
-  // formats. The buffer is already the array's element buffer.
+  // Declares a page's vertex array `vao`: binds `buffer` at each stream's byte offset
+  // (`stream_offsets`, one per stride, in order) and the attribute formats. The buffer
+  // is already the array's element buffer. Called for each new page, and for every
+  // page again when the buffer grows (a new GL buffer).
   using PageSetup = std::function<void(GLuint vao, GLuint buffer, std::span<const std::uint64_t> stream_offsets)>;
 
   GlBufferPages(std::vector<std::uint32_t> strides, PageCapacity capacity, PageSetup setup);
 
   // Room for a buffer of these counts: the first page with both, else a new page (of
-  // at least the buffer's size) in the first free slot. Every buffer takes at least
-  // one element of each, so that every range is its own.
+  // at least the buffer's size) in the first free slot, at the lowest free region of
+  // the buffer (growing it if none is large enough). Every buffer takes at least one
+  // element of each, so that every range is its own.
   BufferRange place(std::uint32_t vertex_count, std::uint32_t index_count);
   // `bytes` (at most range.vertex_count elements of the stream's stride) into the
   // range's vertices of stream `stream`; `bytes` (u32 indices, at most
   // range.index_count, into the buffer's own vertices) into its indices.
   void upload(const BufferRange& range, std::size_t stream, std::span<const std::byte> bytes) const;
   void upload_indices(const BufferRange& range, std::span<const std::byte> bytes) const;
-  // Gives the range back; a page left empty is freed (its GL objects with it).
+  // Gives the range back; a page left empty is freed (its vertex array deleted, its
+  // region of the buffer free for the next page).
   void release(const BufferRange& range);
 
   GLuint vertex_array(std::uint32_t page) const { return pages_[page]->vao.id(); }
-  GLuint buffer(std::uint32_t page) const { return pages_[page]->buffer.id(); }
-  // Byte offsets in buffer(page): of each stream's section, then of the indices'.
+  GLuint buffer() const { return buffer_.id(); }  // every page's; 0 before the first page
+  GLuint buffer(std::uint32_t) const { return buffer_.id(); }
+  // Byte offsets in buffer(): of each stream's section of the page, then of its indices'.
   std::uint64_t stream_offset(std::uint32_t page, std::size_t stream) const { return pages_[page]->offsets[stream]; }
   std::uint64_t index_offset(std::uint32_t page) const { return pages_[page]->offsets.back(); }
   bool has_page(std::uint32_t page) const { return page < pages_.size() && pages_[page]; }
   std::size_t page_count() const;                      // pages in use
   std::size_t slots() const { return pages_.size(); }  // page numbers so far: has_page() is false past them
   std::span<const std::uint32_t> strides() const { return strides_; }
-  std::uint64_t vertex_bytes() const;  // one vertex in all streams
-  std::uint64_t bytes() const;         // GPU bytes of all pages, free space included
+  std::uint64_t vertex_bytes() const;                            // one vertex in all streams
+  std::uint64_t bytes() const;                                   // bytes of the pages in use, their free space included
+  std::uint64_t buffer_bytes() const { return buffer_.size(); }  // the buffer's: the pages, and regions free
 
  private:
   struct Page {
-    gl::Buffer buffer;
-    std::vector<std::uint64_t> offsets;  // each stream's section, then the indices'
+    std::uint64_t base = 0, bytes = 0;   // its region of the buffer
+    std::vector<std::uint64_t> offsets;  // each stream's section, then the indices' (in the buffer)
     gl::VertexArray vao;
     RangeAllocator vertices, index_space;
   };
   std::vector<std::uint32_t> strides_;
   PageCapacity capacity_;
   PageSetup setup_;
-  std::vector<std::optional<Page>> pages_;  // empty slots are reused
+  gl::Buffer buffer_;
+  std::vector<std::optional<Page>> pages_;    // empty slots are reused
+  std::uint64_t region(std::uint64_t bytes);  // the lowest free region of `bytes`, the buffer grown to hold it
+  void set_up(const Page& page) const;
 };
 
 // One layer of a texture page: a buffer's texture in every plane.

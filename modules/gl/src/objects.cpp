@@ -1,8 +1,25 @@
 #include <ictinus/gl/objects.hpp>
 
 #include <string>
+#include <vector>
 
 namespace ictinus::gl {
+
+Result<FramebufferHandle> framebuffer_of(std::span<const Attachment> attachments, const char* what) {
+  GLuint id = 0;
+  glCreateFramebuffers(1, &id);
+  FramebufferHandle framebuffer(id);
+  std::vector<GLenum> draw_buffers;
+  for (const Attachment& a : attachments) {
+    glNamedFramebufferTexture(id, a.point, a.texture, 0);
+    if (a.point >= GL_COLOR_ATTACHMENT0 && a.point <= GL_COLOR_ATTACHMENT15) draw_buffers.push_back(a.point);
+  }
+  glNamedFramebufferDrawBuffers(id, GLsizei(draw_buffers.size()), draw_buffers.data());
+  const GLenum status = glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER);
+  if (status != GL_FRAMEBUFFER_COMPLETE)
+    return Error{std::string(what) + ": incomplete (status 0x" + std::to_string(status) + ")"};
+  return framebuffer;
+}
 
 Result<Framebuffer> Framebuffer::create(int width, int height) {
   if (width <= 0 || height <= 0)
@@ -12,14 +29,10 @@ Result<Framebuffer> Framebuffer::create(int width, int height) {
   fb.height_ = height;
   fb.color_ = Texture::create_2d(GL_RGBA8, width, height);
   fb.depth_ = Texture::create_2d(GL_DEPTH_COMPONENT24, width, height);
-  GLuint id = 0;
-  glCreateFramebuffers(1, &id);
-  fb.framebuffer_ = Handle<detail::FramebufferTraits>(id);
-  glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, fb.color_.id(), 0);
-  glNamedFramebufferTexture(id, GL_DEPTH_ATTACHMENT, fb.depth_.id(), 0);
-  const GLenum status = glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER);
-  if (status != GL_FRAMEBUFFER_COMPLETE)
-    return Error{"framebuffer: incomplete (status 0x" + std::to_string(status) + ")"};
+  const Attachment attachments[] = {{GL_COLOR_ATTACHMENT0, fb.color_.id()}, {GL_DEPTH_ATTACHMENT, fb.depth_.id()}};
+  auto framebuffer = framebuffer_of(attachments);
+  if (!framebuffer) return framebuffer.error();
+  fb.framebuffer_ = std::move(*framebuffer);
   return fb;
 }
 

@@ -4,6 +4,7 @@
 #include <ictinus/pb_geometry/pb_interface.h>
 #include <ictinus/pb_texture/pbt_interface.h>
 #include <ictinus/pipeline/visibility_interface.h>
+#include <ictinus/occlusion/depth_pyramid.hpp>
 #include <ictinus/pb_geometry/gl_vertex_format.hpp>
 #include <ictinus/pb_geometry/progressive_mesh.hpp>
 #include <ictinus/pipeline/package_io.hpp>
@@ -18,6 +19,11 @@ namespace ictinus::pipeline {
 
 namespace {
 
+// Screen rectangles of visibility passes (uv min, max): where a draw's is not known,
+// and nothing yet.
+constexpr vec4 kWholeScreen(0.0f, 0.0f, 1.0f, 1.0f);
+constexpr vec4 kNoScreen(1.0f, 1.0f, 0.0f, 0.0f);
+
 // The package's vertex chunks are PbVertex as bytes: the pages take them as they are.
 static_assert(sizeof(pb_geometry::PbVertex) == streaming::kVertexBytes);
 
@@ -31,8 +37,6 @@ enum Plane : std::size_t { kAlbedo, kNormal };
 constexpr GLuint kPlaneUnits[] = {PBT_SAMPLER_ALBEDO, PBT_SAMPLER_NORMAL};
 // Texture pages of at most 256 layers: draw ids stay small (PB_DRAW_ID, exact as floats).
 constexpr std::uint32_t kMaxTextureLayers = 256;
-// A visibility record's page fields (visibility_interface.h): 12 bits each.
-constexpr std::uint32_t kMaxVisibilityPage = 0xfff;
 
 std::vector<std::uint32_t> stream_strides(const streaming::PackageInfo& info) {
   std::vector<std::uint32_t> strides{streaming::kVertexBytes, streaming::kVertexBytes};
@@ -113,6 +117,12 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const streaming::Package&
   const bool visibility = options.visibility_tag != 0;
   if (options.visibility_tag > 255)
     return make_error("pipeline", "visibility tag " + std::to_string(options.visibility_tag) + " is not in 1 .. 255");
+  // Pages of about a quarter of the budget, at most kMaxPageBytes (buffers) and
+  // kTexturePageBytes (textures) each: 4 GB keeps them within what a resolve reaches.
+  constexpr std::uint64_t kMaxVisibilityBudget = std::uint64_t{4} << 30;
+  if (visibility && options.residency.video_budget > kMaxVisibilityBudget)
+    return make_error("pipeline", "a video budget of " + std::to_string(options.residency.video_budget >> 20) +
+                                      " MB is more than a visibility buffer reaches (4096 MB)");
   const std::pair<std::string, std::string> visibility_define[] = {{"PB_VISIBILITY", "1"}};
   const char* visibility_shader = "pipeline/visibility.frag";
   auto cbh = cbh::GlRenderer::create(
@@ -158,7 +168,6 @@ Result<std::unique_ptr<GlStreamer>> GlStreamer::create(const streaming::Package&
     s->resolve_ = std::move(*resolve);
     s->resolve_.set(VIS_UNIFORM_TAG, options.visibility_tag);
     s->resolve_.set(VIS_UNIFORM_HAS_AMBIENT, info.has_ambient ? 1 : 0);
-    s->resolve_.set(VIS_UNIFORM_COARSE_TEXTURED, atlas ? 1 : 0);
     s->empty_vao_ = gl::VertexArray::create();
   }
   for (const gl::Program* p : {&s->program_, &s->resolve_})
@@ -274,6 +283,8 @@ StreamerFrameStats GlStreamer::draw(const Camera& camera, const LodBands& bands,
 void GlStreamer::begin_frame() {
   residency_.begin_draw();
   records_.clear();
+  codes_.reset();
+  code_screens_.fill(kNoScreen);
 }
 
 void GlStreamer::end_frame(StreamerFrameStats& stats) {
@@ -299,6 +310,7 @@ std::span<const std::uint32_t> GlStreamer::begin_instance(const Camera& camera, 
   bind_atlas();
   record_coarse(cut_.ranges);
   const cbh::DrawStats far = cbh_->draw(instance_.view_projection, cut_.ranges, instance_.coarse_options);
+  end_stencil();
   stats.triangles += far.triangles;
   stats.draw_calls += far.draw_calls;
   stats.clusters_via_cbh += cut_.coarse_clusters;
@@ -346,6 +358,7 @@ void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
     bind_atlas();
     record_coarse(range);
     const cbh::DrawStats hole = cbh_->draw(instance_.view_projection, range, instance_.coarse_options);
+    end_stencil();
     stats.triangles += hole.triangles;
     stats.draw_calls += hole.draw_calls;
     instance_.program_bound = false;
@@ -356,12 +369,15 @@ void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
   const streaming::BufferRange& b = g.buffer;
   bind_textures(g.texture.page);  // the drawn buffer's own, also when it stands in for a finer one
   begin_records(program_);
-  record(b.first_index, b.first_vertex, g.draw_id(lod), buffer_where(b.page, g.texture.page));
+  if (options_.visibility_tag != 0) cover(stencil_code(g.texture.page), screen_of(c));
+  stencil(stencil_code(g.texture.page));
+  record(b.first_index, b.first_vertex, g.draw_id(lod), buffer_where(b.page));
   glBindVertexArray(buffer_pages_.vertex_array(b.page));
   glDrawElementsInstancedBaseVertexBaseInstance(
       GL_TRIANGLES, static_cast<GLsizei>(b.index_count), GL_UNSIGNED_INT,
       reinterpret_cast<const void*>(std::uintptr_t{b.first_index} * sizeof(std::uint32_t)), 1,
       static_cast<GLint>(b.first_vertex), g.draw_id(lod));
+  end_stencil();
   stats.triangles += b.index_count / 3;
   ++stats.draw_calls;
   ++stats.clusters_streamed;
@@ -381,6 +397,7 @@ void GlStreamer::queue_cluster(std::uint32_t c, StreamerFrameStats& stats, std::
   const float nearest = nearest_point_distance(package_.info().clusters[c].bounds, instance_.eye);
   const std::uint32_t depth = draw_order_bucket(nearest, instance_.bands.k), triangles = b.index_count / 3;
   const auto part_count = static_cast<std::uint32_t>(g.parts.size());
+  const vec4 screen = options_.visibility_tag != 0 ? screen_of(c) : kWholeScreen;
   bool queued = false;
   for (std::uint32_t first = 0; first < part_count;) {  // one command per run of wanted parts
     if (!wanted(first)) {
@@ -395,7 +412,8 @@ void GlStreamer::queue_cluster(std::uint32_t c, StreamerFrameStats& stats, std::
         {{3 * count, 1, b.first_index + 3 * first_triangle, static_cast<std::int32_t>(b.first_vertex), g.draw_id(lod)},
          depth,
          b.page,
-         g.texture.page});
+         g.texture.page,
+         screen});
     stats.triangles += count;
     queued = true;
     first = end;
@@ -429,10 +447,13 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
         ++end;
       glBindVertexArray(buffer_pages_.vertex_array(run.page));
       bind_textures(run.texture_page);
+      const std::uint32_t code = stencil_code(run.texture_page);
+      stencil(code);
       begin_records(program_);
       for (std::size_t q = first; q < end; ++q) {
         const IndirectCommand& c = queue_[q].command;
-        record(c.first_index, std::uint32_t(c.base_vertex), c.base_instance, buffer_where(run.page, run.texture_page));
+        record(c.first_index, std::uint32_t(c.base_vertex), c.base_instance, buffer_where(run.page));
+        cover(code, queue_[q].screen);
       }
       glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT,
                                   reinterpret_cast<const void*>(first * sizeof(IndirectCommand)),
@@ -440,6 +461,7 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
       ++stats.draw_calls;
     }
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+    end_stencil();
     queue_.clear();
   }
   // The caller may run other programs (a depth pyramid's, between two passes) before
@@ -449,6 +471,7 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
     bind_atlas();
     record_coarse(queued_coarse_);
     const cbh::DrawStats holes = cbh_->draw(instance_.view_projection, queued_coarse_, instance_.coarse_options);
+    end_stencil();
     stats.triangles += holes.triangles;
     stats.draw_calls += holes.draw_calls;
     queued_coarse_.clear();
@@ -460,8 +483,35 @@ void GlStreamer::end_instance(StreamerFrameStats& stats) {
   glBindVertexArray(0);
 }
 
-std::uint32_t GlStreamer::buffer_where(std::uint32_t page, std::uint32_t texture_page) {
-  return VIS_KIND_BUFFER | page << 8 | (texture_page == kNoTexture ? VIS_NO_TEXTURE : texture_page) << 20;
+std::uint32_t GlStreamer::buffer_where(std::uint32_t page) { return VIS_KIND_BUFFER | page << 8; }
+
+void GlStreamer::stencil(std::uint32_t code) {
+  if (options_.visibility_tag == 0) return;
+  glEnable(GL_STENCIL_TEST);
+  glStencilFunc(GL_ALWAYS, GLint(code), 0xff);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+  glStencilMask(0xff);
+  codes_[code] = true;
+}
+
+vec4 GlStreamer::screen_of(std::uint32_t cluster) const {
+  const Sphere& b = package_.info().clusters[cluster].bounds;
+  const occlusion::Footprint f =
+      occlusion::box_footprint(instance_.view_projection, Aabb{b.center - vec3(b.radius), b.center + vec3(b.radius)});
+  return f.testable ? vec4(f.uv_min, f.uv_max) : kWholeScreen;
+}
+
+void GlStreamer::cover(std::uint32_t code, const vec4& screen) {
+  vec4& s = code_screens_[code];
+  s = vec4(glm::min(vec2(s), vec2(screen)), glm::max(vec2(s.z, s.w), vec2(screen.z, screen.w)));
+}
+
+void GlStreamer::end_stencil() const {
+  if (options_.visibility_tag != 0) glDisable(GL_STENCIL_TEST);
+}
+
+std::uint32_t GlStreamer::stencil_code(std::uint32_t texture_page) {
+  return texture_page == kNoTexture ? VIS_STENCIL_UNTEXTURED : texture_page + 1;
 }
 
 void GlStreamer::begin_records(const gl::Program& p) const {
@@ -477,6 +527,8 @@ void GlStreamer::record(std::uint32_t first_index, std::uint32_t base_vertex, st
 
 void GlStreamer::record_coarse(std::span<const cbh::DrawRange> ranges) {
   if (options_.visibility_tag == 0) return;
+  cover(VIS_STENCIL_COARSE, kWholeScreen);  // the far field: anywhere
+  stencil(VIS_STENCIL_COARSE);
   begin_records(cbh_->program());
   const auto coarsest = static_cast<std::uint32_t>(package_.info().lod_count - 1);
   for (const cbh::DrawRange& r : ranges) record(r.first_index, 0, coarsest, VIS_KIND_COARSE);
@@ -497,6 +549,22 @@ int GlStreamer::resolve(GLuint ids, ivec2 size, const Camera& camera) {
   glTextureParameteri(ids, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTextureParameteri(ids, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glBindTextureUnit(VIS_UNIT_IDS, ids);
+  // The pages' shared buffer as 16-byte texels (made each frame: the buffer may have grown).
+  geometry_view_ = buffer_pages_.buffer() != 0 ? gl::Texture::create_buffer_view(GL_RGBA32UI, buffer_pages_.buffer())
+                                               : gl::Texture{};
+  glBindTextureUnit(VIS_UNIT_GEOMETRY, geometry_view_.id());
+  for (std::uint32_t page = 0; page < std::min<std::size_t>(buffer_pages_.slots(), VIS_MAX_PAGES); ++page) {
+    glm::uvec4 streams(0);
+    if (buffer_pages_.has_page(page)) {
+      const auto texel = [&](std::size_t stream) {
+        return stream < buffer_pages_.strides().size()
+                   ? static_cast<std::uint32_t>(buffer_pages_.stream_offset(page, stream) / 16)
+                   : 0u;
+      };
+      streams = {texel(kFine), texel(kCoarse), texel(kFineAmbient), texel(kCoarseAmbient)};
+    }
+    resolve_.set(VIS_UNIFORM_STREAMS + GLint(page), streams);
+  }
   if (cbh_textured()) {
     glBindTextureUnit(VIS_UNIT_ATLAS_ALBEDO, atlas_albedo_.id());
     glBindTextureUnit(VIS_UNIT_ATLAS_NORMAL, atlas_normal_.id());
@@ -515,42 +583,36 @@ int GlStreamer::resolve(GLuint ids, ivec2 size, const Camera& camera) {
   resolve_.set(VIS_UNIFORM_VIEWPORT, vec2(size));
   resolve_.use();
   glDisable(GL_DEPTH_TEST);
+  glEnable(GL_STENCIL_TEST);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
   glBindVertexArray(empty_vao_.id());
-  // One pass per group of VIS_PAGE_SLOTS buffer pages and VIS_TEXTURE_SLOTS texture
-  // pages (their slots in the pages' order); each resolves the pixels of its group.
-  const auto page_slots = static_cast<std::uint32_t>(buffer_pages_.slots());
-  const auto texture_slots = static_cast<std::uint32_t>(texture_pages_.slots());
+  glEnable(GL_SCISSOR_TEST);
+  // One pass per stencil value drawn: its pixels only, its texture page bound.
   int passes = 0;
-  for (std::uint32_t page_base = 0; page_base == 0 || page_base < page_slots; page_base += VIS_PAGE_SLOTS) {
-    for (std::uint32_t slot = 0; slot < VIS_PAGE_SLOTS; ++slot) {
-      const std::uint32_t page = page_base + slot;
-      const bool here = buffer_pages_.has_page(page);
-      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VIS_BINDING_PAGES + slot, here ? buffer_pages_.buffer(page) : 0);
-      glm::uvec4 streams(0);
-      if (here) {
-        const auto words = [&](std::size_t stream) {
-          return stream < buffer_pages_.strides().size()
-                     ? static_cast<std::uint32_t>(buffer_pages_.stream_offset(page, stream) / 4)
-                     : 0u;
-        };
-        streams = {words(kFine), words(kCoarse), words(kFineAmbient), words(kCoarseAmbient)};
-      }
-      resolve_.set(VIS_UNIFORM_STREAMS + GLint(slot), streams);
+  for (std::uint32_t code = 1; code < codes_.size(); ++code) {
+    if (!codes_[code]) continue;
+    int pass = VIS_PASS_TEXTURED;
+    if (code == VIS_STENCIL_COARSE) {
+      pass = cbh_textured() ? VIS_PASS_COARSE_TEXTURED : VIS_PASS_COARSE;
+    } else if (code == VIS_STENCIL_UNTEXTURED) {
+      pass = VIS_PASS_UNTEXTURED;
+    } else {
+      glBindTextureUnit(VIS_UNIT_ALBEDO, texture_pages_.texture(code - 1, kAlbedo));
+      glBindTextureUnit(VIS_UNIT_NORMAL, texture_pages_.texture(code - 1, kNormal));
     }
-    resolve_.set(VIS_UNIFORM_PAGE_BASE, page_base);
-    for (std::uint32_t texture_base = 0; texture_base == 0 || texture_base < texture_slots;
-         texture_base += VIS_TEXTURE_SLOTS) {
-      for (std::uint32_t slot = 0; slot < VIS_TEXTURE_SLOTS; ++slot) {
-        const std::uint32_t page = texture_base + slot;
-        const bool here = texture_pages_.has_page(page);
-        glBindTextureUnit(VIS_UNIT_ALBEDO + slot, here ? texture_pages_.texture(page, kAlbedo) : 0);
-        glBindTextureUnit(VIS_UNIT_NORMAL + slot, here ? texture_pages_.texture(page, kNormal) : 0);
-      }
-      resolve_.set(VIS_UNIFORM_TEXTURE_BASE, texture_base);
-      glDrawArrays(GL_TRIANGLES, 0, 3);
-      ++passes;
-    }
+    resolve_.set(VIS_UNIFORM_PASS, pass);
+    glStencilFunc(GL_EQUAL, GLint(code), 0xff);
+    // Only where its draws can be: each pass's stencil test still costs every pixel it covers.
+    const vec4 screen = glm::clamp(code_screens_[code], 0.0f, 1.0f);
+    const ivec2 first = ivec2(glm::floor(vec2(screen) * vec2(size)));
+    const ivec2 last = ivec2(glm::ceil(vec2(screen.z, screen.w) * vec2(size)));
+    if (last.x <= first.x || last.y <= first.y) continue;
+    glScissor(first.x, first.y, last.x - first.x, last.y - first.y);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    ++passes;
   }
+  glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_STENCIL_TEST);
   glBindVertexArray(0);
   glEnable(GL_DEPTH_TEST);
   return passes;

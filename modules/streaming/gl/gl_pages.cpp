@@ -16,7 +16,7 @@ std::uint64_t extent(std::uint32_t n) { return std::max<std::uint64_t>(n, 1); }
 
 constexpr std::uint64_t kTexelBytes = 4;  // every plane RGBA8
 
-// Sections of a page buffer start at multiples of this (any storage-block or vertex
+// Pages and their sections start at multiples of this (any storage-block or vertex
 // alignment a driver asks for).
 constexpr std::uint64_t kSectionAlignment = 256;
 std::uint64_t align_section(std::uint64_t bytes) {
@@ -89,14 +89,43 @@ BufferRange GlBufferPages::place(std::uint32_t vertex_count, std::uint32_t index
     bytes = align_section(bytes + vertices * stride);
   }
   page.offsets.push_back(bytes);
-  bytes += indices * sizeof(std::uint32_t);
-  page.buffer = gl::Buffer::uninitialized(bytes, GL_DYNAMIC_STORAGE_BIT);
+  const std::uint64_t page_bytes = align_section(bytes + indices * sizeof(std::uint32_t));
+  page.base = region(page_bytes);  // before page.bytes is set: the new page takes no region yet
+  page.bytes = page_bytes;
+  for (std::uint64_t& o : page.offsets) o += page.base;
   page.vao = gl::VertexArray::create();
-  glVertexArrayElementBuffer(page.vao.id(), page.buffer.id());
-  if (setup_) setup_(page.vao.id(), page.buffer.id(), std::span(page.offsets).first(strides_.size()));
+  set_up(page);
   const bool placed = fit(page);
   (void)placed;  // a new page holds any one buffer
   return r;
+}
+
+std::uint64_t GlBufferPages::region(std::uint64_t bytes) {
+  // First fit among the gaps between the pages in use, else after the last.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> taken;  // [base, end) of each page placed
+  for (const std::optional<Page>& p : pages_)
+    if (p && p->bytes > 0) taken.emplace_back(p->base, p->base + p->bytes);
+  std::sort(taken.begin(), taken.end());
+  std::uint64_t base = 0;
+  for (const auto& [begin, end] : taken) {
+    if (begin >= base + bytes) break;
+    base = std::max(base, end);
+  }
+  if (base + bytes > buffer_.size()) {
+    // Grown by doubling, the pages' bytes copied; every page's vertex array follows.
+    gl::Buffer grown =
+        gl::Buffer::uninitialized(std::max(base + bytes, 2 * std::uint64_t(buffer_.size())), GL_DYNAMIC_STORAGE_BIT);
+    if (buffer_.size() > 0) glCopyNamedBufferSubData(buffer_.id(), grown.id(), 0, 0, GLsizeiptr(buffer_.size()));
+    buffer_ = std::move(grown);
+    for (const std::optional<Page>& p : pages_)
+      if (p && p->bytes > 0) set_up(*p);
+  }
+  return base;
+}
+
+void GlBufferPages::set_up(const Page& page) const {
+  glVertexArrayElementBuffer(page.vao.id(), buffer_.id());
+  if (setup_) setup_(page.vao.id(), buffer_.id(), std::span(page.offsets).first(strides_.size()));
 }
 
 void GlBufferPages::upload(const BufferRange& range, std::size_t stream, std::span<const std::byte> bytes) const {
@@ -104,16 +133,15 @@ void GlBufferPages::upload(const BufferRange& range, std::size_t stream, std::sp
   const std::uint64_t stride = strides_[stream];
   assert(bytes.size() <= extent(range.vertex_count) * stride);
   const Page& page = *pages_[range.page];
-  glNamedBufferSubData(page.buffer.id(), GLintptr(page.offsets[stream] + range.first_vertex * stride),
+  glNamedBufferSubData(buffer_.id(), GLintptr(page.offsets[stream] + range.first_vertex * stride),
                        GLsizeiptr(bytes.size()), bytes.data());
 }
 
 void GlBufferPages::upload_indices(const BufferRange& range, std::span<const std::byte> bytes) const {
   if (bytes.empty()) return;
   assert(bytes.size() <= extent(range.index_count) * sizeof(std::uint32_t));
-  glNamedBufferSubData(pages_[range.page]->buffer.id(),
-                       GLintptr(std::uint64_t{range.first_index} * sizeof(std::uint32_t)), GLsizeiptr(bytes.size()),
-                       bytes.data());
+  glNamedBufferSubData(buffer_.id(), GLintptr(std::uint64_t{range.first_index} * sizeof(std::uint32_t)),
+                       GLsizeiptr(bytes.size()), bytes.data());
 }
 
 void GlBufferPages::release(const BufferRange& range) {
@@ -134,7 +162,7 @@ std::uint64_t GlBufferPages::vertex_bytes() const {
 std::uint64_t GlBufferPages::bytes() const {
   std::uint64_t bytes = 0;
   for (const std::optional<Page>& p : pages_)
-    if (p) bytes += p->buffer.size();
+    if (p) bytes += p->bytes;
   return bytes;
 }
 

@@ -67,16 +67,15 @@ struct Target {
   ivec2 size{0};
 };
 
-Target make_target(ivec2 size) {
+Result<Target> make_target(ivec2 size) {
   Target t;
   t.size = size;
   t.color = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
   t.depth = gl::Texture::create_2d(GL_DEPTH_COMPONENT32F, size.x, size.y);
-  GLuint id = 0;
-  glCreateFramebuffers(1, &id);
-  t.framebuffer = gl::Handle<gl::detail::FramebufferTraits>(id);
-  glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, t.color.id(), 0);
-  glNamedFramebufferTexture(id, GL_DEPTH_ATTACHMENT, t.depth.id(), 0);
+  const gl::Attachment attachments[] = {{GL_COLOR_ATTACHMENT0, t.color.id()}, {GL_DEPTH_ATTACHMENT, t.depth.id()}};
+  auto framebuffer = gl::framebuffer_of(attachments, "timing target");
+  if (!framebuffer) return framebuffer.error();
+  t.framebuffer = std::move(*framebuffer);
   return t;
 }
 
@@ -193,7 +192,9 @@ int main(int argc, char** argv) {
   const vec3 offsets[] = {vec3(0.0f)};
   const vec3 to_light = glm::normalize(vec3(0.4f, 0.8f, 0.3f));
 
-  const Target target = make_target(size);
+  auto made = make_target(size);
+  if (!made) return fail(made.error().message);
+  const Target& target = *made;
   GLuint query = 0;
   glGenQueries(1, &query);
   std::vector<double> a_ms, b_ms, a_wall, b_wall, psnrs;
