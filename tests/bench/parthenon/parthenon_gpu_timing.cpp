@@ -11,7 +11,8 @@
 // Both shade with pb_geometry's shade.frag, untextured. Per frame, A (brute force) and then B (streamed, its buffers
 // resident first: not timed) draw the same camera into a colour and depth target; the GPU time of each draw comes from
 // a GL_TIME_ELAPSED query. Printed: the A/B table (frame ms mean and p95, triangles, triangles per covered pixel, draw
-// calls, video memory, PSNR of B's frames against A's).
+// calls, video memory, PSNR of B's frames against A's); then C, B through a visibility buffer (ids, then
+// pipeline/shade_resolve.frag: the same shading) against B.
 #include <ictinus/core/camera.hpp>
 #include <ictinus/core/image.hpp>
 #include <ictinus/core/lod.hpp>
@@ -61,9 +62,10 @@ Camera flythrough_camera(float t, float aspect, const Sphere& scene) {
   return c;
 }
 
+// The colour target, and the visibility buffer's (ids), sharing one depth and stencil.
 struct Target {
-  gl::Texture color, depth;
-  gl::Handle<gl::detail::FramebufferTraits> framebuffer;
+  gl::Texture color, depth, ids;
+  gl::FramebufferHandle framebuffer, visibility;
   ivec2 size{0};
 };
 
@@ -71,11 +73,16 @@ Result<Target> make_target(ivec2 size) {
   Target t;
   t.size = size;
   t.color = gl::Texture::create_2d(GL_RGBA8, size.x, size.y);
-  t.depth = gl::Texture::create_2d(GL_DEPTH_COMPONENT32F, size.x, size.y);
-  const gl::Attachment attachments[] = {{GL_COLOR_ATTACHMENT0, t.color.id()}, {GL_DEPTH_ATTACHMENT, t.depth.id()}};
-  auto framebuffer = gl::framebuffer_of(attachments, "timing target");
+  t.depth = gl::Texture::create_2d(GL_DEPTH32F_STENCIL8, size.x, size.y);
+  t.ids = gl::Texture::create_2d(GL_RG32UI, size.x, size.y);
+  const gl::Attachment color[] = {{GL_COLOR_ATTACHMENT0, t.color.id()}, {GL_DEPTH_STENCIL_ATTACHMENT, t.depth.id()}};
+  const gl::Attachment ids[] = {{GL_COLOR_ATTACHMENT0, t.ids.id()}, {GL_DEPTH_STENCIL_ATTACHMENT, t.depth.id()}};
+  auto framebuffer = gl::framebuffer_of(color, "timing target");
   if (!framebuffer) return framebuffer.error();
+  auto visibility = gl::framebuffer_of(ids, "visibility target");
+  if (!visibility) return visibility.error();
   t.framebuffer = std::move(*framebuffer);
+  t.visibility = std::move(*visibility);
   return t;
 }
 
@@ -94,7 +101,10 @@ Frame timed(const Target& target, GLuint query, Draw&& draw) {
   glClearColor(0.55f, 0.65f, 0.8f, 1.0f);
   glClearDepth(1.0);
   glDepthMask(GL_TRUE);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glStencilMask(0xff);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+  const GLuint no_id[4] = {0, 0, 0, 0};
+  glClearNamedFramebufferuiv(target.visibility.id(), GL_COLOR, 0, no_id);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   Frame f;
@@ -188,6 +198,12 @@ int main(int argc, char** argv) {
   options.residency.upload_budget = 256ull << 20;
   auto streamer = pipeline::GlStreamer::create(*package, options);
   if (!streamer) return fail(streamer.error().message);
+  // C: B through a visibility buffer, the same shading from the ids.
+  pipeline::StreamerOptions visibility_options = options;
+  visibility_options.visibility_tag = 1;
+  visibility_options.resolve_shader = "pipeline/shade_resolve.frag";
+  auto resolved = pipeline::GlStreamer::create(*package, visibility_options);
+  if (!resolved) return fail(resolved.error().message);
   const float edge = pipeline::lod0_edge_length(info, (*streamer)->coarse_buffer());
   const vec3 offsets[] = {vec3(0.0f)};
   const vec3 to_light = glm::normalize(vec3(0.4f, 0.8f, 0.3f));
@@ -197,7 +213,7 @@ int main(int argc, char** argv) {
   const Target& target = *made;
   GLuint query = 0;
   glGenQueries(1, &query);
-  std::vector<double> a_ms, b_ms, a_wall, b_wall, psnrs;
+  std::vector<double> a_ms, b_ms, c_ms, a_wall, b_wall, c_wall, psnrs, c_psnrs;
   double a_tris = 0, b_tris = 0, a_draws = 0, b_draws = 0, a_per_px = 0, b_per_px = 0;
   std::uint64_t b_bytes = 0;
   for (int i = 0; i < frames; ++i) {
@@ -219,6 +235,21 @@ int main(int argc, char** argv) {
       f.triangles = s.triangles;
       f.draw_calls = s.draw_calls;
     });
+    (*resolved)->update(camera, bands, offsets);
+    if (!(*resolved)->prefill(camera, bands, offsets, 60.0))
+      std::fprintf(stderr, "parthenon_gpu_timing: frame %d (C): not every wanted buffer loaded in 60 s\n", i);
+    const Frame c = timed(target, query, [&](Frame& f) {
+      glBindFramebuffer(GL_FRAMEBUFFER, target.visibility.id());
+      const pipeline::StreamerFrameStats s = (*resolved)->draw(camera, bands, offsets, to_light, false);
+      glBindFramebuffer(GL_FRAMEBUFFER, target.framebuffer.id());
+      (*resolved)->resolve(target.ids.id(), target.size, camera);
+      f.triangles = s.triangles;
+      f.draw_calls = s.draw_calls;
+    });
+    c_ms.push_back(c.gpu_ms);
+    c_wall.push_back(c.wall_ms);
+    const double c_db = psnr_rgb(b.rgb, c.rgb);
+    c_psnrs.push_back(std::isinf(c_db) ? 99.0 : c_db);
     a_ms.push_back(a.gpu_ms);
     b_ms.push_back(b.gpu_ms);
     a_wall.push_back(a.wall_ms);
@@ -253,5 +284,14 @@ int main(int argc, char** argv) {
   std::printf("A/B frame time (%s): %.2fx; PSNR of B against A: mean %.2f dB, min %.2f dB (infinite counted as 99)\n",
               software ? "wall, llvmpipe" : "GPU", b_time > 0 ? a_time / b_time : 0.0, mean(psnrs),
               *std::min_element(psnrs.begin(), psnrs.end()));
+  std::printf("\nC: B through a visibility buffer (ids, then one resolve pass per texture page)\n");
+  std::printf("%-26s %14s %14s %8s\n", "", "B", "C", "C/B");
+  row("gpu_ms mean", mean(b_ms), mean(c_ms));
+  row("gpu_ms p95", p95(b_ms), p95(c_ms));
+  row("wall_ms mean (glFinish)", mean(b_wall), mean(c_wall));
+  const double c_time = software ? mean(c_wall) : mean(c_ms);
+  std::printf("A/C frame time (%s): %.2fx; PSNR of C against B: mean %.2f dB, min %.2f dB\n",
+              software ? "wall, llvmpipe" : "GPU", c_time > 0 ? a_time / c_time : 0.0, mean(c_psnrs),
+              *std::min_element(c_psnrs.begin(), c_psnrs.end()));
   return 0;
 }
