@@ -131,7 +131,7 @@ bool vis_surface(out VisSurface s) {
     }
   } else {
     VisVertex fine[3], coarse[3];
-    vis_read_buffer((record.w >> 8) & 0xfffu, record.x, id.y, record.y, fine, coarse);
+    vis_read_buffer(record.w, record.x, id.y, record.y, fine, coarse);
     // geomorph.vert's morph, vertex by vertex: the same float expressions.
     const vec3 eye = u_vis_eye - offset;
     for (int k = 0; k < 3; ++k) {

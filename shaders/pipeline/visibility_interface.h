@@ -20,11 +20,9 @@
 //   x: first index (elements of the buffer pages' shared buffer, or of the coarse buffer's indices)
 //   y: base vertex (elements of each stream's section)
 //   z: PB_DRAW_ID(lod, texture layer)
-//   w: kind | buffer page << 8
+//   w: the buffer page (0 for the coarse buffer: its pass knows what it reads)
 //   then the instance's offset (float bits xyz), 0.
-#define VIS_KIND_BUFFER 0u  // a progressive buffer in a buffer page
-#define VIS_KIND_COARSE 1u  // a range of the coarse buffer (the CBH's far clusters, the unavailable ones)
-#define VIS_MAX_PAGES 64    // buffer pages a resolve reaches (their stream offsets are uniforms)
+#define VIS_MAX_PAGES 64  // buffer pages a resolve reaches (their stream offsets are uniforms)
 
 // Stencil values of the geometry pass (8 bits): a textured buffer's texture page + 1,
 // then these two.

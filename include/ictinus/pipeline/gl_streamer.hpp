@@ -90,7 +90,9 @@ struct StreamerOptions {
   // geometry pass writes only ids (pipeline/visibility.frag: this tag, the draw's
   // record, the triangle) into the bound RG32UI target and a stencil value (what the
   // draw samples: VIS_STENCIL_*), and resolve() shades them. At most VIS_MAX_PAGES
-  // buffer pages and VIS_MAX_TEXTURE_PAGES texture pages (create() checks the budget).
+  // buffer pages (create() refuses a video budget above 4 GB, which keeps them fewer)
+  // and VIS_MAX_TEXTURE_PAGES texture pages (not checked: many small textures take
+  // more pages than the budget suggests).
   std::uint32_t visibility_tag = 0;
   // With visibility_tag: resolve()'s fragment shader; it includes pipeline/visibility.glsl
   // and shades its VisSurface (the fragment shaders' inputs and the buffer's texels).
@@ -231,9 +233,8 @@ class GlStreamer {
   // Visibility: the next draw's records start here (`p`'s PB_UNIFORM_FIRST_RECORD),
   // one per command, appended in command order.
   void begin_records(const gl::Program& p) const;
-  void record(std::uint32_t first_index, std::uint32_t base_vertex, std::uint32_t draw_id, std::uint32_t where);
+  void record(std::uint32_t first_index, std::uint32_t base_vertex, std::uint32_t draw_id, std::uint32_t page);
   void record_coarse(std::span<const cbh::DrawRange> ranges);
-  static std::uint32_t buffer_where(std::uint32_t page);  // VisRecord::where
   // Visibility: the stencil value the next draws write (VIS_STENCIL_*), and its end.
   void stencil(std::uint32_t code);
   void end_stencil() const;
@@ -244,7 +245,7 @@ class GlStreamer {
   void cover(std::uint32_t code, const vec4& screen);  // grows code_screens_[code]
   gl::Texture geometry_view_;                          // the buffer pages' shared buffer as a buffer texture (resolve)
   struct VisRecord {                                   // pipeline/visibility_interface.h
-    std::uint32_t first_index, base_vertex, draw_id, where;
+    std::uint32_t first_index, base_vertex, draw_id, page;
     vec3 offset;
     std::uint32_t unused = 0;
   };

@@ -371,7 +371,7 @@ void GlStreamer::draw_cluster(std::uint32_t c, StreamerFrameStats& stats) {
   begin_records(program_);
   if (options_.visibility_tag != 0) cover(stencil_code(g.texture.page), screen_of(c));
   stencil(stencil_code(g.texture.page));
-  record(b.first_index, b.first_vertex, g.draw_id(lod), buffer_where(b.page));
+  record(b.first_index, b.first_vertex, g.draw_id(lod), b.page);
   glBindVertexArray(buffer_pages_.vertex_array(b.page));
   glDrawElementsInstancedBaseVertexBaseInstance(
       GL_TRIANGLES, static_cast<GLsizei>(b.index_count), GL_UNSIGNED_INT,
@@ -452,7 +452,7 @@ void GlStreamer::flush(StreamerFrameStats& stats) {
       begin_records(program_);
       for (std::size_t q = first; q < end; ++q) {
         const IndirectCommand& c = queue_[q].command;
-        record(c.first_index, std::uint32_t(c.base_vertex), c.base_instance, buffer_where(run.page));
+        record(c.first_index, std::uint32_t(c.base_vertex), c.base_instance, run.page);
         cover(code, queue_[q].screen);
       }
       glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT,
@@ -482,8 +482,6 @@ void GlStreamer::end_instance(StreamerFrameStats& stats) {
   flush(stats);
   glBindVertexArray(0);
 }
-
-std::uint32_t GlStreamer::buffer_where(std::uint32_t page) { return VIS_KIND_BUFFER | page << 8; }
 
 void GlStreamer::stencil(std::uint32_t code) {
   if (options_.visibility_tag == 0) return;
@@ -521,8 +519,8 @@ void GlStreamer::begin_records(const gl::Program& p) const {
 }
 
 void GlStreamer::record(std::uint32_t first_index, std::uint32_t base_vertex, std::uint32_t draw_id,
-                        std::uint32_t where) {
-  if (options_.visibility_tag != 0) records_.push_back({first_index, base_vertex, draw_id, where, instance_.offset});
+                        std::uint32_t page) {
+  if (options_.visibility_tag != 0) records_.push_back({first_index, base_vertex, draw_id, page, instance_.offset});
 }
 
 void GlStreamer::record_coarse(std::span<const cbh::DrawRange> ranges) {
@@ -531,7 +529,7 @@ void GlStreamer::record_coarse(std::span<const cbh::DrawRange> ranges) {
   stencil(VIS_STENCIL_COARSE);
   begin_records(cbh_->program());
   const auto coarsest = static_cast<std::uint32_t>(package_.info().lod_count - 1);
-  for (const cbh::DrawRange& r : ranges) record(r.first_index, 0, coarsest, VIS_KIND_COARSE);
+  for (const cbh::DrawRange& r : ranges) record(r.first_index, 0, coarsest, 0);
 }
 
 int GlStreamer::resolve(GLuint ids, ivec2 size, const Camera& camera) {
